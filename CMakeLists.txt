@@ -1,0 +1,90 @@
+# dlm: discrete Lagrange multipliers for constrained dynamics on SUNDIALS integrators.
+cmake_minimum_required(VERSION 3.18)
+project(dlm VERSION 0.1.0 LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
+
+option(DLM_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(DLM_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
+set(DLM_SANITIZE "" CACHE STRING "Sanitizers to build with, e.g. address,undefined")
+
+if(DLM_SANITIZE)
+  add_compile_options(-fsanitize=${DLM_SANITIZE} -fno-omit-frame-pointer -fno-sanitize-recover=all)
+  add_link_options(-fsanitize=${DLM_SANITIZE})
+endif()
+
+find_package(SUNDIALS 6.4 REQUIRED COMPONENTS arkode cvode ida sunlinsolklu)
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(KLU REQUIRED)
+find_package(Boost 1.74 REQUIRED)
+find_package(CLI11 REQUIRED)
+
+set(DLM_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor)
+
+# The core: models, multipliers, solvers. Depends on Eigen only.
+add_library(dlm_core
+  lib/dlm/error.cc
+  lib/dlm/formulation.cc
+  lib/dlm/mechanical_system.cc
+  lib/dlm/dense_cholesky.cc
+  lib/dlm/constrained_rhs.cc
+)
+target_include_directories(dlm_core PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/lib> $<INSTALL_INTERFACE:include>)
+target_link_libraries(dlm_core PUBLIC Eigen3::Eigen)
+target_compile_options(dlm_core PRIVATE ${DLM_WARNINGS})
+
+# Glue to the SUNDIALS integrators.
+add_library(dlm_adapters
+  adapters/dlm/butcher_tables.cc
+  adapters/dlm/sundials_handles.cc
+  adapters/dlm/callback_guard.cc
+  adapters/dlm/step_hook.cc
+  adapters/dlm/erk_fixed_step_driver.cc
+)
+target_include_directories(dlm_adapters PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/adapters> $<INSTALL_INTERFACE:include>)
+target_link_libraries(dlm_adapters PUBLIC dlm_core SUNDIALS::arkode)
+target_compile_options(dlm_adapters PRIVATE ${DLM_WARNINGS})
+
+add_library(dlm INTERFACE)
+target_link_libraries(dlm INTERFACE dlm_core dlm_adapters)
+add_library(dlm::dlm ALIAS dlm)
+
+# Benchmark problems, references and the drivers behind the dlm program.
+add_library(dlm_comparisons
+  comparisons/problems/pendulum.cc
+  comparisons/problems/pendulum_exact.cc
+  comparisons/problems/inclined_line.cc
+  comparisons/problems/problem_registry.cc
+  comparisons/drivers/csv_file.cc
+  comparisons/drivers/simulation.cc
+  comparisons/drivers/run_command.cc
+  comparisons/drivers/paper_command.cc
+)
+target_include_directories(dlm_comparisons PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/comparisons)
+target_link_libraries(dlm_comparisons PUBLIC dlm::dlm Boost::headers CLI11::CLI11)
+target_compile_definitions(dlm_comparisons PRIVATE
+  DLM_PLOT_DIR="${CMAKE_CURRENT_SOURCE_DIR}/comparisons/plots"
+  DLM_VERSION="${PROJECT_VERSION}")
+target_compile_options(dlm_comparisons PRIVATE ${DLM_WARNINGS})
+
+add_executable(dlm_cli comparisons/drivers/dlm_main.cc)
+set_target_properties(dlm_cli PROPERTIES OUTPUT_NAME dlm)
+target_link_libraries(dlm_cli PRIVATE dlm_comparisons)
+target_compile_definitions(dlm_cli PRIVATE DLM_VERSION="${PROJECT_VERSION}")
+
+if(DLM_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(DLM_BUILD_BENCHMARKS)
+  add_subdirectory(benchmarks)
+endif()

@@ -1,0 +1,24 @@
+// Mapping of dlm failures to SUNDIALS return values.
+#include "dlm/callback_guard.h"
+
+namespace dlm {
+
+void CallbackError::Set(ReturnCode code, const char* message) {
+  try {
+    code_ = code;
+    message_ = message;
+  } catch (...) {
+    // Out of memory while recording a failure: keep the code, lose the text.
+  }
+}
+
+int ToSundialsReturn(ReturnCode code) {
+  switch (code) {
+    case ReturnCode::kSuccess: return 0;
+    case ReturnCode::kRecoverable:
+    case ReturnCode::kNonFinite: return 1;
+    default: return -1;
+  }
+}
+
+}  // namespace dlm

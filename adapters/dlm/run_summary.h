@@ -1,0 +1,27 @@
+// How a run of the stepping layer ended and what it did.
+#ifndef DLM_RUN_SUMMARY_H_
+#define DLM_RUN_SUMMARY_H_
+
+#include <string>
+
+#include "dlm/error.h"
+
+namespace dlm {
+
+struct RunSummary {
+  ReturnCode status = ReturnCode::kSuccess;  // kSuccess, or why the run stopped
+  std::string message;                       // empty on success; a sentence otherwise
+  double t_final = 0.0;                      // time of the last accepted step
+  long steps = 0;                            // accepted steps
+  long rejected_steps = 0;                   // step attempts that were rejected and retried
+  long rhs_evals = 0;                        // evaluations of the constrained RHS
+  long factorizations = 0;                   // Cholesky factorisations in those evaluations
+  double max_abs_P = 0.0;  // max ‖P(x_n, t_n)‖∞ over all step starts, start and end included
+  double max_abs_V = 0.0;  // max ‖C y_n − d‖∞ over the same points
+
+  bool ok() const { return status == ReturnCode::kSuccess; }
+};
+
+}  // namespace dlm
+
+#endif  // DLM_RUN_SUMMARY_H_

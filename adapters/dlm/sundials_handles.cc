@@ -1,0 +1,18 @@
+// Creation of SUNDIALS handles.
+#include "dlm/sundials_handles.h"
+
+#include "dlm/error.h"
+
+namespace dlm {
+namespace internal {
+
+ContextHandle MakeContext() {
+  SUNContext ctx = nullptr;
+  if (SUNContext_Create(nullptr, &ctx) != 0 || ctx == nullptr) {
+    throw Error(ReturnCode::kInternal, "SUNContext_Create failed");
+  }
+  return ContextHandle(ctx);
+}
+
+}  // namespace internal
+}  // namespace dlm

@@ -1,0 +1,27 @@
+// The subcommands of the `dlm` program. Each registers its flags on a CLI11 app and returns the
+// function that runs it; the function returns the process exit status (0 success, 1 a failed
+// run, 2 bad input).
+#ifndef DLM_COMPARISONS_DRIVERS_COMMANDS_H_
+#define DLM_COMPARISONS_DRIVERS_COMMANDS_H_
+
+#include <functional>
+
+#include <CLI/CLI.hpp>
+
+namespace dlm {
+
+using CommandFn = std::function<int()>;
+
+// dlm run: one simulation, CSV or a summary (run_command.cc).
+CommandFn AddRunCommand(CLI::App& app);
+// dlm paper: the experiments (a)–(e) of ten Dam 1991 (paper_command.cc).
+CommandFn AddPaperCommand(CLI::App& app);
+
+// Exit statuses.
+constexpr int kExitOk = 0;
+constexpr int kExitRunFailed = 1;
+constexpr int kExitBadInput = 2;
+
+}  // namespace dlm
+
+#endif  // DLM_COMPARISONS_DRIVERS_COMMANDS_H_

@@ -1,0 +1,31 @@
+// The dlm program: one entry point for everything a user runs (`dlm run`, `dlm paper`, …).
+#include <iostream>
+
+#include "dlm/error.h"
+#include "drivers/commands.h"
+
+int main(int argc, char** argv) {
+  CLI::App app{"dlm: constrained dynamics with discrete Lagrange multipliers on SUNDIALS "
+               "explicit integrators"};
+  app.set_version_flag("--version", std::string("dlm ") + DLM_VERSION);
+  app.require_subcommand(1);
+  const dlm::CommandFn run = dlm::AddRunCommand(app);
+  const dlm::CommandFn paper = dlm::AddPaperCommand(app);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int status = app.exit(e);
+    return status == 0 ? dlm::kExitOk : dlm::kExitBadInput;
+  }
+  try {
+    if (app.got_subcommand("run")) return run();
+    if (app.got_subcommand("paper")) return paper();
+  } catch (const dlm::Error& e) {
+    std::cerr << "dlm: error: " << e.what() << "\n";
+    return e.code() == dlm::ReturnCode::kIllInput ? dlm::kExitBadInput : dlm::kExitRunFailed;
+  } catch (const std::exception& e) {
+    std::cerr << "dlm: error: " << e.what() << "\n";
+    return dlm::kExitRunFailed;
+  }
+  return dlm::kExitBadInput;
+}

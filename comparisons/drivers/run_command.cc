@@ -1,0 +1,153 @@
+// dlm run: one simulation of a benchmark problem, written as CSV or summarised on stdout.
+#include <cmath>
+#include <iostream>
+#include <memory>
+#include <sstream>
+
+#include "dlm/butcher_tables.h"
+#include "dlm/error.h"
+#include "drivers/commands.h"
+#include "drivers/simulation.h"
+#include "problems/problem_registry.h"
+
+namespace dlm {
+namespace {
+
+struct RunFlags {
+  std::string problem = "pendulum";
+  std::vector<std::string> params;
+  std::vector<double> x0, y0;
+  std::string formulation = "discrete";
+  std::string x_weight = "inverse-mass";
+  std::string method = "merson";
+  double step = 0.0;
+  double t_end = 0.0;
+  double output_every = 0.0;
+  std::string csv;
+  bool list_problems = false;
+};
+
+// "NAME=VALUE" → (NAME, VALUE); throws Error(kIllInput) naming the flag otherwise.
+std::pair<std::string, double> ParseParam(const std::string& text) {
+  const size_t eq = text.find('=');
+  std::string value_text = eq == std::string::npos ? "" : text.substr(eq + 1);
+  char* end = nullptr;
+  const double value = std::strtod(value_text.c_str(), &end);
+  if (eq == std::string::npos || eq == 0 || value_text.empty() || *end != '\0' ||
+      !std::isfinite(value)) {
+    throw Error(ReturnCode::kIllInput, "--param '" + text +
+                                           "': expected NAME=VALUE with a finite number, e.g. "
+                                           "--param g=9.81");
+  }
+  return {text.substr(0, eq), value};
+}
+
+void ListProblems() {
+  for (const ProblemSpec& p : Problems()) {
+    std::cout << p.name << "\n  " << p.description << "\n  parameters:";
+    for (const ParameterSpec& s : p.parameters) {
+      std::cout << "\n    " << s.name << " = " << s.default_value << "  (" << s.meaning << ")";
+    }
+    std::cout << "\n\n";
+  }
+}
+
+void PrintSummary(const SimulationRequest& request, const RunSummary& summary,
+                  const Vector& x, const Vector& y) {
+  std::cout.precision(10);
+  std::cout << request.problem << ", " << ToString(request.rhs.formulation) << " multiplier, "
+            << request.stepping.method << ", h = " << request.stepping.h << ", t = 0 .. "
+            << summary.t_final << "\n"
+            << "  steps " << summary.steps << ", RHS evaluations " << summary.rhs_evals
+            << ", factorizations " << summary.factorizations << "\n"
+            << "  final x = (" << x.transpose() << "), y = (" << y.transpose() << ")\n"
+            << "  max |P| = " << summary.max_abs_P << ", max |V| = " << summary.max_abs_V
+            << " (over all steps)\n";
+}
+
+int Run(const RunFlags& flags) {
+  if (flags.list_problems) {
+    ListProblems();
+    return kExitOk;
+  }
+  SimulationRequest request;
+  request.problem = flags.problem;
+  FindProblem(request.problem);  // an unknown name fails here, listing the valid ones
+  for (const std::string& p : flags.params) request.parameters.insert(ParseParam(p));
+  if (!flags.x0.empty()) request.x0 = Eigen::Map<const Vector>(flags.x0.data(), flags.x0.size());
+  if (!flags.y0.empty()) request.y0 = Eigen::Map<const Vector>(flags.y0.data(), flags.y0.size());
+  FromString(flags.formulation, &request.rhs.formulation);
+  FromString(flags.x_weight, &request.rhs.x_weight);
+  request.stepping.method = flags.method;
+  if (!(flags.step > 0.0)) {
+    throw Error(ReturnCode::kIllInput, "--step H is required: a positive fixed step size");
+  }
+  if (!(flags.t_end > 0.0)) {
+    throw Error(ReturnCode::kIllInput, "--t-end T is required: a positive end time");
+  }
+  request.stepping.h = flags.step;
+  request.t_end = flags.t_end;
+  if (flags.output_every < 0.0) {
+    throw Error(ReturnCode::kIllInput, "--output-every must be positive");
+  }
+  request.output_every = flags.output_every;
+
+  RunSummary summary;
+  if (!flags.csv.empty()) {
+    summary = SimulateToCsv(request, flags.csv);
+  } else {
+    Vector x, y;
+    summary = Simulate(request, [&](const OutputRecord& r) {
+      x = r.x;
+      y = r.y;
+    });
+    if (summary.ok()) PrintSummary(request, summary, x, y);
+  }
+  if (!summary.ok()) {
+    std::cerr << "dlm run: the run failed (" << ToString(summary.status)
+              << "): " << summary.message << "\n";
+    return kExitRunFailed;
+  }
+  return kExitOk;
+}
+
+}  // namespace
+
+CommandFn AddRunCommand(CLI::App& app) {
+  auto flags = std::make_shared<RunFlags>();
+  CLI::App* cmd = app.add_subcommand(
+      "run", "Integrate one problem with fixed steps and write its trajectory as CSV");
+  std::vector<std::string> problem_names;
+  for (const ProblemSpec& p : Problems()) problem_names.push_back(p.name);
+  cmd->add_option("--problem", flags->problem, "Problem to integrate (see --list-problems)")
+      ->check(CLI::IsMember(problem_names))
+      ->capture_default_str();
+  cmd->add_option("--param", flags->params, "Problem parameter NAME=VALUE (repeatable)");
+  cmd->add_option("--x0", flags->x0, "Start positions v,v,... (default: the problem's)")
+      ->delimiter(',');
+  cmd->add_option("--y0", flags->y0, "Start velocities v,v,... (default: the problem's)")
+      ->delimiter(',');
+  cmd->add_option("--formulation", flags->formulation,
+                  "Multiplier: discrete (the method) or classical (formulation A)")
+      ->check(CLI::IsMember(FormulationNames()))
+      ->capture_default_str();
+  cmd->add_option("--x-weight", flags->x_weight, "Weighting X of the position multiplier mu")
+      ->check(CLI::IsMember(WeightingNames()))
+      ->capture_default_str();
+  cmd->add_option("--method", flags->method,
+                  "Explicit Runge-Kutta method: euler, heun, rk4, merson or an ARKODE ERK "
+                  "table name such as ARKODE_DORMAND_PRINCE_7_4_5")
+      ->check(CLI::IsMember(MethodNames()))
+      ->capture_default_str();
+  cmd->add_option("--step", flags->step, "Fixed step size H (> 0)");
+  cmd->add_option("--t-end", flags->t_end, "End time T, a whole multiple of --step");
+  cmd->add_option("--output-every", flags->output_every,
+                  "Output interval DT, a whole multiple of --step (default: every step)");
+  cmd->add_option("--csv", flags->csv,
+                  "Write the trajectory CSV to FILE ('-' for stdout) instead of a summary");
+  cmd->add_flag("--list-problems", flags->list_problems,
+                "List the problems with their parameters and exit");
+  return [flags] { return Run(*flags); };
+}
+
+}  // namespace dlm

@@ -1,0 +1,65 @@
+// The planar pendulum.
+#include "problems/pendulum.h"
+
+#include <cmath>
+#include <sstream>
+
+#include "dlm/error.h"
+
+namespace dlm {
+
+Pendulum::Pendulum(double m, double l, double g) : m_(m), l_(l), g_(g) {
+  if (!(m > 0.0) || !(l > 0.0) || !std::isfinite(g)) {
+    std::ostringstream os;
+    os << "pendulum: expected m > 0, l > 0 and a finite g; got m = " << m << ", l = " << l
+       << ", g = " << g;
+    throw Error(ReturnCode::kIllInput, os.str());
+  }
+}
+
+void Pendulum::Mass(double, ConstVectorRef, MatrixRef M) const {
+  M.setIdentity();
+  M *= m_;
+}
+
+void Pendulum::Forces(double, ConstVectorRef, ConstVectorRef, VectorRef f) const {
+  f << 0.0, -m_ * g_;
+}
+
+void Pendulum::Constraint(double, ConstVectorRef x, VectorRef P) const {
+  P[0] = x.squaredNorm() - l_ * l_;
+}
+
+void Pendulum::ConstraintJacobian(double, ConstVectorRef x, MatrixRef C) const {
+  C(0, 0) = 2.0 * x[0];
+  C(0, 1) = 2.0 * x[1];
+}
+
+void Pendulum::AccelerationTerm(double, ConstVectorRef, ConstVectorRef y, VectorRef a) const {
+  a[0] = 2.0 * y.squaredNorm();
+}
+
+ProblemSpec PendulumProblem() {
+  ProblemSpec spec;
+  spec.name = "pendulum";
+  spec.description =
+      "Planar pendulum (ten Dam 1991; problems.md §1): point mass m on a massless rod of length "
+      "l pinned at the origin, gravity g in -x2. x = (x1, x2), y = (y1, y2), one constraint "
+      "P = x1^2 + x2^2 - l^2. Start x = (l, 0), y = (0, 0) unless --x0/--y0 say otherwise. "
+      "Reference: the exact libration theta(t) = 2 asin(k sn(w0 t + u0 | k^2)) (Boost.Math).";
+  spec.parameters = {{"m", 1.0, "mass [kg]"},
+                     {"l", 1.0, "rod length [m]"},
+                     {"g", 9.8, "gravity [m/s^2], acting along -x2"}};
+  spec.make = [](const ParameterValues& v) {
+    ProblemInstance p;
+    const double l = v.at("l");
+    p.system = std::make_unique<Pendulum>(v.at("m"), l, v.at("g"));
+    p.x0 = Vector::Zero(2);
+    p.x0[0] = l;
+    p.y0 = Vector::Zero(2);
+    return p;
+  };
+  return spec;
+}
+
+}  // namespace dlm

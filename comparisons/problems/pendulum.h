@@ -1,0 +1,45 @@
+// The planar pendulum of the paper (method.md §5, problems.md §1): a point mass m on a massless
+// rod of length l pinned at the origin, gravity g in −x₂.
+//
+//   x = (x₁, x₂), y = (y₁, y₂);  M = m I;  B = (0, −m g);  P = x₁² + x₂² − l²
+//   C = (2x₁, 2x₂);  d = 0;  Ċ y = 2 (y₁² + y₂²)
+//
+// Defaults m = 1, l = 1, g = 9.8, x = (1, 0), y = (0, 0). Reference: PendulumExact
+// (pendulum_exact.h), the closed-form libration in Jacobi elliptic functions.
+#ifndef DLM_COMPARISONS_PROBLEMS_PENDULUM_H_
+#define DLM_COMPARISONS_PROBLEMS_PENDULUM_H_
+
+#include "dlm/mechanical_system.h"
+#include "problems/problem.h"
+
+namespace dlm {
+
+class Pendulum : public MechanicalSystem {
+ public:
+  // m > 0 (mass), l > 0 (rod length), g (gravity, along −x₂).
+  Pendulum(double m, double l, double g);
+
+  int nq() const override { return 2; }
+  int nc() const override { return 1; }
+  void Mass(double t, ConstVectorRef x, MatrixRef M) const override;
+  bool HasConstantMass() const override { return true; }
+  void Forces(double t, ConstVectorRef x, ConstVectorRef y, VectorRef f) const override;
+  void Constraint(double t, ConstVectorRef x, VectorRef P) const override;
+  void ConstraintJacobian(double t, ConstVectorRef x, MatrixRef C) const override;
+  void AccelerationTerm(double t, ConstVectorRef x, ConstVectorRef y,
+                        VectorRef a) const override;
+
+  double m() const { return m_; }
+  double l() const { return l_; }
+  double g() const { return g_; }
+
+ private:
+  double m_, l_, g_;
+};
+
+// The registry entry "pendulum".
+ProblemSpec PendulumProblem();
+
+}  // namespace dlm
+
+#endif  // DLM_COMPARISONS_PROBLEMS_PENDULUM_H_

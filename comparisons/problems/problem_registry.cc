@@ -1,0 +1,49 @@
+// The registry of benchmark problems.
+#include "problems/problem_registry.h"
+
+#include <cmath>
+#include <sstream>
+
+#include "dlm/error.h"
+#include "problems/inclined_line.h"
+#include "problems/pendulum.h"
+
+namespace dlm {
+
+const std::vector<ProblemSpec>& Problems() {
+  static const std::vector<ProblemSpec> problems = {PendulumProblem(), InclinedLineProblem()};
+  return problems;
+}
+
+const ProblemSpec& FindProblem(const std::string& name) {
+  for (const ProblemSpec& p : Problems()) {
+    if (p.name == name) return p;
+  }
+  std::ostringstream os;
+  os << "unknown problem '" << name << "'; valid problems:";
+  for (const ProblemSpec& p : Problems()) os << ' ' << p.name;
+  throw Error(ReturnCode::kIllInput, os.str());
+}
+
+ProblemInstance MakeProblem(const ProblemSpec& spec, const ParameterValues& overrides) {
+  ParameterValues values;
+  for (const ParameterSpec& p : spec.parameters) values[p.name] = p.default_value;
+  for (const auto& [name, value] : overrides) {
+    if (values.count(name) == 0) {
+      std::ostringstream os;
+      os << "problem '" << spec.name << "' has no parameter '" << name << "'; its parameters:";
+      for (const ParameterSpec& p : spec.parameters) os << ' ' << p.name;
+      throw Error(ReturnCode::kIllInput, os.str());
+    }
+    if (!std::isfinite(value)) {
+      std::ostringstream os;
+      os << "parameter '" << name << "' of problem '" << spec.name << "' is " << value
+         << "; it must be finite";
+      throw Error(ReturnCode::kIllInput, os.str());
+    }
+    values[name] = value;
+  }
+  return spec.make(values);
+}
+
+}  // namespace dlm

@@ -1,0 +1,45 @@
+// Dense Cholesky factorisation of the symmetric positive definite matrices of dlm (M, and
+// C Z Cᵀ of method.md §3), with storage sized once and a diagnosis of why a matrix was refused.
+#ifndef DLM_DENSE_CHOLESKY_H_
+#define DLM_DENSE_CHOLESKY_H_
+
+#include <string>
+
+#include <Eigen/Dense>
+
+#include "dlm/mechanical_system.h"
+
+namespace dlm {
+
+// A = L Lᵀ with Eigen's LLT, allocation-free after Resize. A matrix is refused when Eigen
+// finds a non-positive pivot or when a pivot is so small (L_ii² < kRelativePivot · max_j A_jj)
+// that the solve would amplify round-off beyond use: a singular matrix in floating point.
+class DenseCholesky {
+ public:
+  // Relative pivot threshold below which A counts as singular.
+  static constexpr double kRelativePivot = 1e-13;
+
+  explicit DenseCholesky(int n = 0) { Resize(n); }
+  void Resize(int n);
+  int size() const { return static_cast<int>(llt_.matrixLLT().rows()); }
+
+  // Factorises A (n×n, only the lower triangle is read). Returns false when A is refused;
+  // Diagnose() then explains why.
+  bool Factorize(const Eigen::Ref<const Matrix>& A);
+  // B ← A⁻¹ B for one or several right-hand sides.
+  template <typename Derived>
+  void SolveInPlace(Eigen::MatrixBase<Derived>& B) const {
+    llt_.solveInPlace(B);
+  }
+  // One sentence on why `A` (the matrix passed to the failed Factorize, named `name`) was
+  // refused: the numerical rank found against the size expected, and the smallest eigenvalue.
+  // Allocates; call it on the failure path only.
+  static std::string Diagnose(const Eigen::Ref<const Matrix>& A, const char* name);
+
+ private:
+  Eigen::LLT<Matrix> llt_;
+};
+
+}  // namespace dlm
+
+#endif  // DLM_DENSE_CHOLESKY_H_

@@ -1,0 +1,64 @@
+// The constrained mechanical system of method.md §1, as a model that dlm integrates:
+//
+//     ẋ = y,   M(x) ẏ = B(x,y,t) + F(t),   0 = P(x,t),   0 = C(x,t) y − d(x,t)
+//
+// with positions x ∈ Rⁿ (n = nq), velocities y ∈ Rⁿ, m = nc holonomic constraints, C = P_x
+// (m×n, full row rank) and d = −P_t. A model is constant during a run: it describes sizes,
+// mass, forces and constraints and keeps no per-run state (that lives in ConstrainedRhs).
+//
+// State layout (the SUNDIALS state vector, used everywhere in dlm):
+//
+//     index        0 … n−1      n … 2n−1
+//     component    x (positions) y (velocities)
+//
+// Multiplier signs (method.md §3): with Y = M⁻¹ the constraint force is Cᵀλ, and
+// ẋ = y + X Cᵀ μ. For the pendulum hanging at rest, λ = −m g/(2l).
+#ifndef DLM_MECHANICAL_SYSTEM_H_
+#define DLM_MECHANICAL_SYSTEM_H_
+
+#include <Eigen/Dense>
+
+namespace dlm {
+
+using Vector = Eigen::VectorXd;
+using Matrix = Eigen::MatrixXd;
+using VectorRef = Eigen::Ref<Vector>;
+using MatrixRef = Eigen::Ref<Matrix>;
+using ConstVectorRef = const Eigen::Ref<const Vector>&;
+
+// A holonomically constrained mechanical system with a dense constraint Jacobian. Every
+// evaluation writes into caller-owned, correctly sized storage and must not allocate.
+class MechanicalSystem {
+ public:
+  virtual ~MechanicalSystem() = default;
+
+  // n: number of positions (and of velocities).
+  virtual int nq() const = 0;
+  // m: number of holonomic constraints P.
+  virtual int nc() const = 0;
+
+  // M(x,t), symmetric positive definite, n×n.
+  virtual void Mass(double t, ConstVectorRef x, MatrixRef M) const = 0;
+  // True when M does not depend on (x,t): it is then factorised once per run.
+  virtual bool HasConstantMass() const { return false; }
+  // B(x,y,t) + F(t), the applied forces (everything but the constraint forces), n.
+  virtual void Forces(double t, ConstVectorRef x, ConstVectorRef y, VectorRef f) const = 0;
+  // P(x,t), m.
+  virtual void Constraint(double t, ConstVectorRef x, VectorRef P) const = 0;
+  // C = ∂P/∂x, m×n.
+  virtual void ConstraintJacobian(double t, ConstVectorRef x, MatrixRef C) const = 0;
+  // d = −∂P/∂t, m; zero for scleronomic constraints (the default).
+  virtual void ConstraintTimeTerm(double t, ConstVectorRef x, VectorRef d) const;
+  // Ċ y − ḋ along ẋ = y: the part of P̈ that does not contain ẏ, P̈ = C ẏ + (Ċ y − ḋ), m.
+  virtual void AccelerationTerm(double t, ConstVectorRef x, ConstVectorRef y,
+                                VectorRef a) const = 0;
+};
+
+// Throws Error(kIllInput) when x or y do not have nq() entries or hold NaN or Inf; `what` names
+// the vectors in the message ("start value", say).
+void CheckState(const MechanicalSystem& system, ConstVectorRef x, ConstVectorRef y,
+                const char* what);
+
+}  // namespace dlm
+
+#endif  // DLM_MECHANICAL_SYSTEM_H_
