@@ -1,1 +1,7 @@
+# Google Benchmark programs. Each prints, at the end of its run, ratios against a baseline
+# measured in the same run.
+find_package(benchmark REQUIRED)
 
+add_executable(step_cost_benchmark step_cost_benchmark.cc)
+target_link_libraries(step_cost_benchmark PRIVATE dlm_comparisons benchmark::benchmark)
+target_compile_options(step_cost_benchmark PRIVATE ${DLM_WARNINGS})

@@ -1,0 +1,185 @@
+// Tests of the `dlm` program as other programs use it: the exact CSV columns and time column of
+// `dlm run`, errors that name the flag and list the valid choices, non-zero exit statuses, no
+// result file after a failed run, and `dlm paper` writing its CSV and PNG files.
+#include <gtest/gtest.h>
+
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+namespace {
+
+struct Result {
+  int status;
+  std::string out;
+  std::string err;
+};
+
+std::string ReadFile(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+bool Exists(const std::string& path) { return access(path.c_str(), F_OK) == 0; }
+
+std::string TempDir() {
+  char name[] = "/tmp/dlm-cli-test-XXXXXX";
+  return mkdtemp(name);
+}
+
+// Runs `dlm ARGS` with stdout and stderr captured.
+Result Dlm(const std::string& args) {
+  static const std::string dir = TempDir();
+  const std::string out = dir + "/stdout", err = dir + "/stderr";
+  const std::string command =
+      std::string(DLM_EXECUTABLE) + " " + args + " >" + out + " 2>" + err + " </dev/null";
+  const int raw = std::system(command.c_str());
+  return {WIFEXITED(raw) ? WEXITSTATUS(raw) : -1, ReadFile(out), ReadFile(err)};
+}
+
+std::vector<std::string> Lines(const std::string& text) {
+  std::vector<std::string> lines;
+  std::istringstream in(text);
+  for (std::string line; std::getline(in, line);) lines.push_back(line);
+  return lines;
+}
+
+std::string Format17g(double v) {
+  char buffer[64];
+  std::snprintf(buffer, sizeof buffer, "%.17g", v);
+  return buffer;
+}
+
+TEST(DlmRun, CsvHasTheExactColumnsAndProductTimes) {
+  const std::string csv = TempDir() + "/run.csv";
+  const Result r = Dlm("run --problem pendulum --formulation discrete --method merson "
+                       "--step 0.01 --t-end 1 --csv " + csv);
+  ASSERT_EQ(r.status, 0) << r.err;
+  const std::vector<std::string> lines = Lines(ReadFile(csv));
+  ASSERT_EQ(lines.size(), 102u);  // header + t = 0, 0.01, …, 1
+  EXPECT_EQ(lines[0].rfind("t,x0,x1,y0,y1,P0,V0", 0), 0u) << lines[0];
+  for (size_t k = 0; k <= 100; ++k) {
+    const std::string t = lines[k + 1].substr(0, lines[k + 1].find(','));
+    EXPECT_EQ(t, Format17g(static_cast<double>(k) * 0.01)) << "row " << k;
+  }
+  EXPECT_EQ(lines.back().substr(0, 2), "1,");
+}
+
+TEST(DlmRun, OutputEveryGivesRowsAtMultiplesOfDt) {
+  const Result r = Dlm("run --step 0.01 --t-end 2 --output-every 0.1 --method rk4 --csv -");
+  ASSERT_EQ(r.status, 0) << r.err;
+  const std::vector<std::string> lines = Lines(r.out);
+  ASSERT_EQ(lines.size(), 22u);
+  for (size_t k = 0; k <= 20; ++k) {
+    EXPECT_EQ(lines[k + 1].substr(0, lines[k + 1].find(',')),
+              Format17g(static_cast<double>(k) * 0.1));
+  }
+}
+
+TEST(DlmRun, SummaryWithoutCsv) {
+  const Result r = Dlm("run --step 0.01 --t-end 1");
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_NE(r.out.find("max |P|"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("final x"), std::string::npos) << r.out;
+}
+
+// Each bad input: non-zero status, and a message that names the flag and what was expected.
+TEST(DlmRun, BadInputsAreExplained) {
+  const struct {
+    const char* args;
+    std::vector<const char*> expected;
+  } cases[] = {
+      {"--step 0.01 --t-end 1.005", {"--t-end", "whole multiple"}},
+      {"--step 0.01 --t-end 1 --output-every 0.015", {"--output-every", "whole multiple"}},
+      {"--step 0.01 --t-end 1 --method rk5", {"--method", "merson", "rk4"}},
+      {"--step 0.01 --t-end 1 --formulation exact", {"--formulation", "discrete", "classical"}},
+      {"--step 0.01 --t-end 1 --problem moon", {"--problem", "pendulum"}},
+      {"--step 0.01 --t-end 1 --x-weight heavy", {"--x-weight", "identity", "inverse-mass"}},
+      {"--step 0.01 --t-end 1 --param q=2", {"'q'", "m", "l", "g"}},
+      {"--step 0.01 --t-end 1 --param g=abc", {"--param", "NAME=VALUE"}},
+      {"--step abc --t-end 1", {"--step"}},
+      {"--t-end 1", {"--step"}},
+      {"--step 0.01", {"--t-end"}},
+      {"--step -0.01 --t-end 1", {"--step"}},
+      {"--step 0.01 --t-end 1 --x0 1,0,0", {"x has 3 components", "expects 2"}},
+      {"--step 0.01 --t-end 1 --x0 nan,0", {"x[0]", "finite"}},
+      {"--step 0.01 --t-end 1 --param l=-1", {"l > 0"}},
+  };
+  for (const auto& c : cases) {
+    const Result r = Dlm(std::string("run ") + c.args);
+    std::cout << "dlm run " << c.args << "  ->  status " << r.status << ": " << r.err;
+    EXPECT_NE(r.status, 0) << c.args;
+    for (const char* text : c.expected) {
+      EXPECT_NE(r.err.find(text), std::string::npos)
+          << "dlm run " << c.args << ": stderr lacks '" << text << "':\n" << r.err;
+    }
+  }
+}
+
+TEST(DlmRun, FailedRunLeavesNoResultFile) {
+  const std::string dir = TempDir();
+  const std::string csv = dir + "/zero-length.csv";
+  // A start at the pivot: C = 0, C M⁻¹ Cᵀ singular at t = 0.
+  const Result r = Dlm("run --step 0.01 --t-end 1 --x0 0,0 --csv " + csv);
+  std::cout << r.err;
+  EXPECT_EQ(r.status, 1);
+  EXPECT_NE(r.err.find("singular"), std::string::npos) << r.err;
+  EXPECT_FALSE(Exists(csv));
+  EXPECT_EQ(Lines(Dlm("run --step 0.01 --t-end 1 --x0 0,0 --csv -").out).size(), 0u);
+  const Result ls = {0, ReadFile(dir), ""};
+  EXPECT_TRUE(ls.out.empty());  // no temporary left behind either
+}
+
+TEST(DlmRun, ListProblemsDescribesEveryProblem) {
+  const Result r = Dlm("run --list-problems");
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_NE(r.out.find("pendulum"), std::string::npos);
+  EXPECT_NE(r.out.find("inclined-line"), std::string::npos);
+  EXPECT_NE(r.out.find("parameters"), std::string::npos);
+}
+
+TEST(Dlm, EverySubcommandHasHelp) {
+  for (const char* sub : {"", "run", "paper"}) {
+    const Result r = Dlm(std::string(sub) + " --help");
+    EXPECT_EQ(r.status, 0) << sub;
+    EXPECT_NE(r.out.find("--"), std::string::npos) << sub;
+  }
+  EXPECT_NE(Dlm("run --help").out.find("--formulation"), std::string::npos);
+  EXPECT_NE(Dlm("nonsense").status, 0);
+  EXPECT_EQ(Dlm("--version").status, 0);
+}
+
+TEST(DlmPaper, WritesEveryExperimentAndFigure) {
+  const std::string dir = TempDir() + "/paper";
+  const Result r = Dlm("paper --out " + dir);
+  ASSERT_EQ(r.status, 0) << r.out << r.err;
+  for (const char* tag : {"a", "b", "c", "e"}) {
+    for (const char* f : {"classical", "discrete"}) {
+      EXPECT_TRUE(Exists(dir + "/" + tag + "_" + f + ".csv")) << tag << "_" << f;
+    }
+  }
+  EXPECT_TRUE(Exists(dir + "/d_order.csv"));
+  EXPECT_TRUE(Exists(dir + "/d_order_table.csv"));
+  for (const char* png : {"a_violations", "b_trajectory", "c_trajectory", "d_order",
+                          "e_long_run"}) {
+    EXPECT_TRUE(Exists(dir + "/" + png + ".png")) << png;
+  }
+  EXPECT_NE(r.out.find("Order of the constraint violation"), std::string::npos);
+  // The paper's experiment (b): the discrete run ends on the unit circle.
+  const std::vector<std::string> b = Lines(ReadFile(dir + "/b_discrete.csv"));
+  ASSERT_GT(b.size(), 2u);
+  std::istringstream last(b.back());
+  std::vector<double> v;
+  for (std::string cell; std::getline(last, cell, ',');) v.push_back(std::stod(cell));
+  EXPECT_LT(std::abs(v[1] * v[1] + v[2] * v[2] - 1.0), 1e-6);
+}
+
+}  // namespace

@@ -1,0 +1,90 @@
+// Proves that the RHS hot path allocates nothing (style.md): malloc, calloc and realloc are
+// interposed for this test program and count while a flag is set; BeginStep and Evaluate are
+// then called many times for every formulation and weighting. A control shows the counter
+// works. Not built with sanitizers, which interpose malloc themselves.
+#include <gtest/gtest.h>
+
+#include <cstddef>
+#include <iostream>
+#include <vector>
+
+#include "dlm/constrained_rhs.h"
+#include "problems/pendulum.h"
+#include "support/test_models.h"
+
+extern "C" void* __libc_malloc(size_t size);
+extern "C" void* __libc_calloc(size_t count, size_t size);
+extern "C" void* __libc_realloc(void* p, size_t size);
+
+namespace {
+bool g_counting = false;
+long g_allocations = 0;
+}  // namespace
+
+extern "C" void* malloc(size_t size) {
+  if (g_counting) ++g_allocations;
+  return __libc_malloc(size);
+}
+extern "C" void* calloc(size_t count, size_t size) {
+  if (g_counting) ++g_allocations;
+  return __libc_calloc(count, size);
+}
+extern "C" void* realloc(void* p, size_t size) {
+  if (g_counting) ++g_allocations;
+  return __libc_realloc(p, size);
+}
+
+namespace dlm {
+namespace {
+
+template <typename Body>
+long CountAllocations(Body&& body) {
+  g_allocations = 0;
+  g_counting = true;
+  body();
+  g_counting = false;
+  return g_allocations;
+}
+
+TEST(NoAllocation, CounterSeesAllocations) {
+  const long n = CountAllocations([] {
+    std::vector<double> v(100);
+    volatile double sink = v[7];
+    (void)sink;
+  });
+  EXPECT_GT(n, 0);
+}
+
+TEST(NoAllocation, RhsEvaluationAllocatesNothing) {
+  Pendulum constant_mass(1.0, 1.0, 9.8);
+  testing::PendulumWithVariableMass variable_mass(1.0, 1.0, 9.8);
+  for (const MechanicalSystem* system :
+       {static_cast<const MechanicalSystem*>(&constant_mass),
+        static_cast<const MechanicalSystem*>(&variable_mass)}) {
+    for (Formulation f : {Formulation::kDiscrete, Formulation::kClassical}) {
+      for (Weighting w : {Weighting::kInverseMass, Weighting::kIdentity}) {
+        ConstrainedRhsOptions options;
+        options.formulation = f;
+        options.x_weight = w;
+        ConstrainedRhs rhs(*system, options);
+        Vector s(4), s_dot(4), P(1), V(1);
+        s << 0.6, -0.8, 0.8, 0.6;
+        const long n = CountAllocations([&] {
+          for (int i = 0; i < 1000; ++i) {
+            rhs.BeginStep(0.01 * i, s.data(), 0.01);
+            rhs.Evaluate(0.01 * i, s.data(), s_dot.data());
+            rhs.EvaluateForOutput(0.01 * i, s.data());
+            rhs.Violations(0.01 * i, s.data(), P, V);
+          }
+        });
+        std::cout << ToString(f) << ", X = " << ToString(w)
+                  << (system->HasConstantMass() ? ", constant M" : ", variable M") << ": " << n
+                  << " allocations in 1000 steps\n";
+        EXPECT_EQ(n, 0);
+      }
+    }
+  }
+}
+
+}  // namespace
+}  // namespace dlm
