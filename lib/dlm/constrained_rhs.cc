@@ -138,9 +138,12 @@ void ConstrainedRhs::Compute(double t, const double* state, double* state_dot, b
       rhs_mu.noalias() = C_ * y;
       rhs_mu += inv_h * start_.P - d_;
       if (options_.x_weight == Weighting::kInverseMass) {
-        chol_S_.SolveInPlace(rhs_);  // one two-column solve serves μ and λ
+        // One factorisation serves μ and λ. Two vector solves: for the small dense m of this
+        // back end they are cheaper than one two-column (blocked) triangular solve.
         mu_ = -rhs_mu;
         lambda_ = -rhs_lambda;
+        chol_S_.SolveInPlace(mu_);
+        chol_S_.SolveInPlace(lambda_);
         x_dot.noalias() += W_ * mu_;
       } else {
         S_x_.noalias() = C_ * C_.transpose();

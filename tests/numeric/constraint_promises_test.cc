@@ -28,44 +28,18 @@ void MaxIn(const std::vector<Sample>& s, double t0, double t1, double* P, double
   *P = 0; *V = 0;
   for (auto& x : s) if (x.t >= t0 - 1e-12 && x.t <= t1 + 1e-12) { *P = std::max(*P, x.P); *V = std::max(*V, x.V); }
 }
-TEST(Explore, Order) {
-  for (std::string m : {"euler", "heun", "rk4", "merson"}) {
-    double pp = 0, pv = 0;
-    for (int k = 3; k <= 14; ++k) {
-      double h = std::ldexp(1.0, -k);
-      auto s = RunSim(m, h, 2.0, V2(1, 0), V2(0, 0), Formulation::kDiscrete);
-      double P, V; MaxIn(s, 0, 2, &P, &V);
-      std::cout << m << " h=2^-" << k << " P=" << P << " V=" << V << " qP=" << pp / P << " qV=" << pv / V << "\n";
-      pp = P; pv = V;
-    }
-  }
-}
-TEST(Explore, Long) {
-  for (std::string m : {"euler", "heun", "rk4", "merson"}) {
-    for (double h : {1e-2, 1e-3, 1e-4}) {
-      for (double T : {24.0, 240.0}) {
-        if (h < 1e-3 && T > 24) continue;
-        for (auto f : {Formulation::kDiscrete, Formulation::kClassical}) {
-          auto s = RunSim(m, h, T, V2(1, 0), V2(0, 0), f);
-          double P0, V0, P1, V1; MaxIn(s, 0, T / 10, &P0, &V0); MaxIn(s, 0.9 * T, T, &P1, &V1);
-          std::cout << m << " h=" << h << " T=" << T << " " << ToString(f) << " early P " << P0 << " V " << V0 << " late P " << P1 << " V " << V1 << " lastx " << "\n";
-        }
-      }
-    }
-  }
-}
-TEST(Explore, Incons) {
-  for (std::string m : {"euler", "heun", "rk4", "merson"}) {
-    for (int c = 0; c < 2; ++c) {
-      Vector x0 = c == 0 ? V2(2, 0) : V2(1, 0.01), y0 = c == 0 ? V2(0, 0) : V2(1, 0.1);
-      for (auto f : {Formulation::kDiscrete, Formulation::kClassical}) {
-        auto s = RunSim(m, 0.01, 1.0, x0, y0, f);
-        std::cout << m << " case " << c << " " << ToString(f) << ":";
-        for (int i = 0; i < 8; ++i) std::cout << " (" << s[i].P << "," << s[i].V << ")";
-        double P, V; MaxIn(s, 0.5, 1, &P, &V);
-        std::cout << " late " << P << " " << V << "\n";
-      }
-    }
+
+TEST(Explore, Energy) {
+  struct C { const char* m; double h, T; };
+  for (C c : {C{"euler", 1e-3, 24}, C{"euler", 2.5e-4, 24}, C{"euler", 2.5e-4, 48}, C{"euler", 1e-4, 24}, C{"heun", 1e-2, 240}, C{"heun", 2e-2, 240}, C{"rk4", 1e-2, 240}, C{"merson", 1e-2, 240}}) {
+    SimulationRequest r; r.stepping.method = c.m; r.stepping.h = c.h; r.t_end = c.T;
+    double emax = 0, P0 = 0, P1 = 0, V0 = 0, V1 = 0;
+    Simulate(r, [&](const OutputRecord& o) {
+      emax = std::max(emax, std::abs(0.5 * o.y.squaredNorm() + 9.8 * o.x[1]));
+      if (o.t <= c.T / 10) { P0 = std::max(P0, std::abs(o.P[0])); V0 = std::max(V0, std::abs(o.V[0])); }
+      if (o.t >= 0.9 * c.T) { P1 = std::max(P1, std::abs(o.P[0])); V1 = std::max(V1, std::abs(o.V[0])); }
+    });
+    std::cout << c.m << " h=" << c.h << " T=" << c.T << " max|dE|=" << emax << " rP=" << P1 / P0 << " rV=" << V1 / V0 << "\n";
   }
 }
 }  // namespace
