@@ -1,0 +1,42 @@
+#!/usr/bin/env bash
+# The quick start of dlm on Debian 12, as root: installs the Debian packages that are missing,
+# builds (Release) and then
+#   scripts/quickstart.sh paper   runs the paper's experiments into results/paper (CSV, PNG);
+#   scripts/quickstart.sh test    runs the whole test suite.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+mode="${1:-}"
+case "$mode" in
+  paper|test) ;;
+  *) echo "usage: $0 paper|test" >&2; exit 2 ;;
+esac
+
+packages=(build-essential cmake pkg-config
+          libsundials-dev libeigen3-dev libsuitesparse-dev liblapack-dev
+          libboost-math-dev libcli11-dev libgtest-dev libgmock-dev libbenchmark-dev
+          python3-matplotlib python3-numpy)
+missing=()
+for p in "${packages[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if [ ${#missing[@]} -gt 0 ]; then
+  echo "== installing: ${missing[*]}"
+  export DEBIAN_FRONTEND=noninteractive
+  apt-get update -qq
+  apt-get install -y -qq --no-install-recommends "${missing[@]}"
+fi
+
+jobs=$(nproc)
+echo "== building (Release) in build/"
+cmake -S . -B build -DCMAKE_BUILD_TYPE=Release
+cmake --build build -j"$jobs"
+
+if [ "$mode" = paper ]; then
+  echo "== dlm paper --out results/paper"
+  build/dlm paper --out results/paper
+  echo "== done: CSV and PNG files in results/paper/"
+else
+  echo "== ctest"
+  ctest --test-dir build --output-on-failure -j"$jobs"
+fi
