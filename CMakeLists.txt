@@ -33,8 +33,13 @@ add_library(dlm_core
   lib/dlm/error.cc
   lib/dlm/formulation.cc
   lib/dlm/mechanical_system.cc
+  lib/dlm/multiplier_options.cc
   lib/dlm/dense_cholesky.cc
-  lib/dlm/constrained_rhs.cc
+  lib/dlm/dense_lu.cc
+  lib/dlm/stepped_rhs.cc
+  lib/dlm/mechanical_rhs.cc
+  lib/dlm/first_order_system.cc
+  lib/dlm/first_order_rhs.cc
 )
 target_include_directories(dlm_core PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/lib> $<INSTALL_INTERFACE:include>)
@@ -60,6 +65,7 @@ add_library(dlm::dlm ALIAS dlm)
 
 # Benchmark problems, references and the drivers behind the dlm program.
 add_library(dlm_comparisons
+  comparisons/problems/problem.cc
   comparisons/problems/pendulum.cc
   comparisons/problems/pendulum_exact.cc
   comparisons/problems/inclined_line.cc

@@ -5,7 +5,7 @@
 //   Run/<method>/<formulation>       a whole fixed-step run of kRunSteps steps through
 //                                    ErkFixedStepDriver (ARKODE ERKStep; setup included,
 //                                    amortised over the steps), for merson and rk4;
-//   Evaluate/<formulation>           one ConstrainedRhs::Evaluate alone (BeginStep once,
+//   Evaluate/<formulation>           one MechanicalRhs::Evaluate alone (BeginStep once,
 //                                    outside the loop); the evaluation does not depend on the
 //                                    method,
 //
@@ -30,7 +30,7 @@
 #include <utility>
 #include <vector>
 
-#include "dlm/constrained_rhs.h"
+#include "dlm/mechanical_rhs.h"
 #include "dlm/erk_fixed_step_driver.h"
 #include "dlm/error.h"
 #include "dlm/formulation.h"
@@ -54,8 +54,8 @@ dlm::Vector StartState() {
   return state;
 }
 
-dlm::ConstrainedRhsOptions RhsOptions(dlm::Formulation formulation) {
-  dlm::ConstrainedRhsOptions options;
+dlm::MultiplierOptions RhsOptions(dlm::Formulation formulation) {
+  dlm::MultiplierOptions options;
   options.formulation = formulation;
   return options;
 }
@@ -69,7 +69,7 @@ std::map<std::string, double>& ItemsPerIteration() {
 
 void BM_Run(benchmark::State& state, std::string method, dlm::Formulation formulation) {
   const dlm::Pendulum pendulum(kMass, kLength, kGravity);
-  dlm::ConstrainedRhs rhs(pendulum, RhsOptions(formulation));
+  dlm::MechanicalRhs rhs(pendulum, RhsOptions(formulation));
   dlm::FixedStepOptions stepping;
   stepping.method = method;
   stepping.h = kStep;
@@ -97,7 +97,7 @@ void BM_Run(benchmark::State& state, std::string method, dlm::Formulation formul
 
 void BM_Evaluate(benchmark::State& state, dlm::Formulation formulation) {
   const dlm::Pendulum pendulum(kMass, kLength, kGravity);
-  dlm::ConstrainedRhs rhs(pendulum, RhsOptions(formulation));
+  dlm::MechanicalRhs rhs(pendulum, RhsOptions(formulation));
   const dlm::Vector start = StartState();
   dlm::Vector state_dot(rhs.state_size());
   rhs.BeginStep(0.0, start.data(), kStep);

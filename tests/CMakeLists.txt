@@ -12,7 +12,7 @@ function(dlm_add_test name)
 endfunction()
 
 dlm_add_test(pendulum_exact_test pendulum_exact_test.cc)
-dlm_add_test(constrained_rhs_test constrained_rhs_test.cc)
+dlm_add_test(mechanical_rhs_test mechanical_rhs_test.cc)
 dlm_add_test(step_hook_test step_hook_test.cc)
 dlm_add_test(butcher_tables_test butcher_tables_test.cc)
 dlm_add_test(constraint_promises_test numeric/constraint_promises_test.cc)

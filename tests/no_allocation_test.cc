@@ -8,7 +8,7 @@
 #include <iostream>
 #include <vector>
 
-#include "dlm/constrained_rhs.h"
+#include "dlm/mechanical_rhs.h"
 #include "problems/pendulum.h"
 #include "support/test_models.h"
 
@@ -63,10 +63,10 @@ TEST(NoAllocation, RhsEvaluationAllocatesNothing) {
         static_cast<const MechanicalSystem*>(&variable_mass)}) {
     for (Formulation f : {Formulation::kDiscrete, Formulation::kClassical}) {
       for (Weighting w : {Weighting::kInverseMass, Weighting::kIdentity}) {
-        ConstrainedRhsOptions options;
+        MultiplierOptions options;
         options.formulation = f;
         options.x_weight = w;
-        ConstrainedRhs rhs(*system, options);
+        MechanicalRhs rhs(*system, options);
         Vector s(4), s_dot(4), P(1), V(1);
         s << 0.6, -0.8, 0.8, 0.6;
         const long n = CountAllocations([&] {

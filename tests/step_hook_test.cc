@@ -16,6 +16,7 @@
 
 #include "dlm/butcher_tables.h"
 #include "dlm/erk_fixed_step_driver.h"
+#include "dlm/mechanical_rhs.h"
 #include "problems/pendulum.h"
 #include "support/test_models.h"
 
@@ -31,7 +32,7 @@ struct StageCall {
 
 class RecordingObserver : public StageObserver {
  public:
-  void OnStage(double t, const double* state, const StepStart& start) override {
+  void OnStage(double t, const double* state, const double*, const StepStart& start) override {
     calls.push_back({t, std::vector<double>(state, state + 4), start.t, start.h});
   }
   std::vector<StageCall> calls;
@@ -47,7 +48,7 @@ TEST_P(StageTimesTest, StageZeroOncePerStepAtStepStartAndStagesSeeStartAndH) {
   const long steps = 40;
 
   Pendulum pendulum(1.0, 1.0, 9.8);
-  ConstrainedRhs rhs(pendulum, ConstrainedRhsOptions());
+  MechanicalRhs rhs(pendulum, MultiplierOptions());
   FixedStepOptions options;
   options.method = method;
   options.h = h;
@@ -107,7 +108,7 @@ INSTANTIATE_TEST_SUITE_P(Methods, StageTimesTest,
 // The error of the harmonic oscillator (ω = 2, x0 = 1 at rest) at t = 5 for step h.
 double OscillatorError(const std::string& method, double h) {
   testing::HarmonicOscillator oscillator(2.0);
-  ConstrainedRhs rhs(oscillator, ConstrainedRhsOptions());
+  MechanicalRhs rhs(oscillator, MultiplierOptions());
   FixedStepOptions options;
   options.method = method;
   options.h = h;

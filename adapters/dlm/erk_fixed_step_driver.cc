@@ -28,7 +28,7 @@ bool FixedStepOptions::IsValid(std::string* why) const {
   return true;
 }
 
-ErkFixedStepDriver::ErkFixedStepDriver(ConstrainedRhs* rhs, const FixedStepOptions& options)
+ErkFixedStepDriver::ErkFixedStepDriver(SteppedRhs* rhs, const FixedStepOptions& options)
     : rhs_(rhs), options_(options), hook_(rhs) {
   std::string why;
   if (!options_.IsValid(&why)) throw Error(ReturnCode::kIllInput, why);

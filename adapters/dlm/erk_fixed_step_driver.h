@@ -7,9 +7,9 @@
 #include <functional>
 #include <string>
 
-#include "dlm/constrained_rhs.h"
 #include "dlm/run_summary.h"
 #include "dlm/step_hook.h"
+#include "dlm/stepped_rhs.h"
 
 namespace dlm {
 
@@ -29,7 +29,7 @@ using OutputFn = std::function<void(long step, double t, const double* state)>;
 class ErkFixedStepDriver {
  public:
   // `rhs` must outlive the driver. Throws Error(kIllInput) for invalid options.
-  ErkFixedStepDriver(ConstrainedRhs* rhs, const FixedStepOptions& options);
+  ErkFixedStepDriver(SteppedRhs* rhs, const FixedStepOptions& options);
 
   // Takes `num_steps` steps of size h from (t0, state0), calling `output` at the start and after
   // every `output_every`-th step (and after the last). Failures are reported in the summary,
@@ -41,7 +41,7 @@ class ErkFixedStepDriver {
   void set_observer(StageObserver* observer) { hook_.set_observer(observer); }
 
  private:
-  ConstrainedRhs* rhs_;
+  SteppedRhs* rhs_;
   FixedStepOptions options_;
   StepHook hook_;
 };

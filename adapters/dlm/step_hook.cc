@@ -20,8 +20,11 @@ int StepHook::Rhs(double t, N_Vector y, N_Vector ydot, void* user_data) {
   auto* hook = static_cast<StepHook*>(user_data);
   const int flag = GuardCallback(&hook->error_, [&] {
     const double* state = N_VGetArrayPointer(y);
-    hook->rhs_->Evaluate(t, state, N_VGetArrayPointer(ydot));
-    if (hook->observer_ != nullptr) hook->observer_->OnStage(t, state, hook->rhs_->step_start());
+    double* state_dot = N_VGetArrayPointer(ydot);
+    hook->rhs_->Evaluate(t, state, state_dot);
+    if (hook->observer_ != nullptr) {
+      hook->observer_->OnStage(t, state, state_dot, hook->rhs_->step_start());
+    }
   });
   return (flag > 0 && !hook->allow_retry_) ? -1 : flag;
 }

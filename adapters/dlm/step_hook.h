@@ -16,7 +16,7 @@
 #include <sundials/sundials_nvector.h>
 
 #include "dlm/callback_guard.h"
-#include "dlm/constrained_rhs.h"
+#include "dlm/stepped_rhs.h"
 
 namespace dlm {
 
@@ -25,13 +25,15 @@ namespace dlm {
 class StageObserver {
  public:
   virtual ~StageObserver() = default;
-  virtual void OnStage(double t, const double* state, const StepStart& start) = 0;
+  // One evaluation f(t, state) = state_dot, made for the step that `start` describes.
+  virtual void OnStage(double t, const double* state, const double* state_dot,
+                       const StepStart& start) = 0;
 };
 
 class StepHook {
  public:
   // `rhs` must outlive the hook. The hook is the ERKStep user data.
-  explicit StepHook(ConstrainedRhs* rhs) : rhs_(rhs) {}
+  explicit StepHook(SteppedRhs* rhs) : rhs_(rhs) {}
 
   // Records the first step start (t0, state0) with step size h; call before the first step.
   void Start(double t0, const double* state0, double h);
@@ -43,7 +45,7 @@ class StepHook {
   // ARKPostProcessFn: records (t_{n+1}, y_{n+1}) as the next step start. user_data is the hook.
   static int PostprocessStep(double t, N_Vector y, void* user_data);
 
-  ConstrainedRhs& rhs() { return *rhs_; }
+  SteppedRhs& rhs() { return *rhs_; }
   const CallbackError& error() const { return error_; }
   void set_observer(StageObserver* observer) { observer_ = observer; }
   // Whether a recoverable failure may be returned as such (> 0) so that the integrator retries
@@ -52,7 +54,7 @@ class StepHook {
   void set_allow_retry(bool allow) { allow_retry_ = allow; }
 
  private:
-  ConstrainedRhs* rhs_;
+  SteppedRhs* rhs_;
   double h_ = 0.0;
   CallbackError error_;
   StageObserver* observer_ = nullptr;

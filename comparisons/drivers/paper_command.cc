@@ -32,7 +32,7 @@ Vector Vec2(double a, double b) {
 SimulationRequest PendulumRun(Formulation formulation, double h, double t_end) {
   SimulationRequest r;
   r.problem = "pendulum";
-  r.rhs.formulation = formulation;
+  r.multipliers.formulation = formulation;
   r.stepping.method = "merson";
   r.stepping.h = h;
   r.t_end = t_end;

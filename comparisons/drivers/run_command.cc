@@ -55,7 +55,7 @@ void ListProblems() {
 void PrintSummary(const SimulationRequest& request, const RunSummary& summary,
                   const Vector& x, const Vector& y) {
   std::cout.precision(10);
-  std::cout << request.problem << ", " << ToString(request.rhs.formulation) << " multiplier, "
+  std::cout << request.problem << ", " << ToString(request.multipliers.formulation) << " multiplier, "
             << request.stepping.method << ", h = " << request.stepping.h << ", t = 0 .. "
             << summary.t_final << "\n"
             << "  steps " << summary.steps << ", RHS evaluations " << summary.rhs_evals
@@ -76,8 +76,8 @@ int Run(const RunFlags& flags) {
   for (const std::string& p : flags.params) request.parameters.insert(ParseParam(p));
   if (!flags.x0.empty()) request.x0 = Eigen::Map<const Vector>(flags.x0.data(), flags.x0.size());
   if (!flags.y0.empty()) request.y0 = Eigen::Map<const Vector>(flags.y0.data(), flags.y0.size());
-  FromString(flags.formulation, &request.rhs.formulation);
-  FromString(flags.x_weight, &request.rhs.x_weight);
+  FromString(flags.formulation, &request.multipliers.formulation);
+  FromString(flags.x_weight, &request.multipliers.x_weight);
   request.stepping.method = flags.method;
   if (!(flags.step > 0.0)) {
     throw Error(ReturnCode::kIllInput, "--step H is required: a positive fixed step size");

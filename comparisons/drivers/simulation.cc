@@ -23,28 +23,43 @@ long WholeMultiple(double value, double h, const char* flag) {
   return static_cast<long>(rounded);
 }
 
-std::vector<std::string> TrajectoryColumns(int nq, int nc) {
+namespace {
+
+struct Sizes {
+  int nx, ny, nP, nV, nlambda, nmu;
+};
+
+Sizes SizesOf(const ProblemInstance& problem) {
+  if (problem.is_mechanical()) {
+    const MechanicalSystem& s = *problem.mechanical;
+    return {s.nq(), s.nq(), s.nc(), s.nc() + s.nv(), s.nc() + s.nv(), s.nc()};
+  }
+  const FirstOrderSystem& s = *problem.first_order;
+  return {s.nx(), 0, s.nc(), 0, s.nc(), 0};
+}
+
+}  // namespace
+
+std::vector<std::string> TrajectoryColumns(const ProblemInstance& problem) {
+  const Sizes n = SizesOf(problem);
   std::vector<std::string> columns = {"t"};
   auto add = [&](const char* prefix, int count) {
     for (int i = 0; i < count; ++i) columns.push_back(prefix + std::to_string(i));
   };
-  add("x", nq);
-  add("y", nq);
-  add("P", nc);
-  add("V", nc);
-  add("lambda", nc);
-  add("mu", nc);
+  add("x", n.nx);
+  add("y", n.ny);
+  add("P", n.nP);
+  add("V", n.nV);
+  add("lambda", n.nlambda);
+  add("mu", n.nmu);
   return columns;
 }
 
 RunSummary Simulate(const SimulationRequest& request, const RecordFn& record) {
   const ProblemSpec& spec = FindProblem(request.problem);
-  ProblemInstance problem = MakeProblem(spec, request.parameters);
-  const MechanicalSystem& system = *problem.system;
-  const Vector x0 = request.x0 ? *request.x0 : problem.x0;
-  const Vector y0 = request.y0 ? *request.y0 : problem.y0;
-  CheckState(system, x0, y0, "start value (--x0/--y0)");
-
+  const ProblemInstance problem = MakeProblem(spec, request.parameters);
+  const Vector state = problem.StartState(request.x0 ? *request.x0 : problem.x0,
+                                          request.y0 ? *request.y0 : problem.y0);
   std::string why;
   if (!request.stepping.IsValid(&why)) throw Error(ReturnCode::kIllInput, why);
   const double h = request.stepping.h;
@@ -54,20 +69,18 @@ RunSummary Simulate(const SimulationRequest& request, const RecordFn& record) {
                          ? WholeMultiple(request.output_every, h, "--output-every")
                          : 1;
 
-  const int nq = system.nq(), nc = system.nc();
-  Vector state(2 * nq);
-  state << x0, y0;
-  ConstrainedRhs rhs(system, request.rhs);
-  ErkFixedStepDriver driver(&rhs, request.stepping);
-  Vector P(nc), V(nc);
-
+  std::unique_ptr<SteppedRhs> rhs = problem.MakeRhs(request.multipliers);
+  ErkFixedStepDriver driver(rhs.get(), request.stepping);
+  const Sizes n = SizesOf(problem);
+  Vector P(n.nP), V(n.nV);
   auto output = [&](long step, double t, const double* s) {
-    rhs.Violations(t, s, P, V);
-    rhs.EvaluateForOutput(t, s);
+    rhs->Violations(t, s, P, V);
+    rhs->EvaluateForOutput(t, s);
     const double t_row =
         step == num_steps ? request.t_end : static_cast<double>(step / every) * dt_out;
-    record(OutputRecord{t_row, Eigen::Map<const Vector>(s, nq),
-                        Eigen::Map<const Vector>(s + nq, nq), P, V, rhs.lambda(), rhs.mu()});
+    record(OutputRecord{t_row, Eigen::Map<const Vector>(s, n.nx),
+                        Eigen::Map<const Vector>(s + n.nx, n.ny), P, V, rhs->lambda(),
+                        rhs->mu()});
   };
   try {
     return driver.Run(0.0, state, num_steps, every, output);
@@ -81,13 +94,11 @@ RunSummary Simulate(const SimulationRequest& request, const RecordFn& record) {
 }
 
 RunSummary SimulateToCsv(const SimulationRequest& request, const std::string& path) {
-  const ProblemSpec& spec = FindProblem(request.problem);
-  const ProblemInstance probe = MakeProblem(spec, request.parameters);
-  const int nq = probe.system->nq(), nc = probe.system->nc();
-
+  const ProblemInstance probe = MakeProblem(FindProblem(request.problem), request.parameters);
+  const std::vector<std::string> columns = TrajectoryColumns(probe);
   CsvFile csv(path);
-  csv.WriteHeader(TrajectoryColumns(nq, nc));
-  std::vector<double> row(1 + 2 * nq + 4 * nc);
+  csv.WriteHeader(columns);
+  std::vector<double> row(columns.size());
   RunSummary summary = Simulate(request, [&](const OutputRecord& r) {
     double* p = row.data();
     *p++ = r.t;

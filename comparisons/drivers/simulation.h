@@ -2,10 +2,12 @@
 // `dlm paper` perform it: the request (problem, formulation, method, step, times), the output
 // record at each output time, and the standard CSV columns
 //
-//   t, x0 … x{n−1}, y0 … y{n−1}, P0 … P{m−1}, V0 … V{m−1}, lambda0 … lambda{m−1}, mu0 … mu{m−1}
+//   mechanical:  t, x0 … x{n−1}, y0 … y{n−1}, P0 … P{m−1}, V0 … V{m+nv−1},
+//                lambda0 … lambda{m+nv−1}, mu0 … mu{m−1}
+//   first-order: t, x0 … x{n−1}, P0 … P{m−1}, lambda0 … lambda{m−1}
 //
-// with P = P(x,t) and V = C y − d signed, λ and μ in method.md's signs (evaluated at the output
-// point with the compensation terms of the step that starts there).
+// with P = P(x,t) and V = [C y − d; A y − b] signed, λ and μ in method.md's signs (evaluated at
+// the output point with the compensation terms of the step that starts there).
 #ifndef DLM_COMPARISONS_DRIVERS_SIMULATION_H_
 #define DLM_COMPARISONS_DRIVERS_SIMULATION_H_
 
@@ -14,8 +16,8 @@
 #include <string>
 #include <vector>
 
-#include "dlm/constrained_rhs.h"
 #include "dlm/erk_fixed_step_driver.h"
+#include "dlm/multiplier_options.h"
 #include "dlm/run_summary.h"
 #include "problems/problem.h"
 
@@ -26,20 +28,20 @@ struct SimulationRequest {
   ParameterValues parameters;        // overrides of the problem's defaults
   std::optional<Vector> x0;          // start positions; the problem's default when empty
   std::optional<Vector> y0;          // start velocities; likewise
-  ConstrainedRhsOptions rhs;         // formulation and weighting
+  MultiplierOptions multipliers;     // formulation, gains and weightings
   FixedStepOptions stepping;         // method and step size h
   double t_end = 1.0;                // end time, a whole multiple of h; the run starts at 0
   double output_every = 0.0;         // output interval, a whole multiple of h; 0: every step
 };
 
-// What is known at one output time.
+// What is known at one output time. y, V and mu are empty for first-order systems.
 struct OutputRecord {
   using View = Eigen::Ref<const Vector>;
   double t;     // k · output interval, computed as a product
-  View x;       // positions
+  View x;       // positions (first-order: the state)
   View y;       // velocities
   View P;       // P(x, t)
-  View V;       // C y − d
+  View V;       // [C y − d; A y − b]
   View lambda;  // λ at (t, x, y)
   View mu;      // μ at (t, x, y)
 };
@@ -54,8 +56,8 @@ long WholeMultiple(double value, double h, const char* flag);
 // Error(kIllInput) for a bad request; run failures are reported in the summary.
 RunSummary Simulate(const SimulationRequest& request, const RecordFn& record);
 
-// The standard CSV column names for nq positions and nc constraints.
-std::vector<std::string> TrajectoryColumns(int nq, int nc);
+// The standard CSV column names for a problem instance (see the top of this file).
+std::vector<std::string> TrajectoryColumns(const ProblemInstance& problem);
 
 // Runs the request and writes its CSV to `path` ("-": standard output). The file appears only
 // when the run succeeds.

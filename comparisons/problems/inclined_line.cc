@@ -61,7 +61,7 @@ ProblemSpec InclinedLineProblem() {
   spec.make = [](const ParameterValues& v) {
     ProblemInstance p;
     const double alpha = v.at("alpha");
-    p.system = std::make_unique<InclinedLine>(v.at("m"), v.at("g"), alpha);
+    p.mechanical = std::make_unique<InclinedLine>(v.at("m"), v.at("g"), alpha);
     p.x0 = Vector(2);
     p.x0 << std::cos(alpha), std::sin(alpha);
     p.y0 = Vector::Zero(2);

@@ -53,7 +53,7 @@ ProblemSpec PendulumProblem() {
   spec.make = [](const ParameterValues& v) {
     ProblemInstance p;
     const double l = v.at("l");
-    p.system = std::make_unique<Pendulum>(v.at("m"), l, v.at("g"));
+    p.mechanical = std::make_unique<Pendulum>(v.at("m"), l, v.at("g"));
     p.x0 = Vector::Zero(2);
     p.x0[0] = l;
     p.y0 = Vector::Zero(2);

@@ -10,7 +10,10 @@
 #include <string>
 #include <vector>
 
+#include "dlm/first_order_system.h"
 #include "dlm/mechanical_system.h"
+#include "dlm/multiplier_options.h"
+#include "dlm/stepped_rhs.h"
 
 namespace dlm {
 
@@ -23,11 +26,20 @@ struct ParameterSpec {
 
 using ParameterValues = std::map<std::string, double>;
 
-// A model built for given parameters, with its default start (x0, y0) at t = 0.
+// A model built for given parameters, with its default start at t = 0. Exactly one of the
+// two models is set: a mechanical system (state x, y) or a first-order one (state x; y0 empty).
 struct ProblemInstance {
-  std::unique_ptr<MechanicalSystem> system;
+  std::unique_ptr<MechanicalSystem> mechanical;
+  std::unique_ptr<FirstOrderSystem> first_order;
   Vector x0;
   Vector y0;
+
+  bool is_mechanical() const { return mechanical != nullptr; }
+  // The start state: (x0, y0) for a mechanical system, x0 for a first-order one; checks sizes
+  // and finiteness (Error(kIllInput) naming the component).
+  Vector StartState(const Vector& x0, const Vector& y0) const;
+  // The stepping RHS of the model (MechanicalRhs or FirstOrderRhs); the instance must outlive it.
+  std::unique_ptr<SteppedRhs> MakeRhs(const MultiplierOptions& options) const;
 };
 
 struct ProblemSpec {

@@ -31,6 +31,14 @@ class DenseCholesky {
   void SolveInPlace(Eigen::MatrixBase<Derived>& B) const {
     llt_.solveInPlace(B);
   }
+  // b ← A₁₁⁻¹ b for the leading k×k block A₁₁ of the factorised A, whose Cholesky factor is
+  // the leading block of L: one factorisation of [C; A] M⁻¹ [C; A]ᵀ also serves C M⁻¹ Cᵀ.
+  template <typename Derived>
+  void SolveLeadingInPlace(int k, Eigen::MatrixBase<Derived>& b) const {
+    const auto L = llt_.matrixLLT().topLeftCorner(k, k);
+    L.template triangularView<Eigen::Lower>().solveInPlace(b);
+    L.transpose().template triangularView<Eigen::Upper>().solveInPlace(b);
+  }
   // One sentence on why `A` (the matrix passed to the failed Factorize, named `name`) was
   // refused: the numerical rank found against the size expected, and the smallest eigenvalue.
   // Allocates; call it on the failure path only.

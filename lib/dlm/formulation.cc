@@ -2,41 +2,54 @@
 #include "dlm/formulation.h"
 
 namespace dlm {
+namespace {
+
+constexpr Formulation kFormulations[] = {Formulation::kDiscrete, Formulation::kClassical,
+                                         Formulation::kBaumgarte};
+constexpr Weighting kWeightings[] = {Weighting::kIdentity, Weighting::kInverseMass,
+                                     Weighting::kUser};
+
+template <typename Enum, size_t N>
+bool ParseName(const std::string& name, const Enum (&all)[N], Enum* out) {
+  for (Enum e : all) {
+    if (name == ToString(e)) {
+      *out = e;
+      return true;
+    }
+  }
+  return false;
+}
+
+template <typename Enum, size_t N>
+std::vector<std::string> AllNames(const Enum (&all)[N]) {
+  std::vector<std::string> names;
+  for (Enum e : all) names.emplace_back(ToString(e));
+  return names;
+}
+
+}  // namespace
 
 const char* ToString(Formulation formulation) {
-  return formulation == Formulation::kDiscrete ? "discrete" : "classical";
+  switch (formulation) {
+    case Formulation::kDiscrete: return "discrete";
+    case Formulation::kClassical: return "classical";
+    case Formulation::kBaumgarte: return "baumgarte";
+  }
+  return "unknown";
 }
 
 const char* ToString(Weighting weighting) {
-  return weighting == Weighting::kIdentity ? "identity" : "inverse-mass";
-}
-
-bool FromString(const std::string& name, Formulation* formulation) {
-  for (Formulation f : {Formulation::kDiscrete, Formulation::kClassical}) {
-    if (name == ToString(f)) {
-      *formulation = f;
-      return true;
-    }
+  switch (weighting) {
+    case Weighting::kIdentity: return "identity";
+    case Weighting::kInverseMass: return "inverse-mass";
+    case Weighting::kUser: return "user";
   }
-  return false;
+  return "unknown";
 }
 
-bool FromString(const std::string& name, Weighting* weighting) {
-  for (Weighting w : {Weighting::kIdentity, Weighting::kInverseMass}) {
-    if (name == ToString(w)) {
-      *weighting = w;
-      return true;
-    }
-  }
-  return false;
-}
-
-std::vector<std::string> FormulationNames() {
-  return {ToString(Formulation::kDiscrete), ToString(Formulation::kClassical)};
-}
-
-std::vector<std::string> WeightingNames() {
-  return {ToString(Weighting::kIdentity), ToString(Weighting::kInverseMass)};
-}
+bool FromString(const std::string& name, Formulation* f) { return ParseName(name, kFormulations, f); }
+bool FromString(const std::string& name, Weighting* w) { return ParseName(name, kWeightings, w); }
+std::vector<std::string> FormulationNames() { return AllNames(kFormulations); }
+std::vector<std::string> WeightingNames() { return AllNames(kWeightings); }
 
 }  // namespace dlm

@@ -12,9 +12,15 @@ void MechanicalSystem::ConstraintTimeTerm(double, ConstVectorRef, VectorRef d) c
   d.setZero();
 }
 
+// A model without velocity-level constraints (nv() == 0) is never asked for these.
+void MechanicalSystem::VelocityConstraintMatrix(double, ConstVectorRef, MatrixRef) const {}
+void MechanicalSystem::VelocityConstraintRhs(double, ConstVectorRef, VectorRef) const {}
+void MechanicalSystem::VelocityAccelerationTerm(double, ConstVectorRef, ConstVectorRef,
+                                                VectorRef) const {}
+
 namespace {
 
-void CheckVector(ConstVectorRef v, int expected, const char* name, const char* what) {
+void CheckVectorImpl(ConstVectorRef v, int expected, const char* name, const char* what) {
   if (v.size() != expected) {
     std::ostringstream os;
     os << what << ": " << name << " has " << v.size() << " components, the model expects "
@@ -35,8 +41,12 @@ void CheckVector(ConstVectorRef v, int expected, const char* name, const char* w
 
 void CheckState(const MechanicalSystem& system, ConstVectorRef x, ConstVectorRef y,
                 const char* what) {
-  CheckVector(x, system.nq(), "x", what);
-  CheckVector(y, system.nq(), "y", what);
+  CheckVectorImpl(x, system.nq(), "x", what);
+  CheckVectorImpl(y, system.nq(), "y", what);
+}
+
+void CheckState(int expected, ConstVectorRef v, const char* name, const char* what) {
+  CheckVectorImpl(v, expected, name, what);
 }
 
 }  // namespace dlm

@@ -1,15 +1,21 @@
 // The constrained mechanical system of method.md §1, as a model that dlm integrates:
 //
 //     ẋ = y,   M(x) ẏ = B(x,y,t) + F(t),   0 = P(x,t),   0 = C(x,t) y − d(x,t)
+//                                           0 = A(x,t) y − b(x,t)      (nonholonomic)
 //
 // with positions x ∈ Rⁿ (n = nq), velocities y ∈ Rⁿ, m = nc holonomic constraints, C = P_x
-// (m×n, full row rank) and d = −P_t. A model is constant during a run: it describes sizes,
-// mass, forces and constraints and keeps no per-run state (that lives in ConstrainedRhs).
+// (m×n) and d = −P_t, and nv velocity-level (nonholonomic) constraints A y = b (nv×n). The
+// stacked Jacobian [C; A] must have full row rank. A model is constant during a run: it
+// describes sizes, mass, forces and constraints and keeps no per-run state (that lives in
+// MechanicalRhs).
 //
 // State layout (the SUNDIALS state vector, used everywhere in dlm):
 //
 //     index        0 … n−1      n … 2n−1
 //     component    x (positions) y (velocities)
+//
+// Constraint residuals, in the order every output uses: P₀ … P_{m−1} (positions), then
+// V₀ … V_{m−1} = C y − d followed by V_m … V_{m+nv−1} = A y − b (velocities).
 //
 // Multiplier signs (method.md §3): with Y = M⁻¹ the constraint force is Cᵀλ, and
 // ẋ = y + X Cᵀ μ. For the pendulum hanging at rest, λ = −m g/(2l).
@@ -52,12 +58,24 @@ class MechanicalSystem {
   // Ċ y − ḋ along ẋ = y: the part of P̈ that does not contain ẏ, P̈ = C ẏ + (Ċ y − ḋ), m.
   virtual void AccelerationTerm(double t, ConstVectorRef x, ConstVectorRef y,
                                 VectorRef a) const = 0;
+
+  // nv: number of velocity-level (nonholonomic) constraints A(x,t) y = b(x,t); 0 by default.
+  virtual int nv() const { return 0; }
+  // A(x,t), nv×n.
+  virtual void VelocityConstraintMatrix(double t, ConstVectorRef x, MatrixRef A) const;
+  // b(x,t), nv.
+  virtual void VelocityConstraintRhs(double t, ConstVectorRef x, VectorRef b) const;
+  // Ȧ y − ḃ along ẋ = y: the part of d/dt (A y − b) that does not contain ẏ, nv.
+  virtual void VelocityAccelerationTerm(double t, ConstVectorRef x, ConstVectorRef y,
+                                        VectorRef a) const;
 };
 
 // Throws Error(kIllInput) when x or y do not have nq() entries or hold NaN or Inf; `what` names
 // the vectors in the message ("start value", say).
 void CheckState(const MechanicalSystem& system, ConstVectorRef x, ConstVectorRef y,
                 const char* what);
+// The same for one vector `v` called `name` that must have `expected` entries.
+void CheckState(int expected, ConstVectorRef v, const char* name, const char* what);
 
 }  // namespace dlm
 

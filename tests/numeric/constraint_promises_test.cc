@@ -59,7 +59,7 @@ History Simulated(const RunSpec& spec) {
   request.parameters = spec.parameters;
   request.x0 = spec.x0;
   request.y0 = spec.y0;
-  request.rhs.formulation = spec.formulation;
+  request.multipliers.formulation = spec.formulation;
   request.stepping.method = spec.method;
   request.stepping.h = spec.h;
   request.t_end = spec.t_end;

@@ -53,7 +53,7 @@ MotionError MaxMotionError(const std::string& problem, const ParameterValues& pa
   request.parameters = parameters;
   request.x0 = x0;
   request.y0 = y0;
-  request.rhs.formulation = Formulation::kDiscrete;
+  request.multipliers.formulation = Formulation::kDiscrete;
   request.stepping.method = method;
   request.stepping.h = h;
   request.t_end = t_end;

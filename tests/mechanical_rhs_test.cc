@@ -1,6 +1,6 @@
-// Tests of ConstrainedRhs against the formulas of method.md §3: multiplier signs, the frozen
+// Tests of MechanicalRhs against the formulas of method.md §3: multiplier signs, the frozen
 // compensation terms, the factorisation counts, and the errors for singular C M⁻¹ Cᵀ.
-#include "dlm/constrained_rhs.h"
+#include "dlm/mechanical_rhs.h"
 
 #include <gtest/gtest.h>
 
@@ -19,20 +19,20 @@ Vector State(double x1, double x2, double y1, double y2) {
   return s;
 }
 
-TEST(ConstrainedRhsOptions, DefaultsAreValid) {
+TEST(MultiplierOptions, DefaultsAreValid) {
   std::string why;
-  EXPECT_TRUE(ConstrainedRhsOptions().IsValid(&why)) << why;
+  EXPECT_TRUE(MultiplierOptions().IsValid(&why)) << why;
 }
 
 // method.md §3: for the pendulum hanging at rest at the bottom, λ = −m g/(2l), in both
 // formulations, and the constraint force Cᵀλ holds the mass up (ẏ = 0).
-TEST(ConstrainedRhs, PendulumAtRestHasLambdaMinusMgOver2l) {
+TEST(MechanicalRhs, PendulumAtRestHasLambdaMinusMgOver2l) {
   const double m = 2.0, l = 1.5, g = 9.8;
   Pendulum pendulum(m, l, g);
   for (Formulation f : {Formulation::kDiscrete, Formulation::kClassical}) {
-    ConstrainedRhsOptions options;
+    MultiplierOptions options;
     options.formulation = f;
-    ConstrainedRhs rhs(pendulum, options);
+    MechanicalRhs rhs(pendulum, options);
     const Vector s = State(0.0, -l, 0.0, 0.0);
     Vector s_dot(4);
     rhs.BeginStep(0.0, s.data(), 0.01);
@@ -47,15 +47,15 @@ TEST(ConstrainedRhs, PendulumAtRestHasLambdaMinusMgOver2l) {
 
 // The discrete multiplier makes every stage see dP/dt = −P_n/h and dV/dt = −V_n/h with P_n, V_n
 // from the STEP START, not from the stage state: C ẋ − d = −P_n/h and C ẏ + (Ċy − ḋ) = −V_n/h.
-TEST(ConstrainedRhs, DiscreteMultiplierUsesFrozenStepStartTerms) {
+TEST(MechanicalRhs, DiscreteMultiplierUsesFrozenStepStartTerms) {
   Pendulum pendulum(1.0, 1.0, 9.8);
   const double h = 0.02;
   const Vector start = State(1.3, 0.2, 0.4, -0.7);   // off the circle, V ≠ 0
   const Vector stage = State(0.9, -0.5, 1.1, 0.3);   // another point, also off the circle
   for (Weighting w : {Weighting::kInverseMass, Weighting::kIdentity}) {
-    ConstrainedRhsOptions options;
+    MultiplierOptions options;
     options.x_weight = w;
-    ConstrainedRhs rhs(pendulum, options);
+    MechanicalRhs rhs(pendulum, options);
     rhs.BeginStep(0.0, start.data(), h);
     const double P_n = rhs.step_start().P[0], V_n = rhs.step_start().V[0];
     EXPECT_NEAR(P_n, 1.3 * 1.3 + 0.2 * 0.2 - 1.0, 1e-15);
@@ -74,11 +74,11 @@ TEST(ConstrainedRhs, DiscreteMultiplierUsesFrozenStepStartTerms) {
 }
 
 // The classical multiplier: μ = 0, ẋ = y and P̈ = C ẏ + (Ċy − ḋ) = 0 whatever P and V are.
-TEST(ConstrainedRhs, ClassicalMultiplierSetsSecondDerivativeToZero) {
+TEST(MechanicalRhs, ClassicalMultiplierSetsSecondDerivativeToZero) {
   Pendulum pendulum(1.0, 1.0, 9.8);
-  ConstrainedRhsOptions options;
+  MultiplierOptions options;
   options.formulation = Formulation::kClassical;
-  ConstrainedRhs rhs(pendulum, options);
+  MechanicalRhs rhs(pendulum, options);
   const Vector s = State(1.3, 0.2, 0.4, -0.7);
   Vector s_dot(4);
   rhs.BeginStep(0.0, s.data(), 0.01);
@@ -92,7 +92,7 @@ TEST(ConstrainedRhs, ClassicalMultiplierSetsSecondDerivativeToZero) {
 
 // One factorisation of C M⁻¹ Cᵀ serves μ and λ when X = M⁻¹; X = I needs a second one (C Cᵀ);
 // a configuration-dependent mass adds the factorisation of M.
-TEST(ConstrainedRhs, CountsFactorizationsPerEvaluation) {
+TEST(MechanicalRhs, CountsFactorizationsPerEvaluation) {
   Pendulum constant_mass(1.0, 1.0, 9.8);
   testing::PendulumWithVariableMass variable_mass(1.0, 1.0, 9.8);
   struct Case {
@@ -111,10 +111,10 @@ TEST(ConstrainedRhs, CountsFactorizationsPerEvaluation) {
   const Vector s = State(0.6, -0.8, 0.8, 0.6);
   Vector s_dot(4);
   for (const Case& c : cases) {
-    ConstrainedRhsOptions options;
+    MultiplierOptions options;
     options.formulation = c.formulation;
     options.x_weight = c.weighting;
-    ConstrainedRhs rhs(*c.system, options);
+    MechanicalRhs rhs(*c.system, options);
     rhs.BeginStep(0.0, s.data(), 0.01);
     for (int i = 0; i < 7; ++i) rhs.Evaluate(0.0, s.data(), s_dot.data());
     rhs.EvaluateForOutput(0.0, s.data());  // diagnostic: not counted
@@ -126,14 +126,14 @@ TEST(ConstrainedRhs, CountsFactorizationsPerEvaluation) {
 
 // Both weightings give the same λ (it does not depend on X), and the same motion for a
 // consistent state (μ = 0 there).
-TEST(ConstrainedRhs, WeightingsAgreeOnConsistentState) {
+TEST(MechanicalRhs, WeightingsAgreeOnConsistentState) {
   Pendulum pendulum(1.0, 1.0, 9.8);
   const Vector s = State(0.6, -0.8, 0.8, 0.6);
   Vector dot_inverse(4), dot_identity(4);
-  ConstrainedRhsOptions options;
-  ConstrainedRhs inverse(pendulum, options);
+  MultiplierOptions options;
+  MechanicalRhs inverse(pendulum, options);
   options.x_weight = Weighting::kIdentity;
-  ConstrainedRhs identity(pendulum, options);
+  MechanicalRhs identity(pendulum, options);
   inverse.BeginStep(0.0, s.data(), 0.01);
   identity.BeginStep(0.0, s.data(), 0.01);
   inverse.Evaluate(0.0, s.data(), dot_inverse.data());
@@ -143,7 +143,7 @@ TEST(ConstrainedRhs, WeightingsAgreeOnConsistentState) {
 }
 
 void ExpectSingular(const MechanicalSystem& system, const Vector& s, const char* rank_text) {
-  ConstrainedRhs rhs(system, ConstrainedRhsOptions());
+  MechanicalRhs rhs(system, MultiplierOptions());
   Vector s_dot(s.size());
   rhs.BeginStep(0.5, s.data(), 0.01);
   try {
@@ -157,19 +157,19 @@ void ExpectSingular(const MechanicalSystem& system, const Vector& s, const char*
   }
 }
 
-TEST(ConstrainedRhs, ZeroLengthPendulumIsReportedSingular) {
+TEST(MechanicalRhs, ZeroLengthPendulumIsReportedSingular) {
   Pendulum pendulum(1.0, 1.0, 9.8);
   ExpectSingular(pendulum, State(0.0, 0.0, 0.0, 0.0), "rank 0 of 1");
 }
 
-TEST(ConstrainedRhs, RedundantConstraintsAreReportedWithTheirRank) {
+TEST(MechanicalRhs, RedundantConstraintsAreReportedWithTheirRank) {
   testing::RedundantPendulum redundant;
   ExpectSingular(redundant, State(0.6, -0.8, 0.0, 0.0), "rank 1 of 2");
 }
 
-TEST(ConstrainedRhs, RejectsNonPositiveStepSize) {
+TEST(MechanicalRhs, RejectsNonPositiveStepSize) {
   Pendulum pendulum(1.0, 1.0, 9.8);
-  ConstrainedRhs rhs(pendulum, ConstrainedRhsOptions());
+  MechanicalRhs rhs(pendulum, MultiplierOptions());
   const Vector s = State(1.0, 0.0, 0.0, 0.0);
   EXPECT_THROW(rhs.BeginStep(0.0, s.data(), 0.0), Error);
   EXPECT_THROW(rhs.BeginStep(0.0, s.data(), -0.1), Error);

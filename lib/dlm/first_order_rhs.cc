@@ -1,0 +1,107 @@
+// The discrete, classical and Baumgarte multipliers for first-order constrained systems.
+#include "dlm/first_order_rhs.h"
+
+#include <cmath>
+#include <sstream>
+
+#include "dlm/error.h"
+
+namespace dlm {
+
+FirstOrderRhs::FirstOrderRhs(const FirstOrderSystem& system, const MultiplierOptions& options)
+    : system_(system), options_(options), nx_(system.nx()), nc_(system.nc()) {
+  std::string why;
+  if (!options.IsValid(&why)) throw Error(ReturnCode::kIllInput, why);
+  if (nx_ <= 0 || nc_ < 0 || nc_ > nx_) {
+    std::ostringstream os;
+    os << "the first-order model has nx = " << nx_ << " states and nc = " << nc_
+       << " constraints; expected nx > 0 and 0 <= nc <= nx";
+    throw Error(ReturnCode::kIllInput, os.str());
+  }
+  InitStepStart(nc_, 0);
+  G_ = Matrix::Zero(nx_, nx_);
+  lu_G_.Resize(nx_);
+  C_ = Matrix::Zero(nc_, nx_);
+  W_ = Matrix::Zero(nx_, nc_);
+  S_ = Matrix::Zero(nc_, nc_);
+  lu_S_.Resize(nc_);
+  if (options_.z_weight == Weighting::kUser) user_weight_ = Matrix::Zero(nx_, nx_);
+  f_ = Vector::Zero(nx_);
+  d_ = Vector::Zero(nc_);
+  P_ = Vector::Zero(nc_);
+  lambda_ = Vector::Zero(nc_);
+  scratch_dot_ = Vector::Zero(nx_);
+  if (system_.HasConstantLeadingMatrix()) FactorizeG(0.0, Vector::Zero(nx_), /*count=*/false);
+}
+
+void FirstOrderRhs::Factorize(DenseLu& lu, const Matrix& A, const char* name, double t,
+                              bool count) {
+  if (count) ++mutable_counters().factorizations;
+  if (lu.Factorize(A)) return;
+  std::ostringstream os;
+  os << "at t = " << t << ": " << DenseLu::Diagnose(A, name)
+     << ". Check for redundant constraints or a degenerate configuration";
+  throw Error(ReturnCode::kSingularMatrix, os.str());
+}
+
+void FirstOrderRhs::FactorizeG(double t, ConstVectorRef x, bool count) {
+  system_.LeadingMatrix(t, x, G_);
+  Factorize(lu_G_, G_, "the leading matrix G", t, count);
+}
+
+void FirstOrderRhs::Violations(double t, const double* state, VectorRef P, VectorRef) {
+  if (nc_ > 0) system_.Constraint(t, Eigen::Map<const Vector>(state, nx_), P);
+}
+
+void FirstOrderRhs::EvaluateForOutput(double t, const double* state) {
+  Compute(t, state, scratch_dot_.data(), /*count=*/false);
+}
+
+void FirstOrderRhs::Compute(double t, const double* state, double* state_dot, bool count) {
+  Eigen::Map<const Vector> x(state, nx_);
+  Eigen::Map<Vector> x_dot(state_dot, nx_);
+  if (!system_.HasConstantLeadingMatrix()) FactorizeG(t, x, count);
+  system_.Forces(t, x, f_);
+  lu_G_.SolveInPlace(f_);  // f_ = G⁻¹ (B + F)
+  x_dot = f_;
+  if (nc_ > 0) {
+    system_.ConstraintJacobian(t, x, C_);
+    system_.ConstraintTimeTerm(t, x, d_);
+    switch (options_.z_weight) {
+      case Weighting::kIdentity:
+        W_ = C_.transpose();
+        break;
+      case Weighting::kInverseMass:
+        W_ = C_.transpose();
+        for (int j = 0; j < nc_; ++j) lu_G_.SolveInPlace(W_.col(j));
+        break;
+      case Weighting::kUser:
+        options_.z_matrix(t, x, user_weight_);
+        W_.noalias() = user_weight_ * C_.transpose();
+        break;
+    }
+    S_.noalias() = C_ * W_;
+    Factorize(lu_S_, S_, "C Z Cᵀ", t, count);
+    lambda_.noalias() = C_ * f_;
+    lambda_ -= d_;
+    if (options_.formulation == Formulation::kDiscrete) {
+      lambda_ += inverse_step() * step_start().P;
+    } else if (options_.formulation == Formulation::kBaumgarte) {
+      system_.Constraint(t, x, P_);
+      lambda_ += options_.alpha * P_;
+    }
+    lu_S_.SolveInPlace(lambda_);
+    lambda_ = -lambda_;
+    x_dot.noalias() += W_ * lambda_;
+  }
+  for (int i = 0; i < nx_; ++i) {
+    if (!std::isfinite(state_dot[i])) {
+      std::ostringstream os;
+      os << "at t = " << t << ": the right-hand side component x_dot[" << i << "] is "
+         << state_dot[i] << "; the model produced a non-finite value";
+      throw Error(ReturnCode::kNonFinite, os.str());
+    }
+  }
+}
+
+}  // namespace dlm
