@@ -8,6 +8,7 @@
 #include <iostream>
 #include <vector>
 
+#include "dlm/first_order_rhs.h"
 #include "dlm/mechanical_rhs.h"
 #include "problems/pendulum.h"
 #include "support/test_models.h"
@@ -83,6 +84,62 @@ TEST(NoAllocation, RhsEvaluationAllocatesNothing) {
         EXPECT_EQ(n, 0);
       }
     }
+  }
+}
+
+void UserWeight(double, ConstVectorRef, MatrixRef W) {
+  W.setIdentity();
+  W *= 2.0;
+}
+
+// Velocity-level rows, a rheonomic holonomic row, variable mass, every formulation and
+// weighting, user weights included.
+TEST(NoAllocation, GeneralMechanicalEvaluationAllocatesNothing) {
+  testing::TiedKnifeEdge knife_edge;
+  for (Formulation f : {Formulation::kDiscrete, Formulation::kClassical,
+                        Formulation::kBaumgarte}) {
+    for (Weighting w : {Weighting::kInverseMass, Weighting::kIdentity, Weighting::kUser}) {
+      MultiplierOptions options;
+      options.formulation = f;
+      options.x_weight = w;
+      options.y_weight = w;
+      options.x_matrix = UserWeight;
+      options.y_matrix = UserWeight;
+      MechanicalRhs rhs(knife_edge, options);
+      Vector s(8), s_dot(8), P(1), V(2);
+      s << 0.1, 0.2, 0.3, 0.05, 1.0, 0.5, 0.4, -0.2;
+      const long n = CountAllocations([&] {
+        for (int i = 0; i < 500; ++i) {
+          rhs.BeginStep(0.01 * i, s.data(), 0.01);
+          rhs.Evaluate(0.01 * i, s.data(), s_dot.data());
+          rhs.Violations(0.01 * i, s.data(), P, V);
+        }
+      });
+      std::cout << "knife edge, " << ToString(f) << ", X = Y = " << ToString(w) << ": " << n
+                << " allocations\n";
+      EXPECT_EQ(n, 0);
+    }
+  }
+}
+
+TEST(NoAllocation, FirstOrderEvaluationAllocatesNothing) {
+  testing::CircleFlow flow;
+  for (Weighting w : {Weighting::kInverseMass, Weighting::kIdentity, Weighting::kUser}) {
+    MultiplierOptions options;
+    options.z_weight = w;
+    options.z_matrix = UserWeight;
+    FirstOrderRhs rhs(flow, options);
+    Vector x(2), x_dot(2), P(1), V(0);
+    x << 0.6, 0.9;
+    const long n = CountAllocations([&] {
+      for (int i = 0; i < 500; ++i) {
+        rhs.BeginStep(0.01 * i, x.data(), 0.01);
+        rhs.Evaluate(0.01 * i, x.data(), x_dot.data());
+        rhs.Violations(0.01 * i, x.data(), P, V);
+      }
+    });
+    std::cout << "first-order, Z = " << ToString(w) << ": " << n << " allocations\n";
+    EXPECT_EQ(n, 0);
   }
 }
 

@@ -46,6 +46,11 @@ void CsvFile::WriteHeader(const std::vector<std::string>& columns) {
   }
 }
 
+void CsvFile::WriteLine(const std::string& line) {
+  std::fputs(line.c_str(), file_);
+  std::fputc('\n', file_);
+}
+
 void CsvFile::WriteRow(const double* values, int count) {
   for (int i = 0; i < count; ++i) {
     std::fprintf(file_, i + 1 < count ? "%.17g," : "%.17g\n", values[i]);

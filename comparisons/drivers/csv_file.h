@@ -24,6 +24,8 @@ class CsvFile {
   void WriteRow(const std::vector<double>& values) {
     WriteRow(values.data(), static_cast<int>(values.size()));
   }
+  // One line of text, as it is (a newline is added).
+  void WriteLine(const std::string& line);
   // Moves the finished file into place; throws Error(kIllInput) when that fails.
   void Commit();
 

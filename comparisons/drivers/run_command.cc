@@ -2,11 +2,13 @@
 #include <cmath>
 #include <iostream>
 #include <memory>
+#include <optional>
 #include <sstream>
 
 #include "dlm/butcher_tables.h"
 #include "dlm/error.h"
 #include "drivers/commands.h"
+#include "drivers/csv_file.h"
 #include "drivers/simulation.h"
 #include "problems/problem_registry.h"
 
@@ -19,6 +21,11 @@ struct RunFlags {
   std::vector<double> x0, y0;
   std::string formulation = "discrete";
   std::string x_weight = "inverse-mass";
+  std::string y_weight = "inverse-mass";
+  std::string z_weight = "inverse-mass";
+  std::optional<double> alpha, beta;
+  bool stats = false;
+  std::string stats_csv;
   std::string method = "merson";
   double step = 0.0;
   double t_end = 0.0;
@@ -65,6 +72,42 @@ void PrintSummary(const SimulationRequest& request, const RunSummary& summary,
             << " (over all steps)\n";
 }
 
+// The run statistics, as the table of --stats and the row of --stats-csv.
+std::vector<std::pair<std::string, std::string>> StatsFields(const RunSummary& s) {
+  auto num = [](double v) {
+    char buffer[32];
+    std::snprintf(buffer, sizeof buffer, "%.17g", v);
+    return std::string(buffer);
+  };
+  return {{"steps", std::to_string(s.steps)},
+          {"rhs_evals", std::to_string(s.rhs_evals)},
+          {"factorizations", std::to_string(s.factorizations)},
+          {"rejected_steps", std::to_string(s.rejected_steps)},
+          {"max_abs_P", num(s.max_abs_P)},
+          {"max_abs_V", num(s.max_abs_V)},
+          {"t_final", num(s.t_final)},
+          {"status", ToString(s.status)}};
+}
+
+void PrintStats(const RunSummary& summary) {
+  std::cerr << "run statistics\n";
+  for (const auto& [name, value] : StatsFields(summary)) {
+    std::fprintf(stderr, "  %-16s %s\n", name.c_str(), value.c_str());
+  }
+}
+
+void WriteStatsCsv(const RunSummary& summary, const std::string& path) {
+  std::string header, row;
+  for (const auto& [name, value] : StatsFields(summary)) {
+    header += (header.empty() ? "" : ",") + name;
+    row += (row.empty() ? "" : ",") + value;
+  }
+  CsvFile csv(path);
+  csv.WriteLine(header);
+  csv.WriteLine(row);
+  csv.Commit();
+}
+
 int Run(const RunFlags& flags) {
   if (flags.list_problems) {
     ListProblems();
@@ -76,8 +119,36 @@ int Run(const RunFlags& flags) {
   for (const std::string& p : flags.params) request.parameters.insert(ParseParam(p));
   if (!flags.x0.empty()) request.x0 = Eigen::Map<const Vector>(flags.x0.data(), flags.x0.size());
   if (!flags.y0.empty()) request.y0 = Eigen::Map<const Vector>(flags.y0.data(), flags.y0.size());
-  FromString(flags.formulation, &request.multipliers.formulation);
-  FromString(flags.x_weight, &request.multipliers.x_weight);
+  MultiplierOptions& m = request.multipliers;
+  FromString(flags.formulation, &m.formulation);
+  FromString(flags.x_weight, &m.x_weight);
+  FromString(flags.y_weight, &m.y_weight);
+  FromString(flags.z_weight, &m.z_weight);
+  for (const auto& [flag, weight] : {std::pair<const char*, Weighting>{"--x-weight", m.x_weight},
+                                     {"--y-weight", m.y_weight},
+                                     {"--z-weight", m.z_weight}}) {
+    if (weight == Weighting::kUser) {
+      throw Error(ReturnCode::kIllInput, std::string(flag) +
+                                             " user: a user-supplied weighting matrix is set "
+                                             "through the C++ API (MultiplierOptions); on the "
+                                             "command line choose identity or inverse-mass");
+    }
+  }
+  if (m.formulation == Formulation::kBaumgarte) {
+    if (!flags.alpha || !flags.beta) {
+      throw Error(ReturnCode::kIllInput,
+                  "--formulation baumgarte needs both gains: --alpha A --beta B (>= 0), for "
+                  "P'' + 2 A P' + B^2 P = 0");
+    }
+    m.alpha = *flags.alpha;
+    m.beta = *flags.beta;
+    std::string why;
+    if (!m.IsValid(&why)) throw Error(ReturnCode::kIllInput, why);
+  } else if (flags.alpha || flags.beta) {
+    throw Error(ReturnCode::kIllInput,
+                "--alpha and --beta are the gains of --formulation baumgarte; the formulation "
+                "is '" + flags.formulation + "'");
+  }
   request.stepping.method = flags.method;
   if (!(flags.step > 0.0)) {
     throw Error(ReturnCode::kIllInput, "--step H is required: a positive fixed step size");
@@ -103,6 +174,8 @@ int Run(const RunFlags& flags) {
     });
     if (summary.ok()) PrintSummary(request, summary, x, y);
   }
+  if (flags.stats) PrintStats(summary);
+  if (!flags.stats_csv.empty()) WriteStatsCsv(summary, flags.stats_csv);
   if (!summary.ok()) {
     std::cerr << "dlm run: the run failed (" << ToString(summary.status)
               << "): " << summary.message << "\n";
@@ -128,12 +201,27 @@ CommandFn AddRunCommand(CLI::App& app) {
   cmd->add_option("--y0", flags->y0, "Start velocities v,v,... (default: the problem's)")
       ->delimiter(',');
   cmd->add_option("--formulation", flags->formulation,
-                  "Multiplier: discrete (the method) or classical (formulation A)")
+                  "Multiplier: discrete (the method), classical (formulation A) or baumgarte "
+                  "(classical with P'' + 2 alpha P' + beta^2 P = 0)")
       ->check(CLI::IsMember(FormulationNames()))
       ->capture_default_str();
   cmd->add_option("--x-weight", flags->x_weight, "Weighting X of the position multiplier mu")
       ->check(CLI::IsMember(WeightingNames()))
       ->capture_default_str();
+  cmd->add_option("--y-weight", flags->y_weight, "Weighting Y of the velocity multiplier lambda")
+      ->check(CLI::IsMember(WeightingNames()))
+      ->capture_default_str();
+  cmd->add_option("--z-weight", flags->z_weight,
+                  "Weighting Z of a first-order system (inverse-mass means G^-1)")
+      ->check(CLI::IsMember(WeightingNames()))
+      ->capture_default_str();
+  cmd->add_option("--alpha", flags->alpha, "Baumgarte damping A >= 0 (--formulation baumgarte)");
+  cmd->add_option("--beta", flags->beta, "Baumgarte stiffness B >= 0 (--formulation baumgarte)");
+  cmd->add_flag("--stats", flags->stats,
+                "Print run statistics (steps, RHS evaluations, factorizations, rejected steps, "
+                "largest violations) as a table on stderr");
+  cmd->add_option("--stats-csv", flags->stats_csv,
+                  "Write the run statistics as CSV (header and one row) to FILE");
   cmd->add_option("--method", flags->method,
                   "Explicit Runge-Kutta method: euler, heun, rk4, merson or an ARKODE ERK "
                   "table name such as ARKODE_DORMAND_PRINCE_7_4_5")

@@ -3,6 +3,9 @@
 #ifndef DLM_TESTS_SUPPORT_TEST_MODELS_H_
 #define DLM_TESTS_SUPPORT_TEST_MODELS_H_
 
+#include <cmath>
+
+#include "dlm/first_order_system.h"
 #include "dlm/mechanical_system.h"
 #include "problems/pendulum.h"
 
@@ -58,6 +61,82 @@ class HarmonicOscillator : public MechanicalSystem {
 
  private:
   double omega_;
+};
+
+// A knife edge (skate) on a plane that is also tied to the plane by one holonomic constraint:
+// x = (X, Y, θ, z), unit masses and inertia, force (F_X, 0, τ, −g) with a time-dependent F_X,
+//   holonomic:     P = z − ε sin(ω t)                   (rheonomic: d = ε ω cos(ω t))
+//   nonholonomic:  sin θ Ẋ − cos θ Ẏ = 0                (no motion across the blade)
+// Hand-written derivatives, for testing the multiplier identities with both kinds of rows.
+class TiedKnifeEdge : public MechanicalSystem {
+ public:
+  int nq() const override { return 4; }
+  int nc() const override { return 1; }
+  int nv() const override { return 1; }
+  void Mass(double, ConstVectorRef x, MatrixRef M) const override {
+    M.setIdentity();
+    M(0, 0) = 1.0 + 0.1 * x[2] * x[2];  // configuration-dependent, to exercise that path
+  }
+  void Forces(double t, ConstVectorRef, ConstVectorRef, VectorRef f) const override {
+    f << std::cos(t), 0.0, 0.3, -9.8;
+  }
+  void Constraint(double t, ConstVectorRef x, VectorRef P) const override {
+    P[0] = x[3] - kEps * std::sin(kOmega * t);
+  }
+  void ConstraintJacobian(double, ConstVectorRef, MatrixRef C) const override {
+    C << 0.0, 0.0, 0.0, 1.0;
+  }
+  void ConstraintTimeTerm(double t, ConstVectorRef, VectorRef d) const override {
+    d[0] = kEps * kOmega * std::cos(kOmega * t);
+  }
+  // Ċy − ḋ = −ḋ = ε ω² sin(ω t).
+  void AccelerationTerm(double t, ConstVectorRef, ConstVectorRef, VectorRef a) const override {
+    a[0] = kEps * kOmega * kOmega * std::sin(kOmega * t);
+  }
+  void VelocityConstraintMatrix(double, ConstVectorRef x, MatrixRef A) const override {
+    A << std::sin(x[2]), -std::cos(x[2]), 0.0, 0.0;
+  }
+  void VelocityConstraintRhs(double, ConstVectorRef, VectorRef b) const override { b[0] = 0.0; }
+  // Ȧ y = θ̇ (cos θ Ẋ + sin θ Ẏ).
+  void VelocityAccelerationTerm(double, ConstVectorRef x, ConstVectorRef y,
+                                VectorRef a) const override {
+    a[0] = y[2] * (std::cos(x[2]) * y[0] + std::sin(x[2]) * y[1]);
+  }
+
+  static constexpr double kEps = 0.1;
+  static constexpr double kOmega = 3.0;
+};
+
+// A first-order system on the unit circle: G(x) ẋ = G(x) (ω J x + a x) with
+// G(x) = (1 + |x|²) I + 0.2 [[0, 1], [−1, 0]] (configuration dependent, not symmetric),
+// P = |x|² − 1. On the circle the radial part is cancelled and the motion is rotation at rate ω.
+class CircleFlow : public FirstOrderSystem {
+ public:
+  explicit CircleFlow(bool constant_g = false) : constant_g_(constant_g) {}
+  int nx() const override { return 2; }
+  int nc() const override { return 1; }
+  void LeadingMatrix(double, ConstVectorRef x, MatrixRef G) const override {
+    const double s = constant_g_ ? 2.0 : 1.0 + x.squaredNorm();
+    G << s, 0.2, -0.2, s;
+  }
+  bool HasConstantLeadingMatrix() const override { return constant_g_; }
+  void Forces(double t, ConstVectorRef x, VectorRef f) const override {
+    Eigen::Matrix2d G;
+    LeadingMatrix(t, x, G);
+    const Eigen::Vector2d field(-kOmega * x[1] + kA * x[0], kOmega * x[0] + kA * x[1]);
+    f = G * field;
+  }
+  void Constraint(double, ConstVectorRef x, VectorRef P) const override {
+    P[0] = x.squaredNorm() - 1.0;
+  }
+  void ConstraintJacobian(double, ConstVectorRef x, MatrixRef C) const override {
+    C << 2.0 * x[0], 2.0 * x[1];
+  }
+  static constexpr double kOmega = 2.0;
+  static constexpr double kA = 0.7;
+
+ private:
+  bool constant_g_;
 };
 
 }  // namespace testing

@@ -1,0 +1,52 @@
+// Creation of the ERKStep memory shared by the ERK drivers.
+#include "dlm/erk_setup.h"
+
+#include <algorithm>
+#include <cstdlib>
+#include <sstream>
+
+#include "dlm/butcher_tables.h"
+#include "dlm/error.h"
+
+namespace dlm {
+namespace internal {
+
+std::string ArkFlagName(int flag) {
+  // ARKODE 6.4.1 returns a malloc'd string that the caller owns.
+  char* name = ERKStepGetReturnFlagName(flag);
+  if (name == nullptr) return "flag " + std::to_string(flag);
+  std::string result(name);
+  std::free(name);
+  return result;
+}
+
+void CheckArk(int flag, const char* call) {
+  if (flag != ARK_SUCCESS) {
+    std::ostringstream os;
+    os << call << " failed: " << ArkFlagName(flag);
+    throw Error(ReturnCode::kInternal, os.str());
+  }
+}
+
+ErkStepMemory CreateFixedStepErk(const std::string& method, ARKRhsFn rhs,
+                                 ARKPostProcessFn postprocess, void* user_data, double t0,
+                                 ConstVectorRef state0, double h) {
+  ErkStepMemory erk;
+  erk.table = MakeButcherTable(method);
+  erk.ctx = MakeContext();
+  erk.y.reset(N_VNew_Serial(state0.size(), erk.ctx.get()));
+  if (!erk.y) throw Error(ReturnCode::kInternal, "N_VNew_Serial failed");
+  std::copy(state0.data(), state0.data() + state0.size(), N_VGetArrayPointer(erk.y.get()));
+
+  erk.mem.reset(ERKStepCreate(rhs, t0, erk.y.get(), erk.ctx.get()));
+  if (!erk.mem) throw Error(ReturnCode::kInternal, "ERKStepCreate failed");
+  CheckArk(ERKStepSetTable(erk.mem.get(), erk.table.get()), "ERKStepSetTable");
+  CheckArk(ERKStepSetUserData(erk.mem.get(), user_data), "ERKStepSetUserData");
+  CheckArk(ERKStepSetFixedStep(erk.mem.get(), h), "ERKStepSetFixedStep");
+  CheckArk(ERKStepSetPostprocessStepFn(erk.mem.get(), postprocess),
+           "ERKStepSetPostprocessStepFn");
+  return erk;
+}
+
+}  // namespace internal
+}  // namespace dlm
