@@ -53,6 +53,7 @@ add_library(dlm_adapters
   adapters/dlm/callback_guard.cc
   adapters/dlm/step_hook.cc
   adapters/dlm/erk_fixed_step_driver.cc
+  adapters/dlm/erk_plugin.cc
 )
 target_include_directories(dlm_adapters PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/adapters> $<INSTALL_INTERFACE:include>)
@@ -93,4 +94,11 @@ if(DLM_BUILD_TESTS)
 endif()
 if(DLM_BUILD_BENCHMARKS)
   add_subdirectory(benchmarks)
+endif()
+
+# Example programs, built and run as tests.
+add_executable(erk_plugin_example adapters/examples/erk_plugin_pendulum.cc)
+target_link_libraries(erk_plugin_example PRIVATE dlm::dlm)
+if(DLM_BUILD_TESTS)
+  add_test(NAME example.erk_plugin COMMAND erk_plugin_example)
 endif()

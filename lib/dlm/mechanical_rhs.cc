@@ -142,10 +142,20 @@ void MechanicalRhs::Compute(double t, const double* state, double* state_dot, bo
   Eigen::Map<Vector> x_dot(state_dot, nq_), y_dot(state_dot + nq_, nq_);
 
   if (!system_.HasConstantMass()) FactorizeMass(t, x, count);
-  system_.Forces(t, x, y, f_);
-  chol_M_.SolveInPlace(f_);  // f_ = M⁻¹ (B + F)
-  x_dot = y;
-  y_dot = f_;
+  if (free_motion_) {
+    const int flag = free_motion_(t, state, state_dot);
+    if (flag != 0) {
+      std::ostringstream os;
+      os << "at t = " << t << ": the free-motion right-hand side returned " << flag;
+      throw Error(flag > 0 ? ReturnCode::kRecoverable : ReturnCode::kCallbackFailed, os.str());
+    }
+    f_ = y_dot;  // M⁻¹ (B + F)
+  } else {
+    system_.Forces(t, x, y, f_);
+    chol_M_.SolveInPlace(f_);  // f_ = M⁻¹ (B + F)
+    x_dot = y;
+    y_dot = f_;
+  }
   if (nk_ > 0) {
     Jacobian(t, x);
     if (nc_ > 0) system_.AccelerationTerm(t, x, y, acc_.head(nc_));

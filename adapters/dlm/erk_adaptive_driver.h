@@ -1,0 +1,197 @@
+// Adaptive-step integration of a constrained system with ARKODE ERKStep through the stepping
+// layer, with the step size controlled from OUTSIDE ERKStep (shared sundials-notes.md, "Two
+// designs for adaptive steps"). ERKStep runs in fixed-step mode, one step per
+// ERKStepEvolve(…, ARK_ONE_STEP) call; the driver sets the size of every step itself, so that
+// every RHS evaluation of a step, stage 0 included, carries the compensation terms P_n/h and
+// V_n/h of exactly the h that step has (method.md §3).
+//
+// Where the decisions are made. ERKStep evaluates stage 0 of step n+1 inside the call that
+// completes step n, right after the post-process-step function. So the post-process function
+// is where step n is judged: by then every stage derivative k_i of step n has been seen (a
+// StageObserver collects them), it forms the embedded error estimate
+//
+//     est = h Σ_i (b_i − d_i) k_i,   err = ‖est‖_w  (weighted RMS, w_i = 1/(rtol |y_n,i| + atol)),
+//
+// accepts the step when err ≤ 1 and then records the next step start (t_{n+1}, y_{n+1}) with the
+// next step size already chosen, before stage 0 of step n+1 is evaluated. A rejected step cannot
+// be undone there (ERKStep completes it after the callback); the driver then calls
+// ERKStepReset(t_n, y_n) after ERKStepEvolve returns, sets the smaller h and records the step
+// start again, and the retried step evaluates stage 0 afresh at (t_n, y_n) with its own h.
+//
+// Step-size controller (error per step, Hairer–Nørsett–Wanner I §II.4):
+//     h_new = h · min(g, max(min_shrink, safety · err^(−1/(p+1))))
+// with p the order of the embedding, g = max_growth, and g = 1 on the step after a rejection.
+// Every step ends exactly on each output time and on t_end (the step is clipped so that
+// ERKStep's t_n + h is that time, bit for bit): the driver never interpolates, so the
+// constraints hold at every output as at every step end.
+//
+// Inconsistent start values (restoration steps). When the step start is off the manifold, the
+// compensation moves the state by D_n = h (k_0 − k_0|no compensation) during the step (for
+// X = Y = M⁻¹: D_n = −(M⁻¹Cᵀ(C M⁻¹ Cᵀ)⁻¹ P_n, M⁻¹Jᵀ(J M⁻¹ Jᵀ)⁻¹ V_n)), independently of h. The
+// error of integrating that pull does not shrink with h either (the stage states do not approach
+// y_n as h → 0), so err ≤ 1 can be unreachable: the step size would collapse. Such a step cannot
+// be more accurate than its start is consistent, so it is accepted when
+//     err ≤ max(1, restoration_ratio · ‖D_n‖_w),
+// i.e. when the step's error is a fraction of the correction it makes. D_n is known exactly,
+// without extra evaluations, whenever two stage-0 derivatives at the same (t_n, y_n) with
+// different 1/h exist (they are affine in 1/h): at the start of the run (the derivative with
+// compensation suspended is evaluated there anyway) and on every retry after a rejection. On a
+// consistent start D_n is of the size of the local error and the test is err ≤ 1.
+//
+// RHS evaluations that serve no step, made with compensation suspended (inverse_step() == 0)
+// and reported to the observer like all others: one at the start (the derivative above), one
+// more when the initial step is estimated, and the stage 0 that ERKStep evaluates at the end of
+// every rejected attempt (ERKStep does not know the attempt was rejected).
+#ifndef DLM_ERK_ADAPTIVE_DRIVER_H_
+#define DLM_ERK_ADAPTIVE_DRIVER_H_
+
+#include <limits>
+#include <string>
+#include <vector>
+
+#include "dlm/callback_guard.h"
+#include "dlm/erk_fixed_step_driver.h"
+#include "dlm/run_summary.h"
+#include "dlm/step_hook.h"
+#include "dlm/stepped_rhs.h"
+
+namespace dlm {
+
+// The names of MethodNames() whose tables have an embedding (an error estimate), which an
+// adaptive run needs.
+std::vector<std::string> EmbeddedMethodNames();
+
+struct AdaptiveStepOptions {
+  // An explicit Runge–Kutta method with an embedding, one of EmbeddedMethodNames().
+  std::string method = "merson";
+  // Relative tolerance of the local error test, > 0.
+  double rtol = 1e-6;
+  // Absolute tolerance of the local error test, the same for every state component, > 0.
+  double atol = 1e-9;
+  // Size of the first step attempt; 0: estimated from the start values (see Run).
+  double initial_step = 0.0;
+  // Smallest step size a rejected attempt may fall back to, ≥ 0 (steps clipped to land on an
+  // output time may be smaller). The run fails below max(min_step, 64 ε |t|).
+  double min_step = 0.0;
+  // Largest step size, > 0; infinity: no limit.
+  double max_step = std::numeric_limits<double>::infinity();
+  // Maximum number of step attempts (accepted and rejected) in one run, > 0.
+  long max_steps = 10000000;
+  // Safety factor of the step-size controller, in (0, 1).
+  double safety = 0.9;
+  // Largest factor by which h grows from one step to the next, > 1.
+  double max_growth = 10.0;
+  // Smallest factor by which a rejection shrinks h, in (0, 1).
+  double min_shrink = 0.2;
+  // A step from an inconsistent start is accepted when its error estimate is at most this
+  // fraction of the correction D_n it makes (see the top of this file), in (0, 1].
+  double restoration_ratio = 0.5;
+
+  // True when usable; otherwise *why names the field and the valid values (for a method without
+  // an embedding: the methods that have one).
+  bool IsValid(std::string* why) const;
+};
+
+class ErkAdaptiveDriver {
+ public:
+  // `rhs` must outlive the driver. Throws Error(kIllInput) for invalid options.
+  ErkAdaptiveDriver(SteppedRhs* rhs, const AdaptiveStepOptions& options);
+
+  // Integrates from (t0, state0) to t_end with adaptive steps, calling `output` at the start
+  // (step 0), at t0 + k·output_every for k = 1, 2, … and at t_end — each a step end, never an
+  // interpolated point — or after every accepted step when output_every is 0. The step index
+  // passed to `output` counts accepted steps. The first step is options.initial_step, or, when
+  // that is 0, the estimate of Hairer–Nørsett–Wanner (I §II.4) from the derivative with the
+  // compensation suspended: h₀ = 0.01 ‖y₀‖_w/‖f₀‖_w, one explicit Euler step, then
+  // min(100 h₀, (0.01/max(‖f₀‖_w, ‖f₁ − f₀‖_w/h₀))^(1/(q+1))) with q the method's order.
+  // The summary counts accepted steps, rejected attempts and all RHS evaluations. Failures
+  // (minimum step, max_steps, a model failure) are reported in the summary, never thrown, except
+  // for bad arguments (Error(kIllInput)).
+  RunSummary Run(double t0, ConstVectorRef state0, double t_end, double output_every,
+                 const OutputFn& output);
+
+  // For tests: receives every RHS evaluation with its step start (see the top of this file for
+  // the evaluations that serve no step).
+  void set_observer(StageObserver* observer) { observer_ = observer; }
+
+ private:
+  // Keeps the stage derivatives k_i of the current attempt and forwards every evaluation to
+  // the user's observer.
+  class StageCollector : public StageObserver {
+   public:
+    explicit StageCollector(ErkAdaptiveDriver* driver) : driver_(driver) {}
+    void OnStage(double t, const double* state, const double* state_dot,
+                 const StepStart& start) override;
+
+   private:
+    ErkAdaptiveDriver* driver_;
+  };
+
+  // What the post-process function decided about the attempt it judged.
+  enum class Verdict { kNone, kAccepted, kRejected, kStepTooSmall };
+
+  // ARKRhsFn: forwards to StepHook::Rhs. user_data is the driver.
+  static int Rhs(double t, N_Vector y, N_Vector ydot, void* user_data);
+  // ARKPostProcessFn: judges the attempt that ends at (t, y). user_data is the driver.
+  static int EndOfAttempt(double t, N_Vector y, void* user_data);
+
+  // The body of EndOfAttempt: the error test, the next step size and, when accepted, the next
+  // step start.
+  void JudgeAttempt(double t, N_Vector y);
+  // An evaluation with compensation suspended, for no step; reported to the observer.
+  void EvaluateAuxiliary(double t, const double* state, double* state_dot);
+  // Weighted RMS norm of v (n entries) with the weights of the current step start.
+  double WeightedNorm(const double* v) const;
+  // The first step size (see Run).
+  double EstimateInitialStep(double t0, const double* state0);
+  // The next time that a step from t must end on: the next output time, or t_end.
+  double Target(double t) const;
+  // The step size from t for the proposal h: h itself, half the remaining distance when a full
+  // h would leave a sliver, or the step that lands bit for bit on Target(t) (*lands = true).
+  double ClipStep(double t, double h, bool* lands) const;
+  // The step size below which a rejected attempt from t fails the run.
+  double MinimumStep(double t) const;
+
+  SteppedRhs* rhs_;
+  AdaptiveStepOptions options_;
+  StepHook hook_;
+  StageCollector collector_;
+  StageObserver* observer_ = nullptr;
+  CallbackError error_;  // failures in EndOfAttempt
+
+  // The run's times and the method, set by Run.
+  double t0_ = 0.0, t_end_ = 0.0, output_every_ = 0.0;
+  int n_ = 0;              // state size
+  int stages_ = 0;          // s
+  int method_order_ = 0;    // q, the order of the method
+  int embedded_order_ = 0;  // p, the order of its embedding
+  std::vector<double> e_;  // b_i − d_i, s
+
+  // Storage sized once per run.
+  std::vector<double> k_;       // s × n stage derivatives of the current attempt, row i = k_i
+  std::vector<double> weights_; // n, 1/(rtol |y_n,i| + atol)
+  std::vector<double> k0_ref_;  // n, a stage-0 derivative at (t_n, y_n) with 1/h = inv_h_ref_
+  std::vector<double> scratch_; // n
+  double* y_n_ = nullptr;       // n, the current step start (data of an N_Vector of the run)
+
+  // The current attempt.
+  double t_n_ = 0.0;          // its start
+  double h_ = 0.0;            // its size
+  double h_proposed_ = 0.0;   // the controller's proposal before clipping
+  bool lands_ = false;        // it ends exactly on Target(t_n_)
+  bool after_rejection_ = false;  // it retries a rejected attempt
+  bool have_ref_ = false;     // k0_ref_ holds a stage-0 derivative at (t_n, y_n)
+  double inv_h_ref_ = 0.0;
+  int next_stage_ = 0;        // index of the next stage derivative to arrive
+
+  // The verdict on the last judged attempt and what follows from it.
+  Verdict verdict_ = Verdict::kNone;
+  double err_ = 0.0;          // err of the judged attempt
+  double h_next_ = 0.0;       // size of the next attempt
+  double h_proposed_next_ = 0.0;
+  bool lands_next_ = false;
+};
+
+}  // namespace dlm
+
+#endif  // DLM_ERK_ADAPTIVE_DRIVER_H_
