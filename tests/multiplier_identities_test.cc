@@ -14,6 +14,10 @@
 #include "support/test_models.h"
 
 namespace dlm {
+
+// Names a weighting in test listings (instead of a byte dump).
+void PrintTo(Weighting w, std::ostream* os) { *os << ToString(w); }
+
 namespace {
 
 // A fixed SPD matrix as a user-supplied weight.
@@ -57,6 +61,10 @@ Rates MechanicalRates(const MechanicalSystem& s, double t, const Vector& state,
 struct Weights {
   Weighting x, y;
 };
+
+void PrintTo(const Weights& w, std::ostream* os) {
+  *os << "X " << ToString(w.x) << ", Y " << ToString(w.y);
+}
 
 class MechanicalIdentities : public ::testing::TestWithParam<Weights> {};
 

@@ -135,7 +135,7 @@ void CvodeAdamsDriver::EvaluateRhs(double t, const double* state, double* state_
     rhs_->SetStepSize(h);
   }
   rhs_->Evaluate(t, state, state_dot);
-  if (observer_ != nullptr) observer_->OnStage(t, state, rhs_->step_start());
+  if (observer_ != nullptr) observer_->OnStage(t, state, state_dot, rhs_->step_start());
 }
 
 int CvodeAdamsDriver::Rhs(double t, N_Vector y, N_Vector ydot, void* user_data) {
@@ -232,7 +232,7 @@ RunSummary CvodeAdamsDriver::Run(double t0, ConstVectorRef state0, double t_end,
           }
           const double t_stage = t + table->c[i] * hs;
           rhs_->Evaluate(t_stage, stage.data(), k[i].data());
-          if (observer_ != nullptr) observer_->OnStage(t_stage, stage.data(), rhs_->step_start());
+          if (observer_ != nullptr) observer_->OnStage(t_stage, stage.data(), k[i].data(), rhs_->step_start());
         }
         for (int j = 0; j < n; ++j) {
           double sum = 0.0;

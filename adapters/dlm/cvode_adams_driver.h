@@ -94,8 +94,6 @@ class CvodeAdamsDriver {
   static int Rhs(double t, N_Vector y, N_Vector ydot, void* user_data);
 
  private:
-  struct Impl;
-
   void EvaluateRhs(double t, const double* state, double* state_dot);
 
   SteppedRhs* rhs_;

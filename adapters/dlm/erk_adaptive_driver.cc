@@ -153,16 +153,18 @@ double ErkAdaptiveDriver::MinimumStep(double t) const {
 }
 
 double ErkAdaptiveDriver::EstimateInitialStep(double t0, const double* state0) {
-  // f0 = k0_ref_, the derivative at the start with compensation suspended.
+  // f0 and f1 with compensation suspended, in rows 0 and 1 of k_ (free before the first step;
+  // a method with an embedding has at least two stages).
+  double* f0 = k_.data();
+  double* f1 = k_.data() + n_;
+  EvaluateAuxiliary(t0, state0, f0);
   const double d0 = WeightedNorm(state0);
-  const double d1 = WeightedNorm(k0_ref_.data());
+  const double d1 = WeightedNorm(f0);
   double h0 = (d0 < 1e-5 || d1 < 1e-5) ? 1e-6 : 0.01 * d0 / d1;
   h0 = std::min(h0, t_end_ - t0);
-  for (int i = 0; i < n_; ++i) scratch_[i] = state0[i] + h0 * k0_ref_[i];
-  // f1 at the end of an explicit Euler step, into k_ row 1 (free before the first attempt).
-  double* f1 = k_.data() + n_;
+  for (int i = 0; i < n_; ++i) scratch_[i] = state0[i] + h0 * f0[i];
   EvaluateAuxiliary(t0 + h0, scratch_.data(), f1);
-  for (int i = 0; i < n_; ++i) scratch_[i] = (f1[i] - k0_ref_[i]) / h0;
+  for (int i = 0; i < n_; ++i) scratch_[i] = (f1[i] - f0[i]) / h0;
   const double d2 = WeightedNorm(scratch_.data());
   const double d = std::max(d1, d2);
   const double h1 = d <= 1e-15 ? std::max(1e-6, 1e-3 * h0)
@@ -184,20 +186,29 @@ void ErkAdaptiveDriver::JudgeAttempt(double t, N_Vector y) {
     scratch_[i] = h_ * sum;
   }
   err_ = WeightedNorm(scratch_.data());
-  double tolerance = 1.0;
-  if (have_ref_) {
-    // k_0 = f + D_n/h at (t_n, y_n): two values of 1/h give D_n.
-    const double scale = 1.0 / (1.0 / h_ - inv_h_ref_);
+  // `control`: the part of err that the step size controls (all of it but on restoration).
+  double control = err_;
+  correction_ = uncontrolled_ = 0.0;
+  bool accepted = err_ <= 1.0;  // false for NaN
+  bool restoration = false;
+  if (!accepted && after_rejection_ && std::isfinite(err_)) {
+    // k_0 = f + D_n/h at (t_n, y_n): this attempt's and the rejected one's give D_n.
+    const double scale = 1.0 / (1.0 / h_ - 1.0 / h_ref_);
     for (int i = 0; i < n_; ++i) scratch_[i] = (k_[i] - k0_ref_[i]) * scale;
-    tolerance = std::max(1.0, options_.restoration_ratio * WeightedNorm(scratch_.data()));
+    correction_ = WeightedNorm(scratch_.data());
+    const double r = std::pow(h_ / h_ref_, embedded_order_ + 1);
+    const double controlled = std::max(0.0, (err_ref_ - err_) * r / (1.0 - r));
+    uncontrolled_ = std::max(0.0, err_ - controlled);
+    if (uncontrolled_ <= options_.restoration_ratio * correction_) {
+      control = controlled;
+      accepted = restoration = controlled <= 1.0;
+    }
   }
-  const double ratio = err_ / tolerance;
-  const bool accepted = ratio <= 1.0;  // false for NaN
   double factor = options_.min_shrink;
-  if (ratio == 0.0) {
+  if (control == 0.0) {
     factor = options_.max_growth;
-  } else if (std::isfinite(ratio)) {
-    factor = options_.safety * std::pow(ratio, -1.0 / (embedded_order_ + 1));
+  } else if (std::isfinite(control)) {
+    factor = options_.safety * std::pow(control, -1.0 / (embedded_order_ + 1));
   }
 
   if (accepted) {
@@ -210,6 +221,7 @@ void ErkAdaptiveDriver::JudgeAttempt(double t, N_Vector y) {
     h_proposed_next_ = h_new;
     h_next_ = ClipStep(t, h_new, &lands_next_);
     verdict_ = Verdict::kAccepted;
+    if (restoration) ++restoration_steps_;
     // The next step start, with its h, before ERKStep evaluates its stage 0.
     hook_.SetStepSize(h_next_);
     if (StepHook::PostprocessStep(t, y, &hook_) != 0) {
@@ -221,10 +233,11 @@ void ErkAdaptiveDriver::JudgeAttempt(double t, N_Vector y) {
     h_proposed_next_ = h_next_;
     lands_next_ = false;
     verdict_ = h_next_ < MinimumStep(t_n_) ? Verdict::kStepTooSmall : Verdict::kRejected;
-    // Keep this attempt's stage 0 for D_n on the retry; the stage 0 that ERKStep evaluates next
-    // (at the rejected end point) serves no step.
+    // Keep this attempt's stage 0 and err for the retry; the stage 0 that ERKStep evaluates
+    // next (at the rejected end point) serves no step.
     std::copy(k_.begin(), k_.begin() + n_, k0_ref_.begin());
-    inv_h_ref_ = 1.0 / h_;
+    h_ref_ = h_;
+    err_ref_ = err_;
     rhs_->SuspendCompensation();
   }
   next_stage_ = 0;
@@ -290,11 +303,7 @@ RunSummary ErkAdaptiveDriver::Run(double t0, ConstVectorRef state0, double t_end
       weights_[i] = 1.0 / (options_.rtol * std::abs(y_n_[i]) + options_.atol);
     }
 
-    // The derivative without compensation at the start: D_0 for the first attempt, and f0 of
-    // the initial-step estimate.
-    EvaluateAuxiliary(t0, y_n_, k0_ref_.data());
-    have_ref_ = true;
-    inv_h_ref_ = 0.0;
+    restoration_steps_ = 0;
     double h0 = options_.initial_step > 0.0 ? options_.initial_step
                                             : EstimateInitialStep(t0, y_n_);
     h0 = std::min(std::max(h0, options_.min_step), options_.max_step);
@@ -357,7 +366,6 @@ RunSummary ErkAdaptiveDriver::Run(double t0, ConstVectorRef state0, double t_end
         h_proposed_ = h_proposed_next_;
         lands_ = lands_next_;
         after_rejection_ = false;
-        have_ref_ = false;
         internal::CheckArk(ERKStepSetFixedStep(erk.mem.get(), h_), "ERKStepSetFixedStep");
         done = landed && t == t_end;
         if (output && (output_every == 0.0 || landed)) output(summary.steps, t, y_data);
@@ -368,7 +376,6 @@ RunSummary ErkAdaptiveDriver::Run(double t0, ConstVectorRef state0, double t_end
         h_proposed_ = h_proposed_next_;
         lands_ = false;
         after_rejection_ = true;
-        have_ref_ = true;
         next_stage_ = 0;
         internal::CheckArk(ERKStepSetFixedStep(erk.mem.get(), h_), "ERKStepSetFixedStep");
         hook_.Start(t_n_, y_n_, h_);
@@ -378,6 +385,10 @@ RunSummary ErkAdaptiveDriver::Run(double t0, ConstVectorRef state0, double t_end
         os << "at t = " << t_n_ << " the error test needs a step size h = " << h_next_
            << " (error estimate " << err_ << " with h = " << h_ << "), below the minimum step "
            << MinimumStep(t_n_) << " (min_step = " << options_.min_step << ")";
+        if (correction_ > 0.0) {
+          os << "; the part of the estimate that does not shrink with h is " << uncontrolled_
+             << ", the correction of the inconsistent step start ‖D_n‖_w = " << correction_;
+        }
         summary.status = ReturnCode::kIntegratorFailure;
         summary.message = os.str();
         break;

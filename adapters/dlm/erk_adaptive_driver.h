@@ -25,23 +25,26 @@
 // ERKStep's t_n + h is that time, bit for bit): the driver never interpolates, so the
 // constraints hold at every output as at every step end.
 //
-// Inconsistent start values (restoration steps). When the step start is off the manifold, the
-// compensation moves the state by D_n = h (k_0 − k_0|no compensation) during the step (for
-// X = Y = M⁻¹: D_n = −(M⁻¹Cᵀ(C M⁻¹ Cᵀ)⁻¹ P_n, M⁻¹Jᵀ(J M⁻¹ Jᵀ)⁻¹ V_n)), independently of h. The
-// error of integrating that pull does not shrink with h either (the stage states do not approach
-// y_n as h → 0), so err ≤ 1 can be unreachable: the step size would collapse. Such a step cannot
-// be more accurate than its start is consistent, so it is accepted when
-//     err ≤ max(1, restoration_ratio · ‖D_n‖_w),
-// i.e. when the step's error is a fraction of the correction it makes. D_n is known exactly,
-// without extra evaluations, whenever two stage-0 derivatives at the same (t_n, y_n) with
-// different 1/h exist (they are affine in 1/h): at the start of the run (the derivative with
-// compensation suspended is evaluated there anyway) and on every retry after a rejection. On a
-// consistent start D_n is of the size of the local error and the test is err ≤ 1.
+// Inconsistent start values (restoration steps). When a step starts off the manifold, the
+// compensation moves the state during the step by D_n = h (k_0 − k_0|no compensation), which does
+// not depend on h (for X = Y = M⁻¹: D_n = −(M⁻¹Cᵀ(C M⁻¹ Cᵀ)⁻¹ P_n, M⁻¹Jᵀ(J M⁻¹ Jᵀ)⁻¹ V_n)). The
+// error of integrating that pull does not shrink with h either — the stage states do not
+// approach y_n as h → 0 — so err ≤ 1 can be out of reach and the step size would collapse
+// (sundials-notes.md: the simple design ends in ARK_ERR_FAILURE there). The driver therefore
+// models the error of a retried step as err(h) = E + A h^(p+1): from the rejected attempt
+// (h', err') and the retry (h, err) at the same (t_n, y_n) it splits err into the part that the
+// step size controls, A h^(p+1) = (err' − err) r/(1 − r) with r = (h/h')^(p+1), and the rest E.
+// When E ≤ restoration_ratio · ‖D_n‖_w — the error that h cannot remove is a fraction of the
+// correction the step makes, so the violation contracts — the retry is accepted if
+// A h^(p+1) ≤ 1 (a "restoration step"), and the controller works on A h^(p+1). D_n comes free:
+// stage-0 derivatives at the same point are affine in 1/h, and the two attempts give two.
+// Otherwise, and on every first attempt, the test is err ≤ 1. On consistent starts D_n is of the
+// size of the local error, so the relaxed test cannot accept more than err ≤ restoration_ratio.
 //
 // RHS evaluations that serve no step, made with compensation suspended (inverse_step() == 0)
-// and reported to the observer like all others: one at the start (the derivative above), one
-// more when the initial step is estimated, and the stage 0 that ERKStep evaluates at the end of
-// every rejected attempt (ERKStep does not know the attempt was rejected).
+// and reported to the observer like all others: two for the initial-step estimate (when
+// options.initial_step is 0), and the stage 0 that ERKStep evaluates at the end of every
+// rejected attempt (ERKStep does not know that the attempt was rejected).
 #ifndef DLM_ERK_ADAPTIVE_DRIVER_H_
 #define DLM_ERK_ADAPTIVE_DRIVER_H_
 
@@ -83,8 +86,9 @@ struct AdaptiveStepOptions {
   double max_growth = 10.0;
   // Smallest factor by which a rejection shrinks h, in (0, 1).
   double min_shrink = 0.2;
-  // A step from an inconsistent start is accepted when its error estimate is at most this
-  // fraction of the correction D_n it makes (see the top of this file), in (0, 1].
+  // A retried step from an inconsistent start may be accepted on the part of its error estimate
+  // that h controls when the rest is at most this fraction of the correction D_n it makes (see
+  // the top of this file), in (0, 1].
   double restoration_ratio = 0.5;
 
   // True when usable; otherwise *why names the field and the valid values (for a method without
@@ -109,6 +113,9 @@ class ErkAdaptiveDriver {
   // for bad arguments (Error(kIllInput)).
   RunSummary Run(double t0, ConstVectorRef state0, double t_end, double output_every,
                  const OutputFn& output);
+
+  // Accepted restoration steps of the last run (see the top of this file).
+  long restoration_steps() const { return restoration_steps_; }
 
   // For tests: receives every RHS evaluation with its step start (see the top of this file for
   // the evaluations that serve no step).
@@ -142,7 +149,7 @@ class ErkAdaptiveDriver {
   void EvaluateAuxiliary(double t, const double* state, double* state_dot);
   // Weighted RMS norm of v (n entries) with the weights of the current step start.
   double WeightedNorm(const double* v) const;
-  // The first step size (see Run).
+  // The first step size (see Run); two evaluations.
   double EstimateInitialStep(double t0, const double* state0);
   // The next time that a step from t must end on: the next output time, or t_end.
   double Target(double t) const;
@@ -170,7 +177,7 @@ class ErkAdaptiveDriver {
   // Storage sized once per run.
   std::vector<double> k_;       // s × n stage derivatives of the current attempt, row i = k_i
   std::vector<double> weights_; // n, 1/(rtol |y_n,i| + atol)
-  std::vector<double> k0_ref_;  // n, a stage-0 derivative at (t_n, y_n) with 1/h = inv_h_ref_
+  std::vector<double> k0_ref_;  // n, stage 0 of the last rejected attempt from (t_n, y_n)
   std::vector<double> scratch_; // n
   double* y_n_ = nullptr;       // n, the current step start (data of an N_Vector of the run)
 
@@ -180,16 +187,19 @@ class ErkAdaptiveDriver {
   double h_proposed_ = 0.0;   // the controller's proposal before clipping
   bool lands_ = false;        // it ends exactly on Target(t_n_)
   bool after_rejection_ = false;  // it retries a rejected attempt
-  bool have_ref_ = false;     // k0_ref_ holds a stage-0 derivative at (t_n, y_n)
-  double inv_h_ref_ = 0.0;
+  double h_ref_ = 0.0;        // size of the last rejected attempt from (t_n, y_n)
+  double err_ref_ = 0.0;      // its err
   int next_stage_ = 0;        // index of the next stage derivative to arrive
 
   // The verdict on the last judged attempt and what follows from it.
   Verdict verdict_ = Verdict::kNone;
   double err_ = 0.0;          // err of the judged attempt
+  double correction_ = 0.0;   // ‖D_n‖_w of a judged retry, else 0
+  double uncontrolled_ = 0.0; // the part E of err that h does not control (retries), else 0
   double h_next_ = 0.0;       // size of the next attempt
   double h_proposed_next_ = 0.0;
   bool lands_next_ = false;
+  long restoration_steps_ = 0;
 };
 
 }  // namespace dlm

@@ -123,6 +123,9 @@ struct MethodCase {
   double long_t_end;
 };
 
+// Names the case in test listings (instead of a byte dump).
+void PrintTo(const MethodCase& c, std::ostream* os) { *os << c.method; }
+
 std::string CaseName(const testing::TestParamInfo<MethodCase>& info) { return info.param.method; }
 
 std::string MethodName(const testing::TestParamInfo<std::string>& info) { return info.param; }

@@ -79,6 +79,9 @@ struct MethodCase {
   int fine;
 };
 
+// Names the case in test listings (instead of a byte dump).
+void PrintTo(const MethodCase& c, std::ostream* os) { *os << c.method; }
+
 std::string CaseName(const testing::TestParamInfo<MethodCase>& info) { return info.param.method; }
 
 class PendulumMotionTest : public testing::TestWithParam<MethodCase> {};
