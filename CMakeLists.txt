@@ -40,6 +40,7 @@ add_library(dlm_core
   lib/dlm/mechanical_rhs.cc
   lib/dlm/first_order_system.cc
   lib/dlm/first_order_rhs.cc
+  lib/dlm/derivative_check.cc
 )
 target_include_directories(dlm_core PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/lib> $<INSTALL_INTERFACE:include>)
@@ -77,9 +78,13 @@ add_library(dlm_comparisons
   comparisons/drivers/simulation.cc
   comparisons/drivers/run_command.cc
   comparisons/drivers/paper_command.cc
+  comparisons/baselines/cvode_projection.cc
+  comparisons/baselines/ida_baseline.cc
 )
 target_include_directories(dlm_comparisons PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/comparisons)
 target_link_libraries(dlm_comparisons PUBLIC dlm::dlm Boost::headers CLI11::CLI11)
+target_link_libraries(dlm_comparisons PUBLIC SUNDIALS::cvode)
+target_link_libraries(dlm_comparisons PUBLIC SUNDIALS::ida SUNDIALS::sunlinsolklu KLU::KLU)
 target_compile_definitions(dlm_comparisons PRIVATE
   DLM_PLOT_DIR="${CMAKE_CURRENT_SOURCE_DIR}/comparisons/plots"
   DLM_VERSION="${PROJECT_VERSION}")

@@ -403,8 +403,8 @@ TEST(Dual, WorksInsideFixedSizeEigenMatrices) {
 // ---------------------------------------------------------------------------------------------
 // (a) The pendulum by EvalP equals the hand-written one.
 
-TEST(AutoDiffMechanicalSystem, PendulumMatchesHandWrittenModel) {
-  const Pendulum hand(1.3, 0.9, 9.8);
+TEST(AutoDiffMechanicalSystem, PendulumMatchesClosedForm) {
+  // P = |x|² − l², C = 2xᵀ, d = 0, Ċy − ḋ = 2|y|², written out here.
   const AdPendulum ad(1.3, 0.9, 9.8);
   ASSERT_EQ(ad.nq(), 2);
   ASSERT_EQ(ad.nc(), 1);
@@ -414,22 +414,18 @@ TEST(AutoDiffMechanicalSystem, PendulumMatchesHandWrittenModel) {
     const Vector x = RandomVector(&rng, 2, -2.0, 2.0);
     const Vector y = RandomVector(&rng, 2, -3.0, 3.0);
     const double t = RandomVector(&rng, 1, -5.0, 5.0)[0];
-    Vector P_hand(1), P_ad(1), d_hand(1), d_ad(1), a_hand(1), a_ad(1);
-    Matrix C_hand(1, 2), C_ad(1, 2);
-    hand.Constraint(t, x, P_hand);
+    Vector P_ad(1), d_ad(1), a_ad(1);
+    Matrix C_ad(1, 2);
     ad.Constraint(t, x, P_ad);
-    hand.ConstraintJacobian(t, x, C_hand);
     ad.ConstraintJacobian(t, x, C_ad);
-    hand.ConstraintTimeTerm(t, x, d_hand);
     ad.ConstraintTimeTerm(t, x, d_ad);
-    hand.AccelerationTerm(t, x, y, a_hand);
     ad.AccelerationTerm(t, x, y, a_ad);
-    EXPECT_TRUE(Close(P_ad[0], P_hand[0], 1e-14));
-    EXPECT_TRUE(Close(C_ad(0, 0), C_hand(0, 0), 1e-14));
-    EXPECT_TRUE(Close(C_ad(0, 1), C_hand(0, 1), 1e-14));
+    EXPECT_TRUE(Close(P_ad[0], x.squaredNorm() - 0.81, 1e-14));
+    EXPECT_TRUE(Close(C_ad(0, 0), 2.0 * x[0], 1e-14));
+    EXPECT_TRUE(Close(C_ad(0, 1), 2.0 * x[1], 1e-14));
     EXPECT_EQ(d_ad[0], 0.0);
-    EXPECT_TRUE(Close(a_ad[0], a_hand[0], 1e-14)) << "x = " << x.transpose()
-                                                  << ", y = " << y.transpose();
+    EXPECT_TRUE(Close(a_ad[0], 2.0 * y.squaredNorm(), 1e-14)) << "x = " << x.transpose()
+                                                            << ", y = " << y.transpose();
   }
 }
 

@@ -8,7 +8,8 @@
 
 namespace dlm {
 
-Pendulum::Pendulum(double m, double l, double g) : m_(m), l_(l), g_(g) {
+Pendulum::Pendulum(double m, double l, double g)
+    : AutoDiffMechanicalSystem(2, 1), m_(m), l_(l), g_(g) {
   if (!(m > 0.0) || !(l > 0.0) || !std::isfinite(g)) {
     std::ostringstream os;
     os << "pendulum: expected m > 0, l > 0 and a finite g; got m = " << m << ", l = " << l
@@ -24,19 +25,6 @@ void Pendulum::Mass(double, ConstVectorRef, MatrixRef M) const {
 
 void Pendulum::Forces(double, ConstVectorRef, ConstVectorRef, VectorRef f) const {
   f << 0.0, -m_ * g_;
-}
-
-void Pendulum::Constraint(double, ConstVectorRef x, VectorRef P) const {
-  P[0] = x.squaredNorm() - l_ * l_;
-}
-
-void Pendulum::ConstraintJacobian(double, ConstVectorRef x, MatrixRef C) const {
-  C(0, 0) = 2.0 * x[0];
-  C(0, 1) = 2.0 * x[1];
-}
-
-void Pendulum::AccelerationTerm(double, ConstVectorRef, ConstVectorRef y, VectorRef a) const {
-  a[0] = 2.0 * y.squaredNorm();
 }
 
 ProblemSpec PendulumProblem() {

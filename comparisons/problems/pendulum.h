@@ -5,29 +5,29 @@
 //   C = (2x₁, 2x₂);  d = 0;  Ċ y = 2 (y₁² + y₂²)
 //
 // Defaults m = 1, l = 1, g = 9.8, x = (1, 0), y = (0, 0). Reference: PendulumExact
-// (pendulum_exact.h), the closed-form libration in Jacobi elliptic functions.
+// (pendulum_exact.h), the closed-form libration in Jacobi elliptic functions. C, d and Ċy are
+// derived from P by automatic differentiation (autodiff_system.h).
 #ifndef DLM_COMPARISONS_PROBLEMS_PENDULUM_H_
 #define DLM_COMPARISONS_PROBLEMS_PENDULUM_H_
 
-#include "dlm/mechanical_system.h"
+#include "dlm/autodiff_system.h"
 #include "problems/problem.h"
 
 namespace dlm {
 
-class Pendulum : public MechanicalSystem {
+class Pendulum : public AutoDiffMechanicalSystem<Pendulum> {
  public:
   // m > 0 (mass), l > 0 (rod length), g (gravity, along −x₂).
   Pendulum(double m, double l, double g);
 
-  int nq() const override { return 2; }
-  int nc() const override { return 1; }
   void Mass(double t, ConstVectorRef x, MatrixRef M) const override;
   bool HasConstantMass() const override { return true; }
   void Forces(double t, ConstVectorRef x, ConstVectorRef y, VectorRef f) const override;
-  void Constraint(double t, ConstVectorRef x, VectorRef P) const override;
-  void ConstraintJacobian(double t, ConstVectorRef x, MatrixRef C) const override;
-  void AccelerationTerm(double t, ConstVectorRef x, ConstVectorRef y,
-                        VectorRef a) const override;
+  // P = x₁² + x₂² − l².
+  template <typename T>
+  void EvalP(const T* x, const T&, T* P) const {
+    P[0] = x[0] * x[0] + x[1] * x[1] - l_ * l_;
+  }
 
   double m() const { return m_; }
   double l() const { return l_; }

@@ -8,6 +8,9 @@
 // AutoDiffFirstOrderSystem, and Eigen::NumTraits for Dual so that fixed-size Eigen matrices of
 // duals can be used inside a user's constraint. Every derivative evaluation works in scratch
 // storage that is allocated once, in the constructor: the RHS hot path allocates nothing.
+// (Eigen's unsupported AutoDiffScalar was the alternative; a plain fixed-size aggregate nests
+// for the second derivative without Eigen expression types inside the derivative vector, and
+// keeps user constraints free of Eigen-specific casts.)
 //
 // A user model (the pendulum of method.md §5):
 //
@@ -55,6 +58,10 @@ struct Dual {
 
   // The constant 0.
   Dual() : v(), d() {}
+  // Uninitialised derivatives (value and derivatives to be written by the caller); for the
+  // arithmetic below, which overwrites every member.
+  struct Uninitialized {};
+  explicit Dual(Uninitialized) {}
   // The constant `value` (all derivatives zero); implicit, so that T x = 1.5 and x * 2 work.
   template <typename S, typename = std::enable_if_t<std::is_arithmetic<S>::value>>
   Dual(S value) : v(static_cast<double>(value)), d() {}  // NOLINT(runtime/explicit)
@@ -81,7 +88,7 @@ using EnableIfArithmetic = std::enable_if_t<std::is_arithmetic<S>::value, int>;
 // The dual f(a) with f(a.v) = value and f'(a.v) = slope: d[k] = slope · a.d[k].
 template <typename T, int N>
 inline Dual<T, N> Chain(const Dual<T, N>& a, const T& value, const T& slope) {
-  Dual<T, N> r;
+  Dual<T, N> r{typename Dual<T, N>::Uninitialized()};
   r.v = value;
   for (int k = 0; k < N; ++k) r.d[k] = slope * a.d[k];
   return r;
@@ -96,7 +103,7 @@ inline Dual<T, N> operator+(const Dual<T, N>& a) {
 }
 template <typename T, int N>
 inline Dual<T, N> operator-(const Dual<T, N>& a) {
-  Dual<T, N> r;
+  Dual<T, N> r{typename Dual<T, N>::Uninitialized()};
   r.v = -a.v;
   for (int k = 0; k < N; ++k) r.d[k] = -a.d[k];
   return r;
@@ -150,59 +157,87 @@ inline Dual<T, N>& operator/=(Dual<T, N>& a, S b) {
   return a;
 }
 
-// Binary arithmetic between duals and between a dual and a plain number.
+// Binary arithmetic between duals and between a dual and a plain number. Each builds its result
+// member by member (no zero-initialisation, no copies of the operands).
 template <typename T, int N>
-inline Dual<T, N> operator+(Dual<T, N> a, const Dual<T, N>& b) {
-  return a += b;
-}
-template <typename T, int N>
-inline Dual<T, N> operator-(Dual<T, N> a, const Dual<T, N>& b) {
-  return a -= b;
-}
-template <typename T, int N>
-inline Dual<T, N> operator*(Dual<T, N> a, const Dual<T, N>& b) {
-  return a *= b;
+inline Dual<T, N> operator+(const Dual<T, N>& a, const Dual<T, N>& b) {
+  Dual<T, N> r{typename Dual<T, N>::Uninitialized()};
+  r.v = a.v + b.v;
+  for (int k = 0; k < N; ++k) r.d[k] = a.d[k] + b.d[k];
+  return r;
 }
 template <typename T, int N>
-inline Dual<T, N> operator/(Dual<T, N> a, const Dual<T, N>& b) {
-  return a /= b;
+inline Dual<T, N> operator-(const Dual<T, N>& a, const Dual<T, N>& b) {
+  Dual<T, N> r{typename Dual<T, N>::Uninitialized()};
+  r.v = a.v - b.v;
+  for (int k = 0; k < N; ++k) r.d[k] = a.d[k] - b.d[k];
+  return r;
 }
-template <typename T, int N, typename S, internal::EnableIfArithmetic<S> = 0>
-inline Dual<T, N> operator+(Dual<T, N> a, S b) {
-  return a += b;
+// (a b)' = a' b + a b'.
+template <typename T, int N>
+inline Dual<T, N> operator*(const Dual<T, N>& a, const Dual<T, N>& b) {
+  Dual<T, N> r{typename Dual<T, N>::Uninitialized()};
+  r.v = a.v * b.v;
+  for (int k = 0; k < N; ++k) r.d[k] = a.d[k] * b.v + a.v * b.d[k];
+  return r;
 }
-template <typename T, int N, typename S, internal::EnableIfArithmetic<S> = 0>
-inline Dual<T, N> operator+(S a, Dual<T, N> b) {
-  return b += a;
-}
-template <typename T, int N, typename S, internal::EnableIfArithmetic<S> = 0>
-inline Dual<T, N> operator-(Dual<T, N> a, S b) {
-  return a -= b;
-}
-template <typename T, int N, typename S, internal::EnableIfArithmetic<S> = 0>
-inline Dual<T, N> operator-(S a, const Dual<T, N>& b) {
-  Dual<T, N> r = -b;
-  r.v += a;
+// (a / b)' = (a' − (a/b) b') / b.
+template <typename T, int N>
+inline Dual<T, N> operator/(const Dual<T, N>& a, const Dual<T, N>& b) {
+  Dual<T, N> r{typename Dual<T, N>::Uninitialized()};
+  r.v = a.v / b.v;
+  const T inverse = 1.0 / b.v;
+  for (int k = 0; k < N; ++k) r.d[k] = (a.d[k] - r.v * b.d[k]) * inverse;
   return r;
 }
 template <typename T, int N, typename S, internal::EnableIfArithmetic<S> = 0>
-inline Dual<T, N> operator*(Dual<T, N> a, S b) {
-  return a *= b;
+inline Dual<T, N> operator+(const Dual<T, N>& a, S b) {
+  Dual<T, N> r = a;
+  r.v += b;
+  return r;
 }
 template <typename T, int N, typename S, internal::EnableIfArithmetic<S> = 0>
-inline Dual<T, N> operator*(S a, Dual<T, N> b) {
-  return b *= a;
+inline Dual<T, N> operator+(S a, const Dual<T, N>& b) {
+  return b + a;
 }
 template <typename T, int N, typename S, internal::EnableIfArithmetic<S> = 0>
-inline Dual<T, N> operator/(Dual<T, N> a, S b) {
-  return a /= b;
+inline Dual<T, N> operator-(const Dual<T, N>& a, S b) {
+  Dual<T, N> r = a;
+  r.v -= b;
+  return r;
+}
+template <typename T, int N, typename S, internal::EnableIfArithmetic<S> = 0>
+inline Dual<T, N> operator-(S a, const Dual<T, N>& b) {
+  Dual<T, N> r{typename Dual<T, N>::Uninitialized()};
+  r.v = a - b.v;
+  for (int k = 0; k < N; ++k) r.d[k] = -b.d[k];
+  return r;
+}
+template <typename T, int N, typename S, internal::EnableIfArithmetic<S> = 0>
+inline Dual<T, N> operator*(const Dual<T, N>& a, S b) {
+  Dual<T, N> r{typename Dual<T, N>::Uninitialized()};
+  r.v = a.v * b;
+  for (int k = 0; k < N; ++k) r.d[k] = a.d[k] * b;
+  return r;
+}
+template <typename T, int N, typename S, internal::EnableIfArithmetic<S> = 0>
+inline Dual<T, N> operator*(S a, const Dual<T, N>& b) {
+  return b * a;
+}
+template <typename T, int N, typename S, internal::EnableIfArithmetic<S> = 0>
+inline Dual<T, N> operator/(const Dual<T, N>& a, S b) {
+  Dual<T, N> r{typename Dual<T, N>::Uninitialized()};
+  r.v = a.v / b;
+  for (int k = 0; k < N; ++k) r.d[k] = a.d[k] / b;
+  return r;
 }
 // a / b for a plain a: (a / b)' = −(a / b) b' / b.
 template <typename T, int N, typename S, internal::EnableIfArithmetic<S> = 0>
 inline Dual<T, N> operator/(S a, const Dual<T, N>& b) {
-  Dual<T, N> r;
+  Dual<T, N> r{typename Dual<T, N>::Uninitialized()};
   r.v = a / b.v;
-  for (int k = 0; k < N; ++k) r.d[k] = -r.v * b.d[k] / b.v;
+  const T slope = -r.v / b.v;
+  for (int k = 0; k < N; ++k) r.d[k] = slope * b.d[k];
   return r;
 }
 
