@@ -73,6 +73,10 @@ add_library(dlm_comparisons
   comparisons/problems/pendulum.cc
   comparisons/problems/pendulum_exact.cc
   comparisons/problems/inclined_line.cc
+  comparisons/problems/double_pendulum.cc
+  comparisons/problems/rotating_wire.cc
+  comparisons/problems/knife_edge.cc
+  comparisons/problems/circle_flow.cc
   comparisons/problems/problem_registry.cc
   comparisons/drivers/csv_file.cc
   comparisons/drivers/simulation.cc

@@ -5,13 +5,19 @@
 #include <sstream>
 
 #include "dlm/error.h"
+#include "problems/circle_flow.h"
+#include "problems/double_pendulum.h"
 #include "problems/inclined_line.h"
+#include "problems/knife_edge.h"
 #include "problems/pendulum.h"
+#include "problems/rotating_wire.h"
 
 namespace dlm {
 
 const std::vector<ProblemSpec>& Problems() {
-  static const std::vector<ProblemSpec> problems = {PendulumProblem(), InclinedLineProblem()};
+  static const std::vector<ProblemSpec> problems = {
+      PendulumProblem(),     DoublePendulumProblem(), InclinedLineProblem(),
+      RotatingWireProblem(), KnifeEdgeProblem(),      CircleFlowProblem()};
   return problems;
 }
 
