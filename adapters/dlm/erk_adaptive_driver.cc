@@ -39,8 +39,8 @@ bool AdaptiveStepOptions::IsValid(std::string* why) const {
   const std::vector<std::string> all = MethodNames();
   const std::vector<std::string> embedded = EmbeddedMethodNames();
   if (std::find(all.begin(), all.end(), method) == all.end()) {
-    os << "unknown method '" << method << "'; methods with an embedded error estimate:"
-       << Joined(embedded);
+    os << "unknown method '" << method
+       << "'; methods with an embedded error estimate:" << Joined(embedded);
   } else if (std::find(embedded.begin(), embedded.end(), method) == embedded.end()) {
     os << "method '" << method << "' has no embedded error estimate, which adaptive steps "
        << "need; methods with one:" << Joined(embedded);
@@ -60,6 +60,8 @@ bool AdaptiveStepOptions::IsValid(std::string* why) const {
     os << "safety = " << safety << ": expected a number in (0, 1)";
   } else if (!(max_growth > 1.0) || !std::isfinite(max_growth)) {
     os << "max_growth = " << max_growth << ": expected a finite number > 1";
+  } else if (!(pi_beta >= 0.0 && pi_beta <= 0.2)) {
+    os << "pi_beta = " << pi_beta << ": expected a number in [0, 0.2] (0: I controller)";
   } else if (!(min_shrink > 0.0 && min_shrink < 1.0)) {
     os << "min_shrink = " << min_shrink << ": expected a number in (0, 1)";
   } else if (!(restoration_ratio > 0.0 && restoration_ratio <= 1.0)) {
@@ -79,8 +81,7 @@ ErkAdaptiveDriver::ErkAdaptiveDriver(SteppedRhs* rhs, const AdaptiveStepOptions&
 }
 
 void ErkAdaptiveDriver::StageCollector::OnStage(double t, const double* state,
-                                                const double* state_dot,
-                                                const StepStart& start) {
+                                                const double* state_dot, const StepStart& start) {
   ErkAdaptiveDriver& d = *driver_;
   // More evaluations than stages are caught by JudgeAttempt; nothing may throw here.
   if (d.next_stage_ < d.stages_) {
@@ -167,8 +168,8 @@ double ErkAdaptiveDriver::EstimateInitialStep(double t0, const double* state0) {
   for (int i = 0; i < n_; ++i) scratch_[i] = (f1[i] - f0[i]) / h0;
   const double d2 = WeightedNorm(scratch_.data());
   const double d = std::max(d1, d2);
-  const double h1 = d <= 1e-15 ? std::max(1e-6, 1e-3 * h0)
-                               : std::pow(0.01 / d, 1.0 / (method_order_ + 1));
+  const double h1 =
+      d <= 1e-15 ? std::max(1e-6, 1e-3 * h0) : std::pow(0.01 / d, 1.0 / (method_order_ + 1));
   return std::min(100.0 * h0, h1);
 }
 
@@ -204,16 +205,22 @@ void ErkAdaptiveDriver::JudgeAttempt(double t, N_Vector y) {
       accepted = restoration = controlled <= 1.0;
     }
   }
+  // The I-controller's factor safety · control^(−1/(p+1)); the PI factor on acceptance.
+  const double k = embedded_order_ + 1;
   double factor = options_.min_shrink;
+  double pi_factor = options_.max_growth;
   if (control == 0.0) {
     factor = options_.max_growth;
   } else if (std::isfinite(control)) {
-    factor = options_.safety * std::pow(control, -1.0 / (embedded_order_ + 1));
+    factor = options_.safety * std::pow(control, -1.0 / k);
+    pi_factor = options_.safety * std::pow(control, -(1.0 / k - 0.75 * options_.pi_beta)) *
+                std::pow(err_previous_, options_.pi_beta);
   }
 
   if (accepted) {
-    factor = std::clamp(factor, options_.min_shrink,
-                        after_rejection_ ? 1.0 : options_.max_growth);
+    factor =
+        std::clamp(pi_factor, options_.min_shrink, after_rejection_ ? 1.0 : options_.max_growth);
+    err_previous_ = std::max(control, 1e-4);
     double h_new = h_ * factor;
     // A step clipped to land on an output time says nothing against the size it replaced.
     if (lands_ && !after_rejection_) h_new = std::max(h_new, h_proposed_);
@@ -304,8 +311,8 @@ RunSummary ErkAdaptiveDriver::Run(double t0, ConstVectorRef state0, double t_end
     }
 
     restoration_steps_ = 0;
-    double h0 = options_.initial_step > 0.0 ? options_.initial_step
-                                            : EstimateInitialStep(t0, y_n_);
+    err_previous_ = 1.0;
+    double h0 = options_.initial_step > 0.0 ? options_.initial_step : EstimateInitialStep(t0, y_n_);
     h0 = std::min(std::max(h0, options_.min_step), options_.max_step);
 
     t_n_ = t0;
@@ -372,9 +379,8 @@ RunSummary ErkAdaptiveDriver::Run(double t0, ConstVectorRef state0, double t_end
       } else if (verdict_ == Verdict::kRejected) {
         ++summary.rejected_steps;
         internal::CheckArk(ERKStepReset(erk.mem.get(), t_n_, y_start.get()), "ERKStepReset");
-        h_ = h_next_;
+        h_ = ClipStep(t_n_, h_next_, &lands_);
         h_proposed_ = h_proposed_next_;
-        lands_ = false;
         after_rejection_ = true;
         next_stage_ = 0;
         internal::CheckArk(ERKStepSetFixedStep(erk.mem.get(), h_), "ERKStepSetFixedStep");

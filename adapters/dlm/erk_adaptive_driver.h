@@ -13,14 +13,21 @@
 //     est = h Σ_i (b_i − d_i) k_i,   err = ‖est‖_w  (weighted RMS, w_i = 1/(rtol |y_n,i| + atol)),
 //
 // accepts the step when err ≤ 1 and then records the next step start (t_{n+1}, y_{n+1}) with the
-// next step size already chosen, before stage 0 of step n+1 is evaluated. A rejected step cannot
+// next step size already chosen, before stage 0 of step n+1 is evaluated. (So one buffer of s
+// stage derivatives suffices: the estimate is formed before stage 0 of step n+1 overwrites
+// k_0, and ERKStepSetFixedStep for step n+1 is called after ERKStepEvolve returns, which is in
+// time because ERKStep reads the fixed step size at the top of each step.) A rejected step cannot
 // be undone there (ERKStep completes it after the callback); the driver then calls
 // ERKStepReset(t_n, y_n) after ERKStepEvolve returns, sets the smaller h and records the step
 // start again, and the retried step evaluates stage 0 afresh at (t_n, y_n) with its own h.
 //
 // Step-size controller (error per step, Hairer–Nørsett–Wanner I §II.4):
 //     h_new = h · min(g, max(min_shrink, safety · err^(−1/(p+1))))
-// with p the order of the embedding, g = max_growth, and g = 1 on the step after a rejection.
+// with p the order of the embedding, g = max_growth, and g = 1 on the step after a rejection;
+// then h_new ≤ max_step. The I controller is the default: on the pendulum the PI form
+// (option pi_beta) cut the rejections by up to 7× but took more steps, so more RHS evaluations
+// in total. After a step that was clipped to land on an output time, the next step starts from
+// the size proposed before the clipping (a clipped step says nothing against it).
 // Every step ends exactly on each output time and on t_end (the step is clipped so that
 // ERKStep's t_n + h is that time, bit for bit): the driver never interpolates, so the
 // constraints hold at every output as at every step end.
@@ -38,8 +45,10 @@
 // correction the step makes, so the violation contracts — the retry is accepted if
 // A h^(p+1) ≤ 1 (a "restoration step"), and the controller works on A h^(p+1). D_n comes free:
 // stage-0 derivatives at the same point are affine in 1/h, and the two attempts give two.
-// Otherwise, and on every first attempt, the test is err ≤ 1. On consistent starts D_n is of the
-// size of the local error, so the relaxed test cannot accept more than err ≤ restoration_ratio.
+// Otherwise, and on every first attempt, the test is err ≤ 1. The relaxed test accepts at most
+// err ≤ 1 + restoration_ratio · ‖D_n‖_w; on a consistent start ‖D_n‖_w is of the order of the
+// scaled local error (≲ 1), so it is the usual test there. Without it, the pendulum started at
+// radius 2 fails at the minimum step with every method tried (merson, DP5, BS3).
 //
 // RHS evaluations that serve no step, made with compensation suspended (inverse_step() == 0)
 // and reported to the observer like all others: two for the initial-step estimate (when
@@ -84,6 +93,10 @@ struct AdaptiveStepOptions {
   double safety = 0.9;
   // Largest factor by which h grows from one step to the next, > 1.
   double max_growth = 10.0;
+  // β of the PI controller on accepted steps (Hairer–Wanner's DOPRI5 form):
+  // factor = safety · err_n^(−(1/(p+1) − 0.75 β)) · err_{n−1}^β, in [0, 0.2]; 0: the plain I
+  // controller (Hairer–Wanner use 0.04 for DOPRI5).
+  double pi_beta = 0.0;
   // Smallest factor by which a rejection shrinks h, in (0, 1).
   double min_shrink = 0.2;
   // A retried step from an inconsistent start may be accepted on the part of its error estimate
@@ -108,7 +121,8 @@ class ErkAdaptiveDriver {
   // that is 0, the estimate of Hairer–Nørsett–Wanner (I §II.4) from the derivative with the
   // compensation suspended: h₀ = 0.01 ‖y₀‖_w/‖f₀‖_w, one explicit Euler step, then
   // min(100 h₀, (0.01/max(‖f₀‖_w, ‖f₁ − f₀‖_w/h₀))^(1/(q+1))) with q the method's order.
-  // The summary counts accepted steps, rejected attempts and all RHS evaluations. Failures
+  // The summary counts accepted steps, rejected attempts (each costs the s evaluations of the
+  // attempt and one stage 0 that serves no step) and all RHS evaluations. Failures
   // (minimum step, max_steps, a model failure) are reported in the summary, never thrown, except
   // for bad arguments (Error(kIllInput)).
   RunSummary Run(double t0, ConstVectorRef state0, double t_end, double output_every,
@@ -168,35 +182,36 @@ class ErkAdaptiveDriver {
 
   // The run's times and the method, set by Run.
   double t0_ = 0.0, t_end_ = 0.0, output_every_ = 0.0;
-  int n_ = 0;              // state size
+  int n_ = 0;               // state size
   int stages_ = 0;          // s
   int method_order_ = 0;    // q, the order of the method
   int embedded_order_ = 0;  // p, the order of its embedding
-  std::vector<double> e_;  // b_i − d_i, s
+  std::vector<double> e_;   // b_i − d_i, s
 
   // Storage sized once per run.
-  std::vector<double> k_;       // s × n stage derivatives of the current attempt, row i = k_i
-  std::vector<double> weights_; // n, 1/(rtol |y_n,i| + atol)
-  std::vector<double> k0_ref_;  // n, stage 0 of the last rejected attempt from (t_n, y_n)
-  std::vector<double> scratch_; // n
-  double* y_n_ = nullptr;       // n, the current step start (data of an N_Vector of the run)
+  std::vector<double> k_;        // s × n stage derivatives of the current attempt, row i = k_i
+  std::vector<double> weights_;  // n, 1/(rtol |y_n,i| + atol)
+  std::vector<double> k0_ref_;   // n, stage 0 of the last rejected attempt from (t_n, y_n)
+  std::vector<double> scratch_;  // n
+  double* y_n_ = nullptr;        // n, the current step start (data of an N_Vector of the run)
 
   // The current attempt.
-  double t_n_ = 0.0;          // its start
-  double h_ = 0.0;            // its size
-  double h_proposed_ = 0.0;   // the controller's proposal before clipping
-  bool lands_ = false;        // it ends exactly on Target(t_n_)
+  double t_n_ = 0.0;              // its start
+  double h_ = 0.0;                // its size
+  double h_proposed_ = 0.0;       // the controller's proposal before clipping
+  bool lands_ = false;            // it ends exactly on Target(t_n_)
   bool after_rejection_ = false;  // it retries a rejected attempt
-  double h_ref_ = 0.0;        // size of the last rejected attempt from (t_n, y_n)
-  double err_ref_ = 0.0;      // its err
-  int next_stage_ = 0;        // index of the next stage derivative to arrive
+  double h_ref_ = 0.0;            // size of the last rejected attempt from (t_n, y_n)
+  double err_ref_ = 0.0;          // its err
+  int next_stage_ = 0;            // index of the next stage derivative to arrive
 
   // The verdict on the last judged attempt and what follows from it.
   Verdict verdict_ = Verdict::kNone;
-  double err_ = 0.0;          // err of the judged attempt
-  double correction_ = 0.0;   // ‖D_n‖_w of a judged retry, else 0
-  double uncontrolled_ = 0.0; // the part E of err that h does not control (retries), else 0
-  double h_next_ = 0.0;       // size of the next attempt
+  double err_ = 0.0;           // err of the judged attempt
+  double correction_ = 0.0;    // ‖D_n‖_w of a judged retry, else 0
+  double uncontrolled_ = 0.0;  // the part E of err that h does not control (retries), else 0
+  double err_previous_ = 1.0;  // control value of the last accepted step (≥ 1e-4), for PI
+  double h_next_ = 0.0;        // size of the next attempt
   double h_proposed_next_ = 0.0;
   bool lands_next_ = false;
   long restoration_steps_ = 0;

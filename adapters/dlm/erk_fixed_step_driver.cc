@@ -6,7 +6,7 @@
 #include <sstream>
 
 #include "dlm/butcher_tables.h"
-#include "dlm/sundials_handles.h"
+#include "dlm/erk_setup.h"
 
 namespace dlm {
 
@@ -34,19 +34,6 @@ ErkFixedStepDriver::ErkFixedStepDriver(SteppedRhs* rhs, const FixedStepOptions& 
   if (!options_.IsValid(&why)) throw Error(ReturnCode::kIllInput, why);
 }
 
-namespace {
-
-// Throws Error(kInternal) naming the SUNDIALS call that failed.
-void Check(int flag, const char* call) {
-  if (flag != ARK_SUCCESS) {
-    std::ostringstream os;
-    os << call << " failed: " << ERKStepGetReturnFlagName(flag);
-    throw Error(ReturnCode::kInternal, os.str());
-  }
-}
-
-}  // namespace
-
 RunSummary ErkFixedStepDriver::Run(double t0, ConstVectorRef state0, long num_steps,
                                    long output_every, const OutputFn& output) {
   if (state0.size() != rhs_->state_size()) {
@@ -62,21 +49,13 @@ RunSummary ErkFixedStepDriver::Run(double t0, ConstVectorRef state0, long num_st
   summary.t_final = t0;
   rhs_->ResetCounters();
 
-  internal::ContextHandle ctx = internal::MakeContext();
-  internal::NVectorHandle y(N_VNew_Serial(rhs_->state_size(), ctx.get()));
-  double* y_data = N_VGetArrayPointer(y.get());
-  std::copy(state0.data(), state0.data() + state0.size(), y_data);
-
-  internal::ErkStepHandle mem(ERKStepCreate(&StepHook::Rhs, t0, y.get(), ctx.get()));
-  if (!mem) throw Error(ReturnCode::kInternal, "ERKStepCreate failed");
-  internal::ButcherTableHandle table = MakeButcherTable(options_.method);
-  Check(ERKStepSetTable(mem.get(), table.get()), "ERKStepSetTable");
-  Check(ERKStepSetUserData(mem.get(), &hook_), "ERKStepSetUserData");
-  Check(ERKStepSetFixedStep(mem.get(), options_.h), "ERKStepSetFixedStep");
   // Records each step start and, in 6.4.1, keeps ERKStep from copying the last stage into
   // stage 0 of the next step (see step_hook.h).
-  Check(ERKStepSetPostprocessStepFn(mem.get(), &StepHook::PostprocessStep),
-        "ERKStepSetPostprocessStepFn");
+  internal::ErkStepMemory erk = internal::CreateFixedStepErk(
+      options_.method, &StepHook::Rhs, &StepHook::PostprocessStep, &hook_, t0, state0, options_.h);
+  void* mem = erk.mem.get();
+  N_Vector y = erk.y.get();
+  double* y_data = N_VGetArrayPointer(y);
 
   try {
     hook_.Start(t0, y_data, options_.h);
@@ -90,7 +69,7 @@ RunSummary ErkFixedStepDriver::Run(double t0, ConstVectorRef state0, long num_st
   const double t_stop = t0 + static_cast<double>(num_steps) * options_.h;
   for (long step = 1; step <= num_steps; ++step) {
     double t = 0.0;
-    const int flag = ERKStepEvolve(mem.get(), t_stop, y.get(), &t, ARK_ONE_STEP);
+    const int flag = ERKStepEvolve(mem, t_stop, y, &t, ARK_ONE_STEP);
     if (flag < 0) {
       const CallbackError& error = hook_.error();
       summary.status = error.failed() ? error.code() : ReturnCode::kIntegratorFailure;
@@ -99,7 +78,7 @@ RunSummary ErkFixedStepDriver::Run(double t0, ConstVectorRef state0, long num_st
       if (error.failed()) {
         os << ": " << error.message();
       } else {
-        os << ": ERKStepEvolve returned " << ERKStepGetReturnFlagName(flag);
+        os << ": ERKStepEvolve returned " << internal::ArkFlagName(flag);
       }
       summary.message = os.str();
       break;
@@ -110,7 +89,7 @@ RunSummary ErkFixedStepDriver::Run(double t0, ConstVectorRef state0, long num_st
   }
 
   long attempts = 0;
-  ERKStepGetNumStepAttempts(mem.get(), &attempts);
+  ERKStepGetNumStepAttempts(mem, &attempts);
   summary.rejected_steps = attempts - summary.steps;
   const RhsCounters& counters = rhs_->counters();
   summary.rhs_evals = counters.rhs_evals;

@@ -43,8 +43,7 @@ ErkStepMemory CreateFixedStepErk(const std::string& method, ARKRhsFn rhs,
   CheckArk(ERKStepSetTable(erk.mem.get(), erk.table.get()), "ERKStepSetTable");
   CheckArk(ERKStepSetUserData(erk.mem.get(), user_data), "ERKStepSetUserData");
   CheckArk(ERKStepSetFixedStep(erk.mem.get(), h), "ERKStepSetFixedStep");
-  CheckArk(ERKStepSetPostprocessStepFn(erk.mem.get(), postprocess),
-           "ERKStepSetPostprocessStepFn");
+  CheckArk(ERKStepSetPostprocessStepFn(erk.mem.get(), postprocess), "ERKStepSetPostprocessStepFn");
   return erk;
 }
 
