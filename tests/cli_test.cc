@@ -84,6 +84,52 @@ TEST(DlmRun, OutputEveryGivesRowsAtMultiplesOfDt) {
   }
 }
 
+TEST(DlmRun, AdaptiveStepsLandOnEveryOutputTime) {
+  for (const char* method : {"merson", "ARKODE_DORMAND_PRINCE_7_4_5", "cvode-adams"}) {
+    const Result r = Dlm(std::string("run --method ") + method +
+                         " --rtol 1e-8 --atol 1e-10 --t-end 1 --output-every 0.25 --csv -");
+    ASSERT_EQ(r.status, 0) << method << ": " << r.err;
+    const std::vector<std::string> lines = Lines(r.out);
+    ASSERT_EQ(lines.size(), 6u) << method;
+    for (size_t k = 0; k <= 4; ++k) {
+      EXPECT_EQ(lines[k + 1].substr(0, lines[k + 1].find(',')),
+                Format17g(static_cast<double>(k) * 0.25))
+          << method;
+    }
+  }
+}
+
+// The CSV columns of the other problem classes: first-order (no y, no V), nonholonomic (V only).
+TEST(DlmRun, ColumnsFollowTheProblemClass) {
+  const struct {
+    const char* problem;
+    const char* header;
+  } cases[] = {{"circle-flow", "t,x0,x1,P0,lambda0"},
+               {"knife-edge", "t,x0,x1,x2,y0,y1,y2,V0,lambda0"},
+               {"double-pendulum", "t,x0,x1,x2,x3,y0,y1,y2,y3,P0,P1,V0,V1,lambda0,lambda1,mu0,mu1"}};
+  for (const auto& c : cases) {
+    const Result r = Dlm(std::string("run --problem ") + c.problem + " --step 0.01 --t-end 0.02 "
+                         "--csv -");
+    ASSERT_EQ(r.status, 0) << c.problem << ": " << r.err;
+    EXPECT_EQ(Lines(r.out)[0], c.header) << c.problem;
+  }
+}
+
+TEST(DlmRun, StatsTableAndCsv) {
+  const std::string csv = TempDir() + "/stats.csv";
+  const Result r = Dlm("run --step 0.01 --t-end 1 --stats --stats-csv " + csv);
+  ASSERT_EQ(r.status, 0) << r.err;
+  for (const char* field : {"steps", "rhs_evals", "factorizations", "rejected_steps"}) {
+    EXPECT_NE(r.err.find(field), std::string::npos) << field;
+  }
+  const std::vector<std::string> lines = Lines(ReadFile(csv));
+  ASSERT_EQ(lines.size(), 2u);
+  EXPECT_EQ(lines[0].rfind("steps,rhs_evals,factorizations,rejected_steps,max_abs_P,max_abs_V", 0),
+            0u)
+      << lines[0];
+  EXPECT_EQ(lines[1].rfind("100,501,501,0,", 0), 0u) << lines[1];
+}
+
 TEST(DlmRun, SummaryWithoutCsv) {
   const Result r = Dlm("run --step 0.01 --t-end 1");
   ASSERT_EQ(r.status, 0) << r.err;
@@ -112,6 +158,13 @@ TEST(DlmRun, BadInputsAreExplained) {
       {"--step 0.01 --t-end 1 --x0 1,0,0", {"x has 3 components", "expects 2"}},
       {"--step 0.01 --t-end 1 --x0 nan,0", {"x[0]", "finite"}},
       {"--step 0.01 --t-end 1 --param l=-1", {"l > 0"}},
+      {"--step 0.01 --rtol 1e-6 --atol 1e-9 --t-end 1", {"--step", "--rtol", "exclude"}},
+      {"--method rk4 --rtol 1e-6 --atol 1e-9 --t-end 1", {"rk4", "embedded", "merson"}},
+      {"--method cvode-adams --t-end 1", {"cvode-adams", "--rtol"}},
+      {"--rtol 1e-6 --t-end 1", {"--atol"}},
+      {"--step 0.01 --t-end 1 --formulation baumgarte", {"--alpha", "--beta"}},
+      {"--step 0.01 --t-end 1 --alpha 2", {"baumgarte"}},
+      {"--step 0.01 --t-end 1 --x-weight user", {"--x-weight", "C++ API"}},
   };
   for (const auto& c : cases) {
     const Result r = Dlm(std::string("run ") + c.args);

@@ -28,6 +28,8 @@ struct RunFlags {
   std::string stats_csv;
   std::string method = "merson";
   double step = 0.0;
+  double rtol = 0.0;
+  double atol = 0.0;
   double t_end = 0.0;
   double output_every = 0.0;
   std::string csv;
@@ -62,11 +64,17 @@ void ListProblems() {
 void PrintSummary(const SimulationRequest& request, const RunSummary& summary,
                   const Vector& x, const Vector& y) {
   std::cout.precision(10);
-  std::cout << request.problem << ", " << ToString(request.multipliers.formulation) << " multiplier, "
-            << request.stepping.method << ", h = " << request.stepping.h << ", t = 0 .. "
-            << summary.t_final << "\n"
-            << "  steps " << summary.steps << ", RHS evaluations " << summary.rhs_evals
-            << ", factorizations " << summary.factorizations << "\n"
+  std::cout << request.problem << ", " << ToString(request.multipliers.formulation)
+            << " multiplier, " << request.stepping.method;
+  if (request.rtol > 0.0) {
+    std::cout << ", rtol = " << request.rtol << ", atol = " << request.atol;
+  } else {
+    std::cout << ", h = " << request.stepping.h;
+  }
+  std::cout << ", t = 0 .. " << summary.t_final << "\n"
+            << "  steps " << summary.steps << " (rejected " << summary.rejected_steps
+            << "), RHS evaluations " << summary.rhs_evals << ", factorizations "
+            << summary.factorizations << "\n"
             << "  final x = (" << x.transpose() << "), y = (" << y.transpose() << ")\n"
             << "  max |P| = " << summary.max_abs_P << ", max |V| = " << summary.max_abs_V
             << " (over all steps)\n";
@@ -150,17 +158,14 @@ int Run(const RunFlags& flags) {
                 "is '" + flags.formulation + "'");
   }
   request.stepping.method = flags.method;
-  if (!(flags.step > 0.0)) {
-    throw Error(ReturnCode::kIllInput, "--step H is required: a positive fixed step size");
-  }
+  if (flags.step < 0.0) throw Error(ReturnCode::kIllInput, "--step H must be positive");
   if (!(flags.t_end > 0.0)) {
     throw Error(ReturnCode::kIllInput, "--t-end T is required: a positive end time");
   }
   request.stepping.h = flags.step;
+  request.rtol = flags.rtol;
+  request.atol = flags.atol;
   request.t_end = flags.t_end;
-  if (flags.output_every < 0.0) {
-    throw Error(ReturnCode::kIllInput, "--output-every must be positive");
-  }
   request.output_every = flags.output_every;
 
   RunSummary summary;
@@ -190,6 +195,8 @@ CommandFn AddRunCommand(CLI::App& app) {
   auto flags = std::make_shared<RunFlags>();
   CLI::App* cmd = app.add_subcommand(
       "run", "Integrate one problem with fixed steps and write its trajectory as CSV");
+  std::vector<std::string> methods = MethodNames();
+  methods.push_back(kCvodeAdamsMethod);
   std::vector<std::string> problem_names;
   for (const ProblemSpec& p : Problems()) problem_names.push_back(p.name);
   cmd->add_option("--problem", flags->problem, "Problem to integrate (see --list-problems)")
@@ -224,10 +231,14 @@ CommandFn AddRunCommand(CLI::App& app) {
                   "Write the run statistics as CSV (header and one row) to FILE");
   cmd->add_option("--method", flags->method,
                   "Explicit Runge-Kutta method: euler, heun, rk4, merson or an ARKODE ERK "
-                  "table name such as ARKODE_DORMAND_PRINCE_7_4_5")
-      ->check(CLI::IsMember(MethodNames()))
+                  "table name such as ARKODE_DORMAND_PRINCE_7_4_5, or cvode-adams (CVODE's "
+                  "Adams method, with --rtol/--atol)")
+      ->check(CLI::IsMember(methods))
       ->capture_default_str();
   cmd->add_option("--step", flags->step, "Fixed step size H (> 0)");
+  cmd->add_option("--rtol", flags->rtol,
+                  "Relative tolerance R: adaptive steps with error control (instead of --step)");
+  cmd->add_option("--atol", flags->atol, "Absolute tolerance A of the adaptive steps");
   cmd->add_option("--t-end", flags->t_end, "End time T, a whole multiple of --step");
   cmd->add_option("--output-every", flags->output_every,
                   "Output interval DT, a whole multiple of --step (default: every step)");

@@ -4,6 +4,8 @@
 #include <cmath>
 #include <sstream>
 
+#include "dlm/cvode_adams_driver.h"
+#include "dlm/erk_adaptive_driver.h"
 #include "drivers/csv_file.h"
 #include "problems/problem_registry.h"
 
@@ -55,35 +57,108 @@ std::vector<std::string> TrajectoryColumns(const ProblemInstance& problem) {
   return columns;
 }
 
+namespace {
+
+// The stepping mode of a request, checked: exactly one of a fixed step or tolerances.
+enum class Stepping { kFixed, kAdaptive, kCvodeAdams };
+
+Stepping CheckStepping(const SimulationRequest& r) {
+  const bool cvode = r.stepping.method == kCvodeAdamsMethod;
+  if (r.stepping.h > 0.0 && r.rtol > 0.0) {
+    throw Error(ReturnCode::kIllInput,
+                "--step and --rtol/--atol exclude each other: --step H for fixed steps, "
+                "--rtol R --atol A for error control");
+  }
+  if (cvode || r.rtol > 0.0) {
+    if (!(r.rtol > 0.0) || !(r.atol > 0.0)) {
+      throw Error(ReturnCode::kIllInput, std::string(cvode ? "--method cvode-adams" : "--rtol") +
+                                             " needs --rtol R and --atol A, both > 0");
+    }
+    if (cvode) return Stepping::kCvodeAdams;
+    AdaptiveStepOptions o;
+    o.method = r.stepping.method;
+    o.rtol = r.rtol;
+    o.atol = r.atol;
+    std::string why;
+    if (!o.IsValid(&why)) throw Error(ReturnCode::kIllInput, why);
+    return Stepping::kAdaptive;
+  }
+  if (!(r.stepping.h > 0.0)) {
+    throw Error(ReturnCode::kIllInput,
+                "either --step H (fixed steps) or --rtol R --atol A (error control) is required");
+  }
+  std::string why;
+  if (!r.stepping.IsValid(&why)) throw Error(ReturnCode::kIllInput, why);
+  return Stepping::kFixed;
+}
+
+}  // namespace
+
 RunSummary Simulate(const SimulationRequest& request, const RecordFn& record) {
   const ProblemSpec& spec = FindProblem(request.problem);
   const ProblemInstance problem = MakeProblem(spec, request.parameters);
   const Vector state = problem.StartState(request.x0 ? *request.x0 : problem.x0,
                                           request.y0 ? *request.y0 : problem.y0);
-  std::string why;
-  if (!request.stepping.IsValid(&why)) throw Error(ReturnCode::kIllInput, why);
+  const Stepping stepping = CheckStepping(request);
+  if (!(request.t_end > 0.0) || !std::isfinite(request.t_end)) {
+    throw Error(ReturnCode::kIllInput, "--t-end must be a positive finite time");
+  }
+  if (request.output_every < 0.0) {
+    throw Error(ReturnCode::kIllInput, "--output-every must be positive");
+  }
   const double h = request.stepping.h;
-  const long num_steps = WholeMultiple(request.t_end, h, "--t-end");
-  const double dt_out = request.output_every > 0.0 ? request.output_every : h;
-  const long every = request.output_every > 0.0
-                         ? WholeMultiple(request.output_every, h, "--output-every")
-                         : 1;
+  long num_steps = 0, every = 1;
+  if (stepping == Stepping::kFixed) {
+    num_steps = WholeMultiple(request.t_end, h, "--t-end");
+    if (request.output_every > 0.0) {
+      every = WholeMultiple(request.output_every, h, "--output-every");
+    }
+  }
 
   std::unique_ptr<SteppedRhs> rhs = problem.MakeRhs(request.multipliers);
-  ErkFixedStepDriver driver(rhs.get(), request.stepping);
   const Sizes n = SizesOf(problem);
   Vector P(n.nP), V(n.nV);
+  // The t column: k · output interval as a product (fixed steps: k steps of h), t_end exactly
+  // at the end, the step's own time when every step is output.
+  auto row_time = [&](long step, double t) {
+    if (stepping == Stepping::kFixed) {
+      if (step == num_steps) return request.t_end;
+      return request.output_every > 0.0 ? static_cast<double>(step / every) * request.output_every
+                                        : static_cast<double>(step) * h;
+    }
+    if (std::abs(t - request.t_end) <= 1e-12 * request.t_end) return request.t_end;
+    if (request.output_every > 0.0) return std::round(t / request.output_every) * request.output_every;
+    return t;
+  };
   auto output = [&](long step, double t, const double* s) {
     rhs->Violations(t, s, P, V);
     rhs->EvaluateForOutput(t, s);
-    const double t_row =
-        step == num_steps ? request.t_end : static_cast<double>(step / every) * dt_out;
-    record(OutputRecord{t_row, Eigen::Map<const Vector>(s, n.nx),
+    record(OutputRecord{row_time(step, t), Eigen::Map<const Vector>(s, n.nx),
                         Eigen::Map<const Vector>(s + n.nx, n.ny), P, V, rhs->lambda(),
                         rhs->mu()});
   };
   try {
-    return driver.Run(0.0, state, num_steps, every, output);
+    switch (stepping) {
+      case Stepping::kFixed: {
+        ErkFixedStepDriver driver(rhs.get(), request.stepping);
+        return driver.Run(0.0, state, num_steps, every, output);
+      }
+      case Stepping::kAdaptive: {
+        AdaptiveStepOptions o;
+        o.method = request.stepping.method;
+        o.rtol = request.rtol;
+        o.atol = request.atol;
+        ErkAdaptiveDriver driver(rhs.get(), o);
+        return driver.Run(0.0, state, request.t_end, request.output_every, output);
+      }
+      case Stepping::kCvodeAdams: {
+        CvodeAdamsOptions o;
+        o.rtol = request.rtol;
+        o.atol = request.atol;
+        CvodeAdamsDriver driver(rhs.get(), o);
+        return driver.Run(0.0, state, request.t_end, request.output_every, output);
+      }
+    }
   } catch (const Error& e) {
     if (e.code() == ReturnCode::kIllInput) throw;
     RunSummary failed;
@@ -91,6 +166,7 @@ RunSummary Simulate(const SimulationRequest& request, const RecordFn& record) {
     failed.message = e.what();
     return failed;
   }
+  return RunSummary();
 }
 
 RunSummary SimulateToCsv(const SimulationRequest& request, const std::string& path) {

@@ -29,10 +29,16 @@ struct SimulationRequest {
   std::optional<Vector> x0;          // start positions; the problem's default when empty
   std::optional<Vector> y0;          // start velocities; likewise
   MultiplierOptions multipliers;     // formulation, gains and weightings
-  FixedStepOptions stepping;         // method and step size h
-  double t_end = 1.0;                // end time, a whole multiple of h; the run starts at 0
-  double output_every = 0.0;         // output interval, a whole multiple of h; 0: every step
+  FixedStepOptions stepping;         // method and fixed step size h (h = 0: error control)
+  double rtol = 0.0;                 // > 0: adaptive steps (ERKStep, or method cvode-adams)
+  double atol = 0.0;                 // absolute tolerance of the adaptive modes
+  double t_end = 1.0;                // end time (fixed steps: a whole multiple of h); start 0
+  double output_every = 0.0;         // output interval (fixed steps: a whole multiple of h);
+                                     // 0: every step
 };
+
+// The method name of dlm's CVODE Adams stepping (not an ERK table).
+constexpr const char* kCvodeAdamsMethod = "cvode-adams";
 
 // What is known at one output time. y, V and mu are empty for first-order systems.
 struct OutputRecord {
@@ -52,8 +58,11 @@ using RecordFn = std::function<void(const OutputRecord&)>;
 // naming `flag` ("--t-end") and both values.
 long WholeMultiple(double value, double h, const char* flag);
 
-// Runs the request, calling `record` at t = 0, every output interval and t_end. Throws
-// Error(kIllInput) for a bad request; run failures are reported in the summary.
+// Runs the request, calling `record` at t = 0, every output interval and t_end (or every step).
+// Fixed steps when stepping.h > 0; ERKStep with dlm's own step-size control when rtol > 0;
+// CVODE Adams when stepping.method is kCvodeAdamsMethod (rtol > 0). Output times are step
+// ends, never interpolated. Throws Error(kIllInput) for a bad request; run failures are
+// reported in the summary.
 RunSummary Simulate(const SimulationRequest& request, const RecordFn& record);
 
 // The standard CSV column names for a problem instance (see the top of this file).
