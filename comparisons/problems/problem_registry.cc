@@ -5,19 +5,25 @@
 #include <sstream>
 
 #include "dlm/error.h"
+#include "problems/andrews.h"
+#include "problems/caraxis.h"
+#include "problems/chain.h"
 #include "problems/circle_flow.h"
 #include "problems/double_pendulum.h"
 #include "problems/inclined_line.h"
 #include "problems/knife_edge.h"
 #include "problems/pendulum.h"
 #include "problems/rotating_wire.h"
+#include "problems/slider_crank.h"
 
 namespace dlm {
 
 const std::vector<ProblemSpec>& Problems() {
   static const std::vector<ProblemSpec> problems = {
       PendulumProblem(),     DoublePendulumProblem(), InclinedLineProblem(),
-      RotatingWireProblem(), KnifeEdgeProblem(),      CircleFlowProblem()};
+      RotatingWireProblem(), KnifeEdgeProblem(),      CircleFlowProblem(),
+      ChainProblem(),        AndrewsProblem(),        CarAxisProblem(),
+      SliderCrankProblem()};
   return problems;
 }
 

@@ -1,0 +1,117 @@
+// Andrews' squeezing mechanism: mass matrix, forces, energy and the registry entry.
+#include "problems/andrews.h"
+
+#include <cmath>
+#include <sstream>
+
+#include "dlm/error.h"
+
+namespace dlm {
+
+const std::array<double, 7> kAndrewsQ0 = {
+    -0.0617138900142764496358948458001, 0.0,
+    0.455279819163070380255912382449,   0.222668390165885884674473185609,
+    0.487364979543842550225598953530,   -0.222668390165885884674473185609,
+    1.23054744454982119249735015568};
+const std::array<double, 7> kAndrewsQddot0 = {
+    14222.4439199541138705911625887, -10666.8329399655854029433719415, 0.0, 0.0, 0.0, 0.0, 0.0};
+const std::array<double, 6> kAndrewsLambda0Collection = {
+    98.5668703962410896057654982170, -6.12268834425566265503114393122, 0.0, 0.0, 0.0, 0.0};
+
+Andrews::Andrews(const AndrewsParameters& p) : AutoDiffMechanicalSystem(7, 6), p_(p) {
+  const double positive[] = {p.m1, p.m2, p.m3, p.m4, p.m5, p.m6, p.m7, p.I1,
+                             p.I2, p.I3, p.I4, p.I5, p.I6, p.I7, p.c0};
+  bool ok = std::isfinite(p.mom);
+  for (double v : positive) ok = ok && v > 0.0 && std::isfinite(v);
+  if (!ok) {
+    std::ostringstream os;
+    os << "andrews: expected positive finite masses, inertias and c0 and a finite mom; got c0 = "
+       << p.c0 << ", mom = " << p.mom;
+    throw Error(ReturnCode::kIllInput, os.str());
+  }
+}
+
+void Andrews::Mass(double, ConstVectorRef q, MatrixRef M) const {
+  const double cTheta = std::cos(q[1]), sPhi = std::sin(q[3]), sOmega = std::sin(q[5]);
+  const double eea = p_.e - p_.ea, zffa = p_.zf - p_.fa;
+  M.setZero();
+  M(0, 0) = p_.m1 * p_.ra * p_.ra +
+            p_.m2 * (p_.rr * p_.rr - 2.0 * p_.da * p_.rr * cTheta + p_.da * p_.da) + p_.I1 + p_.I2;
+  M(0, 1) = M(1, 0) = p_.m2 * (p_.da * p_.da - p_.da * p_.rr * cTheta) + p_.I2;
+  M(1, 1) = p_.m2 * p_.da * p_.da + p_.I2;
+  M(2, 2) = p_.m3 * (p_.sa * p_.sa + p_.sb * p_.sb) + p_.I3;
+  M(3, 3) = p_.m4 * eea * eea + p_.I4;
+  M(3, 4) = M(4, 3) = p_.m4 * (eea * eea + p_.zt * eea * sPhi) + p_.I4;
+  M(4, 4) = p_.m4 * (p_.zt * p_.zt + 2.0 * p_.zt * eea * sPhi + eea * eea) +
+            p_.m5 * (p_.ta * p_.ta + p_.tb * p_.tb) + p_.I4 + p_.I5;
+  M(5, 5) = p_.m6 * zffa * zffa + p_.I6;
+  M(5, 6) = M(6, 5) = p_.m6 * (zffa * zffa - p_.u * zffa * sOmega) + p_.I6;
+  M(6, 6) = p_.m6 * (zffa * zffa - 2.0 * p_.u * zffa * sOmega + p_.u * p_.u) +
+            p_.m7 * (p_.ua * p_.ua + p_.ub * p_.ub) + p_.I6 + p_.I7;
+}
+
+void Andrews::Forces(double, ConstVectorRef q, ConstVectorRef v, VectorRef f) const {
+  const double sTheta = std::sin(q[1]), cgamma = std::cos(q[2]), sgamma = std::sin(q[2]);
+  const double cPhi = std::cos(q[3]), cOmega = std::cos(q[5]);
+  const double bd = v[0], Td = v[1], Pd = v[3], dd = v[4], Od = v[5], ed = v[6];
+  const double xd = p_.sd * cgamma + p_.sc * sgamma + p_.xb;
+  const double yd = p_.sd * sgamma - p_.sc * cgamma + p_.yb;
+  const double Lsp = std::hypot(xd - p_.xc, yd - p_.yc);
+  const double F = -p_.c0 * (Lsp - p_.l0) / Lsp;
+  const double Fx = F * (xd - p_.xc), Fy = F * (yd - p_.yc);
+  const double eea = p_.e - p_.ea, zffa = p_.zf - p_.fa;
+  f[0] = p_.mom - p_.m2 * p_.da * p_.rr * Td * (Td + 2.0 * bd) * sTheta;
+  f[1] = p_.m2 * p_.da * p_.rr * bd * bd * sTheta;
+  f[2] = Fx * (p_.sc * cgamma - p_.sd * sgamma) + Fy * (p_.sd * cgamma + p_.sc * sgamma);
+  f[3] = p_.m4 * p_.zt * eea * dd * dd * cPhi;
+  f[4] = -p_.m4 * p_.zt * eea * Pd * (Pd + 2.0 * dd) * cPhi;
+  f[5] = -p_.m6 * p_.u * zffa * ed * ed * cOmega;
+  f[6] = p_.m6 * p_.u * zffa * Od * (Od + 2.0 * ed) * cOmega;
+}
+
+double Andrews::SpringLength(double gamma) const {
+  const double xd = p_.sd * std::cos(gamma) + p_.sc * std::sin(gamma) + p_.xb;
+  const double yd = p_.sd * std::sin(gamma) - p_.sc * std::cos(gamma) + p_.yb;
+  return std::hypot(xd - p_.xc, yd - p_.yc);
+}
+
+double Andrews::Energy(ConstVectorRef x, ConstVectorRef y) const {
+  Matrix M(7, 7);
+  Mass(0.0, x, M);
+  const double stretch = SpringLength(x[2]) - p_.l0;
+  return 0.5 * y.dot(M * y) + 0.5 * p_.c0 * stretch * stretch;
+}
+
+ProblemSpec AndrewsProblem() {
+  ProblemSpec spec;
+  spec.name = "andrews";
+  spec.description =
+      "Andrews' squeezing mechanism (IVP Test Set 'andrews'; problems.md section 3): seven "
+      "planar rigid bodies, x = (beta, Theta, gamma, Phi, delta, Omega, epsilon), y likewise, "
+      "configuration-dependent M(q), forces f(q, qdot) with the driving torque mom on beta and "
+      "the spring c0 on body 3, six holonomic loop constraints g1..g6 (C and Cdot*y by automatic "
+      "differentiation); the collection's lambda is minus dlm's. Start: the collection's "
+      "consistent q0 at rest, interval [0, 0.03]. Step (measured, rk4 with the discrete "
+      "multiplier): stable up to h = 1.5e-3 (2e-3 gives a wrong motion, 3e-3 blows up); the "
+      "error falls at order 4, about 1e-6 at h = 1e-4 and 1e-10 at h = 1e-5 (beta(0.03) = "
+      "15.81077120, |beta| grows to 16), so runs to the reference's 9-10 digits use h = 1e-5 and "
+      "self-convergence studies h = 1e-5 .. 2.5e-6. References: the collection's "
+      "qddot(0), lambda(0) (a transcription check), the energy identity "
+      "E(t) = E(0) + mom (beta(t) - beta(0)) with E = 1/2 qdot^T M qdot + 1/2 c0 (Lsp - l0)^2, "
+      "and self-convergence; the published reference solution holds only 9-10 digits.";
+  spec.parameters = {{"mom", 33e-3, "driving torque on beta [N m]"},
+                     {"c0", 4530.0, "spring stiffness [N/m]"}};
+  spec.make = [](const ParameterValues& v) {
+    AndrewsParameters p;
+    p.mom = v.at("mom");
+    p.c0 = v.at("c0");
+    ProblemInstance instance;
+    instance.mechanical = std::make_unique<Andrews>(p);
+    instance.x0 = Eigen::Map<const Vector>(kAndrewsQ0.data(), 7);
+    instance.y0 = Vector::Zero(7);
+    return instance;
+  };
+  return spec;
+}
+
+}  // namespace dlm
