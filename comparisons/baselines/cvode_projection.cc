@@ -1,0 +1,494 @@
+// CVODE BDF with Newton and a dense direct solver on the classical mechanical ODE, projected
+// onto the constraint manifold after every step by CVodeSetProjFn (see cvode_projection.h):
+// the set-up, the C callbacks (through GuardCallback) and the allocation-free projection.
+#include "baselines/cvode_projection.h"
+
+#include <cvode/cvode.h>
+#include <cvode/cvode_proj.h>
+#include <sunlinsol/sunlinsol_dense.h>
+#include <sunmatrix/sunmatrix_dense.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+#include <limits>
+#include <memory>
+#include <sstream>
+
+#include "dlm/error.h"
+#include "dlm/sundials_handles.h"
+
+namespace dlm {
+namespace {
+
+struct CvodeDeleter {
+  void operator()(void* mem) const { CVodeFree(&mem); }
+};
+struct MatrixDeleter {
+  void operator()(SUNMatrix A) const { SUNMatDestroy(A); }
+};
+struct LinearSolverDeleter {
+  void operator()(SUNLinearSolver LS) const { SUNLinSolFree(LS); }
+};
+using CvodeHandle = std::unique_ptr<void, CvodeDeleter>;
+using MatrixHandle = std::unique_ptr<std::remove_pointer_t<SUNMatrix>, MatrixDeleter>;
+using LinearSolverHandle =
+    std::unique_ptr<std::remove_pointer_t<SUNLinearSolver>, LinearSolverDeleter>;
+
+// CVODE's flag name as a std::string (CVodeGetReturnFlagName returns malloc'ed memory).
+std::string FlagName(int flag) {
+  char* name = CVodeGetReturnFlagName(flag);
+  std::string text = name != nullptr ? name : "unknown flag";
+  free(name);
+  return text;
+}
+
+// Throws Error(kInternal) naming the CVODE call that failed.
+void Check(int flag, const char* call) {
+  if (flag < 0)
+    throw Error(ReturnCode::kInternal, std::string(call) + " failed: " + FlagName(flag));
+}
+
+// CVErrHandlerFn: keeps CVODE's last error message (warnings dropped) instead of printing it;
+// eh_data is a std::string.
+void KeepCvodeMessage(int error_code, const char* /*module*/, const char* function, char* msg,
+                      void* eh_data) {
+  if (error_code == CV_WARNING) return;
+  CallbackError ignored;
+  GuardCallback(&ignored, [&] {
+    auto* text = static_cast<std::string*>(eh_data);
+    *text = std::string(function) + ": " + msg;
+  });
+}
+
+bool AllFinite(const double* v, int n) {
+  for (int i = 0; i < n; ++i) {
+    if (!std::isfinite(v[i])) return false;
+  }
+  return true;
+}
+
+}  // namespace
+
+const char* ToString(ProjectionMetric metric) {
+  switch (metric) {
+    case ProjectionMetric::kInverseMass:
+      return "inverse-mass";
+    case ProjectionMetric::kIdentity:
+      return "identity";
+    case ProjectionMetric::kErrorWeights:
+      return "error-weights";
+  }
+  return "unknown";
+}
+
+bool CvodeProjectionOptions::IsValid(std::string* why) const {
+  std::ostringstream os;
+  auto positive = [](double v) { return v > 0.0 && std::isfinite(v); };
+  if (!positive(rtol)) {
+    os << "rtol = " << rtol << ": expected a positive finite number";
+  } else if (!positive(atol)) {
+    os << "atol = " << atol << ": expected a positive finite number";
+  } else if (!positive(atol_velocity)) {
+    os << "atol_velocity = " << atol_velocity << ": expected a positive finite number";
+  } else if (max_order < 1 || max_order > 5) {
+    os << "max_order = " << max_order << ": expected 1 … 5 (BDF orders of CVODE)";
+  } else if (max_steps <= 0) {
+    os << "max_steps = " << max_steps << ": expected a positive number";
+  } else if (metric != ProjectionMetric::kInverseMass && metric != ProjectionMetric::kIdentity &&
+             metric != ProjectionMetric::kErrorWeights) {
+    os << "metric = " << static_cast<int>(metric) << ": not a ProjectionMetric";
+  } else if (!positive(projection_tolerance)) {
+    os << "projection_tolerance = " << projection_tolerance
+       << ": expected a positive finite number";
+  } else if (max_projection_iters < 1) {
+    os << "max_projection_iters = " << max_projection_iters << ": expected at least 1";
+  } else {
+    return true;
+  }
+  if (why != nullptr) *why = os.str();
+  return false;
+}
+
+namespace {
+
+MultiplierOptions ClassicalOptions() {
+  MultiplierOptions o;
+  o.formulation = Formulation::kClassical;
+  o.y_weight = Weighting::kInverseMass;
+  return o;
+}
+
+const CvodeProjectionOptions& Validated(const CvodeProjectionOptions& options) {
+  std::string why;
+  if (!options.IsValid(&why)) throw Error(ReturnCode::kIllInput, "CvodeProjection: " + why);
+  return options;
+}
+
+}  // namespace
+
+CvodeProjection::CvodeProjection(const MechanicalSystem& system,
+                                 const CvodeProjectionOptions& options)
+    : system_(system),
+      options_(Validated(options)),
+      rhs_(system, ClassicalOptions()),
+      nq_(system.nq()),
+      nc_(system.nc()),
+      nv_(system.nv()),
+      nk_(system.nc() + system.nv()) {
+  M_ = Matrix::Zero(nq_, nq_);
+  chol_M_.Resize(nq_);
+  C_ = Matrix::Zero(nc_, nq_);
+  WCt_ = Matrix::Zero(nq_, nc_);
+  Sc_ = Matrix::Zero(nc_, nc_);
+  chol_c_.Resize(nc_);
+  J_ = Matrix::Zero(nk_, nq_);
+  WJt_ = Matrix::Zero(nq_, nk_);
+  Sj_ = Matrix::Zero(nk_, nk_);
+  chol_j_.Resize(nk_);
+  J_pert_ = Matrix::Zero(nk_, nq_);
+  P_ = Vector::Zero(nc_);
+  nu_c_ = Vector::Zero(nc_);
+  nu_j_ = Vector::Zero(nk_);
+  V_ = Vector::Zero(nk_);
+  V_pert_ = Vector::Zero(nk_);
+  d_ = Vector::Zero(nc_);
+  b_ = Vector::Zero(nv_);
+  x_ = Vector::Zero(nq_);
+  y_ = Vector::Zero(nq_);
+  dx_ = Vector::Zero(nq_);
+  dy_ = Vector::Zero(nq_);
+  x_pert_ = Vector::Zero(nq_);
+  weights_ = Vector::Ones(2 * nq_);
+  viol_P_ = Vector::Zero(nc_);
+  viol_V_ = Vector::Zero(nk_);
+  if (options_.metric == ProjectionMetric::kInverseMass && system_.HasConstantMass()) {
+    system_.Mass(0.0, Vector::Zero(nq_), M_);
+    Factorize(chol_M_, M_, "the mass matrix M", 0.0);
+  }
+}
+
+void CvodeProjection::Factorize(DenseCholesky& chol, const Matrix& S, const char* name, double t) {
+  if (chol.Factorize(S)) return;
+  std::ostringstream os;
+  os << "projection at t = " << t << ": " << DenseCholesky::Diagnose(S, name);
+  throw Error(ReturnCode::kSingularMatrix, os.str());
+}
+
+void CvodeProjection::UpdateMetric(double t, ConstVectorRef x) {
+  if (options_.metric != ProjectionMetric::kInverseMass || system_.HasConstantMass()) return;
+  system_.Mass(t, x, M_);
+  Factorize(chol_M_, M_, "the mass matrix M", t);
+}
+
+void CvodeProjection::ApplyMetric(const Eigen::Ref<const Matrix>& R, int offset, MatrixRef out) {
+  out = R.transpose();
+  switch (options_.metric) {
+    case ProjectionMetric::kIdentity:
+      break;
+    case ProjectionMetric::kInverseMass:
+      chol_M_.SolveInPlace(out);
+      break;
+    case ProjectionMetric::kErrorWeights:
+      for (int i = 0; i < nq_; ++i) out.row(i) *= weights_[offset + i];
+      break;
+  }
+}
+
+void CvodeProjection::VelocityResidual(double t, ConstVectorRef x, ConstVectorRef y, MatrixRef J,
+                                       VectorRef V) {
+  if (nc_ > 0) system_.ConstraintJacobian(t, x, J.topRows(nc_));
+  if (nv_ > 0) system_.VelocityConstraintMatrix(t, x, J.bottomRows(nv_));
+  V.noalias() = J * y;
+  if (nc_ > 0) {
+    system_.ConstraintTimeTerm(t, x, d_);
+    V.head(nc_) -= d_;
+  }
+  if (nv_ > 0) {
+    system_.VelocityConstraintRhs(t, x, b_);
+    V.tail(nv_) -= b_;
+  }
+}
+
+void CvodeProjection::Project(double t, const double* ycur, double* corr, double eps_proj,
+                              double* err) {
+  const int n = nq_;
+  if (!AllFinite(ycur, 2 * n)) {
+    std::ostringstream os;
+    os << "projection at t = " << t << ": the state to be projected is not finite";
+    throw Error(ReturnCode::kNonFinite, os.str());
+  }
+  x_ = Eigen::Map<const Vector>(ycur, n);
+  y_ = Eigen::Map<const Vector>(ycur + n, n);
+  Check(CVodeGetErrWeights(cvode_mem_, ewt_), "CVodeGetErrWeights");
+  const Eigen::Map<const Vector> ewt(N_VGetArrayPointer(ewt_), 2 * n);
+  if (options_.metric == ProjectionMetric::kErrorWeights) {
+    weights_ = ewt.array().square().inverse().matrix();
+  }
+
+  // Positions: Gauss–Newton on P(x,t) = 0 in the metric W.
+  if (nc_ > 0) {
+    UpdateMetric(t, x_);
+    bool converged = false;
+    int iter = 0;
+    double update_norm = 0.0;
+    while (iter < options_.max_projection_iters) {
+      ++iter;
+      system_.Constraint(t, x_, P_);
+      system_.ConstraintJacobian(t, x_, C_);
+      ApplyMetric(C_, 0, WCt_);
+      Sc_.noalias() = C_ * WCt_;
+      Factorize(chol_c_, Sc_, "C W Cᵀ", t);
+      nu_c_ = P_;
+      chol_c_.SolveInPlace(nu_c_);
+      dx_.noalias() = -WCt_ * nu_c_;
+      x_ += dx_;
+      // WRMS over all 2n components, the velocity slots of the update being zero.
+      update_norm = std::sqrt((dx_.array() * ewt.head(n).array()).square().sum() / (2.0 * n));
+      if (!(update_norm > eps_proj)) {  // also stops on NaN (caught below)
+        converged = true;
+        break;
+      }
+    }
+    stats_.max_gauss_newton_iters = std::max(stats_.max_gauss_newton_iters, iter);
+    if (!converged || !AllFinite(x_.data(), n)) {
+      std::ostringstream os;
+      os << "projection at t = " << t << ": Gauss–Newton on the position constraints did not "
+         << "converge in " << iter << " iterations (last update " << update_norm
+         << " in the WRMS norm, tolerance " << eps_proj << ")";
+      throw Error(ReturnCode::kRecoverable, os.str());
+    }
+  }
+
+  // Velocities: one solve at the projected positions.
+  if (nk_ > 0) {
+    UpdateMetric(t, x_);
+    VelocityResidual(t, x_, y_, J_, V_);
+    ApplyMetric(J_, n, WJt_);
+    Sj_.noalias() = J_ * WJt_;
+    Factorize(chol_j_, Sj_, nv_ == 0 ? "C W Cᵀ" : "[C; A] W [C; A]ᵀ", t);
+    nu_j_ = V_;
+    chol_j_.SolveInPlace(nu_j_);
+    dy_.noalias() = -WJt_ * nu_j_;
+    y_ += dy_;
+    V_.noalias() += J_ * dy_;  // V at (x⁺, y⁺): V is linear in y
+  }
+
+  Eigen::Map<Vector> correction(corr, 2 * n);
+  correction.head(n) = x_ - Eigen::Map<const Vector>(ycur, n);
+  correction.tail(n) = y_ - Eigen::Map<const Vector>(ycur + n, n);
+  const double dx_norm = correction.head(n).cwiseAbs().maxCoeff();
+  const double dy_norm = correction.tail(n).cwiseAbs().maxCoeff();
+  stats_.max_position_correction = std::max(stats_.max_position_correction, dx_norm);
+  stats_.max_velocity_correction = std::max(stats_.max_velocity_correction, dy_norm);
+  if (first_projection_) {
+    stats_.first_position_correction = dx_norm;
+    first_projection_ = false;
+  }
+
+  // The error estimate: the derivative of the projection at (x⁺, y⁺).
+  if (err != nullptr && nk_ > 0) {
+    Eigen::Map<Vector> e_x(err, n), e_y(err + n, n);
+    if (nc_ > 0) {
+      if (options_.metric == ProjectionMetric::kErrorWeights) {
+        // Position and velocity weights differ: C W_x Cᵀ is not a block of J W_y Jᵀ.
+        ApplyMetric(J_.topRows(nc_), 0, WCt_);
+        Sc_.noalias() = J_.topRows(nc_) * WCt_;
+        Factorize(chol_c_, Sc_, "C W Cᵀ", t);
+        nu_c_.noalias() = J_.topRows(nc_) * e_x;
+        chol_c_.SolveInPlace(nu_c_);
+        e_x.noalias() -= WCt_ * nu_c_;
+      } else {
+        // Same W for both: C W Cᵀ is the leading block of J W Jᵀ, already factorised.
+        nu_c_.noalias() = J_.topRows(nc_) * e_x;
+        chol_j_.SolveLeadingInPlace(nc_, nu_c_);
+        e_x.noalias() -= WJt_.leftCols(nc_) * nu_c_;
+      }
+    }
+    nu_j_.noalias() = J_ * e_y;
+    const double ex_norm = e_x.cwiseAbs().maxCoeff();
+    if (ex_norm > 0.0) {
+      // V_x e_x by a forward difference with a relative perturbation of √u in x.
+      const double sigma = std::sqrt(std::numeric_limits<double>::epsilon()) *
+                           std::max(1.0, x_.cwiseAbs().maxCoeff()) / ex_norm;
+      x_pert_ = x_ + sigma * e_x;
+      VelocityResidual(t, x_pert_, y_, J_pert_, V_pert_);
+      nu_j_ += (V_pert_ - V_) / sigma;
+    }
+    chol_j_.SolveInPlace(nu_j_);
+    e_y.noalias() -= WJt_ * nu_j_;
+  }
+}
+
+int CvodeProjection::RhsFn(double t, N_Vector y, N_Vector ydot, void* user_data) {
+  auto* self = static_cast<CvodeProjection*>(user_data);
+  return GuardCallback(&self->error_, [&] {
+    self->rhs_.Evaluate(t, N_VGetArrayPointer(y), N_VGetArrayPointer(ydot));
+  });
+}
+
+int CvodeProjection::ProjFn(double t, N_Vector ycur, N_Vector corr, double eps_proj, N_Vector err,
+                            void* user_data) {
+  auto* self = static_cast<CvodeProjection*>(user_data);
+  return GuardCallback(&self->error_, [&] {
+    self->Project(t, N_VGetArrayPointer(ycur), N_VGetArrayPointer(corr), eps_proj,
+                  err != nullptr ? N_VGetArrayPointer(err) : nullptr);
+  });
+}
+
+RunSummary CvodeProjection::Run(double t0, ConstVectorRef x0, ConstVectorRef y0, double t_end,
+                                double output_every, const OutputFn& output) {
+  CheckState(system_, x0, y0, "start value");
+  if (!std::isfinite(t0) || !std::isfinite(t_end) || !(t_end > t0) || !(output_every >= 0.0) ||
+      !std::isfinite(output_every)) {
+    throw Error(ReturnCode::kIllInput,
+                "CvodeProjection::Run: expected finite t0 < t_end and output_every >= 0 "
+                "(0: every step)");
+  }
+  const int n = nq_;
+  RunSummary summary;
+  summary.t_final = t0;
+  stats_ = CvodeProjectionStats();
+  error_.Clear();
+  first_projection_ = true;
+  rhs_.ResetCounters();
+  std::string cvode_message;
+
+  // The output times t0 + k·output_every as products, the last one t_end.
+  long next_k = 1;
+  auto output_time = [&](long k) {
+    if (output_every == 0.0) return t_end;
+    const double t = t0 + static_cast<double>(k) * output_every;
+    return (t >= t_end - 1e-12 * std::max(1.0, std::abs(t_end))) ? t_end : t;
+  };
+
+  // Declared in the order of creation, so that CVODE's memory is freed first, the context last.
+  internal::ContextHandle ctx;
+  internal::NVectorHandle yv, atol, ewt;
+  MatrixHandle A;
+  LinearSolverHandle LS;
+  CvodeHandle mem;
+  try {
+    ctx = internal::MakeContext();
+    yv.reset(N_VNew_Serial(2 * n, ctx.get()));
+    atol.reset(N_VNew_Serial(2 * n, ctx.get()));
+    ewt.reset(N_VNew_Serial(2 * n, ctx.get()));
+    if (!yv || !atol || !ewt) throw Error(ReturnCode::kInternal, "N_VNew_Serial failed");
+    double* y = N_VGetArrayPointer(yv.get());
+    Eigen::Map<Vector> state(y, 2 * n);
+    state.head(n) = x0;
+    state.tail(n) = y0;
+    Eigen::Map<Vector> atol_values(N_VGetArrayPointer(atol.get()), 2 * n);
+    atol_values.head(n).setConstant(options_.atol);
+    atol_values.tail(n).setConstant(options_.atol_velocity);
+
+    auto measure = [&](double t) {
+      rhs_.Violations(t, y, viol_P_, viol_V_);
+      if (nc_ > 0) summary.max_abs_P = std::max(summary.max_abs_P, viol_P_.cwiseAbs().maxCoeff());
+      if (nk_ > 0) summary.max_abs_V = std::max(summary.max_abs_V, viol_V_.cwiseAbs().maxCoeff());
+    };
+    auto emit = [&](double t) {
+      if (!output) return;
+      rhs_.EvaluateForOutput(t, y);
+      output(t, state.head(n), state.tail(n), rhs_.lambda());
+    };
+
+    // The classical multiplier uses no compensation terms; BeginStep sizes the step start.
+    rhs_.BeginStep(t0, y, 1.0);
+    measure(t0);
+    emit(t0);
+
+    mem.reset(CVodeCreate(CV_BDF, ctx.get()));
+    if (!mem) throw Error(ReturnCode::kInternal, "CVodeCreate failed");
+    cvode_mem_ = mem.get();
+    ewt_ = ewt.get();
+    Check(CVodeSetErrHandlerFn(mem.get(), &KeepCvodeMessage, &cvode_message),
+          "CVodeSetErrHandlerFn");
+    Check(CVodeInit(mem.get(), &CvodeProjection::RhsFn, t0, yv.get()), "CVodeInit");
+    Check(CVodeSetUserData(mem.get(), this), "CVodeSetUserData");
+    Check(CVodeSVtolerances(mem.get(), options_.rtol, atol.get()), "CVodeSVtolerances");
+    A.reset(SUNDenseMatrix(2 * n, 2 * n, ctx.get()));
+    if (!A) throw Error(ReturnCode::kInternal, "SUNDenseMatrix failed");
+    LS.reset(SUNLinSol_Dense(yv.get(), A.get(), ctx.get()));
+    if (!LS) throw Error(ReturnCode::kInternal, "SUNLinSol_Dense failed");
+    Check(CVodeSetLinearSolver(mem.get(), LS.get(), A.get()), "CVodeSetLinearSolver");
+    Check(CVodeSetMaxOrd(mem.get(), options_.max_order), "CVodeSetMaxOrd");
+    Check(CVodeSetMaxNumSteps(mem.get(), options_.max_steps), "CVodeSetMaxNumSteps");
+    if (options_.project) {
+      Check(CVodeSetProjFn(mem.get(), &CvodeProjection::ProjFn), "CVodeSetProjFn");
+      Check(CVodeSetEpsProj(mem.get(), options_.projection_tolerance), "CVodeSetEpsProj");
+      Check(CVodeSetProjErrEst(mem.get(), options_.project_error ? SUNTRUE : SUNFALSE),
+            "CVodeSetProjErrEst");
+    }
+    double t_stop = output_time(next_k);
+    Check(CVodeSetStopTime(mem.get(), t_stop), "CVodeSetStopTime");
+
+    long steps = 0;
+    for (;;) {
+      if (steps >= options_.max_steps) {
+        std::ostringstream os;
+        os << "max_steps = " << options_.max_steps << " steps taken before t = " << t_end;
+        summary.status = ReturnCode::kIntegratorFailure;
+        summary.message = os.str();
+        break;
+      }
+      double t_ret = summary.t_final;
+      const int flag = CVode(mem.get(), t_stop, yv.get(), &t_ret, CV_ONE_STEP);
+      if (flag < 0) {
+        std::ostringstream os;
+        os << "CVODE failed after t = " << summary.t_final << " with " << FlagName(flag);
+        if (!cvode_message.empty()) os << " (" << cvode_message << ")";
+        if (error_.failed()) os << "; callback: " << error_.message();
+        summary.status = (error_.failed() && static_cast<int>(error_.code()) < 0)
+                             ? error_.code()
+                             : ReturnCode::kIntegratorFailure;
+        summary.message = os.str();
+        break;
+      }
+      ++steps;
+      summary.t_final = t_ret;
+      measure(t_ret);
+      if (flag == CV_TSTOP_RETURN) {
+        emit(t_ret);
+        if (t_stop == t_end) break;
+        t_stop = output_time(++next_k);
+        Check(CVodeSetStopTime(mem.get(), t_stop), "CVodeSetStopTime");
+      } else if (output_every == 0.0) {
+        emit(t_ret);
+      }
+    }
+  } catch (const Error& e) {
+    summary.status = e.code();
+    summary.message = e.what();
+  }
+
+  if (mem) {
+    long nst = 0, nfe = 0, nfe_ls = 0, nsetups = 0, netf = 0, ncfn = 0, nje = 0;
+    CVodeGetNumSteps(mem.get(), &nst);
+    CVodeGetNumRhsEvals(mem.get(), &nfe);
+    CVodeGetNumLinRhsEvals(mem.get(), &nfe_ls);
+    CVodeGetNumLinSolvSetups(mem.get(), &nsetups);
+    CVodeGetNumErrTestFails(mem.get(), &netf);
+    CVodeGetNumNonlinSolvConvFails(mem.get(), &ncfn);
+    CVodeGetNumJacEvals(mem.get(), &nje);
+    if (options_.project) {
+      CVodeGetNumProjEvals(mem.get(), &stats_.projections);
+      CVodeGetNumProjFails(mem.get(), &stats_.projection_failures);
+    }
+    CVodeGetLastOrder(mem.get(), &stats_.last_order);
+    CVodeGetLastStep(mem.get(), &stats_.last_step);
+    stats_.error_test_failures = netf;
+    stats_.convergence_failures = ncfn;
+    stats_.jacobian_evals = nje;
+    stats_.cvode_rhs_evals = nfe + nfe_ls;
+    summary.steps = nst;
+    summary.factorizations = nsetups;
+    summary.rejected_steps = netf + ncfn + stats_.projection_failures;
+  }
+  summary.rhs_evals = rhs_.counters().rhs_evals;
+  cvode_mem_ = nullptr;
+  ewt_ = nullptr;
+  return summary;
+}
+
+}  // namespace dlm

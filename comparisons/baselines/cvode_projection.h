@@ -1,0 +1,223 @@
+// The baseline `cvode-projection` of method.md §6: CVODE's variable-order BDF method (Newton
+// iteration, dense direct linear solver, difference-quotient Jacobian) on the mechanical form
+// with the CLASSICAL multiplier (method.md §3, formulation A, Y = M⁻¹),
+//
+//     ẋ = y,   ẏ = M⁻¹ (B + F + Jᵀ λ_A),   λ_A = −(J M⁻¹ Jᵀ)⁻¹ (J M⁻¹ (B + F) + [Ċy − ḋ; Ȧy − ḃ]),
+//
+// J = [C; A], and CVODE's coordinate projection (CVodeSetProjFn) after every step onto the
+// constraint manifold {P(x,t) = 0, C y − d = 0, A y − b = 0}. The classical ODE alone drifts off
+// the manifold (method.md §3); the projection is what keeps this baseline on it.
+//
+// THE PROJECTION (called by CVODE with the corrected, not yet accepted state ỹ = (x̃, ỹ_v) at
+// t_{n+1}; it returns the correction and, optionally, projects the local error estimate):
+//
+//   positions   Gauss–Newton, x ← x − W Cᵀ (C W Cᵀ)⁻¹ P(x,t), C = C(x,t) at each iterate, until
+//               the update's WRMS norm (CVODE's error weights, all 2n components, velocity
+//               slots zero) is ≤ eps_proj (CVodeSetEpsProj). The last update is applied, so with
+//               the quadratic convergence of Gauss–Newton the residual left is O(update²):
+//               round-off level for any sensible eps_proj. More than max_projection_iters
+//               iterations: a recoverable failure (CVODE retries the step 4× smaller).
+//   velocities  one exact solve at the new positions x⁺ (the constraint is linear in y):
+//               y ← y − W Jᵀ (J W Jᵀ)⁻¹ (J y − [d; b]),   J = [C; A](x⁺, t).
+//   error       with project_error, the estimate e = (e_x, e_y) is mapped by the derivative of
+//               this projection at the projected point (the linearised "positions first, then
+//               velocities" projector):
+//                 e_x ← e_x − W Cᵀ (C W Cᵀ)⁻¹ C e_x,
+//                 e_y ← e_y − W Jᵀ (J W Jᵀ)⁻¹ (J e_y + V_x e_x),   V = J y − [d; b],
+//               where V_x e_x is a forward difference of V in x along e_x (one more constraint
+//               Jacobian evaluation). CVODE then runs its error test on the projected estimate,
+//               so error components normal to the manifold, which the projection has removed
+//               from the solution, do not reject steps.
+//
+// THE METRIC W. CVODE's theory (Mathematics: "the orthogonal projection", minimising ‖Δ‖) leaves
+// the norm to the user; the norm of its error test is the WRMS norm, i.e. W = diag(1/ewt²). The
+// default here is W = M⁻¹ (kInverseMass), the metric of most mechanical codes and of method.md
+// (Y = M⁻¹): the velocity correction is then an impulse, M Δy = Jᵀ ν, that removes the smallest
+// kinetic energy, and the result does not change when the coordinates are rescaled. It equals
+// the WRMS projection when M ∝ I and the position (velocity) components have equal weights, as
+// for the pendulum near |x| = l. kErrorWeights (W = diag(1/ewt²), error weights of the step)
+// and kIdentity (Euclidean, the cvPendulum_dns example) are available for comparison.
+//
+// OUTPUT. CVODE runs in CV_ONE_STEP mode with CVodeSetStopTime at every output time, so every
+// reported state is a projected step end (no interpolation: an interpolant of the Nordsieck
+// history between steps is not on the manifold). Stop times also cap the step size at the output
+// spacing. λ is the classical multiplier at the reported state, in method.md §3's sign (the
+// pendulum hanging at rest: λ = −m g/(2l)).
+//
+// TOLERANCES. rtol for all components; per-component atol: `atol` for the positions, and
+// `atol_velocity` for the velocities, which have other units (CVodeSVtolerances).
+//
+// MEASURED (tests/cvode_projection_test.cc, pendulum, rtol 1e-8, atol 1e-10):
+// - max |x − x_exact| 14 rtol on [0, 2]; 9–150 rtol over rtol 1e-6 … 1e-10, not proportional to
+//   rtol. P and V after every step at round-off (≤ 4.4e-16, 1.3e-15 over 240 s, no growth);
+//   without the projection the same ODE drifts to |P| = 2.2e-3 at t = 240.
+// - The error projection (on by default, as in CVODE) lets the normal part of the unprojected
+//   error grow: at rtol 1e-8 the corrections are 50× larger (|Δy| 1e-6 against 2e-9 without it),
+//   for about the same accuracy and step count. It also keeps BDF at low order longer in the
+//   start phase (CVODE's order selection compares the projected error at order q with
+//   unprojected estimates at q ± 1).
+// - An inconsistent start (pendulum at radius 2) is projected after CVODE's first step
+//   (h ≈ 1e-12, 6 Gauss–Newton iterations); with max_projection_iters < 6 every retry fails
+//   alike (a smaller h does not make the start less inconsistent): CV_REPTD_PROJFUNC_ERR.
+// - Nothing here allocates per step; CVODE's difference-quotient Jacobian does (3 mallocs per
+//   Jacobian evaluation in 6.4.1, cvLsDenseDQJac's N_VCloneEmpty).
+#ifndef DLM_COMPARISONS_BASELINES_CVODE_PROJECTION_H_
+#define DLM_COMPARISONS_BASELINES_CVODE_PROJECTION_H_
+
+#include <nvector/nvector_serial.h>
+
+#include <functional>
+#include <string>
+
+#include "dlm/callback_guard.h"
+#include "dlm/dense_cholesky.h"
+#include "dlm/mechanical_rhs.h"
+#include "dlm/mechanical_system.h"
+#include "dlm/run_summary.h"
+
+namespace dlm {
+
+// The metric W of the projection (see the top of this file).
+enum class ProjectionMetric {
+  kInverseMass,   // W = M⁻¹(x, t): mass-orthogonal projection (the default).
+  kIdentity,      // W = I: Euclidean projection.
+  kErrorWeights,  // W = diag(1/ewt²): orthogonal in CVODE's WRMS norm of the current step.
+};
+
+// "inverse-mass", "identity", "error-weights".
+const char* ToString(ProjectionMetric metric);
+
+struct CvodeProjectionOptions {
+  // Relative tolerance of CVODE's local error test, > 0.
+  double rtol = 1e-8;
+  // Absolute tolerance of the position components x, > 0.
+  double atol = 1e-10;
+  // Absolute tolerance of the velocity components y, > 0.
+  double atol_velocity = 1e-10;
+  // Highest BDF order CVODE may use, 1 … 5.
+  int max_order = 5;
+  // Budget of accepted steps for one Run, > 0 (also passed to CVodeSetMaxNumSteps).
+  long max_steps = 10000000;
+  // Whether CVODE projects after every step; false integrates the bare classical ODE (tests).
+  bool project = true;
+  // The metric W of the position, velocity and error projections.
+  ProjectionMetric metric = ProjectionMetric::kInverseMass;
+  // eps_proj of CVodeSetEpsProj: Gauss–Newton stops once the WRMS norm of its update is at most
+  // this, > 0 (CVODE's default 0.1, relative to the error test's 1).
+  double projection_tolerance = 0.1;
+  // Gauss–Newton iterations allowed per projection before it fails (recoverably), ≥ 1. After a
+  // step 1–2 suffice; 10 also lets the first projection pull a start at radius 2 onto the
+  // pendulum's circle (6 iterations), which 5 cannot (CV_REPTD_PROJFUNC_ERR).
+  int max_projection_iters = 10;
+  // Whether the local error estimate is projected too (CVodeSetProjErrEst).
+  bool project_error = true;
+
+  // True when usable; otherwise *why names the field and the valid values.
+  bool IsValid(std::string* why) const;
+};
+
+// What one Run did beyond RunSummary; CVODE's own counters, and figures of the projections.
+struct CvodeProjectionStats {
+  long error_test_failures = 0;    // CVodeGetNumErrTestFails
+  long convergence_failures = 0;   // CVodeGetNumNonlinSolvConvFails
+  long projection_failures = 0;    // CVodeGetNumProjFails (recoverable failures, step retried)
+  long projections = 0;            // CVodeGetNumProjEvals (step attempts projected)
+  long jacobian_evals = 0;         // CVodeGetNumJacEvals (difference-quotient Jacobians)
+  long cvode_rhs_evals = 0;        // CVodeGetNumRhsEvals + CVodeGetNumLinRhsEvals
+  int max_gauss_newton_iters = 0;  // most position iterations in one projection
+  double max_position_correction = 0.0;    // max over projections of ‖Δx‖∞
+  double max_velocity_correction = 0.0;    // max over projections of ‖Δy‖∞
+  double first_position_correction = 0.0;  // ‖Δx‖∞ of the first projection of the run
+  int last_order = 0;                      // BDF order of the last step
+  double last_step = 0.0;                  // size of the last step
+};
+
+class CvodeProjection {
+ public:
+  // Receives the state at an output time with the classical λ there (method.md's sign).
+  using OutputFn =
+      std::function<void(double t, ConstVectorRef x, ConstVectorRef y, ConstVectorRef lambda)>;
+
+  // `system` must outlive this object. Throws Error(kIllInput) for invalid options or model
+  // sizes.
+  CvodeProjection(const MechanicalSystem& system, const CvodeProjectionOptions& options);
+  CvodeProjection(const CvodeProjection&) = delete;
+  CvodeProjection& operator=(const CvodeProjection&) = delete;
+
+  // Integrates from (t0, x0, y0) to t_end > t0, calling `output` at t0, at t0 + k·output_every
+  // (k = 1, 2, …) and at t_end, all reached exactly as CVODE stop times, or after every
+  // accepted step (and at t_end) when output_every = 0. The start values are used as given (not
+  // projected): CVODE projects for the first time after its first step. Solver failures end the
+  // run and are reported in the summary (status, and CVODE's flag name in the message), never
+  // thrown; bad arguments throw Error(kIllInput).
+  //
+  // Summary: steps = CVodeGetNumSteps; rhs_evals = evaluations of the classical right-hand side
+  // (difference-quotient Jacobian columns included); factorizations = CVodeGetNumLinSolvSetups
+  // (LU factorisations of the Newton matrix); rejected_steps = error-test failures + nonlinear
+  // convergence failures + projection failures; max_abs_P, max_abs_V = max ‖P‖∞ and ‖V‖∞ of the
+  // model at t0 and after every accepted step (the projected states).
+  RunSummary Run(double t0, ConstVectorRef x0, ConstVectorRef y0, double t_end, double output_every,
+                 const OutputFn& output);
+
+  const CvodeProjectionOptions& options() const { return options_; }
+  // The figures of the last Run.
+  const CvodeProjectionStats& stats() const { return stats_; }
+
+  // CVRhsFn: ydot = classical right-hand side at (t, y). user_data: this object.
+  static int RhsFn(double t, N_Vector y, N_Vector ydot, void* user_data);
+  // CVProjFn: the projection described at the top of this file. user_data: this object.
+  static int ProjFn(double t, N_Vector ycur, N_Vector corr, double eps_proj, N_Vector err,
+                    void* user_data);
+
+ private:
+  // corr = Π(ycur) − ycur and, when err is non-null, err ← Π'(err) (see the top of this file).
+  void Project(double t, const double* ycur, double* corr, double eps_proj, double* err);
+  // Factorises M(x,t) for the metric kInverseMass (once per run when M is constant).
+  void UpdateMetric(double t, ConstVectorRef x);
+  // out = W Rᵀ for rows R (k×n) of a constraint Jacobian; `offset` is 0 for position-level rows
+  // and nq for velocity-level ones (it selects the error weights of kErrorWeights).
+  void ApplyMetric(const Eigen::Ref<const Matrix>& R, int offset, MatrixRef out);
+  // J = [C; A](x,t) and V = J y − [d; b] at (t, x, y).
+  void VelocityResidual(double t, ConstVectorRef x, ConstVectorRef y, MatrixRef J, VectorRef V);
+  // Throws Error(kSingularMatrix) naming `name` and t when S is refused.
+  void Factorize(DenseCholesky& chol, const Matrix& S, const char* name, double t);
+
+  const MechanicalSystem& system_;
+  const CvodeProjectionOptions options_;
+  MechanicalRhs rhs_;  // classical multiplier, Y = M⁻¹
+  const int nq_, nc_, nv_, nk_;
+  CallbackError error_;
+  CvodeProjectionStats stats_;
+  void* cvode_mem_ = nullptr;  // valid during Run only
+  N_Vector ewt_ = nullptr;     // CVODE's error weights, valid during Run only
+  bool first_projection_ = true;
+
+  // Workspace of the projection, sized once in the constructor.
+  Matrix M_;  // n×n
+  DenseCholesky chol_M_;
+  Matrix C_;    // m×n, C at a Gauss–Newton iterate
+  Matrix WCt_;  // n×m, W Cᵀ
+  Matrix Sc_;   // m×m, C W Cᵀ
+  DenseCholesky chol_c_;
+  Matrix J_;    // nk×n, [C; A] at the projected positions
+  Matrix WJt_;  // n×nk, W Jᵀ
+  Matrix Sj_;   // nk×nk, J W Jᵀ
+  DenseCholesky chol_j_;
+  Matrix J_pert_;           // nk×n, J at the perturbed positions (error projection)
+  Vector P_;                // m
+  Vector nu_c_;             // m
+  Vector nu_j_;             // nk
+  Vector V_;                // nk, V at the projected state
+  Vector V_pert_;           // nk
+  Vector d_;                // m
+  Vector b_;                // nv
+  Vector x_, y_;            // n, the iterate
+  Vector dx_, dy_;          // n
+  Vector x_pert_;           // n
+  Vector weights_;          // 2n, 1/ewt² (kErrorWeights)
+  Vector viol_P_, viol_V_;  // m, nk: violations of the reported states
+};
+
+}  // namespace dlm
+
+#endif  // DLM_COMPARISONS_BASELINES_CVODE_PROJECTION_H_
