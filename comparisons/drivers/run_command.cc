@@ -16,6 +16,8 @@ namespace dlm {
 namespace {
 
 struct RunFlags {
+  std::string solver = "dlm";
+  std::vector<std::string> dlm_only_given;  // flags of --solver dlm that were given
   std::string problem = "pendulum";
   std::vector<std::string> params;
   std::vector<double> x0, y0;
@@ -64,8 +66,13 @@ void ListProblems() {
 void PrintSummary(const SimulationRequest& request, const RunSummary& summary,
                   const Vector& x, const Vector& y) {
   std::cout.precision(10);
-  std::cout << request.problem << ", " << ToString(request.multipliers.formulation)
-            << " multiplier, " << request.stepping.method;
+  std::cout << request.problem << ", ";
+  if (request.solver == "dlm") {
+    std::cout << ToString(request.multipliers.formulation) << " multiplier, "
+              << request.stepping.method;
+  } else {
+    std::cout << request.solver;
+  }
   if (request.rtol > 0.0) {
     std::cout << ", rtol = " << request.rtol << ", atol = " << request.atol;
   } else {
@@ -122,6 +129,14 @@ int Run(const RunFlags& flags) {
     return kExitOk;
   }
   SimulationRequest request;
+  request.solver = flags.solver;
+  if (flags.solver != "dlm" && !flags.dlm_only_given.empty()) {
+    std::string given;
+    for (const std::string& f : flags.dlm_only_given) given += (given.empty() ? "" : ", ") + f;
+    throw Error(ReturnCode::kIllInput,
+                given + ": belong(s) to --solver dlm; the baseline '" + flags.solver +
+                    "' takes --rtol and --atol (and the problem, start and output flags)");
+  }
   request.problem = flags.problem;
   FindProblem(request.problem);  // an unknown name fails here, listing the valid ones
   for (const std::string& p : flags.params) request.parameters.insert(ParseParam(p));
@@ -246,7 +261,18 @@ CommandFn AddRunCommand(CLI::App& app) {
                   "Write the trajectory CSV to FILE ('-' for stdout) instead of a summary");
   cmd->add_flag("--list-problems", flags->list_problems,
                 "List the problems with their parameters and exit");
-  return [flags] { return Run(*flags); };
+  cmd->add_option("--solver", flags->solver,
+                  "dlm (the discrete multiplier, default) or a baseline: ida-index3, ida-index2, "
+                  "ida-ggl, cvode-projection (these take --rtol/--atol)")
+      ->check(CLI::IsMember(SolverNames()))
+      ->capture_default_str();
+  return [flags, cmd] {
+    for (const char* name : {"--formulation", "--method", "--step", "--x-weight", "--y-weight",
+                             "--z-weight", "--alpha", "--beta"}) {
+      if (cmd->count(name) > 0) flags->dlm_only_given.emplace_back(name);
+    }
+    return Run(*flags);
+  };
 }
 
 }  // namespace dlm

@@ -4,6 +4,8 @@
 #include <cmath>
 #include <sstream>
 
+#include "baselines/cvode_projection.h"
+#include "baselines/ida_baseline.h"
 #include "dlm/cvode_adams_driver.h"
 #include "dlm/erk_adaptive_driver.h"
 #include "drivers/csv_file.h"
@@ -94,8 +96,76 @@ Stepping CheckStepping(const SimulationRequest& r) {
 
 }  // namespace
 
+std::vector<std::string> SolverNames() {
+  return {"dlm", "ida-index3", "ida-index2", "ida-ggl", "cvode-projection"};
+}
+
+namespace {
+
+// A baseline run (IDA or CVODE with projection) of a mechanical problem, with the same output
+// record as dlm's (P and V from the model, multipliers in method.md's signs).
+RunSummary SimulateBaseline(const SimulationRequest& request, const ProblemInstance& problem,
+                            const RecordFn& record) {
+  if (!problem.is_mechanical()) {
+    throw Error(ReturnCode::kIllInput, "--solver " + request.solver +
+                                           ": the baselines take mechanical problems only");
+  }
+  if (!(request.rtol > 0.0) || !(request.atol > 0.0)) {
+    throw Error(ReturnCode::kIllInput,
+                "--solver " + request.solver + " needs --rtol R and --atol A, both > 0");
+  }
+  const Vector x0 = request.x0 ? *request.x0 : problem.x0;
+  const Vector y0 = request.y0 ? *request.y0 : problem.y0;
+  problem.StartState(x0, y0);  // checks sizes and finiteness
+  const MechanicalSystem& system = *problem.mechanical;
+  MultiplierOptions classical;
+  classical.formulation = Formulation::kClassical;
+  std::unique_ptr<SteppedRhs> residuals = problem.MakeRhs(classical);
+  Vector P(residuals->num_position_residuals()), V(residuals->num_velocity_residuals());
+  Vector state(2 * system.nq());
+  const Vector no_mu = Vector::Zero(system.nc());
+  auto output = [&](double t, ConstVectorRef x, ConstVectorRef y, ConstVectorRef lambda,
+                    ConstVectorRef mu) {
+    state << x, y;
+    residuals->Violations(t, state.data(), P, V);
+    const double t_row =
+        std::abs(t - request.t_end) <= 1e-12 * request.t_end ? request.t_end
+        : request.output_every > 0.0 ? std::round(t / request.output_every) * request.output_every
+                                     : t;
+    record(OutputRecord{t_row, x, y, P, V, lambda, mu});
+  };
+  if (request.solver == "cvode-projection") {
+    CvodeProjectionOptions o;
+    o.rtol = request.rtol;
+    o.atol = request.atol;
+    o.atol_velocity = request.atol;
+    CvodeProjection solver(system, o);
+    return solver.Run(0.0, x0, y0, request.t_end, request.output_every,
+                      [&](double t, ConstVectorRef x, ConstVectorRef y, ConstVectorRef lambda) {
+                        output(t, x, y, lambda, no_mu);
+                      });
+  }
+  IdaOptions o;
+  if (!FromString(request.solver, &o.formulation)) {
+    std::ostringstream os;
+    os << "unknown --solver '" << request.solver << "'; valid solvers:";
+    for (const std::string& n : SolverNames()) os << ' ' << n;
+    throw Error(ReturnCode::kIllInput, os.str());
+  }
+  o.rtol = request.rtol;
+  o.atol = request.atol;
+  IdaBaseline solver(system, o);
+  return solver.Run(0.0, x0, y0, request.t_end, request.output_every, output);
+}
+
+}  // namespace
+
 RunSummary Simulate(const SimulationRequest& request, const RecordFn& record) {
   const ProblemSpec& spec = FindProblem(request.problem);
+  if (request.solver != "dlm") {
+    const ProblemInstance problem = MakeProblem(spec, request.parameters);
+    return SimulateBaseline(request, problem, record);
+  }
   const ProblemInstance problem = MakeProblem(spec, request.parameters);
   const Vector state = problem.StartState(request.x0 ? *request.x0 : problem.x0,
                                           request.y0 ? *request.y0 : problem.y0);

@@ -24,6 +24,7 @@
 namespace dlm {
 
 struct SimulationRequest {
+  std::string solver = "dlm";        // dlm, or a baseline of SolverNames()
   std::string problem = "pendulum";  // a name of Problems()
   ParameterValues parameters;        // overrides of the problem's defaults
   std::optional<Vector> x0;          // start positions; the problem's default when empty
@@ -39,6 +40,9 @@ struct SimulationRequest {
 
 // The method name of dlm's CVODE Adams stepping (not an ERK table).
 constexpr const char* kCvodeAdamsMethod = "cvode-adams";
+
+// "dlm" and the baselines: ida-index3, ida-index2, ida-ggl, cvode-projection.
+std::vector<std::string> SolverNames();
 
 // What is known at one output time. y, V and mu are empty for first-order systems.
 struct OutputRecord {
