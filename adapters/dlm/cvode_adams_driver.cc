@@ -1,18 +1,21 @@
-// CVODE Adams–Moulton with the fixed-point corrector, one step per CVode(…, CV_ONE_STEP) call,
-// the step start recorded after each return, stop times at the output times, and an explicit
-// start phase for inconsistent start values (see cvode_adams_driver.h).
+// CVODE Adams–Moulton with the fixed-point corrector through the stepping layer: one step per
+// CVode(…, CV_ONE_STEP) call, the step start (t_n, y_n) recorded after each return, CVODE's
+// step size read in every RHS call, stop times at the output times, and an explicit start phase
+// for inconsistent start values (the reasons are at the top of cvode_adams_driver.h).
 #include "dlm/cvode_adams_driver.h"
-
-#include <algorithm>
-#include <cmath>
-#include <limits>
-#include <memory>
-#include <sstream>
-#include <vector>
 
 #include <cvode/cvode.h>
 #include <nvector/nvector_serial.h>
 #include <sunnonlinsol/sunnonlinsol_fixedpoint.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+#include <limits>
+#include <memory>
+#include <sstream>
+#include <type_traits>
+#include <vector>
 
 #include "dlm/butcher_tables.h"
 #include "dlm/sundials_handles.h"
@@ -28,7 +31,7 @@ bool CvodeAdamsOptions::IsValid(std::string* why) const {
   } else if (!positive(atol)) {
     os << "atol = " << atol << ": expected a positive finite number";
   } else if (max_order < 1 || max_order > 12) {
-    os << "max_order = " << max_order << ": expected 1 … 12 (Adams orders of CVODE)";
+    os << "max_order = " << max_order << ": expected 1 … 12 (the Adams orders of CVODE)";
   } else if (max_steps <= 0) {
     os << "max_steps = " << max_steps << ": expected a positive number";
   } else if (max_corrector_iters < 1) {
@@ -52,15 +55,6 @@ bool CvodeAdamsOptions::IsValid(std::string* why) const {
   return false;
 }
 
-CvodeAdamsDriver::CvodeAdamsDriver(SteppedRhs* rhs, const CvodeAdamsOptions& options)
-    : rhs_(rhs), options_(options) {
-  if (rhs_ == nullptr) throw Error(ReturnCode::kIllInput, "CvodeAdamsDriver: rhs is null");
-  std::string why;
-  if (!options_.IsValid(&why)) throw Error(ReturnCode::kIllInput, why);
-}
-
-CvodeAdamsDriver::~CvodeAdamsDriver() = default;
-
 namespace {
 
 struct CvodeDeleter {
@@ -73,29 +67,36 @@ using CvodeHandle = std::unique_ptr<void, CvodeDeleter>;
 using NonlinearSolverHandle =
     std::unique_ptr<std::remove_pointer_t<SUNNonlinearSolver>, NonlinearSolverDeleter>;
 
+// CVODE's name of a return flag (CVodeGetReturnFlagName returns a malloc'ed copy).
+std::string FlagName(int flag) {
+  char* name = CVodeGetReturnFlagName(flag);
+  std::string text = name != nullptr ? name : "unknown flag";
+  std::free(name);
+  return text;
+}
+
 // Throws Error(kInternal) naming the CVODE call that failed.
 void Check(int flag, const char* call) {
   if (flag < 0) {
     std::ostringstream os;
-    os << call << " failed: " << CVodeGetReturnFlagName(flag);
+    os << call << " failed: " << FlagName(flag);
     throw Error(ReturnCode::kInternal, os.str());
   }
 }
 
-// CVErrHandlerFn: keeps CVODE's last error message (warnings are dropped) instead of printing
-// it; eh_data is a std::string.
+// CVErrHandlerFn: keeps CVODE's last error message in the std::string eh_data instead of
+// printing it; warnings are dropped.
 void KeepCvodeMessage(int error_code, const char* /*module*/, const char* function, char* msg,
                       void* eh_data) {
   if (error_code == CV_WARNING) return;
   CallbackError ignored;
-  GuardCallback(&ignored, [&] {
-    auto* text = static_cast<std::string*>(eh_data);
-    *text = std::string(function) + ": " + msg;
-  });
+  GuardCallback(&ignored,
+                [&] { *static_cast<std::string*>(eh_data) = std::string(function) + ": " + msg; });
 }
 
-// Weighted RMS norm of v with CVODE's weights 1/(rtol |y_i| + atol).
-double WeightedRms(const std::vector<double>& v, const double* y, double rtol, double atol) {
+// ‖v‖ in CVODE's weighted RMS norm at y: sqrt(mean((v_i / (rtol |y_i| + atol))²)).
+double WeightedRms(const std::vector<double>& v, const std::vector<double>& y, double rtol,
+                   double atol) {
   double sum = 0.0;
   for (size_t i = 0; i < v.size(); ++i) {
     const double w = v[i] / (rtol * std::abs(y[i]) + atol);
@@ -106,6 +107,43 @@ double WeightedRms(const std::vector<double>& v, const double* y, double rtol, d
 
 }  // namespace
 
+// Where a Run stands between its phases.
+struct CvodeAdamsDriver::Progress {
+  double t = 0.0;             // time of the last accepted step (or t0)
+  std::vector<double> y;      // state there
+  long steps = 0;             // accepted steps so far, start phase included
+  double t0 = 0.0;            // start of the run
+  double t_end = 0.0;         // end of the run
+  double output_every = 0.0;  // output interval, 0: every step
+  long next_k = 1;            // index of the next output time
+  const OutputFn* output = nullptr;
+  RunSummary* summary = nullptr;
+
+  // The k-th output time t0 + k·output_every (a product, not a sum), or t_end.
+  double OutputTime(long k) const {
+    if (output_every == 0.0) return t_end;
+    const double t_k = t0 + static_cast<double>(k) * output_every;
+    return (t_k >= t_end - 1e-12 * std::max(1.0, std::abs(t_end))) ? t_end : t_k;
+  }
+  void Fail(ReturnCode code, const std::string& message) {
+    summary->status = code;
+    summary->message = message;
+  }
+  void Accept(double t_new) {
+    t = t_new;
+    ++steps;
+    summary->steps = steps;
+    summary->t_final = t;
+  }
+};
+
+CvodeAdamsDriver::CvodeAdamsDriver(SteppedRhs* rhs, const CvodeAdamsOptions& options)
+    : rhs_(rhs), options_(options) {
+  if (rhs_ == nullptr) throw Error(ReturnCode::kIllInput, "CvodeAdamsDriver: rhs is null");
+  std::string why;
+  if (!options_.IsValid(&why)) throw Error(ReturnCode::kIllInput, why);
+}
+
 void CvodeAdamsDriver::EvaluateRhs(double t, const double* state, double* state_dot) {
   double h = 0.0;
   Check(CVodeGetCurrentStep(cvode_mem_, &h), "CVodeGetCurrentStep");
@@ -115,16 +153,15 @@ void CvodeAdamsDriver::EvaluateRhs(double t, const double* state, double* state_
     rhs_->SuspendCompensation();
   } else {
     const double t_n = rhs_->step_start().t;
-    // t = t_n + h rounded, or = tstop after CVODE's clamp (then h = (tstop − t_n)(1 − 4u)).
-    const double tol =
-        16.0 * std::numeric_limits<double>::epsilon() * (std::abs(t) + std::abs(h));
+    // t = t_n + h rounded, or tstop after CVODE's clamp (then h = (tstop − t_n)(1 − 4u)).
+    const double tol = 16.0 * std::numeric_limits<double>::epsilon() * (std::abs(t) + std::abs(h));
     const double mismatch = std::abs((t - h) - t_n);
     if (mismatch <= tol) {
       ++stats_.corrector_calls;
       stats_.max_time_mismatch = std::max(stats_.max_time_mismatch, mismatch);
     } else if (std::abs(t - t_n) <= tol) {
-      // cvDoErrorTest after repeated failures at order 1: zn[1] = h f(t_n, y_n) is reloaded
-      // with the new h. It is the derivative at the start of the retried step: same P_n, V_n.
+      // cvDoErrorTest after repeated failures at order 1 reloads zn[1] = h f(t_n, y_n) with
+      // the new h: the derivative at the start of the retried step, with its P_n, V_n and h.
       ++stats_.restart_calls;
     } else {
       std::ostringstream os;
@@ -145,6 +182,163 @@ int CvodeAdamsDriver::Rhs(double t, N_Vector y, N_Vector ydot, void* user_data) 
   });
 }
 
+double CvodeAdamsDriver::PullBack(double t, const std::vector<double>& y) {
+  // The compensation terms enter f as P_n/h and V_n/h, so h = 1 gives Δ for every h.
+  rhs_->BeginStep(t, y.data(), 1.0);
+  rhs_->Evaluate(t, y.data(), f_on_.data());
+  rhs_->SuspendCompensation();
+  rhs_->Evaluate(t, y.data(), f_off_.data());
+  for (size_t i = 0; i < y.size(); ++i) delta_[i] = f_on_[i] - f_off_[i];
+  return WeightedRms(delta_, y, options_.rtol, options_.atol);
+}
+
+void CvodeAdamsDriver::StartPhase(Progress* p) {
+  const int n = static_cast<int>(p->y.size());
+  double pull_back = stats_.start_pull_back;
+  double hs = options_.start_step;
+  if (hs == 0.0) {
+    // Hairer–Nørsett–Wanner's first guess 0.01 ‖y0‖/‖f(t0, y0)‖ (f without compensation,
+    // left in f_off_ by PullBack).
+    const double y_norm = WeightedRms(p->y, p->y, options_.rtol, options_.atol);
+    const double f_norm = WeightedRms(f_off_, p->y, options_.rtol, options_.atol);
+    hs = (f_norm > 0.0 && y_norm > 0.0) ? 0.01 * y_norm / f_norm : 1e-6 * (p->t_end - p->t0);
+  }
+  // The start phase ends before the first stop time.
+  hs = std::min(hs, (p->OutputTime(1) - p->t0) / (2.0 * options_.max_start_steps));
+
+  internal::ButcherTableHandle table = MakeButcherTable("merson");
+  const int s = table->stages;
+  std::vector<std::vector<double>> k(s, std::vector<double>(n));
+  std::vector<double> stage(n);
+  while (pull_back > options_.start_threshold) {
+    if (stats_.start_steps >= options_.max_start_steps) {
+      std::ostringstream os;
+      os << "the start values are inconsistent, and " << stats_.start_steps
+         << " start steps of size " << hs << " left a pull-back of " << pull_back
+         << " (weighted RMS norm; CVODE needs at most " << options_.start_threshold << ")";
+      p->Fail(ReturnCode::kIntegratorFailure, os.str());
+      return;
+    }
+    // One explicit Runge–Kutta step of the method: P_n, V_n frozen at its start.
+    rhs_->BeginStep(p->t, p->y.data(), hs);
+    for (int i = 0; i < s; ++i) {
+      for (int j = 0; j < n; ++j) {
+        double sum = 0.0;
+        for (int l = 0; l < i; ++l) sum += table->A[i][l] * k[l][j];
+        stage[j] = p->y[j] + hs * sum;
+      }
+      const double t_stage = p->t + table->c[i] * hs;
+      rhs_->Evaluate(t_stage, stage.data(), k[i].data());
+      if (observer_ != nullptr) {
+        observer_->OnStage(t_stage, stage.data(), k[i].data(), rhs_->step_start());
+      }
+    }
+    for (int j = 0; j < n; ++j) {
+      double sum = 0.0;
+      for (int i = 0; i < s; ++i) sum += table->b[i] * k[i][j];
+      p->y[j] += hs * sum;
+    }
+    ++stats_.start_steps;
+    p->Accept(p->t0 + static_cast<double>(stats_.start_steps) * hs);
+    if (*p->output && p->output_every == 0.0) (*p->output)(p->steps, p->t, p->y.data());
+    pull_back = PullBack(p->t, p->y);
+  }
+  stats_.cvode_pull_back = pull_back;
+}
+
+void CvodeAdamsDriver::CvodePhase(Progress* p) {
+  const int n = static_cast<int>(p->y.size());
+  std::string cvode_message;
+  internal::ContextHandle ctx = internal::MakeContext();
+  internal::NVectorHandle yv(N_VNew_Serial(n, ctx.get()));
+  if (!yv) throw Error(ReturnCode::kInternal, "N_VNew_Serial failed");
+  double* y_data = N_VGetArrayPointer(yv.get());
+  std::copy(p->y.begin(), p->y.end(), y_data);
+
+  CvodeHandle mem(CVodeCreate(CV_ADAMS, ctx.get()));
+  if (!mem) throw Error(ReturnCode::kInternal, "CVodeCreate failed");
+  Check(CVodeSetErrHandlerFn(mem.get(), &KeepCvodeMessage, &cvode_message), "CVodeSetErrHandlerFn");
+  Check(CVodeInit(mem.get(), &CvodeAdamsDriver::Rhs, p->t, yv.get()), "CVodeInit");
+  Check(CVodeSetUserData(mem.get(), this), "CVodeSetUserData");
+  Check(CVodeSStolerances(mem.get(), options_.rtol, options_.atol), "CVodeSStolerances");
+  NonlinearSolverHandle nls(
+      SUNNonlinSol_FixedPoint(yv.get(), options_.anderson_vectors, ctx.get()));
+  if (!nls) throw Error(ReturnCode::kInternal, "SUNNonlinSol_FixedPoint failed");
+  Check(CVodeSetNonlinearSolver(mem.get(), nls.get()), "CVodeSetNonlinearSolver");
+  Check(CVodeSetMaxNonlinIters(mem.get(), options_.max_corrector_iters), "CVodeSetMaxNonlinIters");
+  Check(CVodeSetMaxOrd(mem.get(), options_.max_order), "CVodeSetMaxOrd");
+  if (options_.initial_step > 0.0) {
+    Check(CVodeSetInitStep(mem.get(), options_.initial_step), "CVodeSetInitStep");
+  }
+  if (options_.max_step > 0.0) {
+    Check(CVodeSetMaxStep(mem.get(), options_.max_step), "CVodeSetMaxStep");
+  }
+  cvode_mem_ = mem.get();
+
+  // The start of CVODE's first step; the first corrector call sets its h.
+  rhs_->BeginStep(p->t, y_data, options_.initial_step > 0.0 ? options_.initial_step : 1.0);
+  double t_stop = p->OutputTime(p->next_k);
+  double h_next = 0.0;        // CVODE's next step size, …
+  bool h_next_known = false;  // … known after a CV_SUCCESS return (after a stop: the last h)
+  for (;;) {
+    if (p->steps >= options_.max_steps) {
+      std::ostringstream os;
+      os << "max_steps = " << options_.max_steps << " steps taken before t = " << p->t_end;
+      p->Fail(ReturnCode::kIntegratorFailure, os.str());
+      break;
+    }
+    // CVODE clamps a step that would pass the stop time to the remainder r, however small.
+    // When h < r < 2h, stop halfway first: two steps of r/2 instead of h and r − h.
+    const double r = t_stop - p->t;
+    const double stop = (options_.split_last_step && h_next_known && r > h_next && r < 2.0 * h_next)
+                            ? p->t + 0.5 * r
+                            : t_stop;
+    Check(CVodeSetStopTime(mem.get(), stop), "CVodeSetStopTime");
+    double t_ret = p->t;
+    const int flag = CVode(mem.get(), stop, yv.get(), &t_ret, CV_ONE_STEP);
+    if (flag < 0) {
+      std::ostringstream os;
+      os << "CVODE step from t = " << p->t << " failed: ";
+      if (error_.failed()) {
+        os << error_.message();
+      } else {
+        os << FlagName(flag);
+        if (!cvode_message.empty()) os << " (" << cvode_message << ")";
+      }
+      p->Fail(error_.failed() ? error_.code() : ReturnCode::kIntegratorFailure, os.str());
+      break;
+    }
+    p->Accept(t_ret);
+    double h_used = 0.0;
+    int q = 0;
+    CVodeGetLastStep(mem.get(), &h_used);
+    CVodeGetLastOrder(mem.get(), &q);
+    CVodeGetCurrentStep(mem.get(), &h_next);
+    h_next_known = flag == CV_SUCCESS;
+    stats_.max_order_used = std::max(stats_.max_order_used, q);
+    stats_.min_step = stats_.cvode_steps == 0 ? h_used : std::min(stats_.min_step, h_used);
+    stats_.max_step = std::max(stats_.max_step, h_used);
+    ++stats_.cvode_steps;
+    // y_{n+1} = zn[0] is the start of the next step. CVODE calls no RHS between this return
+    // and the next step's corrector, so the record is in time; each call corrects h.
+    rhs_->BeginStep(p->t, y_data, h_next > 0.0 ? h_next : h_used);
+    if (*p->output && p->output_every == 0.0) (*p->output)(p->steps, p->t, y_data);
+    if (flag == CV_TSTOP_RETURN && p->t == t_stop) {
+      if (*p->output && p->output_every > 0.0) (*p->output)(p->steps, p->t, y_data);
+      if (t_stop == p->t_end) break;
+      t_stop = p->OutputTime(++p->next_k);
+    }
+  }
+  std::copy(y_data, y_data + n, p->y.begin());
+  long netf = 0, ncfn = 0;
+  CVodeGetNumErrTestFails(mem.get(), &netf);
+  CVodeGetNumNonlinSolvConvFails(mem.get(), &ncfn);
+  stats_.error_test_failures = netf;
+  stats_.corrector_failures = ncfn;
+  p->summary->rejected_steps = netf + ncfn;
+  cvode_mem_ = nullptr;
+}
+
 RunSummary CvodeAdamsDriver::Run(double t0, ConstVectorRef state0, double t_end,
                                  double output_every, const OutputFn& output) {
   const int n = rhs_->state_size();
@@ -153,192 +347,40 @@ RunSummary CvodeAdamsDriver::Run(double t0, ConstVectorRef state0, double t_end,
     os << "the start state has " << state0.size() << " components, the model expects " << n;
     throw Error(ReturnCode::kIllInput, os.str());
   }
-  if (!std::isfinite(t0) || !std::isfinite(t_end) || !(t_end > t0) ||
-      !(output_every >= 0.0) || !std::isfinite(output_every)) {
+  if (!std::isfinite(t0) || !std::isfinite(t_end) || !(t_end > t0) || !(output_every >= 0.0) ||
+      !std::isfinite(output_every)) {
     throw Error(ReturnCode::kIllInput,
-                "expected finite t0 < t_end and output_every >= 0 (0: every step)");
+                "expected finite t0 < t_end and a finite output_every >= 0 (0: every step)");
   }
   RunSummary summary;
   summary.t_final = t0;
   stats_ = CvodeAdamsStats();
   error_.Clear();
   rhs_->ResetCounters();
-  std::string cvode_message;
+  f_on_.assign(n, 0.0);
+  f_off_.assign(n, 0.0);
+  delta_.assign(n, 0.0);
 
-  // The output times t0 + k·output_every as products, the last one t_end.
-  long next_k = 1;
-  auto output_time = [&](long k) {
-    if (output_every == 0.0) return t_end;
-    const double t = t0 + static_cast<double>(k) * output_every;
-    return (t >= t_end - 1e-12 * std::max(1.0, std::abs(t_end))) ? t_end : t;
-  };
-  double t_stop = output_time(next_k);
-
-  std::vector<double> y(state0.data(), state0.data() + n);
-  std::vector<double> f_on(n), f_off(n), delta(n);
-  double t = t0;
-  long steps = 0;
-
-  auto fail = [&](ReturnCode code, const std::string& message) {
-    summary.status = code;
-    summary.message = message;
-  };
-
+  Progress p;
+  p.t = t0;
+  p.y.assign(state0.data(), state0.data() + n);
+  p.t0 = t0;
+  p.t_end = t_end;
+  p.output_every = output_every;
+  p.output = &output;
+  p.summary = &summary;
   try {
-    if (output) output(0, t0, y.data());
-
-    // The pull-back Δ = h (f_on − f_off) of the compensation terms at (t, y); it does not
-    // depend on h (the terms are P_n/h and V_n/h), so h = 1 is used.
-    auto pull_back = [&]() {
-      rhs_->BeginStep(t, y.data(), 1.0);
-      rhs_->Evaluate(t, y.data(), f_on.data());
-      rhs_->SuspendCompensation();
-      rhs_->Evaluate(t, y.data(), f_off.data());
-      for (int i = 0; i < n; ++i) delta[i] = f_on[i] - f_off[i];
-      return WeightedRms(delta, y.data(), options_.rtol, options_.atol);
-    };
-    stats_.start_pull_back = pull_back();
-    double current = stats_.start_pull_back;
-
-    // Start phase: explicit merson steps of the method until Δ is within tolerance.
-    if (options_.pull_back_start && current > options_.start_threshold) {
-      double hs = options_.start_step;
-      if (hs == 0.0) {
-        const double y_norm = WeightedRms(y, y.data(), options_.rtol, options_.atol);
-        const double f_norm = WeightedRms(f_off, y.data(), options_.rtol, options_.atol);
-        hs = (f_norm > 0.0 && y_norm > 0.0) ? 0.01 * y_norm / f_norm : 1e-6 * (t_end - t0);
-      }
-      // The start phase must end before the first stop time.
-      hs = std::min(hs, (t_stop - t0) / (2.0 * options_.max_start_steps));
-      internal::ButcherTableHandle table = MakeButcherTable("merson");
-      const int s = table->stages;
-      std::vector<std::vector<double>> k(s, std::vector<double>(n));
-      std::vector<double> stage(n);
-      while (current > options_.start_threshold) {
-        if (stats_.start_steps >= options_.max_start_steps) {
-          std::ostringstream os;
-          os << "the start values are inconsistent and " << stats_.start_steps
-             << " start steps of size " << hs << " left a pull-back of " << current
-             << " (weighted RMS; at most " << options_.start_threshold << " needed)";
-          fail(ReturnCode::kIntegratorFailure, os.str());
-          break;
-        }
-        rhs_->BeginStep(t, y.data(), hs);
-        for (int i = 0; i < s; ++i) {
-          for (int j = 0; j < n; ++j) {
-            double sum = 0.0;
-            for (int l = 0; l < i; ++l) sum += table->A[i][l] * k[l][j];
-            stage[j] = y[j] + hs * sum;
-          }
-          const double t_stage = t + table->c[i] * hs;
-          rhs_->Evaluate(t_stage, stage.data(), k[i].data());
-          if (observer_ != nullptr) observer_->OnStage(t_stage, stage.data(), k[i].data(), rhs_->step_start());
-        }
-        for (int j = 0; j < n; ++j) {
-          double sum = 0.0;
-          for (int i = 0; i < s; ++i) sum += table->b[i] * k[i][j];
-          y[j] += hs * sum;
-        }
-        t = t0 + static_cast<double>(++stats_.start_steps) * hs;
-        ++steps;
-        summary.steps = steps;
-        summary.t_final = t;
-        if (output && output_every == 0.0) output(steps, t, y.data());
-        current = pull_back();
-      }
+    if (output) output(0, t0, p.y.data());
+    stats_.start_pull_back = PullBack(p.t, p.y);
+    stats_.cvode_pull_back = stats_.start_pull_back;
+    if (options_.pull_back_start && stats_.start_pull_back > options_.start_threshold) {
+      StartPhase(&p);
     }
-    stats_.cvode_t0 = t;
-    stats_.cvode_pull_back = current;
-    if (!summary.ok()) {
-      summary.steps = steps;
-    } else {
-      internal::ContextHandle ctx = internal::MakeContext();
-      internal::NVectorHandle yv(N_VNew_Serial(n, ctx.get()));
-      if (!yv) throw Error(ReturnCode::kInternal, "N_VNew_Serial failed");
-      double* y_data = N_VGetArrayPointer(yv.get());
-      std::copy(y.begin(), y.end(), y_data);
-
-      CvodeHandle mem(CVodeCreate(CV_ADAMS, ctx.get()));
-      if (!mem) throw Error(ReturnCode::kInternal, "CVodeCreate failed");
-      cvode_mem_ = mem.get();
-      Check(CVodeSetErrHandlerFn(mem.get(), &KeepCvodeMessage, &cvode_message),
-            "CVodeSetErrHandlerFn");
-      Check(CVodeInit(mem.get(), &CvodeAdamsDriver::Rhs, t, yv.get()), "CVodeInit");
-      Check(CVodeSetUserData(mem.get(), this), "CVodeSetUserData");
-      Check(CVodeSStolerances(mem.get(), options_.rtol, options_.atol), "CVodeSStolerances");
-      NonlinearSolverHandle nls(SUNNonlinSol_FixedPoint(yv.get(), options_.anderson_vectors,
-                                                        ctx.get()));
-      if (!nls) throw Error(ReturnCode::kInternal, "SUNNonlinSol_FixedPoint failed");
-      Check(CVodeSetNonlinearSolver(mem.get(), nls.get()), "CVodeSetNonlinearSolver");
-      Check(CVodeSetMaxNonlinIters(mem.get(), options_.max_corrector_iters),
-            "CVodeSetMaxNonlinIters");
-      Check(CVodeSetMaxOrd(mem.get(), options_.max_order), "CVodeSetMaxOrd");
-      if (options_.initial_step > 0.0) {
-        Check(CVodeSetInitStep(mem.get(), options_.initial_step), "CVodeSetInitStep");
-      }
-      if (options_.max_step > 0.0) {
-        Check(CVodeSetMaxStep(mem.get(), options_.max_step), "CVodeSetMaxStep");
-      }
-      Check(CVodeSetStopTime(mem.get(), t_stop), "CVodeSetStopTime");
-
-      // The step start of CVODE's first step; its h is set by the first corrector call.
-      rhs_->BeginStep(t, y_data, options_.initial_step > 0.0 ? options_.initial_step : 1.0);
-      for (;;) {
-        if (steps >= options_.max_steps) {
-          std::ostringstream os;
-          os << "max_steps = " << options_.max_steps << " steps taken before t = " << t_end;
-          fail(ReturnCode::kIntegratorFailure, os.str());
-          break;
-        }
-        double t_ret = t;
-        const int flag = CVode(mem.get(), t_stop, yv.get(), &t_ret, CV_ONE_STEP);
-        if (flag < 0) {
-          std::ostringstream os;
-          os << "CVODE step from t = " << t << " failed";
-          if (error_.failed()) {
-            os << ": " << error_.message();
-          } else {
-            os << ": " << CVodeGetReturnFlagName(flag);
-            if (!cvode_message.empty()) os << " (" << cvode_message << ")";
-          }
-          fail(error_.failed() ? error_.code() : ReturnCode::kIntegratorFailure, os.str());
-          break;
-        }
-        ++steps;
-        t = t_ret;
-        summary.steps = steps;
-        summary.t_final = t;
-        double h_used = 0.0, h_next = 0.0;
-        int q = 0;
-        CVodeGetLastStep(mem.get(), &h_used);
-        CVodeGetLastOrder(mem.get(), &q);
-        CVodeGetCurrentStep(mem.get(), &h_next);
-        stats_.max_order_used = std::max(stats_.max_order_used, q);
-        stats_.min_step = stats_.cvode_steps == 0 ? h_used : std::min(stats_.min_step, h_used);
-        stats_.max_step = std::max(stats_.max_step, h_used);
-        ++stats_.cvode_steps;
-        // y_{n+1} is the start of the next step. No RHS call happens between this return and
-        // the next step's predictor, so the record is in time; h is corrected per call.
-        rhs_->BeginStep(t, y_data, h_next > 0.0 ? h_next : h_used);
-        if (output && output_every == 0.0) output(steps, t, y_data);
-        if (flag == CV_TSTOP_RETURN) {
-          if (output && output_every > 0.0) output(steps, t, y_data);
-          if (t_stop == t_end) break;
-          t_stop = output_time(++next_k);
-          Check(CVodeSetStopTime(mem.get(), t_stop), "CVodeSetStopTime");
-        }
-      }
-      long netf = 0, ncfn = 0;
-      CVodeGetNumErrTestFails(mem.get(), &netf);
-      CVodeGetNumNonlinSolvConvFails(mem.get(), &ncfn);
-      stats_.error_test_failures = netf;
-      stats_.corrector_failures = ncfn;
-      summary.rejected_steps = netf + ncfn;
-      cvode_mem_ = nullptr;
-    }
+    stats_.cvode_t0 = p.t;
+    if (summary.ok()) CvodePhase(&p);
   } catch (const Error& e) {
     cvode_mem_ = nullptr;
-    fail(e.code(), e.what());
+    p.Fail(e.code(), e.what());
   }
 
   const RhsCounters& counters = rhs_->counters();
