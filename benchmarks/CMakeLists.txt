@@ -5,3 +5,7 @@ find_package(benchmark REQUIRED)
 add_executable(step_cost_benchmark step_cost_benchmark.cc)
 target_link_libraries(step_cost_benchmark PRIVATE dlm_comparisons benchmark::benchmark)
 target_compile_options(step_cost_benchmark PRIVATE ${DLM_WARNINGS})
+
+add_executable(spd_solver_benchmark spd_solver_benchmark.cc)
+target_link_libraries(spd_solver_benchmark PRIVATE dlm_comparisons benchmark::benchmark)
+target_compile_options(spd_solver_benchmark PRIVATE ${DLM_WARNINGS})

@@ -1,6 +1,7 @@
 // The N-link planar chain: hand-written constraint derivatives and the registry entry.
 #include "problems/chain.h"
 
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 
@@ -21,6 +22,21 @@ Chain::Chain(int links, double m, double l, double g) : links_(links), m_(m), l_
 void Chain::Mass(double, ConstVectorRef, MatrixRef M) const {
   M.setIdentity();
   M *= m_;
+}
+
+void Chain::JacobianPattern(std::vector<std::pair<std::int64_t, std::int64_t>>* entries) const {
+  entries->clear();
+  entries->reserve(4 * links_);
+  ForEachJacobianEntry(Vector::Zero(2 * links_),
+                       [&](int row, int col, double) { entries->emplace_back(row, col); });
+}
+
+void Chain::JacobianValues(double, ConstVectorRef x, double* values) const {
+  ForEachJacobianEntry(x, [&](int, int, double value) { *values++ = value; });
+}
+
+void Chain::MassBlocks(double, ConstVectorRef, double* blocks) const {
+  std::fill(blocks, blocks + 2 * links_, m_);
 }
 
 void Chain::Forces(double, ConstVectorRef, ConstVectorRef, VectorRef f) const {

@@ -37,6 +37,15 @@ class Chain : public MechanicalSystem {
   // (Ċ y)ᵢ = 2 |yᵢ − yᵢ₋₁|², y₀ ≡ 0 (d = 0).
   void AccelerationTerm(double t, ConstVectorRef x, ConstVectorRef y, VectorRef a) const override;
 
+  // The structure (declared once): C's pattern from ForEachJacobianEntry, M = m I as 1×1
+  // blocks, so that the sparse back ends apply (SparseMechanicalRhs).
+  bool HasSparseJacobian() const override { return true; }
+  void JacobianPattern(
+      std::vector<std::pair<std::int64_t, std::int64_t>>* entries) const override;
+  void JacobianValues(double t, ConstVectorRef x, double* values) const override;
+  int MassBlockSize() const override { return 1; }
+  void MassBlocks(double t, ConstVectorRef x, double* blocks) const override;
+
   // Calls sink(row, col, value) once for each of the (4N − 2) structural nonzeros of C at x, in
   // rows i = 0 … N−1: C(i, 2i) = 2eₓ, C(i, 2i+1) = 2eᵧ and, for i > 0, C(i, 2i−2) = −2eₓ,
   // C(i, 2i−1) = −2eᵧ with e = pᵢ − pᵢ₋₁. The one place where C's entries are defined, for a dense

@@ -6,6 +6,7 @@
 #include "dlm/error.h"
 #include "dlm/first_order_rhs.h"
 #include "dlm/mechanical_rhs.h"
+#include "dlm/sparse_mechanical_rhs.h"
 
 namespace dlm {
 
@@ -25,7 +26,19 @@ Vector ProblemInstance::StartState(const Vector& x, const Vector& y) const {
 }
 
 std::unique_ptr<SteppedRhs> ProblemInstance::MakeRhs(const MultiplierOptions& options) const {
-  if (is_mechanical()) return std::make_unique<MechanicalRhs>(*mechanical, options);
+  if (is_mechanical()) {
+    if (mechanical->HasSparseJacobian() && mechanical->MassBlockSize() > 0) {
+      return std::make_unique<SparseMechanicalRhs>(*mechanical, options);
+    }
+    const LinearSolverKind kind = options.linear_solver.kind;
+    if (kind != LinearSolverKind::kDense && kind != LinearSolverKind::kAuto) {
+      throw Error(ReturnCode::kIllInput,
+                  std::string("--linear-solver ") + ToString(kind) +
+                      ": this model declares no sparsity pattern, so only the dense path "
+                      "applies (--linear-solver dense or auto)");
+    }
+    return std::make_unique<MechanicalRhs>(*mechanical, options);
+  }
   return std::make_unique<FirstOrderRhs>(*first_order, options);
 }
 

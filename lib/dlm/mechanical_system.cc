@@ -20,6 +20,27 @@ void MechanicalSystem::VelocityAccelerationTerm(double, ConstVectorRef, ConstVec
 
 namespace {
 
+[[noreturn]] void NotDeclared(const char* what) {
+  throw Error(ReturnCode::kIllInput,
+              std::string("the model does not declare ") + what +
+                  "; use the dense path (MechanicalRhs, --linear-solver dense)");
+}
+
+}  // namespace
+
+void MechanicalSystem::JacobianPattern(
+    std::vector<std::pair<std::int64_t, std::int64_t>>*) const {
+  NotDeclared("a sparse constraint Jacobian (JacobianPattern)");
+}
+void MechanicalSystem::JacobianValues(double, ConstVectorRef, double*) const {
+  NotDeclared("a sparse constraint Jacobian (JacobianValues)");
+}
+void MechanicalSystem::MassBlocks(double, ConstVectorRef, double*) const {
+  NotDeclared("a block-diagonal mass matrix (MassBlocks)");
+}
+
+namespace {
+
 void CheckVectorImpl(ConstVectorRef v, int expected, const char* name, const char* what) {
   if (v.size() != expected) {
     std::ostringstream os;

@@ -22,6 +22,10 @@
 #ifndef DLM_MECHANICAL_SYSTEM_H_
 #define DLM_MECHANICAL_SYSTEM_H_
 
+#include <cstdint>
+#include <utility>
+#include <vector>
+
 #include <Eigen/Dense>
 
 namespace dlm {
@@ -68,6 +72,26 @@ class MechanicalSystem {
   // Ȧ y − ḃ along ẋ = y: the part of d/dt (A y − b) that does not contain ẏ, nv.
   virtual void VelocityAccelerationTerm(double t, ConstVectorRef x, ConstVectorRef y,
                                         VectorRef a) const;
+
+  // --- Structure, declared once (optional): what the sparse back ends need. ---------------
+  //
+  // A model that declares the sparsity of J = [C; A] can be integrated without dense n×n or
+  // m×n storage (SparseMechanicalRhs); one that also declares a block-diagonal mass is solved
+  // block by block. The dense members above stay the reference for small sizes.
+
+  // True when JacobianPattern and JacobianValues are implemented.
+  virtual bool HasSparseJacobian() const { return false; }
+  // The structurally nonzero entries (row, column) of J = [C; A] ((nc + nv)×n), in the order in
+  // which JacobianValues writes their values. Called once per run; may allocate.
+  virtual void JacobianPattern(std::vector<std::pair<std::int64_t, std::int64_t>>* entries) const;
+  // The values of those entries at (t, x), in pattern order; must not allocate.
+  virtual void JacobianValues(double t, ConstVectorRef x, double* values) const;
+  // b when M is block diagonal with b×b blocks on the diagonal (b = 1: diagonal); 0 when M is a
+  // general dense matrix (the default). n must be a multiple of b.
+  virtual int MassBlockSize() const { return 0; }
+  // The n/b diagonal blocks of M (each b×b, column-major, one after the other: n·b values);
+  // for MassBlockSize() > 0; must not allocate.
+  virtual void MassBlocks(double t, ConstVectorRef x, double* blocks) const;
 };
 
 // Throws Error(kIllInput) when x or y do not have nq() entries or hold NaN or Inf; `what` names

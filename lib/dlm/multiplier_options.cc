@@ -17,6 +17,8 @@ bool MultiplierOptions::IsValid(std::string* why) const {
     os << "y_weight is 'user' but no y_matrix callback is set";
   } else if (z_weight == Weighting::kUser && !z_matrix) {
     os << "z_weight is 'user' but no z_matrix callback is set";
+  } else if (!linear_solver.IsValid(why)) {
+    return false;
   } else {
     return true;
   }

@@ -8,6 +8,7 @@
 
 #include "dlm/formulation.h"
 #include "dlm/mechanical_system.h"
+#include "dlm/spd_solver.h"
 
 namespace dlm {
 
@@ -29,6 +30,9 @@ struct MultiplierOptions {
   Weighting z_weight = Weighting::kInverseMass;
   // The matrices for the weights set to kUser.
   WeightFn x_matrix, y_matrix, z_matrix;
+  // The back end for C Z Cᵀ of models that declare their sparsity (SparseMechanicalRhs);
+  // models without a declared structure always use the dense path.
+  SpdSolverOptions linear_solver;
 
   // True when the options are usable; otherwise *why names the field and what it needs.
   bool IsValid(std::string* why) const;

@@ -139,6 +139,70 @@ class CircleFlow : public FirstOrderSystem {
   bool constant_g_;
 };
 
+// Any model with a diagonal mass seen through the structure API: a full (dense) Jacobian
+// pattern, row by row, and diagonal mass blocks read off Mass(). For testing the sparse path
+// against the dense one on the same equations.
+class DenseAsSparse : public MechanicalSystem {
+ public:
+  explicit DenseAsSparse(const MechanicalSystem& inner)
+      : inner_(inner), C_(inner.nc(), inner.nq()), A_(inner.nv(), inner.nq()),
+        M_(inner.nq(), inner.nq()) {}
+  int nq() const override { return inner_.nq(); }
+  int nc() const override { return inner_.nc(); }
+  int nv() const override { return inner_.nv(); }
+  void Mass(double t, ConstVectorRef x, MatrixRef M) const override { inner_.Mass(t, x, M); }
+  bool HasConstantMass() const override { return inner_.HasConstantMass(); }
+  void Forces(double t, ConstVectorRef x, ConstVectorRef y, VectorRef f) const override {
+    inner_.Forces(t, x, y, f);
+  }
+  void Constraint(double t, ConstVectorRef x, VectorRef P) const override {
+    inner_.Constraint(t, x, P);
+  }
+  void ConstraintJacobian(double t, ConstVectorRef x, MatrixRef C) const override {
+    inner_.ConstraintJacobian(t, x, C);
+  }
+  void ConstraintTimeTerm(double t, ConstVectorRef x, VectorRef d) const override {
+    inner_.ConstraintTimeTerm(t, x, d);
+  }
+  void AccelerationTerm(double t, ConstVectorRef x, ConstVectorRef y, VectorRef a) const override {
+    inner_.AccelerationTerm(t, x, y, a);
+  }
+  void VelocityConstraintMatrix(double t, ConstVectorRef x, MatrixRef A) const override {
+    inner_.VelocityConstraintMatrix(t, x, A);
+  }
+  void VelocityConstraintRhs(double t, ConstVectorRef x, VectorRef b) const override {
+    inner_.VelocityConstraintRhs(t, x, b);
+  }
+  void VelocityAccelerationTerm(double t, ConstVectorRef x, ConstVectorRef y,
+                                VectorRef a) const override {
+    inner_.VelocityAccelerationTerm(t, x, y, a);
+  }
+  bool HasSparseJacobian() const override { return true; }
+  void JacobianPattern(
+      std::vector<std::pair<std::int64_t, std::int64_t>>* entries) const override {
+    entries->clear();
+    for (int r = 0; r < nc() + nv(); ++r) {
+      for (int c = 0; c < nq(); ++c) entries->emplace_back(r, c);
+    }
+  }
+  void JacobianValues(double t, ConstVectorRef x, double* values) const override {
+    if (nc() > 0) inner_.ConstraintJacobian(t, x, C_);
+    if (nv() > 0) inner_.VelocityConstraintMatrix(t, x, A_);
+    for (int r = 0; r < nc() + nv(); ++r) {
+      for (int c = 0; c < nq(); ++c) *values++ = r < nc() ? C_(r, c) : A_(r - nc(), c);
+    }
+  }
+  int MassBlockSize() const override { return 1; }
+  void MassBlocks(double t, ConstVectorRef x, double* blocks) const override {
+    inner_.Mass(t, x, M_);
+    for (int i = 0; i < nq(); ++i) blocks[i] = M_(i, i);
+  }
+
+ private:
+  const MechanicalSystem& inner_;
+  mutable Matrix C_, A_, M_;  // scratch, sized once
+};
+
 }  // namespace testing
 }  // namespace dlm
 
