@@ -409,11 +409,7 @@ RunSummary ErkAdaptiveDriver::Run(double t0, ConstVectorRef state0, double t_end
     }
   }
 
-  const RhsCounters& counters = rhs_->counters();
-  summary.rhs_evals = counters.rhs_evals;
-  summary.factorizations = counters.factorizations;
-  summary.max_abs_P = counters.max_abs_P;
-  summary.max_abs_V = counters.max_abs_V;
+  summary.TakeCounters(rhs_->counters());
   return summary;
 }
 

@@ -91,11 +91,7 @@ RunSummary ErkFixedStepDriver::Run(double t0, ConstVectorRef state0, long num_st
   long attempts = 0;
   ERKStepGetNumStepAttempts(mem, &attempts);
   summary.rejected_steps = attempts - summary.steps;
-  const RhsCounters& counters = rhs_->counters();
-  summary.rhs_evals = counters.rhs_evals;
-  summary.factorizations = counters.factorizations;
-  summary.max_abs_P = counters.max_abs_P;
-  summary.max_abs_V = counters.max_abs_V;
+  summary.TakeCounters(rhs_->counters());
   return summary;
 }
 

@@ -5,6 +5,7 @@
 #include <string>
 
 #include "dlm/error.h"
+#include "dlm/stepped_rhs.h"
 
 namespace dlm {
 
@@ -20,6 +21,13 @@ struct RunSummary {
   double max_abs_V = 0.0;  // max ‖C y_n − d‖∞ over the same points
 
   bool ok() const { return status == ReturnCode::kSuccess; }
+  // Copies the evaluation counters and largest violations of a run's RHS.
+  void TakeCounters(const RhsCounters& counters) {
+    rhs_evals = counters.rhs_evals;
+    factorizations = counters.factorizations;
+    max_abs_P = counters.max_abs_P;
+    max_abs_V = counters.max_abs_V;
+  }
 };
 
 }  // namespace dlm

@@ -197,17 +197,7 @@ void CvodeProjection::ApplyMetric(const Eigen::Ref<const Matrix>& R, int offset,
 
 void CvodeProjection::VelocityResidual(double t, ConstVectorRef x, ConstVectorRef y, MatrixRef J,
                                        VectorRef V) {
-  if (nc_ > 0) system_.ConstraintJacobian(t, x, J.topRows(nc_));
-  if (nv_ > 0) system_.VelocityConstraintMatrix(t, x, J.bottomRows(nv_));
-  V.noalias() = J * y;
-  if (nc_ > 0) {
-    system_.ConstraintTimeTerm(t, x, d_);
-    V.head(nc_) -= d_;
-  }
-  if (nv_ > 0) {
-    system_.VelocityConstraintRhs(t, x, b_);
-    V.tail(nv_) -= b_;
-  }
+  VelocityResiduals(system_, t, x, y, J, d_, b_, V);
 }
 
 void CvodeProjection::Project(double t, const double* ycur, double* corr, double eps_proj,

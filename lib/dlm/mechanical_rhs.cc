@@ -121,16 +121,7 @@ void MechanicalRhs::Violations(double t, const double* state, VectorRef P, Vecto
   Eigen::Map<const Vector> x(state, nq_), y(state + nq_, nq_);
   if (nk_ == 0) return;
   if (nc_ > 0) system_.Constraint(t, x, P);
-  Jacobian(t, x);
-  V.noalias() = J_ * y;
-  if (nc_ > 0) {
-    system_.ConstraintTimeTerm(t, x, d_);
-    V.head(nc_) -= d_;
-  }
-  if (nv_ > 0) {
-    system_.VelocityConstraintRhs(t, x, b_);
-    V.tail(nv_) -= b_;
-  }
+  VelocityResiduals(system_, t, x, y, J_, d_, b_, V);
 }
 
 void MechanicalRhs::EvaluateForOutput(double t, const double* state) {

@@ -66,6 +66,22 @@ void CheckState(const MechanicalSystem& system, ConstVectorRef x, ConstVectorRef
   CheckVectorImpl(y, system.nq(), "y", what);
 }
 
+void VelocityResiduals(const MechanicalSystem& system, double t, ConstVectorRef x,
+                       ConstVectorRef y, MatrixRef J, VectorRef d, VectorRef b, VectorRef V) {
+  const int nc = system.nc(), nv = system.nv();
+  if (nc > 0) system.ConstraintJacobian(t, x, J.topRows(nc));
+  if (nv > 0) system.VelocityConstraintMatrix(t, x, J.bottomRows(nv));
+  V.noalias() = J * y;
+  if (nc > 0) {
+    system.ConstraintTimeTerm(t, x, d);
+    V.head(nc) -= d;
+  }
+  if (nv > 0) {
+    system.VelocityConstraintRhs(t, x, b);
+    V.tail(nv) -= b;
+  }
+}
+
 void CheckState(int expected, ConstVectorRef v, const char* name, const char* what) {
   CheckVectorImpl(v, expected, name, what);
 }

@@ -98,6 +98,9 @@ class MechanicalSystem {
 // the vectors in the message ("start value", say).
 void CheckState(const MechanicalSystem& system, ConstVectorRef x, ConstVectorRef y,
                 const char* what);
+// V = [C y − d; A y − b] at (t, x, y), with caller-owned scratch J ((nc+nv)×n), d (nc), b (nv).
+void VelocityResiduals(const MechanicalSystem& system, double t, ConstVectorRef x,
+                       ConstVectorRef y, MatrixRef J, VectorRef d, VectorRef b, VectorRef V);
 // The same for one vector `v` called `name` that must have `expected` entries.
 void CheckState(int expected, ConstVectorRef v, const char* name, const char* what);
 
