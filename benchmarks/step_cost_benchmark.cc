@@ -35,6 +35,7 @@
 #include "dlm/error.h"
 #include "dlm/formulation.h"
 #include "problems/pendulum.h"
+#include "ratio_reporter.h"
 
 namespace {
 
@@ -134,53 +135,7 @@ void RegisterAll() {
   }
 }
 
-// Forwards everything to the library's default display reporter (so that --benchmark_format
-// and --benchmark_color are honoured) and keeps the CPU time per item of each benchmark: the
-// median aggregate when repetitions produce one, else the mean over the plain runs.
-class RatioReporter : public benchmark::BenchmarkReporter {
- public:
-  explicit RatioReporter(benchmark::BenchmarkReporter* display) : display_(display) {}
-
-  bool ReportContext(const Context& context) override {
-    return display_->ReportContext(context);
-  }
-
-  void ReportRuns(const std::vector<Run>& reports) override {
-    display_->ReportRuns(reports);
-    for (const Run& run : reports) {
-      if (run.error_occurred || run.iterations <= 0) continue;
-      const std::string& name = run.run_name.function_name;
-      const auto items = ItemsPerIteration().find(name);
-      if (items == ItemsPerIteration().end()) continue;
-      // Seconds per item.
-      const double seconds = run.GetAdjustedCPUTime() /
-                             benchmark::GetTimeUnitMultiplier(run.time_unit) / items->second;
-      if (run.run_type == Run::RT_Aggregate) {
-        if (run.aggregate_name == "median") median_[name] = seconds;
-      } else {
-        plain_[name].push_back(seconds);
-      }
-    }
-  }
-
-  void Finalize() override { display_->Finalize(); }
-
-  // Seconds per item of `name`, or a negative value when it did not run.
-  double SecondsPerItem(const std::string& name) const {
-    const auto median = median_.find(name);
-    if (median != median_.end()) return median->second;
-    const auto plain = plain_.find(name);
-    if (plain == plain_.end() || plain->second.empty()) return -1.0;
-    double sum = 0.0;
-    for (double s : plain->second) sum += s;
-    return sum / static_cast<double>(plain->second.size());
-  }
-
- private:
-  benchmark::BenchmarkReporter* display_;  // owned by the library
-  std::map<std::string, double> median_;
-  std::map<std::string, std::vector<double>> plain_;
-};
+using dlm::bench::RatioReporter;
 
 void PrintRatio(std::FILE* out, const RatioReporter& reporter, const std::string& what,
                 const std::string& discrete, const std::string& classical, const char* unit) {
@@ -195,27 +150,16 @@ void PrintRatio(std::FILE* out, const RatioReporter& reporter, const std::string
                d / c, d * 1e9, c * 1e9, unit);
 }
 
-// True when argv asks for a display format other than the console's.
-bool NonConsoleFormat(int argc, char** argv) {
-  const char* const flag = "--benchmark_format=";
-  bool other = false;
-  for (int i = 1; i < argc; ++i) {
-    if (std::strncmp(argv[i], flag, std::strlen(flag)) == 0) {
-      other = std::strcmp(argv[i] + std::strlen(flag), "console") != 0;
-    }
-  }
-  return other;
-}
-
 }  // namespace
 
 int main(int argc, char** argv) {
-  const bool to_stderr = NonConsoleFormat(argc, argv);
+  const bool to_stderr = dlm::bench::NonConsoleFormat(argc, argv);
   benchmark::Initialize(&argc, argv);
   if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
   RegisterAll();
 
   RatioReporter reporter(benchmark::CreateDefaultDisplayReporter());
+  for (const auto& [name, items] : ItemsPerIteration()) reporter.SetItemsPerIteration(name, items);
   try {
     benchmark::RunSpecifiedBenchmarks(&reporter);
   } catch (const dlm::Error& e) {
