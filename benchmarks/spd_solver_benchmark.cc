@@ -17,8 +17,6 @@
 //   cmake -S . -B build -DCMAKE_BUILD_TYPE=Release
 //   cmake --build build --target spd_solver_benchmark
 //   build/benchmarks/spd_solver_benchmark [--benchmark_filter=Chain] [--benchmark_min_time=1]
-#include <benchmark/benchmark.h>
-
 #include <cmath>
 #include <cstdio>
 #include <map>
@@ -27,6 +25,8 @@
 #include <string>
 #include <utility>
 #include <vector>
+
+#include <benchmark/benchmark.h>
 
 #include "dlm/error.h"
 #include "dlm/spd_solver.h"
@@ -141,9 +141,9 @@ void BM_FactorizeSolve(benchmark::State& state, std::string shape, LinearSolverK
   state.SetItemsProcessed(state.iterations() * n);
   state.counters["n"] = benchmark::Counter(static_cast<double>(n));
   // CPU time per row (seconds, shown with an SI prefix).
-  state.counters["per_row"] = benchmark::Counter(
-      static_cast<double>(n),
-      benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
+  state.counters["per_row"] =
+      benchmark::Counter(static_cast<double>(n), benchmark::Counter::kIsIterationInvariantRate |
+                                                     benchmark::Counter::kInvert);
 }
 
 bool Runs(const std::string& shape, LinearSolverKind kind, Index size) {
@@ -154,8 +154,8 @@ bool Runs(const std::string& shape, LinearSolverKind kind, Index size) {
 
 void RegisterAll(dlm::bench::RatioReporter* reporter) {
   for (const auto& [shape, sizes] :
-       {std::make_pair(std::string("Chain"), std::vector<Index>(std::begin(kChainSizes),
-                                                                std::end(kChainSizes))),
+       {std::make_pair(std::string("Chain"),
+                       std::vector<Index>(std::begin(kChainSizes), std::end(kChainSizes))),
         std::make_pair(std::string("Net"),
                        std::vector<Index>(std::begin(kNetSizes), std::end(kNetSizes)))}) {
     for (Index size : sizes) {
@@ -170,10 +170,12 @@ void RegisterAll(dlm::bench::RatioReporter* reporter) {
   }
 }
 
-void PrintTable(std::FILE* out, const dlm::bench::RatioReporter& reporter,
-                const std::string& shape, const Index* sizes, std::size_t count) {
-  std::fprintf(out, "\n%s: CPU ns per row of S for Factorize + Solve(2 columns); ratio to the "
-                    "fastest back end at that size\n", shape.c_str());
+void PrintTable(std::FILE* out, const dlm::bench::RatioReporter& reporter, const std::string& shape,
+                const Index* sizes, std::size_t count) {
+  std::fprintf(out,
+               "\n%s: CPU ns per row of S for Factorize + Solve(2 columns); ratio to the "
+               "fastest back end at that size\n",
+               shape.c_str());
   std::fprintf(out, "%10s %10s", shape == "Chain" ? "n" : "K", "rows");
   for (LinearSolverKind kind : kKinds) std::fprintf(out, " %18s", dlm::ToString(kind));
   std::fprintf(out, "\n");
@@ -217,9 +219,10 @@ int main(int argc, char** argv) {
   std::FILE* out = to_stderr ? stderr : stdout;
   PrintTable(out, reporter, "Chain", kChainSizes, std::size(kChainSizes));
   PrintTable(out, reporter, "Net", kNetSizes, std::size(kNetSizes));
-  std::fprintf(out, "('-': not run: dense above %lld rows, banded on nets above K = %lld, or "
-                    "filtered out)\n", static_cast<long long>(kDenseMaxRows),
-               static_cast<long long>(kBandedMaxNet));
+  std::fprintf(out,
+               "('-': not run: dense above %lld rows, banded on nets above K = %lld, or "
+               "filtered out)\n",
+               static_cast<long long>(kDenseMaxRows), static_cast<long long>(kBandedMaxNet));
   std::fflush(out);
   benchmark::Shutdown();
   return 0;

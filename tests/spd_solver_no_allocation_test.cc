@@ -1,39 +1,17 @@
 // Proves the SpdSolver promise (spd_solver.h) that Factorize and Solve allocate nothing after
 // Analyze, for every back end: malloc, calloc and realloc are interposed for this test program
-// and count while a flag is set; each back end is analysed once, then factorises many value
-// sets in the same pattern and solves one- and two-column right-hand sides. A control shows the
-// counter works. Not built with sanitizers, which interpose malloc themselves.
-#include <gtest/gtest.h>
-
+// and counted (support/allocation_counter.h); each back end is analysed once, then factorises
+// many value sets in the same pattern and solves one- and two-column right-hand sides. A
+// control shows the counter works. Not built with sanitizers, which interpose malloc themselves.
 #include <cmath>
-#include <cstddef>
 #include <iostream>
 #include <random>
 #include <vector>
 
+#include <gtest/gtest.h>
+
 #include "dlm/spd_solver.h"
-
-extern "C" void* __libc_malloc(size_t size);
-extern "C" void* __libc_calloc(size_t count, size_t size);
-extern "C" void* __libc_realloc(void* p, size_t size);
-
-namespace {
-bool g_counting = false;
-long g_allocations = 0;
-}  // namespace
-
-extern "C" void* malloc(size_t size) {
-  if (g_counting) ++g_allocations;
-  return __libc_malloc(size);
-}
-extern "C" void* calloc(size_t count, size_t size) {
-  if (g_counting) ++g_allocations;
-  return __libc_calloc(count, size);
-}
-extern "C" void* realloc(void* p, size_t size) {
-  if (g_counting) ++g_allocations;
-  return __libc_realloc(p, size);
-}
+#include "support/allocation_counter.h"
 
 namespace dlm {
 namespace {
@@ -41,14 +19,7 @@ namespace {
 using Index = std::int64_t;
 using Triplet = Eigen::Triplet<double, Index>;
 
-template <typename Body>
-long CountAllocations(Body&& body) {
-  g_allocations = 0;
-  g_counting = true;
-  body();
-  g_counting = false;
-  return g_allocations;
-}
+using testing::CountAllocations;
 
 // S = C M⁻¹ Cᵀ for rods (a, b) between particles at x with unit masses.
 SparseMatrix RodMatrix(const std::vector<Eigen::Vector2d>& x,
@@ -157,8 +128,8 @@ TEST(SpdSolverNoAllocation, FactorizeAndSolveAllocateNothingAfterAnalyze) {
         }
       });
       EXPECT_TRUE(all_accepted) << w.what << ", " << ToString(kind);
-      std::cout << w.what << ", " << ToString(kind) << ": " << count << " allocations in "
-                << rounds << " factorisations and " << 2 * rounds << " solves\n";
+      std::cout << w.what << ", " << ToString(kind) << ": " << count << " allocations in " << rounds
+                << " factorisations and " << 2 * rounds << " solves\n";
       EXPECT_EQ(count, 0) << w.what << ", " << ToString(kind);
     }
   }

@@ -9,8 +9,6 @@
 // test lives in spd_solver_no_allocation_test.cc (it cannot run under sanitizers).
 #include "dlm/spd_solver.h"
 
-#include <gtest/gtest.h>
-
 #include <algorithm>
 #include <cmath>
 #include <map>
@@ -22,6 +20,7 @@
 #include <vector>
 
 #include <Eigen/Dense>
+#include <gtest/gtest.h>
 
 #include "dlm/error.h"
 
@@ -115,12 +114,18 @@ enum class Pattern { kChain, kPentadiagonal, kNet, kArrow, kRandomSparse, kBlock
 
 const char* PatternName(Pattern p) {
   switch (p) {
-    case Pattern::kChain: return "chain";
-    case Pattern::kPentadiagonal: return "pentadiagonal";
-    case Pattern::kNet: return "net";
-    case Pattern::kArrow: return "arrow";
-    case Pattern::kRandomSparse: return "random";
-    case Pattern::kBlockDiagonal: return "block-diagonal";
+    case Pattern::kChain:
+      return "chain";
+    case Pattern::kPentadiagonal:
+      return "pentadiagonal";
+    case Pattern::kNet:
+      return "net";
+    case Pattern::kArrow:
+      return "arrow";
+    case Pattern::kRandomSparse:
+      return "random";
+    case Pattern::kBlockDiagonal:
+      return "block-diagonal";
   }
   return "?";
 }
@@ -207,10 +212,14 @@ SparseMatrix BlockDiagonalMatrix(Index n, std::mt19937_64& rng) {
 SparseMatrix MakeSpd(Pattern pattern, Index size, int change) {
   std::mt19937_64 rng(static_cast<std::uint64_t>(pattern) * 1000003u + size * 101u + change);
   switch (pattern) {
-    case Pattern::kChain: return RodMatrix(Chain(size, rng));
-    case Pattern::kNet: return RodMatrix(Net(size, rng));
-    case Pattern::kBlockDiagonal: return BlockDiagonalMatrix(size, rng);
-    default: return DominantMatrix(size, Pairs(pattern, size), rng);
+    case Pattern::kChain:
+      return RodMatrix(Chain(size, rng));
+    case Pattern::kNet:
+      return RodMatrix(Net(size, rng));
+    case Pattern::kBlockDiagonal:
+      return BlockDiagonalMatrix(size, rng);
+    default:
+      return DominantMatrix(size, Pairs(pattern, size), rng);
   }
 }
 
@@ -466,9 +475,8 @@ TEST_P(SpdSolverConformance, IllConditionedRefactorisation) {
     bool accepted;
     long klu_full_factorizations;  // after this step; Analyze does the first
   };
-  const std::vector<Step> steps = {{good, true, 1},           {tiny, false, 2},
-                                   {good, true, 2},           {zero_diagonal, false, 3},
-                                   {good, true, 4},           {good, true, 4}};
+  const std::vector<Step> steps = {{good, true, 1},           {tiny, false, 2}, {good, true, 2},
+                                   {zero_diagonal, false, 3}, {good, true, 4},  {good, true, 4}};
   auto solver = Make();
   solver->Analyze(TwoByTwoBlocks(good));
   for (std::size_t i = 0; i < steps.size(); ++i) {
@@ -593,8 +601,8 @@ TEST_P(SpdSolverConformance, EmptyMatrix) {
 
 INSTANTIATE_TEST_SUITE_P(AllBackEnds, SpdSolverConformance,
                          ::testing::Values(LinearSolverKind::kDense, LinearSolverKind::kKlu,
-                                           LinearSolverKind::kCholesky,
-                                           LinearSolverKind::kBanded, LinearSolverKind::kAuto),
+                                           LinearSolverKind::kCholesky, LinearSolverKind::kBanded,
+                                           LinearSolverKind::kAuto),
                          [](const ::testing::TestParamInfo<LinearSolverKind>& param) {
                            return std::string(ToString(param.param));
                          });
@@ -645,17 +653,14 @@ TEST(SpdSolverChoose, PicksByStructure) {
   }
   EXPECT_EQ(SpdSolver::Choose(FromTriplets(64, full), &why), LinearSolverKind::kDense) << why;
   for (Index n : {10, 1000, 100000}) {
-    EXPECT_EQ(SpdSolver::Choose(MakeSpd(Pattern::kChain, n, 0), &why),
-              LinearSolverKind::kBanded)
+    EXPECT_EQ(SpdSolver::Choose(MakeSpd(Pattern::kChain, n, 0), &why), LinearSolverKind::kBanded)
         << why;
   }
   for (Index K : {5, 30}) {
-    EXPECT_EQ(SpdSolver::Choose(MakeSpd(Pattern::kNet, K, 0), &why),
-              LinearSolverKind::kCholesky)
+    EXPECT_EQ(SpdSolver::Choose(MakeSpd(Pattern::kNet, K, 0), &why), LinearSolverKind::kCholesky)
         << why;
   }
-  EXPECT_EQ(SpdSolver::Choose(MakeSpd(Pattern::kArrow, 1000, 0), &why),
-            LinearSolverKind::kCholesky)
+  EXPECT_EQ(SpdSolver::Choose(MakeSpd(Pattern::kArrow, 1000, 0), &why), LinearSolverKind::kCholesky)
       << why;
   EXPECT_NE(why.find("RCM bandwidth"), std::string::npos) << why;
 }

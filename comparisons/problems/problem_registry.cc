@@ -8,10 +8,12 @@
 #include "problems/andrews.h"
 #include "problems/caraxis.h"
 #include "problems/chain.h"
+#include "problems/chain3d.h"
 #include "problems/circle_flow.h"
 #include "problems/double_pendulum.h"
 #include "problems/inclined_line.h"
 #include "problems/knife_edge.h"
+#include "problems/net.h"
 #include "problems/pendulum.h"
 #include "problems/rotating_wire.h"
 #include "problems/slider_crank.h"
@@ -23,7 +25,7 @@ const std::vector<ProblemSpec>& Problems() {
       PendulumProblem(),     DoublePendulumProblem(), InclinedLineProblem(),
       RotatingWireProblem(), KnifeEdgeProblem(),      CircleFlowProblem(),
       ChainProblem(),        AndrewsProblem(),        CarAxisProblem(),
-      SliderCrankProblem()};
+      SliderCrankProblem(),   Chain3dProblem(),        NetProblem()};
   return problems;
 }
 

@@ -11,10 +11,10 @@
 #include <sstream>
 #include <utility>
 
-#include <amd.h>
 #include <Eigen/Dense>
 #include <Eigen/OrderingMethods>
 #include <Eigen/SparseQR>
+#include <amd.h>
 #include <boost/graph/adjacency_list.hpp>
 #include <boost/graph/cuthill_mckee_ordering.hpp>
 
@@ -35,19 +35,21 @@ constexpr std::int64_t kEigenvalueDiagnosisLimit = 1000;
 
 // ---------------------------------------------------------------------------------------------
 // The cost model behind Choose: each back end's CPU time in ns for one Factorize plus one
-// Solve with 2 columns, as a sum of per-operation costs. The constants were fitted to
-// measurements in one run (Release, 2 cores under load, reference BLAS/LAPACK, Eigen without
-// -march) on tridiagonal chains (n = 1 … 10⁶), full bands (n = 20000, kd = 1 … 32), dense
+// Solve with 2 columns, as a sum of per-operation costs. The constants were fitted to CPU times
+// measured on the development machine (Release, 2 shared cores, reference BLAS/LAPACK, Eigen
+// without -march) on tridiagonal chains (n = 1 … 10⁶), full bands (n = 20000, kd = 1 … 32), dense
 // patterns (n = 2 … 1000) and K×K nets (K = 3 … 200); spd_solver_benchmark prints the chain and
-// net part. Measured ns per row (Factorize + Solve(2 columns)):
+// net part. Measured CPU ns per row (Factorize + Solve(2 columns)):
 //
-//                   banded   cholesky   klu     dense
-//   chain n = 2·10⁴   17        28       36     (n = 10³: 27800)
-//   band kd = 4       61        51       98
-//   band kd = 8       89       103      248
-//   band kd = 16     160       215      631
-//   net K = 30       860       393      565     79000
-//   dense n = 64     418       752     1346       333   (per row, full pattern)
+//                     banded   cholesky   klu     dense
+//   chain n = 10³        16        28      35     27500
+//   chain n = 10⁶        32        50      65        -
+//   band kd = 4          61        51      98        -     (full band, n = 20000)
+//   band kd = 8          89       103     248        -
+//   band kd = 16        160       215     631        -
+//   net K = 30          840       394     538     79000
+//   net K = 200           -      6375   15687        -
+//   full n = 64         418       752    1346       333
 //
 // so: banded wins for chains (dpttrf) and for full bands from kd ≈ 8, cholesky for nets and
 // everything irregular, dense only for (nearly) full S beyond n ≈ 30. KLU is never chosen: on
@@ -310,8 +312,7 @@ void ValidateSpdPattern(const SparseMatrix& S) {
     for (std::int64_t j = 0; j < n && os.tellp() == 0; ++j) {
       for (std::int64_t p = outer[j]; p < outer[j + 1]; ++p) {
         if (inner[p] < 0 || inner[p] >= n || (p > outer[j] && inner[p] <= inner[p - 1])) {
-          os << "S: the row indices of column " << j
-             << " are not sorted, unique and in range";
+          os << "S: the row indices of column " << j << " are not sorted, unique and in range";
           break;
         }
       }
@@ -365,8 +366,8 @@ bool SpdSolverBackend::Factorize(const SparseMatrix& S) {
   if (S.rows() != n_ || S.cols() != n_ || S.nonZeros() != nnz() || !S.isCompressed()) {
     throw Error(ReturnCode::kIllInput, std::string("SpdSolver(") + name() +
                                            "): S is not in the analysed pattern (" +
-                                           std::to_string(n_) + "×" + std::to_string(n_) +
-                                           ", " + std::to_string(nnz()) + " entries)");
+                                           std::to_string(n_) + "×" + std::to_string(n_) + ", " +
+                                           std::to_string(nnz()) + " entries)");
   }
 #ifndef NDEBUG
   if (!std::equal(outer_.begin(), outer_.end(), S.outerIndexPtr()) ||
@@ -401,8 +402,8 @@ bool SpdSolverBackend::Factorize(const SparseMatrix& S) {
 
 void SpdSolverBackend::Solve(MatrixRef B) {
   if (!factorized_) {
-    throw Error(ReturnCode::kIllInput, std::string("SpdSolver(") + name() +
-                                           "): Solve needs a successful Factorize first");
+    throw Error(ReturnCode::kIllInput,
+                std::string("SpdSolver(") + name() + "): Solve needs a successful Factorize first");
   }
   if (B.rows() != n_) {
     throw Error(ReturnCode::kIllInput, std::string("SpdSolver(") + name() + "): B has " +
@@ -434,10 +435,9 @@ std::string SpdSolverBackend::Diagnose() const {
   const RankEstimate rank = NumericalRank(S, options_.relative_pivot);
   const bool negative_pivot = refusal_.kind == Refusal::Kind::kPivot && refusal_.pivot < 0;
   if (rank.from_eigenvalues) {
-    const double largest =
-        std::max(std::abs(rank.min_eigenvalue), std::abs(rank.max_eigenvalue));
+    const double largest = std::max(std::abs(rank.min_eigenvalue), std::abs(rank.max_eigenvalue));
     os << (rank.min_eigenvalue < -options_.relative_pivot * largest ? "is not positive definite"
-                                                                     : "is singular")
+                                                                    : "is singular")
        << ": numerical rank " << rank.rank << " of " << n_ << ", eigenvalues from "
        << rank.min_eigenvalue << " to " << rank.max_eigenvalue;
   } else {
@@ -480,10 +480,10 @@ std::string SpdSolverBackend::Diagnose() const {
 
 std::int64_t ReverseCuthillMcKee(std::int64_t n, const std::int64_t* outer,
                                  const std::int64_t* inner, std::vector<std::int64_t>* perm) {
-  using Graph = boost::adjacency_list<
-      boost::vecS, boost::vecS, boost::undirectedS,
-      boost::property<boost::vertex_color_t, boost::default_color_type,
-                      boost::property<boost::vertex_degree_t, std::int64_t>>>;
+  using Graph =
+      boost::adjacency_list<boost::vecS, boost::vecS, boost::undirectedS,
+                            boost::property<boost::vertex_color_t, boost::default_color_type,
+                                            boost::property<boost::vertex_degree_t, std::int64_t>>>;
   Graph graph(static_cast<std::size_t>(n));
   for (std::int64_t j = 0; j < n; ++j) {
     for (std::int64_t p = outer[j]; p < outer[j + 1]; ++p) {

@@ -96,10 +96,10 @@ class SpdSolverBackend : public SpdSolver {
 // Structural estimates of the cost of factorising S, from its pattern alone.
 struct SpdStructure {
   std::int64_t n = 0;
-  std::int64_t nnz = 0;              // stored entries, both triangles
-  std::int64_t rcm_bandwidth = 0;    // kd after reverse Cuthill–McKee (Boost.Graph)
-  double amd_lnz = 0.0;              // nnz(L) below the diagonal with AMD (Info[AMD_LNZ])
-  double amd_multiply_subtracts = 0; // multiply-subtract pairs of L D Lᵀ with AMD
+  std::int64_t nnz = 0;               // stored entries, both triangles
+  std::int64_t rcm_bandwidth = 0;     // kd after reverse Cuthill–McKee (Boost.Graph)
+  double amd_lnz = 0.0;               // nnz(L) below the diagonal with AMD (Info[AMD_LNZ])
+  double amd_multiply_subtracts = 0;  // multiply-subtract pairs of L D Lᵀ with AMD
 };
 // Computes the estimates (allocates; pattern-time only). S must pass ValidateSpdPattern.
 SpdStructure AnalyzeStructure(const SparseMatrix& S);

@@ -5,7 +5,7 @@
 // without the index arithmetic of a general sparse code. For kd ≤ 1 (chains: S tridiagonal)
 // LAPACK's tridiagonal specialisation dpttrf/dpttrs (P S Pᵀ = L D Lᵀ with unit bidiagonal L)
 // is used instead: dpbtrf with kd = 1 spends most of its time calling BLAS on 1×1 blocks
-// (55 against 12 ns per row for n = 20000, factorisation and a 2-column solve). Analyze fixes
+// (55 against 17 ns per row for n = 20000, factorisation and a 2-column solve). Analyze fixes
 // the scatter map from S's value array into the band, so Factorize is a scatter and a LAPACK
 // call; when the RCM order is the identity, Solve works on B in place.
 #include <algorithm>
@@ -21,8 +21,8 @@
 // LAPACK (Fortran, 32-bit integers; the trailing arguments are the hidden lengths of the
 // character arguments that gfortran passes by value).
 extern "C" {
-void dpbtrf_(const char* uplo, const int* n, const int* kd, double* ab, const int* ldab,
-             int* info, std::size_t uplo_length);
+void dpbtrf_(const char* uplo, const int* n, const int* kd, double* ab, const int* ldab, int* info,
+             std::size_t uplo_length);
 void dpbtrs_(const char* uplo, const int* n, const int* kd, const int* nrhs, const double* ab,
              const int* ldab, double* b, const int* ldb, int* info, std::size_t uplo_length);
 void dpttrf_(const int* n, double* d, double* e, int* info);
@@ -60,8 +60,7 @@ class BandedSpdSolver final : public SpdSolverBackend {
       for (std::int64_t i = 0; i < n; ++i) perm_[i] = i;
     }
     const double entries = static_cast<double>(kd_ + 1) * static_cast<double>(n);
-    const double limit =
-        static_cast<double>(DenseLimit()) * static_cast<double>(DenseLimit());
+    const double limit = static_cast<double>(DenseLimit()) * static_cast<double>(DenseLimit());
     if (entries > limit || entries > static_cast<double>(INT_MAX)) {
       std::ostringstream os;
       os << "SpdSolver(banded): S (" << n << "×" << n << ") has bandwidth " << kd_
@@ -168,8 +167,8 @@ class BandedSpdSolver final : public SpdSolverBackend {
  private:
   std::int64_t kd_ = 0;
   std::int64_t ldab_ = 1;
-  bool tridiagonal_ = false;  // kd ≤ 1: dpttrf/dpttrs
-  bool identity_ = false;     // the RCM order is the identity: no permutation in Solve
+  bool tridiagonal_ = false;           // kd ≤ 1: dpttrf/dpttrs
+  bool identity_ = false;              // the RCM order is the identity: no permutation in Solve
   std::vector<std::int64_t> perm_;     // perm_[row of S] = row of P S Pᵀ
   std::vector<std::int64_t> inverse_;  // inverse_[row of P S Pᵀ] = row of S
   std::vector<std::int64_t> source_;   // positions in S's value array (lower band entries)

@@ -5,16 +5,16 @@
 // storage only. LDL rather than Eigen's SimplicialLDLT because the latter allocates in every
 // factorize() (a permuted copy of S, and above n = 16384 its three work vectors leave the
 // stack) and in every solve() with a permutation; the numeric kernels are the same.
+#include <memory>
+#include <type_traits>
+#include <vector>
+
 #include <amd.h>
 
 // ldl.h has no C++ guard of its own.
 extern "C" {
 #include <ldl.h>
 }
-
-#include <memory>
-#include <type_traits>
-#include <vector>
 
 #include "dlm/error.h"
 #include "dlm/spd_solver_backends.h"
@@ -44,8 +44,7 @@ class CholeskySpdSolver final : public SpdSolverBackend {
         amd_l_order(n, outer().data(), inner().data(), P_.data(), control, info);
     if (status != AMD_OK && status != AMD_OK_BUT_JUMBLED) {
       throw Error(ReturnCode::kInternal,
-                  "SpdSolver(cholesky): amd_l_order failed with status " +
-                      std::to_string(status));
+                  "SpdSolver(cholesky): amd_l_order failed with status " + std::to_string(status));
     }
     Lp_.resize(n + 1);
     parent_.resize(n);
@@ -66,10 +65,10 @@ class CholeskySpdSolver final : public SpdSolverBackend {
     const std::int64_t n = this->n();
     // LDL reads Ax only; its interface is not const-correct. It returns n, or the first k
     // with D_kk = 0 (where it stops).
-    const SuiteSparse_long done = ldl_l_numeric(
-        n, outer().data(), inner().data(), const_cast<double*>(values), Lp_.data(),
-        parent_.data(), Lnz_.data(), Li_.data(), Lx_.data(), D_.data(), Y_.data(),
-        pattern_.data(), flag_.data(), P_.data(), Pinv_.data());
+    const SuiteSparse_long done =
+        ldl_l_numeric(n, outer().data(), inner().data(), const_cast<double*>(values), Lp_.data(),
+                      parent_.data(), Lnz_.data(), Li_.data(), Lx_.data(), D_.data(), Y_.data(),
+                      pattern_.data(), flag_.data(), P_.data(), Pinv_.data());
     const std::int64_t checked = done < n ? done + 1 : n;
     for (std::int64_t k = 0; k < checked; ++k) {
       if (!(D_[k] > floor)) {

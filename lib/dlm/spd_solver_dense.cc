@@ -1,10 +1,6 @@
 // The dense SpdSolver back end: S is scattered into an n×n matrix sized by Analyze and
-// factorised S = L Lᵀ in place by a right-looking Cholesky over tiles of kTile columns whose
-// kernels are Eigen's (in-place LLT of a diagonal tile, triangular solve, matrix product). The
-// tiling is what keeps Factorize allocation-free at every n: Eigen's own blocked LLT calls
-// matrix products whose packing buffers leave the stack (EIGEN_STACK_ALLOCATION_LIMIT, 128 KiB)
-// for n ≳ 400 and then allocate on every call; with tiles of 128 each product packs at most
-// 128 × 128 doubles (128 KiB), which stays on the stack.
+// factorised S = L Lᵀ in place by LAPACK's blocked Cholesky (dpotrf), solved by dpotrs. Neither
+// allocates, at any n (Eigen's own blocked LLT allocates packing buffers above n ≈ 400).
 #include <algorithm>
 #include <memory>
 #include <sstream>
@@ -18,8 +14,12 @@ namespace dlm {
 namespace internal {
 namespace {
 
-// Tile width of the blocked Cholesky: kTile² doubles is Eigen's stack-allocation limit.
-constexpr Eigen::Index kTile = 128;
+extern "C" {
+// LAPACK: Cholesky factorisation of an SPD matrix and the solve with it.
+void dpotrf_(const char* uplo, const int* n, double* a, const int* lda, int* info);
+void dpotrs_(const char* uplo, const int* n, const int* nrhs, const double* a, const int* lda,
+             double* b, const int* ldb, int* info);
+}
 
 class DenseSpdSolver final : public SpdSolverBackend {
  public:
@@ -51,37 +51,17 @@ class DenseSpdSolver final : public SpdSolverBackend {
       }
     }
     ++stats_.factorizations;
-    for (Eigen::Index k = 0; k < n; k += kTile) {
-      const Eigen::Index b = std::min(kTile, n - k);
-      const Eigen::Index rest = n - k - b;
-      // L_kk L_kkᵀ = A_kk (Eigen's in-place LLT on the tile).
-      Eigen::Ref<Matrix> diagonal_tile = L_.block(k, k, b, b);
-      Eigen::LLT<Eigen::Ref<Matrix>> llt(diagonal_tile);
-      if (llt.info() != Eigen::Success) {
-        // Some pivot of this tile is not positive; Eigen does not say which.
-        refusal->kind = Refusal::Kind::kPivot;
-        refusal->step = k;
-        refusal->row = k;
-        refusal->detail = "Eigen's LLT met a non-positive pivot in the tile of 128 rows that starts there";
-        return false;
-      }
-      if (rest == 0) break;
-      // A_ik ← A_ik L_kk⁻ᵀ for the panel below, kTile rows at a time.
-      const auto Lkk = L_.block(k, k, b, b).triangularView<Eigen::Lower>();
-      for (Eigen::Index i = k + b; i < n; i += kTile) {
-        const Eigen::Index h = std::min(kTile, n - i);
-        Lkk.adjoint().solveInPlace<Eigen::OnTheRight>(L_.block(i, k, h, b));
-      }
-      // A_ij ← A_ij − L_ik L_jkᵀ for the tiles on and below the diagonal of the trailing
-      // matrix (the upper half of each diagonal tile is computed and ignored).
-      for (Eigen::Index j = k + b; j < n; j += kTile) {
-        const Eigen::Index w = std::min(kTile, n - j);
-        for (Eigen::Index i = j; i < n; i += kTile) {
-          const Eigen::Index h = std::min(kTile, n - i);
-          L_.block(i, j, h, w).noalias() -=
-              L_.block(i, k, h, b) * L_.block(j, k, w, b).transpose();
-        }
-      }
+    // LAPACK's blocked Cholesky, in place on the lower triangle; it allocates nothing.
+    const int size = static_cast<int>(n), info_lda = std::max(1, size);
+    int info = 0;
+    const char lower = 'L';
+    dpotrf_(&lower, &size, L_.data(), &info_lda, &info);
+    if (info > 0) {
+      refusal->kind = Refusal::Kind::kPivot;
+      refusal->step = info - 1;
+      refusal->row = info - 1;
+      refusal->detail = "LAPACK dpotrf met a non-positive pivot there";
+      return false;
     }
     // d_j = L_jj², held to the floor like every back end's pivots.
     for (Eigen::Index j = 0; j < n; ++j) {
@@ -98,14 +78,11 @@ class DenseSpdSolver final : public SpdSolverBackend {
   }
 
   void SolveInPlace(MatrixRef B) override {
-    // Column by column: Eigen's triangular solve with a matrix right-hand side packs it into an
-    // allocated buffer; with a vector it works in place.
-    const auto L = L_.triangularView<Eigen::Lower>();
-    for (Eigen::Index c = 0; c < B.cols(); ++c) {
-      auto x = B.col(c);
-      L.solveInPlace(x);
-      L.adjoint().solveInPlace(x);
-    }
+    const int size = static_cast<int>(L_.rows()), lda = std::max(1, size);
+    const int columns = static_cast<int>(B.cols()), ldb = static_cast<int>(B.outerStride());
+    int info = 0;
+    const char lower = 'L';
+    dpotrs_(&lower, &size, &columns, L_.data(), &lda, B.data(), &ldb, &info);
   }
 
  private:

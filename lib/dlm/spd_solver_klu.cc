@@ -18,13 +18,13 @@
 // numeric object exists and every later Factorize that keeps the diagonal pivot sequence is an
 // allocation-free klu_l_refactor. The rcond fallback allocates (KLU frees and rebuilds its
 // numeric object); for SPD input it only happens on the way to refusing S.
-#include <klu.h>
-
 #include <algorithm>
 #include <cmath>
 #include <memory>
 #include <type_traits>
 #include <vector>
+
+#include <klu.h>
 
 #include "dlm/error.h"
 #include "dlm/spd_solver_backends.h"
@@ -58,9 +58,8 @@ class KluSpdSolver final : public SpdSolverBackend {
     common_.halt_if_singular = 0;  // keep the numeric object; the pivots are checked here
     symbolic_ = klu_l_analyze(n(), outer().data(), inner().data(), &common_);
     if (symbolic_ == nullptr) {
-      throw Error(ReturnCode::kInternal,
-                  "SpdSolver(klu): klu_l_analyze failed with status " +
-                      std::to_string(common_.status));
+      throw Error(ReturnCode::kInternal, "SpdSolver(klu): klu_l_analyze failed with status " +
+                                             std::to_string(common_.status));
     }
     // Placeholder values: S_jj = 1 + (entries off the diagonal in column j), S_ij = −1 / 2
     // elsewhere; strictly diagonally dominant, hence positive definite.
@@ -72,9 +71,8 @@ class KluSpdSolver final : public SpdSolverBackend {
     }
     FullFactorization(placeholder.data());
     if (numeric_ == nullptr) {
-      throw Error(ReturnCode::kInternal,
-                  "SpdSolver(klu): klu_l_factor failed with status " +
-                      std::to_string(common_.status));
+      throw Error(ReturnCode::kInternal, "SpdSolver(klu): klu_l_factor failed with status " +
+                                             std::to_string(common_.status));
     }
   }
 
@@ -84,9 +82,9 @@ class KluSpdSolver final : public SpdSolverBackend {
     bool full = numeric_ == nullptr || !diagonal_pivots_;
     if (!full) {
       ++stats_.factorizations;
-      const bool ok = klu_l_refactor(outer().data(), inner().data(), Ax, symbolic_, numeric_,
-                                     &common_) != 0 &&
-                      klu_l_rcond(symbolic_, numeric_, &common_) != 0;
+      const bool ok =
+          klu_l_refactor(outer().data(), inner().data(), Ax, symbolic_, numeric_, &common_) != 0 &&
+          klu_l_rcond(symbolic_, numeric_, &common_) != 0;
       full = !ok || !(common_.rcond >= options_.klu_rcond_threshold);
     }
     if (full) {

@@ -1,0 +1,253 @@
+// This file defines IdaBaseline, the IDA baselines of method.md §6: the constrained mechanical
+// system integrated as a DAE by SUNDIALS IDA (variable-order, variable-step BDF) in one of three
+// formulations, with the residual and its Jacobian generated from the same MechanicalSystem
+// object that dlm integrates (no second, hand-written model). It also defines the options
+// (IdaOptions), the formulation names and what a run did beyond RunSummary (IdaStats).
+//
+// THE THREE FORMULATIONS. With J = [C; A] (the m holonomic rows, then the nv velocity-level
+// rows), f = B + F, V = [C y − d; A y − b] and the IDA state u = (x, y, λ[, μ]):
+//
+//   ida-index3:  ẋ − y = 0,          M ẏ − f − Jᵀλ = 0,   [P; A y − b] = 0      u = (x, y, λ)
+//   ida-index2:  ẋ − y = 0,          M ẏ − f − Jᵀλ = 0,   V = 0                 u = (x, y, λ)
+//   ida-ggl:     ẋ − y − Cᵀμ = 0,    M ẏ − f − Jᵀλ = 0,   V = 0,   P = 0       u = (x, y, λ, μ)
+//
+// λ has m + nv entries, μ has m (Gear–Gupta–Leimkuhler, X = I; μ = 0 analytically). The signs
+// are method.md §3's: M ẏ = B + F + Cᵀλ, so the pendulum hanging at rest has λ = −m g/(2l).
+// Equation rows in the IDA residual are ordered like u: the n kinematic rows, the n dynamic
+// rows, then the constraint rows in the order written above.
+//
+// WHAT EACH NEEDS.
+// - Consistent start values: P(x₀) = 0 and V(x₀, y₀) = 0 (index 3 and GGL use both, index 2
+//   only V), λ₀ the classical multiplier (method.md §3, formulation A, from MechanicalRhs),
+//   ẏ₀ = M⁻¹(f + Jᵀλ₀), ẋ₀ = y₀, μ₀ = 0, and λ̇₀ = μ̇₀ = 0 (the residual does not contain them;
+//   IDA uses them only in its first predictor). IDACalcIC is not called: it fails unless x and
+//   y already satisfy the constraints (sundials-notes.md), and then these values are exact. An
+//   inconsistent start is not repaired; IdaStats::initial_residual reports ‖F(t₀, u₀, u̇₀)‖∞.
+// - suppress_alg: the multipliers are algebraic (IDASetId 0) and left out of IDA's local error
+//   test (IDASetSuppressAlg, DASPK's INFO(16); Brenan–Campbell–Petzold §5.4): their BDF error
+//   estimate is that of an index-2 or index-3 variable and does not shrink like h^(k+1).
+// - exclude_index3_velocities: in index 3 the velocities are index-2 variables; they leave the
+//   error test too (y marked 0 in the IDASetId mask: in IDA 6.4 that mask is read only by
+//   IDACalcIC, not called here, and by the suppress-alg error norm — checked in ida.c).
+// - scale_by_step: IDA measures Newton corrections with the same weights as local errors, and
+//   never suppresses any component there. The corrections of an index-2 variable carry a
+//   factor 1/h (c_j), those of an index-3 variable 1/h², so at small h round-off alone fails
+//   the Newton test and IDA's response (a smaller h) makes it worse. The weights of index-2
+//   variables (index 3: y; index 2 and GGL: λ, μ) are therefore multiplied by h, those of
+//   index-3 variables (index 3: λ) by h² — the scaling of Hairer–Wanner (RADAU5) and Petzold —
+//   through IDAWFtolerances; IDA recomputes the weights before every step, and the first step
+//   h₀ is set by IDA's own rule so that its weights match it.
+// - interpolate_outputs: output times come from IDA's interpolant (IDAGetDky, as IDA_NORMAL
+//   does); t_end is IDA's only stop time. With stop times at the outputs (the alternative),
+//   each one shortens a step.
+//
+// WHERE EACH FAILS (measured; tests/ida_baseline_test.cc prints these figures). Pendulum
+// m = l = 1, g = 9.8 from x = (1, 0) at rest, t ∈ [0, 2], outputs every 0.01, atol = rtol/100,
+// the defaults above, dense | KLU:
+//   rtol 1e-8:   max ‖x − x_exact‖∞   |λ − λ_exact|   steps   factorisations
+//     index 3    6.6e-5 | 7.8e-5      2e-2 | 3e-2     626 | 709      68 | 69
+//     index 2    2.0e-7 | 3.9e-7      5e-5            1076 | 1084     76 | 77
+//     GGL        6.6e-8 | 6.7e-8      3e-5            878 | 937      73 | 85
+//   rtol 1e-10: index 3 9.4e-7 | 1.2e-6, index 2 2.2e-9 | 3.1e-9, GGL 2.7e-9 | 1.6e-9.
+// - Plain IDA (every component in the error test, unscaled weights) fails for all three at
+//   rtol 1e-8: h is cut to 1e-12 … 1e-17 near t = 0 (IDA_ERR_FAIL at t = 4.6e-5 for index 3;
+//   20 000 steps spent before t = 0.0025 for index 2 and t = 1e-4 for GGL). Index 3 also fails
+//   with λ suppressed but y in the test (IDA_ERR_FAIL at t = 0.0067, or 20 000 steps), and with
+//   only the h-scaling (IDA_ERR_FAIL at t = 0.02). Index 2 and GGL run with suppress_alg alone.
+// - Index 3 is the least accurate for a tolerance (x 300× worse than GGL at rtol 1e-8) and its
+//   λ is poor; with stop times at the outputs λ is wrong by 9 (dense) and 110 (KLU) at single
+//   output times (the cut step), and all formulations make 5× more factorisations.
+// - Index 2 drifts in P: over [0, 200] (rtol 1e-8, KLU) max |P| at the outputs grows from
+//   1.1e-6 in [0, 20] to 9.1e-6 in [180, 200]; GGL stays at 4.4e-9 … 4.7e-9 (1.1e-8 over
+//   every step end); index 3 keeps P at 1e-8 but V only at 1e-4.
+// - Andrews' mechanism (problems.md §3, rtol 1e-8, [0, 0.03]): index 2 and GGL satisfy the
+//   energy identity to 4e-7 and agree with each other to 4e-7; index 3 only to 1.4e-4 and
+//   1e-3 from GGL. Without scale_by_step, GGL and index 3 fail in the first step
+//   (IDA_CONV_FAIL at t = 0); index 2 runs unscaled and then needs 1.7× fewer steps (the
+//   scaling costs index 2 the same on the pendulum).
+//
+// JACOBIAN. "dense": SUNLinSol_Dense with IDA's own difference-quotient Jacobian. "klu":
+// SUNLinSol_KLU (AMD ordering, SUNLinSol_KLUSetOrdering(LS, 0)) with a user Jacobian in CSC,
+// J = ∂F/∂u + c_j ∂F/∂u̇: ∂F/∂u̇ = diag(I, M(x), 0) exactly; the λ and μ columns exactly
+// (−Jᵀ in the dynamic rows, −Cᵀ in the kinematic rows for GGL); the x and y columns by forward
+// difference quotients of the residual (which contain ∂(M ẏ − f − Jᵀλ)/∂x, −∂f/∂y, C or
+// ∂V/∂x, ∂(Cᵀμ)/∂x) with IDA's own increment, inc_j = max(√u · max(|u_j|, |h u̇_j|), 1/w_j)
+// signed like h u̇_j (w the error weights, u the unit round-off), and the columns grouped
+// (Curtis–Powell–Reed: columns without a common row share one residual evaluation; 2–8 groups
+// for the pendulum, Andrews and an N-link chain of any N). The sparsity pattern is fixed
+// before the first step (KLU analyses once per run): the nonzeros of a column-by-column
+// difference Jacobian at the start and at two nearby, deterministically perturbed points (so
+// entries that vanish at the start, at rest or at x₂ = 0, are kept), plus the structural
+// blocks. Entries that appear outside the pattern later are dropped (counted in
+// IdaStats::pattern_misses for the exactly known blocks). The model's dense M and C are
+// evaluated per residual: O(n·m) work, fine for the benchmark sizes (40-link chain: GGL with
+// KLU 0.10 s, dense 2.1 s).
+#ifndef DLM_COMPARISONS_BASELINES_IDA_BASELINE_H_
+#define DLM_COMPARISONS_BASELINES_IDA_BASELINE_H_
+
+#include <sundials/sundials_matrix.h>
+#include <sundials/sundials_nvector.h>
+
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "dlm/callback_guard.h"
+#include "dlm/mechanical_system.h"
+#include "dlm/run_summary.h"
+
+namespace dlm {
+
+// Which DAE IDA integrates (see the top of this file).
+enum class IdaFormulation {
+  kIndex3,  // "ida-index3": 0 = P (and A y − b); u = (x, y, λ).
+  kIndex2,  // "ida-index2": 0 = C y − d (and A y − b); u = (x, y, λ); P drifts.
+  kGgl,     // "ida-ggl": stabilised index 2, ẋ = y + Cᵀμ, 0 = P and 0 = V; u = (x, y, λ, μ).
+};
+
+const char* ToString(IdaFormulation formulation);
+// Parses "ida-index3"/"ida-index2"/"ida-ggl"; false on an unknown name.
+bool FromString(const std::string& name, IdaFormulation* formulation);
+std::vector<std::string> IdaFormulationNames();
+
+struct IdaOptions {
+  // The DAE that IDA integrates.
+  IdaFormulation formulation = IdaFormulation::kGgl;
+  // Relative tolerance of IDA's local error test (all components), > 0.
+  double rtol = 1e-8;
+  // Absolute tolerance of the positions and velocities, > 0.
+  double atol = 1e-10;
+  // Absolute tolerance of the multipliers λ, μ (IDASVtolerances), > 0; 0 means atol. It also
+  // sets their weight in the Newton convergence test, which IDA never suppresses.
+  double multiplier_atol = 0.0;
+  // Leave the multipliers (IDASetId 0) out of the local error test (IDASetSuppressAlg).
+  bool suppress_alg = true;
+  // Index 3 only: leave the velocities out of the local error test too (needs suppress_alg).
+  bool exclude_index3_velocities = true;
+  // Multiply the weights of the higher-index variables by powers of the step size h (in the
+  // Newton convergence test, and in the error test where they are not left out): index 3
+  // y × h, λ × h²; index 2 and GGL λ × h, μ × h (IDAWFtolerances; see the top of this file).
+  bool scale_by_step = true;
+  // Highest BDF order IDA may use, 1 … 5.
+  int max_order = 5;
+  // Budget of accepted steps for one Run, > 0.
+  long max_steps = 500000;
+  // Output times between t0 and t_end from IDA's interpolating polynomial (IDAGetDky)
+  // instead of stop times (IDASetStopTime, which shortens the step that reaches each one).
+  bool interpolate_outputs = true;
+  // First step size, ≥ 0 (0: IDA's own estimate).
+  double initial_step = 0.0;
+  // Largest step size, ≥ 0 (0: unlimited).
+  double max_step = 0.0;
+  // "dense" (SUNLinSol_Dense, IDA's difference-quotient Jacobian) or "klu" (SUNLinSol_KLU with
+  // the generated sparse Jacobian).
+  std::string linear_solver = "dense";
+
+  // True when usable; otherwise *why names the field and the valid values.
+  bool IsValid(std::string* why) const;
+};
+
+// What one Run did beyond RunSummary. Each counter counts exactly what it names.
+struct IdaStats {
+  int state_size = 0;                // length of u: 2n + m + nv (+ m for GGL)
+  long error_test_failures = 0;      // IDAGetNumErrTestFails
+  long convergence_failures = 0;     // IDAGetNumNonlinSolvConvFails
+  long newton_iterations = 0;        // IDAGetNumNonlinSolvIters
+  long jacobian_evals = 0;           // IDAGetNumJacEvals (Jacobian evaluations, DQ or user)
+  long linear_setups = 0;            // IDAGetNumLinSolvSetups (each one a new factorisation)
+  long residual_evals_ida = 0;       // IDAGetNumResEvals (residual calls by IDA's integrator)
+  long residual_evals_jacobian = 0;  // residual calls for difference-quotient Jacobians
+  int last_order = 0;                // BDF order of the last step
+  int max_order_used = 0;            // highest BDF order of an accepted step
+  double min_step = 0.0;             // smallest accepted step
+  double max_step = 0.0;             // largest accepted step
+  double initial_residual = 0.0;     // ‖F(t₀, u₀, u̇₀)‖∞ at the generated start values
+  long jacobian_nonzeros = 0;        // entries of the fixed CSC pattern ("klu" only)
+  int jacobian_groups = 0;           // column groups of the x, y difference quotients ("klu")
+  long pattern_misses = 0;           // nonzeros of M, C, A found outside the pattern ("klu")
+};
+
+class IdaBaseline {
+ public:
+  // Called at the output times with the state and the multipliers there, in method.md's
+  // signs; mu has m entries and is identically 0 except for GGL.
+  using OutputFn = std::function<void(double t, ConstVectorRef x, ConstVectorRef y,
+                                      ConstVectorRef lambda, ConstVectorRef mu)>;
+
+  // `system` must outlive this object. Throws Error(kIllInput) for invalid options or model
+  // sizes.
+  IdaBaseline(const MechanicalSystem& system, const IdaOptions& options);
+  ~IdaBaseline();
+  IdaBaseline(const IdaBaseline&) = delete;
+  IdaBaseline& operator=(const IdaBaseline&) = delete;
+
+  // Integrates from (t0, x0, y0), which must satisfy the constraints, to t_end > t0, calling
+  // `output` at t0, at t0 + k·output_every (k = 1, 2, …) and at t_end, or after every accepted
+  // step when output_every = 0. t_end is a stop time (IDASetStopTime); the output times in
+  // between are read from IDA's interpolant (IDAGetDky) or, with interpolate_outputs = false,
+  // are stop times too. RunSummary: steps (accepted), rejected_steps (error-test plus Newton
+  // convergence failures), rhs_evals (every residual evaluation, those of difference-quotient
+  // Jacobians included), factorizations (IDAGetNumLinSolvSetups), max_abs_P and max_abs_V
+  // (‖P‖∞ and ‖[C y − d; A y − b]‖∞ over t0, every accepted step end and the output times). A
+  // solver failure is reported in the summary (status kIntegratorFailure, or the callback's
+  // code, and a message with IDA's flag name and message), never thrown; bad arguments throw
+  // Error(kIllInput).
+  RunSummary Run(double t0, ConstVectorRef x0, ConstVectorRef y0, double t_end, double output_every,
+                 const OutputFn& output);
+
+  // The figures of the last Run.
+  const IdaStats& stats() const { return stats_; }
+  // Length of the IDA state u.
+  int state_size() const { return nu_; }
+
+  // The residual F(t, u, u̇) of the formulation (see the top of this file), written into F;
+  // all three arrays have state_size() entries. Throws Error(kNonFinite) for a non-finite
+  // component. Public for tests.
+  void Residual(double t, const double* u, const double* u_dot, double* F);
+
+  // The consistent start values of the top of this file: u₀ = (x₀, y₀, λ₀[, 0]) and
+  // u̇₀ = (y₀, M⁻¹(f + Jᵀλ₀), 0[, 0]), λ₀ the classical multiplier at (t0, x0, y0). u0 and
+  // u_dot0 have state_size() entries.
+  void StartValues(double t0, ConstVectorRef x0, ConstVectorRef y0, VectorRef u0,
+                   VectorRef u_dot0) const;
+  // For tests: the "klu" Jacobian J = ∂F/∂u + c_j ∂F/∂u̇ at (t, u, u̇) as a dense matrix, with
+  // the pattern probed at that point and the increments of IDA's first step (h = 0). Entries
+  // outside the pattern are 0.
+  Matrix GeneratedJacobian(double t, double cj, ConstVectorRef u, ConstVectorRef u_dot);
+
+  // IDAResFn, IDALsJacFn and IDAEwtFn trampolines; user_data is the IdaBaseline.
+  static int ResidualFn(double t, N_Vector u, N_Vector u_dot, N_Vector F, void* user_data);
+  static int JacobianFn(double t, double cj, N_Vector u, N_Vector u_dot, N_Vector F, SUNMatrix J,
+                        void* user_data, N_Vector tmp1, N_Vector tmp2, N_Vector tmp3);
+  static int WeightFn(N_Vector u, N_Vector weights, void* user_data);
+
+ private:
+  struct Workspace;
+  struct SparsePattern;
+
+  // Fills the sparsity pattern and the column groups at (t0, u0, u̇0).
+  void ProbePattern(double t0, const double* u0, const double* u_dot0);
+  // The values of the "klu" Jacobian at (t, u, u̇), F = F(t, u, u̇), into the pattern.
+  void Jacobian(double t, double cj, const double* u, const double* u_dot, const double* F);
+  // IDA's error weights 1/(rtol |u_i| + atol_i), scaled by h-powers for kScaleByStep.
+  void Weights(const double* u, double* weights);
+  // ‖P‖∞ and ‖V‖∞ at (t, x, y).
+  void Violations(double t, const double* u, double* max_P, double* max_V);
+
+  const MechanicalSystem& system_;
+  const IdaOptions options_;
+  const int nq_, nc_, nv_, nk_;  // nk = nc + nv
+  const int nu_;                 // 2 nq + nk (+ nc for GGL)
+  std::unique_ptr<Workspace> work_;
+  std::unique_ptr<SparsePattern> pattern_;
+  IdaStats stats_;
+  CallbackError error_;
+  long residual_evals_ = 0;        // every call of Residual during a run
+  double first_step_guess_ = 0.0;  // h for the weights of the first step (scale_by_step)
+  void* ida_mem_ = nullptr;        // valid during Run only
+};
+
+}  // namespace dlm
+
+#endif  // DLM_COMPARISONS_BASELINES_IDA_BASELINE_H_

@@ -1,0 +1,133 @@
+// The net held at one corner: hand-written constraint derivatives and the registry entry.
+#include "problems/net.h"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+#include "dlm/error.h"
+
+namespace dlm {
+
+Net::Net(int K, double m, double l, double g) : K_(K), m_(m), l_(l), g_(g) {
+  if (K < 2 || K > 10000 || !(m > 0.0) || !(l > 0.0) || !std::isfinite(m) ||
+      !std::isfinite(l) || !std::isfinite(g)) {
+    std::ostringstream os;
+    os << "net: expected 2 <= K <= 10000, m > 0, l > 0 and a finite g; got K = " << K
+       << ", m = " << m << ", l = " << l << ", g = " << g;
+    throw Error(ReturnCode::kIllInput, os.str());
+  }
+}
+
+void Net::Mass(double, ConstVectorRef, MatrixRef M) const {
+  M.setIdentity();
+  M *= m_;
+}
+
+void Net::JacobianPattern(std::vector<std::pair<std::int64_t, std::int64_t>>* entries) const {
+  entries->clear();
+  entries->reserve(12 * static_cast<std::size_t>(K_) * (K_ - 1));
+  ForEachJacobianEntry(Vector::Zero(nq()),
+                       [&](int row, int col, double) { entries->emplace_back(row, col); });
+}
+
+void Net::JacobianValues(double, ConstVectorRef x, double* values) const {
+  ForEachJacobianEntry(x, [&](int, int, double value) { *values++ = value; });
+}
+
+void Net::MassBlocks(double, ConstVectorRef, double* blocks) const {
+  std::fill(blocks, blocks + nq(), m_);
+}
+
+void Net::Forces(double, ConstVectorRef, ConstVectorRef, VectorRef f) const {
+  const int points = K_ * K_ - 1;
+  for (int s = 0; s < points; ++s) {
+    f[3 * s] = 0.0;
+    f[3 * s + 1] = 0.0;
+    f[3 * s + 2] = -m_ * g_;
+  }
+}
+
+void Net::Constraint(double, ConstVectorRef x, VectorRef P) const {
+  ForEachRod([&](int r, int a, int b) {
+    double sum = 0.0;
+    for (int k = 0; k < 3; ++k) {
+      const double e = x[3 * b + k] - (a >= 0 ? x[3 * a + k] : 0.0);
+      sum += e * e;
+    }
+    P[r] = sum - l_ * l_;
+  });
+}
+
+void Net::ConstraintJacobian(double, ConstVectorRef x, MatrixRef C) const {
+  C.setZero();
+  ForEachJacobianEntry(x, [&C](int row, int col, double value) { C(row, col) = value; });
+}
+
+void Net::AccelerationTerm(double, ConstVectorRef, ConstVectorRef y, VectorRef a_out) const {
+  ForEachRod([&](int r, int a, int b) {
+    double sum = 0.0;
+    for (int k = 0; k < 3; ++k) {
+      const double w = y[3 * b + k] - (a >= 0 ? y[3 * a + k] : 0.0);
+      sum += w * w;
+    }
+    a_out[r] = 2.0 * sum;
+  });
+}
+
+double Net::Energy(ConstVectorRef x, ConstVectorRef y) const {
+  double height = 0.0;
+  const int points = K_ * K_ - 1;
+  for (int s = 0; s < points; ++s) height += x[3 * s + 2];
+  return 0.5 * m_ * y.squaredNorm() + m_ * g_ * height;
+}
+
+Vector Net::FlatStart() const {
+  Vector x(nq());
+  for (int i = 0; i < K_; ++i) {
+    for (int j = 0; j < K_; ++j) {
+      const int s = i * K_ + j - 1;
+      if (s < 0) continue;
+      x[3 * s] = j * l_;
+      x[3 * s + 1] = i * l_;
+      x[3 * s + 2] = 0.0;
+    }
+  }
+  return x;
+}
+
+ProblemSpec NetProblem() {
+  ProblemSpec spec;
+  spec.name = "net";
+  spec.description =
+      "Net held at one corner (problems.md section 2, variant): a KxK grid of point masses m "
+      "in 3D, spacing l, joined by rods of length l along the grid lines, flat in x3 = 0 at "
+      "rest; grid point (0,0) is fixed at the origin and left out of the state; gravity g in "
+      "-x3. x: the K^2-1 free points (i,j) row by row (grid index i*K+j, skipping (0,0)), 3 "
+      "coordinates each, point (i,j) at rest at (j*l, i*l, 0); y likewise. Constraints "
+      "(2K(K-1)): first the rods along rows ((i,j)-(i,j+1)), then those along columns "
+      "((i,j)-(i+1,j)), P = |pb - pa|^2 - l^2 with the fixed corner's position 0; hand-written "
+      "C and Cdot*y = 2|yb - ya|^2; declares its sparsity (K = 224: 1e5 constraints). Start: "
+      "flat, at rest. Reference: energy conservation.";
+  spec.parameters = {{"K", 10.0, "grid points per side (a whole number >= 2)"},
+                     {"m", 1.0, "mass of each point [kg]"},
+                     {"l", 1.0, "grid spacing = rod length [m]"},
+                     {"g", 9.81, "gravity [m/s^2], along -x3"}};
+  spec.make = [](const ParameterValues& v) {
+    const double K = v.at("K");
+    if (K != std::floor(K) || K < 2.0 || K > 1000.0) {
+      std::ostringstream os;
+      os << "net: parameter 'K' must be a whole number between 2 and 1000; got " << K;
+      throw Error(ReturnCode::kIllInput, os.str());
+    }
+    ProblemInstance p;
+    auto net = std::make_unique<Net>(static_cast<int>(K), v.at("m"), v.at("l"), v.at("g"));
+    p.x0 = net->FlatStart();
+    p.y0 = Vector::Zero(p.x0.size());
+    p.mechanical = std::move(net);
+    return p;
+  };
+  return spec;
+}
+
+}  // namespace dlm

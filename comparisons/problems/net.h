@@ -1,0 +1,115 @@
+// The net (problems.md §2, variant "net"): a K×K grid of point masses m in 3D, spacing l, joined
+// by massless rods of length l along the grid lines (the constraint graph has loops), lying flat
+// in the horizontal plane x₃ = 0 at rest and held at ONE corner: grid point (0, 0) is fixed at
+// the origin and left out of the state, and the rods to it constrain its two neighbours, as the
+// pivot does in the chain. Gravity g in −x₃. A benchmark for large sparse constraint sets whose
+// C M⁻¹ Cᵀ is not banded narrowly (its bandwidth grows with K): up to K ≈ 224 (10⁵ constraints)
+// and beyond; construction, pattern and every evaluation are O(K²). The constraint derivatives
+// are HAND-WRITTEN.
+//
+// State order: grid point (i, j), i, j = 0 … K−1, has the grid index i·K + j; the K² − 1 free
+// points are stored row by row in that order, skipping the fixed corner (0, 0), so that point
+// (i, j) ≠ (0, 0) is state point s = i·K + j − 1 with coordinates x[3s], x[3s+1], x[3s+2]. At
+// rest, point (i, j) lies at (j l, i l, 0). y likewise.
+//
+// Constraint order (nc = 2K(K−1)): first the K(K−1) rods along rows, rod r = i·(K−1) + j between
+// (i, j) and (i, j+1) (i = 0 … K−1, j = 0 … K−2); then the K(K−1) rods along columns, rod
+// K(K−1) + i·K + j between (i, j) and (i+1, j) (i = 0 … K−2, j = 0 … K−1). For the rod r between
+// a and b (a the first of the two, the only one that can be the fixed corner, whose position is
+// then the constant 0):
+//
+//   P_r = |p_b − p_a|² − l²
+//   C: row r holds 2(p_b − p_a)ᵀ at the columns of p_b and −2(p_b − p_a)ᵀ at those of p_a (none
+//      when a is the fixed corner);  d = 0;  (Ċ y)_r = 2 |y_b − y_a|²  (y of the corner ≡ 0)
+//   M = m I_{3(K²−1)};  B = (0, 0, −m g) for every free point
+//
+// Defaults K = 10, m = 1, l = 1, g = 9.81; start flat at rest (consistent: P = 0, V = 0).
+// Reference: the energy ½ m |y|² + m g Σ p_z is conserved. (Holding the net at two corners of one
+// edge would make the straight, taut row between them rank-deficient; one corner does not.)
+#ifndef DLM_COMPARISONS_PROBLEMS_NET_H_
+#define DLM_COMPARISONS_PROBLEMS_NET_H_
+
+#include "dlm/mechanical_system.h"
+#include "problems/problem.h"
+
+namespace dlm {
+
+class Net : public MechanicalSystem {
+ public:
+  // 2 ≤ K ≤ 10000, m > 0, l > 0, g finite. Throws Error(kIllInput) otherwise.
+  Net(int K, double m, double l, double g);
+
+  int nq() const override { return 3 * (K_ * K_ - 1); }
+  int nc() const override { return 2 * K_ * (K_ - 1); }
+  // M = m I.
+  void Mass(double t, ConstVectorRef x, MatrixRef M) const override;
+  bool HasConstantMass() const override { return true; }
+  // B = (0, 0, −m g) for every free point.
+  void Forces(double t, ConstVectorRef x, ConstVectorRef y, VectorRef f) const override;
+  // P_r = |p_b − p_a|² − l².
+  void Constraint(double t, ConstVectorRef x, VectorRef P) const override;
+  // The dense C (small K only); its nonzeros are written by ForEachJacobianEntry.
+  void ConstraintJacobian(double t, ConstVectorRef x, MatrixRef C) const override;
+  // (Ċ y)_r = 2 |y_b − y_a|² (d = 0).
+  void AccelerationTerm(double t, ConstVectorRef x, ConstVectorRef y, VectorRef a) const override;
+
+  // The structure (declared once): C's pattern from ForEachJacobianEntry, M = m I as 1×1
+  // blocks, so that the sparse back ends apply (SparseMechanicalRhs).
+  bool HasSparseJacobian() const override { return true; }
+  void JacobianPattern(
+      std::vector<std::pair<std::int64_t, std::int64_t>>* entries) const override;
+  void JacobianValues(double t, ConstVectorRef x, double* values) const override;
+  int MassBlockSize() const override { return 1; }
+  void MassBlocks(double t, ConstVectorRef x, double* blocks) const override;
+
+  // Calls rod(r, a, b) for every rod r = 0 … nc−1 in constraint order, with a and b the state
+  // points of its two ends (a = −1 for the fixed corner; b is never the corner).
+  template <typename RodFn>
+  void ForEachRod(RodFn&& rod) const {
+    int r = 0;
+    for (int i = 0; i < K_; ++i) {
+      for (int j = 0; j + 1 < K_; ++j) rod(r++, i * K_ + j - 1, i * K_ + j);
+    }
+    for (int i = 0; i + 1 < K_; ++i) {
+      for (int j = 0; j < K_; ++j) rod(r++, i * K_ + j - 1, (i + 1) * K_ + j - 1);
+    }
+  }
+
+  // Calls sink(row, col, value) once for each of the 12K(K−1) − 6 structural nonzeros of C at x,
+  // rod by rod in constraint order: C(r, 3b + k) = 2e_k (k = 0, 1, 2) and, unless a is the fixed
+  // corner, C(r, 3a + k) = −2e_k, with e = p_b − p_a. The one place where C's entries are
+  // defined, for a dense matrix and for a sparse pattern alike (the pattern is the same for
+  // every x).
+  template <typename Sink>
+  void ForEachJacobianEntry(ConstVectorRef x, Sink&& sink) const {
+    ForEachRod([&](int r, int a, int b) {
+      double e[3];
+      for (int k = 0; k < 3; ++k) e[k] = x[3 * b + k] - (a >= 0 ? x[3 * a + k] : 0.0);
+      for (int k = 0; k < 3; ++k) sink(r, 3 * b + k, 2.0 * e[k]);
+      if (a >= 0) {
+        for (int k = 0; k < 3; ++k) sink(r, 3 * a + k, -2.0 * e[k]);
+      }
+    });
+  }
+
+  // E = ½ m |y|² + m g Σ p_z over the free points, conserved by the exact motion.
+  double Energy(ConstVectorRef x, ConstVectorRef y) const;
+  // The flat rest positions: point (i, j) at (j l, i l, 0), 3(K² − 1) entries.
+  Vector FlatStart() const;
+
+  int K() const { return K_; }
+  double m() const { return m_; }
+  double l() const { return l_; }
+  double g() const { return g_; }
+
+ private:
+  int K_;
+  double m_, l_, g_;
+};
+
+// The registry entry "net".
+ProblemSpec NetProblem();
+
+}  // namespace dlm
+
+#endif  // DLM_COMPARISONS_PROBLEMS_NET_H_
