@@ -1,0 +1,213 @@
+"""Plot the work-precision comparison written by `dlm compare`.
+
+Invoked as `/usr/bin/python3 comparisons/plots/plot_compare.py DIR/compare_PROBLEM.csv DIR`.
+Writes DIR/PROBLEM_work_precision.png (error at t_end in the positions against the median wall
+time, log-log, one line per solver/formulation/method), DIR/PROBLEM_drift.png (largest position
+and velocity violation over the run against the wall time) and DIR/PROBLEM_speed_ratios.txt
+(wall-time ratios at matched accuracy, interpolated in log-log between sweep points), and
+prints one line per file written. Columns are looked up by name; extra columns are ignored.
+"""
+
+import csv
+import math
+import os
+import sys
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+
+DPI = 120
+MARKERS = "os^vD<>phX*P"
+
+
+def read_rows(path):
+    if not os.path.isfile(path):
+        sys.exit(f"plot_compare.py: missing input file {path}")
+    with open(path, newline="") as f:
+        rows = list(csv.DictReader(f))
+    need = ("problem", "solver", "formulation", "method", "knob", "knob_value",
+            "error_positions", "max_abs_P", "max_abs_V", "wall_seconds", "status")
+    if rows:
+        missing = [c for c in need if c not in rows[0]]
+        if missing:
+            sys.exit(f"plot_compare.py: {path} lacks column(s) {', '.join(missing)}")
+    return rows
+
+
+def fnum(text):
+    try:
+        v = float(text)
+    except (TypeError, ValueError):
+        return math.nan
+    return v
+
+
+def label_of(row):
+    method = row["method"].replace("ARKODE_", "").lower()
+    if row["solver"] == "dlm":
+        mode = "fixed h" if row["knob"] == "h" else "adaptive"
+        if row["method"] == "cvode-adams":
+            mode = "rtol"
+        return f"dlm {row['formulation']} {method} ({mode})"
+    return f"{row['solver']} ({row['knob']})"
+
+
+def groups(rows):
+    out = {}
+    for r in rows:
+        out.setdefault(label_of(r), []).append(r)
+    return out
+
+
+def style_of(label, index):
+    cmap = plt.get_cmap("tab20")
+    if label.startswith("dlm discrete"):
+        ls = "-"
+    elif label.startswith("dlm"):
+        ls = ":"
+    else:
+        ls = "--"
+    return dict(color=cmap(index % 20), marker=MARKERS[index % len(MARKERS)], linestyle=ls,
+                markersize=4, linewidth=1.2)
+
+
+def ok_points(rs, ykey, xkey="wall_seconds"):
+    pts = []
+    for r in rs:
+        if r["status"] != "ok":
+            continue
+        x, y = fnum(r.get(xkey)), fnum(r[ykey])
+        if x > 0 and y > 0 and math.isfinite(x) and math.isfinite(y):
+            pts.append((x, y))
+    return pts
+
+
+def work_precision(rows, problem, directory):
+    fig, ax = plt.subplots(figsize=(10, 6.5))
+    for i, (label, rs) in enumerate(sorted(groups(rows).items())):
+        pts = ok_points(rs, "error_positions")
+        if not pts:
+            continue
+        ax.plot([p[0] for p in pts], [p[1] for p in pts], label=label, **style_of(label, i))
+    ax.set_xscale("log")
+    ax.set_yscale("log")
+    ax.set_xlabel("wall time [s] (median of repeats)")
+    ax.set_ylabel("error in positions at $t_{end}$ (relative max norm)")
+    ax.set_title(f"{problem}: work-precision (solid: dlm discrete; dotted: classical/Baumgarte; "
+                 "dashed: baselines)", fontsize=10)
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend(fontsize=7, loc="center left", bbox_to_anchor=(1.01, 0.5))
+    fig.tight_layout()
+    path = os.path.join(directory, f"{problem}_work_precision.png")
+    fig.savefig(path, dpi=DPI)
+    plt.close(fig)
+    print(f"wrote {path}")
+
+
+def drift(rows, problem, directory):
+    fig, axes = plt.subplots(1, 2, figsize=(13, 6), sharex=True)
+    gs = sorted(groups(rows).items())
+    for ax, key, name in ((axes[0], "max_abs_P", r"max $\|P\|_\infty$ over the run"),
+                          (axes[1], "max_abs_V", r"max $\|V\|_\infty$ over the run")):
+        for i, (label, rs) in enumerate(gs):
+            pts = ok_points(rs, key)
+            if pts:
+                ax.plot([p[0] for p in pts], [p[1] for p in pts], label=label,
+                        **style_of(label, i))
+        ax.set_xscale("log")
+        ax.set_yscale("log")
+        ax.set_xlabel("wall time [s]")
+        ax.set_ylabel(name)
+        ax.grid(True, which="both", alpha=0.3)
+    axes[0].set_title(f"{problem}: position-constraint violation", fontsize=10)
+    axes[1].set_title(f"{problem}: velocity-constraint violation", fontsize=10)
+    axes[1].legend(fontsize=7, loc="center left", bbox_to_anchor=(1.01, 0.5))
+    fig.tight_layout()
+    path = os.path.join(directory, f"{problem}_drift.png")
+    fig.savefig(path, dpi=DPI)
+    plt.close(fig)
+    print(f"wrote {path}")
+
+
+def time_at(pts, target):
+    """Wall time at error `target`, interpolated in log-log along the sweep; None outside it.
+
+    pts are (wall, error) points in sweep order; the cheapest crossing of `target` is taken.
+    """
+    best = None
+    for (w0, e0), (w1, e1) in zip(pts, pts[1:]):
+        lo, hi = min(e0, e1), max(e0, e1)
+        if not (lo <= target <= hi) or e0 == e1:
+            continue
+        f = (math.log(target) - math.log(e0)) / (math.log(e1) - math.log(e0))
+        w = math.exp(math.log(w0) + f * (math.log(w1) - math.log(w0)))
+        best = w if best is None else min(best, w)
+    for w, e in pts:  # a point at least as accurate as the target, if cheaper
+        if e <= target and (best is None or w < best) and any(ee >= target for _, ee in pts):
+            best = w if best is None else min(best, w)
+    return best
+
+
+def ratio_table(rows, problem, xkey):
+    gs = groups(rows)
+    curves = {label: ok_points(rs, "error_positions", xkey) for label, rs in gs.items()}
+    lines = [f"{problem}: {xkey} at matched position error (log-log interpolation between "
+             "sweep points); ratio = baseline time / best dlm-discrete time", ""]
+    header = f"{'digits':>6} {'error':>8} {'best dlm discrete':<42} {'t_dlm':>9} " \
+             f"{'t_ida-ggl':>10} {'x_ggl':>7} {'t_cvode-proj':>12} {'x_cvode':>8} " \
+             f"{'t_ida-index2':>12} {'t_ida-index3':>12}"
+    lines.append(header)
+    for digits in (3, 4, 5, 6, 7, 8, 9):
+        target = 10.0 ** (-digits)
+        best_label, best = None, None
+        for label, pts in curves.items():
+            if not label.startswith("dlm discrete"):
+                continue
+            w = time_at(pts, target)
+            if w is not None and (best is None or w < best):
+                best_label, best = label, w
+        def base(name):
+            return time_at(curves.get(f"{name} (rtol)", []), target)
+        ggl, cv = base("ida-ggl"), base("cvode-projection")
+        i2, i3 = base("ida-index2"), base("ida-index3")
+        def fmt(v, width, ratio=False):
+            if v is None:
+                return f"{'-':>{width}}"
+            return f"{v:>{width}.2f}" if ratio else f"{v:>{width}.3g}"
+        r_ggl = ggl / best if (ggl is not None and best) else None
+        r_cv = cv / best if (cv is not None and best) else None
+        lines.append(f"{digits:>6} {target:>8.0e} {str(best_label):<42} {fmt(best, 9)} "
+                     f"{fmt(ggl, 10)} {fmt(r_ggl, 7, True)} {fmt(cv, 12)} {fmt(r_cv, 8, True)} "
+                     f"{fmt(i2, 12)} {fmt(i3, 12)}")
+    lines.append("")
+    return lines
+
+
+def speed_ratios(rows, problem, directory):
+    lines = ratio_table(rows, problem, "wall_seconds")
+    if rows and "wall_min_seconds" in rows[0]:
+        lines += ratio_table(rows, problem, "wall_min_seconds")
+    lines.append("'-': the accuracy is outside that method's sweep (or its runs failed).")
+    path = os.path.join(directory, f"{problem}_speed_ratios.txt")
+    with open(path, "w") as f:
+        f.write("\n".join(lines) + "\n")
+    print(f"wrote {path}")
+
+
+def main():
+    if len(sys.argv) != 3:
+        sys.exit("usage: plot_compare.py DIR/compare_PROBLEM.csv DIR")
+    rows = read_rows(sys.argv[1])
+    if not rows:
+        sys.exit(f"plot_compare.py: {sys.argv[1]} has no runs")
+    problem = rows[0]["problem"]
+    directory = sys.argv[2]
+    work_precision(rows, problem, directory)
+    drift(rows, problem, directory)
+    speed_ratios(rows, problem, directory)
+
+
+if __name__ == "__main__":
+    main()
