@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "dlm/butcher_tables.h"
+#include "dlm/sundials_flags.h"
 #include "dlm/sundials_handles.h"
 
 namespace dlm {
@@ -67,32 +68,9 @@ using CvodeHandle = std::unique_ptr<void, CvodeDeleter>;
 using NonlinearSolverHandle =
     std::unique_ptr<std::remove_pointer_t<SUNNonlinearSolver>, NonlinearSolverDeleter>;
 
-// CVODE's name of a return flag (CVodeGetReturnFlagName returns a malloc'ed copy).
-std::string FlagName(int flag) {
-  char* name = CVodeGetReturnFlagName(flag);
-  std::string text = name != nullptr ? name : "unknown flag";
-  std::free(name);
-  return text;
-}
-
-// Throws Error(kInternal) naming the CVODE call that failed.
-void Check(int flag, const char* call) {
-  if (flag < 0) {
-    std::ostringstream os;
-    os << call << " failed: " << FlagName(flag);
-    throw Error(ReturnCode::kInternal, os.str());
-  }
-}
-
-// CVErrHandlerFn: keeps CVODE's last error message in the std::string eh_data instead of
-// printing it; warnings are dropped.
-void KeepCvodeMessage(int error_code, const char* /*module*/, const char* function, char* msg,
-                      void* eh_data) {
-  if (error_code == CV_WARNING) return;
-  CallbackError ignored;
-  GuardCallback(&ignored,
-                [&] { *static_cast<std::string*>(eh_data) = std::string(function) + ": " + msg; });
-}
+// The package's flag names, through the shared helper (sundials_flags.h).
+std::string FlagName(int flag) { return internal::FlagName(&CVodeGetReturnFlagName, flag); }
+void Check(int flag, const char* call) { internal::CheckFlag(flag, call, &CVodeGetReturnFlagName); }
 
 // ‖v‖ in CVODE's weighted RMS norm at y: sqrt(mean((v_i / (rtol |y_i| + atol))²)).
 double WeightedRms(const std::vector<double>& v, const std::vector<double>& y, double rtol,
@@ -257,7 +235,8 @@ void CvodeAdamsDriver::CvodePhase(Progress* p) {
 
   CvodeHandle mem(CVodeCreate(CV_ADAMS, ctx.get()));
   if (!mem) throw Error(ReturnCode::kInternal, "CVodeCreate failed");
-  Check(CVodeSetErrHandlerFn(mem.get(), &KeepCvodeMessage, &cvode_message), "CVodeSetErrHandlerFn");
+  Check(CVodeSetErrHandlerFn(mem.get(), &internal::KeepSundialsMessage, &cvode_message),
+        "CVodeSetErrHandlerFn");
   Check(CVodeInit(mem.get(), &CvodeAdamsDriver::Rhs, p->t, yv.get()), "CVodeInit");
   Check(CVodeSetUserData(mem.get(), this), "CVodeSetUserData");
   Check(CVodeSStolerances(mem.get(), options_.rtol, options_.atol), "CVodeSStolerances");

@@ -7,18 +7,12 @@
 
 #include "dlm/butcher_tables.h"
 #include "dlm/error.h"
+#include "dlm/sundials_flags.h"
 
 namespace dlm {
 namespace internal {
 
-std::string ArkFlagName(int flag) {
-  // ARKODE 6.4.1 returns a malloc'd string that the caller owns.
-  char* name = ERKStepGetReturnFlagName(flag);
-  if (name == nullptr) return "flag " + std::to_string(flag);
-  std::string result(name);
-  std::free(name);
-  return result;
-}
+std::string ArkFlagName(int flag) { return FlagName(&ERKStepGetReturnFlagName, flag); }
 
 void CheckArk(int flag, const char* call) {
   if (flag != ARK_SUCCESS) {

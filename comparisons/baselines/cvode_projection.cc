@@ -16,6 +16,7 @@
 #include <sstream>
 
 #include "dlm/error.h"
+#include "dlm/sundials_flags.h"
 #include "dlm/sundials_handles.h"
 
 namespace dlm {
@@ -35,31 +36,9 @@ using MatrixHandle = std::unique_ptr<std::remove_pointer_t<SUNMatrix>, MatrixDel
 using LinearSolverHandle =
     std::unique_ptr<std::remove_pointer_t<SUNLinearSolver>, LinearSolverDeleter>;
 
-// CVODE's flag name as a std::string (CVodeGetReturnFlagName returns malloc'ed memory).
-std::string FlagName(int flag) {
-  char* name = CVodeGetReturnFlagName(flag);
-  std::string text = name != nullptr ? name : "unknown flag";
-  free(name);
-  return text;
-}
-
-// Throws Error(kInternal) naming the CVODE call that failed.
-void Check(int flag, const char* call) {
-  if (flag < 0)
-    throw Error(ReturnCode::kInternal, std::string(call) + " failed: " + FlagName(flag));
-}
-
-// CVErrHandlerFn: keeps CVODE's last error message (warnings dropped) instead of printing it;
-// eh_data is a std::string.
-void KeepCvodeMessage(int error_code, const char* /*module*/, const char* function, char* msg,
-                      void* eh_data) {
-  if (error_code == CV_WARNING) return;
-  CallbackError ignored;
-  GuardCallback(&ignored, [&] {
-    auto* text = static_cast<std::string*>(eh_data);
-    *text = std::string(function) + ": " + msg;
-  });
-}
+// The package's flag names, through the shared helper (sundials_flags.h).
+std::string FlagName(int flag) { return internal::FlagName(&CVodeGetReturnFlagName, flag); }
+void Check(int flag, const char* call) { internal::CheckFlag(flag, call, &CVodeGetReturnFlagName); }
 
 bool AllFinite(const double* v, int n) {
   for (int i = 0; i < n; ++i) {
@@ -392,7 +371,7 @@ RunSummary CvodeProjection::Run(double t0, ConstVectorRef x0, ConstVectorRef y0,
     if (!mem) throw Error(ReturnCode::kInternal, "CVodeCreate failed");
     cvode_mem_ = mem.get();
     ewt_ = ewt.get();
-    Check(CVodeSetErrHandlerFn(mem.get(), &KeepCvodeMessage, &cvode_message),
+    Check(CVodeSetErrHandlerFn(mem.get(), &internal::KeepSundialsMessage, &cvode_message),
           "CVodeSetErrHandlerFn");
     Check(CVodeInit(mem.get(), &CvodeProjection::RhsFn, t0, yv.get()), "CVodeInit");
     Check(CVodeSetUserData(mem.get(), this), "CVodeSetUserData");

@@ -25,6 +25,7 @@
 #include "dlm/error.h"
 #include "dlm/mechanical_rhs.h"
 #include "dlm/multiplier_options.h"
+#include "dlm/sundials_flags.h"
 #include "dlm/sundials_handles.h"
 
 namespace dlm {
@@ -137,34 +138,9 @@ using MatrixHandle = std::unique_ptr<std::remove_pointer_t<SUNMatrix>, MatrixDel
 using LinearSolverHandle =
     std::unique_ptr<std::remove_pointer_t<SUNLinearSolver>, LinearSolverDeleter>;
 
-// IDA's name of a return flag ("IDA_CONV_FAIL", …); IDAGetReturnFlagName allocates it.
-std::string FlagName(int flag) {
-  char* name = IDAGetReturnFlagName(flag);
-  std::string result = name != nullptr ? name : "IDA_UNKNOWN";
-  std::free(name);
-  return result;
-}
-
-// Throws Error(kInternal) naming the IDA set-up call that failed.
-void Check(int flag, const char* call) {
-  if (flag < 0) {
-    std::ostringstream os;
-    os << call << " failed: " << FlagName(flag);
-    throw Error(ReturnCode::kInternal, os.str());
-  }
-}
-
-// IDAErrHandlerFn: keeps IDA's last error message (warnings are dropped) instead of printing
-// it; eh_data is a std::string.
-void KeepIdaMessage(int error_code, const char* /*module*/, const char* function, char* msg,
-                    void* eh_data) {
-  if (error_code == IDA_WARNING) return;
-  CallbackError ignored;
-  GuardCallback(&ignored, [&] {
-    auto* text = static_cast<std::string*>(eh_data);
-    *text = std::string(function) + ": " + msg;
-  });
-}
+// The package's flag names, through the shared helper (sundials_flags.h).
+std::string FlagName(int flag) { return internal::FlagName(&IDAGetReturnFlagName, flag); }
+void Check(int flag, const char* call) { internal::CheckFlag(flag, call, &IDAGetReturnFlagName); }
 
 // A deterministic pseudo-random number in [−1, 1] (64-bit LCG) for the pattern probes.
 double NextUniform(std::uint64_t* state) {
@@ -675,7 +651,8 @@ RunSummary IdaBaseline::Run(double t0, ConstVectorRef x0, ConstVectorRef y0, dou
     IdaHandle mem(IDACreate(ctx.get()));
     if (!mem) throw Error(ReturnCode::kInternal, "IDACreate failed");
     ida_mem_ = mem.get();
-    Check(IDASetErrHandlerFn(mem.get(), &KeepIdaMessage, &ida_message), "IDASetErrHandlerFn");
+    Check(IDASetErrHandlerFn(mem.get(), &internal::KeepSundialsMessage, &ida_message),
+          "IDASetErrHandlerFn");
     Check(IDAInit(mem.get(), &IdaBaseline::ResidualFn, t0, uu.get(), up.get()), "IDAInit");
     Check(IDASetUserData(mem.get(), this), "IDASetUserData");
     if (options_.scale_by_step) {
