@@ -23,6 +23,9 @@ endif()
 find_package(SUNDIALS 6.4 REQUIRED COMPONENTS arkode cvode ida sunlinsolklu)
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(KLU REQUIRED)
+find_package(LAPACK REQUIRED)
+# SuiteSparse LDL (same package as KLU), for the allocation-free sparse Cholesky back end.
+find_library(DLM_LDL_LIBRARY NAMES ldl REQUIRED)
 find_package(Boost 1.74 REQUIRED)
 find_package(CLI11 REQUIRED)
 
@@ -41,26 +44,38 @@ add_library(dlm_core
   lib/dlm/first_order_system.cc
   lib/dlm/first_order_rhs.cc
   lib/dlm/derivative_check.cc
+  lib/dlm/spd_solver.cc
+  lib/dlm/spd_solver_dense.cc
+  lib/dlm/spd_solver_klu.cc
+  lib/dlm/spd_solver_cholesky.cc
+  lib/dlm/spd_solver_banded.cc
+  lib/dlm/block_diagonal_mass.cc
+  lib/dlm/product_plan.cc
+  lib/dlm/sparse_mechanical_rhs.cc
 )
 target_include_directories(dlm_core PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/lib> $<INSTALL_INTERFACE:include>)
 target_link_libraries(dlm_core PUBLIC Eigen3::Eigen)
+target_link_libraries(dlm_core PUBLIC KLU::KLU LAPACK::LAPACK ${DLM_LDL_LIBRARY})
+target_link_libraries(dlm_core PRIVATE Boost::headers)
 target_compile_options(dlm_core PRIVATE ${DLM_WARNINGS})
 
 # Glue to the SUNDIALS integrators.
 add_library(dlm_adapters
   adapters/dlm/butcher_tables.cc
   adapters/dlm/sundials_handles.cc
+  adapters/dlm/sundials_flags.cc
   adapters/dlm/callback_guard.cc
   adapters/dlm/step_hook.cc
   adapters/dlm/erk_fixed_step_driver.cc
   adapters/dlm/erk_setup.cc
   adapters/dlm/erk_adaptive_driver.cc
   adapters/dlm/erk_plugin.cc
+  adapters/dlm/cvode_adams_driver.cc
 )
 target_include_directories(dlm_adapters PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/adapters> $<INSTALL_INTERFACE:include>)
-target_link_libraries(dlm_adapters PUBLIC dlm_core SUNDIALS::arkode)
+target_link_libraries(dlm_adapters PUBLIC dlm_core SUNDIALS::arkode SUNDIALS::cvode)
 target_compile_options(dlm_adapters PRIVATE ${DLM_WARNINGS})
 
 add_library(dlm INTERFACE)
@@ -77,11 +92,20 @@ add_library(dlm_comparisons
   comparisons/problems/rotating_wire.cc
   comparisons/problems/knife_edge.cc
   comparisons/problems/circle_flow.cc
+  comparisons/problems/andrews.cc
+  comparisons/problems/caraxis.cc
+  comparisons/problems/chain.cc
+  comparisons/problems/slider_crank.cc
+  comparisons/problems/chain3d.cc
+  comparisons/problems/net.cc
   comparisons/problems/problem_registry.cc
   comparisons/drivers/csv_file.cc
   comparisons/drivers/simulation.cc
   comparisons/drivers/run_command.cc
   comparisons/drivers/paper_command.cc
+  comparisons/drivers/bench_command.cc
+  comparisons/drivers/chain_floor.cc
+  comparisons/drivers/compare_command.cc
   comparisons/baselines/cvode_projection.cc
   comparisons/baselines/ida_baseline.cc
 )

@@ -8,13 +8,13 @@
 #ifndef DLM_BENCHMARKS_RATIO_REPORTER_H_
 #define DLM_BENCHMARKS_RATIO_REPORTER_H_
 
-#include <benchmark/benchmark.h>
-
 #include <cstring>
 #include <map>
 #include <string>
 #include <utility>
 #include <vector>
+
+#include <benchmark/benchmark.h>
 
 namespace dlm {
 namespace bench {
@@ -28,9 +28,7 @@ class RatioReporter : public benchmark::BenchmarkReporter {
   // function name, without aggregate suffixes): what the time per iteration is divided by.
   void SetItemsPerIteration(const std::string& name, double items) { items_[name] = items; }
 
-  bool ReportContext(const Context& context) override {
-    return display_->ReportContext(context);
-  }
+  bool ReportContext(const Context& context) override { return display_->ReportContext(context); }
 
   void ReportRuns(const std::vector<Run>& reports) override {
     display_->ReportRuns(reports);

@@ -16,6 +16,10 @@ using CommandFn = std::function<int()>;
 CommandFn AddRunCommand(CLI::App& app);
 // dlm paper: the experiments (a)–(e) of ten Dam 1991 (paper_command.cc).
 CommandFn AddPaperCommand(CLI::App& app);
+// dlm compare: work-precision comparison with the baselines (compare_command.cc).
+CommandFn AddCompareCommand(CLI::App& app);
+// dlm bench scaling: cost against the number of constraints (bench_command.cc).
+CommandFn AddBenchCommand(CLI::App& app);
 
 // Exit statuses.
 constexpr int kExitOk = 0;

@@ -11,6 +11,8 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   const dlm::CommandFn run = dlm::AddRunCommand(app);
   const dlm::CommandFn paper = dlm::AddPaperCommand(app);
+  const dlm::CommandFn compare = dlm::AddCompareCommand(app);
+  const dlm::CommandFn bench = dlm::AddBenchCommand(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -20,6 +22,8 @@ int main(int argc, char** argv) {
   try {
     if (app.got_subcommand("run")) return run();
     if (app.got_subcommand("paper")) return paper();
+    if (app.got_subcommand("compare")) return compare();
+    if (app.got_subcommand("bench")) return bench();
   } catch (const dlm::Error& e) {
     std::cerr << "dlm: error: " << e.what() << "\n";
     return e.code() == dlm::ReturnCode::kIllInput ? dlm::kExitBadInput : dlm::kExitRunFailed;

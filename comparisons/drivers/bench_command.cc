@@ -1,0 +1,502 @@
+// dlm bench scaling: the cost of the sparse multiplier path against the number of constraints.
+//
+//   dlm bench scaling [--problem chain|chain3d|net] [--sizes N1,N2,...] [--csv FILE|-]
+//
+// For each size, back end (dense only up to SpdSolver::DenseLimit() constraints; klu, cholesky,
+// banded, auto) and formulation (discrete, classical), one point measured in a FORKED child
+// process (so that its peak resident memory, VmHWM, is its own):
+//   rhs_seconds   one SparseMechanicalRhs evaluation (repeated ≥ min_seconds/2),
+//   step_seconds  one rk4 step of ERKStep (ErkFixedStepDriver), h = 0.27/√N (half the chain's
+//                 explicit stability limit ≈ 0.54/√N), steps sized to take ≥ min_seconds,
+//   plain_step_seconds  the same steps by a plain C++ RK4 loop calling the same RHS
+//                 (erk_overhead_ratio = step_seconds / plain_step_seconds),
+//   peak_rss_bytes  VmHWM of the child (it includes the parent's few MB at fork time).
+// Rows backend=tridiagonal-floor are the fused chain RHS of chain_floor.h (the lower bound).
+// Rows backend=klu, formulation=ida-ggl compare IDA-GGL with KLU (ida_baseline.h) with the
+// discrete rk4 run (auto back end) at equal tip error on [0, t_end] (default 0.2 s): the
+// reference tip is the floor RHS (same formulas, tested equal to round-off) with rk4 at
+// h = h0/64, h0 = t_end / ceil(t_end / (0.27/√N)); dlm halves h from h0 and IDA tightens rtol
+// by decades (atol = rtol/100) until the tip error is ≤ the target (1e-6, 1e-8); the wall
+// times (construction + run) of the first runs that reach it give speedup_vs_discrete.
+#include <sys/resource.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <csignal>
+#include <cstdio>
+#include <cstring>
+#include <fstream>
+#include <iostream>
+#include <memory>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "baselines/ida_baseline.h"
+#include "dlm/erk_fixed_step_driver.h"
+#include "dlm/error.h"
+#include "dlm/sparse_mechanical_rhs.h"
+#include "drivers/chain_floor.h"
+#include "drivers/commands.h"
+#include "drivers/csv_file.h"
+#include "problems/chain.h"
+
+namespace dlm {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+constexpr const char* kFloor = "tridiagonal-floor";
+
+struct BenchFlags {
+  std::string problem = "chain";
+  std::vector<long> sizes = {1000, 10000};
+  std::string csv = "-";
+  std::string ida_sizes = "1000,10000";
+  double min_seconds = 0.2;
+  double t_end = 0.2;
+  int ida_timeout = 600;
+  long dense_max = SpdSolver::DenseLimit();
+  bool no_plot = false;
+  std::string python = "/usr/bin/python3";
+};
+
+const std::vector<std::string>& Columns() {
+  static const std::vector<std::string> columns = {
+      "problem", "size", "constraints", "backend", "formulation", "rhs_seconds",
+      "step_seconds", "step_seconds_per_constraint", "peak_rss_bytes", "steps", "h",
+      "plain_step_seconds", "erk_overhead_ratio", "tip_error_target", "tip_error",
+      "wall_seconds", "ida_rtol", "dlm_h", "dlm_tip_error", "dlm_wall_seconds",
+      "speedup_vs_discrete", "note"};
+  return columns;
+}
+
+// One CSV row by column name; absent fields stay empty.
+class Row {
+ public:
+  Row() : fields_(Columns().size()) {}
+  Row& Set(const std::string& name, const std::string& value) {
+    for (size_t i = 0; i < Columns().size(); ++i) {
+      if (Columns()[i] == name) fields_[i] = value;
+    }
+    return *this;
+  }
+  Row& Set(const std::string& name, double value) {
+    char buffer[64];
+    std::snprintf(buffer, sizeof buffer, "%.6g", value);
+    return Set(name, std::string(std::isfinite(value) ? buffer : ""));
+  }
+  std::string Line() const {
+    std::string line;
+    for (size_t i = 0; i < fields_.size(); ++i) line += (i ? "," : "") + fields_[i];
+    return line;
+  }
+
+ private:
+  std::vector<std::string> fields_;
+};
+
+double Now() {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch())
+      .count();
+}
+
+double PeakRssBytes() {
+  std::ifstream in("/proc/self/status");
+  for (std::string line; std::getline(in, line);) {
+    if (line.rfind("VmHWM:", 0) == 0) return 1024.0 * std::atof(line.c_str() + 6);
+  }
+  rusage usage{};
+  getrusage(RUSAGE_SELF, &usage);
+  return 1024.0 * static_cast<double>(usage.ru_maxrss);
+}
+
+bool Progress() { return isatty(STDERR_FILENO); }
+
+// Runs body(emit) in a forked child; emit(line) sends one CSV line to the parent. Returns the
+// lines, and in *failure a note when the child failed or was killed (timeout).
+template <typename Body>
+std::vector<std::string> InChild(unsigned timeout, Body&& body, std::string* failure) {
+  int fd[2];
+  if (pipe(fd) != 0) throw Error(ReturnCode::kInternal, "pipe failed");
+  std::fflush(nullptr);
+  const pid_t pid = fork();
+  if (pid < 0) throw Error(ReturnCode::kInternal, "fork failed");
+  if (pid == 0) {
+    close(fd[0]);
+    if (timeout > 0) alarm(timeout);
+    int status = 0;
+    auto emit = [&](const std::string& line) {
+      const std::string text = line + "\n";
+      size_t done = 0;
+      while (done < text.size()) {
+        const ssize_t n = write(fd[1], text.data() + done, text.size() - done);
+        if (n <= 0) _exit(3);
+        done += static_cast<size_t>(n);
+      }
+    };
+    try {
+      body(emit);
+    } catch (const std::exception& e) {
+      const std::string message = std::string("dlm bench: error: ") + e.what() + "\n";
+      if (write(STDERR_FILENO, message.data(), message.size()) < 0) status = 1;
+      status = 1;
+    }
+    _exit(status);
+  }
+  close(fd[1]);
+  std::string text;
+  char buffer[4096];
+  for (ssize_t n; (n = read(fd[0], buffer, sizeof buffer)) > 0;) text.append(buffer, n);
+  close(fd[0]);
+  int status = 0;
+  waitpid(pid, &status, 0);
+  failure->clear();
+  if (WIFSIGNALED(status)) {
+    *failure = WTERMSIG(status) == SIGALRM ? "timeout after " + std::to_string(timeout) + " s"
+                                           : "killed by signal " + std::to_string(WTERMSIG(status));
+  } else if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) {
+    *failure = "failed (see stderr)";
+  }
+  std::vector<std::string> lines;
+  std::istringstream in(text);
+  for (std::string line; std::getline(in, line);) lines.push_back(line);
+  return lines;
+}
+
+Vector ChainStart(const Chain& chain) {
+  Vector state = Vector::Zero(2 * chain.nq());
+  state.head(chain.nq()) = chain.StraightStart(kPi / 4);
+  return state;
+}
+
+// A plain RK4 loop through the same SteppedRhs: BeginStep, then the four stages.
+void PlainRk4(SteppedRhs& rhs, Vector& state, double h, long steps) {
+  const Eigen::Index n = state.size();
+  Vector k1(n), k2(n), k3(n), k4(n), tmp(n);
+  double t = 0.0;
+  for (long s = 0; s < steps; ++s) {
+    rhs.BeginStep(t, state.data(), h);
+    rhs.Evaluate(t, state.data(), k1.data());
+    tmp = state + (0.5 * h) * k1;
+    rhs.Evaluate(t + 0.5 * h, tmp.data(), k2.data());
+    tmp = state + (0.5 * h) * k2;
+    rhs.Evaluate(t + 0.5 * h, tmp.data(), k3.data());
+    tmp = state + h * k3;
+    rhs.Evaluate(t + h, tmp.data(), k4.data());
+    state += (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
+    t = static_cast<double>(s + 1) * h;
+  }
+}
+
+// rk4 by ERKStep: the state at t = steps·h.
+Vector ErkRk4(SteppedRhs& rhs, const Vector& start, double h, long steps, RunSummary* summary) {
+  FixedStepOptions options;
+  options.method = "rk4";
+  options.h = h;
+  ErkFixedStepDriver driver(&rhs, options);
+  Vector end = start;
+  *summary = driver.Run(0.0, start, steps, steps, [&](long step, double, const double* state) {
+    if (step == steps) end = Eigen::Map<const Vector>(state, start.size());
+  });
+  if (!summary->ok()) throw Error(summary->status, summary->message);
+  return end;
+}
+
+std::unique_ptr<SteppedRhs> MakeRhs(const Chain& chain, const std::string& backend,
+                                    Formulation formulation) {
+  if (backend == kFloor) {
+    return std::make_unique<ChainFloorRhs>(chain.links(), chain.m(), chain.l(), chain.g(),
+                                           formulation);
+  }
+  MultiplierOptions options;
+  options.formulation = formulation;
+  if (!FromString(backend, &options.linear_solver.kind)) {
+    throw Error(ReturnCode::kIllInput, "unknown back end " + backend);
+  }
+  return std::make_unique<SparseMechanicalRhs>(chain, options);
+}
+
+// One (size, back end, formulation) point; runs in the child.
+Row MeasurePoint(const BenchFlags& flags, long N, const std::string& backend,
+                 Formulation formulation) {
+  Chain chain(static_cast<int>(N), 1.0, 1.0, 9.81);
+  std::unique_ptr<SteppedRhs> rhs = MakeRhs(chain, backend, formulation);
+  const Vector start = ChainStart(chain);
+  const double h = 0.27 / std::sqrt(static_cast<double>(N));
+  Vector dot(start.size());
+  rhs->BeginStep(0.0, start.data(), h);
+  double t0 = Now();
+  rhs->Evaluate(0.0, start.data(), dot.data());  // warm-up, and the first estimate
+  double rhs_seconds = Now() - t0;
+  if (rhs_seconds < 0.05 * flags.min_seconds) {
+    const long reps = std::max(3L, static_cast<long>(0.5 * flags.min_seconds / rhs_seconds));
+    t0 = Now();
+    for (long r = 0; r < reps; ++r) rhs->Evaluate(0.0, start.data(), dot.data());
+    rhs_seconds = (Now() - t0) / static_cast<double>(reps);
+  }
+  const bool slow = 4.0 * rhs_seconds > 5.0;  // one step, and no plain loop
+  const long steps = slow ? 1 : std::max(2L, static_cast<long>(std::ceil(
+                                                 flags.min_seconds / (4.0 * rhs_seconds))));
+  // Runs of at most 0.5 s of simulated time, repeated from the start (the classical multiplier
+  // drifts off the manifold over long runs).
+  const long segment = std::max(1L, std::min(steps, static_cast<long>(0.5 / h)));
+  const long runs = (steps + segment - 1) / segment;
+  const double total = static_cast<double>(runs * segment);
+  RunSummary summary;
+  t0 = Now();
+  for (long r = 0; r < runs; ++r) ErkRk4(*rhs, start, h, segment, &summary);
+  const double step_seconds = (Now() - t0) / total;
+  double plain_seconds = NAN;
+  if (!slow) {
+    t0 = Now();
+    for (long r = 0; r < runs; ++r) {
+      Vector state = start;
+      PlainRk4(*rhs, state, h, segment);
+    }
+    plain_seconds = (Now() - t0) / total;
+  }
+  Row row;
+  row.Set("problem", flags.problem)
+      .Set("size", static_cast<double>(N))
+      .Set("constraints", static_cast<double>(chain.nc()))
+      .Set("backend", backend == kFloor ? std::string(kFloor)
+                      : backend == "auto"
+                          ? "auto(" + std::string(static_cast<SparseMechanicalRhs&>(*rhs).solver_name()) + ")"
+                          : backend)
+      .Set("formulation", ToString(formulation))
+      .Set("rhs_seconds", rhs_seconds)
+      .Set("step_seconds", step_seconds)
+      .Set("step_seconds_per_constraint", step_seconds / static_cast<double>(chain.nc()))
+      .Set("peak_rss_bytes", PeakRssBytes())
+      .Set("steps", total)
+      .Set("h", h)
+      .Set("plain_step_seconds", plain_seconds)
+      .Set("erk_overhead_ratio", step_seconds / plain_seconds);
+  return row;
+}
+
+double TipError(const Vector& state, const Vector& ref, int nq) {
+  return std::hypot(state[nq - 2] - ref[nq - 2], state[nq - 1] - ref[nq - 1]);
+}
+
+// IDA-GGL + KLU against discrete rk4 at equal tip error; runs in the child, emitting rows.
+template <typename Emit>
+void MeasureIda(const BenchFlags& flags, long N, Emit&& emit) {
+  Chain chain(static_cast<int>(N), 1.0, 1.0, 9.81);
+  const int nq = chain.nq();
+  const Vector start = ChainStart(chain);
+  const double t_end = flags.t_end;
+  const long n0 = static_cast<long>(std::ceil(t_end / (0.27 / std::sqrt(double(N)))));
+  RunSummary summary;
+  ChainFloorRhs ref_rhs(chain.links(), 1.0, 1.0, 9.81, Formulation::kDiscrete);
+  const Vector ref = ErkRk4(ref_rhs, start, t_end / double(64 * n0), 64 * n0, &summary);
+  ChainFloorRhs check_rhs(chain.links(), 1.0, 1.0, 9.81, Formulation::kClassical);
+  const Vector check = ErkRk4(check_rhs, start, t_end / double(64 * n0), 64 * n0, &summary);
+  std::ostringstream ref_note;
+  ref_note << "t_end=" << t_end << "; reference rk4 h=" << t_end / double(64 * n0)
+           << " (discrete vs classical tip " << TipError(check, ref, nq) << ")";
+  const double targets[2] = {1e-6, 1e-8};
+  // dlm: halve h until each target is met.
+  double dlm_h[2], dlm_err[2], dlm_wall[2];
+  for (int k = 0; k < 2; ++k) dlm_h[k] = dlm_err[k] = dlm_wall[k] = NAN;
+  for (int j = 0; j <= 6 && !(dlm_err[1] <= targets[1]); ++j) {
+    const long n = n0 << j;
+    const double t0 = Now();
+    MultiplierOptions options;
+    options.formulation = Formulation::kDiscrete;
+    SparseMechanicalRhs rhs(chain, options);
+    const Vector end = ErkRk4(rhs, start, t_end / double(n), n, &summary);
+    const double wall = Now() - t0;
+    const double err = TipError(end, ref, nq);
+    for (int k = 0; k < 2; ++k) {
+      if (std::isnan(dlm_err[k]) && err <= targets[k]) {
+        dlm_h[k] = t_end / double(n), dlm_err[k] = err, dlm_wall[k] = wall;
+      }
+    }
+    if (Progress()) std::cerr << "  dlm rk4 h=" << t_end / double(n) << " tip error " << err
+                              << " (" << wall << " s)\n";
+  }
+  bool done[2] = {false, false};
+  auto row_for = [&](int k) {
+    Row row;
+    row.Set("problem", flags.problem)
+        .Set("size", double(N))
+        .Set("constraints", double(chain.nc()))
+        .Set("backend", "klu")
+        .Set("formulation", "ida-ggl")
+        .Set("tip_error_target", targets[k])
+        .Set("dlm_h", dlm_h[k])
+        .Set("dlm_tip_error", dlm_err[k])
+        .Set("dlm_wall_seconds", dlm_wall[k]);
+    return row;
+  };
+  for (double rtol = 1e-4; rtol >= 1e-12 && !done[1]; rtol *= 0.1) {
+    IdaOptions options;
+    options.formulation = IdaFormulation::kGgl;
+    options.linear_solver = "klu";
+    options.rtol = rtol;
+    options.atol = rtol * 1e-2;
+    const double t0 = Now();
+    IdaBaseline ida(chain, options);
+    Vector end = start;
+    const RunSummary s =
+        ida.Run(0.0, start.head(nq), start.tail(nq), t_end, 0.0,
+                [&](double t, ConstVectorRef x, ConstVectorRef y, ConstVectorRef, ConstVectorRef) {
+                  if (t >= t_end) end << x, y;
+                });
+    const double wall = Now() - t0;
+    if (!s.ok()) {
+      if (Progress()) std::cerr << "  IDA rtol=" << rtol << " failed: " << s.message << "\n";
+      continue;
+    }
+    const double err = TipError(end, ref, nq);
+    if (Progress()) std::cerr << "  IDA-GGL rtol=" << rtol << " tip error " << err << " (" << wall
+                              << " s, " << s.steps << " steps)\n";
+    for (int k = 0; k < 2; ++k) {
+      if (!done[k] && err <= targets[k]) {
+        done[k] = true;
+        Row row = row_for(k);
+        row.Set("tip_error", err)
+            .Set("wall_seconds", wall)
+            .Set("ida_rtol", rtol)
+            .Set("steps", double(s.steps))
+            .Set("step_seconds", wall / double(s.steps))
+            .Set("step_seconds_per_constraint", wall / double(s.steps) / double(chain.nc()))
+            .Set("speedup_vs_discrete", wall / dlm_wall[k])
+            .Set("peak_rss_bytes", PeakRssBytes())
+            .Set("note", ref_note.str());
+        emit(row.Line());
+      }
+    }
+  }
+  for (int k = 0; k < 2; ++k) {
+    if (!done[k]) emit(row_for(k).Set("note", "IDA did not reach the target; " + ref_note.str()).Line());
+  }
+}
+
+std::vector<long> ParseSizes(const std::string& text, const char* flag) {
+  std::vector<long> sizes;
+  if (text.empty() || text == "none") return sizes;
+  std::istringstream in(text);
+  for (std::string item; std::getline(in, item, ',');) {
+    char* end = nullptr;
+    const double v = std::strtod(item.c_str(), &end);
+    if (item.empty() || *end != '\0' || !(v >= 1) || v > 2e8 || v != std::floor(v)) {
+      throw Error(ReturnCode::kIllInput, std::string(flag) + ": '" + item +
+                                             "' is not a positive whole number (e.g. 1000 or 1e4)");
+    }
+    sizes.push_back(static_cast<long>(v));
+  }
+  return sizes;
+}
+
+int Scaling(const BenchFlags& flags, const std::string& sizes_text) {
+  if (flags.problem != "chain") {
+    if (flags.problem == "chain3d" || flags.problem == "net") {
+      throw Error(ReturnCode::kIllInput, "--problem " + flags.problem +
+                                             ": not available in this build yet (only chain)");
+    }
+    throw Error(ReturnCode::kIllInput,
+                "--problem '" + flags.problem + "': expected chain, chain3d or net");
+  }
+  if (!(flags.min_seconds > 0.0) || !(flags.t_end > 0.0)) {
+    throw Error(ReturnCode::kIllInput, "--min-seconds and --t-end must be positive");
+  }
+  const std::vector<long> sizes = sizes_text.empty() ? flags.sizes : ParseSizes(sizes_text, "--sizes");
+  if (sizes.empty()) throw Error(ReturnCode::kIllInput, "--sizes: give at least one size");
+  const std::vector<long> ida_sizes = ParseSizes(flags.ida_sizes, "--ida-sizes");
+  CsvFile csv(flags.csv);
+  csv.WriteHeader(Columns());
+  bool failed = false;
+  const std::vector<std::string> backends = {"dense", "klu", "cholesky", "banded", "auto", kFloor};
+  for (long N : sizes) {
+    for (const std::string& backend : backends) {
+      if (backend == "dense" && N > std::min(flags.dense_max, SpdSolver::DenseLimit())) continue;
+      for (Formulation f : {Formulation::kDiscrete, Formulation::kClassical}) {
+        if (Progress()) std::cerr << "dlm bench scaling: chain N=" << N << " " << backend << " "
+                                  << ToString(f) << "\n";
+        std::string failure;
+        const std::vector<std::string> lines = InChild(
+            0, [&](auto& emit) { emit(MeasurePoint(flags, N, backend, f).Line()); }, &failure);
+        for (const std::string& line : lines) csv.WriteLine(line);
+        if (!failure.empty()) {
+          failed = true;
+          Row row;
+          row.Set("problem", flags.problem).Set("size", double(N)).Set("constraints", double(N))
+              .Set("backend", backend).Set("formulation", ToString(f)).Set("note", failure);
+          csv.WriteLine(row.Line());
+        }
+      }
+    }
+    if (std::find(ida_sizes.begin(), ida_sizes.end(), N) != ida_sizes.end()) {
+      if (Progress()) std::cerr << "dlm bench scaling: chain N=" << N << " IDA-GGL+KLU vs discrete rk4\n";
+      std::string failure;
+      const std::vector<std::string> lines =
+          InChild(static_cast<unsigned>(flags.ida_timeout),
+                  [&](auto& emit) { MeasureIda(flags, N, emit); }, &failure);
+      for (const std::string& line : lines) csv.WriteLine(line);
+      if (!failure.empty()) {
+        Row row;
+        row.Set("problem", flags.problem).Set("size", double(N)).Set("constraints", double(N))
+            .Set("backend", "klu").Set("formulation", "ida-ggl").Set("note", "IDA comparison " + failure);
+        csv.WriteLine(row.Line());
+      }
+    }
+  }
+  csv.Commit();
+  if (flags.csv != "-" && !flags.no_plot) {
+    std::string png = flags.csv;
+    const size_t dot = png.rfind('.');
+    const size_t slash = png.rfind('/');
+    if (dot != std::string::npos && (slash == std::string::npos || dot > slash)) png.resize(dot);
+    png += ".png";
+    const std::string command = "'" + flags.python + "' '" + DLM_PLOT_DIR +
+                                "/plot_scaling.py' '" + flags.csv + "' '" + png + "'";
+    if (std::system(command.c_str()) != 0) {
+      std::cerr << "dlm bench scaling: the plot script failed (" << command
+                << "); the CSV is complete. Is python3-matplotlib installed?\n";
+      return kExitRunFailed;
+    }
+  }
+  return failed ? kExitRunFailed : kExitOk;
+}
+
+}  // namespace
+
+CommandFn AddBenchCommand(CLI::App& app) {
+  auto flags = std::make_shared<BenchFlags>();
+  auto sizes = std::make_shared<std::string>();
+  CLI::App* bench = app.add_subcommand("bench", "Benchmarks of dlm itself");
+  bench->require_subcommand(1);
+  CLI::App* cmd = bench->add_subcommand(
+      "scaling", "Time per RHS evaluation and per rk4 step against the number of constraints, "
+                 "for every SpdSolver back end and formulation, with a fused floor and IDA-GGL");
+  cmd->add_option("--problem", flags->problem, "chain (chain3d, net: not yet available)")
+      ->capture_default_str();
+  cmd->add_option("--sizes", *sizes,
+                  "Comma-separated sizes: links of the chain, K of the net (default 1000,10000)");
+  cmd->add_option("--csv", flags->csv, "Result CSV file, or - for standard output; a .png plot "
+                                       "is written next to a file")
+      ->capture_default_str();
+  cmd->add_option("--ida-sizes", flags->ida_sizes,
+                  "Sizes (among --sizes) with the IDA-GGL+KLU comparison at equal tip error; "
+                  "none to skip")
+      ->capture_default_str();
+  cmd->add_option("--min-seconds", flags->min_seconds, "Minimum timed stepping per point")
+      ->capture_default_str();
+  cmd->add_option("--t-end", flags->t_end, "End time of the tip-accuracy comparison")
+      ->capture_default_str();
+  cmd->add_option("--ida-timeout", flags->ida_timeout, "Seconds allowed per IDA comparison size")
+      ->capture_default_str();
+  cmd->add_option("--dense-max", flags->dense_max,
+                  "Largest size measured with the dense back end (at most its limit, 10^4)")
+      ->capture_default_str();
+  cmd->add_flag("--no-plot", flags->no_plot, "Do not draw the PNG");
+  cmd->add_option("--python", flags->python, "Python with matplotlib, for the plot")
+      ->capture_default_str();
+  return [flags, sizes] { return Scaling(*flags, *sizes); };
+}
+
+}  // namespace dlm
