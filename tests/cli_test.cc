@@ -6,6 +6,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <iostream>
@@ -130,6 +131,35 @@ TEST(DlmRun, StatsTableAndCsv) {
   EXPECT_EQ(lines[1].rfind("100,501,501,0,", 0), 0u) << lines[1];
 }
 
+// Every back end integrates the chain to the same state, and --stats names the one used.
+TEST(DlmRun, LinearSolverBackEndsAgreeAndAreNamed) {
+  std::string reference_last;
+  for (const char* backend : {"dense", "klu", "cholesky", "banded", "auto"}) {
+    const Result r = Dlm(std::string("run --problem chain --param links=50 --step 0.005 ") +
+                         "--t-end 0.1 --stats --csv - --linear-solver " + backend);
+    ASSERT_EQ(r.status, 0) << backend << ": " << r.err;
+    EXPECT_NE(r.err.find("linear_solver"), std::string::npos);
+    if (std::string(backend) != "auto") {
+      EXPECT_NE(r.err.find(std::string(backend) + " (requested)"), std::string::npos) << r.err;
+    }
+    std::istringstream last(Lines(r.out).back());
+    std::vector<double> v;
+    for (std::string cell; std::getline(last, cell, ',');) v.push_back(std::stod(cell));
+    if (reference_last.empty()) {
+      reference_last = Lines(r.out).back();
+      continue;
+    }
+    std::istringstream ref(reference_last);
+    size_t i = 0;
+    double worst = 0.0;
+    for (std::string cell; std::getline(ref, cell, ',') && i < v.size() && i < 201; ++i) {
+      worst = std::max(worst, std::abs(std::stod(cell) - v[i]));
+    }
+    std::cout << backend << ": largest difference to dense in t, x, y: " << worst << "\n";
+    EXPECT_LT(worst, 1e-10) << backend;
+  }
+}
+
 TEST(DlmRun, SummaryWithoutCsv) {
   const Result r = Dlm("run --step 0.01 --t-end 1");
   ASSERT_EQ(r.status, 0) << r.err;
@@ -165,6 +195,8 @@ TEST(DlmRun, BadInputsAreExplained) {
       {"--step 0.01 --t-end 1 --formulation baumgarte", {"--alpha", "--beta"}},
       {"--step 0.01 --t-end 1 --alpha 2", {"baumgarte"}},
       {"--step 0.01 --t-end 1 --x-weight user", {"--x-weight", "C++ API"}},
+      {"--step 0.01 --t-end 1 --linear-solver klu", {"--linear-solver", "sparsity"}},
+      {"--step 0.01 --t-end 1 --linear-solver magic", {"--linear-solver", "cholesky"}},
   };
   for (const auto& c : cases) {
     const Result r = Dlm(std::string("run ") + c.args);

@@ -19,6 +19,7 @@ struct RunSummary {
   long factorizations = 0;                   // Cholesky factorisations in those evaluations
   double max_abs_P = 0.0;  // max ‖P(x_n, t_n)‖∞ over all step starts, start and end included
   double max_abs_V = 0.0;  // max ‖C y_n − d‖∞ over the same points
+  std::string linear_solver;  // the back end of C Z Cᵀ and why it was chosen (empty: unknown)
 
   bool ok() const { return status == ReturnCode::kSuccess; }
   // Copies the evaluation counters and largest violations of a run's RHS.

@@ -25,6 +25,7 @@ struct RunFlags {
   std::string x_weight = "inverse-mass";
   std::string y_weight = "inverse-mass";
   std::string z_weight = "inverse-mass";
+  std::string linear_solver = "auto";
   std::optional<double> alpha, beta;
   bool stats = false;
   std::string stats_csv;
@@ -101,7 +102,8 @@ std::vector<std::pair<std::string, std::string>> StatsFields(const RunSummary& s
           {"max_abs_P", num(s.max_abs_P)},
           {"max_abs_V", num(s.max_abs_V)},
           {"t_final", num(s.t_final)},
-          {"status", ToString(s.status)}};
+          {"status", ToString(s.status)},
+          {"linear_solver", s.linear_solver.empty() ? "-" : s.linear_solver}};
 }
 
 void PrintStats(const RunSummary& summary) {
@@ -115,7 +117,15 @@ void WriteStatsCsv(const RunSummary& summary, const std::string& path) {
   std::string header, row;
   for (const auto& [name, value] : StatsFields(summary)) {
     header += (header.empty() ? "" : ",") + name;
-    row += (row.empty() ? "" : ",") + value;
+    // CSV quoting for the free-text fields (the linear solver's reason may hold commas).
+    const bool quote = value.find_first_of(",\"") != std::string::npos;
+    std::string cell = value;
+    if (quote) {
+      cell.clear();
+      for (char ch : value) cell += ch == '"' ? std::string("\"\"") : std::string(1, ch);
+      cell = "\"" + cell + "\"";
+    }
+    row += (row.empty() ? "" : ",") + cell;
   }
   CsvFile csv(path);
   csv.WriteLine(header);
@@ -147,6 +157,7 @@ int Run(const RunFlags& flags) {
   FromString(flags.x_weight, &m.x_weight);
   FromString(flags.y_weight, &m.y_weight);
   FromString(flags.z_weight, &m.z_weight);
+  FromString(flags.linear_solver, &m.linear_solver.kind);
   for (const auto& [flag, weight] : {std::pair<const char*, Weighting>{"--x-weight", m.x_weight},
                                      {"--y-weight", m.y_weight},
                                      {"--z-weight", m.z_weight}}) {
@@ -237,6 +248,11 @@ CommandFn AddRunCommand(CLI::App& app) {
                   "Weighting Z of a first-order system (inverse-mass means G^-1)")
       ->check(CLI::IsMember(WeightingNames()))
       ->capture_default_str();
+  cmd->add_option("--linear-solver", flags->linear_solver,
+                  "Back end for C Z Cᵀ of models that declare their sparsity (dense, klu, "
+                  "cholesky, banded, auto); --stats says which one auto picked and why")
+      ->check(CLI::IsMember(LinearSolverNames()))
+      ->capture_default_str();
   cmd->add_option("--alpha", flags->alpha, "Baumgarte damping A >= 0 (--formulation baumgarte)");
   cmd->add_option("--beta", flags->beta, "Baumgarte stiffness B >= 0 (--formulation baumgarte)");
   cmd->add_flag("--stats", flags->stats,
@@ -268,7 +284,7 @@ CommandFn AddRunCommand(CLI::App& app) {
       ->capture_default_str();
   return [flags, cmd] {
     for (const char* name : {"--formulation", "--method", "--step", "--x-weight", "--y-weight",
-                             "--z-weight", "--alpha", "--beta"}) {
+                             "--z-weight", "--alpha", "--beta", "--linear-solver"}) {
       if (cmd->count(name) > 0) flags->dlm_only_given.emplace_back(name);
     }
     return Run(*flags);

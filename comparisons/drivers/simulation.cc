@@ -207,11 +207,15 @@ RunSummary Simulate(const SimulationRequest& request, const RecordFn& record) {
                         Eigen::Map<const Vector>(s + n.nx, n.ny), P, V, rhs->lambda(),
                         rhs->mu()});
   };
+  auto with_solver = [&](RunSummary summary) {
+    summary.linear_solver = rhs->LinearSolverDescription();
+    return summary;
+  };
   try {
     switch (stepping) {
       case Stepping::kFixed: {
         ErkFixedStepDriver driver(rhs.get(), request.stepping);
-        return driver.Run(0.0, state, num_steps, every, output);
+        return with_solver(driver.Run(0.0, state, num_steps, every, output));
       }
       case Stepping::kAdaptive: {
         AdaptiveStepOptions o;
@@ -219,14 +223,14 @@ RunSummary Simulate(const SimulationRequest& request, const RecordFn& record) {
         o.rtol = request.rtol;
         o.atol = request.atol;
         ErkAdaptiveDriver driver(rhs.get(), o);
-        return driver.Run(0.0, state, request.t_end, request.output_every, output);
+        return with_solver(driver.Run(0.0, state, request.t_end, request.output_every, output));
       }
       case Stepping::kCvodeAdams: {
         CvodeAdamsOptions o;
         o.rtol = request.rtol;
         o.atol = request.atol;
         CvodeAdamsDriver driver(rhs.get(), o);
-        return driver.Run(0.0, state, request.t_end, request.output_every, output);
+        return with_solver(driver.Run(0.0, state, request.t_end, request.output_every, output));
       }
     }
   } catch (const Error& e) {

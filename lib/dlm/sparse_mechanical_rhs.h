@@ -47,6 +47,9 @@ class SparseMechanicalRhs : public SteppedRhs {
 
   // The back end that solves J Y Jᵀ (after `auto` resolved), and why it was chosen.
   const char* solver_name() const;
+  std::string LinearSolverDescription() const override {
+    return std::string(solver_name()) + " (" + solver_reason_ + ")";
+  }
   const std::string& solver_reason() const { return solver_reason_; }
   // The back ends' own counters (analyses, factorisations, solves).
   const SpdSolverStats& solver_stats() const;

@@ -6,6 +6,8 @@
 #ifndef DLM_STEPPED_RHS_H_
 #define DLM_STEPPED_RHS_H_
 
+#include <string>
+
 #include "dlm/mechanical_system.h"
 #include "dlm/step_start.h"
 
@@ -62,6 +64,9 @@ class SteppedRhs {
   // λ and μ of the last evaluation, in method.md's signs.
   virtual const Vector& lambda() const = 0;
   virtual const Vector& mu() const = 0;
+
+  // Which linear-algebra back end solves C Z Cᵀ, and why it was chosen (for --stats).
+  virtual std::string LinearSolverDescription() const { return "dense"; }
 
   const RhsCounters& counters() const { return counters_; }
   void ResetCounters() { counters_ = RhsCounters(); }
