@@ -2,7 +2,8 @@
 # The quick start of dlm on Debian 12, as root: installs the Debian packages that are missing,
 # builds (Release) and then
 #   scripts/quickstart.sh paper   runs the paper's experiments into results/paper (CSV, PNG);
-#   scripts/quickstart.sh test    runs the whole test suite.
+#   scripts/quickstart.sh test    runs the whole test suite, then again built with
+#                                 AddressSanitizer and UndefinedBehaviorSanitizer.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -37,6 +38,12 @@ if [ "$mode" = paper ]; then
   build/dlm paper --out results/paper
   echo "== done: CSV and PNG files in results/paper/"
 else
-  echo "== ctest"
+  echo "== ctest (Release)"
   ctest --test-dir build --output-on-failure -j"$jobs"
+  echo "== building with AddressSanitizer and UndefinedBehaviorSanitizer in build-sanitize/"
+  cmake -S . -B build-sanitize -DCMAKE_BUILD_TYPE=Debug -DCMAKE_CXX_FLAGS_DEBUG="-O1 -g" \
+    -DDLM_SANITIZE=address,undefined -DDLM_BUILD_BENCHMARKS=OFF
+  cmake --build build-sanitize -j"$jobs"
+  echo "== ctest (sanitizers)"
+  ctest --test-dir build-sanitize --output-on-failure -j"$jobs" --timeout 900
 fi
