@@ -336,20 +336,6 @@ std::string JsonString(const std::string& s) {
 
 std::string JsonNum(double v) { return std::isfinite(v) ? Num(v) : "null"; }
 
-void MakeDirectories(const std::string& path) {
-  std::string partial;
-  std::istringstream parts(path);
-  std::string part;
-  if (!path.empty() && path[0] == '/') partial = "/";
-  while (std::getline(parts, part, '/')) {
-    if (part.empty()) continue;
-    partial += part + "/";
-    if (mkdir(partial.c_str(), 0755) != 0 && errno != EEXIST) {
-      throw Error(ReturnCode::kIllInput, "--out: cannot create directory '" + partial + "'");
-    }
-  }
-}
-
 std::pair<std::string, double> ParseParam(const std::string& text) {
   const size_t eq = text.find('=');
   if (eq == std::string::npos || eq == 0) {
@@ -431,7 +417,7 @@ int Compare(const CompareFlags& flags) {
   for (const std::string& p : flags.params) overrides.insert(ParseParam(p));
   const ProblemSetup setup = SetupFor(flags.problem, overrides, flags.quick);
   const bool progress = isatty(STDERR_FILENO);
-  MakeDirectories(flags.out);
+  MakeOutputDirectory(flags.out);
 
   const Reference ref = MakeReference(setup, progress);
   const std::vector<MethodSpec> methods = MethodsFor(setup);

@@ -5,6 +5,7 @@
 
 #include <cerrno>
 #include <cstring>
+#include <filesystem>
 #include <sstream>
 
 #include "dlm/error.h"
@@ -19,6 +20,15 @@ namespace {
 }
 
 }  // namespace
+
+void MakeOutputDirectory(const std::string& path) {
+  std::error_code error;
+  std::filesystem::create_directories(path, error);
+  if (error) {
+    throw Error(ReturnCode::kIllInput,
+                "--out: cannot create directory '" + path + "': " + error.message());
+  }
+}
 
 CsvFile::CsvFile(const std::string& path) : path_(path) {
   if (path_ == "-") {

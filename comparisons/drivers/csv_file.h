@@ -10,6 +10,10 @@
 
 namespace dlm {
 
+// Creates `path` and its parents (std::filesystem::create_directories); throws Error(kIllInput)
+// naming the flag --out and the path when that fails.
+void MakeOutputDirectory(const std::string& path);
+
 class CsvFile {
  public:
   // Opens the temporary file; throws Error(kIllInput) naming the path when it cannot.

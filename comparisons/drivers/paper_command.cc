@@ -108,23 +108,9 @@ void OrderTable(const std::string& dir) {
   std::ofstream(dir + "/d_order_table.txt") << table.str();
 }
 
-void MakeDirectories(const std::string& path) {
-  std::string partial;
-  std::istringstream parts(path);
-  std::string part;
-  if (!path.empty() && path[0] == '/') partial = "/";
-  while (std::getline(parts, part, '/')) {
-    if (part.empty()) continue;
-    partial += part + "/";
-    if (mkdir(partial.c_str(), 0755) != 0 && errno != EEXIST) {
-      throw Error(ReturnCode::kIllInput, "--out: cannot create directory '" + partial + "'");
-    }
-  }
-}
-
 int Paper(const PaperFlags& flags) {
   const std::string& dir = flags.out;
-  MakeDirectories(dir);
+  MakeOutputDirectory(dir);
   std::cout << "dlm paper: the pendulum experiments of ten Dam (1991), Runge-Kutta-Merson, "
                "into "
             << dir << "\n(a) consistent start x = (1,0), h = 1/100, t in [0,1]\n";
