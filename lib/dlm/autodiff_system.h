@@ -460,6 +460,19 @@ void JacobianByPasses(const double* u, int n, int rows, Dual<double, K>* seed,
   }
 }
 
+// d = −∂P/∂t at (x, t) by one pass along (ẋ, ṫ) = (0, 1); `seed` (n entries) and `out` (rows
+// entries) are the dual scratch; eval(seed, t_dual, out) evaluates P.
+template <class Eval>
+void NegativeTimeDerivative(const double* x, int n, int rows, double t, Dual<double, 1>* seed,
+                            Dual<double, 1>* out, Eval&& eval, VectorRef d) {
+  for (int i = 0; i < n; ++i) seed[i] = Dual<double, 1>(x[i]);
+  Dual<double, 1> t_dual(t);
+  t_dual.d[0] = 1.0;
+  for (int r = 0; r < rows; ++r) out[r] = Dual<double, 1>();
+  eval(seed, t_dual, out);
+  for (int r = 0; r < rows; ++r) d[r] = -out[r].d[0];
+}
+
 }  // namespace internal
 
 // A MechanicalSystem whose constraint derivatives are derived by automatic differentiation
@@ -555,12 +568,9 @@ class AutoDiffMechanicalSystem : public MechanicalSystem {
   void ConstraintTimeTerm(double t, ConstVectorRef x, VectorRef d) const override {
     if constexpr (internal::HasEvalP<Derived>::value) {
       if (nc_ == 0) return;
-      for (int i = 0; i < nq_; ++i) seed1_x_[i] = Dual1(x[i]);
-      Dual1 t_dual(t);
-      t_dual.d[0] = 1.0;
-      for (int r = 0; r < nc_; ++r) out1_[r] = Dual1();
-      derived().EvalP(seed1_x_.data(), t_dual, out1_.data());
-      for (int r = 0; r < nc_; ++r) d[r] = -out1_[r].d[0];
+      internal::NegativeTimeDerivative(
+          x.data(), nq_, nc_, t, seed1_x_.data(), out1_.data(),
+          [&](const Dual1* xs, const Dual1& ts, Dual1* P) { derived().EvalP(xs, ts, P); }, d);
     }
   }
 
@@ -697,12 +707,9 @@ class AutoDiffFirstOrderSystem : public FirstOrderSystem {
   void ConstraintTimeTerm(double t, ConstVectorRef x, VectorRef d) const override {
     if constexpr (internal::HasEvalP<Derived>::value) {
       if (nc_ == 0) return;
-      for (int i = 0; i < nx_; ++i) seed1_[i] = Dual1(x[i]);
-      Dual1 t_dual(t);
-      t_dual.d[0] = 1.0;
-      for (int r = 0; r < nc_; ++r) out1_[r] = Dual1();
-      derived().EvalP(seed1_.data(), t_dual, out1_.data());
-      for (int r = 0; r < nc_; ++r) d[r] = -out1_[r].d[0];
+      internal::NegativeTimeDerivative(
+          x.data(), nx_, nc_, t, seed1_.data(), out1_.data(),
+          [&](const Dual1* xs, const Dual1& ts, Dual1* P) { derived().EvalP(xs, ts, P); }, d);
     }
   }
 
