@@ -8,11 +8,7 @@
 namespace dlm {
 
 ErkPlugin::ErkPlugin(const MechanicalSystem& constraints, const MultiplierOptions& options)
-    : rhs_(constraints, options) {
-  rhs_.set_free_motion([this](double t, const double*, double*) {
-    return user_rhs_(t, y_, ydot_, user_data_);
-  });
-}
+    : rhs_(constraints, options) {}
 
 int ErkPlugin::Attach(void* arkode_mem, ARKRhsFn user_rhs, void* user_data,
                       ARKPostProcessFn user_postprocess, double t0, N_Vector y0, double h) {
@@ -21,8 +17,8 @@ int ErkPlugin::Attach(void* arkode_mem, ARKRhsFn user_rhs, void* user_data,
     error_.Set(code, message.c_str());
     return static_cast<int>(code);
   };
-  if (arkode_mem == nullptr || user_rhs == nullptr || y0 == nullptr) {
-    return fail(ReturnCode::kIllInput, "ErkPlugin::Attach: arkode_mem, user_rhs and y0 must be set");
+  if (arkode_mem == nullptr || y0 == nullptr) {
+    return fail(ReturnCode::kIllInput, "ErkPlugin::Attach: arkode_mem and y0 must be set");
   }
   if (N_VGetLength(y0) != rhs_.state_size()) {
     std::ostringstream os;
@@ -37,6 +33,13 @@ int ErkPlugin::Attach(void* arkode_mem, ARKRhsFn user_rhs, void* user_data,
   user_postprocess_ = user_postprocess;
   fixed_h_ = h;
   last_h_ = h;
+  if (user_rhs != nullptr) {
+    rhs_.set_free_motion([this](double t, const double*, double*) {
+      return user_rhs_(t, y_, ydot_, user_data_);
+    });
+  } else {
+    rhs_.set_free_motion(nullptr);  // the model's Forces and Mass give the free motion
+  }
   if (ERKStepReInit(arkode_mem, &ErkPlugin::Rhs, t0, y0) != ARK_SUCCESS ||
       ERKStepSetUserData(arkode_mem, this) != ARK_SUCCESS ||
       ERKStepSetPostprocessStepFn(arkode_mem, &ErkPlugin::PostprocessStep) != ARK_SUCCESS) {

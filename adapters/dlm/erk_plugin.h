@@ -41,7 +41,8 @@ class ErkPlugin {
   ErkPlugin& operator=(const ErkPlugin&) = delete;
 
   // Attaches to `arkode_mem`, whose RHS `user_rhs` takes `user_data`; `user_postprocess` (may
-  // be null) is the user's post-process-step function, called after dlm's. (t0, y0) is the
+  // be null) is the user's post-process-step function, called after dlm's. A null `user_rhs`
+  // makes the model's Forces and Mass give the free motion (ẋ = y, ẏ = M⁻¹ (B + F)). (t0, y0) is the
   // start; h > 0 the fixed step size, 0 for adaptive stepping. Returns 0, or a negative
   // ReturnCode value with last_error() set. Call before the first ERKStepEvolve.
   int Attach(void* arkode_mem, ARKRhsFn user_rhs, void* user_data,
@@ -49,6 +50,8 @@ class ErkPlugin {
 
   // The message of the last failure (empty when none): what went wrong, and at which t.
   const std::string& last_error() const { return error_.message(); }
+  // The code of that failure (kSuccess when none).
+  ReturnCode last_error_code() const { return error_.code(); }
   // Evaluations, factorisations and the largest violations at step starts so far.
   const RhsCounters& counters() const { return rhs_.counters(); }
   MechanicalRhs& rhs() { return rhs_; }
