@@ -72,6 +72,8 @@ add_library(dlm_adapters
   adapters/dlm/erk_adaptive_driver.cc
   adapters/dlm/erk_plugin.cc
   adapters/dlm/cvode_adams_driver.cc
+  adapters/dlm/c_callback_system.cc
+  adapters/dlm/c_api.cc
 )
 target_include_directories(dlm_adapters PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/adapters> $<INSTALL_INTERFACE:include>)
@@ -136,4 +138,14 @@ add_executable(erk_plugin_example adapters/examples/erk_plugin_pendulum.cc)
 target_link_libraries(erk_plugin_example PRIVATE dlm::dlm)
 if(DLM_BUILD_TESTS)
   add_test(NAME example.erk_plugin COMMAND erk_plugin_example)
+endif()
+
+# The C API example: a C99 program (the header must compile as C), run as a test.
+add_executable(c_pendulum_example adapters/examples/c_pendulum.c)
+set_target_properties(c_pendulum_example PROPERTIES C_STANDARD 99 C_STANDARD_REQUIRED ON
+                                                    C_EXTENSIONS OFF)
+target_compile_options(c_pendulum_example PRIVATE -Wall -Wextra -Wpedantic)
+target_link_libraries(c_pendulum_example PRIVATE dlm::dlm m)
+if(DLM_BUILD_TESTS)
+  add_test(NAME example.c_pendulum COMMAND c_pendulum_example)
 endif()

@@ -1,0 +1,189 @@
+/* The C API of dlm, in the style of SUNDIALS: an opaque memory created by DLMCreate, callbacks
+ * and options set with DLMSetXxx, attached to an existing ARKODE ERKStep memory with
+ * DLMAttachERKStep, statistics read with DLMGetXxx, freed with DLMFree. Every function returns
+ * an int flag: DLM_SUCCESS (0), or one of the negative DLM_* codes below, and then
+ * DLMGetLastErrorMessage says what went wrong and what to do. Valid C99 and C++; callable from
+ * Fortran through ISO_C_BINDING (all arguments are plain C types).
+ *
+ * The model (method.md §1), with n = nq positions and m = nc holonomic constraints:
+ *
+ *     x' = y,   M(x,t) y' = B(x,y,t) + F(t),   0 = P(x,t),   C = dP/dx,   d = -dP/dt
+ *
+ * State layout (the ERKStep state vector, N_Vector of length 2n): components 0 … n-1 are the
+ * positions x, n … 2n-1 the velocities y. Matrices passed to callbacks are dense and
+ * COLUMN-MAJOR, as SUNDIALS' dense matrices: entry (i, j) of an r×c matrix A is A[i + j*r].
+ *
+ * In an existing ERKStep program (its RHS `f` computes the UNCONSTRAINED motion
+ * x' = y, y' = M⁻¹ (B + F)):
+ *
+ *     void* dlm_mem = NULL;
+ *     DLMCreate(2, 1, &dlm_mem);                          // n = 2 positions, m = 1 constraint
+ *     DLMSetConstraintFn(dlm_mem, RodP);                  // P(x,t)
+ *     DLMSetJacobianFn(dlm_mem, RodC);                    // C(x,t), m×n column-major
+ *     DLMSetAccelerationTermFn(dlm_mem, RodCdotY);        // Ċ y − ḋ
+ *     DLMAttachERKStep(dlm_mem, arkode_mem, f, f_data, NULL, t0, y, h);
+ *     ERKStepEvolve(arkode_mem, tout, y, &t, ARK_NORMAL); // unchanged loop
+ *     DLMFree(&dlm_mem);                                  // after ERKStepFree or before reuse
+ *
+ * The attachment is adapters/dlm/erk_plugin.h (dlm::ErkPlugin): dlm takes over ERKStep's
+ * user-data and post-process-step slots, chaining the user's; with fixed steps (h > 0) each
+ * step is exactly the discrete-multiplier step of method.md §3. CVODE: dlm's stepping layer
+ * drives CVODE Adams only as a whole integrator (dlm::CvodeAdamsDriver), it has no plugin for an
+ * existing CVODE memory, so this API has none either.
+ *
+ * Callbacks return 0 on success, a positive value for a recoverable failure (the integrator may
+ * retry with a smaller step) and a negative value for a fatal one, as SUNDIALS' callbacks do.
+ * The failure is reported by ERKStepEvolve as an RHS failure and its cause is readable with
+ * DLMGetLastErrorFlag (DLM_RECOVERABLE or DLM_CALLBACK_FAIL) and DLMGetLastErrorMessage. No C++
+ * exception ever leaves a function of this API.
+ *
+ * A memory serves one integration at a time; it is not thread-safe, separate memories are
+ * independent. */
+#ifndef DLM_DLM_C_H_
+#define DLM_DLM_C_H_
+
+#include <arkode/arkode_erkstep.h>
+#include <sundials/sundials_nvector.h>
+#include <sundials/sundials_types.h>
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/* --- Return flags (the values of dlm::ReturnCode where one exists) ------------------------- */
+
+/* Success. */
+#define DLM_SUCCESS 0
+/* A callback failed recoverably (returned > 0); the integrator may retry with a smaller step. */
+#define DLM_RECOVERABLE 1
+/* An argument or option is out of its domain; nothing was changed. */
+#define DLM_ILL_INPUT -1
+/* C Y Cᵀ (or the mass matrix) is singular or not positive definite at some time. */
+#define DLM_SINGULAR_MATRIX -2
+/* A callback produced NaN or Inf. */
+#define DLM_NON_FINITE -3
+/* A callback failed fatally (returned < 0). */
+#define DLM_CALLBACK_FAIL -4
+/* ERKStep refused the attachment or failed. */
+#define DLM_INTEGRATOR_FAIL -5
+/* The dlm memory argument is NULL (message: DLMGetLastErrorMessage(NULL)). */
+#define DLM_MEM_NULL -21
+/* Anything else that should not happen (out of memory, say). */
+#define DLM_INTERNAL -99
+
+/* --- Options ------------------------------------------------------------------------------ */
+
+/* DLMSetFormulation: the discrete multiplier (formulation B, the method, the default); the
+ * classical multiplier from P'' = 0 (formulation A; drifts); classical with Baumgarte
+ * stabilisation P'' + 2α P' + β² P = 0 (method.md §6, gains from DLMSetBaumgarteGains). */
+#define DLM_DISCRETE 0
+#define DLM_CLASSICAL 1
+#define DLM_BAUMGARTE 2
+
+/* DLMSetWeighting: X in x' = y + X Cᵀ μ and Y in M y' = B + F + M Y Cᵀ λ (method.md §2). */
+#define DLM_WEIGHT_IDENTITY 0
+#define DLM_WEIGHT_INVERSE_MASS 1 /* M⁻¹, the default for X and Y */
+
+/* --- Callbacks (all receive the pointer given to DLMSetUserData) ---------------------------- */
+
+/* M(x,t), n×n symmetric positive definite, column-major into M (n*n values). */
+typedef int (*DLMMassFn)(sunrealtype t, const sunrealtype* x, sunrealtype* M, void* user_data);
+/* B(x,y,t) + F(t), the applied forces, into f (n values). */
+typedef int (*DLMForcesFn)(sunrealtype t, const sunrealtype* x, const sunrealtype* y,
+                           sunrealtype* f, void* user_data);
+/* P(x,t) into P (m values). */
+typedef int (*DLMConstraintFn)(sunrealtype t, const sunrealtype* x, sunrealtype* P,
+                               void* user_data);
+/* C = ∂P/∂x (m×n), column-major into C (m*n values: C[i + j*m] = ∂P_i/∂x_j). */
+typedef int (*DLMJacobianFn)(sunrealtype t, const sunrealtype* x, sunrealtype* C,
+                             void* user_data);
+/* d = −∂P/∂t into d (m values), for rheonomic constraints. */
+typedef int (*DLMConstraintTimeFn)(sunrealtype t, const sunrealtype* x, sunrealtype* d,
+                                   void* user_data);
+/* Ċ y − ḋ along x' = y, the part of P'' that does not contain y', into a (m values). */
+typedef int (*DLMAccelerationTermFn)(sunrealtype t, const sunrealtype* x,
+                                     const sunrealtype* y, sunrealtype* a, void* user_data);
+
+/* --- Creation and destruction --------------------------------------------------------------- */
+
+/* Creates a dlm memory for nq > 0 positions and 0 <= nc <= nq holonomic constraints into
+ * *dlm_mem (NULL on failure). */
+int DLMCreate(int nq, int nc, void** dlm_mem);
+/* Frees *dlm_mem and sets it to NULL; no-op for NULL. The ERKStep memory it was attached to
+ * must not be evolved afterwards (its RHS is dlm's). */
+void DLMFree(void** dlm_mem);
+
+/* --- The model (set before DLMAttachERKStep; afterwards they return DLM_ILL_INPUT) ----------- */
+
+/* The pointer passed to every callback below; NULL by default. May be changed at any time. */
+int DLMSetUserData(void* dlm_mem, void* user_data);
+/* The mass matrix; `constant` != 0 when M depends on neither x nor t (factorised once). Without
+ * a mass function M = I (constant). Its inverse is the default weight X = Y = M⁻¹. */
+int DLMSetMassFn(void* dlm_mem, DLMMassFn mass, int constant);
+/* B + F; needed only when DLMAttachERKStep gets no free-motion RHS (f == NULL). */
+int DLMSetForcesFn(void* dlm_mem, DLMForcesFn forces);
+/* P(x,t); required when nc > 0. */
+int DLMSetConstraintFn(void* dlm_mem, DLMConstraintFn P);
+/* C(x,t); required when nc > 0. */
+int DLMSetJacobianFn(void* dlm_mem, DLMJacobianFn C);
+/* d(x,t) = −P_t; optional: without it d = 0 (scleronomic constraints). */
+int DLMSetConstraintTimeFn(void* dlm_mem, DLMConstraintTimeFn d);
+/* Ċ y − ḋ; required when nc > 0. */
+int DLMSetAccelerationTermFn(void* dlm_mem, DLMAccelerationTermFn a);
+
+/* --- Method options (before DLMAttachERKStep) -------------------------------------------------
+ * The integration method itself (Butcher table, fixed step or tolerances) is the ERKStep
+ * memory's: set it with ERKStepSetTable/ERKStepSetFixedStep/ERKStepSStolerances as usual. */
+
+/* DLM_DISCRETE (default), DLM_CLASSICAL or DLM_BAUMGARTE. */
+int DLMSetFormulation(void* dlm_mem, int formulation);
+/* Baumgarte damping alpha >= 0 and stiffness beta >= 0 (DLM_BAUMGARTE only; both 0 by default). */
+int DLMSetBaumgarteGains(void* dlm_mem, sunrealtype alpha, sunrealtype beta);
+/* X and Y: each DLM_WEIGHT_IDENTITY or DLM_WEIGHT_INVERSE_MASS (default). */
+int DLMSetWeighting(void* dlm_mem, int x_weight, int y_weight);
+
+/* --- Attachment to ARKODE ERKStep ------------------------------------------------------------ */
+
+/* Attaches to `arkode_mem` (from ERKStepCreate, options already set) for the start (t0, y0)
+ * with y0 of length 2 nq. `f` is the program's ERKStep RHS for the unconstrained motion, called
+ * with `f_data` (its ERKStep user data); f == NULL: dlm computes the free motion from
+ * DLMSetForcesFn and the mass. `postprocess` (may be NULL) is the program's post-process-step
+ * function, called after dlm's with `f_data`. h > 0: the fixed step size set with
+ * ERKStepSetFixedStep; h = 0: ERKStep's adaptive steps (see erk_plugin.h for what that
+ * changes). Re-initialises ERKStep at (t0, y0) with ERKStepReInit, keeping its options. Call
+ * before the first ERKStepEvolve; may be called again (new start, same model and options). */
+int DLMAttachERKStep(void* dlm_mem, void* arkode_mem, ARKRhsFn f, void* f_data,
+                     ARKPostProcessFn postprocess, sunrealtype t0, N_Vector y0, sunrealtype h);
+
+/* --- Statistics (after DLMAttachERKStep; counted since the first attachment) ----------------- */
+
+/* Evaluations of the constrained RHS. */
+int DLMGetNumRhsEvals(void* dlm_mem, long int* nfevals);
+/* Cholesky factorisations (of M when not constant, and of C Y Cᵀ) in those evaluations. */
+int DLMGetNumFactorizations(void* dlm_mem, long int* nfactorizations);
+/* Step starts seen (the start and every accepted step). */
+int DLMGetNumStepStarts(void* dlm_mem, long int* nstarts);
+/* max over step starts of ‖P(x_n,t_n)‖∞ and of ‖C y_n − d‖∞ (either pointer may be NULL). */
+int DLMGetMaxViolations(void* dlm_mem, sunrealtype* max_abs_P, sunrealtype* max_abs_V);
+/* ‖P(x,t)‖∞ and ‖C y − d‖∞ at (t, y), a state of length 2 nq (either output may be NULL). */
+int DLMComputeViolations(void* dlm_mem, sunrealtype t, N_Vector y, sunrealtype* abs_P,
+                         sunrealtype* abs_V);
+
+/* --- Errors ---------------------------------------------------------------------------------- */
+
+/* The flag of the last failure on this memory (DLM_SUCCESS when none): a failure inside the
+ * integration since the last DLMAttachERKStep (a callback, a singular matrix) if there was
+ * one, otherwise the last failed call of this API. */
+int DLMGetLastErrorFlag(void* dlm_mem, int* flag);
+/* The message of that failure ("" when none): which input, what was expected, at which t.
+ * DLMGetLastErrorMessage(NULL) gives the message of the last call on this thread that failed
+ * with DLM_MEM_NULL or that DLMCreate refused. Valid until the next call on the memory. */
+const char* DLMGetLastErrorMessage(void* dlm_mem);
+/* "DLM_SUCCESS", "DLM_ILL_INPUT", … for a flag; "DLM_UNKNOWN_FLAG" otherwise. Static storage. */
+const char* DLMGetReturnFlagName(int flag);
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif /* DLM_DLM_C_H_ */

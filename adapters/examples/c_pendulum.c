@@ -1,0 +1,142 @@
+/* An ordinary SUNDIALS C program — a point mass in free fall integrated with ARKODE ERKStep —
+ * that gets the pendulum's rod constraint P = |x|² − l² = 0 through dlm's C API (the lines
+ * marked "dlm"). It starts OFF the constraint (radius 1.1 instead of 1, and an outward velocity),
+ * which the discrete multiplier pulls back within the first steps (method.md §4, promise 3).
+ *
+ * Exits non-zero when max |P| at the output times from t = 0.1 s (ten steps) to 10 s exceeds
+ * 1e-8: that is the level the same method holds from a CONSISTENT start (the C++ example
+ * erk_plugin_pendulum.cc checks it): an order-4 method with h = 0.01 leaves O(h⁵) per step and
+ * the violation does not accumulate (promise 1), so once the start's violation of 0.21 has been
+ * removed the run must be as good as one that never had it. */
+#include <arkode/arkode_erkstep.h>
+#include <nvector/nvector_serial.h>
+#include <sundials/sundials_context.h>
+
+#include <math.h>
+#include <stdio.h>
+
+#include <dlm/dlm_c.h> /* dlm */
+
+/* The program's own data and RHS: free fall ẋ = y, ẏ = (0, −g) (unit mass). */
+typedef struct {
+  sunrealtype g;
+  long steps; /* counted by the program's post-process function */
+} FreeFall;
+
+static int FreeFallRhs(sunrealtype t, N_Vector y, N_Vector ydot, void* user_data) {
+  const FreeFall* p = (const FreeFall*)user_data;
+  const sunrealtype* s = N_VGetArrayPointer(y);
+  sunrealtype* d = N_VGetArrayPointer(ydot);
+  (void)t;
+  d[0] = s[2];
+  d[1] = s[3];
+  d[2] = 0.0;
+  d[3] = -p->g;
+  return 0;
+}
+
+static int CountSteps(sunrealtype t, N_Vector y, void* user_data) {
+  (void)t;
+  (void)y;
+  ++((FreeFall*)user_data)->steps;
+  return 0;
+}
+
+/* dlm: the rod of length l (its address is dlm's user data). P = x₁² + x₂² − l². */
+static int RodP(sunrealtype t, const sunrealtype* x, sunrealtype* P, void* user_data) {
+  const sunrealtype l = *(const sunrealtype*)user_data;
+  (void)t;
+  P[0] = x[0] * x[0] + x[1] * x[1] - l * l;
+  return 0;
+}
+/* C = ∂P/∂x = (2x₁, 2x₂), 1×2 (column-major is the same as row-major here). */
+static int RodC(sunrealtype t, const sunrealtype* x, sunrealtype* C, void* user_data) {
+  (void)t;
+  (void)user_data;
+  C[0] = 2.0 * x[0];
+  C[1] = 2.0 * x[1];
+  return 0;
+}
+/* Ċ y − ḋ = 2 (y₁² + y₂²). */
+static int RodCdotY(sunrealtype t, const sunrealtype* x, const sunrealtype* y, sunrealtype* a,
+                    void* user_data) {
+  (void)t;
+  (void)x;
+  (void)user_data;
+  a[0] = 2.0 * (y[0] * y[0] + y[1] * y[1]);
+  return 0;
+}
+
+int main(void) {
+  const sunrealtype h = 0.01, level = 1e-8;
+  sunrealtype l = 1.0;
+  FreeFall user = {9.8, 0};
+  SUNContext ctx = NULL;
+  N_Vector y = NULL;
+  void* arkode_mem = NULL;
+  void* dlm_mem = NULL; /* dlm */
+  sunrealtype t = 0.0, P_start = 0.0, max_abs_P = 0.0, abs_P = 0.0, abs_V = 0.0;
+  sunrealtype max_P_starts = 0.0, max_V_starts = 0.0;
+  long nst = 0, nfe = 0, n_rhs = 0, n_fact = 0;
+  int k, flag, status = 1;
+  sunrealtype* s;
+
+  if (SUNContext_Create(NULL, &ctx) != 0) return 1;
+  y = N_VNew_Serial(4, ctx);
+  s = N_VGetArrayPointer(y);
+  s[0] = 1.1, s[1] = 0.0, s[2] = 0.1, s[3] = 0.0; /* off the circle, moving outwards */
+
+  arkode_mem = ERKStepCreate(FreeFallRhs, 0.0, y, ctx);
+  ERKStepSetTableNum(arkode_mem, ARKODE_ZONNEVELD_5_3_4);
+  ERKStepSetFixedStep(arkode_mem, h);
+  ERKStepSetUserData(arkode_mem, &user);
+  ERKStepSetPostprocessStepFn(arkode_mem, CountSteps);
+
+  /* dlm: the constraint, then the attachment (ERKStep keeps its options). */
+  flag = DLMCreate(2, 1, &dlm_mem);
+  if (flag == DLM_SUCCESS) flag = DLMSetUserData(dlm_mem, &l);
+  if (flag == DLM_SUCCESS) flag = DLMSetConstraintFn(dlm_mem, RodP);
+  if (flag == DLM_SUCCESS) flag = DLMSetJacobianFn(dlm_mem, RodC);
+  if (flag == DLM_SUCCESS) flag = DLMSetAccelerationTermFn(dlm_mem, RodCdotY);
+  if (flag == DLM_SUCCESS) flag = DLMSetWeighting(dlm_mem, DLM_WEIGHT_IDENTITY, DLM_WEIGHT_INVERSE_MASS);
+  if (flag == DLM_SUCCESS) flag = DLMComputeViolations(dlm_mem, 0.0, y, &P_start, NULL);
+  if (flag == DLM_SUCCESS) {
+    flag = DLMAttachERKStep(dlm_mem, arkode_mem, FreeFallRhs, &user, CountSteps, 0.0, y, h);
+  }
+  if (flag != DLM_SUCCESS) {
+    fprintf(stderr, "dlm: %s: %s\n", DLMGetReturnFlagName(flag), DLMGetLastErrorMessage(dlm_mem));
+    goto done;
+  }
+
+  for (k = 1; k <= 100; ++k) { /* output every 0.1 s */
+    flag = ERKStepEvolve(arkode_mem, k * 0.1, y, &t, ARK_NORMAL);
+    if (flag < 0) {
+      fprintf(stderr, "ERKStepEvolve failed at t = %g (flag %d): %s\n", t, flag,
+              DLMGetLastErrorMessage(dlm_mem));
+      goto done;
+    }
+    DLMComputeViolations(dlm_mem, t, y, &abs_P, &abs_V); /* dlm */
+    if (abs_P > max_abs_P) max_abs_P = abs_P;
+    if (k <= 2 || k == 100) printf("t = %4.1f  |P| = %.3e  |C y| = %.3e\n", t, abs_P, abs_V);
+  }
+
+  ERKStepGetNumSteps(arkode_mem, &nst);
+  ERKStepGetNumRhsEvals(arkode_mem, &nfe);
+  DLMGetNumRhsEvals(dlm_mem, &n_rhs);                              /* dlm */
+  DLMGetNumFactorizations(dlm_mem, &n_fact);                       /* dlm */
+  DLMGetMaxViolations(dlm_mem, &max_P_starts, &max_V_starts);      /* dlm */
+  printf("ERKStep: %ld steps, %ld RHS evaluations; the program's post-process function counted "
+         "%ld steps\n", nst, nfe, user.steps);
+  printf("dlm: %ld constrained RHS evaluations, %ld factorisations; max over step starts "
+         "|P| = %.3e (the start), |C y - d| = %.3e\n", n_rhs, n_fact, max_P_starts, max_V_starts);
+  printf("|P| at t = 0: %.3e; max |P| at the outputs 0.1 ... 10 s: %.3e (level %.0e)\n", P_start,
+         max_abs_P, level);
+  status = (max_abs_P <= level && user.steps == nst && nst >= 1000) ? 0 : 1;
+
+done:
+  DLMFree(&dlm_mem); /* dlm */
+  ERKStepFree(&arkode_mem);
+  N_VDestroy(y);
+  SUNContext_Free(&ctx);
+  return status;
+}
