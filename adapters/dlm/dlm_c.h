@@ -117,8 +117,9 @@ void DLMFree(void** dlm_mem);
 
 /* The pointer passed to every callback below; NULL by default. May be changed at any time. */
 int DLMSetUserData(void* dlm_mem, void* user_data);
-/* The mass matrix; `constant` != 0 when M depends on neither x nor t (factorised once). Without
- * a mass function M = I (constant). Its inverse is the default weight X = Y = M⁻¹. */
+/* The mass matrix; `constant` != 0 when M depends on neither x nor t: it is then evaluated and
+ * factorised once, at the first DLMAttachERKStep (with t = 0, x = 0). Without a mass function
+ * M = I (constant). Its inverse is the default weight X = Y = M⁻¹. */
 int DLMSetMassFn(void* dlm_mem, DLMMassFn mass, int constant);
 /* B + F; needed only when DLMAttachERKStep gets no free-motion RHS (f == NULL). */
 int DLMSetForcesFn(void* dlm_mem, DLMForcesFn forces);
