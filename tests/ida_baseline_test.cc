@@ -8,7 +8,8 @@
 // absence under GGL; velocity-level constraints (a second, uncoupled mass on a rail, A y = 0);
 // stop times against interpolated outputs; what happens without the error-test treatment of
 // the multipliers and of the index-3 velocities; and Andrews' mechanism (index 3, problems.md
-// §3), which needs the step-scaled weights. Every test prints what it measured; the bounds are
+// §3), which needs the step-scaled weights; and, on the chain (a model that declares its
+// sparsity), the O(nnz) residual and Jacobian against the dense ones, and unchanged GGL+KLU runs. Every test prints what it measured; the bounds are
 // the measured levels with a margin (a factor 4–10).
 #include "baselines/ida_baseline.h"
 
@@ -22,6 +23,7 @@
 #include <vector>
 
 #include "problems/andrews.h"
+#include "problems/chain.h"
 #include "problems/pendulum.h"
 #include "problems/pendulum_exact.h"
 
@@ -553,6 +555,97 @@ TEST(IdaBaselineTest, AndrewsNeedsStepScaledWeights) {
                 solver, difference, (x_end[0] - x_end[2]).cwiseAbs().maxCoeff());
     EXPECT_LE(difference, 2e-6);
   }
+}
+
+
+// A chain state off the manifold, with velocities, multipliers and derivatives all nonzero.
+void GenericChainState(const Chain& chain, int nu, Vector* u, Vector* u_dot) {
+  *u = Vector::Zero(nu);
+  *u_dot = Vector::Zero(nu);
+  u->head(chain.nq()) = chain.StraightStart(0.6);
+  for (int i = 0; i < nu; ++i) {
+    (*u)[i] += 0.05 * std::sin(1.3 * i + 0.2) + (i >= chain.nq() ? 0.3 * std::cos(0.4 * i) : 0.0);
+    (*u_dot)[i] = 0.7 * std::cos(0.9 * i + 0.1);
+  }
+}
+
+// The residual and the "klu" Jacobian from the chain's declared sparsity (O(nnz)) equal those of
+// the dense path (the model's dense M and C) for every formulation; the Jacobians to the level
+// of their forward differences (round-off / √ε). Measured: residuals equal to ≤ 4e-16,
+// Jacobians to ≤ 1e-8 relative.
+TEST(IdaBaselineTest, DeclaredSparsityGivesDenseResidualAndJacobian) {
+  for (const int N : {1, 2, 7}) {
+    const Chain chain(N, 1.3, 0.9, 9.81);
+    for (IdaFormulation f : kFormulations) {
+      IdaOptions options;
+      options.formulation = f;
+      options.linear_solver = "klu";
+      IdaBaseline sparse(chain, options);
+      options.use_declared_sparsity = false;
+      IdaBaseline dense(chain, options);
+      ASSERT_TRUE(sparse.uses_declared_sparsity());
+      ASSERT_FALSE(dense.uses_declared_sparsity());
+      const int nu = sparse.state_size();
+      ASSERT_EQ(nu, dense.state_size());
+      Vector u, u_dot;
+      GenericChainState(chain, nu, &u, &u_dot);
+      Vector F_sparse(nu), F_dense(nu);
+      sparse.Residual(0.3, u.data(), u_dot.data(), F_sparse.data());
+      dense.Residual(0.3, u.data(), u_dot.data(), F_dense.data());
+      const double residual_difference = (F_sparse - F_dense).cwiseAbs().maxCoeff();
+      const double cj = 37.0;
+      const Matrix J_sparse = sparse.GeneratedJacobian(0.3, cj, u, u_dot);
+      const Matrix J_dense = dense.GeneratedJacobian(0.3, cj, u, u_dot);
+      const double scale = 1.0 + J_dense.cwiseAbs().maxCoeff();
+      const double jacobian_difference = (J_sparse - J_dense).cwiseAbs().maxCoeff() / scale;
+      std::printf("chain N=%d %-10s: |F_sparse - F_dense| = %.1e, |J_sparse - J_dense|/|J| = "
+                  "%.1e (nonzeros %ld vs %ld, groups %d vs %d)\n",
+                  N, ToString(f), residual_difference, jacobian_difference,
+                  sparse.stats().jacobian_nonzeros, dense.stats().jacobian_nonzeros,
+                  sparse.stats().jacobian_groups, dense.stats().jacobian_groups);
+      EXPECT_LE(residual_difference, 1e-13 * (1.0 + F_dense.cwiseAbs().maxCoeff()));
+      EXPECT_LE(jacobian_difference, 1e-6);
+      // Every entry of the dense Jacobian that is nonzero is in the declared pattern.
+      for (int j = 0; j < nu; ++j) {
+        for (int i = 0; i < nu; ++i) {
+          if (J_dense(i, j) != 0.0) EXPECT_NE(J_sparse(i, j), 0.0) << i << ", " << j;
+        }
+      }
+    }
+  }
+}
+
+// IDA-GGL with KLU on a 6-link chain gives the same motion with the declared sparsity as with
+// the dense assembly: the two differ only by round-off in the residual. Measured: tip difference
+// ≤ 1e-13, same step counts.
+TEST(IdaBaselineTest, DeclaredSparsityKeepsGglKluResults) {
+  const Chain chain(6, 1.0, 1.0, 9.81);
+  const Vector x0 = chain.StraightStart(0.7), y0 = Vector::Zero(chain.nq());
+  Vector tips[2];
+  long steps[2];
+  for (int dense = 0; dense < 2; ++dense) {
+    IdaOptions options;
+    options.formulation = IdaFormulation::kGgl;
+    options.linear_solver = "klu";
+    options.rtol = 1e-8;
+    options.atol = 1e-10;
+    options.use_declared_sparsity = dense == 0;
+    IdaBaseline ida(chain, options);
+    Vector tip(2);
+    const RunSummary summary = ida.Run(
+        0.0, x0, y0, 1.0, 0.0,
+        [&](double, ConstVectorRef x, ConstVectorRef, ConstVectorRef, ConstVectorRef) {
+          tip = x.tail(2);
+        });
+    ASSERT_TRUE(summary.ok()) << summary.message;
+    tips[dense] = tip;
+    steps[dense] = summary.steps;
+  }
+  const double difference = (tips[0] - tips[1]).cwiseAbs().maxCoeff();
+  std::printf("chain N=6 GGL+KLU rtol 1e-8: tip sparse - dense = %.1e, steps %ld vs %ld\n",
+              difference, steps[0], steps[1]);
+  EXPECT_LE(difference, 1e-9);
+  EXPECT_LE(std::abs(steps[0] - steps[1]), 2);
 }
 
 }  // namespace

@@ -25,6 +25,7 @@
 #include "dlm/error.h"
 #include "dlm/mechanical_rhs.h"
 #include "dlm/multiplier_options.h"
+#include "dlm/sparse_mechanical_rhs.h"
 #include "dlm/sundials_flags.h"
 #include "dlm/sundials_handles.h"
 
@@ -91,8 +92,13 @@ bool IdaOptions::IsValid(std::string* why) const {
 
 // Model evaluations and scratch storage, sized once in the constructor.
 struct IdaBaseline::Workspace {
-  Matrix M;                     // n×n, M(x)
-  Matrix J;                     // nk×n, [C; A]
+  Matrix M;                     // n×n, M(x) (dense path only)
+  Matrix J;                     // nk×n, [C; A] (dense path only)
+  // Declared structure (sparse path only): J's pattern and values, M's diagonal blocks.
+  std::vector<std::pair<std::int64_t, std::int64_t>> jac_entries;  // (row, column) of J
+  std::vector<double> jac_values;   // values of jac_entries at the current x
+  int block = 0;                    // b, the size of M's diagonal blocks
+  std::vector<double> mass_blocks;  // n/b blocks of b×b, column-major
   Vector f;                     // n, B + F
   Vector P;                     // m
   Vector d;                     // m, −P_t
@@ -120,6 +126,10 @@ struct IdaBaseline::SparsePattern {
   std::vector<long> mass;    // n×n, column-major: position of (n+i, n+j) for M(i,j), or −1
   std::vector<long> lambda;  // nk×n, column-major: position of (n+j, 2n+i) for −J(i,j), or −1
   std::vector<long> mu;      // m×n, column-major: position of (j, 2n+nk+i) for −C(i,j), or −1
+  // Declared structure: the positions of the exactly known blocks, entry by entry.
+  std::vector<long> mass_entries;    // n·b, like mass_blocks: position of (n+βb+a, n+βb+c)
+  std::vector<long> lambda_entries;  // per J entry (r, c): position of (n+c, 2n+r), −J(r,c)
+  std::vector<long> mu_entries;      // per J entry (r, c), r < m (GGL): (c, 2n+nk+r), or −1
 };
 
 namespace {
@@ -148,6 +158,18 @@ double NextUniform(std::uint64_t* state) {
   return static_cast<double>(*state >> 11) * (2.0 / 9007199254740992.0) - 1.0;
 }
 
+// Throws Error(kNonFinite) naming the first non-finite residual component.
+void CheckFinite(double t, const double* F, int size) {
+  for (int i = 0; i < size; ++i) {
+    if (!std::isfinite(F[i])) {
+      std::ostringstream os;
+      os << "at t = " << t << ": the IDA residual component " << i
+         << " is not finite; the model produced a non-finite value";
+      throw Error(ReturnCode::kNonFinite, os.str());
+    }
+  }
+}
+
 }  // namespace
 
 IdaBaseline::IdaBaseline(const MechanicalSystem& system, const IdaOptions& options)
@@ -159,6 +181,8 @@ IdaBaseline::IdaBaseline(const MechanicalSystem& system, const IdaOptions& optio
       nk_(system.nc() + system.nv()),
       nu_(2 * system.nq() + system.nc() + system.nv() +
           (options.formulation == IdaFormulation::kGgl ? system.nc() : 0)),
+      sparse_(options.use_declared_sparsity && system.HasSparseJacobian() &&
+              system.MassBlockSize() > 0),
       work_(std::make_unique<Workspace>()),
       pattern_(std::make_unique<SparsePattern>()) {
   std::string why;
@@ -171,8 +195,27 @@ IdaBaseline::IdaBaseline(const MechanicalSystem& system, const IdaOptions& optio
     throw Error(ReturnCode::kIllInput, os.str());
   }
   Workspace& w = *work_;
-  w.M = Matrix::Zero(nq_, nq_);
-  w.J = Matrix::Zero(nk_, nq_);
+  if (sparse_) {
+    system_.JacobianPattern(&w.jac_entries);
+    for (const auto& e : w.jac_entries) {
+      if (e.first < 0 || e.first >= nk_ || e.second < 0 || e.second >= nq_) {
+        std::ostringstream os;
+        os << "the model's JacobianPattern has the entry (" << e.first << ", " << e.second
+           << ") outside the " << nk_ << "x" << nq_ << " matrix J = [C; A]";
+        throw Error(ReturnCode::kIllInput, os.str());
+      }
+    }
+    w.jac_values.assign(w.jac_entries.size(), 0.0);
+    w.block = system_.MassBlockSize();
+    if (nq_ % w.block != 0) {
+      throw Error(ReturnCode::kIllInput, "the model's MassBlockSize " + std::to_string(w.block) +
+                                             " does not divide nq = " + std::to_string(nq_));
+    }
+    w.mass_blocks.assign(static_cast<size_t>(nq_) * w.block, 0.0);
+  } else {
+    w.M = Matrix::Zero(nq_, nq_);
+    w.J = Matrix::Zero(nk_, nq_);
+  }
   w.f = Vector::Zero(nq_);
   w.P = Vector::Zero(nc_);
   w.d = Vector::Zero(nc_);
@@ -200,6 +243,10 @@ IdaBaseline::IdaBaseline(const MechanicalSystem& system, const IdaOptions& optio
 IdaBaseline::~IdaBaseline() = default;
 
 void IdaBaseline::Residual(double t, const double* u, const double* u_dot, double* F) {
+  if (sparse_) {
+    SparseResidual(t, u, u_dot, F);
+    return;
+  }
   Workspace& w = *work_;
   Eigen::Map<const Vector> x(u, nq_), y(u + nq_, nq_), lambda(u + 2 * nq_, nk_);
   Eigen::Map<const Vector> x_dot(u_dot, nq_), y_dot(u_dot + nq_, nq_);
@@ -249,14 +296,74 @@ void IdaBaseline::Residual(double t, const double* u, const double* u_dot, doubl
       break;
   }
 
-  for (int i = 0; i < nu_; ++i) {
-    if (!std::isfinite(F[i])) {
-      std::ostringstream os;
-      os << "at t = " << t << ": the IDA residual component " << i
-         << " is not finite; the model produced a non-finite value";
-      throw Error(ReturnCode::kNonFinite, os.str());
+  CheckFinite(t, F, nu_);
+}
+
+void IdaBaseline::SparseResidual(double t, const double* u, const double* u_dot, double* F) {
+  Workspace& w = *work_;
+  const int n = nq_, b = w.block;
+  Eigen::Map<const Vector> x(u, n), y(u + n, n);
+  const double* lambda = u + 2 * n;
+  const double* mu = u + 2 * n + nk_;
+  double* F_x = F;
+  double* F_y = F + n;
+  double* F_c = F + 2 * n;
+  if (!system_.HasConstantMass() || !w.mass_ready) {
+    system_.MassBlocks(t, x, w.mass_blocks.data());
+    w.mass_ready = system_.HasConstantMass();
+  }
+  Eigen::Map<Vector> f_map(F_y, n);
+  system_.Forces(t, x, y, f_map);  // F_y = f, then F_y = M ẏ − f below
+  if (nk_ > 0) system_.JacobianValues(t, x, w.jac_values.data());
+
+  // M ẏ − (B + F), block by block.
+  for (int beta = 0; beta < n / b; ++beta) {
+    const double* block = w.mass_blocks.data() + static_cast<size_t>(beta) * b * b;
+    const double* y_dot = u_dot + n + beta * b;
+    for (int a = 0; a < b; ++a) {
+      double sum = 0.0;
+      for (int c = 0; c < b; ++c) sum += block[c * b + a] * y_dot[c];
+      F_y[beta * b + a] = sum - F_y[beta * b + a];
     }
   }
+  for (int i = 0; i < n; ++i) F_x[i] = u_dot[i] - u[n + i];  // ẋ − y
+  const bool ggl = options_.formulation == IdaFormulation::kGgl;
+  const bool uses_V = options_.formulation != IdaFormulation::kIndex3 || nv_ > 0;
+  if (uses_V) w.V.setZero();
+  // − Jᵀλ, − Cᵀμ (GGL) and V = J y, one pass over the nonzeros of J.
+  for (size_t e = 0; e < w.jac_entries.size(); ++e) {
+    const int r = static_cast<int>(w.jac_entries[e].first);
+    const int c = static_cast<int>(w.jac_entries[e].second);
+    const double v = w.jac_values[e];
+    F_y[c] -= v * lambda[r];
+    if (ggl && r < nc_) F_x[c] -= v * mu[r];
+    if (uses_V) w.V[r] += v * u[n + c];
+  }
+  if (uses_V) {
+    if (nc_ > 0) {
+      system_.ConstraintTimeTerm(t, x, w.d);
+      w.V.head(nc_) -= w.d;
+    }
+    if (nv_ > 0) {
+      system_.VelocityConstraintRhs(t, x, w.b);
+      w.V.tail(nv_) -= w.b;
+    }
+  }
+  Eigen::Map<Vector> constraint_rows(F_c, nu_ - 2 * n);
+  switch (options_.formulation) {
+    case IdaFormulation::kIndex3:
+      if (nc_ > 0) system_.Constraint(t, x, constraint_rows.head(nc_));
+      if (nv_ > 0) constraint_rows.segment(nc_, nv_) = w.V.tail(nv_);
+      break;
+    case IdaFormulation::kIndex2:
+      constraint_rows = w.V;
+      break;
+    case IdaFormulation::kGgl:
+      constraint_rows.head(nk_) = w.V;
+      if (nc_ > 0) system_.Constraint(t, x, constraint_rows.tail(nc_));
+      break;
+  }
+  CheckFinite(t, F, nu_);
 }
 
 void IdaBaseline::Violations(double t, const double* u, double* max_P, double* max_V) {
@@ -265,6 +372,23 @@ void IdaBaseline::Violations(double t, const double* u, double* max_P, double* m
   *max_P = 0.0;
   *max_V = 0.0;
   if (nk_ == 0) return;
+  if (sparse_) {
+    if (nc_ > 0) {
+      system_.Constraint(t, x, w.P);
+      *max_P = w.P.cwiseAbs().maxCoeff();
+      system_.ConstraintTimeTerm(t, x, w.d);
+    }
+    if (nv_ > 0) system_.VelocityConstraintRhs(t, x, w.b);
+    system_.JacobianValues(t, x, w.jac_values.data());
+    w.V.setZero();
+    for (size_t e = 0; e < w.jac_entries.size(); ++e) {
+      w.V[w.jac_entries[e].first] += w.jac_values[e] * y[w.jac_entries[e].second];
+    }
+    if (nc_ > 0) w.V.head(nc_) -= w.d;
+    if (nv_ > 0) w.V.tail(nv_) -= w.b;
+    *max_V = w.V.cwiseAbs().maxCoeff();
+    return;
+  }
   if (nc_ > 0) {
     system_.Constraint(t, x, w.P);
     *max_P = w.P.cwiseAbs().maxCoeff();
@@ -282,6 +406,10 @@ void IdaBaseline::Violations(double t, const double* u, double* max_P, double* m
 }
 
 void IdaBaseline::ProbePattern(double t0, const double* u0, const double* u_dot0) {
+  if (sparse_) {
+    DeclaredPattern(t0, u0, u_dot0);
+    return;
+  }
   const int n = nq_, nu = nu_, nxy = 2 * nq_;
   Workspace& w = *work_;
   SparsePattern& p = *pattern_;
@@ -386,6 +514,13 @@ void IdaBaseline::ProbePattern(double t0, const double* u0, const double* u_dot0
     }
   }
 
+  GroupColumns();
+  stats_.jacobian_nonzeros = static_cast<long>(p.row_ind.size());
+}
+
+void IdaBaseline::GroupColumns() {
+  SparsePattern& p = *pattern_;
+  const int nu = nu_, nxy = 2 * nq_;
   // Greedy grouping of the x, y columns: a column joins the first group none of whose columns
   // has a difference-quotient row in common with it.
   p.groups.clear();
@@ -409,8 +544,184 @@ void IdaBaseline::ProbePattern(double t0, const double* u0, const double* u_dot0
     p.groups[g].push_back(j);
     for (const auto& entry : p.fd_entries[j]) used[g][entry.first] = 1;
   }
-  stats_.jacobian_nonzeros = static_cast<long>(p.row_ind.size());
   stats_.jacobian_groups = static_cast<int>(p.groups.size());
+}
+
+void IdaBaseline::DeclaredPattern(double t0, const double* u0, const double* u_dot0) {
+  const int n = nq_, nxy = 2 * nq_, b = work_->block;
+  Workspace& w = *work_;
+  SparsePattern& p = *pattern_;
+  const bool ggl = options_.formulation == IdaFormulation::kGgl;
+  const bool index3 = options_.formulation == IdaFormulation::kIndex3;
+  // The rows of J at each position column, and the columns (support) of each row of J.
+  std::vector<std::vector<int>> rows_at(n), support(nk_);
+  for (const auto& e : w.jac_entries) {
+    rows_at[e.second].push_back(static_cast<int>(e.first));
+    support[e.first].push_back(static_cast<int>(e.second));
+  }
+  // columns[j]: the rows of column j of the IDA Jacobian; fd[j] (j < 2n): those that the
+  // difference quotient of column j fills.
+  std::vector<std::vector<int>> columns(nu_), fd(nxy);
+  for (int k = 0; k < n; ++k) {
+    for (int r : rows_at[k]) {
+      // Row r of J depends on x only through the positions of its support (C = P_x: the Hessian
+      // of P_r lives in support × support; assumed for the rows of A too).
+      for (int j : support[r]) {
+        fd[k].push_back(n + j);     // ∂(M ẏ − f − Jᵀλ)_j/∂x_k through Jᵀλ
+        if (ggl && r < nc_) fd[k].push_back(j);  // ∂(Cᵀμ)_j/∂x_k
+      }
+      fd[k].push_back(2 * n + r);            // P_r (index 3), V_r (index 2, GGL)
+      if (ggl && r < nc_) fd[k].push_back(2 * n + nk_ + r);  // P_r (GGL)
+      if (!(index3 && r < nc_)) fd[n + k].push_back(2 * n + r);  // ∂V_r/∂y_k = J(r, k)
+    }
+    fd[n + k].push_back(k);  // ∂(ẋ − y)_k/∂y_k = −1
+  }
+  // What the model does not declare: the dependence of the forces on x and y, and (when M is not
+  // constant) of the mass blocks on x, probed at the start and two nearby points.
+  std::vector<double> u(u0, u0 + nxy);
+  std::uint64_t seed = 0x9E3779B97F4A7C15ULL;
+  auto perturb = [&](int probe) {
+    for (int j = 0; j < nxy; ++j) {
+      u[j] = probe == 0 ? u0[j]
+                        : u0[j] + 1e-3 * std::max(1.0, std::abs(u0[j])) * NextUniform(&seed);
+    }
+  };
+  Vector f0(n), f1(n);
+  bool forces_constant = true;
+  for (int probe = 0; probe < 3 && forces_constant; ++probe) {
+    perturb(probe);
+    Eigen::Map<const Vector> x(u.data(), n), y(u.data() + n, n);
+    system_.Forces(t0, x, y, probe == 0 ? f0 : f1);
+    if (probe > 0 && f1 != f0) forces_constant = false;
+  }
+  std::vector<double> blocks0(w.mass_blocks.size()), blocks1(w.mass_blocks.size());
+  for (int probe = 0; probe < 3; ++probe) {
+    if (forces_constant && system_.HasConstantMass()) break;
+    perturb(probe);
+    Eigen::Map<Vector> x(u.data(), n), y(u.data() + n, n);
+    system_.Forces(t0, x, y, f0);
+    if (!system_.HasConstantMass()) system_.MassBlocks(t0, x, blocks0.data());
+    for (int j = 0; j < nxy; ++j) {
+      const double saved = u[j];
+      u[j] = saved + 1e-6 * std::max(1.0, std::abs(saved));
+      if (!forces_constant) {
+        system_.Forces(t0, x, y, f1);
+        for (int i = 0; i < n; ++i) {
+          if (f1[i] != f0[i]) fd[j].push_back(n + i);
+        }
+      }
+      if (j < n && !system_.HasConstantMass()) {
+        system_.MassBlocks(t0, x, blocks1.data());
+        for (size_t q = 0; q < blocks1.size(); ++q) {
+          if (blocks1[q] != blocks0[q]) {
+            const int beta = static_cast<int>(q / (b * b));
+            fd[j].push_back(n + beta * b + static_cast<int>(q % b));  // row a of block β
+          }
+        }
+      }
+      u[j] = saved;
+    }
+  }
+  for (int j = 0; j < nxy; ++j) {
+    std::sort(fd[j].begin(), fd[j].end());
+    fd[j].erase(std::unique(fd[j].begin(), fd[j].end()), fd[j].end());
+  }
+  // The rules above over-approximate (the chain's Hessian of |e|² couples only like coordinates):
+  // keep the entries whose difference quotient is nonzero at the start or at one of two nearby
+  // points, every component of u and u̇ perturbed (so that entries vanishing at rest or at
+  // μ = 0 are kept). Grouped: the columns of a group share no structural row, so each change is
+  // that of one column. O(groups · nnz) per point.
+  p.fd_entries.assign(nxy, {});
+  for (int j = 0; j < nxy; ++j) {
+    for (int i : fd[j]) p.fd_entries[j].emplace_back(i, -1);
+  }
+  GroupColumns();
+  std::vector<std::vector<char>> keep(nxy);
+  for (int j = 0; j < nxy; ++j) keep[j].assign(fd[j].size(), 0);
+  std::vector<double> uu(nu_), ud(nu_), F(nu_), F_pert(nu_);
+  for (int probe = 0; probe < 3; ++probe) {
+    for (int j = 0; j < nu_; ++j) {
+      uu[j] = u0[j], ud[j] = u_dot0[j];
+      if (probe > 0) {
+        uu[j] += 1e-3 * std::max(1.0, std::abs(u0[j])) * NextUniform(&seed);
+        ud[j] += 1e-3 * std::max(1.0, std::abs(u_dot0[j])) * NextUniform(&seed);
+      }
+    }
+    Residual(t0, uu.data(), ud.data(), F.data());
+    const std::vector<double> saved = uu;
+    for (const std::vector<int>& group : p.groups) {
+      for (int j : group) uu[j] += 1e-6 * std::max(1.0, std::abs(uu[j]));
+      Residual(t0, uu.data(), ud.data(), F_pert.data());
+      for (int j : group) {
+        uu[j] = saved[j];
+        for (size_t q = 0; q < fd[j].size(); ++q) {
+          if (F_pert[fd[j][q]] != F[fd[j][q]]) keep[j][q] = 1;
+        }
+      }
+    }
+  }
+  w.mass_ready = false;
+  for (int j = 0; j < nxy; ++j) {
+    size_t kept = 0;
+    for (size_t q = 0; q < fd[j].size(); ++q) {
+      if (keep[j][q]) fd[j][kept++] = fd[j][q];
+    }
+    fd[j].resize(kept);
+    columns[j] = fd[j];
+  }
+  // The exactly known blocks: c_j I, c_j M (the mass blocks), −Jᵀ, −Cᵀ (GGL).
+  for (int k = 0; k < n; ++k) columns[k].push_back(k);
+  for (int k = 0; k < n; ++k) {
+    const int first = k - k % b;
+    for (int a = 0; a < b; ++a) columns[n + k].push_back(n + first + a);
+  }
+  for (int r = 0; r < nk_; ++r) {
+    for (int j : support[r]) {
+      columns[2 * n + r].push_back(n + j);
+      if (ggl && r < nc_) columns[2 * n + nk_ + r].push_back(j);
+    }
+  }
+  p.col_ptr.assign(nu_ + 1, 0);
+  p.row_ind.clear();
+  for (int j = 0; j < nu_; ++j) {
+    std::vector<int>& rows = columns[j];
+    std::sort(rows.begin(), rows.end());
+    rows.erase(std::unique(rows.begin(), rows.end()), rows.end());
+    p.row_ind.insert(p.row_ind.end(), rows.begin(), rows.end());
+    p.col_ptr[j + 1] = static_cast<sunindextype>(p.row_ind.size());
+  }
+  p.values.assign(p.row_ind.size(), 0.0);
+  auto pos = [&](int row, int col) -> long {
+    const auto begin = p.row_ind.begin() + p.col_ptr[col];
+    const auto end = p.row_ind.begin() + p.col_ptr[col + 1];
+    const auto it = std::lower_bound(begin, end, static_cast<sunindextype>(row));
+    return (it != end && *it == row) ? static_cast<long>(it - p.row_ind.begin()) : -1;
+  };
+  p.fd_entries.assign(nxy, {});
+  for (int j = 0; j < nxy; ++j) {
+    for (int i : fd[j]) p.fd_entries[j].emplace_back(i, pos(i, j));
+  }
+  p.x_diag.resize(n);
+  for (int i = 0; i < n; ++i) p.x_diag[i] = pos(i, i);
+  p.mass_entries.assign(static_cast<size_t>(n) * b, -1);
+  for (int beta = 0; beta < n / b; ++beta) {
+    for (int c = 0; c < b; ++c) {
+      for (int a = 0; a < b; ++a) {
+        p.mass_entries[(static_cast<size_t>(beta) * b + c) * b + a] =
+            pos(n + beta * b + a, n + beta * b + c);
+      }
+    }
+  }
+  p.lambda_entries.resize(w.jac_entries.size());
+  p.mu_entries.assign(w.jac_entries.size(), -1);
+  for (size_t e = 0; e < w.jac_entries.size(); ++e) {
+    const int r = static_cast<int>(w.jac_entries[e].first);
+    const int c = static_cast<int>(w.jac_entries[e].second);
+    p.lambda_entries[e] = pos(n + c, 2 * n + r);
+    if (ggl && r < nc_) p.mu_entries[e] = pos(c, 2 * n + nk_ + r);
+  }
+  GroupColumns();
+  stats_.jacobian_nonzeros = static_cast<long>(p.row_ind.size());
 }
 
 void IdaBaseline::Jacobian(double t, double cj, const double* u, const double* u_dot,
@@ -450,6 +761,22 @@ void IdaBaseline::Jacobian(double t, double cj, const double* u, const double* u
 
   // The exactly known blocks, at the unperturbed x.
   Eigen::Map<const Vector> x(u, n);
+  if (sparse_) {
+    if (!system_.HasConstantMass() || !w.mass_ready) {
+      system_.MassBlocks(t, x, w.mass_blocks.data());
+      w.mass_ready = system_.HasConstantMass();
+    }
+    if (nk_ > 0) system_.JacobianValues(t, x, w.jac_values.data());
+    for (int i = 0; i < n; ++i) p.values[p.x_diag[i]] += cj;
+    for (size_t q = 0; q < p.mass_entries.size(); ++q) {
+      p.values[p.mass_entries[q]] += cj * w.mass_blocks[q];
+    }
+    for (size_t e = 0; e < w.jac_values.size(); ++e) {
+      p.values[p.lambda_entries[e]] -= w.jac_values[e];
+      if (p.mu_entries[e] >= 0) p.values[p.mu_entries[e]] -= w.jac_values[e];
+    }
+    return;
+  }
   if (!system_.HasConstantMass() || !w.mass_ready) {
     system_.Mass(t, x, w.M);
     w.mass_ready = system_.HasConstantMass();
@@ -517,15 +844,21 @@ void IdaBaseline::StartValues(double t0, ConstVectorRef x0, ConstVectorRef y0, V
   classical_options.formulation = Formulation::kClassical;
   classical_options.x_weight = Weighting::kInverseMass;
   classical_options.y_weight = Weighting::kInverseMass;
-  MechanicalRhs classical(system_, classical_options);
+  std::unique_ptr<SteppedRhs> classical;
+  if (sparse_) {
+    classical = std::make_unique<SparseMechanicalRhs>(system_, classical_options);
+  } else {
+    classical = std::make_unique<MechanicalRhs>(system_, classical_options);
+  }
   Vector state(2 * n), state_dot(2 * n);
   state << x0, y0;
-  classical.Evaluate(t0, state.data(), state_dot.data());
+  classical->Evaluate(t0, state.data(), state_dot.data());
+  classical->EvaluateForOutput(t0, state.data());
   u0.setZero();
   u_dot0.setZero();
   u0.head(n) = x0;
   u0.segment(n, n) = y0;
-  u0.segment(2 * n, nk_) = classical.lambda();
+  u0.segment(2 * n, nk_) = classical->lambda();
   u_dot0.head(n) = y0;  // ẋ = y + Cᵀμ with μ₀ = 0
   u_dot0.segment(n, n) = state_dot.tail(n);
 }

@@ -143,6 +143,11 @@ struct IdaOptions {
   // "dense" (SUNLinSol_Dense, IDA's difference-quotient Jacobian) or "klu" (SUNLinSol_KLU with
   // the generated sparse Jacobian).
   std::string linear_solver = "dense";
+  // Use the structure the model declares (MechanicalSystem::HasSparseJacobian and a
+  // block-diagonal mass, MassBlockSize() > 0) for the residual, the violations, the start values
+  // and the "klu" Jacobian: O(nnz) per evaluation instead of the dense M and J. Models that
+  // declare no structure always take the dense path; false forces it (for tests).
+  bool use_declared_sparsity = true;
 
   // True when usable; otherwise *why names the field and the valid values.
   bool IsValid(std::string* why) const;
@@ -200,6 +205,8 @@ class IdaBaseline {
   const IdaStats& stats() const { return stats_; }
   // Length of the IDA state u.
   int state_size() const { return nu_; }
+  // True when the residual and Jacobian use the model's declared sparsity (O(nnz)).
+  bool uses_declared_sparsity() const { return sparse_; }
 
   // The residual F(t, u, u̇) of the formulation (see the top of this file), written into F;
   // all three arrays have state_size() entries. Throws Error(kNonFinite) for a non-finite
@@ -226,8 +233,16 @@ class IdaBaseline {
   struct Workspace;
   struct SparsePattern;
 
-  // Fills the sparsity pattern and the column groups at (t0, u0, u̇0).
+  // Fills the sparsity pattern and the column groups at (t0, u0, u̇0): DeclaredPattern for a
+  // model with declared structure (uses_declared_sparsity()), else probed from dense evaluations.
   void ProbePattern(double t0, const double* u0, const double* u_dot0);
+  // The pattern from the declared J pattern and mass blocks (see "JACOBIAN" at the top), with
+  // the dependence of the forces (and of a non-constant mass) on x and y probed.
+  void DeclaredPattern(double t0, const double* u0, const double* u_dot0);
+  // Greedy column grouping of the x, y difference quotients (Curtis–Powell–Reed).
+  void GroupColumns();
+  // Residual of a model with declared structure (same formula as Residual), O(nnz).
+  void SparseResidual(double t, const double* u, const double* u_dot, double* F);
   // The values of the "klu" Jacobian at (t, u, u̇), F = F(t, u, u̇), into the pattern.
   void Jacobian(double t, double cj, const double* u, const double* u_dot, const double* F);
   // IDA's error weights 1/(rtol |u_i| + atol_i), scaled by h-powers for kScaleByStep.
@@ -239,6 +254,7 @@ class IdaBaseline {
   const IdaOptions options_;
   const int nq_, nc_, nv_, nk_;  // nk = nc + nv
   const int nu_;                 // 2 nq + nk (+ nc for GGL)
+  const bool sparse_;            // declared structure in use (options and model)
   std::unique_ptr<Workspace> work_;
   std::unique_ptr<SparsePattern> pattern_;
   IdaStats stats_;
