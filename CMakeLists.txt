@@ -105,6 +105,7 @@ add_library(dlm_comparisons
   comparisons/drivers/paper_command.cc
   comparisons/drivers/bench_command.cc
   comparisons/drivers/chain_floor.cc
+  comparisons/drivers/stable_step.cc
   comparisons/drivers/compare_command.cc
   comparisons/baselines/cvode_projection.cc
   comparisons/baselines/ida_baseline.cc

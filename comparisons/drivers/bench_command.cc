@@ -2,17 +2,36 @@
 //
 //   dlm bench scaling [--problem chain|chain3d|net] [--sizes N1,N2,...] [--csv FILE|-]
 //
+// Problems (--sizes is N for the chains, K for the net; defaults of the registry otherwise):
+//   chain    N links, straight at θ₀ = π/4 at rest (problems/chain.h), N constraints;
+//   chain3d  N links, straight at θ₀ = π/4 with the out-of-plane rotation vz0 = 1 m/s at the tip
+//            (problems/chain3d.h: a genuinely 3D motion), N constraints;
+//   net      K×K points held at one corner, flat at rest (problems/net.h), 2K(K−1) constraints.
 // For each size, back end (dense only up to SpdSolver::DenseLimit() constraints; klu, cholesky,
 // banded, auto) and formulation (discrete, classical), one point measured in a FORKED child
 // process (so that its peak resident memory, VmHWM, is its own):
 //   rhs_seconds   one SparseMechanicalRhs evaluation (repeated ≥ min_seconds/2),
-//   step_seconds  one rk4 step of ERKStep (ErkFixedStepDriver), h = 0.27/√N (half the chain's
-//                 explicit stability limit ≈ 0.54/√N), steps sized to take ≥ min_seconds,
+//   step_seconds  one rk4 step of ERKStep (ErkFixedStepDriver), steps sized to take
+//                 ≥ min_seconds, at HALF the explicit stability limit of rk4:
+//                 chain: h = 0.27/√N (the limit measured with throwaway programs is ≈ 0.54/√N);
+//                 chain3d, net: h = ½ · 2√2/ω_max (stable_step.h), ω_max the largest frequency of
+//                 the linearised motion (power iteration on J², J the Jacobian of the classical
+//                 RHS) — the larger of its values at the start and at the end of a discrete rk4
+//                 pre-run over the longest stretch a point times (≤ 0.5 s simulated, ≤ 4 ×
+//                 min_seconds wall), since the net starts slack (no tension, small ω) and
+//                 tightens as it falls; one h per size, in a child of its own, for all back ends.
+//                 Checked on the chain (bench_command_test StableStep): 2√2/ω_max at the chain's
+//                 start is 0.080 for N = 50 and 0.0395 for N = 200 against the measured
+//                 0.54/√N = 0.076, 0.038, and rk4 at 0.8× it stays bounded over 2 s, at 1.3× it
+//                 blows up; chain3d gives h = 0.085 (N = 10), 0.041 (N = 40), as 0.27/√N does.
+// The plot (plot_scaling.py, next to a --csv file) has a panel per problem whose CSV
+// (chain.csv, chain3d.csv, net.csv) lies in the same directory.
 //   plain_step_seconds  the same steps by a plain C++ RK4 loop calling the same RHS
 //                 (erk_overhead_ratio = step_seconds / plain_step_seconds),
 //   peak_rss_bytes  VmHWM of the child (it includes the parent's few MB at fork time).
-// Rows backend=tridiagonal-floor are the fused chain RHS of chain_floor.h (the lower bound).
-// Rows backend=klu, formulation=ida-ggl compare IDA-GGL with KLU (ida_baseline.h) with the
+// Rows backend=tridiagonal-floor (chain only) are the fused chain RHS of chain_floor.h (the
+// lower bound).
+// Rows backend=klu, formulation=ida-ggl (chain only) compare IDA-GGL with KLU (ida_baseline.h) with the
 // discrete rk4 run (auto back end) at equal tip error on [0, t_end] (default 0.2 s): the
 // reference tip is the floor RHS (same formulas, tested equal to round-off) with rk4 at
 // h = h0/64, h0 = t_end / ceil(t_end / (0.27/√N)); dlm halves h from h0 and IDA tightens rtol
@@ -35,13 +54,16 @@
 #include <vector>
 
 #include "baselines/ida_baseline.h"
+#include "dlm/erk_adaptive_driver.h"
 #include "dlm/erk_fixed_step_driver.h"
 #include "dlm/error.h"
 #include "dlm/sparse_mechanical_rhs.h"
 #include "drivers/chain_floor.h"
 #include "drivers/commands.h"
 #include "drivers/csv_file.h"
+#include "drivers/stable_step.h"
 #include "problems/chain.h"
+#include "problems/problem_registry.h"
 
 namespace dlm {
 namespace {
@@ -204,10 +226,29 @@ Vector ErkRk4(SteppedRhs& rhs, const Vector& start, double h, long steps, RunSum
   return end;
 }
 
-std::unique_ptr<SteppedRhs> MakeRhs(const Chain& chain, const std::string& backend,
+// The model and start of one problem and size (see the top of this file).
+struct BenchInstance {
+  ProblemInstance problem;
+  Vector start;  // (x0, y0)
+  const MechanicalSystem& system() const { return *problem.mechanical; }
+};
+
+BenchInstance MakeInstance(const std::string& problem, long size) {
+  ParameterValues parameters;
+  parameters[problem == "net" ? "K" : "links"] = static_cast<double>(size);
+  if (problem == "chain3d") parameters["vz0"] = 1.0;
+  BenchInstance instance;
+  instance.problem = MakeProblem(FindProblem(problem), parameters);
+  instance.start = instance.problem.StartState(instance.problem.x0, instance.problem.y0);
+  return instance;
+}
+
+std::unique_ptr<SteppedRhs> MakeRhs(const MechanicalSystem& system, const std::string& backend,
                                     Formulation formulation) {
   if (backend == kFloor) {
-    return std::make_unique<ChainFloorRhs>(chain.links(), chain.m(), chain.l(), chain.g(),
+    const auto* chain = dynamic_cast<const Chain*>(&system);
+    if (chain == nullptr) throw Error(ReturnCode::kIllInput, "the floor is for the chain only");
+    return std::make_unique<ChainFloorRhs>(chain->links(), chain->m(), chain->l(), chain->g(),
                                            formulation);
   }
   MultiplierOptions options;
@@ -215,41 +256,121 @@ std::unique_ptr<SteppedRhs> MakeRhs(const Chain& chain, const std::string& backe
   if (!FromString(backend, &options.linear_solver.kind)) {
     throw Error(ReturnCode::kIllInput, "unknown back end " + backend);
   }
-  return std::make_unique<SparseMechanicalRhs>(chain, options);
+  return std::make_unique<SparseMechanicalRhs>(system, options);
+}
+
+// Seconds per evaluation of rhs at state (repeated to ≥ min_seconds/2 when fast).
+double TimeRhs(SteppedRhs& rhs, const Vector& state, double h, double min_seconds) {
+  Vector dot(state.size());
+  rhs.BeginStep(0.0, state.data(), h);
+  double t0 = Now();
+  rhs.Evaluate(0.0, state.data(), dot.data());  // warm-up, and the first estimate
+  double seconds = Now() - t0;
+  if (seconds < 0.05 * min_seconds) {
+    const long reps = std::max(3L, static_cast<long>(0.5 * min_seconds / seconds));
+    t0 = Now();
+    for (long r = 0; r < reps; ++r) rhs.Evaluate(0.0, state.data(), dot.data());
+    seconds = (Now() - t0) / static_cast<double>(reps);
+  }
+  return seconds;
+}
+
+// Timed stepping of a point: steps ≥ min_seconds of wall (1 when one step takes over 5 s), in
+// runs of at most 0.5 s of simulated time repeated from the start (the classical multiplier
+// drifts off the manifold over long runs).
+struct StepPlan {
+  bool slow = false;  // one step only, no plain loop
+  long segment = 1;   // steps per run
+  long runs = 1;
+};
+
+StepPlan PlanSteps(double rhs_seconds, double h, double min_seconds) {
+  StepPlan plan;
+  plan.slow = 4.0 * rhs_seconds > 5.0;
+  const long steps =
+      plan.slow ? 1
+                : std::max(2L, static_cast<long>(std::ceil(min_seconds / (4.0 * rhs_seconds))));
+  plan.segment = std::max(1L, std::min(steps, static_cast<long>(0.5 / h)));
+  plan.runs = (steps + plan.segment - 1) / plan.segment;
+  return plan;
+}
+
+// The rk4 step of a size (see the top of this file) and how it was found; in the child.
+std::string ChooseStep(const BenchFlags& flags, const BenchInstance& instance, double* h) {
+  std::ostringstream note;
+  if (flags.problem == "chain") {
+    *h = 0.27 / std::sqrt(static_cast<double>(instance.system().nc()));
+    note << "h = 0.27/sqrt(N)";
+    return note.str();
+  }
+  MultiplierOptions classical;
+  classical.formulation = Formulation::kClassical;
+  SparseMechanicalRhs estimator(instance.system(), classical);
+  SparseMechanicalRhs rhs(instance.system(), MultiplierOptions());  // discrete
+  // The pre-run follows the motion ACCURATELY (adaptive merson, rtol 1e-6: its steps are set by
+  // accuracy and stability, so it cannot run away as fixed steps from the slack net's start
+  // would), over the stretch a point times (PlanSteps at the current h_min) in 16 chunks, with
+  // an estimate at every chunk end: h_min = ½ · the smallest limit so far. At most
+  // 4 × min_seconds of wall after the first estimate.
+  StableStepEstimate estimate = EstimateRk4StableStep(estimator, 0.0, instance.start, 1e-3);
+  double h_min = 0.5 * estimate.h_limit;
+  const double omega_start = estimate.omega_max;
+  double omega_worst = omega_start, t_worst = 0.0;
+  const double rhs_seconds = TimeRhs(rhs, instance.start, h_min, flags.min_seconds);
+  AdaptiveStepOptions adaptive;
+  adaptive.rtol = 1e-6;
+  adaptive.atol = 1e-8;
+  ErkAdaptiveDriver driver(&rhs, adaptive);
+  const double wall0 = Now();
+  Vector state = instance.start;
+  double t = 0.0;
+  long pre_steps = 0, checks = 1;
+  for (;;) {
+    const double stretch =
+        h_min * double(PlanSteps(rhs_seconds, h_min, flags.min_seconds).segment);
+    if (t >= stretch * (1.0 - 1e-9) || Now() - wall0 > 4.0 * flags.min_seconds) break;
+    const double t_next = std::min(stretch, t + std::max(stretch / 16.0, 1e-3 * stretch));
+    const RunSummary summary =
+        driver.Run(t, state, t_next, t_next - t, [&](long, double t_out, const double* s) {
+          if (t_out == t_next) state = Eigen::Map<const Vector>(s, state.size());
+        });
+    if (!summary.ok()) throw Error(summary.status, "stability pre-run: " + summary.message);
+    pre_steps += summary.steps;
+    t = t_next;
+    estimate = EstimateRk4StableStep(estimator, t, state, h_min);
+    ++checks;
+    if (estimate.omega_max > omega_worst) omega_worst = estimate.omega_max, t_worst = t;
+    h_min = std::min(h_min, 0.5 * estimate.h_limit);
+  }
+  *h = h_min;
+  note << "h = (1/2) 2sqrt(2)/omega_max; omega_max " << omega_worst << " at t=" << t_worst
+       << " (at t=0: " << omega_start << "; " << checks << " estimates over " << pre_steps
+       << " adaptive pre-run steps to t=" << t << ")";
+  return note.str();
 }
 
 // One (size, back end, formulation) point; runs in the child.
-Row MeasurePoint(const BenchFlags& flags, long N, const std::string& backend,
-                 Formulation formulation) {
-  Chain chain(static_cast<int>(N), 1.0, 1.0, 9.81);
-  std::unique_ptr<SteppedRhs> rhs = MakeRhs(chain, backend, formulation);
-  const Vector start = ChainStart(chain);
-  const double h = 0.27 / std::sqrt(static_cast<double>(N));
-  Vector dot(start.size());
-  rhs->BeginStep(0.0, start.data(), h);
-  double t0 = Now();
-  rhs->Evaluate(0.0, start.data(), dot.data());  // warm-up, and the first estimate
-  double rhs_seconds = Now() - t0;
-  if (rhs_seconds < 0.05 * flags.min_seconds) {
-    const long reps = std::max(3L, static_cast<long>(0.5 * flags.min_seconds / rhs_seconds));
-    t0 = Now();
-    for (long r = 0; r < reps; ++r) rhs->Evaluate(0.0, start.data(), dot.data());
-    rhs_seconds = (Now() - t0) / static_cast<double>(reps);
-  }
-  const bool slow = 4.0 * rhs_seconds > 5.0;  // one step, and no plain loop
-  const long steps = slow ? 1 : std::max(2L, static_cast<long>(std::ceil(
-                                                 flags.min_seconds / (4.0 * rhs_seconds))));
-  // Runs of at most 0.5 s of simulated time, repeated from the start (the classical multiplier
-  // drifts off the manifold over long runs).
-  const long segment = std::max(1L, std::min(steps, static_cast<long>(0.5 / h)));
-  const long runs = (steps + segment - 1) / segment;
+Row MeasurePoint(const BenchFlags& flags, long size, double h, const std::string& h_note,
+                 const std::string& backend, Formulation formulation) {
+  const BenchInstance instance = MakeInstance(flags.problem, size);
+  std::unique_ptr<SteppedRhs> rhs = MakeRhs(instance.system(), backend, formulation);
+  const Vector& start = instance.start;
+  const double rhs_seconds = TimeRhs(*rhs, start, h, flags.min_seconds);
+  const StepPlan plan = PlanSteps(rhs_seconds, h, flags.min_seconds);
+  const long segment = plan.segment, runs = plan.runs;
   const double total = static_cast<double>(runs * segment);
   RunSummary summary;
-  t0 = Now();
-  for (long r = 0; r < runs; ++r) ErkRk4(*rhs, start, h, segment, &summary);
+  double t0 = Now();
+  Vector end;
+  for (long r = 0; r < runs; ++r) end = ErkRk4(*rhs, start, h, segment, &summary);
   const double step_seconds = (Now() - t0) / total;
+  Vector P(rhs->num_position_residuals()), V(rhs->num_velocity_residuals());
+  rhs->Violations(h * double(segment), end.data(), P, V);
+  std::ostringstream note;
+  note << h_note << "; max|P| " << (P.size() ? P.cwiseAbs().maxCoeff() : 0.0) << " after "
+       << segment << " steps";
   double plain_seconds = NAN;
-  if (!slow) {
+  if (!plan.slow) {
     t0 = Now();
     for (long r = 0; r < runs; ++r) {
       Vector state = start;
@@ -257,10 +378,11 @@ Row MeasurePoint(const BenchFlags& flags, long N, const std::string& backend,
     }
     plain_seconds = (Now() - t0) / total;
   }
+  const double nc = static_cast<double>(instance.system().nc());
   Row row;
   row.Set("problem", flags.problem)
-      .Set("size", static_cast<double>(N))
-      .Set("constraints", static_cast<double>(chain.nc()))
+      .Set("size", static_cast<double>(size))
+      .Set("constraints", nc)
       .Set("backend", backend == kFloor ? std::string(kFloor)
                       : backend == "auto"
                           ? "auto(" + std::string(static_cast<SparseMechanicalRhs&>(*rhs).solver_name()) + ")"
@@ -268,12 +390,13 @@ Row MeasurePoint(const BenchFlags& flags, long N, const std::string& backend,
       .Set("formulation", ToString(formulation))
       .Set("rhs_seconds", rhs_seconds)
       .Set("step_seconds", step_seconds)
-      .Set("step_seconds_per_constraint", step_seconds / static_cast<double>(chain.nc()))
+      .Set("step_seconds_per_constraint", step_seconds / nc)
       .Set("peak_rss_bytes", PeakRssBytes())
       .Set("steps", total)
       .Set("h", h)
       .Set("plain_step_seconds", plain_seconds)
-      .Set("erk_overhead_ratio", step_seconds / plain_seconds);
+      .Set("erk_overhead_ratio", step_seconds / plain_seconds)
+      .Set("note", note.str());
   return row;
 }
 
@@ -352,8 +475,17 @@ void MeasureIda(const BenchFlags& flags, long N, Emit&& emit) {
       continue;
     }
     const double err = TipError(end, ref, nq);
+    const IdaStats& st = ida.stats();
+    std::ostringstream counters;
+    counters << "IDA steps " << s.steps << " err-test fails " << st.error_test_failures
+             << " Newton iters " << st.newton_iterations << " conv fails "
+             << st.convergence_failures << " Jacobians " << st.jacobian_evals << " setups "
+             << st.linear_setups << " residuals " << s.rhs_evals << " (Jacobian "
+             << st.residual_evals_jacobian << ") groups " << st.jacobian_groups << " nnz "
+             << st.jacobian_nonzeros << " max order " << st.max_order_used << " h "
+             << st.min_step << ".." << st.max_step;
     if (Progress()) std::cerr << "  IDA-GGL rtol=" << rtol << " tip error " << err << " (" << wall
-                              << " s, " << s.steps << " steps)\n";
+                              << " s) " << counters.str() << "\n";
     for (int k = 0; k < 2; ++k) {
       if (!done[k] && err <= targets[k]) {
         done[k] = true;
@@ -366,7 +498,7 @@ void MeasureIda(const BenchFlags& flags, long N, Emit&& emit) {
             .Set("step_seconds_per_constraint", wall / double(s.steps) / double(chain.nc()))
             .Set("speedup_vs_discrete", wall / dlm_wall[k])
             .Set("peak_rss_bytes", PeakRssBytes())
-            .Set("note", ref_note.str());
+            .Set("note", counters.str() + "; " + ref_note.str());
         emit(row.Line());
       }
     }
@@ -393,11 +525,8 @@ std::vector<long> ParseSizes(const std::string& text, const char* flag) {
 }
 
 int Scaling(const BenchFlags& flags, const std::string& sizes_text) {
-  if (flags.problem != "chain") {
-    if (flags.problem == "chain3d" || flags.problem == "net") {
-      throw Error(ReturnCode::kIllInput, "--problem " + flags.problem +
-                                             ": not available in this build yet (only chain)");
-    }
+  const bool chain = flags.problem == "chain";
+  if (!chain && flags.problem != "chain3d" && flags.problem != "net") {
     throw Error(ReturnCode::kIllInput,
                 "--problem '" + flags.problem + "': expected chain, chain3d or net");
   }
@@ -406,25 +535,54 @@ int Scaling(const BenchFlags& flags, const std::string& sizes_text) {
   }
   const std::vector<long> sizes = sizes_text.empty() ? flags.sizes : ParseSizes(sizes_text, "--sizes");
   if (sizes.empty()) throw Error(ReturnCode::kIllInput, "--sizes: give at least one size");
-  const std::vector<long> ida_sizes = ParseSizes(flags.ida_sizes, "--ida-sizes");
+  // The IDA comparison and the floor are the chain's.
+  const std::vector<long> ida_sizes =
+      chain ? ParseSizes(flags.ida_sizes, "--ida-sizes") : std::vector<long>();
+  for (long size : sizes) MakeInstance(flags.problem, size);  // bad sizes fail before any work
   CsvFile csv(flags.csv);
   csv.WriteHeader(Columns());
   bool failed = false;
   const std::vector<std::string> backends = {"dense", "klu", "cholesky", "banded", "auto", kFloor};
   for (long N : sizes) {
+    const double nc = static_cast<double>(MakeInstance(flags.problem, N).system().nc());
+    // The step of this size, found in a child (its memory is not the points').
+    std::string failure;
+    const std::vector<std::string> step_lines = InChild(
+        0,
+        [&](auto& emit) {
+          double h = 0.0;
+          const std::string note = ChooseStep(flags, MakeInstance(flags.problem, N), &h);
+          char text[32];
+          std::snprintf(text, sizeof text, "%.17g", h);
+          emit(text);
+          emit(note);
+        },
+        &failure);
+    if (!failure.empty() || step_lines.size() != 2) {
+      throw Error(ReturnCode::kInternal, "--problem " + flags.problem + " size " +
+                                              std::to_string(N) +
+                                              ": the stability estimate failed (" + failure + ")");
+    }
+    const double h = std::strtod(step_lines[0].c_str(), nullptr);
+    const std::string& h_note = step_lines[1];
+    if (Progress()) std::cerr << "dlm bench scaling: " << flags.problem << " size " << N << ": "
+                              << h_note << "; h = " << h << "\n";
     for (const std::string& backend : backends) {
-      if (backend == "dense" && N > std::min(flags.dense_max, SpdSolver::DenseLimit())) continue;
+      if (backend == "dense" && nc > double(std::min(flags.dense_max, SpdSolver::DenseLimit()))) {
+        continue;
+      }
+      if (backend == kFloor && !chain) continue;
       for (Formulation f : {Formulation::kDiscrete, Formulation::kClassical}) {
-        if (Progress()) std::cerr << "dlm bench scaling: chain N=" << N << " " << backend << " "
-                                  << ToString(f) << "\n";
-        std::string failure;
+        if (Progress()) std::cerr << "dlm bench scaling: " << flags.problem << " size " << N
+                                  << " " << backend << " " << ToString(f) << "\n";
         const std::vector<std::string> lines = InChild(
-            0, [&](auto& emit) { emit(MeasurePoint(flags, N, backend, f).Line()); }, &failure);
+            0, [&](auto& emit) { emit(MeasurePoint(flags, N, h, h_note, backend, f).Line()); },
+            &failure);
         for (const std::string& line : lines) csv.WriteLine(line);
         if (!failure.empty()) {
           failed = true;
           Row row;
-          row.Set("problem", flags.problem).Set("size", double(N)).Set("constraints", double(N))
+          row.Set("problem", flags.problem).Set("size", double(N)).Set("constraints", nc)
               .Set("backend", backend).Set("formulation", ToString(f)).Set("note", failure);
           csv.WriteLine(row.Line());
         }
@@ -452,8 +610,16 @@ int Scaling(const BenchFlags& flags, const std::string& sizes_text) {
     const size_t slash = png.rfind('/');
     if (dot != std::string::npos && (slash == std::string::npos || dot > slash)) png.resize(dot);
     png += ".png";
-    const std::string command = "'" + flags.python + "' '" + DLM_PLOT_DIR +
-                                "/plot_scaling.py' '" + flags.csv + "' '" + png + "'";
+    // The other problems' results in the same directory (chain.csv, chain3d.csv, net.csv) are
+    // drawn too, each in its own panel; this file's rows come last and win.
+    const std::string dir = slash == std::string::npos ? std::string() : png.substr(0, slash + 1);
+    std::string inputs;
+    for (const char* name : {"chain", "chain3d", "net"}) {
+      const std::string sibling = dir + name + ".csv";
+      if (sibling != flags.csv && std::ifstream(sibling).good()) inputs += "'" + sibling + "' ";
+    }
+    const std::string command = "'" + flags.python + "' '" + DLM_PLOT_DIR + "/plot_scaling.py' " +
+                                inputs + "'" + flags.csv + "' '" + png + "'";
     if (std::system(command.c_str()) != 0) {
       std::cerr << "dlm bench scaling: the plot script failed (" << command
                 << "); the CSV is complete. Is python3-matplotlib installed?\n";
@@ -473,16 +639,17 @@ CommandFn AddBenchCommand(CLI::App& app) {
   CLI::App* cmd = bench->add_subcommand(
       "scaling", "Time per RHS evaluation and per rk4 step against the number of constraints, "
                  "for every SpdSolver back end and formulation, with a fused floor and IDA-GGL");
-  cmd->add_option("--problem", flags->problem, "chain (chain3d, net: not yet available)")
+  cmd->add_option("--problem", flags->problem, "chain, chain3d or net")
       ->capture_default_str();
   cmd->add_option("--sizes", *sizes,
                   "Comma-separated sizes: links of the chain, K of the net (default 1000,10000)");
   cmd->add_option("--csv", flags->csv, "Result CSV file, or - for standard output; a .png plot "
-                                       "is written next to a file")
+                                       "is written next to a file, with a panel for each of "
+                                       "chain.csv, chain3d.csv, net.csv found beside it")
       ->capture_default_str();
   cmd->add_option("--ida-sizes", flags->ida_sizes,
-                  "Sizes (among --sizes) with the IDA-GGL+KLU comparison at equal tip error; "
-                  "none to skip")
+                  "Sizes (among --sizes) with the IDA-GGL+KLU comparison at equal tip error "
+                  "(chain only); none to skip")
       ->capture_default_str();
   cmd->add_option("--min-seconds", flags->min_seconds, "Minimum timed stepping per point")
       ->capture_default_str();
