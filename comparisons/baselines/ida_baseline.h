@@ -79,9 +79,45 @@
 // difference Jacobian at the start and at two nearby, deterministically perturbed points (so
 // entries that vanish at the start, at rest or at x₂ = 0, are kept), plus the structural
 // blocks. Entries that appear outside the pattern later are dropped (counted in
-// IdaStats::pattern_misses for the exactly known blocks). The model's dense M and C are
-// evaluated per residual: O(n·m) work, fine for the benchmark sizes (40-link chain: GGL with
-// KLU 0.10 s, dense 2.1 s).
+// IdaStats::pattern_misses for the exactly known blocks). For a model without declared
+// structure the dense M and C are evaluated per residual: O(n·m) work.
+//
+// DECLARED SPARSITY (IdaOptions::use_declared_sparsity, models with HasSparseJacobian() and
+// MassBlockSize() > 0, e.g. the chains and the net): the residual, the violations and the exact
+// blocks of the Jacobian are assembled from JacobianValues and MassBlocks in one pass over the
+// nonzeros, O(nnz); the start multiplier comes from SparseMechanicalRhs. The pattern is not
+// probed column by column (O(n²) residuals, 3·2n of them): it is derived from J's pattern —
+// column x_k reaches the dynamic rows (and, for GGL, the kinematic rows) of every column in the
+// support of the rows of J that contain k (the Hessian of P_r lives in support × support; the
+// same is assumed for the rows of A), and the constraint rows that contain k; y_k reaches its
+// kinematic row and the V rows that contain k — plus the dependence of the forces on x and y and
+// of a non-constant mass on x, which the model does not declare: probed column by column only
+// when the forces change at a perturbed point (constant forces, as gravity, cost 3 evaluations).
+// The structural entries are then pruned to those whose grouped difference quotient is
+// nonzero at the start or at two perturbed points (so the chain's x-y cross terms, which are
+// structurally possible but zero, cost no groups). On the chain the pattern, the groups and the
+// Jacobian equal the probed dense ones (8 groups, tests/ida_baseline_test.cc).
+// Measured (chain, 10³ links, GGL+KLU, rtol = atol = 1e-6, t ∈ [0, 0.2]): the dense path spends
+// minutes in the probe alone (3 × 4000 residuals of O(n·m)); the declared one runs the
+// whole comparison in 0.1 s of CPU, KLU's solves (20 %), IDA's norms (13 %) and the residual
+// (5 %) on top of a `perf` profile.
+//
+// TOLERANCES ON LARGE CHAINS (measured with IDA's counters, GGL+KLU, chain of 10³ links,
+// t ∈ [0, 0.2], rtol 1e-6): atol = rtol/100 on x and y makes IDA fail Newton's convergence test
+// again and again with NO error-test failure (0 error-test failures, 15 769 convergence
+// failures, 47 322 Jacobians and factorisations for 31 555 steps, h down to 1.8e-9, order ≤ 2,
+// 135 s; at rtol 1e-7 … 1e-12 it gives up with IDA_CONV_FAIL, at 1e-9 and below already at
+// t = 0). With atol = 1e-8 on x, y and 1e-6 on the multipliers: 532 convergence failures, 1227
+// steps, 9.9 s; with atol = 1e-6 on x, y and 1e-8 on the multipliers: 1 failure, 88 steps,
+// 0.45 s. So the velocities' (and positions') absolute tolerance, which at rest (y = 0) is their
+// whole weight, sets a Newton test below what the corrections can meet, and IDA's remedy (a
+// smaller h) does not help. In the chain's units (l = 1 m, velocities of order 1 m/s) an expert
+// sets atol = rtol; `dlm bench scaling` does (88 steps, 14 Jacobians, tip error 1.2e-9 at rtol
+// 1e-6 on 10³ links). Not resolved: with 10⁴ links IDA-GGL fails with IDA_CONV_FAIL within the
+// first steps (t < 1e-5) at every rtol tried (1e-4 … 1e-8, atol = rtol, also with a larger
+// first step, without the h-scaled weights, with a looser multiplier atol, and with KLU
+// refactorising from scratch at every Jacobian — so not KLU's reused pivot order); 3·10³ links
+// still run (106 steps at rtol 1e-6).
 #ifndef DLM_COMPARISONS_BASELINES_IDA_BASELINE_H_
 #define DLM_COMPARISONS_BASELINES_IDA_BASELINE_H_
 

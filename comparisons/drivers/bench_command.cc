@@ -35,8 +35,9 @@
 // discrete rk4 run (auto back end) at equal tip error on [0, t_end] (default 0.2 s): the
 // reference tip is the floor RHS (same formulas, tested equal to round-off) with rk4 at
 // h = h0/64, h0 = t_end / ceil(t_end / (0.27/√N)); dlm halves h from h0 and IDA tightens rtol
-// by decades (atol = rtol/100) until the tip error is ≤ the target (1e-6, 1e-8); the wall
-// times (construction + run) of the first runs that reach it give speedup_vs_discrete.
+// by half decades from 1e-4 (atol = rtol) until the tip error is ≤ the target (1e-6, 1e-8); the
+// wall times (construction + run) of the first runs that reach it give speedup_vs_discrete. The
+// note of an IDA row holds IDA's counters (steps, error-test and Newton failures, Jacobians…).
 #include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -455,12 +456,15 @@ void MeasureIda(const BenchFlags& flags, long N, Emit&& emit) {
         .Set("dlm_wall_seconds", dlm_wall[k]);
     return row;
   };
-  for (double rtol = 1e-4; rtol >= 1e-12 && !done[1]; rtol *= 0.1) {
+  // rtol in half decades; atol = rtol (in the chain's units, m and m/s: l = 1 m and velocities
+  // of order 1 m/s), not rtol/100 — see "TOLERANCES" in ida_baseline.h for what that costs.
+  for (int k = 0; k <= 16 && !done[1]; ++k) {
+    const double rtol = 1e-4 * std::pow(10.0, -0.5 * k);
     IdaOptions options;
     options.formulation = IdaFormulation::kGgl;
     options.linear_solver = "klu";
     options.rtol = rtol;
-    options.atol = rtol * 1e-2;
+    options.atol = rtol;
     const double t0 = Now();
     IdaBaseline ida(chain, options);
     Vector end = start;
