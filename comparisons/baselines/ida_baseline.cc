@@ -130,6 +130,8 @@ struct IdaBaseline::SparsePattern {
   std::vector<long> mass_entries;    // n·b, like mass_blocks: position of (n+βb+a, n+βb+c)
   std::vector<long> lambda_entries;  // per J entry (r, c): position of (n+c, 2n+r), −J(r,c)
   std::vector<long> mu_entries;      // per J entry (r, c), r < m (GGL): (c, 2n+nk+r), or −1
+  std::vector<long> P_entries;       // per J entry (r, c), r < m: position of ∂P_r/∂x_c = C(r,c)
+                                     // in the P row (index 3, GGL), or −1
 };
 
 namespace {
@@ -570,8 +572,10 @@ void IdaBaseline::DeclaredPattern(double t0, const double* u0, const double* u_d
         fd[k].push_back(n + j);     // ∂(M ẏ − f − Jᵀλ)_j/∂x_k through Jᵀλ
         if (ggl && r < nc_) fd[k].push_back(j);  // ∂(Cᵀμ)_j/∂x_k
       }
-      fd[k].push_back(2 * n + r);            // P_r (index 3), V_r (index 2, GGL)
-      if (ggl && r < nc_) fd[k].push_back(2 * n + nk_ + r);  // P_r (GGL)
+      // V_r (index 2, GGL; index 3: the rows of A) by differences; the P rows get C exactly
+      // (below): a forward difference of P errs by O(increment), and the Newton matrix of a
+      // long chain amplifies that by the condition of C Cᵀ (∝ N²) until Newton diverges.
+      if (!(index3 && r < nc_)) fd[k].push_back(2 * n + r);
       if (!(index3 && r < nc_)) fd[n + k].push_back(2 * n + r);  // ∂V_r/∂y_k = J(r, k)
     }
     fd[n + k].push_back(k);  // ∂(ẋ − y)_k/∂y_k = −1
@@ -669,8 +673,14 @@ void IdaBaseline::DeclaredPattern(double t0, const double* u0, const double* u_d
     fd[j].resize(kept);
     columns[j] = fd[j];
   }
-  // The exactly known blocks: c_j I, c_j M (the mass blocks), −Jᵀ, −Cᵀ (GGL).
+  // The exactly known blocks: c_j I, c_j M (the mass blocks), −Jᵀ, −Cᵀ (GGL), C in the P rows.
   for (int k = 0; k < n; ++k) columns[k].push_back(k);
+  const int P_row0 = index3 ? 2 * n : ggl ? 2 * n + nk_ : -1;
+  if (P_row0 >= 0) {
+    for (const auto& e : w.jac_entries) {
+      if (e.first < nc_) columns[e.second].push_back(P_row0 + static_cast<int>(e.first));
+    }
+  }
   for (int k = 0; k < n; ++k) {
     const int first = k - k % b;
     for (int a = 0; a < b; ++a) columns[n + k].push_back(n + first + a);
@@ -714,11 +724,13 @@ void IdaBaseline::DeclaredPattern(double t0, const double* u0, const double* u_d
   }
   p.lambda_entries.resize(w.jac_entries.size());
   p.mu_entries.assign(w.jac_entries.size(), -1);
+  p.P_entries.assign(w.jac_entries.size(), -1);
   for (size_t e = 0; e < w.jac_entries.size(); ++e) {
     const int r = static_cast<int>(w.jac_entries[e].first);
     const int c = static_cast<int>(w.jac_entries[e].second);
     p.lambda_entries[e] = pos(n + c, 2 * n + r);
     if (ggl && r < nc_) p.mu_entries[e] = pos(c, 2 * n + nk_ + r);
+    if (P_row0 >= 0 && r < nc_) p.P_entries[e] = pos(P_row0 + r, c);
   }
   GroupColumns();
   stats_.jacobian_nonzeros = static_cast<long>(p.row_ind.size());
@@ -774,6 +786,7 @@ void IdaBaseline::Jacobian(double t, double cj, const double* u, const double* u
     for (size_t e = 0; e < w.jac_values.size(); ++e) {
       p.values[p.lambda_entries[e]] -= w.jac_values[e];
       if (p.mu_entries[e] >= 0) p.values[p.mu_entries[e]] -= w.jac_values[e];
+      if (p.P_entries[e] >= 0) p.values[p.P_entries[e]] += w.jac_values[e];
     }
     return;
   }

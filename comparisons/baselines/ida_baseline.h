@@ -102,22 +102,25 @@
 // whole comparison in 0.1 s of CPU, KLU's solves (20 %), IDA's norms (13 %) and the residual
 // (5 %) on top of a `perf` profile.
 //
-// TOLERANCES ON LARGE CHAINS (measured with IDA's counters, GGL+KLU, chain of 10³ links,
-// t ∈ [0, 0.2], rtol 1e-6): atol = rtol/100 on x and y makes IDA fail Newton's convergence test
-// again and again with NO error-test failure (0 error-test failures, 15 769 convergence
+// THE P ROWS ARE EXACT (declared sparsity): ∂P/∂x = C is written from JacobianValues, not by
+// a difference quotient. Measured with IDA's counters before this (GGL+KLU, chain, t ∈ [0, 0.2],
+// rtol 1e-6): 10³ links, atol = rtol/100: 0 error-test failures but 15 769 Newton convergence
 // failures, 47 322 Jacobians and factorisations for 31 555 steps, h down to 1.8e-9, order ≤ 2,
-// 135 s; at rtol 1e-7 … 1e-12 it gives up with IDA_CONV_FAIL, at 1e-9 and below already at
-// t = 0). With atol = 1e-8 on x, y and 1e-6 on the multipliers: 532 convergence failures, 1227
-// steps, 9.9 s; with atol = 1e-6 on x, y and 1e-8 on the multipliers: 1 failure, 88 steps,
-// 0.45 s. So the velocities' (and positions') absolute tolerance, which at rest (y = 0) is their
-// whole weight, sets a Newton test below what the corrections can meet, and IDA's remedy (a
-// smaller h) does not help. In the chain's units (l = 1 m, velocities of order 1 m/s) an expert
-// sets atol = rtol; `dlm bench scaling` does (88 steps, 14 Jacobians, tip error 1.2e-9 at rtol
-// 1e-6 on 10³ links). Not resolved: with 10⁴ links IDA-GGL fails with IDA_CONV_FAIL within the
-// first steps (t < 1e-5) at every rtol tried (1e-4 … 1e-8, atol = rtol, also with a larger
-// first step, without the h-scaled weights, with a looser multiplier atol, and with KLU
-// refactorising from scratch at every Jacobian — so not KLU's reused pivot order); 3·10³ links
-// still run (106 steps at rtol 1e-6).
+// 135 s (at rtol ≤ 1e-9 IDA_CONV_FAIL already at t = 0); 5·10³ and 10⁴ links: IDA_CONV_FAIL in
+// the first steps (t < 1e-5) at every rtol and atol tried. Ruled out by experiment: KLU's reused
+// pivot order (a fresh analysis and factorisation at every Jacobian: same counters), the h-scaled
+// weights (off: fails at t = 0), the multipliers' atol (1e-8 … 1e3: no change), a larger first
+// step (worse), scaling the multiplier columns (partial pivoting is invariant to it). Index 2
+// (no P rows) ran at 10⁴ links. The cause: IDA's increment for x_k is ≈ rtol |x_k| + atol,
+// 7e-3 at the far end of a 10⁴-link chain at rtol 1e-6, and the forward difference of
+// P = |e|² − l² errs by that much (relative 0.35 %) in C, while the Newton matrix of the chain
+// amplifies errors in C by the condition of C Cᵀ (∝ N²): modified Newton then diverges, and a
+// smaller h does not help. With C exact (and every other block as before): 10³ links, rtol
+// 1e-6, atol 1e-8: 154 steps, 0 convergence failures, 0.6 s (was 1227 steps, 532 failures,
+// 9.9 s); atol = rtol: 88 steps, 14 Jacobians; 10⁴ links, rtol = atol = 1e-6: 160 steps,
+// 0 convergence failures, 13 Jacobians. (The dense path keeps the difference quotients.)
+// `dlm bench scaling` uses atol = rtol, the chain's units being l = 1 m and velocities of
+// order 1 m/s.
 #ifndef DLM_COMPARISONS_BASELINES_IDA_BASELINE_H_
 #define DLM_COMPARISONS_BASELINES_IDA_BASELINE_H_
 
