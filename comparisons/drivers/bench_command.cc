@@ -457,7 +457,7 @@ void MeasureIda(const BenchFlags& flags, long N, Emit&& emit) {
     return row;
   };
   // rtol in half decades; atol = rtol (in the chain's units, m and m/s: l = 1 m and velocities
-  // of order 1 m/s), not rtol/100 — see "TOLERANCES" in ida_baseline.h for what that costs.
+  // of order 1 m/s; ida_baseline.h, "THE P ROWS ARE EXACT", has IDA's counters for both).
   for (int k = 0; k <= 16 && !done[1]; ++k) {
     const double rtol = 1e-4 * std::pow(10.0, -0.5 * k);
     IdaOptions options;
