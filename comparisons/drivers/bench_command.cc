@@ -34,7 +34,8 @@
 // Rows backend=klu, formulation=ida-ggl (chain only) compare IDA-GGL with KLU (ida_baseline.h) with the
 // discrete rk4 run (auto back end) at equal tip error on [0, t_end] (default 0.2 s): the
 // reference tip is the floor RHS (same formulas, tested equal to round-off) with rk4 at
-// h = h0/64, h0 = t_end / ceil(t_end / (0.27/√N)); dlm halves h from h0 and IDA tightens rtol
+// h = h0/64, h0 = t_end / ceil(t_end / (0.27/√N)); dlm halves h from 0.9 × the rk4 stability
+// limit 2√2/ω_max at the start (stable_step.h, ≈ 0.5/√N) and IDA tightens rtol
 // by half decades from 1e-4 (atol = rtol) until the tip error is ≤ the target (1e-6, 1e-8); the
 // wall times (construction + run) of the first runs that reach it give speedup_vs_discrete. The
 // note of an IDA row holds IDA's counters (steps, error-test and Newton failures, Jacobians…).
@@ -422,16 +423,30 @@ void MeasureIda(const BenchFlags& flags, long N, Emit&& emit) {
   ref_note << "t_end=" << t_end << "; reference rk4 h=" << t_end / double(64 * n0)
            << " (discrete vs classical tip " << TipError(check, ref, nq) << ")";
   const double targets[2] = {1e-6, 1e-8};
-  // dlm: halve h until each target is met.
+  // dlm: from 0.9 × rk4's stability limit at the start (stable_step.h; the largest step an
+  // expert would try) halve h until each target is met.
+  MultiplierOptions classical;
+  classical.formulation = Formulation::kClassical;
+  SparseMechanicalRhs estimator(chain, classical);
+  const double h_first =
+      0.9 * EstimateRk4StableStep(estimator, 0.0, start, t_end / double(n0)).h_limit;
+  const long n_first = static_cast<long>(std::ceil(t_end / h_first));
+  ref_note << "; dlm from 0.9 x the rk4 limit " << h_first / 0.9;
   double dlm_h[2], dlm_err[2], dlm_wall[2];
   for (int k = 0; k < 2; ++k) dlm_h[k] = dlm_err[k] = dlm_wall[k] = NAN;
-  for (int j = 0; j <= 6 && !(dlm_err[1] <= targets[1]); ++j) {
-    const long n = n0 << j;
+  for (int j = 0; j <= 7 && !(dlm_err[1] <= targets[1]); ++j) {
+    const long n = n_first << j;
     const double t0 = Now();
     MultiplierOptions options;
     options.formulation = Formulation::kDiscrete;
     SparseMechanicalRhs rhs(chain, options);
-    const Vector end = ErkRk4(rhs, start, t_end / double(n), n, &summary);
+    Vector end;
+    try {
+      end = ErkRk4(rhs, start, t_end / double(n), n, &summary);
+    } catch (const Error& e) {  // unstable at this h: halve it
+      if (Progress()) std::cerr << "  dlm rk4 h=" << t_end / double(n) << " failed: " << e.what() << "\n";
+      continue;
+    }
     const double wall = Now() - t0;
     const double err = TipError(end, ref, nq);
     for (int k = 0; k < 2; ++k) {
