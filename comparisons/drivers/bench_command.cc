@@ -37,7 +37,8 @@
 // h = h0/64, h0 = t_end / ceil(t_end / (0.27/√N)); dlm halves h from 0.9 × the rk4 stability
 // limit 2√2/ω_max at the start (stable_step.h, ≈ 0.5/√N) and IDA tightens rtol
 // by half decades from 1e-4 (atol = rtol) until the tip error is ≤ the target (1e-6, 1e-8); the
-// wall times (construction + run) of the first runs that reach it give speedup_vs_discrete. The
+// wall times (construction + run, the fastest of --ida-repeats runs, default 3) of the first runs
+// that reach it give speedup_vs_discrete. The
 // note of an IDA row holds IDA's counters (steps, error-test and Newton failures, Jacobians…).
 #include <sys/resource.h>
 #include <sys/wait.h>
@@ -81,6 +82,7 @@ struct BenchFlags {
   double min_seconds = 0.2;
   double t_end = 0.2;
   int ida_timeout = 600;
+  int ida_repeats = 3;
   long dense_max = SpdSolver::DenseLimit();
   bool no_plot = false;
   std::string python = "/usr/bin/python3";
@@ -436,18 +438,23 @@ void MeasureIda(const BenchFlags& flags, long N, Emit&& emit) {
   for (int k = 0; k < 2; ++k) dlm_h[k] = dlm_err[k] = dlm_wall[k] = NAN;
   for (int j = 0; j <= 7 && !(dlm_err[1] <= targets[1]); ++j) {
     const long n = n_first << j;
-    const double t0 = Now();
-    MultiplierOptions options;
-    options.formulation = Formulation::kDiscrete;
-    SparseMechanicalRhs rhs(chain, options);
     Vector end;
-    try {
-      end = ErkRk4(rhs, start, t_end / double(n), n, &summary);
-    } catch (const Error& e) {  // unstable at this h: halve it
-      if (Progress()) std::cerr << "  dlm rk4 h=" << t_end / double(n) << " failed: " << e.what() << "\n";
-      continue;
+    double wall = INFINITY;  // the fastest of the repeats (construction + run)
+    bool failed = false;
+    for (int r = 0; r < flags.ida_repeats && !failed; ++r) {
+      const double t0 = Now();
+      MultiplierOptions options;
+      options.formulation = Formulation::kDiscrete;
+      SparseMechanicalRhs rhs(chain, options);
+      try {
+        end = ErkRk4(rhs, start, t_end / double(n), n, &summary);
+      } catch (const Error& e) {  // unstable at this h: halve it
+        if (Progress()) std::cerr << "  dlm rk4 h=" << t_end / double(n) << " failed: " << e.what() << "\n";
+        failed = true;
+      }
+      wall = std::min(wall, Now() - t0);
     }
-    const double wall = Now() - t0;
+    if (failed) continue;
     const double err = TipError(end, ref, nq);
     for (int k = 0; k < 2; ++k) {
       if (std::isnan(dlm_err[k]) && err <= targets[k]) {
@@ -480,21 +487,26 @@ void MeasureIda(const BenchFlags& flags, long N, Emit&& emit) {
     options.linear_solver = "klu";
     options.rtol = rtol;
     options.atol = rtol;
-    const double t0 = Now();
-    IdaBaseline ida(chain, options);
     Vector end = start;
-    const RunSummary s =
-        ida.Run(0.0, start.head(nq), start.tail(nq), t_end, 0.0,
-                [&](double t, ConstVectorRef x, ConstVectorRef y, ConstVectorRef, ConstVectorRef) {
-                  if (t >= t_end) end << x, y;
-                });
-    const double wall = Now() - t0;
+    std::unique_ptr<IdaBaseline> ida;
+    RunSummary s;
+    double wall = INFINITY;  // the fastest of the repeats (construction + run)
+    for (int r = 0; r < flags.ida_repeats && (r == 0 || s.ok()); ++r) {
+      const double t0 = Now();
+      ida = std::make_unique<IdaBaseline>(chain, options);
+      s = ida->Run(0.0, start.head(nq), start.tail(nq), t_end, 0.0,
+                   [&](double t, ConstVectorRef x, ConstVectorRef y, ConstVectorRef,
+                       ConstVectorRef) {
+                     if (t >= t_end) end << x, y;
+                   });
+      wall = std::min(wall, Now() - t0);
+    }
     if (!s.ok()) {
       if (Progress()) std::cerr << "  IDA rtol=" << rtol << " failed: " << s.message << "\n";
       continue;
     }
     const double err = TipError(end, ref, nq);
-    const IdaStats& st = ida.stats();
+    const IdaStats& st = ida->stats();
     std::ostringstream counters;
     counters << "IDA steps " << s.steps << " err-test fails " << st.error_test_failures
              << " Newton iters " << st.newton_iterations << " conv fails "
@@ -676,6 +688,10 @@ CommandFn AddBenchCommand(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--ida-timeout", flags->ida_timeout, "Seconds allowed per IDA comparison size")
       ->capture_default_str();
+  cmd->add_option("--ida-repeats", flags->ida_repeats,
+                  "Runs of each dlm and IDA configuration in the comparison; the fastest counts")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
   cmd->add_option("--dense-max", flags->dense_max,
                   "Largest size measured with the dense back end (at most its limit, 10^4)")
       ->capture_default_str();
