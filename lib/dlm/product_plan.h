@@ -35,11 +35,14 @@ class ProductPlan {
   struct Term {
     std::int32_t a;  // J value index of J_ik
     std::int32_t c;  // J value index of J_jl
-    std::int32_t w;  // W block value index of W_kl (−1: identity, W_kk = 1)
-    std::int32_t s;  // S value index of S_ij
+    std::int32_t w;  // W block value index of W_kl (unused for the identity: W_kk = 1)
   };
   SparseMatrix S_;
-  std::vector<Term> terms_;  // sorted by s, so that S is written in order
+  bool identity_weight_;
+  // The contributions to S's value s are terms_[first_[s]], …, terms_[first_[s + 1] − 1]:
+  // each entry of S is a sum written once, without a zero fill of S before it.
+  std::vector<std::int32_t> first_;
+  std::vector<Term> terms_;
 };
 
 }  // namespace dlm

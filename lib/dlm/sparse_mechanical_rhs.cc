@@ -1,10 +1,20 @@
 // Sparse multipliers for structured mechanical systems.
 #include "dlm/sparse_mechanical_rhs.h"
 
+#include <algorithm>
 #include <cmath>
+#include <numeric>
 #include <sstream>
 
 #include "dlm/error.h"
+
+// The loops over the few nonzeros of one row or column of J are too short for vector code: GCC's
+// vectorised versions (with their set-up and remainder) cost more instructions than they save.
+#if defined(__GNUC__) && !defined(__clang__)
+#define DLM_SHORT_LOOPS __attribute__((optimize("no-tree-vectorize")))
+#else
+#define DLM_SHORT_LOOPS
+#endif
 
 namespace dlm {
 namespace {
@@ -39,6 +49,7 @@ SparseMechanicalRhs::SparseMechanicalRhs(const MechanicalSystem& system,
   InitStepStart(nc_, nk_);
   system.JacobianPattern(&pattern_);
   J_.assign(pattern_.size(), 0.0);
+  BuildRowAndColumnLists();
   const int b = system.MassBlockSize();
   mass_blocks_.assign(static_cast<size_t>(nq_) * b, 0.0);
   if (nk_ > 0) {
@@ -64,7 +75,6 @@ SparseMechanicalRhs::SparseMechanicalRhs(const MechanicalSystem& system,
   P_ = Vector::Zero(nc_);
   V_ = Vector::Zero(nk_);
   rhs_ = Matrix::Zero(nk_, 2);
-  work_n_ = Vector::Zero(nq_);
   lambda_ = Vector::Zero(nk_);
   mu_ = Vector::Zero(nc_);
   scratch_dot_ = Vector::Zero(2 * nq_);
@@ -101,19 +111,230 @@ void SparseMechanicalRhs::Factorize(SpdSolver& solver, const SparseMatrix& S, co
   throw Error(ReturnCode::kSingularMatrix, os.str());
 }
 
-void SparseMechanicalRhs::MultiplyJ(const double* v, double* out, std::int64_t rows) const {
-  std::fill(out, out + rows, 0.0);
-  for (size_t e = 0; e < pattern_.size(); ++e) {
+void SparseMechanicalRhs::BuildRowAndColumnLists() {
+  const std::int64_t nnz = static_cast<std::int64_t>(pattern_.size());
+  for (std::int64_t e = 0; e < nnz; ++e) {
     const auto [r, c] = pattern_[e];
-    if (r < rows) out[r] += J_[e] * v[c];
+    if (r < 0 || r >= nk_ || c < 0 || c >= nq_) {
+      std::ostringstream os;
+      os << "Jacobian pattern entry " << e << " (" << r << ", " << c << ") is outside the "
+         << nk_ << "×" << nq_ << " matrix J = [C; A]";
+      throw Error(ReturnCode::kIllInput, os.str());
+    }
+  }
+  std::vector<std::int64_t> order(nnz);
+  std::iota(order.begin(), order.end(), 0);
+  // Rows: the entries of each row in pattern order (a stable sort keeps a row-ordered pattern
+  // as it is, so that J's values need no gather).
+  std::stable_sort(order.begin(), order.end(), [&](std::int64_t a, std::int64_t b) {
+    return pattern_[a].first < pattern_[b].first;
+  });
+  row_first_.assign(nk_ + 1, 0);
+  row_col_.resize(nnz);
+  bool identity = true;
+  for (std::int64_t p = 0; p < nnz; ++p) {
+    ++row_first_[pattern_[order[p]].first + 1];
+    row_col_[p] = pattern_[order[p]].second;
+    if (order[p] != p) identity = false;
+  }
+  for (int r = 0; r < nk_; ++r) row_first_[r + 1] += row_first_[r];
+  row_value_.clear();
+  if (!identity) row_value_ = order;
+  // Columns: by column, then by row (holonomic rows first).
+  std::sort(order.begin(), order.end(), [&](std::int64_t a, std::int64_t b) {
+    return pattern_[a].second != pattern_[b].second ? pattern_[a].second < pattern_[b].second
+                                                    : pattern_[a].first < pattern_[b].first;
+  });
+  col_first_.assign(nq_ + 1, 0);
+  col_holonomic_end_.assign(nq_, 0);
+  col_row_.resize(nnz);
+  col_value_ = order;
+  for (std::int64_t p = 0; p < nnz; ++p) {
+    const auto [r, c] = pattern_[order[p]];
+    ++col_first_[c + 1];
+    col_row_[p] = r;
+  }
+  for (int c = 0; c < nq_; ++c) col_first_[c + 1] += col_first_[c];
+  for (int c = 0; c < nq_; ++c) {
+    std::int64_t p = col_first_[c];
+    while (p < col_first_[c + 1] && col_row_[p] < nc_) ++p;
+    col_holonomic_end_[c] = p;
   }
 }
 
-void SparseMechanicalRhs::MultiplyJt(const double* u, double* out, std::int64_t rows) const {
-  std::fill(out, out + nq_, 0.0);
-  for (size_t e = 0; e < pattern_.size(); ++e) {
-    const auto [r, c] = pattern_[e];
-    if (r < rows) out[c] += J_[e] * u[r];
+void SparseMechanicalRhs::MultiplyJ(const double* v, double* out, std::int64_t rows) const {
+  const double* J = J_.data();
+  const std::int64_t* value = row_value_.empty() ? nullptr : row_value_.data();
+  for (std::int64_t r = 0; r < rows; ++r) {
+    double sum = 0.0;
+    for (std::int64_t p = row_first_[r]; p < row_first_[r + 1]; ++p) {
+      sum += J[value ? value[p] : p] * v[row_col_[p]];
+    }
+    out[r] = sum;
+  }
+}
+
+namespace {
+
+// rhs_λ[r] = (J f)_r + acc_r + h⁻¹ V_n,r and, with kMu, rhs_μ[r] = (C y)_r − d_r + h⁻¹ P_n,r for
+// the rows r in [begin, end) of J in CSR (J[value[p]] or, with kIdentity, J[p]).
+template <bool kIdentity, bool kMu, bool kCompensate>
+DLM_SHORT_LOOPS void RowPass(std::int64_t begin, std::int64_t end, const std::int64_t* first,
+             const std::int64_t* col, const std::int64_t* value, const double* J,
+             const double* f, const double* y, const double* acc, const double* d,
+             const double* Pn, const double* Vn, double inverse_h, double* rhs_mu,
+             double* rhs_lambda) {
+  for (std::int64_t r = begin; r < end; ++r) {
+    double jf = 0.0, jy = 0.0;
+    for (std::int64_t p = first[r]; p < first[r + 1]; ++p) {
+      const double j = J[kIdentity ? p : value[p]];
+      jf += j * f[col[p]];
+      if (kMu) jy += j * y[col[p]];
+    }
+    rhs_lambda[r] = jf + acc[r] + (kCompensate ? inverse_h * Vn[r] : 0.0);
+    if (kMu) rhs_mu[r] = jy - d[r] + inverse_h * Pn[r];
+  }
+}
+
+}  // namespace
+
+void SparseMechanicalRhs::BuildRightHandSides(const double* y, double inverse_h, bool with_mu) {
+  const std::int64_t* first = row_first_.data();
+  const std::int64_t* col = row_col_.data();
+  const std::int64_t* value = row_value_.data();
+  const double* J = J_.data();
+  const double* Pn = step_start().P.data();
+  const double* Vn = step_start().V.data();
+  double* mu = rhs_.col(0).data();
+  double* lambda = rhs_.col(1).data();
+  const double* f = f_.data();
+  const double* acc = acc_.data();
+  const double* d = d_.data();
+  const bool identity = row_value_.empty();
+  if (with_mu) {
+    if (identity) {
+      RowPass<true, true, true>(0, nc_, first, col, value, J, f, y, acc, d, Pn, Vn, inverse_h,
+                                mu, lambda);
+      RowPass<true, false, true>(nc_, nk_, first, col, value, J, f, y, acc, d, Pn, Vn,
+                                 inverse_h, mu, lambda);
+    } else {
+      RowPass<false, true, true>(0, nc_, first, col, value, J, f, y, acc, d, Pn, Vn, inverse_h,
+                                 mu, lambda);
+      RowPass<false, false, true>(nc_, nk_, first, col, value, J, f, y, acc, d, Pn, Vn,
+                                  inverse_h, mu, lambda);
+    }
+    std::fill(mu + nc_, mu + nk_, 0.0);  // velocity-level rows have no μ
+  } else if (identity) {
+    RowPass<true, false, false>(0, nk_, first, col, value, J, f, y, acc, d, Pn, Vn, 0.0, mu,
+                                lambda);
+  } else {
+    RowPass<false, false, false>(0, nk_, first, col, value, J, f, y, acc, d, Pn, Vn, 0.0, mu,
+                                 lambda);
+  }
+}
+
+namespace {
+
+// For the columns of block k (b of them) of J in CSC: g = Jᵀ z₁ and, with kMu, gμ = Cᵀ z₀
+// (holonomic rows only); then ẏ = f − Y g, ẋ = y − X gμ (ẋ = y without kMu), with Y, X the
+// inverse mass block or the identity. Returns the sum of v − v over the values written (NaN
+// when one of them is not finite).
+template <bool kMu, int kB, bool kYMass, bool kXMass>
+DLM_SHORT_LOOPS double ColumnPass(int blocks, int runtime_b, const std::int64_t* first, const std::int64_t* holonomic_end,
+                  const std::int64_t* row, const std::int64_t* value, const double* J,
+                  const double* z_lambda, const double* z_mu, const double* inverse,
+                  const double* f, const double* y, double* x_dot, double* y_dot) {
+  const int b = kB > 0 ? kB : runtime_b;
+  double check = 0.0;
+  double g[BlockDiagonalMass::kMaxBlockSize], gm[BlockDiagonalMass::kMaxBlockSize];
+  for (int k = 0; k < blocks; ++k) {
+    const int c0 = k * b;
+    for (int i = 0; i < b; ++i) {
+      const int c = c0 + i;
+      // The holonomic rows feed both sums, the velocity-level rows λ's alone.
+      double sum = 0.0, sum_mu = 0.0;
+      std::int64_t p = first[c];
+      if (kMu) {
+        for (; p < holonomic_end[c]; ++p) {
+          const double j = J[value[p]];
+          sum += j * z_lambda[row[p]];
+          sum_mu += j * z_mu[row[p]];
+        }
+      }
+      for (; p < first[c + 1]; ++p) sum += J[value[p]] * z_lambda[row[p]];
+      g[i] = sum;
+      gm[i] = sum_mu;
+    }
+    const double* inv = inverse + static_cast<std::int64_t>(k) * b * b;
+    for (int i = 0; i < b; ++i) {
+      const int c = c0 + i;
+      double u = g[i], um = gm[i];
+      if (kB == 1) {
+        if (kYMass) u *= inv[0];
+        if (kMu && kXMass) um *= inv[0];
+      } else {
+        if (kYMass) {
+          u = 0.0;
+          for (int j = 0; j < b; ++j) u += inv[j * b + i] * g[j];
+        }
+        if (kMu && kXMass) {
+          um = 0.0;
+          for (int j = 0; j < b; ++j) um += inv[j * b + i] * gm[j];
+        }
+      }
+      const double yd = f[c] - u;
+      const double xd = kMu ? y[c] - um : y[c];
+      y_dot[c] = yd;
+      x_dot[c] = xd;
+      check += (yd - yd) + (xd - xd);
+    }
+  }
+  return check;
+}
+
+}  // namespace
+
+namespace {
+
+// ColumnPass with the formulation, block size and weights fixed at compile time (block sizes 1
+// and 2 unrolled; others at run time).
+template <bool kMu, int kB>
+double ColumnPassFor(bool y_mass, bool x_mass, int blocks, int b, const std::int64_t* first,
+                     const std::int64_t* holonomic_end, const std::int64_t* row,
+                     const std::int64_t* value, const double* J, const double* z_lambda,
+                     const double* z_mu, const double* inverse, const double* f, const double* y,
+                     double* x_dot, double* y_dot) {
+  auto pass = y_mass ? (x_mass ? &ColumnPass<kMu, kB, true, true> : &ColumnPass<kMu, kB, true, false>)
+                     : (x_mass ? &ColumnPass<kMu, kB, false, true> : &ColumnPass<kMu, kB, false, false>);
+  return pass(blocks, b, first, holonomic_end, row, value, J, z_lambda, z_mu, inverse, f, y,
+              x_dot, y_dot);
+}
+
+}  // namespace
+
+bool SparseMechanicalRhs::ApplyCorrections(const double* y, double* x_dot, double* y_dot,
+                                           bool with_mu) const {
+  const int b = mass_.block_size();
+  const bool y_mass = IsMass(options_.y_weight), x_mass = IsMass(options_.x_weight);
+  auto pass = with_mu ? (b == 1 ? &ColumnPassFor<true, 1> : b == 2 ? &ColumnPassFor<true, 2>
+                                                                   : &ColumnPassFor<true, 0>)
+                      : (b == 1 ? &ColumnPassFor<false, 1> : b == 2 ? &ColumnPassFor<false, 2>
+                                                                    : &ColumnPassFor<false, 0>);
+  const double check = pass(y_mass, x_mass, nq_ / b, b, col_first_.data(),
+                            col_holonomic_end_.data(), col_row_.data(), col_value_.data(),
+                            J_.data(), rhs_.col(1).data(), rhs_.col(0).data(),
+                            mass_.inverse_blocks(), f_.data(), y, x_dot, y_dot);
+  return check == 0.0;
+}
+
+void SparseMechanicalRhs::ReportNonFinite(double t, const double* state_dot) const {
+  for (int i = 0; i < 2 * nq_; ++i) {
+    if (!std::isfinite(state_dot[i])) {
+      std::ostringstream os;
+      os << "at t = " << t << ": the right-hand side component " << i << " is " << state_dot[i]
+         << "; the model produced a non-finite value";
+      throw Error(ReturnCode::kNonFinite, os.str());
+    }
   }
 }
 
@@ -139,66 +360,40 @@ void SparseMechanicalRhs::EvaluateForOutput(double t, const double* state) {
 
 void SparseMechanicalRhs::Compute(double t, const double* state, double* state_dot, bool count) {
   Eigen::Map<const Vector> x(state, nq_), y(state + nq_, nq_);
-  Eigen::Map<Vector> x_dot(state_dot, nq_), y_dot(state_dot + nq_, nq_);
   if (!system_.HasConstantMass()) FactorizeMass(t, x, count);
   system_.Forces(t, x, y, f_);
   mass_.SolveInPlace(f_.data());  // f_ = M⁻¹ (B + F)
-  x_dot = y;
-  y_dot = f_;
+  const bool discrete = options_.formulation == Formulation::kDiscrete;
+  const bool with_mu = discrete && nc_ > 0;
   if (nk_ > 0) {
     system_.JacobianValues(t, x, J_.data());
     if (nc_ > 0) system_.AccelerationTerm(t, x, y, acc_.head(nc_));
     if (nv_ > 0) system_.VelocityAccelerationTerm(t, x, y, acc_.tail(nv_));
+    if (with_mu) system_.ConstraintTimeTerm(t, x, d_);
     plan_y_->Evaluate(J_.data(), mass_.inverse_blocks());
     Factorize(*solver_y_, plan_y_->S(), "J Y Jᵀ", t, count);
-
-    auto rhs_mu = rhs_.col(0);
-    auto rhs_lambda = rhs_.col(1);
-    MultiplyJ(f_.data(), rhs_lambda.data(), nk_);
-    rhs_lambda += acc_;
-    rhs_mu.setZero();
-    const bool discrete = options_.formulation == Formulation::kDiscrete;
-    if (discrete) {
-      rhs_lambda += inverse_step() * step_start().V;
-      if (nc_ > 0) {
-        system_.ConstraintTimeTerm(t, x, d_);
-        MultiplyJ(state + nq_, rhs_mu.data(), nc_);
-        rhs_mu.head(nc_) += inverse_step() * step_start().P - d_;
-      }
-    } else if (options_.formulation == Formulation::kBaumgarte) {
+    BuildRightHandSides(state + nq_, inverse_step(), with_mu);
+    if (options_.formulation == Formulation::kBaumgarte) {
       Violations(t, state, P_, V_);
-      rhs_lambda += (2.0 * options_.alpha) * V_;
-      rhs_lambda.head(nc_) += (options_.beta * options_.beta) * P_;
+      rhs_.col(1) += (2.0 * options_.alpha) * V_;
+      rhs_.col(1).head(nc_) += (options_.beta * options_.beta) * P_;
     }
-    if (discrete && nc_ > 0 && shared_) {
+    if (with_mu && shared_) {
       solver_y_->Solve(rhs_);  // one factorisation, one two-column solve
     } else {
       solver_y_->Solve(rhs_.rightCols(1));
-      if (discrete && nc_ > 0) {
+      if (with_mu) {
         plan_x_->Evaluate(J_.data(), mass_.inverse_blocks());
         Factorize(*solver_x_, plan_x_->S(), "C X Cᵀ", t, count);
         solver_x_->Solve(rhs_.topLeftCorner(nc_, 1));
       }
     }
-    lambda_ = -rhs_lambda;
-    mu_ = -rhs_mu.head(nc_);
-    // ẏ += Y Jᵀ λ
-    MultiplyJt(lambda_.data(), work_n_.data(), nk_);
-    if (IsMass(options_.y_weight)) mass_.SolveInPlace(work_n_.data());
-    y_dot += work_n_;
-    if (discrete && nc_ > 0) {  // ẋ += X Cᵀ μ
-      MultiplyJt(mu_.data(), work_n_.data(), nc_);
-      if (IsMass(options_.x_weight)) mass_.SolveInPlace(work_n_.data());
-      x_dot += work_n_;
-    }
+    lambda_ = -rhs_.col(1);
+    if (with_mu) mu_ = -rhs_.col(0).head(nc_);
   }
-  for (int i = 0; i < 2 * nq_; ++i) {
-    if (!std::isfinite(state_dot[i])) {
-      std::ostringstream os;
-      os << "at t = " << t << ": the right-hand side component " << i << " is " << state_dot[i]
-         << "; the model produced a non-finite value";
-      throw Error(ReturnCode::kNonFinite, os.str());
-    }
+  // ẋ = y + X Cᵀ μ,  ẏ = M⁻¹ f + Y Jᵀ λ  (λ = −z₁, μ = −z₀)
+  if (!ApplyCorrections(state + nq_, state_dot, state_dot + nq_, with_mu)) {
+    ReportNonFinite(t, state_dot);
   }
 }
 

@@ -10,8 +10,11 @@
 //   ẋ = y + X Cᵀ μ,   ẏ = M⁻¹ f + Y Jᵀ λ          (X, Y ∈ {I, M⁻¹})
 //
 // When X = Y and there are no velocity-level rows, one factorisation serves both multipliers
-// and their right-hand sides are solved together (one two-column solve). Evaluations allocate
-// nothing.
+// and their right-hand sides are solved together (one two-column solve). J is also kept row by
+// row (CSR) and column by column (CSC) as index lists fixed with the pattern, so that both
+// right-hand sides are built in one pass over the rows of J and both corrections X Cᵀ μ and
+// Y Jᵀ λ (with ẋ, ẏ and the finiteness check) in one pass over its columns; the classical
+// formulation runs the same passes with one column less. Evaluations allocate nothing.
 #ifndef DLM_SPARSE_MECHANICAL_RHS_H_
 #define DLM_SPARSE_MECHANICAL_RHS_H_
 
@@ -59,9 +62,20 @@ class SparseMechanicalRhs : public SteppedRhs {
   void FactorizeMass(double t, ConstVectorRef x, bool count);
   void Factorize(SpdSolver& solver, const SparseMatrix& S, const char* name, double t,
                  bool count);
-  // out = J v (rows [0, rows) of J), out = Jᵀ u (n), with J's current values.
+  // The CSR and CSC index lists of J from pattern_ (construction only; allocates). Throws
+  // Error(kIllInput) for an entry outside the nk×nq matrix.
+  void BuildRowAndColumnLists();
+  // out = J v (rows [0, rows) of J), with J's current values.
   void MultiplyJ(const double* v, double* out, std::int64_t rows) const;
-  void MultiplyJt(const double* u, double* out, std::int64_t rows) const;
+  // The pass over the rows of J: column 1 of rhs_ ← J f + acc (+ V_n/h), and when `with_mu`
+  // column 0 ← C y − d + P_n/h (rows < nc; the rest zero); h⁻¹ = `inverse_h`.
+  void BuildRightHandSides(const double* y, double inverse_h, bool with_mu);
+  // The pass over the columns of J, for the solutions z of rhs_ (λ = −z₁, μ = −z₀):
+  // ẏ = f − Y Jᵀ z₁ and ẋ = y − X Cᵀ z₀ (ẋ = y without `with_mu`). Returns false when a
+  // component of ẋ or ẏ is not finite.
+  bool ApplyCorrections(const double* y, double* x_dot, double* y_dot, bool with_mu) const;
+  // Throws Error(kNonFinite) naming the first non-finite component of state_dot.
+  void ReportNonFinite(double t, const double* state_dot) const;
 
   const MechanicalSystem& system_;
   const MultiplierOptions options_;
@@ -70,6 +84,12 @@ class SparseMechanicalRhs : public SteppedRhs {
 
   std::vector<std::pair<std::int64_t, std::int64_t>> pattern_;  // of J, in value order
   std::vector<double> J_;                                       // J's values
+  // CSR of J: row r holds J_[row_value_[p]] at column row_col_[p], p in [row_first_[r],
+  // row_first_[r+1]); row_value_ is empty when it is the identity (pattern in row order).
+  std::vector<std::int64_t> row_first_, row_col_, row_value_;
+  // CSC of J: column c holds J_[col_value_[p]] in row col_row_[p], p in [col_first_[c],
+  // col_first_[c+1]), the holonomic rows (< nc) first, up to col_holonomic_end_[c].
+  std::vector<std::int64_t> col_first_, col_holonomic_end_, col_row_, col_value_;
   BlockDiagonalMass mass_;
   std::vector<double> mass_blocks_;
   std::optional<ProductPlan> plan_y_, plan_x_;
@@ -81,7 +101,6 @@ class SparseMechanicalRhs : public SteppedRhs {
   Vector d_, b_;        // nc, nv
   Vector P_, V_;        // stage residuals (Baumgarte)
   Matrix rhs_;          // nk×2: column 0 μ (first nc rows), column 1 λ
-  Vector work_n_;       // n
   Vector lambda_, mu_;
   Vector scratch_dot_;  // 2n
 };

@@ -86,6 +86,12 @@ class BandedSpdSolver final : public SpdSolverBackend {
         }
       }
     }
+    // The scatter writes every band position when the pattern fills the band (a chain's
+    // tridiagonal S does): then Factorize needs no zero fill before it.
+    std::vector<char> written(band_.size(), 0);
+    for (std::int64_t target : target_) written[target] = 1;
+    if (tridiagonal_ && n > 0) written[2 * n - 1] = 1;  // e has n − 1 entries
+    covers_band_ = std::all_of(written.begin(), written.end(), [](char w) { return w != 0; });
     inverse_.assign(n, 0);
     identity_ = true;
     for (std::int64_t i = 0; i < n; ++i) {
@@ -97,7 +103,7 @@ class BandedSpdSolver final : public SpdSolverBackend {
 
   bool FactorizeValues(const double* values, double floor, Refusal* refusal) override {
     ++stats_.factorizations;
-    std::fill(band_.begin(), band_.end(), 0.0);
+    if (!covers_band_) std::fill(band_.begin(), band_.end(), 0.0);
     for (std::size_t e = 0; e < source_.size(); ++e) band_[target_[e]] = values[source_[e]];
     const int n = static_cast<int>(this->n());
     const int kd = static_cast<int>(kd_);
@@ -169,6 +175,7 @@ class BandedSpdSolver final : public SpdSolverBackend {
   std::int64_t ldab_ = 1;
   bool tridiagonal_ = false;           // kd ≤ 1: dpttrf/dpttrs
   bool identity_ = false;              // the RCM order is the identity: no permutation in Solve
+  bool covers_band_ = false;           // the scatter writes every entry of band_
   std::vector<std::int64_t> perm_;     // perm_[row of S] = row of P S Pᵀ
   std::vector<std::int64_t> inverse_;  // inverse_[row of P S Pᵀ] = row of S
   std::vector<std::int64_t> source_;   // positions in S's value array (lower band entries)
