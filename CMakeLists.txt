@@ -69,6 +69,7 @@ add_library(dlm_adapters
   adapters/dlm/step_hook.cc
   adapters/dlm/erk_fixed_step_driver.cc
   adapters/dlm/erk_setup.cc
+  adapters/dlm/serial_vector_ops.cc
   adapters/dlm/erk_adaptive_driver.cc
   adapters/dlm/erk_plugin.cc
   adapters/dlm/cvode_adams_driver.cc

@@ -7,6 +7,7 @@
 
 #include "dlm/butcher_tables.h"
 #include "dlm/error.h"
+#include "dlm/serial_vector_ops.h"
 #include "dlm/sundials_flags.h"
 
 namespace dlm {
@@ -31,6 +32,7 @@ ErkStepMemory CreateFixedStepErk(const std::string& method, ARKRhsFn rhs,
   erk.y.reset(N_VNew_Serial(state0.size(), erk.ctx.get()));
   if (!erk.y) throw Error(ReturnCode::kInternal, "N_VNew_Serial failed");
   std::copy(state0.data(), state0.data() + state0.size(), N_VGetArrayPointer(erk.y.get()));
+  UseEigenSerialOps(erk.y.get());  // before ERKStepCreate: its work vectors are clones of y
 
   erk.mem.reset(ERKStepCreate(rhs, t0, erk.y.get(), erk.ctx.get()));
   if (!erk.mem) throw Error(ReturnCode::kInternal, "ERKStepCreate failed");

@@ -1,0 +1,33 @@
+// Eigen implementations of the SUNDIALS serial-vector operations that ERKStep calls in every
+// fixed step, installed into an N_Vector's operation table (the documented way to customise a
+// vector, SUNDIALS 6.4.1 user guide "Description of the NVECTOR modules"). Why: Debian 12's
+// SUNDIALS 6.4.1 libraries are built without optimisation — objdump -d of
+// N_VWSqrSumLocal_Serial or N_VLinearSum_Serial in libsundials_arkode.so.5.4.1 shows every local
+// spilled to the stack — so each of the ~17 whole-vector operations of an rk4 step (stage
+// combinations, error weights and norm, interpolant and solution copies) costs about 20
+// instructions per element, which on the chain is more than the right-hand side itself
+// (callgrind, 10⁴ links). The replacements compute the same quantities with Eigen:
+//
+//   linearsum          z = a x + b y
+//   scale, const       z = c x,  z = c
+//   wsqrsumlocal       Σ (x_i w_i)²,   wrmsnorm = sqrt(Σ (x_i w_i)² / N)
+//   linearcombination  z = Σ_k c_k X_k, in one pass through cache-sized chunks (SUNDIALS'
+//                      serial version makes one pass per term; z may alias an X_k). Terms
+//                      k ≥ 1 with c_k = 0 are skipped (rk4's tableau has three): the result
+//                      differs from SUNDIALS' only when such an X_k holds Inf or NaN
+#ifndef DLM_SERIAL_VECTOR_OPS_H_
+#define DLM_SERIAL_VECTOR_OPS_H_
+
+#include <nvector/nvector_serial.h>
+
+namespace dlm {
+namespace internal {
+
+// Replaces the operations listed above in v's operation table (clones made afterwards, such
+// as ERKStep's work vectors, copy the table). v must be a serial vector (N_VNew_Serial).
+void UseEigenSerialOps(N_Vector v);
+
+}  // namespace internal
+}  // namespace dlm
+
+#endif  // DLM_SERIAL_VECTOR_OPS_H_
