@@ -60,6 +60,13 @@ ProductPlan::ProductPlan(std::int64_t rows, std::int64_t cols,
   S_.resize(product_rows, product_rows);
   S_.setFromTriplets(entries.begin(), entries.end());
   S_.makeCompressed();
+  // S is symmetric: only the entries on and below the diagonal (i ≥ j) are summed; each entry
+  // above is then copied from its mirror image.
+  const std::int64_t* outer = S_.outerIndexPtr();
+  const std::int64_t* inner = S_.innerIndexPtr();
+  auto position = [&](std::int64_t i, std::int64_t j) {  // of (i, j) in column j of S
+    return std::lower_bound(inner + outer[j], inner + outer[j + 1], i) - inner;
+  };
   struct Placed {
     std::int64_t s;
     Term term;
@@ -67,11 +74,7 @@ ProductPlan::ProductPlan(std::int64_t rows, std::int64_t cols,
   std::vector<Placed> placed;
   placed.reserve(raw.size());
   for (const Raw& t : raw) {
-    // Position of (i, j) in column j of the compressed S.
-    const std::int64_t* begin = S_.innerIndexPtr() + S_.outerIndexPtr()[t.j];
-    const std::int64_t* end = S_.innerIndexPtr() + S_.outerIndexPtr()[t.j + 1];
-    const std::int64_t s = std::lower_bound(begin, end, t.i) - S_.innerIndexPtr();
-    placed.push_back({s, {t.a, t.c, t.w}});
+    if (t.i >= t.j) placed.push_back({position(t.i, t.j), {t.a, t.c, t.w}});
   }
   std::sort(placed.begin(), placed.end(), [](const Placed& x, const Placed& y) {
     return x.s != y.s ? x.s < y.s : x.term.a < y.term.a;
@@ -79,13 +82,25 @@ ProductPlan::ProductPlan(std::int64_t rows, std::int64_t cols,
   if (S_.nonZeros() >= limit) {
     throw Error(ReturnCode::kIllInput, "C Z Cᵀ would have more than 2^31 nonzeros");
   }
-  first_.assign(static_cast<size_t>(S_.nonZeros()) + 1, 0);
+  std::vector<std::int32_t> index_of(static_cast<size_t>(S_.nonZeros()), -1);  // in lower_
+  for (std::int64_t j = 0; j < product_rows; ++j) {
+    for (std::int64_t s = outer[j]; s < outer[j + 1]; ++s) {
+      if (inner[s] >= j) {
+        index_of[s] = static_cast<std::int32_t>(lower_.size());
+        lower_.push_back(static_cast<std::int32_t>(s));
+      } else {
+        mirror_to_.push_back(static_cast<std::int32_t>(s));
+        mirror_from_.push_back(static_cast<std::int32_t>(position(j, inner[s])));
+      }
+    }
+  }
+  first_.assign(lower_.size() + 1, 0);
   terms_.reserve(placed.size());
   for (const Placed& p : placed) {
-    ++first_[p.s + 1];
+    ++first_[index_of[p.s] + 1];
     terms_.push_back(p.term);
   }
-  for (size_t s = 1; s < first_.size(); ++s) first_[s] += first_[s - 1];
+  for (size_t k = 1; k < first_.size(); ++k) first_[k] += first_[k - 1];
 }
 
 namespace {
@@ -97,30 +112,32 @@ namespace {
 #define DLM_SHORT_SUMS
 #endif
 
-// S[s] = Σ_k J[a_k] W[w_k] J[c_k] over the terms of s (W_kk = 1 with kIdentity).
+// S[lower[e]] = Σ_k J[a_k] W[w_k] J[c_k] over the terms of lower entry e (W_kk = 1 with
+// kIdentity), then S[to[m]] = S[from[m]] for the entries above the diagonal.
 template <bool kIdentity, typename Term>
-DLM_SHORT_SUMS void SumTerms(std::int64_t nnz, const std::int32_t* first, const Term* terms,
-                             const double* J, const double* W, double* S) {
-  for (std::int64_t s = 0; s < nnz; ++s) {
+DLM_SHORT_SUMS void SumTerms(std::int64_t lower_entries, const std::int32_t* lower,
+                             const std::int32_t* first, const Term* terms,
+                             std::int64_t mirrored, const std::int32_t* to,
+                             const std::int32_t* from, const double* J, const double* W,
+                             double* S) {
+  for (std::int64_t e = 0; e < lower_entries; ++e) {
     double sum = 0.0;
-    for (std::int32_t k = first[s]; k < first[s + 1]; ++k) {
+    for (std::int32_t k = first[e]; k < first[e + 1]; ++k) {
       const Term& t = terms[k];
       sum += kIdentity ? J[t.a] * J[t.c] : J[t.a] * W[t.w] * J[t.c];
     }
-    S[s] = sum;
+    S[lower[e]] = sum;
   }
+  for (std::int64_t m = 0; m < mirrored; ++m) S[to[m]] = S[from[m]];
 }
 
 }  // namespace
 
 void ProductPlan::Evaluate(const double* J_values, const double* W_blocks) {
-  if (identity_weight_) {
-    SumTerms<true>(S_.nonZeros(), first_.data(), terms_.data(), J_values, W_blocks,
-                   S_.valuePtr());
-  } else {
-    SumTerms<false>(S_.nonZeros(), first_.data(), terms_.data(), J_values, W_blocks,
-                    S_.valuePtr());
-  }
+  auto sum = identity_weight_ ? &SumTerms<true, Term> : &SumTerms<false, Term>;
+  sum(static_cast<std::int64_t>(lower_.size()), lower_.data(), first_.data(), terms_.data(),
+      static_cast<std::int64_t>(mirror_to_.size()), mirror_to_.data(), mirror_from_.data(),
+      J_values, W_blocks, S_.valuePtr());
 }
 
 }  // namespace dlm

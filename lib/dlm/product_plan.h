@@ -28,7 +28,8 @@ class ProductPlan {
   SparseMatrix& mutable_S() { return S_; }
   // S ← J W Jᵀ for J's values (in pattern order) and W's blocks (ignored for the identity).
   void Evaluate(const double* J_values, const double* W_blocks);
-  // Number of contributions (the work of one Evaluate, in multiply-adds).
+  // Number of contributions (the work of one Evaluate, in multiply-adds; entries above the
+  // diagonal are copies).
   std::int64_t contributions() const { return static_cast<std::int64_t>(terms_.size()); }
 
  private:
@@ -39,10 +40,13 @@ class ProductPlan {
   };
   SparseMatrix S_;
   bool identity_weight_;
-  // The contributions to S's value s are terms_[first_[s]], …, terms_[first_[s + 1] − 1]:
-  // each entry of S is a sum written once, without a zero fill of S before it.
-  std::vector<std::int32_t> first_;
+  // The entries of S on and below the diagonal, lower_[e] (positions in S's value array), are
+  // sums written once (no zero fill): the contributions to lower_[e] are terms_[first_[e]], …,
+  // terms_[first_[e + 1] − 1]. Each entry above the diagonal, mirror_to_[m], is then a copy of
+  // its mirror image mirror_from_[m] (S is symmetric): a quarter fewer terms on a chain.
+  std::vector<std::int32_t> lower_, first_;
   std::vector<Term> terms_;
+  std::vector<std::int32_t> mirror_to_, mirror_from_;
 };
 
 }  // namespace dlm

@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numeric>
 #include <sstream>
 
@@ -113,6 +114,9 @@ void SparseMechanicalRhs::Factorize(SpdSolver& solver, const SparseMatrix& S, co
 
 void SparseMechanicalRhs::BuildRowAndColumnLists() {
   const std::int64_t nnz = static_cast<std::int64_t>(pattern_.size());
+  if (nnz >= std::numeric_limits<std::int32_t>::max()) {
+    throw Error(ReturnCode::kIllInput, "the constraint Jacobian has more than 2^31 nonzeros");
+  }
   for (std::int64_t e = 0; e < nnz; ++e) {
     const auto [r, c] = pattern_[e];
     if (r < 0 || r >= nk_ || c < 0 || c >= nq_) {
@@ -122,11 +126,11 @@ void SparseMechanicalRhs::BuildRowAndColumnLists() {
       throw Error(ReturnCode::kIllInput, os.str());
     }
   }
-  std::vector<std::int64_t> order(nnz);
+  std::vector<std::int32_t> order(nnz);
   std::iota(order.begin(), order.end(), 0);
   // Rows: the entries of each row in pattern order (a stable sort keeps a row-ordered pattern
   // as it is, so that J's values need no gather).
-  std::stable_sort(order.begin(), order.end(), [&](std::int64_t a, std::int64_t b) {
+  std::stable_sort(order.begin(), order.end(), [&](std::int32_t a, std::int32_t b) {
     return pattern_[a].first < pattern_[b].first;
   });
   row_first_.assign(nk_ + 1, 0);
@@ -134,14 +138,14 @@ void SparseMechanicalRhs::BuildRowAndColumnLists() {
   bool identity = true;
   for (std::int64_t p = 0; p < nnz; ++p) {
     ++row_first_[pattern_[order[p]].first + 1];
-    row_col_[p] = pattern_[order[p]].second;
+    row_col_[p] = static_cast<std::int32_t>(pattern_[order[p]].second);
     if (order[p] != p) identity = false;
   }
   for (int r = 0; r < nk_; ++r) row_first_[r + 1] += row_first_[r];
   row_value_.clear();
   if (!identity) row_value_ = order;
   // Columns: by column, then by row (holonomic rows first).
-  std::sort(order.begin(), order.end(), [&](std::int64_t a, std::int64_t b) {
+  std::sort(order.begin(), order.end(), [&](std::int32_t a, std::int32_t b) {
     return pattern_[a].second != pattern_[b].second ? pattern_[a].second < pattern_[b].second
                                                     : pattern_[a].first < pattern_[b].first;
   });
@@ -152,19 +156,19 @@ void SparseMechanicalRhs::BuildRowAndColumnLists() {
   for (std::int64_t p = 0; p < nnz; ++p) {
     const auto [r, c] = pattern_[order[p]];
     ++col_first_[c + 1];
-    col_row_[p] = r;
+    col_row_[p] = static_cast<std::int32_t>(r);
   }
   for (int c = 0; c < nq_; ++c) col_first_[c + 1] += col_first_[c];
   for (int c = 0; c < nq_; ++c) {
     std::int64_t p = col_first_[c];
     while (p < col_first_[c + 1] && col_row_[p] < nc_) ++p;
-    col_holonomic_end_[c] = p;
+    col_holonomic_end_[c] = static_cast<std::int32_t>(p);
   }
 }
 
 void SparseMechanicalRhs::MultiplyJ(const double* v, double* out, std::int64_t rows) const {
   const double* J = J_.data();
-  const std::int64_t* value = row_value_.empty() ? nullptr : row_value_.data();
+  const std::int32_t* value = row_value_.empty() ? nullptr : row_value_.data();
   for (std::int64_t r = 0; r < rows; ++r) {
     double sum = 0.0;
     for (std::int64_t p = row_first_[r]; p < row_first_[r + 1]; ++p) {
@@ -179,8 +183,8 @@ namespace {
 // rhs_λ[r] = (J f)_r + acc_r + h⁻¹ V_n,r and, with kMu, rhs_μ[r] = (C y)_r − d_r + h⁻¹ P_n,r for
 // the rows r in [begin, end) of J in CSR (J[value[p]] or, with kIdentity, J[p]).
 template <bool kIdentity, bool kMu, bool kCompensate>
-DLM_SHORT_LOOPS void RowPass(std::int64_t begin, std::int64_t end, const std::int64_t* first,
-             const std::int64_t* col, const std::int64_t* value, const double* J,
+DLM_SHORT_LOOPS void RowPass(std::int64_t begin, std::int64_t end, const std::int32_t* first,
+             const std::int32_t* col, const std::int32_t* value, const double* J,
              const double* f, const double* y, const double* acc, const double* d,
              const double* Pn, const double* Vn, double inverse_h, double* rhs_mu,
              double* rhs_lambda) {
@@ -199,9 +203,9 @@ DLM_SHORT_LOOPS void RowPass(std::int64_t begin, std::int64_t end, const std::in
 }  // namespace
 
 void SparseMechanicalRhs::BuildRightHandSides(const double* y, double inverse_h, bool with_mu) {
-  const std::int64_t* first = row_first_.data();
-  const std::int64_t* col = row_col_.data();
-  const std::int64_t* value = row_value_.data();
+  const std::int32_t* first = row_first_.data();
+  const std::int32_t* col = row_col_.data();
+  const std::int32_t* value = row_value_.data();
   const double* J = J_.data();
   const double* Pn = step_start().P.data();
   const double* Vn = step_start().V.data();
@@ -240,8 +244,8 @@ namespace {
 // inverse mass block or the identity. Returns the sum of v − v over the values written (NaN
 // when one of them is not finite).
 template <bool kMu, int kB, bool kYMass, bool kXMass>
-DLM_SHORT_LOOPS double ColumnPass(int blocks, int runtime_b, const std::int64_t* first, const std::int64_t* holonomic_end,
-                  const std::int64_t* row, const std::int64_t* value, const double* J,
+DLM_SHORT_LOOPS double ColumnPass(int blocks, int runtime_b, const std::int32_t* first, const std::int32_t* holonomic_end,
+                  const std::int32_t* row, const std::int32_t* value, const double* J,
                   const double* z_lambda, const double* z_mu, const double* inverse,
                   const double* f, const double* y, double* x_dot, double* y_dot) {
   const int b = kB > 0 ? kB : runtime_b;
@@ -299,9 +303,9 @@ namespace {
 // ColumnPass with the formulation, block size and weights fixed at compile time (block sizes 1
 // and 2 unrolled; others at run time).
 template <bool kMu, int kB>
-double ColumnPassFor(bool y_mass, bool x_mass, int blocks, int b, const std::int64_t* first,
-                     const std::int64_t* holonomic_end, const std::int64_t* row,
-                     const std::int64_t* value, const double* J, const double* z_lambda,
+double ColumnPassFor(bool y_mass, bool x_mass, int blocks, int b, const std::int32_t* first,
+                     const std::int32_t* holonomic_end, const std::int32_t* row,
+                     const std::int32_t* value, const double* J, const double* z_lambda,
                      const double* z_mu, const double* inverse, const double* f, const double* y,
                      double* x_dot, double* y_dot) {
   auto pass = y_mass ? (x_mass ? &ColumnPass<kMu, kB, true, true> : &ColumnPass<kMu, kB, true, false>)

@@ -86,10 +86,12 @@ class SparseMechanicalRhs : public SteppedRhs {
   std::vector<double> J_;                                       // J's values
   // CSR of J: row r holds J_[row_value_[p]] at column row_col_[p], p in [row_first_[r],
   // row_first_[r+1]); row_value_ is empty when it is the identity (pattern in row order).
-  std::vector<std::int64_t> row_first_, row_col_, row_value_;
+  // All index lists are 32-bit (J has fewer than 2^31 nonzeros, checked): at 10⁵ links and
+  // more the passes are bound by the bytes they move.
+  std::vector<std::int32_t> row_first_, row_col_, row_value_;
   // CSC of J: column c holds J_[col_value_[p]] in row col_row_[p], p in [col_first_[c],
   // col_first_[c+1]), the holonomic rows (< nc) first, up to col_holonomic_end_[c].
-  std::vector<std::int64_t> col_first_, col_holonomic_end_, col_row_, col_value_;
+  std::vector<std::int32_t> col_first_, col_holonomic_end_, col_row_, col_value_;
   BlockDiagonalMass mass_;
   std::vector<double> mass_blocks_;
   std::optional<ProductPlan> plan_y_, plan_x_;

@@ -81,15 +81,16 @@ class BandedSpdSolver final : public SpdSolverBackend {
         const std::int64_t pi = perm_[inner()[p]];
         const std::int64_t pj = perm_[j];
         if (pi >= pj) {
-          source_.push_back(p);
-          target_.push_back(tridiagonal_ ? (pi == pj ? pj : n + pj) : (pi - pj) + pj * ldab_);
+          source_.push_back(static_cast<std::int32_t>(p));
+          target_.push_back(static_cast<std::int32_t>(tridiagonal_ ? (pi == pj ? pj : n + pj)
+                                                                   : (pi - pj) + pj * ldab_));
         }
       }
     }
     // The scatter writes every band position when the pattern fills the band (a chain's
     // tridiagonal S does): then Factorize needs no zero fill before it.
     std::vector<char> written(band_.size(), 0);
-    for (std::int64_t target : target_) written[target] = 1;
+    for (std::int32_t target : target_) written[target] = 1;
     if (tridiagonal_ && n > 0) written[2 * n - 1] = 1;  // e has n − 1 entries
     covers_band_ = std::all_of(written.begin(), written.end(), [](char w) { return w != 0; });
     inverse_.assign(n, 0);
@@ -178,8 +179,9 @@ class BandedSpdSolver final : public SpdSolverBackend {
   bool covers_band_ = false;           // the scatter writes every entry of band_
   std::vector<std::int64_t> perm_;     // perm_[row of S] = row of P S Pᵀ
   std::vector<std::int64_t> inverse_;  // inverse_[row of P S Pᵀ] = row of S
-  std::vector<std::int64_t> source_;   // positions in S's value array (lower band entries)
-  std::vector<std::int64_t> target_;   // their positions in band_
+  // 32-bit: the band holds at most DenseLimit()² = 10⁸ entries (checked), S at most twice that.
+  std::vector<std::int32_t> source_;   // positions in S's value array (lower band entries)
+  std::vector<std::int32_t> target_;   // their positions in band_
   std::vector<double> band_;           // (kd + 1) × n LAPACK lower band, or d and e
   Matrix work_;                        // n × kRhsChunk, P B (empty when identity_)
 };
