@@ -28,18 +28,25 @@ class ProductPlan {
   SparseMatrix& mutable_S() { return S_; }
   // S ← J W Jᵀ for J's values (in pattern order) and W's blocks (ignored for the identity).
   void Evaluate(const double* J_values, const double* W_blocks);
-  // Number of contributions (the work of one Evaluate, in multiply-adds).
+  // Number of contributions (the work of one Evaluate, in multiply-adds; entries above the
+  // diagonal are copies).
   std::int64_t contributions() const { return static_cast<std::int64_t>(terms_.size()); }
 
  private:
   struct Term {
     std::int32_t a;  // J value index of J_ik
     std::int32_t c;  // J value index of J_jl
-    std::int32_t w;  // W block value index of W_kl (−1: identity, W_kk = 1)
-    std::int32_t s;  // S value index of S_ij
+    std::int32_t w;  // W block value index of W_kl (unused for the identity: W_kk = 1)
   };
   SparseMatrix S_;
-  std::vector<Term> terms_;  // sorted by s, so that S is written in order
+  bool identity_weight_;
+  // The entries of S on and below the diagonal, lower_[e] (positions in S's value array), are
+  // sums written once (no zero fill): the contributions to lower_[e] are terms_[first_[e]], …,
+  // terms_[first_[e + 1] − 1]. Each entry above the diagonal, mirror_to_[m], is then a copy of
+  // its mirror image mirror_from_[m] (S is symmetric): a quarter fewer terms on a chain.
+  std::vector<std::int32_t> lower_, first_;
+  std::vector<Term> terms_;
+  std::vector<std::int32_t> mirror_to_, mirror_from_;
 };
 
 }  // namespace dlm
