@@ -25,7 +25,7 @@ find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(KLU REQUIRED)
 find_package(LAPACK REQUIRED)
 # SuiteSparse LDL (same package as KLU), for the allocation-free sparse Cholesky back end.
-find_library(DLM_LDL_LIBRARY NAMES ldl REQUIRED)
+find_package(LDL REQUIRED)
 find_package(Boost 1.74 REQUIRED)
 find_package(CLI11 REQUIRED)
 
@@ -56,8 +56,9 @@ add_library(dlm_core
 target_include_directories(dlm_core PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/lib> $<INSTALL_INTERFACE:include>)
 target_link_libraries(dlm_core PUBLIC Eigen3::Eigen)
-target_link_libraries(dlm_core PUBLIC KLU::KLU LAPACK::LAPACK ${DLM_LDL_LIBRARY})
-target_link_libraries(dlm_core PRIVATE Boost::headers)
+target_link_libraries(dlm_core PUBLIC KLU::KLU LAPACK::LAPACK LDL::LDL)
+# Boost is used inside dlm_core only: no installed header includes it, consumers do not need it.
+target_link_libraries(dlm_core PRIVATE $<BUILD_INTERFACE:Boost::headers>)
 target_compile_options(dlm_core PRIVATE ${DLM_WARNINGS})
 
 # Glue to the SUNDIALS integrators.
@@ -121,7 +122,6 @@ target_compile_options(dlm_comparisons PRIVATE ${DLM_WARNINGS})
 add_executable(dlm_cli comparisons/drivers/dlm_main.cc)
 set_target_properties(dlm_cli PROPERTIES OUTPUT_NAME dlm)
 target_link_libraries(dlm_cli PRIVATE dlm_comparisons)
-target_compile_definitions(dlm_cli PRIVATE DLM_VERSION="${PROJECT_VERSION}")
 
 if(DLM_BUILD_TESTS)
   enable_testing()
@@ -137,3 +137,6 @@ target_link_libraries(erk_plugin_example PRIVATE dlm::dlm)
 if(DLM_BUILD_TESTS)
   add_test(NAME example.erk_plugin COMMAND erk_plugin_example)
 endif()
+
+# Install rules, package config and dlm/version.h (cmake/DlmPackage.cmake).
+include(DlmPackage)

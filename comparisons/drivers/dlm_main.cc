@@ -2,12 +2,13 @@
 #include <iostream>
 
 #include "dlm/error.h"
+#include "dlm/version.h"
 #include "drivers/commands.h"
 
 int main(int argc, char** argv) {
   CLI::App app{"dlm: constrained dynamics with discrete Lagrange multipliers on SUNDIALS "
                "explicit integrators"};
-  app.set_version_flag("--version", std::string("dlm ") + DLM_VERSION);
+  app.set_version_flag("--version", std::string("dlm ") + DLM_VERSION_STRING);
   app.require_subcommand(1);
   const dlm::CommandFn run = dlm::AddRunCommand(app);
   const dlm::CommandFn paper = dlm::AddPaperCommand(app);

@@ -1,0 +1,59 @@
+// A program outside the dlm source tree that uses the INSTALLED package: the planar pendulum
+// (unit mass on a rod of length 1, gravity g) integrated with the discrete multiplier on ARKODE
+// ERKStep, fixed steps of Merson's method. Exits non-zero when the run fails or the rod
+// constraint P = |x|² − 1 is not held to 1e-8 at the outputs over 10 s.
+#include <cmath>
+#include <cstdio>
+
+#include "dlm/erk_fixed_step_driver.h"
+#include "dlm/mechanical_rhs.h"
+#include "dlm/version.h"
+
+// The pendulum (method.md §1): M = I, B + F = (0, −g), P = |x|² − 1, C = 2 xᵀ, Ċy = 2 |y|².
+class Pendulum : public dlm::MechanicalSystem {
+ public:
+  int nq() const override { return 2; }
+  int nc() const override { return 1; }
+  void Mass(double, dlm::ConstVectorRef, dlm::MatrixRef M) const override { M.setIdentity(); }
+  bool HasConstantMass() const override { return true; }
+  void Forces(double, dlm::ConstVectorRef, dlm::ConstVectorRef, dlm::VectorRef f) const override {
+    f[0] = 0.0;
+    f[1] = -9.81;
+  }
+  void Constraint(double, dlm::ConstVectorRef x, dlm::VectorRef P) const override {
+    P[0] = x.squaredNorm() - 1.0;
+  }
+  void ConstraintJacobian(double, dlm::ConstVectorRef x, dlm::MatrixRef C) const override {
+    C = 2.0 * x.transpose();
+  }
+  void AccelerationTerm(double, dlm::ConstVectorRef, dlm::ConstVectorRef y,
+                        dlm::VectorRef a) const override {
+    a[0] = 2.0 * y.squaredNorm();
+  }
+};
+
+int main() {
+  Pendulum pendulum;
+  dlm::MechanicalRhs rhs(pendulum, dlm::MultiplierOptions{});  // the discrete multiplier
+  dlm::FixedStepOptions options;
+  options.method = "merson";
+  options.h = 0.01;
+  dlm::ErkFixedStepDriver driver(&rhs, options);
+
+  dlm::Vector start(4);
+  start << 1.0, 0.0, 0.0, 0.0;  // (x, y): horizontal rod at rest
+  double max_abs_P = 0.0, x_end[2] = {0.0, 0.0};
+  const dlm::RunSummary summary =
+      driver.Run(0.0, start, 1000, 10, [&](long, double, const double* s) {
+        max_abs_P = std::fmax(max_abs_P, std::fabs(s[0] * s[0] + s[1] * s[1] - 1.0));
+        x_end[0] = s[0];
+        x_end[1] = s[1];
+      });
+  std::printf("dlm %s: t = %g, %ld steps, x = (%.10f, %.10f), max |P| at outputs = %.3e\n",
+              DLM_VERSION_STRING, summary.t_final, summary.steps, x_end[0], x_end[1], max_abs_P);
+  if (!summary.ok()) {
+    std::fprintf(stderr, "run failed: %s\n", summary.message.c_str());
+    return 1;
+  }
+  return max_abs_P < 1e-8 ? 0 : 1;
+}
