@@ -140,3 +140,5 @@ endif()
 
 # Install rules, package config and dlm/version.h (cmake/DlmPackage.cmake).
 include(DlmPackage)
+# The Doxygen API reference, target doc (cmake/DlmDoc.cmake).
+include(DlmDoc)

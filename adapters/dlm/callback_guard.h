@@ -1,7 +1,8 @@
-// The one place where C++ failures meet SUNDIALS' C callback convention. Every callback dlm
-// hands to SUNDIALS runs its body through GuardCallback: no exception crosses into C, the
-// failure becomes 0 (ok), > 0 (recoverable: the integrator may retry with a smaller step) or
-// < 0 (fatal), and its message is kept for the driver to report.
+/// \file
+/// The one place where C++ failures meet SUNDIALS' C callback convention. Every callback dlm
+/// hands to SUNDIALS runs its body through GuardCallback: no exception crosses into C, the
+/// failure becomes 0 (ok), > 0 (recoverable: the integrator may retry with a smaller step) or
+/// < 0 (fatal), and its message is kept for the driver to report.
 #ifndef DLM_CALLBACK_GUARD_H_
 #define DLM_CALLBACK_GUARD_H_
 
@@ -12,7 +13,7 @@
 
 namespace dlm {
 
-// The first failure seen in a callback since the last Clear().
+/// The first failure seen in a callback since the last Clear().
 class CallbackError {
  public:
   bool failed() const { return code_ != ReturnCode::kSuccess; }
@@ -29,11 +30,11 @@ class CallbackError {
   std::string message_;
 };
 
-// SUNDIALS' integer for a dlm code: kSuccess → 0; kRecoverable and kNonFinite → 1 (the step
-// may be retried smaller); everything else → −1.
+/// SUNDIALS' integer for a dlm code: kSuccess → 0; kRecoverable and kNonFinite → 1 (the step
+/// may be retried smaller); everything else → −1.
 int ToSundialsReturn(ReturnCode code);
 
-// Runs body(); returns 0, or the SUNDIALS code of the failure that it threw, recorded in *error.
+/// Runs body(); returns 0, or the SUNDIALS code of the failure that it threw, recorded in *error.
 template <typename Body>
 int GuardCallback(CallbackError* error, Body&& body) noexcept {
   try {

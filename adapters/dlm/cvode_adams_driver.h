@@ -1,69 +1,70 @@
-// The discrete multiplier inside CVODE's variable-step, variable-order Adams–Moulton method with
-// the fixed-point corrector (SUNNonlinSol_FixedPoint): `--method cvode-adams`, a method of
-// dlm's stepping layer with error control by rtol/atol (CVODE 6.4.1).
-//
-// How the step start reaches the RHS (checked in cvode.c and by cvode_adams_test):
-//  * CVodeGetCurrentStep returns cv_next_h, which inside a step attempt equals cv_h, the h the
-//    corrector multiplies f by (set at the top of CVode's step loop and by every cvRescale, also
-//    after rejections). It is 0 on the initial f(t0, y0) and cvHin's estimate calls: there the
-//    compensation is suspended. All corrector calls are at t = tcur = t_n + h.
-//  * y_n = zn[0] is returned by each CV_ONE_STEP call; BeginStep(t_n, y_n) right after it is in
-//    time: no RHS call happens between the return and the next step's corrector (cvStep →
-//    cvAdjustParams → cvPredict → cvSet → cvNls). The test checks that every compensated call
-//    sees bitwise the t_n, P_n, V_n of the last accepted step.
-//  * t − h ≠ t_n has three causes, all handled: round-off of (t_n + h) − h (measured ≤ 9e-16);
-//    the step clamped to a stop time (t = tstop, h = (tstop − t_n)(1 − 4u)), after which CVODE
-//    relabels tn as tstop; and cvDoErrorTest's order-1 reload zn[1] = h f(t_n, y_n) after
-//    repeated error-test failures, a call AT t_n with the new h (same P_n, V_n, that h). Any
-//    other call is refused (Error kInternal).
-//  * Outputs are stop times (CVodeSetStopTime), so they are accepted steps, never interpolated.
-//
-// What is and is not stable, and why (pendulum m = l = 1, g = 9.8, x = (1, 0), y = 0, atol =
-// rtol/100, max over every step; "early" = (2.4 s, 24 s], "late" = [216 s, 240 s]):
-//  1. The Nordsieck history carries f values with the compensation terms of earlier steps. In
-//     the P direction (a model: constant h, order q, linearised) a step gives p_{n+1} = p_n −
-//     Σ_{j<q} β_j p_{n−j} (β_j Adams–Moulton weights): P no longer vanishes in one step (as with
-//     explicit Runge–Kutta methods) but contracts by the spectral radius 0, .71, .78, .79, .76,
-//     .72, .83, .96 for q = 1 … 8 — and GROWS by 1.09, 1.22, 1.35, 1.48 for q = 9 … 12. Measured:
-//     with CVODE's default max order 12 the run reaches q = 9 and blows up (x_dot = inf) at
-//     t = 9.5 s (rtol 1e-8) and 124 s (rtol 1e-10); at rtol 1e-6 it stays at q ≤ 8 and
-//     survives. Hence max_order = 5 by default:
-//       rtol 1e-6:  16 583 steps, max|P| early 2.7e-7 late 2.7e-7, max|V| 3.2e-6 / 3.3e-6
-//       rtol 1e-8:  34 925 steps, max|P| 2.8e-9 / 2.9e-9, max|V| 2.4e-8 / 2.7e-8
-//       rtol 1e-10: 75 138 steps, max|P| 2.8e-11 / 5.4e-12, max|V| 2.3e-10 / 4.3e-11
-//     (classical multiplier, same driver, rtol 1e-8: 34 778 steps, max|P| 2.4e-6 → 7.2e-4).
-//     max_order 6 is also bounded with 30–45 % fewer steps (rtol 1e-8: 24 139 steps, max|P|
-//     5.2e-9 / 3.4e-9; 1e-10: 42 594, 4.5e-11 / 3.9e-11); orders 7 and 8 give 10–70× larger P
-//     (rtol 1e-8: 2.8e-8 → 1.0e-7 and 1.6e-7 → 2.0e-7).
-//  2. Compensation with the corrector's own coefficient, P_n/γ with γ = h/l1 = h β_0
-//     (CVodeGetCurrentGamma), would cancel P in one step if the history held no compensation;
-//     with the history it gives p_{n+1} = −Σ_{j≥1} (β_j/β_0) p_{n−j}, the roots of σ(ζ): radius
-//     1 at q = 2, 1.27 at q = 3, 1.61 at q = 5. Measured: blow-up at t = 0.07 s for
-//     max_order 3 and 5 (rtol 1e-8). Not used.
-//  3. The fixed-point corrector does not iterate the compensation: every iteration of a step
-//     sees the same frozen P_n/h, V_n/h; only C(x) moves with the iterate.
-//  4. Step-size changes: Nordsieck rescaling keeps the history's f values, so a compensation
-//     term P_k/h_k enters the next step with weight ∝ h_new/h_k. CVODE clamps the step before a
-//     stop time to the remainder, however small (here down to 2e-7 s between steps of 1e-2 s),
-//     then grows h by up to 10× per step: the tiny step's P_k/h_k is amplified. Therefore a step
-//     that would leave less than one step to the stop time is split into two equal ones
-//     (split_last_step). Outputs every 0.013 s, rtol 1e-8, 240 s: without, 82 760 steps (1 122
-//     rejected), max|P| 1.6e-8; with, 56 300 steps (2 rejected), max|P| 2.6e-10, smallest step
-//     1.5e-4 s. Every 0.05 s: 45 834 → 37 709 steps, max|P| 2.5e-9 either way.
-//  5. Inconsistent starts defeat CVODE on its own, for any h, because the pull-back does not
-//     shrink with h: for x = (2, 0) (P = 3) the corrector equation of the first (order-1) step,
-//     x₁ = 2 − 1.5/x₁, has no real solution → CV_CONV_FAILURE at h = 1e-17; for x = (1, 0.01),
-//     y = (1, 0.1) (C y = 2.002) the predictor lacks the pull-back, the error estimate sees all
-//     of it → CV_ERR_FAILURE at h = 4.5e-12. So the driver first takes explicit steps of the
-//     method (merson, the same compensation terms) until the pull-back Δ = h (f − f without
-//     compensation) is below start_threshold in CVODE's weighted norm, then starts CVODE there
-//     (no projection, no re-initialisation inside the run). rtol 1e-8: (2, 0): two steps of
-//     1.0e-5 s, |P| 3 → 1.4e-3 → 0, CVODE from t = 2.0e-5, afterwards max|P| 1.5e-9, max|V|
-//     1.2e-8; (1, 0.01), (1, 0.1): two steps of 2.0e-4 s, |V| 2.0 → 1.8e-4 → 1.1e-12, |P|
-//     1e-4 → 0, afterwards max|P| 2.3e-9, max|V| 1.8e-8.
-//  Error against the exact libration, max over [0, 10 s]: 1.8e-4, 4.1e-6, 1.0e-7 for rtol 1e-6,
-//  1e-8, 1e-10 (over 240 s: 5.0e-2, 2.4e-3, 5.8e-5; classical at rtol 1e-8: 7.9e-2). Anderson
-//  acceleration (m = 2) and 5 corrector iterations change none of these figures noticeably.
+/// \file
+/// The discrete multiplier inside CVODE's variable-step, variable-order Adams–Moulton method with
+/// the fixed-point corrector (SUNNonlinSol_FixedPoint): `--method cvode-adams`, a method of
+/// dlm's stepping layer with error control by rtol/atol (CVODE 6.4.1).
+///
+/// How the step start reaches the RHS (checked in cvode.c and by cvode_adams_test):
+///  * CVodeGetCurrentStep returns cv_next_h, which inside a step attempt equals cv_h, the h the
+///    corrector multiplies f by (set at the top of CVode's step loop and by every cvRescale, also
+///    after rejections). It is 0 on the initial f(t0, y0) and cvHin's estimate calls: there the
+///    compensation is suspended. All corrector calls are at t = tcur = t_n + h.
+///  * y_n = zn[0] is returned by each CV_ONE_STEP call; BeginStep(t_n, y_n) right after it is in
+///    time: no RHS call happens between the return and the next step's corrector (cvStep →
+///    cvAdjustParams → cvPredict → cvSet → cvNls). The test checks that every compensated call
+///    sees bitwise the t_n, P_n, V_n of the last accepted step.
+///  * t − h ≠ t_n has three causes, all handled: round-off of (t_n + h) − h (measured ≤ 9e-16);
+///    the step clamped to a stop time (t = tstop, h = (tstop − t_n)(1 − 4u)), after which CVODE
+///    relabels tn as tstop; and cvDoErrorTest's order-1 reload zn[1] = h f(t_n, y_n) after
+///    repeated error-test failures, a call AT t_n with the new h (same P_n, V_n, that h). Any
+///    other call is refused (Error kInternal).
+///  * Outputs are stop times (CVodeSetStopTime), so they are accepted steps, never interpolated.
+///
+/// What is and is not stable, and why (pendulum m = l = 1, g = 9.8, x = (1, 0), y = 0, atol =
+/// rtol/100, max over every step; "early" = (2.4 s, 24 s], "late" = [216 s, 240 s]):
+///  1. The Nordsieck history carries f values with the compensation terms of earlier steps. In
+///     the P direction (a model: constant h, order q, linearised) a step gives p_{n+1} = p_n −
+///     Σ_{j<q} β_j p_{n−j} (β_j Adams–Moulton weights): P no longer vanishes in one step (as with
+///     explicit Runge–Kutta methods) but contracts by the spectral radius 0, .71, .78, .79, .76,
+///     .72, .83, .96 for q = 1 … 8 — and GROWS by 1.09, 1.22, 1.35, 1.48 for q = 9 … 12. Measured:
+///     with CVODE's default max order 12 the run reaches q = 9 and blows up (x_dot = inf) at
+///     t = 9.5 s (rtol 1e-8) and 124 s (rtol 1e-10); at rtol 1e-6 it stays at q ≤ 8 and
+///     survives. Hence max_order = 5 by default:
+///       rtol 1e-6:  16 583 steps, max|P| early 2.7e-7 late 2.7e-7, max|V| 3.2e-6 / 3.3e-6
+///       rtol 1e-8:  34 925 steps, max|P| 2.8e-9 / 2.9e-9, max|V| 2.4e-8 / 2.7e-8
+///       rtol 1e-10: 75 138 steps, max|P| 2.8e-11 / 5.4e-12, max|V| 2.3e-10 / 4.3e-11
+///     (classical multiplier, same driver, rtol 1e-8: 34 778 steps, max|P| 2.4e-6 → 7.2e-4).
+///     max_order 6 is also bounded with 30–45 % fewer steps (rtol 1e-8: 24 139 steps, max|P|
+///     5.2e-9 / 3.4e-9; 1e-10: 42 594, 4.5e-11 / 3.9e-11); orders 7 and 8 give 10–70× larger P
+///     (rtol 1e-8: 2.8e-8 → 1.0e-7 and 1.6e-7 → 2.0e-7).
+///  2. Compensation with the corrector's own coefficient, P_n/γ with γ = h/l1 = h β_0
+///     (CVodeGetCurrentGamma), would cancel P in one step if the history held no compensation;
+///     with the history it gives p_{n+1} = −Σ_{j≥1} (β_j/β_0) p_{n−j}, the roots of σ(ζ): radius
+///     1 at q = 2, 1.27 at q = 3, 1.61 at q = 5. Measured: blow-up at t = 0.07 s for
+///     max_order 3 and 5 (rtol 1e-8). Not used.
+///  3. The fixed-point corrector does not iterate the compensation: every iteration of a step
+///     sees the same frozen P_n/h, V_n/h; only C(x) moves with the iterate.
+///  4. Step-size changes: Nordsieck rescaling keeps the history's f values, so a compensation
+///     term P_k/h_k enters the next step with weight ∝ h_new/h_k. CVODE clamps the step before a
+///     stop time to the remainder, however small (here down to 2e-7 s between steps of 1e-2 s),
+///     then grows h by up to 10× per step: the tiny step's P_k/h_k is amplified. Therefore a step
+///     that would leave less than one step to the stop time is split into two equal ones
+///     (split_last_step). Outputs every 0.013 s, rtol 1e-8, 240 s: without, 82 760 steps (1 122
+///     rejected), max|P| 1.6e-8; with, 56 300 steps (2 rejected), max|P| 2.6e-10, smallest step
+///     1.5e-4 s. Every 0.05 s: 45 834 → 37 709 steps, max|P| 2.5e-9 either way.
+///  5. Inconsistent starts defeat CVODE on its own, for any h, because the pull-back does not
+///     shrink with h: for x = (2, 0) (P = 3) the corrector equation of the first (order-1) step,
+///     x₁ = 2 − 1.5/x₁, has no real solution → CV_CONV_FAILURE at h = 1e-17; for x = (1, 0.01),
+///     y = (1, 0.1) (C y = 2.002) the predictor lacks the pull-back, the error estimate sees all
+///     of it → CV_ERR_FAILURE at h = 4.5e-12. So the driver first takes explicit steps of the
+///     method (merson, the same compensation terms) until the pull-back Δ = h (f − f without
+///     compensation) is below start_threshold in CVODE's weighted norm, then starts CVODE there
+///     (no projection, no re-initialisation inside the run). rtol 1e-8: (2, 0): two steps of
+///     1.0e-5 s, |P| 3 → 1.4e-3 → 0, CVODE from t = 2.0e-5, afterwards max|P| 1.5e-9, max|V|
+///     1.2e-8; (1, 0.01), (1, 0.1): two steps of 2.0e-4 s, |V| 2.0 → 1.8e-4 → 1.1e-12, |P|
+///     1e-4 → 0, afterwards max|P| 2.3e-9, max|V| 1.8e-8.
+///  Error against the exact libration, max over [0, 10 s]: 1.8e-4, 4.1e-6, 1.0e-7 for rtol 1e-6,
+///  1e-8, 1e-10 (over 240 s: 5.0e-2, 2.4e-3, 5.8e-5; classical at rtol 1e-8: 7.9e-2). Anderson
+///  acceleration (m = 2) and 5 corrector iterations change none of these figures noticeably.
 #ifndef DLM_CVODE_ADAMS_DRIVER_H_
 #define DLM_CVODE_ADAMS_DRIVER_H_
 
@@ -79,95 +80,95 @@
 namespace dlm {
 
 struct CvodeAdamsOptions {
-  // Relative tolerance of CVODE's local error test, > 0.
+  /// Relative tolerance of CVODE's local error test, > 0.
   double rtol = 1e-8;
-  // Absolute tolerance (one for every state component), > 0.
+  /// Absolute tolerance (one for every state component), > 0.
   double atol = 1e-10;
-  // Highest Adams order CVODE may use, 1 … 12; above 8 P grows (see the top of this file).
+  /// Highest Adams order CVODE may use, 1 … 12; above 8 P grows (see the top of this file).
   int max_order = 5;
-  // Budget of accepted steps for one Run (start phase included), > 0.
+  /// Budget of accepted steps for one Run (start phase included), > 0.
   long max_steps = 1000000;
-  // Fixed-point corrector iterations per step attempt, ≥ 1 (CVODE's default 3).
+  /// Fixed-point corrector iterations per step attempt, ≥ 1 (CVODE's default 3).
   int max_corrector_iters = 3;
-  // Anderson acceleration depth m of SUNNonlinSol_FixedPoint, ≥ 0 (0: plain fixed point).
+  /// Anderson acceleration depth m of SUNNonlinSol_FixedPoint, ≥ 0 (0: plain fixed point).
   int anderson_vectors = 0;
-  // First CVODE step size, ≥ 0 (0: CVODE's own estimate).
+  /// First CVODE step size, ≥ 0 (0: CVODE's own estimate).
   double initial_step = 0.0;
-  // Largest CVODE step size, ≥ 0 (0: unlimited).
+  /// Largest CVODE step size, ≥ 0 (0: unlimited).
   double max_step = 0.0;
-  // Whether a step that would leave less than one step size to the next stop time is split
-  // into two equal steps (CVODE would otherwise clamp the next step to the remainder).
+  /// Whether a step that would leave less than one step size to the next stop time is split
+  /// into two equal steps (CVODE would otherwise clamp the next step to the remainder).
   bool split_last_step = true;
-  // Whether an inconsistent start is first pulled onto the manifold by explicit steps of the
-  // method (merson) before CVODE takes over; see the top of this file.
+  /// Whether an inconsistent start is first pulled onto the manifold by explicit steps of the
+  /// method (merson) before CVODE takes over; see the top of this file.
   bool pull_back_start = true;
-  // The start is consistent enough for CVODE when the pull-back ‖Δ‖ of the compensation terms,
-  // Δ = h·(f with P_n/h, V_n/h − f without), in CVODE's weighted RMS norm, is at most this; > 0.
+  /// The start is consistent enough for CVODE when the pull-back ‖Δ‖ of the compensation terms,
+  /// Δ = h·(f with P_n/h, V_n/h − f without), in CVODE's weighted RMS norm, is at most this; > 0.
   double start_threshold = 0.1;
-  // Step size of the start phase, ≥ 0 (0: 0.01 ‖y0‖/‖f(t0, y0)‖ in the weighted norm).
+  /// Step size of the start phase, ≥ 0 (0: 0.01 ‖y0‖/‖f(t0, y0)‖ in the weighted norm).
   double start_step = 0.0;
-  // Largest number of start-phase steps before the run fails, ≥ 1.
+  /// Largest number of start-phase steps before the run fails, ≥ 1.
   int max_start_steps = 20;
 
-  // True when usable; otherwise *why names the field and the valid values.
+  /// True when usable; otherwise *why names the field and the valid values.
   bool IsValid(std::string* why) const;
 };
 
-// What one Run did beyond RunSummary: the start phase, CVODE's own counts, and how each RHS
-// call was classified against the recorded step start (t_n, y_n).
+/// What one Run did beyond RunSummary: the start phase, CVODE's own counts, and how each RHS
+/// call was classified against the recorded step start (t_n, y_n).
 struct CvodeAdamsStats {
-  long start_steps = 0;            // explicit merson steps of the start phase
-  double cvode_t0 = 0.0;           // time at which CVODE took over
-  double start_pull_back = 0.0;    // ‖Δ‖ (weighted RMS) at t0, before any start step
-  double cvode_pull_back = 0.0;    // ‖Δ‖ at cvode_t0
-  long cvode_steps = 0;            // steps accepted by CVODE
-  long error_test_failures = 0;    // CVODE step attempts rejected by the error test
-  long corrector_failures = 0;     // CVODE step attempts whose fixed-point iteration failed
-  long initial_calls = 0;          // RHS calls with CVodeGetCurrentStep = 0 (compensation off)
-  long corrector_calls = 0;        // RHS calls at t = t_n + h (corrector iterations)
-  long restart_calls = 0;          // RHS calls at t = t_n with h > 0 (CVODE's order-1 reload)
-  double max_time_mismatch = 0.0;  // max over corrector calls of |(t − h) − t_n|
-  int max_order_used = 0;          // highest order of an accepted CVODE step
-  double min_step = 0.0;           // smallest accepted CVODE step
-  double max_step = 0.0;           // largest accepted CVODE step
+  long start_steps = 0;            ///< explicit merson steps of the start phase
+  double cvode_t0 = 0.0;           ///< time at which CVODE took over
+  double start_pull_back = 0.0;    ///< ‖Δ‖ (weighted RMS) at t0, before any start step
+  double cvode_pull_back = 0.0;    ///< ‖Δ‖ at cvode_t0
+  long cvode_steps = 0;            ///< steps accepted by CVODE
+  long error_test_failures = 0;    ///< CVODE step attempts rejected by the error test
+  long corrector_failures = 0;     ///< CVODE step attempts whose fixed-point iteration failed
+  long initial_calls = 0;          ///< RHS calls with CVodeGetCurrentStep = 0 (compensation off)
+  long corrector_calls = 0;        ///< RHS calls at t = t_n + h (corrector iterations)
+  long restart_calls = 0;          ///< RHS calls at t = t_n with h > 0 (CVODE's order-1 reload)
+  double max_time_mismatch = 0.0;  ///< max over corrector calls of |(t − h) − t_n|
+  int max_order_used = 0;          ///< highest order of an accepted CVODE step
+  double min_step = 0.0;           ///< smallest accepted CVODE step
+  double max_step = 0.0;           ///< largest accepted CVODE step
 };
 
 class CvodeAdamsDriver {
  public:
-  // `rhs` must outlive the driver. Throws Error(kIllInput) for invalid options.
+  /// `rhs` must outlive the driver. Throws Error(kIllInput) for invalid options.
   CvodeAdamsDriver(SteppedRhs* rhs, const CvodeAdamsOptions& options);
   CvodeAdamsDriver(const CvodeAdamsDriver&) = delete;
   CvodeAdamsDriver& operator=(const CvodeAdamsDriver&) = delete;
 
-  // Integrates from (t0, state0) to t_end > t0, calling `output` at the start and at
-  // t0 + k·output_every (k = 1, 2, …) and t_end, which CVODE reaches exactly as stop times
-  // (never interpolated), or after every accepted step when output_every = 0. Failures are
-  // reported in the summary, never thrown, except for bad arguments (Error(kIllInput)).
+  /// Integrates from (t0, state0) to t_end > t0, calling `output` at the start and at
+  /// t0 + k·output_every (k = 1, 2, …) and t_end, which CVODE reaches exactly as stop times
+  /// (never interpolated), or after every accepted step when output_every = 0. Failures are
+  /// reported in the summary, never thrown, except for bad arguments (Error(kIllInput)).
   RunSummary Run(double t0, ConstVectorRef state0, double t_end, double output_every,
                  const OutputFn& output);
 
-  // The figures of the last Run.
+  /// The figures of the last Run.
   const CvodeAdamsStats& stats() const { return stats_; }
-  // For tests: receives every RHS evaluation of CVODE and of the start phase with the step
-  // start it used (compensation suspended when rhs->inverse_step() is 0).
+  /// For tests: receives every RHS evaluation of CVODE and of the start phase with the step
+  /// start it used (compensation suspended when rhs->inverse_step() is 0).
   void set_observer(StageObserver* observer) { observer_ = observer; }
 
-  // CVRhsFn: ydot = f(t, y) for the recorded step start with CVODE's current step size h:
-  // h = 0 (initial and step-estimate calls) suspends the compensation; otherwise the call must
-  // be a corrector call, t − h = t_n, or CVODE's order-1 reload at t = t_n. user_data: the driver.
+  /// CVRhsFn: ydot = f(t, y) for the recorded step start with CVODE's current step size h:
+  /// h = 0 (initial and step-estimate calls) suspends the compensation; otherwise the call must
+  /// be a corrector call, t − h = t_n, or CVODE's order-1 reload at t = t_n. user_data: the driver.
   static int Rhs(double t, N_Vector y, N_Vector ydot, void* user_data);
 
  private:
   struct Progress;
 
-  // The body of Rhs: classifies the call, sets the compensation, evaluates.
+  /// The body of Rhs: classifies the call, sets the compensation, evaluates.
   void EvaluateRhs(double t, const double* state, double* state_dot);
-  // ‖Δ‖ at (t, y) (see CvodeAdamsOptions::start_threshold); two evaluations. Leaves f without
-  // compensation in f_off_.
+  /// ‖Δ‖ at (t, y) (see CvodeAdamsOptions::start_threshold); two evaluations. Leaves f without
+  /// compensation in f_off_.
   double PullBack(double t, const std::vector<double>& y);
-  // Explicit merson steps of the method until ‖Δ‖ ≤ start_threshold, or a failure in *p.
+  /// Explicit merson steps of the method until ‖Δ‖ ≤ start_threshold, or a failure in *p.
   void StartPhase(Progress* p);
-  // CVODE Adams from (p->t, p->y) to t_end.
+  /// CVODE Adams from (p->t, p->y) to t_end.
   void CvodePhase(Progress* p);
 
   SteppedRhs* rhs_;
@@ -175,8 +176,8 @@ class CvodeAdamsDriver {
   CvodeAdamsStats stats_;
   CallbackError error_;
   StageObserver* observer_ = nullptr;
-  void* cvode_mem_ = nullptr;                 // valid during Run only
-  std::vector<double> f_on_, f_off_, delta_;  // PullBack's workspace
+  void* cvode_mem_ = nullptr;                 ///< valid during Run only
+  std::vector<double> f_on_, f_off_, delta_;  ///< PullBack's workspace
 };
 
 }  // namespace dlm

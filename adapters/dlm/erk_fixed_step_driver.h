@@ -1,6 +1,7 @@
-// Fixed-step integration of a constrained system with ARKODE ERKStep through the stepping layer
-// (StepHook): the explicit Runge–Kutta method by name, the step size h, and a loop of
-// ERKStepEvolve(…, ARK_ONE_STEP) calls with output every k steps.
+/// \file
+/// Fixed-step integration of a constrained system with ARKODE ERKStep through the stepping layer
+/// (StepHook): the explicit Runge–Kutta method by name, the step size h, and a loop of
+/// ERKStepEvolve(…, ARK_ONE_STEP) calls with output every k steps.
 #ifndef DLM_ERK_FIXED_STEP_DRIVER_H_
 #define DLM_ERK_FIXED_STEP_DRIVER_H_
 
@@ -14,30 +15,30 @@
 namespace dlm {
 
 struct FixedStepOptions {
-  // An explicit Runge–Kutta method, one of MethodNames() (butcher_tables.h).
+  /// An explicit Runge–Kutta method, one of MethodNames() (butcher_tables.h).
   std::string method = "merson";
-  // The fixed step size h, > 0.
+  /// The fixed step size h, > 0.
   double h = 0.01;
 
-  // True when usable; otherwise *why names the field and the valid values.
+  /// True when usable; otherwise *why names the field and the valid values.
   bool IsValid(std::string* why) const;
 };
 
-// Called after step `step` (0: the start) at ARKODE's time t with the state (x, y) there.
+/// Called after step `step` (0: the start) at ARKODE's time t with the state (x, y) there.
 using OutputFn = std::function<void(long step, double t, const double* state)>;
 
 class ErkFixedStepDriver {
  public:
-  // `rhs` must outlive the driver. Throws Error(kIllInput) for invalid options.
+  /// `rhs` must outlive the driver. Throws Error(kIllInput) for invalid options.
   ErkFixedStepDriver(SteppedRhs* rhs, const FixedStepOptions& options);
 
-  // Takes `num_steps` steps of size h from (t0, state0), calling `output` at the start and after
-  // every `output_every`-th step (and after the last). Failures are reported in the summary,
-  // never thrown, except for bad arguments (Error(kIllInput)).
+  /// Takes `num_steps` steps of size h from (t0, state0), calling `output` at the start and after
+  /// every `output_every`-th step (and after the last). Failures are reported in the summary,
+  /// never thrown, except for bad arguments (Error(kIllInput)).
   RunSummary Run(double t0, ConstVectorRef state0, long num_steps, long output_every,
                  const OutputFn& output);
 
-  // For tests: receives every RHS evaluation with its step start.
+  /// For tests: receives every RHS evaluation with its step start.
   void set_observer(StageObserver* observer) { hook_.set_observer(observer); }
 
  private:

@@ -1,27 +1,28 @@
-// Constraints for an existing ARKODE ERKStep program: the user keeps their integrator set-up
-// (table, step sizes, tolerances) and their RHS for the UNCONSTRAINED dynamics; dlm wraps that
-// RHS with the discrete multiplier and takes over ERKStep's user-data and post-process slots,
-// chaining the user's own (ERKStep has one slot of each). In a user's program:
-//
-//   void* mem = ERKStepCreate(MyRhs, t0, y, ctx);           // unchanged set-up …
-//   ERKStepSetFixedStep(mem, h);                              // … fixed or adaptive
-//   MyConstraints constraints;                                // a dlm::MechanicalSystem
-//   dlm::ErkPlugin plugin(constraints);                       // + the dlm lines
-//   plugin.Attach(mem, MyRhs, my_user_data, MyPostprocess, t0, y, h);
-//   ERKStepEvolve(mem, tout, y, &t, ARK_NORMAL);              // unchanged loop
-//
-// MyRhs(t, y, ydot, my_user_data) computes ẋ = y, ẏ = M⁻¹ (B + F) for the state layout of
-// mechanical_system.h; the constraints model supplies P, C, d, Ċy − ḋ and M (its Forces is not
-// used). Attach swaps the RHS in with ERKStepReInit, which keeps every option already set.
-//
-// Fixed steps (h > 0): exactly the stepping layer of ErkFixedStepDriver — each step's stages
-// see the compensation terms P_n/h, V_n/h of that step, frozen at its start.
-// Adaptive steps (h = 0): the attempt's h is read from ERKStepGetCurrentStep for stages 1…s−1;
-// stage 0 is evaluated before its step size exists and uses the previous step's h (none for
-// the very first step), so a step leaves b₀ (1 − h/h_prev) P_n behind instead of 0 (shared
-// sundials-notes.md). Attach caps ERKStep's growth factors at 1 + 1/(2 b₀), which keeps that
-// factor below 1/2: the violation still contracts every accepted step and cannot accumulate.
-// For one-step exactness with adaptive steps use ErkAdaptiveDriver, which controls h itself.
+/// \file
+/// Constraints for an existing ARKODE ERKStep program: the user keeps their integrator set-up
+/// (table, step sizes, tolerances) and their RHS for the UNCONSTRAINED dynamics; dlm wraps that
+/// RHS with the discrete multiplier and takes over ERKStep's user-data and post-process slots,
+/// chaining the user's own (ERKStep has one slot of each). In a user's program:
+///
+///   void* mem = ERKStepCreate(MyRhs, t0, y, ctx);           // unchanged set-up …
+///   ERKStepSetFixedStep(mem, h);                              // … fixed or adaptive
+///   MyConstraints constraints;                                // a dlm::MechanicalSystem
+///   dlm::ErkPlugin plugin(constraints);                       // + the dlm lines
+///   plugin.Attach(mem, MyRhs, my_user_data, MyPostprocess, t0, y, h);
+///   ERKStepEvolve(mem, tout, y, &t, ARK_NORMAL);              // unchanged loop
+///
+/// MyRhs(t, y, ydot, my_user_data) computes ẋ = y, ẏ = M⁻¹ (B + F) for the state layout of
+/// mechanical_system.h; the constraints model supplies P, C, d, Ċy − ḋ and M (its Forces is not
+/// used). Attach swaps the RHS in with ERKStepReInit, which keeps every option already set.
+///
+/// Fixed steps (h > 0): exactly the stepping layer of ErkFixedStepDriver — each step's stages
+/// see the compensation terms P_n/h, V_n/h of that step, frozen at its start.
+/// Adaptive steps (h = 0): the attempt's h is read from ERKStepGetCurrentStep for stages 1…s−1;
+/// stage 0 is evaluated before its step size exists and uses the previous step's h (none for
+/// the very first step), so a step leaves b₀ (1 − h/h_prev) P_n behind instead of 0 (shared
+/// sundials-notes.md). Attach caps ERKStep's growth factors at 1 + 1/(2 b₀), which keeps that
+/// factor below 1/2: the violation still contracts every accepted step and cannot accumulate.
+/// For one-step exactness with adaptive steps use ErkAdaptiveDriver, which controls h itself.
 #ifndef DLM_ERK_PLUGIN_H_
 #define DLM_ERK_PLUGIN_H_
 
@@ -34,26 +35,26 @@ namespace dlm {
 
 class ErkPlugin {
  public:
-  // `constraints` must outlive the plugin. Throws Error(kIllInput) for invalid options.
+  /// `constraints` must outlive the plugin. Throws Error(kIllInput) for invalid options.
   explicit ErkPlugin(const MechanicalSystem& constraints,
                      const MultiplierOptions& options = MultiplierOptions());
   ErkPlugin(const ErkPlugin&) = delete;
   ErkPlugin& operator=(const ErkPlugin&) = delete;
 
-  // Attaches to `arkode_mem`, whose RHS `user_rhs` takes `user_data`; `user_postprocess` (may
-  // be null) is the user's post-process-step function, called after dlm's. (t0, y0) is the
-  // start; h > 0 the fixed step size, 0 for adaptive stepping. Returns 0, or a negative
-  // ReturnCode value with last_error() set. Call before the first ERKStepEvolve.
+  /// Attaches to `arkode_mem`, whose RHS `user_rhs` takes `user_data`; `user_postprocess` (may
+  /// be null) is the user's post-process-step function, called after dlm's. (t0, y0) is the
+  /// start; h > 0 the fixed step size, 0 for adaptive stepping. Returns 0, or a negative
+  /// ReturnCode value with last_error() set. Call before the first ERKStepEvolve.
   int Attach(void* arkode_mem, ARKRhsFn user_rhs, void* user_data,
              ARKPostProcessFn user_postprocess, double t0, N_Vector y0, double h);
 
-  // The message of the last failure (empty when none): what went wrong, and at which t.
+  /// The message of the last failure (empty when none): what went wrong, and at which t.
   const std::string& last_error() const { return error_.message(); }
-  // Evaluations, factorisations and the largest violations at step starts so far.
+  /// Evaluations, factorisations and the largest violations at step starts so far.
   const RhsCounters& counters() const { return rhs_.counters(); }
   MechanicalRhs& rhs() { return rhs_; }
 
-  // The callbacks given to ERKStep; user_data is the plugin.
+  /// The callbacks given to ERKStep; user_data is the plugin.
   static int Rhs(double t, N_Vector y, N_Vector ydot, void* user_data);
   static int PostprocessStep(double t, N_Vector y, void* user_data);
 
@@ -63,9 +64,9 @@ class ErkPlugin {
   ARKRhsFn user_rhs_ = nullptr;
   void* user_data_ = nullptr;
   ARKPostProcessFn user_postprocess_ = nullptr;
-  double fixed_h_ = 0.0;  // > 0: fixed steps
-  double last_h_ = 0.0;   // size of the last accepted step (adaptive)
-  N_Vector y_ = nullptr;  // the state vector being evaluated (for the free-motion call)
+  double fixed_h_ = 0.0;  ///< > 0: fixed steps
+  double last_h_ = 0.0;   ///< size of the last accepted step (adaptive)
+  N_Vector y_ = nullptr;  ///< the state vector being evaluated (for the free-motion call)
   N_Vector ydot_ = nullptr;
   CallbackError error_;
 };

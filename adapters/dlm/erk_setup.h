@@ -1,8 +1,9 @@
-// The ERKStep set-up that dlm's ERK drivers share: a SUNDIALS context, the serial state vector
-// holding the start values, the method's Butcher table, and an ERKStep memory in fixed-step
-// mode whose RHS and post-process-step function both receive the driver's user data. Setting
-// the post-process-step function is not optional: in SUNDIALS 6.4.1 it is what makes stage 0
-// of every step a fresh evaluation at (t_n, y_n) (shared sundials-notes.md, step_hook.h).
+/// \file
+/// The ERKStep set-up that dlm's ERK drivers share: a SUNDIALS context, the serial state vector
+/// holding the start values, the method's Butcher table, and an ERKStep memory in fixed-step
+/// mode whose RHS and post-process-step function both receive the driver's user data. Setting
+/// the post-process-step function is not optional: in SUNDIALS 6.4.1 it is what makes stage 0
+/// of every step a fresh evaluation at (t_n, y_n) (shared sundials-notes.md, step_hook.h).
 #ifndef DLM_ERK_SETUP_H_
 #define DLM_ERK_SETUP_H_
 
@@ -16,27 +17,27 @@
 namespace dlm {
 namespace internal {
 
-// One ERKStep integrator and everything it uses. The members are destroyed in reverse order,
-// so the ERKStep memory goes before the vector and the context it refers to.
+/// One ERKStep integrator and everything it uses. The members are destroyed in reverse order,
+/// so the ERKStep memory goes before the vector and the context it refers to.
 struct ErkStepMemory {
   ContextHandle ctx;
-  NVectorHandle y;           // the state that ERKStepEvolve advances; the start values at first
-  ButcherTableHandle table;  // the method's table (ERKStep works on its own copy)
+  NVectorHandle y;           ///< the state that ERKStepEvolve advances; the start values at first
+  ButcherTableHandle table;  ///< the method's table (ERKStep works on its own copy)
   ErkStepHandle mem;
 };
 
-// ERKStep for the method `method` (a name of MethodNames()) from (t0, state0) in fixed-step mode
-// with step size h > 0, with `rhs` as the RHS function, `postprocess` as the post-process-step
-// function and `user_data` passed to both. Throws Error(kIllInput) for an unknown method and
-// Error(kInternal) when SUNDIALS refuses a call.
+/// ERKStep for the method `method` (a name of MethodNames()) from (t0, state0) in fixed-step mode
+/// with step size h > 0, with `rhs` as the RHS function, `postprocess` as the post-process-step
+/// function and `user_data` passed to both. Throws Error(kIllInput) for an unknown method and
+/// Error(kInternal) when SUNDIALS refuses a call.
 ErkStepMemory CreateFixedStepErk(const std::string& method, ARKRhsFn rhs,
                                  ARKPostProcessFn postprocess, void* user_data, double t0,
                                  ConstVectorRef state0, double h);
 
-// ARKODE's name of the return flag `flag`, e.g. "ARK_ERR_FAILURE".
+/// ARKODE's name of the return flag `flag`, e.g. "ARK_ERR_FAILURE".
 std::string ArkFlagName(int flag);
 
-// Throws Error(kInternal) naming the SUNDIALS call `call` and the flag when flag != ARK_SUCCESS.
+/// Throws Error(kInternal) naming the SUNDIALS call `call` and the flag when flag != ARK_SUCCESS.
 void CheckArk(int flag, const char* call);
 
 }  // namespace internal

@@ -1,4 +1,5 @@
-// How a run of the stepping layer ended and what it did.
+/// \file
+/// How a run of the stepping layer ended and what it did.
 #ifndef DLM_RUN_SUMMARY_H_
 #define DLM_RUN_SUMMARY_H_
 
@@ -10,19 +11,19 @@
 namespace dlm {
 
 struct RunSummary {
-  ReturnCode status = ReturnCode::kSuccess;  // kSuccess, or why the run stopped
-  std::string message;                       // empty on success; a sentence otherwise
-  double t_final = 0.0;                      // time of the last accepted step
-  long steps = 0;                            // accepted steps
-  long rejected_steps = 0;                   // step attempts that were rejected and retried
-  long rhs_evals = 0;                        // evaluations of the constrained RHS
-  long factorizations = 0;                   // Cholesky factorisations in those evaluations
-  double max_abs_P = 0.0;  // max ‖P(x_n, t_n)‖∞ over all step starts, start and end included
-  double max_abs_V = 0.0;  // max ‖C y_n − d‖∞ over the same points
-  std::string linear_solver;  // the back end of C Z Cᵀ and why it was chosen (empty: unknown)
+  ReturnCode status = ReturnCode::kSuccess;  ///< kSuccess, or why the run stopped
+  std::string message;                       ///< empty on success; a sentence otherwise
+  double t_final = 0.0;                      ///< time of the last accepted step
+  long steps = 0;                            ///< accepted steps
+  long rejected_steps = 0;                   ///< step attempts that were rejected and retried
+  long rhs_evals = 0;                        ///< evaluations of the constrained RHS
+  long factorizations = 0;                   ///< Cholesky factorisations in those evaluations
+  double max_abs_P = 0.0;  ///< max ‖P(x_n, t_n)‖∞ over all step starts, start and end included
+  double max_abs_V = 0.0;  ///< max ‖C y_n − d‖∞ over the same points
+  std::string linear_solver;  ///< the back end of C Z Cᵀ and why it was chosen (empty: unknown)
 
   bool ok() const { return status == ReturnCode::kSuccess; }
-  // Copies the evaluation counters and largest violations of a run's RHS.
+  /// Copies the evaluation counters and largest violations of a run's RHS.
   void TakeCounters(const RhsCounters& counters) {
     rhs_evals = counters.rhs_evals;
     factorizations = counters.factorizations;

@@ -1,5 +1,6 @@
-// Owning handles for the SUNDIALS objects dlm creates: a context, a serial N_Vector, an ERKStep
-// memory and a Butcher table, each freed by its SUNDIALS destructor.
+/// \file
+/// Owning handles for the SUNDIALS objects dlm creates: a context, a serial N_Vector, an ERKStep
+/// memory and a Butcher table, each freed by its SUNDIALS destructor.
 #ifndef DLM_SUNDIALS_HANDLES_H_
 #define DLM_SUNDIALS_HANDLES_H_
 
@@ -32,7 +33,7 @@ using ErkStepHandle = std::unique_ptr<void, ErkStepDeleter>;
 using ButcherTableHandle =
     std::unique_ptr<std::remove_pointer_t<ARKodeButcherTable>, ButcherTableDeleter>;
 
-// A new SUNDIALS context; throws Error(kInternal) when SUNDIALS refuses.
+/// A new SUNDIALS context; throws Error(kInternal) when SUNDIALS refuses.
 ContextHandle MakeContext();
 
 }  // namespace internal

@@ -1,34 +1,35 @@
-// Models whose constraint derivatives are computed by automatic differentiation: the user writes
-// the holonomic constraint P(x,t) once, as a member template on the scalar type, and dlm derives
-// C = P_x, d = −P_t and Ċy − ḋ from it (method.md §1, §3) by forward-mode dual numbers, exactly
-// to round-off and without finite differences. A velocity-level (nonholonomic) constraint is
-// written as its residual r(x,y,t) = A(x,t) y − b(x,t), from which A = ∂r/∂y, b = −r(x,0,t) and
-// Ȧy − ḃ follow. The file defines the dual number type Dual<T, N> (value and N directional
-// derivatives, nestable for second derivatives), the CRTP bases AutoDiffMechanicalSystem and
-// AutoDiffFirstOrderSystem, and Eigen::NumTraits for Dual so that fixed-size Eigen matrices of
-// duals can be used inside a user's constraint. Every derivative evaluation works in scratch
-// storage that is allocated once, in the constructor: the RHS hot path allocates nothing.
-// (Eigen's unsupported AutoDiffScalar was the alternative; a plain fixed-size aggregate nests
-// for the second derivative without Eigen expression types inside the derivative vector, and
-// keeps user constraints free of Eigen-specific casts.)
-//
-// A user model (the pendulum of method.md §5):
-//
-//   class MyPendulum : public dlm::AutoDiffMechanicalSystem<MyPendulum> {
-//    public:
-//     MyPendulum() : AutoDiffMechanicalSystem(/*nq=*/2, /*nc=*/1) {}
-//     void Mass(double, dlm::ConstVectorRef, dlm::MatrixRef M) const override { M.setIdentity(); }
-//     void Forces(double, dlm::ConstVectorRef, dlm::ConstVectorRef, dlm::VectorRef f) const
-//         override { f << 0.0, -9.8; }
-//     // P(x,t) = x₁² + x₂² − 1, for T = double and for dual numbers.
-//     template <typename T>
-//     void EvalP(const T* x, const T& t, T* P) const { P[0] = x[0] * x[0] + x[1] * x[1] - 1.0; }
-//   };
-//
-// Inside EvalP use `using std::sin; … sin(t)` (unqualified calls, so that argument-dependent
-// lookup finds dlm::sin for duals), mix T freely with double and int constants, and compare T
-// values with <, > as with double. Branches on values are allowed; the derivative is that of the
-// branch taken.
+/// \file
+/// Models whose constraint derivatives are computed by automatic differentiation: the user writes
+/// the holonomic constraint P(x,t) once, as a member template on the scalar type, and dlm derives
+/// C = P_x, d = −P_t and Ċy − ḋ from it (method.md §1, §3) by forward-mode dual numbers, exactly
+/// to round-off and without finite differences. A velocity-level (nonholonomic) constraint is
+/// written as its residual r(x,y,t) = A(x,t) y − b(x,t), from which A = ∂r/∂y, b = −r(x,0,t) and
+/// Ȧy − ḃ follow. The file defines the dual number type Dual<T, N> (value and N directional
+/// derivatives, nestable for second derivatives), the CRTP bases AutoDiffMechanicalSystem and
+/// AutoDiffFirstOrderSystem, and Eigen::NumTraits for Dual so that fixed-size Eigen matrices of
+/// duals can be used inside a user's constraint. Every derivative evaluation works in scratch
+/// storage that is allocated once, in the constructor: the RHS hot path allocates nothing.
+/// (Eigen's unsupported AutoDiffScalar was the alternative; a plain fixed-size aggregate nests
+/// for the second derivative without Eigen expression types inside the derivative vector, and
+/// keeps user constraints free of Eigen-specific casts.)
+///
+/// A user model (the pendulum of method.md §5):
+///
+///   class MyPendulum : public dlm::AutoDiffMechanicalSystem<MyPendulum> {
+///    public:
+///     MyPendulum() : AutoDiffMechanicalSystem(/*nq=*/2, /*nc=*/1) {}
+///     void Mass(double, dlm::ConstVectorRef, dlm::MatrixRef M) const override { M.setIdentity(); }
+///     void Forces(double, dlm::ConstVectorRef, dlm::ConstVectorRef, dlm::VectorRef f) const
+///         override { f << 0.0, -9.8; }
+///     // P(x,t) = x₁² + x₂² − 1, for T = double and for dual numbers.
+///     template <typename T>
+///     void EvalP(const T* x, const T& t, T* P) const { P[0] = x[0] * x[0] + x[1] * x[1] - 1.0; }
+///   };
+///
+/// Inside EvalP use `using std::sin; … sin(t)` (unqualified calls, so that argument-dependent
+/// lookup finds dlm::sin for duals), mix T freely with double and int constants, and compare T
+/// values with <, > as with double. Branches on values are allowed; the derivative is that of the
+/// branch taken.
 #ifndef DLM_AUTODIFF_SYSTEM_H_
 #define DLM_AUTODIFF_SYSTEM_H_
 
@@ -47,33 +48,33 @@
 
 namespace dlm {
 
-// A forward-mode dual number: the value v of a function and its N directional derivatives
-// d[0..N−1], u = v + Σₖ d[k] εₖ with εₖ εₗ = 0. Arithmetic and the elementary functions below
-// propagate the derivatives by the chain rule. T is double, or itself a Dual: Dual<Dual<double>>
-// carries a second derivative (forward over forward). A Dual is a trivially copyable aggregate of
-// 1 + N values of T; it never allocates.
+/// A forward-mode dual number: the value v of a function and its N directional derivatives
+/// d[0..N−1], u = v + Σₖ d[k] εₖ with εₖ εₗ = 0. Arithmetic and the elementary functions below
+/// propagate the derivatives by the chain rule. T is double, or itself a Dual: Dual<Dual<double>>
+/// carries a second derivative (forward over forward). A Dual is a trivially copyable aggregate of
+/// 1 + N values of T; it never allocates.
 template <typename T, int N = 1>
 struct Dual {
   static_assert(N >= 1, "a Dual carries at least one derivative");
 
-  // The constant 0.
+  /// The constant 0.
   Dual() : v(), d() {}
-  // Uninitialised derivatives (value and derivatives to be written by the caller); for the
-  // arithmetic below, which overwrites every member.
+  /// Uninitialised derivatives (value and derivatives to be written by the caller); for the
+  /// arithmetic below, which overwrites every member.
   struct Uninitialized {};
   explicit Dual(Uninitialized) {}
-  // The constant `value` (all derivatives zero); implicit, so that T x = 1.5 and x * 2 work.
+  /// The constant `value` (all derivatives zero); implicit, so that T x = 1.5 and x * 2 work.
   template <typename S, typename = std::enable_if_t<std::is_arithmetic<S>::value>>
   Dual(S value) : v(static_cast<double>(value)), d() {}  // NOLINT(runtime/explicit)
-  // The constant `value` of the inner type (for nested duals).
+  /// The constant `value` of the inner type (for nested duals).
   template <typename U = T, typename = std::enable_if_t<!std::is_arithmetic<U>::value>>
   explicit Dual(const T& value) : v(value), d() {}
 
-  T v;     // Value.
-  T d[N];  // Directional derivatives.
+  T v;     ///< Value.
+  T d[N];  ///< Directional derivatives.
 };
 
-// True for Dual<T, N>.
+/// True for Dual<T, N>.
 template <typename T>
 struct IsDual : std::false_type {};
 template <typename T, int N>
@@ -81,11 +82,11 @@ struct IsDual<Dual<T, N>> : std::true_type {};
 
 namespace internal {
 
-// True for the plain numbers (int, double, ...) that mix with a Dual as constants.
+/// True for the plain numbers (int, double, ...) that mix with a Dual as constants.
 template <typename S>
 using EnableIfArithmetic = std::enable_if_t<std::is_arithmetic<S>::value, int>;
 
-// The dual f(a) with f(a.v) = value and f'(a.v) = slope: d[k] = slope · a.d[k].
+/// The dual f(a) with f(a.v) = value and f'(a.v) = slope: d[k] = slope · a.d[k].
 template <typename T, int N>
 inline Dual<T, N> Chain(const Dual<T, N>& a, const T& value, const T& slope) {
   Dual<T, N> r{typename Dual<T, N>::Uninitialized()};
@@ -96,7 +97,7 @@ inline Dual<T, N> Chain(const Dual<T, N>& a, const T& value, const T& slope) {
 
 }  // namespace internal
 
-// Unary signs.
+/// Unary signs.
 template <typename T, int N>
 inline Dual<T, N> operator+(const Dual<T, N>& a) {
   return a;
@@ -109,7 +110,7 @@ inline Dual<T, N> operator-(const Dual<T, N>& a) {
   return r;
 }
 
-// Compound assignment; (a b)' = a' b + a b', (a / b)' = (a' − (a/b) b') / b.
+/// Compound assignment; (a b)' = a' b + a b', (a / b)' = (a' − (a/b) b') / b.
 template <typename T, int N>
 inline Dual<T, N>& operator+=(Dual<T, N>& a, const Dual<T, N>& b) {
   a.v += b.v;
@@ -157,8 +158,8 @@ inline Dual<T, N>& operator/=(Dual<T, N>& a, S b) {
   return a;
 }
 
-// Binary arithmetic between duals and between a dual and a plain number. Each builds its result
-// member by member (no zero-initialisation, no copies of the operands).
+/// Binary arithmetic between duals and between a dual and a plain number. Each builds its result
+/// member by member (no zero-initialisation, no copies of the operands).
 template <typename T, int N>
 inline Dual<T, N> operator+(const Dual<T, N>& a, const Dual<T, N>& b) {
   Dual<T, N> r{typename Dual<T, N>::Uninitialized()};
@@ -173,7 +174,7 @@ inline Dual<T, N> operator-(const Dual<T, N>& a, const Dual<T, N>& b) {
   for (int k = 0; k < N; ++k) r.d[k] = a.d[k] - b.d[k];
   return r;
 }
-// (a b)' = a' b + a b'.
+/// (a b)' = a' b + a b'.
 template <typename T, int N>
 inline Dual<T, N> operator*(const Dual<T, N>& a, const Dual<T, N>& b) {
   Dual<T, N> r{typename Dual<T, N>::Uninitialized()};
@@ -181,7 +182,7 @@ inline Dual<T, N> operator*(const Dual<T, N>& a, const Dual<T, N>& b) {
   for (int k = 0; k < N; ++k) r.d[k] = a.d[k] * b.v + a.v * b.d[k];
   return r;
 }
-// (a / b)' = (a' − (a/b) b') / b.
+/// (a / b)' = (a' − (a/b) b') / b.
 template <typename T, int N>
 inline Dual<T, N> operator/(const Dual<T, N>& a, const Dual<T, N>& b) {
   Dual<T, N> r{typename Dual<T, N>::Uninitialized()};
@@ -231,7 +232,7 @@ inline Dual<T, N> operator/(const Dual<T, N>& a, S b) {
   for (int k = 0; k < N; ++k) r.d[k] = a.d[k] / b;
   return r;
 }
-// a / b for a plain a: (a / b)' = −(a / b) b' / b.
+/// a / b for a plain a: (a / b)' = −(a / b) b' / b.
 template <typename T, int N, typename S, internal::EnableIfArithmetic<S> = 0>
 inline Dual<T, N> operator/(S a, const Dual<T, N>& b) {
   Dual<T, N> r{typename Dual<T, N>::Uninitialized()};
@@ -241,7 +242,7 @@ inline Dual<T, N> operator/(S a, const Dual<T, N>& b) {
   return r;
 }
 
-// Comparisons look at the values only (so that branches in a user's P work as for double).
+/// Comparisons look at the values only (so that branches in a user's P work as for double).
 #define DLM_DUAL_COMPARISON(op)                                                   \
   template <typename T, int N>                                                    \
   inline bool operator op(const Dual<T, N>& a, const Dual<T, N>& b) {             \
@@ -263,8 +264,8 @@ DLM_DUAL_COMPARISON(>)
 DLM_DUAL_COMPARISON(>=)
 #undef DLM_DUAL_COMPARISON
 
-// Elementary functions, each f(a) = f(a.v) + f'(a.v) a.d ε. Found by argument-dependent lookup,
-// so user code calls them unqualified after `using std::sin;` etc.
+/// Elementary functions, each f(a) = f(a.v) + f'(a.v) a.d ε. Found by argument-dependent lookup,
+/// so user code calls them unqualified after `using std::sin;` etc.
 template <typename T, int N>
 inline Dual<T, N> sin(const Dual<T, N>& a) {
   using std::cos;
@@ -277,28 +278,28 @@ inline Dual<T, N> cos(const Dual<T, N>& a) {
   using std::sin;
   return internal::Chain(a, T(cos(a.v)), T(-sin(a.v)));
 }
-// tan' = 1 + tan².
+/// tan' = 1 + tan².
 template <typename T, int N>
 inline Dual<T, N> tan(const Dual<T, N>& a) {
   using std::tan;
   const T value = tan(a.v);
   return internal::Chain(a, value, T(1.0 + value * value));
 }
-// asin' = 1/√(1 − a²).
+/// asin' = 1/√(1 − a²).
 template <typename T, int N>
 inline Dual<T, N> asin(const Dual<T, N>& a) {
   using std::asin;
   using std::sqrt;
   return internal::Chain(a, T(asin(a.v)), T(1.0 / sqrt(1.0 - a.v * a.v)));
 }
-// acos' = −1/√(1 − a²).
+/// acos' = −1/√(1 − a²).
 template <typename T, int N>
 inline Dual<T, N> acos(const Dual<T, N>& a) {
   using std::acos;
   using std::sqrt;
   return internal::Chain(a, T(acos(a.v)), T(-1.0 / sqrt(1.0 - a.v * a.v)));
 }
-// atan' = 1/(1 + a²).
+/// atan' = 1/(1 + a²).
 template <typename T, int N>
 inline Dual<T, N> atan(const Dual<T, N>& a) {
   using std::atan;
@@ -315,7 +316,7 @@ inline Dual<T, N> log(const Dual<T, N>& a) {
   using std::log;
   return internal::Chain(a, T(log(a.v)), T(1.0 / a.v));
 }
-// √a, with (√a)' = 1/(2√a) (infinite at a = 0).
+/// √a, with (√a)' = 1/(2√a) (infinite at a = 0).
 template <typename T, int N>
 inline Dual<T, N> sqrt(const Dual<T, N>& a) {
   using std::sqrt;
@@ -334,14 +335,14 @@ inline Dual<T, N> cosh(const Dual<T, N>& a) {
   using std::sinh;
   return internal::Chain(a, T(cosh(a.v)), T(sinh(a.v)));
 }
-// tanh' = 1 − tanh².
+/// tanh' = 1 − tanh².
 template <typename T, int N>
 inline Dual<T, N> tanh(const Dual<T, N>& a) {
   using std::tanh;
   const T value = tanh(a.v);
   return internal::Chain(a, value, T(1.0 - value * value));
 }
-// |a|, with derivative sign(a) a' (taken as +a' at a = 0).
+/// |a|, with derivative sign(a) a' (taken as +a' at a = 0).
 template <typename T, int N>
 inline Dual<T, N> abs(const Dual<T, N>& a) {
   return a < 0.0 ? -a : a;
@@ -350,14 +351,14 @@ template <typename T, int N>
 inline Dual<T, N> fabs(const Dual<T, N>& a) {
   return abs(a);
 }
-// a^p for a constant exponent: (a^p)' = p a^(p−1) a'.
+/// a^p for a constant exponent: (a^p)' = p a^(p−1) a'.
 template <typename T, int N, typename S, internal::EnableIfArithmetic<S> = 0>
 inline Dual<T, N> pow(const Dual<T, N>& a, S p) {
   using std::pow;
   const double q = static_cast<double>(p);
   return internal::Chain(a, T(pow(a.v, q)), T(q * pow(a.v, q - 1.0)));
 }
-// c^b for a constant base c > 0: (c^b)' = log(c) c^b b'.
+/// c^b for a constant base c > 0: (c^b)' = log(c) c^b b'.
 template <typename T, int N, typename S, internal::EnableIfArithmetic<S> = 0>
 inline Dual<T, N> pow(S c, const Dual<T, N>& b) {
   using std::log;
@@ -365,12 +366,12 @@ inline Dual<T, N> pow(S c, const Dual<T, N>& b) {
   const T value = pow(static_cast<double>(c), b.v);
   return internal::Chain(b, value, T(std::log(static_cast<double>(c)) * value));
 }
-// a^b = exp(b log a), for a > 0.
+/// a^b = exp(b log a), for a > 0.
 template <typename T, int N>
 inline Dual<T, N> pow(const Dual<T, N>& a, const Dual<T, N>& b) {
   return exp(b * log(a));
 }
-// atan2(a, b), the angle of the point (b, a): derivative (b a' − a b') / (a² + b²).
+/// atan2(a, b), the angle of the point (b, a): derivative (b a' − a b') / (a² + b²).
 template <typename T, int N>
 inline Dual<T, N> atan2(const Dual<T, N>& a, const Dual<T, N>& b) {
   using std::atan2;
@@ -388,12 +389,12 @@ template <typename T, int N, typename S, internal::EnableIfArithmetic<S> = 0>
 inline Dual<T, N> atan2(S a, const Dual<T, N>& b) {
   return atan2(Dual<T, N>(a), b);
 }
-// √(a² + b²), derivative (a a' + b b') / √(a² + b²).
+/// √(a² + b²), derivative (a a' + b b') / √(a² + b²).
 template <typename T, int N>
 inline Dual<T, N> hypot(const Dual<T, N>& a, const Dual<T, N>& b) {
   return sqrt(a * a + b * b);
 }
-// Finiteness of the value and of every derivative.
+/// Finiteness of the value and of every derivative.
 template <typename T, int N>
 inline bool isfinite(const Dual<T, N>& a) {
   using std::isfinite;
@@ -404,7 +405,7 @@ inline bool isfinite(const Dual<T, N>& a) {
   return true;
 }
 
-// The innermost double value of a (possibly nested) dual, or the double itself.
+/// The innermost double value of a (possibly nested) dual, or the double itself.
 inline double ValueOf(double a) { return a; }
 template <typename T, int N>
 inline double ValueOf(const Dual<T, N>& a) {
@@ -413,7 +414,7 @@ inline double ValueOf(const Dual<T, N>& a) {
 
 namespace internal {
 
-// Detects a public `template <typename T> void EvalP(const T* x, const T& t, T* P) const`.
+/// Detects a public `template <typename T> void EvalP(const T* x, const T& t, T* P) const`.
 template <class D, class = void>
 struct HasEvalP : std::false_type {};
 template <class D>
@@ -421,8 +422,8 @@ struct HasEvalP<D, std::void_t<decltype(std::declval<const D&>().template EvalP<
                        std::declval<const double*>(), std::declval<const double&>(),
                        std::declval<double*>()))>> : std::true_type {};
 
-// Detects a public `template <typename T> void EvalVelocityResidual(const T* x, const T* y,
-// const T& t, T* r) const`.
+/// Detects a public `template <typename T> void EvalVelocityResidual(const T* x, const T* y,
+/// const T& t, T* r) const`.
 template <class D, class = void>
 struct HasEvalVelocityResidual : std::false_type {};
 template <class D>
@@ -431,7 +432,7 @@ struct HasEvalVelocityResidual<
            std::declval<const double*>(), std::declval<const double*>(),
            std::declval<const double&>(), std::declval<double*>()))>> : std::true_type {};
 
-// Throws Error(kIllInput) unless the sizes are non-negative.
+/// Throws Error(kIllInput) unless the sizes are non-negative.
 inline void CheckAutoDiffSizes(int n, int nc, int nv, const char* what) {
   if (n < 1 || nc < 0 || nv < 0) {
     throw Error(ReturnCode::kIllInput,
@@ -441,9 +442,9 @@ inline void CheckAutoDiffSizes(int n, int nc, int nv, const char* what) {
   }
 }
 
-// J = ∂f/∂u at u, by ceil(n/K) forward passes that each seed K unit directions; `seed` (n
-// entries) is the dual copy of u that `eval` differentiates, `out` (rows entries) its output.
-// eval() evaluates f at `seed` into `out`; other inputs of f are held constant by the caller.
+/// J = ∂f/∂u at u, by ceil(n/K) forward passes that each seed K unit directions; `seed` (n
+/// entries) is the dual copy of u that `eval` differentiates, `out` (rows entries) its output.
+/// eval() evaluates f at `seed` into `out`; other inputs of f are held constant by the caller.
 template <int K, class Eval>
 void JacobianByPasses(const double* u, int n, int rows, Dual<double, K>* seed,
                       Dual<double, K>* out, Eval&& eval, MatrixRef J) {
@@ -460,8 +461,8 @@ void JacobianByPasses(const double* u, int n, int rows, Dual<double, K>* seed,
   }
 }
 
-// d = −∂P/∂t at (x, t) by one pass along (ẋ, ṫ) = (0, 1); `seed` (n entries) and `out` (rows
-// entries) are the dual scratch; eval(seed, t_dual, out) evaluates P.
+/// d = −∂P/∂t at (x, t) by one pass along (ẋ, ṫ) = (0, 1); `seed` (n entries) and `out` (rows
+/// entries) are the dual scratch; eval(seed, t_dual, out) evaluates P.
 template <class Eval>
 void NegativeTimeDerivative(const double* x, int n, int rows, double t, Dual<double, 1>* seed,
                             Dual<double, 1>* out, Eval&& eval, VectorRef d) {
@@ -475,45 +476,45 @@ void NegativeTimeDerivative(const double* x, int n, int rows, double t, Dual<dou
 
 }  // namespace internal
 
-// A MechanicalSystem whose constraint derivatives are derived by automatic differentiation
-// (CRTP: `class M : public AutoDiffMechanicalSystem<M>`). Derived provides Mass and Forces (and
-// HasConstantMass) as for any MechanicalSystem, and, as public const member templates,
-//
-//   template <typename T> void EvalP(const T* x, const T& t, T* P) const;
-//       P(x,t): x has nq entries, P has nc (zeroed before the call). Required when nc > 0.
-//   template <typename T> void EvalVelocityResidual(const T* x, const T* y, const T& t, T* r)
-//       const;
-//       r(x,y,t) = A(x,t) y − b(x,t), affine in y: nv entries (zeroed before the call).
-//       Required when nv > 0.
-//
-// From them this class implements, for T = double and T = dual numbers:
-//
-//   Constraint              P(x,t)                          one evaluation in double
-//   ConstraintJacobian      C = P_x                         ceil(nq/K) passes with Dual<double,K>
-//   ConstraintTimeTerm      d = −P_t                        one pass along (ẋ,ṫ) = (0, 1)
-//   AccelerationTerm        Ċy − ḋ = φ''(0),  φ(s) = P(x + s y, t + s)
-//                                                           one pass with Dual<Dual<double>>
-//   VelocityConstraintMatrix   A = ∂r/∂y                    ceil(nq/K) passes
-//   VelocityConstraintRhs      b = −r(x, 0, t)              one evaluation in double
-//   VelocityAccelerationTerm   Ȧy − ḃ = ∂r/∂x y + ∂r/∂t     one pass along (ẋ,ṫ) = (y, 1), y fixed
-//
-// K (kDirections) is the number of directional derivatives one pass carries; choose K = nq when
-// nq is known at compile time to get C in a single pass.
-//
-// Scratch: the dual-number buffers for these passes are mutable members, allocated once in the
-// constructor, so that every evaluation (from the first one on) allocates nothing. Consequently
-// one object must not be evaluated from two threads at the same time; give each thread its own
-// model object (models are small). A thread_local buffer was rejected: it would allocate on the
-// first call in every thread, invisibly to the zero-allocation contract, and hold memory sized
-// by the largest model for the thread's lifetime. dlm evaluates a model from one thread per run.
+/// A MechanicalSystem whose constraint derivatives are derived by automatic differentiation
+/// (CRTP: `class M : public AutoDiffMechanicalSystem<M>`). Derived provides Mass and Forces (and
+/// HasConstantMass) as for any MechanicalSystem, and, as public const member templates,
+///
+///   template <typename T> void EvalP(const T* x, const T& t, T* P) const;
+///       P(x,t): x has nq entries, P has nc (zeroed before the call). Required when nc > 0.
+///   template <typename T> void EvalVelocityResidual(const T* x, const T* y, const T& t, T* r)
+///       const;
+///       r(x,y,t) = A(x,t) y − b(x,t), affine in y: nv entries (zeroed before the call).
+///       Required when nv > 0.
+///
+/// From them this class implements, for T = double and T = dual numbers:
+///
+///   Constraint              P(x,t)                          one evaluation in double
+///   ConstraintJacobian      C = P_x                         ceil(nq/K) passes with Dual<double,K>
+///   ConstraintTimeTerm      d = −P_t                        one pass along (ẋ,ṫ) = (0, 1)
+///   AccelerationTerm        Ċy − ḋ = φ''(0),  φ(s) = P(x + s y, t + s)
+///                                                           one pass with Dual<Dual<double>>
+///   VelocityConstraintMatrix   A = ∂r/∂y                    ceil(nq/K) passes
+///   VelocityConstraintRhs      b = −r(x, 0, t)              one evaluation in double
+///   VelocityAccelerationTerm   Ȧy − ḃ = ∂r/∂x y + ∂r/∂t     one pass along (ẋ,ṫ) = (y, 1), y fixed
+///
+/// K (kDirections) is the number of directional derivatives one pass carries; choose K = nq when
+/// nq is known at compile time to get C in a single pass.
+///
+/// Scratch: the dual-number buffers for these passes are mutable members, allocated once in the
+/// constructor, so that every evaluation (from the first one on) allocates nothing. Consequently
+/// one object must not be evaluated from two threads at the same time; give each thread its own
+/// model object (models are small). A thread_local buffer was rejected: it would allocate on the
+/// first call in every thread, invisibly to the zero-allocation contract, and hold memory sized
+/// by the largest model for the thread's lifetime. dlm evaluates a model from one thread per run.
 template <class Derived, int kDirections = 4>
 class AutoDiffMechanicalSystem : public MechanicalSystem {
   static_assert(kDirections >= 1, "kDirections must be at least 1");
 
  public:
-  // nq positions, nc holonomic constraints (EvalP), nv velocity-level constraints
-  // (EvalVelocityResidual). Throws Error(kIllInput) for nq < 1, negative counts, or a count > 0
-  // whose member template Derived does not provide (publicly, with the signature above).
+  /// nq positions, nc holonomic constraints (EvalP), nv velocity-level constraints
+  /// (EvalVelocityResidual). Throws Error(kIllInput) for nq < 1, negative counts, or a count > 0
+  /// whose member template Derived does not provide (publicly, with the signature above).
   AutoDiffMechanicalSystem(int nq, int nc, int nv = 0)
       : nq_(nq),
         nc_(nc),
@@ -545,7 +546,7 @@ class AutoDiffMechanicalSystem : public MechanicalSystem {
   int nc() const final { return nc_; }
   int nv() const final { return nv_; }
 
-  // P(x,t), evaluated in double.
+  /// P(x,t), evaluated in double.
   void Constraint(double t, ConstVectorRef x, VectorRef P) const override {
     if constexpr (internal::HasEvalP<Derived>::value) {
       P.setZero();
@@ -553,7 +554,7 @@ class AutoDiffMechanicalSystem : public MechanicalSystem {
     }
   }
 
-  // C = ∂P/∂x, by ceil(nq/K) passes with K seeded position directions each.
+  /// C = ∂P/∂x, by ceil(nq/K) passes with K seeded position directions each.
   void ConstraintJacobian(double t, ConstVectorRef x, MatrixRef C) const override {
     if constexpr (internal::HasEvalP<Derived>::value) {
       if (nc_ == 0) return;
@@ -564,7 +565,7 @@ class AutoDiffMechanicalSystem : public MechanicalSystem {
     }
   }
 
-  // d = −∂P/∂t, one pass along (ẋ, ṫ) = (0, 1).
+  /// d = −∂P/∂t, one pass along (ẋ, ṫ) = (0, 1).
   void ConstraintTimeTerm(double t, ConstVectorRef x, VectorRef d) const override {
     if constexpr (internal::HasEvalP<Derived>::value) {
       if (nc_ == 0) return;
@@ -574,8 +575,8 @@ class AutoDiffMechanicalSystem : public MechanicalSystem {
     }
   }
 
-  // Ċy − ḋ = φ''(0) with φ(s) = P(x + s y, t + s): both dual levels are seeded along (y, 1),
-  // so the mixed second derivative of the nested dual is φ''. One pass for all constraints.
+  /// Ċy − ḋ = φ''(0) with φ(s) = P(x + s y, t + s): both dual levels are seeded along (y, 1),
+  /// so the mixed second derivative of the nested dual is φ''. One pass for all constraints.
   void AccelerationTerm(double t, ConstVectorRef x, ConstVectorRef y,
                         VectorRef a) const override {
     if constexpr (internal::HasEvalP<Derived>::value) {
@@ -588,7 +589,7 @@ class AutoDiffMechanicalSystem : public MechanicalSystem {
     }
   }
 
-  // A = ∂r/∂y, by ceil(nq/K) passes with K seeded velocity directions each.
+  /// A = ∂r/∂y, by ceil(nq/K) passes with K seeded velocity directions each.
   void VelocityConstraintMatrix(double t, ConstVectorRef x, MatrixRef A) const override {
     if constexpr (internal::HasEvalVelocityResidual<Derived>::value) {
       if (nv_ == 0) return;
@@ -601,7 +602,7 @@ class AutoDiffMechanicalSystem : public MechanicalSystem {
     }
   }
 
-  // b = −r(x, 0, t), evaluated in double (r is affine in y; A does not depend on y).
+  /// b = −r(x, 0, t), evaluated in double (r is affine in y; A does not depend on y).
   void VelocityConstraintRhs(double t, ConstVectorRef x, VectorRef b) const override {
     if constexpr (internal::HasEvalVelocityResidual<Derived>::value) {
       if (nv_ == 0) return;
@@ -611,7 +612,7 @@ class AutoDiffMechanicalSystem : public MechanicalSystem {
     }
   }
 
-  // Ȧy − ḃ = d/ds r(x + s y, y, t + s) at s = 0: one pass along (ẋ, ṫ) = (y, 1), y held fixed.
+  /// Ȧy − ḃ = d/ds r(x + s y, y, t + s) at s = 0: one pass along (ẋ, ṫ) = (y, 1), y held fixed.
   void VelocityAccelerationTerm(double t, ConstVectorRef x, ConstVectorRef y,
                                 VectorRef a) const override {
     if constexpr (internal::HasEvalVelocityResidual<Derived>::value) {
@@ -634,7 +635,7 @@ class AutoDiffMechanicalSystem : public MechanicalSystem {
   using Dual1 = Dual<double, 1>;
   using Dual2 = Dual<Dual1, 1>;
 
-  // The nested dual u + w ε₁ + w ε₂ (+ 0 ε₁ε₂): value u, both first derivatives w.
+  /// The nested dual u + w ε₁ + w ε₂ (+ 0 ε₁ε₂): value u, both first derivatives w.
   static Dual2 Seeded2(double u, double w) {
     Dual1 inner(u);
     inner.d[0] = w;
@@ -646,31 +647,31 @@ class AutoDiffMechanicalSystem : public MechanicalSystem {
   const Derived& derived() const { return static_cast<const Derived&>(*this); }
 
   int nq_, nc_, nv_;
-  // Scratch, sized in the constructor (see the class comment on threads).
-  mutable std::vector<DualK> seed_;    // x (or, for A, x held constant), nq
-  mutable std::vector<DualK> seed_y_;  // y seeded for A, nq
-  mutable std::vector<DualK> out_;     // P or r, max(nc, nv)
+  /// Scratch, sized in the constructor (see the class comment on threads).
+  mutable std::vector<DualK> seed_;    ///< x (or, for A, x held constant), nq
+  mutable std::vector<DualK> seed_y_;  ///< y seeded for A, nq
+  mutable std::vector<DualK> out_;     ///< P or r, max(nc, nv)
   mutable std::vector<Dual1> seed1_x_, seed1_y_, out1_;
   mutable std::vector<Dual2> seed2_x_, out2_;
-  std::vector<double> zero_y_;  // y = 0 for b = −r(x, 0, t)
+  std::vector<double> zero_y_;  ///< y = 0 for b = −r(x, 0, t)
 };
 
-// A FirstOrderSystem whose C = P_x and d = −P_t are derived by automatic differentiation (CRTP).
-// Derived provides LeadingMatrix and Forces (and HasConstantLeadingMatrix), and the public const
-// member template
-//
-//   template <typename T> void EvalP(const T* x, const T& t, T* P) const;   // P(x,t), nc entries
-//
-// C takes ceil(nx/K) passes with Dual<double,K>, d one pass along (ẋ,ṫ) = (0, 1). Scratch as in
-// AutoDiffMechanicalSystem: allocated once in the constructor; one object must not be evaluated
-// from two threads at once.
+/// A FirstOrderSystem whose C = P_x and d = −P_t are derived by automatic differentiation (CRTP).
+/// Derived provides LeadingMatrix and Forces (and HasConstantLeadingMatrix), and the public const
+/// member template
+///
+///   template <typename T> void EvalP(const T* x, const T& t, T* P) const;   // P(x,t), nc entries
+///
+/// C takes ceil(nx/K) passes with Dual<double,K>, d one pass along (ẋ,ṫ) = (0, 1). Scratch as in
+/// AutoDiffMechanicalSystem: allocated once in the constructor; one object must not be evaluated
+/// from two threads at once.
 template <class Derived, int kDirections = 4>
 class AutoDiffFirstOrderSystem : public FirstOrderSystem {
   static_assert(kDirections >= 1, "kDirections must be at least 1");
 
  public:
-  // nx states, nc constraints. Throws Error(kIllInput) for nx < 1, nc < 0, or nc > 0 without a
-  // public EvalP member template.
+  /// nx states, nc constraints. Throws Error(kIllInput) for nx < 1, nc < 0, or nc > 0 without a
+  /// public EvalP member template.
   AutoDiffFirstOrderSystem(int nx, int nc)
       : nx_(nx), nc_(nc), seed_(nx), out_(nc), seed1_(nx), out1_(nc) {
     internal::CheckAutoDiffSizes(nx, nc, 0, "AutoDiffFirstOrderSystem");
@@ -684,7 +685,7 @@ class AutoDiffFirstOrderSystem : public FirstOrderSystem {
   int nx() const final { return nx_; }
   int nc() const final { return nc_; }
 
-  // P(x,t), evaluated in double.
+  /// P(x,t), evaluated in double.
   void Constraint(double t, ConstVectorRef x, VectorRef P) const override {
     if constexpr (internal::HasEvalP<Derived>::value) {
       P.setZero();
@@ -692,7 +693,7 @@ class AutoDiffFirstOrderSystem : public FirstOrderSystem {
     }
   }
 
-  // C = ∂P/∂x, by ceil(nx/K) passes.
+  /// C = ∂P/∂x, by ceil(nx/K) passes.
   void ConstraintJacobian(double t, ConstVectorRef x, MatrixRef C) const override {
     if constexpr (internal::HasEvalP<Derived>::value) {
       if (nc_ == 0) return;
@@ -703,7 +704,7 @@ class AutoDiffFirstOrderSystem : public FirstOrderSystem {
     }
   }
 
-  // d = −∂P/∂t, one pass along (ẋ, ṫ) = (0, 1).
+  /// d = −∂P/∂t, one pass along (ẋ, ṫ) = (0, 1).
   void ConstraintTimeTerm(double t, ConstVectorRef x, VectorRef d) const override {
     if constexpr (internal::HasEvalP<Derived>::value) {
       if (nc_ == 0) return;
@@ -728,8 +729,8 @@ class AutoDiffFirstOrderSystem : public FirstOrderSystem {
 
 namespace Eigen {
 
-// Lets fixed-size Eigen matrices and maps of duals be used inside a user's EvalP
-// (Eigen::Matrix<T, 3, 1>, Eigen::Map<const Eigen::Matrix<T, 3, 1>>(x), products, dot, norm).
+/// Lets fixed-size Eigen matrices and maps of duals be used inside a user's EvalP
+/// (Eigen::Matrix<T, 3, 1>, Eigen::Map<const Eigen::Matrix<T, 3, 1>>(x), products, dot, norm).
 template <typename T, int N>
 struct NumTraits<dlm::Dual<T, N>> : GenericNumTraits<dlm::Dual<T, N>> {
   using Real = dlm::Dual<T, N>;

@@ -1,6 +1,7 @@
-// A block-diagonal mass matrix M = diag(M₁, …, M_{n/b}) with b×b SPD blocks (b = 1: diagonal),
-// factorised block by block and applied as M⁻¹ without any n×n storage. The explicit inverse
-// blocks are kept: they are what the product plan of J M⁻¹ Jᵀ multiplies with.
+/// \file
+/// A block-diagonal mass matrix M = diag(M₁, …, M_{n/b}) with b×b SPD blocks (b = 1: diagonal),
+/// factorised block by block and applied as M⁻¹ without any n×n storage. The explicit inverse
+/// blocks are kept: they are what the product plan of J M⁻¹ Jᵀ multiplies with.
 #ifndef DLM_BLOCK_DIAGONAL_MASS_H_
 #define DLM_BLOCK_DIAGONAL_MASS_H_
 
@@ -13,29 +14,29 @@ namespace dlm {
 
 class BlockDiagonalMass {
  public:
-  // Largest block size (rigid bodies in 3D need 6).
+  /// Largest block size (rigid bodies in 3D need 6).
   static constexpr int kMaxBlockSize = 16;
 
-  // n rows in blocks of b (n a multiple of b, 1 ≤ b ≤ kMaxBlockSize); throws Error(kIllInput).
+  /// n rows in blocks of b (n a multiple of b, 1 ≤ b ≤ kMaxBlockSize); throws Error(kIllInput).
   BlockDiagonalMass(int n, int b);
 
   int n() const { return n_; }
   int block_size() const { return b_; }
 
-  // Inverts the blocks (n·b values, each block column-major, as MechanicalSystem::MassBlocks
-  // writes them). Returns false when a block is not positive definite; Diagnose() says which.
+  /// Inverts the blocks (n·b values, each block column-major, as MechanicalSystem::MassBlocks
+  /// writes them). Returns false when a block is not positive definite; Diagnose() says which.
   bool Factorize(const double* blocks);
-  // v ← M⁻¹ v (n values).
+  /// v ← M⁻¹ v (n values).
   void SolveInPlace(double* v) const;
-  // The inverse blocks, n·b values in the layout of the input.
+  /// The inverse blocks, n·b values in the layout of the input.
   const double* inverse_blocks() const { return inverse_.data(); }
-  // Which block was refused, and its smallest eigenvalue. Failure path only.
+  /// Which block was refused, and its smallest eigenvalue. Failure path only.
   std::string Diagnose() const;
 
  private:
   int n_, b_;
-  std::vector<double> blocks_;   // the last blocks given
-  std::vector<double> inverse_;  // their inverses
+  std::vector<double> blocks_;   ///< the last blocks given
+  std::vector<double> inverse_;  ///< their inverses
   Eigen::LLT<Eigen::MatrixXd> llt_;
   Eigen::MatrixXd block_, identity_;
   int failed_block_ = -1;

@@ -1,5 +1,6 @@
-// Dense Cholesky factorisation of the symmetric positive definite matrices of dlm (M, and
-// C Z Cᵀ of method.md §3), with storage sized once and a diagnosis of why a matrix was refused.
+/// \file
+/// Dense Cholesky factorisation of the symmetric positive definite matrices of dlm (M, and
+/// C Z Cᵀ of method.md §3), with storage sized once and a diagnosis of why a matrix was refused.
 #ifndef DLM_DENSE_CHOLESKY_H_
 #define DLM_DENSE_CHOLESKY_H_
 
@@ -11,37 +12,37 @@
 
 namespace dlm {
 
-// A = L Lᵀ with Eigen's LLT, allocation-free after Resize. A matrix is refused when Eigen
-// finds a non-positive pivot or when a pivot is so small (L_ii² < kRelativePivot · max_j A_jj)
-// that the solve would amplify round-off beyond use: a singular matrix in floating point.
+/// A = L Lᵀ with Eigen's LLT, allocation-free after Resize. A matrix is refused when Eigen
+/// finds a non-positive pivot or when a pivot is so small (L_ii² < kRelativePivot · max_j A_jj)
+/// that the solve would amplify round-off beyond use: a singular matrix in floating point.
 class DenseCholesky {
  public:
-  // Relative pivot threshold below which A counts as singular.
+  /// Relative pivot threshold below which A counts as singular.
   static constexpr double kRelativePivot = 1e-13;
 
   explicit DenseCholesky(int n = 0) { Resize(n); }
   void Resize(int n);
   int size() const { return static_cast<int>(llt_.matrixLLT().rows()); }
 
-  // Factorises A (n×n, only the lower triangle is read). Returns false when A is refused;
-  // Diagnose() then explains why.
+  /// Factorises A (n×n, only the lower triangle is read). Returns false when A is refused;
+  /// Diagnose() then explains why.
   bool Factorize(const Eigen::Ref<const Matrix>& A);
-  // B ← A⁻¹ B for one or several right-hand sides.
+  /// B ← A⁻¹ B for one or several right-hand sides.
   template <typename Derived>
   void SolveInPlace(Eigen::MatrixBase<Derived>& B) const {
     llt_.solveInPlace(B);
   }
-  // b ← A₁₁⁻¹ b for the leading k×k block A₁₁ of the factorised A, whose Cholesky factor is
-  // the leading block of L: one factorisation of [C; A] M⁻¹ [C; A]ᵀ also serves C M⁻¹ Cᵀ.
+  /// b ← A₁₁⁻¹ b for the leading k×k block A₁₁ of the factorised A, whose Cholesky factor is
+  /// the leading block of L: one factorisation of [C; A] M⁻¹ [C; A]ᵀ also serves C M⁻¹ Cᵀ.
   template <typename Derived>
   void SolveLeadingInPlace(int k, Eigen::MatrixBase<Derived>& b) const {
     const auto L = llt_.matrixLLT().topLeftCorner(k, k);
     L.template triangularView<Eigen::Lower>().solveInPlace(b);
     L.transpose().template triangularView<Eigen::Upper>().solveInPlace(b);
   }
-  // One sentence on why `A` (the matrix passed to the failed Factorize, named `name`) was
-  // refused: the numerical rank found against the size expected, and the smallest eigenvalue.
-  // Allocates; call it on the failure path only.
+  /// One sentence on why `A` (the matrix passed to the failed Factorize, named `name`) was
+  /// refused: the numerical rank found against the size expected, and the smallest eigenvalue.
+  /// Allocates; call it on the failure path only.
   static std::string Diagnose(const Eigen::Ref<const Matrix>& A, const char* name);
 
  private:

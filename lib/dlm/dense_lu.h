@@ -1,5 +1,6 @@
-// Dense LU factorisation with partial pivoting for the non-symmetric matrices of the first-order
-// class (G, and C Z Cᵀ when Z = G⁻¹), storage sized once, with a singularity diagnosis.
+/// \file
+/// Dense LU factorisation with partial pivoting for the non-symmetric matrices of the first-order
+/// class (G, and C Z Cᵀ when Z = G⁻¹), storage sized once, with a singularity diagnosis.
 #ifndef DLM_DENSE_LU_H_
 #define DLM_DENSE_LU_H_
 
@@ -11,8 +12,8 @@
 
 namespace dlm {
 
-// A = P⁻¹ L U (Eigen's PartialPivLU), allocation-free after Resize. A matrix is refused when a
-// pivot is tiny: |U_ii| ≤ kRelativePivot · max_j |U_jj|, or not finite.
+/// A = P⁻¹ L U (Eigen's PartialPivLU), allocation-free after Resize. A matrix is refused when a
+/// pivot is tiny: |U_ii| ≤ kRelativePivot · max_j |U_jj|, or not finite.
 class DenseLu {
  public:
   static constexpr double kRelativePivot = 1e-13;
@@ -20,16 +21,16 @@ class DenseLu {
   explicit DenseLu(int n = 0) { Resize(n); }
   void Resize(int n);
 
-  // Factorises A (n×n). Returns false when A is refused.
+  /// Factorises A (n×n). Returns false when A is refused.
   bool Factorize(const Eigen::Ref<const Matrix>& A);
-  // b ← A⁻¹ b (n entries). Goes through a scratch copy: Eigen permutes an aliased right-hand
-  // side in place with a heap-allocated mask.
+  /// b ← A⁻¹ b (n entries). Goes through a scratch copy: Eigen permutes an aliased right-hand
+  /// side in place with a heap-allocated mask.
   void SolveInPlace(VectorRef b) const {
     scratch_ = b;
     b.noalias() = lu_.solve(scratch_);
   }
-  // One sentence on why A (named `name`) was refused: its numerical rank against its size and
-  // its singular values. Allocates; call it on the failure path only.
+  /// One sentence on why A (named `name`) was refused: its numerical rank against its size and
+  /// its singular values. Allocates; call it on the failure path only.
   static std::string Diagnose(const Eigen::Ref<const Matrix>& A, const char* name);
 
  private:

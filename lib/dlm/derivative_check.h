@@ -1,18 +1,19 @@
-// A check of a model's hand-written constraint derivatives against finite differences of its own
-// constraint function, for users who code C, d and Ċy − ḋ by hand (models that use
-// AutoDiffMechanicalSystem get them exactly and need no check). At one point (t, x, y) it
-// compares, entry by entry,
-//
-//   C = P_x          with central differences of P in each x_j
-//   d = −P_t         with the central difference of P in t
-//   Ċy − ḋ           with the second central difference of φ(s) = P(x + s y, t + s) at s = 0
-//   Ȧy − ḃ  (nv > 0) with the central difference of ψ(s) = A(x + s y, t + s) y − b(x + s y, t + s)
-//
-// every difference improved by one Richardson extrapolation (step h and h/2), so that the
-// remaining difference error is about 1e−10 relative for smooth models. A and b themselves are,
-// like P, the model's definition and have nothing to be checked against. The report gives, per
-// quantity, the largest absolute and relative error and names the worst entry, e.g.
-// "C(0,1): model 3, finite difference 2 (relative error 3.3e-01)".
+/// \file
+/// A check of a model's hand-written constraint derivatives against finite differences of its own
+/// constraint function, for users who code C, d and Ċy − ḋ by hand (models that use
+/// AutoDiffMechanicalSystem get them exactly and need no check). At one point (t, x, y) it
+/// compares, entry by entry,
+///
+///   C = P_x          with central differences of P in each x_j
+///   d = −P_t         with the central difference of P in t
+///   Ċy − ḋ           with the second central difference of φ(s) = P(x + s y, t + s) at s = 0
+///   Ȧy − ḃ  (nv > 0) with the central difference of ψ(s) = A(x + s y, t + s) y − b(x + s y, t + s)
+///
+/// every difference improved by one Richardson extrapolation (step h and h/2), so that the
+/// remaining difference error is about 1e−10 relative for smooth models. A and b themselves are,
+/// like P, the model's definition and have nothing to be checked against. The report gives, per
+/// quantity, the largest absolute and relative error and names the worst entry, e.g.
+/// "C(0,1): model 3, finite difference 2 (relative error 3.3e-01)".
 #ifndef DLM_DERIVATIVE_CHECK_H_
 #define DLM_DERIVATIVE_CHECK_H_
 
@@ -25,66 +26,66 @@
 namespace dlm {
 
 struct DerivativeCheckOptions {
-  // Relative step of the first differences: h = first_step · max(1, |x_j|) in x_j and
-  // h = first_step · time_scale in t.
+  /// Relative step of the first differences: h = first_step · max(1, |x_j|) in x_j and
+  /// h = first_step · time_scale in t.
   double first_step = 1e-3;
-  // Relative step of the second difference for Ċy − ḋ (and of the first difference for Ȧy − ḃ)
-  // along (y, 1): s = step · min(time_scale, max(1, ‖x‖∞) / ‖y‖∞), so that neither the position
-  // shift s·y nor the time shift s exceeds its scale.
+  /// Relative step of the second difference for Ċy − ḋ (and of the first difference for Ȧy − ḃ)
+  /// along (y, 1): s = step · min(time_scale, max(1, ‖x‖∞) / ‖y‖∞), so that neither the position
+  /// shift s·y nor the time shift s exceeds its scale.
   double second_step = 5e-3;
-  // The time over which the model's constraints change appreciably [s] (1/Ω for a wire rotating
-  // at Ω); sets the step in t.
+  /// The time over which the model's constraints change appreciably [s] (1/Ω for a wire rotating
+  /// at Ω); sets the step in t.
   double time_scale = 1.0;
-  // Magnitudes below this count as zero in relative errors (see DerivativeCheck).
+  /// Magnitudes below this count as zero in relative errors (see DerivativeCheck).
   double scale_floor = 1e-12;
 
-  // True when every step and scale is finite and positive; otherwise says why in *why.
+  /// True when every step and scale is finite and positive; otherwise says why in *why.
   bool IsValid(std::string* why) const;
 };
 
-// The comparison of one quantity (a matrix, or a vector with cols = 1). For entry (i,j) with model
-// value a and finite-difference value b, the absolute error is |a − b| and the relative error is
-//
-//   |a − b| / max(|a|, |b|, s, scale_floor),   s = the largest |a| or |b| over the quantity,
-//
-// so that an entry that is zero up to difference noise beside O(1) entries does not count as
-// wrong, while an error in any entry that matters does. NaN in either counts as infinite error.
+/// The comparison of one quantity (a matrix, or a vector with cols = 1). For entry (i,j) with model
+/// value a and finite-difference value b, the absolute error is |a − b| and the relative error is
+///
+///   |a − b| / max(|a|, |b|, s, scale_floor),   s = the largest |a| or |b| over the quantity,
+///
+/// so that an entry that is zero up to difference noise beside O(1) entries does not count as
+/// wrong, while an error in any entry that matters does. NaN in either counts as infinite error.
 struct DerivativeCheck {
-  std::string quantity;  // "C", "d", "Cdot*y-ddot" or "Adot*y-bdot"
+  std::string quantity;  ///< "C", "d", "Cdot*y-ddot" or "Adot*y-bdot"
   int rows = 0;
   int cols = 0;
   double max_abs_error = 0.0;
   double max_rel_error = 0.0;
-  // The entry with the largest relative error; −1 when the quantity has no entries.
+  /// The entry with the largest relative error; −1 when the quantity has no entries.
   int worst_row = -1;
   int worst_col = -1;
   double worst_model = 0.0;
   double worst_finite_difference = 0.0;
-  // The worst entry in words: "C(0,1): model 3, finite difference 2 (relative error 3.3e-01)";
-  // vectors are indexed "d(0)". Empty when the quantity has no entries.
+  /// The worst entry in words: "C(0,1): model 3, finite difference 2 (relative error 3.3e-01)";
+  /// vectors are indexed "d(0)". Empty when the quantity has no entries.
   std::string worst;
 };
 
-// The outcome of CheckDerivatives: one DerivativeCheck per quantity, in the order C, d,
-// Cdot*y-ddot, Adot*y-bdot (the last only when nv > 0; first-order systems: C, d).
+/// The outcome of CheckDerivatives: one DerivativeCheck per quantity, in the order C, d,
+/// Cdot*y-ddot, Adot*y-bdot (the last only when nv > 0; first-order systems: C, d).
 struct DerivativeReport {
   std::vector<DerivativeCheck> checks;
 
-  // True when every quantity's largest relative error is at most tol (1e-6 is a good choice).
+  /// True when every quantity's largest relative error is at most tol (1e-6 is a good choice).
   bool ok(double tol) const;
-  // The check with the largest relative error, or nullptr when there are no checks.
+  /// The check with the largest relative error, or nullptr when there are no checks.
   const DerivativeCheck* Worst() const;
-  // One line per quantity: its errors and its worst entry.
+  /// One line per quantity: its errors and its worst entry.
   std::string ToString() const;
 };
 
-// Checks the model's C, d, Ċy − ḋ and (nv > 0) Ȧy − ḃ at (t, x, y) against finite differences of
-// its Constraint (and VelocityConstraintMatrix/Rhs). Throws Error(kIllInput) for x or y of the
-// wrong size or non-finite, or invalid options.
+/// Checks the model's C, d, Ċy − ḋ and (nv > 0) Ȧy − ḃ at (t, x, y) against finite differences of
+/// its Constraint (and VelocityConstraintMatrix/Rhs). Throws Error(kIllInput) for x or y of the
+/// wrong size or non-finite, or invalid options.
 DerivativeReport CheckDerivatives(const MechanicalSystem& system, double t, ConstVectorRef x,
                                   ConstVectorRef y, const DerivativeCheckOptions& options = {});
 
-// Checks the first-order model's C and d at (t, x) against finite differences of its Constraint.
+/// Checks the first-order model's C and d at (t, x) against finite differences of its Constraint.
 DerivativeReport CheckDerivatives(const FirstOrderSystem& system, double t, ConstVectorRef x,
                                   const DerivativeCheckOptions& options = {});
 

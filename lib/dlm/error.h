@@ -1,7 +1,8 @@
-// Error codes and the one exception type of dlm. Inside the library a failure is an
-// Error carrying a ReturnCode; at every C callback boundary into SUNDIALS it is turned into
-// SUNDIALS' integer convention (0 ok, > 0 recoverable, < 0 fatal) by one function,
-// ToSundialsReturn, and the message is kept for the caller to read.
+/// \file
+/// Error codes and the one exception type of dlm. Inside the library a failure is an
+/// Error carrying a ReturnCode; at every C callback boundary into SUNDIALS it is turned into
+/// SUNDIALS' integer convention (0 ok, > 0 recoverable, < 0 fatal) by one function,
+/// ToSundialsReturn, and the message is kept for the caller to read.
 #ifndef DLM_ERROR_H_
 #define DLM_ERROR_H_
 
@@ -10,29 +11,29 @@
 
 namespace dlm {
 
-// Outcome codes, SUNDIALS style: 0 success, positive recoverable, negative fatal.
+/// Outcome codes, SUNDIALS style: 0 success, positive recoverable, negative fatal.
 enum class ReturnCode : int {
   kSuccess = 0,
-  // The integrator may retry with a smaller step (e.g. a non-finite value in one stage).
+  /// The integrator may retry with a smaller step (e.g. a non-finite value in one stage).
   kRecoverable = 1,
-  // An argument or option is out of its domain; nothing was computed.
+  /// An argument or option is out of its domain; nothing was computed.
   kIllInput = -1,
-  // C Z Cᵀ (or the mass matrix) is singular or not positive definite at some time.
+  /// C Z Cᵀ (or the mass matrix) is singular or not positive definite at some time.
   kSingularMatrix = -2,
-  // A model callback produced NaN or Inf.
+  /// A model callback produced NaN or Inf.
   kNonFinite = -3,
-  // A user callback threw or returned an error.
+  /// A user callback threw or returned an error.
   kCallbackFailed = -4,
-  // The SUNDIALS integrator itself reported a failure.
+  /// The SUNDIALS integrator itself reported a failure.
   kIntegratorFailure = -5,
-  // Anything else that should not happen.
+  /// Anything else that should not happen.
   kInternal = -99,
 };
 
-// "success", "ill-input", ... (stable names, used in CSV status columns).
+/// "success", "ill-input", ... (stable names, used in CSV status columns).
 const char* ToString(ReturnCode code);
 
-// The exception thrown by dlm for every failure; what() is a full sentence for the user.
+/// The exception thrown by dlm for every failure; what() is a full sentence for the user.
 class Error : public std::runtime_error {
  public:
   Error(ReturnCode code, const std::string& message)

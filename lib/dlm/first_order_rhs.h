@@ -1,14 +1,15 @@
-// The right-hand side of a first-order constrained system (method.md §1, §3; paper §3) with its
-// multiplier solved in every evaluation:
-//
-//   discrete:  λ = −(C Z Cᵀ)⁻¹ (C G⁻¹ (B + F) − d + P_n/h)
-//   classical: λ = −(C Z Cᵀ)⁻¹ (C G⁻¹ (B + F) − d)                 (Ṗ = 0)
-//   Baumgarte: λ = −(C Z Cᵀ)⁻¹ (C G⁻¹ (B + F) − d + α P)           (Ṗ + α P = 0)
-//
-//   ẋ = G⁻¹ (B + F) + Z Cᵀ λ
-//
-// Z ∈ {I, G⁻¹, user SPD}. G and C Z Cᵀ are factorised by LU (G need not be symmetric). All
-// storage is sized in the constructor; evaluations allocate nothing.
+/// \file
+/// The right-hand side of a first-order constrained system (method.md §1, §3; paper §3) with its
+/// multiplier solved in every evaluation:
+///
+///   discrete:  λ = −(C Z Cᵀ)⁻¹ (C G⁻¹ (B + F) − d + P_n/h)
+///   classical: λ = −(C Z Cᵀ)⁻¹ (C G⁻¹ (B + F) − d)                 (Ṗ = 0)
+///   Baumgarte: λ = −(C Z Cᵀ)⁻¹ (C G⁻¹ (B + F) − d + α P)           (Ṗ + α P = 0)
+///
+///   ẋ = G⁻¹ (B + F) + Z Cᵀ λ
+///
+/// Z ∈ {I, G⁻¹, user SPD}. G and C Z Cᵀ are factorised by LU (G need not be symmetric). All
+/// storage is sized in the constructor; evaluations allocate nothing.
 #ifndef DLM_FIRST_ORDER_RHS_H_
 #define DLM_FIRST_ORDER_RHS_H_
 
@@ -21,7 +22,7 @@ namespace dlm {
 
 class FirstOrderRhs : public SteppedRhs {
  public:
-  // Throws Error(kIllInput) for invalid options or sizes. The model must outlive this object.
+  /// Throws Error(kIllInput) for invalid options or sizes. The model must outlive this object.
   FirstOrderRhs(const FirstOrderSystem& system, const MultiplierOptions& options);
 
   const FirstOrderSystem& system() const { return system_; }
@@ -31,11 +32,11 @@ class FirstOrderRhs : public SteppedRhs {
   int num_velocity_residuals() const override { return 0; }
   int num_lambda() const override { return nc_; }
 
-  // P = P(x,t) (m); V is empty.
+  /// P = P(x,t) (m); V is empty.
   void Violations(double t, const double* state, VectorRef P, VectorRef V) override;
   void EvaluateForOutput(double t, const double* state) override;
   const Vector& lambda() const override { return lambda_; }
-  // Always empty: the first-order class has no position multiplier μ.
+  /// Always empty: the first-order class has no position multiplier μ.
   const Vector& mu() const override { return mu_; }
 
  private:
@@ -47,18 +48,18 @@ class FirstOrderRhs : public SteppedRhs {
   const MultiplierOptions options_;
   const int nx_, nc_;
 
-  Matrix G_;        // n×n
+  Matrix G_;        ///< n×n
   DenseLu lu_G_;
-  Matrix C_;        // m×n
-  Matrix W_;        // n×m, Z Cᵀ
-  Matrix S_;        // m×m, C Z Cᵀ
+  Matrix C_;        ///< m×n
+  Matrix W_;        ///< n×m, Z Cᵀ
+  Matrix S_;        ///< m×m, C Z Cᵀ
   DenseLu lu_S_;
   Matrix user_weight_;
-  Vector f_;        // n: B + F, then G⁻¹ (B + F)
-  Vector d_;        // m
-  Vector P_;        // m (Baumgarte)
-  Vector lambda_;   // m
-  Vector mu_;       // empty
+  Vector f_;        ///< n: B + F, then G⁻¹ (B + F)
+  Vector d_;        ///< m
+  Vector P_;        ///< m (Baumgarte)
+  Vector lambda_;   ///< m
+  Vector mu_;       ///< empty
   Vector scratch_dot_;
 };
 

@@ -1,10 +1,11 @@
-// The first-order constrained system of method.md §1 (paper §3):
-//
-//     G(x,t) ẋ = B(x,t) + F(t),    0 = P(x,t)
-//
-// with state x ∈ Rⁿ, m ≤ n constraints, G non-singular, C = P_x (m×n, full row rank) and
-// d = −P_t. The constrained motion is G ẋ = B + F + G Z Cᵀ λ with the weighting Z (method.md §2).
-// State layout: x₀ … x_{n−1}; residual outputs P₀ … P_{m−1} (no velocity constraints).
+/// \file
+/// The first-order constrained system of method.md §1 (paper §3):
+///
+///     G(x,t) ẋ = B(x,t) + F(t),    0 = P(x,t)
+///
+/// with state x ∈ Rⁿ, m ≤ n constraints, G non-singular, C = P_x (m×n, full row rank) and
+/// d = −P_t. The constrained motion is G ẋ = B + F + G Z Cᵀ λ with the weighting Z (method.md §2).
+/// State layout: x₀ … x_{n−1}; residual outputs P₀ … P_{m−1} (no velocity constraints).
 #ifndef DLM_FIRST_ORDER_SYSTEM_H_
 #define DLM_FIRST_ORDER_SYSTEM_H_
 
@@ -16,21 +17,21 @@ class FirstOrderSystem {
  public:
   virtual ~FirstOrderSystem() = default;
 
-  // n: size of the state x.
+  /// n: size of the state x.
   virtual int nx() const = 0;
-  // m: number of constraints P.
+  /// m: number of constraints P.
   virtual int nc() const = 0;
-  // G(x,t), n×n, non-singular.
+  /// G(x,t), n×n, non-singular.
   virtual void LeadingMatrix(double t, ConstVectorRef x, MatrixRef G) const = 0;
-  // True when G does not depend on (x,t): it is then factorised once per run.
+  /// True when G does not depend on (x,t): it is then factorised once per run.
   virtual bool HasConstantLeadingMatrix() const { return false; }
-  // B(x,t) + F(t), n.
+  /// B(x,t) + F(t), n.
   virtual void Forces(double t, ConstVectorRef x, VectorRef f) const = 0;
-  // P(x,t), m.
+  /// P(x,t), m.
   virtual void Constraint(double t, ConstVectorRef x, VectorRef P) const = 0;
-  // C = ∂P/∂x, m×n.
+  /// C = ∂P/∂x, m×n.
   virtual void ConstraintJacobian(double t, ConstVectorRef x, MatrixRef C) const = 0;
-  // d = −∂P/∂t, m; zero by default.
+  /// d = −∂P/∂t, m; zero by default.
   virtual void ConstraintTimeTerm(double t, ConstVectorRef x, VectorRef d) const;
 };
 

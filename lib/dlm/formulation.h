@@ -1,6 +1,7 @@
-// The choices that define how the multipliers are formed (method.md §2–§3, §6): the
-// formulation (discrete multiplier B, classical multiplier A, classical with Baumgarte
-// stabilisation) and the weighting matrices X, Y (mechanical) and Z (first-order).
+/// \file
+/// The choices that define how the multipliers are formed (method.md §2–§3, §6): the
+/// formulation (discrete multiplier B, classical multiplier A, classical with Baumgarte
+/// stabilisation) and the weighting matrices X, Y (mechanical) and Z (first-order).
 #ifndef DLM_FORMULATION_H_
 #define DLM_FORMULATION_H_
 
@@ -10,28 +11,28 @@
 namespace dlm {
 
 enum class Formulation {
-  // Formulation B, the method: constraints demanded at the END of each step, with the
-  // compensation terms P_n/h and V_n/h frozen at the step start (method.md §3).
+  /// Formulation B, the method: constraints demanded at the END of each step, with the
+  /// compensation terms P_n/h and V_n/h frozen at the step start (method.md §3).
   kDiscrete,
-  // Formulation A: λ from P̈ = 0 (first-order: Ṗ = 0), μ = 0; drifts (the baseline).
+  /// Formulation A: λ from P̈ = 0 (first-order: Ṗ = 0), μ = 0; drifts (the baseline).
   kClassical,
-  // Formulation A with Baumgarte stabilisation: λ from P̈ + 2α Ṗ + β² P = 0 (method.md §6);
-  // velocity-level constraints V̇ + 2α V = 0; first-order systems Ṗ + α P = 0.
+  /// Formulation A with Baumgarte stabilisation: λ from P̈ + 2α Ṗ + β² P = 0 (method.md §6);
+  /// velocity-level constraints V̇ + 2α V = 0; first-order systems Ṗ + α P = 0.
   kBaumgarte,
 };
 
-// A weighting matrix: X of ẋ = y + X Cᵀ μ, Y of M ẏ = B + F + M Y Cᵀ λ, Z of the first-order
-// G ẋ = B + F + G Z Cᵀ λ.
+/// A weighting matrix: X of ẋ = y + X Cᵀ μ, Y of M ẏ = B + F + M Y Cᵀ λ, Z of the first-order
+/// G ẋ = B + F + G Z Cᵀ λ.
 enum class Weighting {
-  kIdentity,     // I.
-  kInverseMass,  // M⁻¹ (G⁻¹ for a first-order system). X = Y = M⁻¹ share one factorisation.
-  kUser,         // A symmetric positive definite matrix supplied by a callback.
+  kIdentity,     ///< I.
+  kInverseMass,  ///< M⁻¹ (G⁻¹ for a first-order system). X = Y = M⁻¹ share one factorisation.
+  kUser,         ///< A symmetric positive definite matrix supplied by a callback.
 };
 
 const char* ToString(Formulation formulation);
 const char* ToString(Weighting weighting);
-// Parse "discrete"/"classical"/"baumgarte" and "identity"/"inverse-mass"/"user"; false on an
-// unknown name.
+/// Parse "discrete"/"classical"/"baumgarte" and "identity"/"inverse-mass"/"user"; false on an
+/// unknown name.
 bool FromString(const std::string& name, Formulation* formulation);
 bool FromString(const std::string& name, Weighting* weighting);
 std::vector<std::string> FormulationNames();

@@ -1,7 +1,8 @@
-// The right-hand side of a constrained mechanical system with its multipliers solved in every
-// evaluation (method.md §3): the discrete multiplier (formulation B, the method), the
-// classical one (formulation A) or the classical one with Baumgarte stabilisation (§6), with
-// holonomic and velocity-level constraints and the weightings X, Y. Dense linear algebra.
+/// \file
+/// The right-hand side of a constrained mechanical system with its multipliers solved in every
+/// evaluation (method.md §3): the discrete multiplier (formulation B, the method), the
+/// classical one (formulation A) or the classical one with Baumgarte stabilisation (§6), with
+/// holonomic and velocity-level constraints and the weightings X, Y. Dense linear algebra.
 #ifndef DLM_MECHANICAL_RHS_H_
 #define DLM_MECHANICAL_RHS_H_
 
@@ -16,22 +17,22 @@
 
 namespace dlm {
 
-// With J = [C; A] (the m holonomic rows, then the nv velocity-level rows), f = B + F and the
-// residuals V = [C y − d; A y − b], an evaluation at (t, x, y) computes
-//
-//   discrete:  μ = −(C X Cᵀ)⁻¹ (C y − d + P_n/h)
-//              λ = −(J Y Jᵀ)⁻¹ (J M⁻¹ f + [Ċy − ḋ; Ȧy − ḃ] + V_n/h)
-//   classical: μ = 0,   λ = −(J Y Jᵀ)⁻¹ (J M⁻¹ f + [Ċy − ḋ; Ȧy − ḃ])
-//   Baumgarte: μ = 0,   λ as classical with + 2α V + β² [P; 0] added in the parentheses
-//
-//   ẋ = y + X Cᵀ μ,   ẏ = M⁻¹ f + Y Jᵀ λ
-//
-// With X = Y (both identity or both M⁻¹) C X Cᵀ is the leading block of J Y Jᵀ and shares its
-// Cholesky factorisation. All storage is sized in the constructor; evaluations allocate nothing.
-// The model must outlive this object.
+/// With J = [C; A] (the m holonomic rows, then the nv velocity-level rows), f = B + F and the
+/// residuals V = [C y − d; A y − b], an evaluation at (t, x, y) computes
+///
+///   discrete:  μ = −(C X Cᵀ)⁻¹ (C y − d + P_n/h)
+///              λ = −(J Y Jᵀ)⁻¹ (J M⁻¹ f + [Ċy − ḋ; Ȧy − ḃ] + V_n/h)
+///   classical: μ = 0,   λ = −(J Y Jᵀ)⁻¹ (J M⁻¹ f + [Ċy − ḋ; Ȧy − ḃ])
+///   Baumgarte: μ = 0,   λ as classical with + 2α V + β² [P; 0] added in the parentheses
+///
+///   ẋ = y + X Cᵀ μ,   ẏ = M⁻¹ f + Y Jᵀ λ
+///
+/// With X = Y (both identity or both M⁻¹) C X Cᵀ is the leading block of J Y Jᵀ and shares its
+/// Cholesky factorisation. All storage is sized in the constructor; evaluations allocate nothing.
+/// The model must outlive this object.
 class MechanicalRhs : public SteppedRhs {
  public:
-  // Throws Error(kIllInput) for invalid options or inconsistent model sizes.
+  /// Throws Error(kIllInput) for invalid options or inconsistent model sizes.
   MechanicalRhs(const MechanicalSystem& system, const MultiplierOptions& options);
 
   const MechanicalSystem& system() const { return system_; }
@@ -43,14 +44,14 @@ class MechanicalRhs : public SteppedRhs {
   int num_velocity_residuals() const override { return nc_ + nv_; }
   int num_lambda() const override { return nc_ + nv_; }
 
-  // Replaces B + F and the mass solve by a function that writes the FREE motion (ẋ, M⁻¹(B + F))
-  // at (t, state) into state_dot — an existing code's RHS for the unconstrained dynamics, as the
-  // plugins use it. A nonzero return is a failure (> 0 recoverable). The model's Forces is then
-  // not called; its Mass still defines the weights M⁻¹.
+  /// Replaces B + F and the mass solve by a function that writes the FREE motion (ẋ, M⁻¹(B + F))
+  /// at (t, state) into state_dot — an existing code's RHS for the unconstrained dynamics, as the
+  /// plugins use it. A nonzero return is a failure (> 0 recoverable). The model's Forces is then
+  /// not called; its Mass still defines the weights M⁻¹.
   using FreeMotionFn = std::function<int(double t, const double* state, double* state_dot)>;
   void set_free_motion(FreeMotionFn free_motion) { free_motion_ = std::move(free_motion); }
 
-  // P = P(x,t) (m) and V = [C y − d; A y − b] (m + nv) at (t, state).
+  /// P = P(x,t) (m) and V = [C y − d; A y − b] (m + nv) at (t, state).
   void Violations(double t, const double* state, VectorRef P, VectorRef V) override;
   void EvaluateForOutput(double t, const double* state) override;
   const Vector& lambda() const override { return lambda_; }
@@ -60,39 +61,39 @@ class MechanicalRhs : public SteppedRhs {
   void Compute(double t, const double* state, double* state_dot, bool count) override;
   void FactorizeMass(double t, ConstVectorRef x, bool count);
   void Factorize(DenseCholesky& chol, const Matrix& A, const char* name, double t, bool count);
-  // out = W Jᵀ-like product: W · Bᵀ for the weighting `weighting` (B is rows × n).
+  /// out = W Jᵀ-like product: W · Bᵀ for the weighting `weighting` (B is rows × n).
   void ApplyWeight(Weighting weighting, const WeightFn& matrix, double t, ConstVectorRef x,
                    const Eigen::Ref<const Matrix>& B, MatrixRef out);
-  // Fills J_ = [C; A] at (t, x).
+  /// Fills J_ = [C; A] at (t, x).
   void Jacobian(double t, ConstVectorRef x);
 
   const MechanicalSystem& system_;
   const MultiplierOptions options_;
-  const int nq_, nc_, nv_, nk_;  // nk = nc + nv
-  const bool x_shares_y_;        // X = Y: one factorisation serves μ and λ
-  std::string s_y_name_;         // "C M⁻¹ Cᵀ", "[C; A] Y [C; A]ᵀ", … for messages
-  FreeMotionFn free_motion_;     // empty: ẋ = y, ẏ = M⁻¹ (B + F) from the model
+  const int nq_, nc_, nv_, nk_;  ///< nk = nc + nv
+  const bool x_shares_y_;        ///< X = Y: one factorisation serves μ and λ
+  std::string s_y_name_;         ///< "C M⁻¹ Cᵀ", "[C; A] Y [C; A]ᵀ", … for messages
+  FreeMotionFn free_motion_;     ///< empty: ẋ = y, ẏ = M⁻¹ (B + F) from the model
 
-  // Workspace, sized once.
-  Matrix M_;                // n×n mass matrix
+  /// Workspace, sized once.
+  Matrix M_;                ///< n×n mass matrix
   DenseCholesky chol_M_;
-  Matrix J_;                // nk×n, [C; A]
-  Matrix W_y_;              // n×nk, Y Jᵀ
-  Matrix S_y_;              // nk×nk, J Y Jᵀ
+  Matrix J_;                ///< nk×n, [C; A]
+  Matrix W_y_;              ///< n×nk, Y Jᵀ
+  Matrix S_y_;              ///< nk×nk, J Y Jᵀ
   DenseCholesky chol_S_y_;
-  Matrix W_x_;              // n×m, X Cᵀ (X ≠ Y only)
-  Matrix S_x_;              // m×m, C X Cᵀ (X ≠ Y only)
+  Matrix W_x_;              ///< n×m, X Cᵀ (X ≠ Y only)
+  Matrix S_x_;              ///< m×m, C X Cᵀ (X ≠ Y only)
   DenseCholesky chol_S_x_;
-  Matrix user_weight_;      // n×n, a user-supplied X or Y
-  Vector f_;                // n: B + F, then M⁻¹ (B + F)
-  Vector acc_;              // nk: [Ċy − ḋ; Ȧy − ḃ]
-  Vector d_;                // m: d = −P_t
-  Vector b_;                // nv: b of A y = b
-  Vector P_;                // m: P at the stage (Baumgarte)
-  Vector V_;                // nk: V at the stage (Baumgarte)
-  Vector lambda_;           // nk
-  Vector mu_;               // m
-  Vector scratch_dot_;      // 2n, for EvaluateForOutput
+  Matrix user_weight_;      ///< n×n, a user-supplied X or Y
+  Vector f_;                ///< n: B + F, then M⁻¹ (B + F)
+  Vector acc_;              ///< nk: [Ċy − ḋ; Ȧy − ḃ]
+  Vector d_;                ///< m: d = −P_t
+  Vector b_;                ///< nv: b of A y = b
+  Vector P_;                ///< m: P at the stage (Baumgarte)
+  Vector V_;                ///< nk: V at the stage (Baumgarte)
+  Vector lambda_;           ///< nk
+  Vector mu_;               ///< m
+  Vector scratch_dot_;      ///< 2n, for EvaluateForOutput
 };
 
 }  // namespace dlm

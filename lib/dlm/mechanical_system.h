@@ -1,24 +1,25 @@
-// The constrained mechanical system of method.md §1, as a model that dlm integrates:
-//
-//     ẋ = y,   M(x) ẏ = B(x,y,t) + F(t),   0 = P(x,t),   0 = C(x,t) y − d(x,t)
-//                                           0 = A(x,t) y − b(x,t)      (nonholonomic)
-//
-// with positions x ∈ Rⁿ (n = nq), velocities y ∈ Rⁿ, m = nc holonomic constraints, C = P_x
-// (m×n) and d = −P_t, and nv velocity-level (nonholonomic) constraints A y = b (nv×n). The
-// stacked Jacobian [C; A] must have full row rank. A model is constant during a run: it
-// describes sizes, mass, forces and constraints and keeps no per-run state (that lives in
-// MechanicalRhs).
-//
-// State layout (the SUNDIALS state vector, used everywhere in dlm):
-//
-//     index        0 … n−1      n … 2n−1
-//     component    x (positions) y (velocities)
-//
-// Constraint residuals, in the order every output uses: P₀ … P_{m−1} (positions), then
-// V₀ … V_{m−1} = C y − d followed by V_m … V_{m+nv−1} = A y − b (velocities).
-//
-// Multiplier signs (method.md §3): with Y = M⁻¹ the constraint force is Cᵀλ, and
-// ẋ = y + X Cᵀ μ. For the pendulum hanging at rest, λ = −m g/(2l).
+/// \file
+/// The constrained mechanical system of method.md §1, as a model that dlm integrates:
+///
+///     ẋ = y,   M(x) ẏ = B(x,y,t) + F(t),   0 = P(x,t),   0 = C(x,t) y − d(x,t)
+///                                           0 = A(x,t) y − b(x,t)      (nonholonomic)
+///
+/// with positions x ∈ Rⁿ (n = nq), velocities y ∈ Rⁿ, m = nc holonomic constraints, C = P_x
+/// (m×n) and d = −P_t, and nv velocity-level (nonholonomic) constraints A y = b (nv×n). The
+/// stacked Jacobian [C; A] must have full row rank. A model is constant during a run: it
+/// describes sizes, mass, forces and constraints and keeps no per-run state (that lives in
+/// MechanicalRhs).
+///
+/// State layout (the SUNDIALS state vector, used everywhere in dlm):
+///
+///     index        0 … n−1      n … 2n−1
+///     component    x (positions) y (velocities)
+///
+/// Constraint residuals, in the order every output uses: P₀ … P_{m−1} (positions), then
+/// V₀ … V_{m−1} = C y − d followed by V_m … V_{m+nv−1} = A y − b (velocities).
+///
+/// Multiplier signs (method.md §3): with Y = M⁻¹ the constraint force is Cᵀλ, and
+/// ẋ = y + X Cᵀ μ. For the pendulum hanging at rest, λ = −m g/(2l).
 #ifndef DLM_MECHANICAL_SYSTEM_H_
 #define DLM_MECHANICAL_SYSTEM_H_
 
@@ -36,72 +37,72 @@ using VectorRef = Eigen::Ref<Vector>;
 using MatrixRef = Eigen::Ref<Matrix>;
 using ConstVectorRef = const Eigen::Ref<const Vector>&;
 
-// A holonomically constrained mechanical system with a dense constraint Jacobian. Every
-// evaluation writes into caller-owned, correctly sized storage and must not allocate.
+/// A holonomically constrained mechanical system with a dense constraint Jacobian. Every
+/// evaluation writes into caller-owned, correctly sized storage and must not allocate.
 class MechanicalSystem {
  public:
   virtual ~MechanicalSystem() = default;
 
-  // n: number of positions (and of velocities).
+  /// n: number of positions (and of velocities).
   virtual int nq() const = 0;
-  // m: number of holonomic constraints P.
+  /// m: number of holonomic constraints P.
   virtual int nc() const = 0;
 
-  // M(x,t), symmetric positive definite, n×n.
+  /// M(x,t), symmetric positive definite, n×n.
   virtual void Mass(double t, ConstVectorRef x, MatrixRef M) const = 0;
-  // True when M does not depend on (x,t): it is then factorised once per run.
+  /// True when M does not depend on (x,t): it is then factorised once per run.
   virtual bool HasConstantMass() const { return false; }
-  // B(x,y,t) + F(t), the applied forces (everything but the constraint forces), n.
+  /// B(x,y,t) + F(t), the applied forces (everything but the constraint forces), n.
   virtual void Forces(double t, ConstVectorRef x, ConstVectorRef y, VectorRef f) const = 0;
-  // P(x,t), m.
+  /// P(x,t), m.
   virtual void Constraint(double t, ConstVectorRef x, VectorRef P) const = 0;
-  // C = ∂P/∂x, m×n.
+  /// C = ∂P/∂x, m×n.
   virtual void ConstraintJacobian(double t, ConstVectorRef x, MatrixRef C) const = 0;
-  // d = −∂P/∂t, m; zero for scleronomic constraints (the default).
+  /// d = −∂P/∂t, m; zero for scleronomic constraints (the default).
   virtual void ConstraintTimeTerm(double t, ConstVectorRef x, VectorRef d) const;
-  // Ċ y − ḋ along ẋ = y: the part of P̈ that does not contain ẏ, P̈ = C ẏ + (Ċ y − ḋ), m.
+  /// Ċ y − ḋ along ẋ = y: the part of P̈ that does not contain ẏ, P̈ = C ẏ + (Ċ y − ḋ), m.
   virtual void AccelerationTerm(double t, ConstVectorRef x, ConstVectorRef y,
                                 VectorRef a) const = 0;
 
-  // nv: number of velocity-level (nonholonomic) constraints A(x,t) y = b(x,t); 0 by default.
+  /// nv: number of velocity-level (nonholonomic) constraints A(x,t) y = b(x,t); 0 by default.
   virtual int nv() const { return 0; }
-  // A(x,t), nv×n.
+  /// A(x,t), nv×n.
   virtual void VelocityConstraintMatrix(double t, ConstVectorRef x, MatrixRef A) const;
-  // b(x,t), nv.
+  /// b(x,t), nv.
   virtual void VelocityConstraintRhs(double t, ConstVectorRef x, VectorRef b) const;
-  // Ȧ y − ḃ along ẋ = y: the part of d/dt (A y − b) that does not contain ẏ, nv.
+  /// Ȧ y − ḃ along ẋ = y: the part of d/dt (A y − b) that does not contain ẏ, nv.
   virtual void VelocityAccelerationTerm(double t, ConstVectorRef x, ConstVectorRef y,
                                         VectorRef a) const;
 
-  // --- Structure, declared once (optional): what the sparse back ends need. ---------------
-  //
-  // A model that declares the sparsity of J = [C; A] can be integrated without dense n×n or
-  // m×n storage (SparseMechanicalRhs); one that also declares a block-diagonal mass is solved
-  // block by block. The dense members above stay the reference for small sizes.
+  /// --- Structure, declared once (optional): what the sparse back ends need. ---------------
+  ///
+  /// A model that declares the sparsity of J = [C; A] can be integrated without dense n×n or
+  /// m×n storage (SparseMechanicalRhs); one that also declares a block-diagonal mass is solved
+  /// block by block. The dense members above stay the reference for small sizes.
 
-  // True when JacobianPattern and JacobianValues are implemented.
+  /// True when JacobianPattern and JacobianValues are implemented.
   virtual bool HasSparseJacobian() const { return false; }
-  // The structurally nonzero entries (row, column) of J = [C; A] ((nc + nv)×n), in the order in
-  // which JacobianValues writes their values. Called once per run; may allocate.
+  /// The structurally nonzero entries (row, column) of J = [C; A] ((nc + nv)×n), in the order in
+  /// which JacobianValues writes their values. Called once per run; may allocate.
   virtual void JacobianPattern(std::vector<std::pair<std::int64_t, std::int64_t>>* entries) const;
-  // The values of those entries at (t, x), in pattern order; must not allocate.
+  /// The values of those entries at (t, x), in pattern order; must not allocate.
   virtual void JacobianValues(double t, ConstVectorRef x, double* values) const;
-  // b when M is block diagonal with b×b blocks on the diagonal (b = 1: diagonal); 0 when M is a
-  // general dense matrix (the default). n must be a multiple of b.
+  /// b when M is block diagonal with b×b blocks on the diagonal (b = 1: diagonal); 0 when M is a
+  /// general dense matrix (the default). n must be a multiple of b.
   virtual int MassBlockSize() const { return 0; }
-  // The n/b diagonal blocks of M (each b×b, column-major, one after the other: n·b values);
-  // for MassBlockSize() > 0; must not allocate.
+  /// The n/b diagonal blocks of M (each b×b, column-major, one after the other: n·b values);
+  /// for MassBlockSize() > 0; must not allocate.
   virtual void MassBlocks(double t, ConstVectorRef x, double* blocks) const;
 };
 
-// Throws Error(kIllInput) when x or y do not have nq() entries or hold NaN or Inf; `what` names
-// the vectors in the message ("start value", say).
+/// Throws Error(kIllInput) when x or y do not have nq() entries or hold NaN or Inf; `what` names
+/// the vectors in the message ("start value", say).
 void CheckState(const MechanicalSystem& system, ConstVectorRef x, ConstVectorRef y,
                 const char* what);
-// V = [C y − d; A y − b] at (t, x, y), with caller-owned scratch J ((nc+nv)×n), d (nc), b (nv).
+/// V = [C y − d; A y − b] at (t, x, y), with caller-owned scratch J ((nc+nv)×n), d (nc), b (nv).
 void VelocityResiduals(const MechanicalSystem& system, double t, ConstVectorRef x,
                        ConstVectorRef y, MatrixRef J, VectorRef d, VectorRef b, VectorRef V);
-// The same for one vector `v` called `name` that must have `expected` entries.
+/// The same for one vector `v` called `name` that must have `expected` entries.
 void CheckState(int expected, ConstVectorRef v, const char* name, const char* what);
 
 }  // namespace dlm

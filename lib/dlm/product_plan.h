@@ -1,8 +1,9 @@
-// The product S = J W Jᵀ (method.md §3: C Z Cᵀ) for a sparse J with a fixed pattern and a
-// block-diagonal W (M⁻¹ with b×b blocks, or the identity), planned once from the patterns:
-// every contribution J_ik W_kl J_jl to an entry S_ij is listed with the positions of its three
-// factors, so that each evaluation only multiplies and adds numbers (style.md: "the product
-// C Z Cᵀ gets a pattern and a plan once, then only numbers").
+/// \file
+/// The product S = J W Jᵀ (method.md §3: C Z Cᵀ) for a sparse J with a fixed pattern and a
+/// block-diagonal W (M⁻¹ with b×b blocks, or the identity), planned once from the patterns:
+/// every contribution J_ik W_kl J_jl to an entry S_ij is listed with the positions of its three
+/// factors, so that each evaluation only multiplies and adds numbers (style.md: "the product
+/// C Z Cᵀ gets a pattern and a plan once, then only numbers").
 #ifndef DLM_PRODUCT_PLAN_H_
 #define DLM_PRODUCT_PLAN_H_
 
@@ -16,30 +17,30 @@ namespace dlm {
 
 class ProductPlan {
  public:
-  // J is rows×cols with nonzeros `pattern` (row, col) in value order; W is block diagonal with
-  // b×b blocks (cols a multiple of b), or the identity when `identity_weight`. Only the rows
-  // [0, product_rows) of J enter S (product_rows ≤ rows: the holonomic rows for C X Cᵀ).
+  /// J is rows×cols with nonzeros `pattern` (row, col) in value order; W is block diagonal with
+  /// b×b blocks (cols a multiple of b), or the identity when `identity_weight`. Only the rows
+  /// [0, product_rows) of J enter S (product_rows ≤ rows: the holonomic rows for C X Cᵀ).
   ProductPlan(std::int64_t rows, std::int64_t cols,
               const std::vector<std::pair<std::int64_t, std::int64_t>>& pattern, int b,
               bool identity_weight, std::int64_t product_rows);
 
-  // S with the full symmetric pattern (both triangles, sorted); values zero until Evaluate.
+  /// S with the full symmetric pattern (both triangles, sorted); values zero until Evaluate.
   const SparseMatrix& S() const { return S_; }
   SparseMatrix& mutable_S() { return S_; }
-  // S ← J W Jᵀ for J's values (in pattern order) and W's blocks (ignored for the identity).
+  /// S ← J W Jᵀ for J's values (in pattern order) and W's blocks (ignored for the identity).
   void Evaluate(const double* J_values, const double* W_blocks);
-  // Number of contributions (the work of one Evaluate, in multiply-adds).
+  /// Number of contributions (the work of one Evaluate, in multiply-adds).
   std::int64_t contributions() const { return static_cast<std::int64_t>(terms_.size()); }
 
  private:
   struct Term {
-    std::int32_t a;  // J value index of J_ik
-    std::int32_t c;  // J value index of J_jl
-    std::int32_t w;  // W block value index of W_kl (−1: identity, W_kk = 1)
-    std::int32_t s;  // S value index of S_ij
+    std::int32_t a;  ///< J value index of J_ik
+    std::int32_t c;  ///< J value index of J_jl
+    std::int32_t w;  ///< W block value index of W_kl (−1: identity, W_kk = 1)
+    std::int32_t s;  ///< S value index of S_ij
   };
   SparseMatrix S_;
-  std::vector<Term> terms_;  // sorted by s, so that S is written in order
+  std::vector<Term> terms_;  ///< sorted by s, so that S is written in order
 };
 
 }  // namespace dlm

@@ -1,17 +1,18 @@
-// The multipliers of method.md §3 for mechanical systems that declare their structure: a sparse
-// constraint Jacobian J = [C; A] and a block-diagonal mass. Nothing of size n² or m·n is
-// stored: J is kept as its nonzero values, S = J Y Jᵀ (and C X Cᵀ) is formed by a ProductPlan
-// computed once, and solved by an SpdSolver back end (dense, klu, cholesky, banded, auto) that
-// analyses once and factorises in every evaluation. The formulas are those of MechanicalRhs:
-//
-//   discrete:  μ = −(C X Cᵀ)⁻¹ (C y − d + P_n/h),   λ = −(J Y Jᵀ)⁻¹ (J M⁻¹ f + acc + V_n/h)
-//   classical: μ = 0,   λ = −(J Y Jᵀ)⁻¹ (J M⁻¹ f + acc)
-//   Baumgarte: μ = 0,   λ with + 2α V + β² [P; 0]
-//   ẋ = y + X Cᵀ μ,   ẏ = M⁻¹ f + Y Jᵀ λ          (X, Y ∈ {I, M⁻¹})
-//
-// When X = Y and there are no velocity-level rows, one factorisation serves both multipliers
-// and their right-hand sides are solved together (one two-column solve). Evaluations allocate
-// nothing.
+/// \file
+/// The multipliers of method.md §3 for mechanical systems that declare their structure: a sparse
+/// constraint Jacobian J = [C; A] and a block-diagonal mass. Nothing of size n² or m·n is
+/// stored: J is kept as its nonzero values, S = J Y Jᵀ (and C X Cᵀ) is formed by a ProductPlan
+/// computed once, and solved by an SpdSolver back end (dense, klu, cholesky, banded, auto) that
+/// analyses once and factorises in every evaluation. The formulas are those of MechanicalRhs:
+///
+///   discrete:  μ = −(C X Cᵀ)⁻¹ (C y − d + P_n/h),   λ = −(J Y Jᵀ)⁻¹ (J M⁻¹ f + acc + V_n/h)
+///   classical: μ = 0,   λ = −(J Y Jᵀ)⁻¹ (J M⁻¹ f + acc)
+///   Baumgarte: μ = 0,   λ with + 2α V + β² [P; 0]
+///   ẋ = y + X Cᵀ μ,   ẏ = M⁻¹ f + Y Jᵀ λ          (X, Y ∈ {I, M⁻¹})
+///
+/// When X = Y and there are no velocity-level rows, one factorisation serves both multipliers
+/// and their right-hand sides are solved together (one two-column solve). Evaluations allocate
+/// nothing.
 #ifndef DLM_SPARSE_MECHANICAL_RHS_H_
 #define DLM_SPARSE_MECHANICAL_RHS_H_
 
@@ -31,8 +32,8 @@ namespace dlm {
 
 class SparseMechanicalRhs : public SteppedRhs {
  public:
-  // Throws Error(kIllInput) when the model declares no sparse Jacobian or no block-diagonal
-  // mass, for user-supplied weights (not supported here), or for invalid options.
+  /// Throws Error(kIllInput) when the model declares no sparse Jacobian or no block-diagonal
+  /// mass, for user-supplied weights (not supported here), or for invalid options.
   SparseMechanicalRhs(const MechanicalSystem& system, const MultiplierOptions& options);
 
   int state_size() const override { return 2 * nq_; }
@@ -45,13 +46,13 @@ class SparseMechanicalRhs : public SteppedRhs {
   const Vector& lambda() const override { return lambda_; }
   const Vector& mu() const override { return mu_; }
 
-  // The back end that solves J Y Jᵀ (after `auto` resolved), and why it was chosen.
+  /// The back end that solves J Y Jᵀ (after `auto` resolved), and why it was chosen.
   const char* solver_name() const;
   std::string LinearSolverDescription() const override {
     return std::string(solver_name()) + " (" + solver_reason_ + ")";
   }
   const std::string& solver_reason() const { return solver_reason_; }
-  // The back ends' own counters (analyses, factorisations, solves).
+  /// The back ends' own counters (analyses, factorisations, solves).
   const SpdSolverStats& solver_stats() const;
 
  private:
@@ -59,31 +60,31 @@ class SparseMechanicalRhs : public SteppedRhs {
   void FactorizeMass(double t, ConstVectorRef x, bool count);
   void Factorize(SpdSolver& solver, const SparseMatrix& S, const char* name, double t,
                  bool count);
-  // out = J v (rows [0, rows) of J), out = Jᵀ u (n), with J's current values.
+  /// out = J v (rows [0, rows) of J), out = Jᵀ u (n), with J's current values.
   void MultiplyJ(const double* v, double* out, std::int64_t rows) const;
   void MultiplyJt(const double* u, double* out, std::int64_t rows) const;
 
   const MechanicalSystem& system_;
   const MultiplierOptions options_;
   const int nq_, nc_, nv_, nk_;
-  const bool shared_;  // X = Y and nv = 0: one factorisation, one two-column solve
+  const bool shared_;  ///< X = Y and nv = 0: one factorisation, one two-column solve
 
-  std::vector<std::pair<std::int64_t, std::int64_t>> pattern_;  // of J, in value order
-  std::vector<double> J_;                                       // J's values
+  std::vector<std::pair<std::int64_t, std::int64_t>> pattern_;  ///< of J, in value order
+  std::vector<double> J_;                                       ///< J's values
   BlockDiagonalMass mass_;
   std::vector<double> mass_blocks_;
   std::optional<ProductPlan> plan_y_, plan_x_;
   std::unique_ptr<SpdSolver> solver_y_, solver_x_;
   std::string solver_reason_;
 
-  Vector f_;            // n: B + F, then M⁻¹ (B + F)
-  Vector acc_;          // nk
-  Vector d_, b_;        // nc, nv
-  Vector P_, V_;        // stage residuals (Baumgarte)
-  Matrix rhs_;          // nk×2: column 0 μ (first nc rows), column 1 λ
-  Vector work_n_;       // n
+  Vector f_;            ///< n: B + F, then M⁻¹ (B + F)
+  Vector acc_;          ///< nk
+  Vector d_, b_;        ///< nc, nv
+  Vector P_, V_;        ///< stage residuals (Baumgarte)
+  Matrix rhs_;          ///< nk×2: column 0 μ (first nc rows), column 1 λ
+  Vector work_n_;       ///< n
   Vector lambda_, mu_;
-  Vector scratch_dot_;  // 2n
+  Vector scratch_dot_;  ///< 2n
 };
 
 }  // namespace dlm

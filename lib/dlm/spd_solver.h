@@ -1,18 +1,19 @@
-// The seam between the multiplier formulations and their linear algebra: solves with the
-// symmetric positive definite matrix S = C Z Cᵀ (method.md §3) whose sparsity pattern is fixed
-// for a run while its values change in every RHS evaluation. Back ends:
-//
-//   dense     Eigen LLT on a dense copy (up to DenseLimit() rows; refuses larger S);
-//   klu       SuiteSparse KLU: analyse once (AMD), refactor every evaluation, watch the
-//             reciprocal condition number and fall back to a full factorisation when it drops;
-//   cholesky  a sparse Cholesky (Eigen SimplicialLLT/LDLT with the analysis done once);
-//   banded    LAPACK banded SPD (dpbtrf/dpbtrs) after a reverse Cuthill–McKee ordering
-//             (Boost.Graph), for chains and other graphs of small bandwidth;
-//   auto      picks one of these by size and structure (Choose says which and why).
-//
-// Protocol: Analyze(S) once with the pattern (values may be arbitrary), then for each new set of
-// values in the SAME pattern Factorize(S) and Solve(B) as often as needed. Factorize and Solve
-// allocate nothing after Analyze.
+/// \file
+/// The seam between the multiplier formulations and their linear algebra: solves with the
+/// symmetric positive definite matrix S = C Z Cᵀ (method.md §3) whose sparsity pattern is fixed
+/// for a run while its values change in every RHS evaluation. Back ends:
+///
+///   dense     Eigen LLT on a dense copy (up to DenseLimit() rows; refuses larger S);
+///   klu       SuiteSparse KLU: analyse once (AMD), refactor every evaluation, watch the
+///             reciprocal condition number and fall back to a full factorisation when it drops;
+///   cholesky  a sparse Cholesky (Eigen SimplicialLLT/LDLT with the analysis done once);
+///   banded    LAPACK banded SPD (dpbtrf/dpbtrs) after a reverse Cuthill–McKee ordering
+///             (Boost.Graph), for chains and other graphs of small bandwidth;
+///   auto      picks one of these by size and structure (Choose says which and why).
+///
+/// Protocol: Analyze(S) once with the pattern (values may be arbitrary), then for each new set of
+/// values in the SAME pattern Factorize(S) and Solve(B) as often as needed. Factorize and Solve
+/// allocate nothing after Analyze.
 #ifndef DLM_SPD_SOLVER_H_
 #define DLM_SPD_SOLVER_H_
 
@@ -27,65 +28,65 @@
 
 namespace dlm {
 
-// Column-major sparse matrix with 64-bit indices (SuiteSparse's klu_l_* API uses them).
+/// Column-major sparse matrix with 64-bit indices (SuiteSparse's klu_l_* API uses them).
 using SparseMatrix = Eigen::SparseMatrix<double, Eigen::ColMajor, std::int64_t>;
 
 enum class LinearSolverKind { kDense, kKlu, kCholesky, kBanded, kAuto };
 
 const char* ToString(LinearSolverKind kind);
-// Parses "dense", "klu", "cholesky", "banded", "auto"; false on an unknown name.
+/// Parses "dense", "klu", "cholesky", "banded", "auto"; false on an unknown name.
 bool FromString(const std::string& name, LinearSolverKind* kind);
 std::vector<std::string> LinearSolverNames();
 
 struct SpdSolverOptions {
-  // Which back end; kAuto chooses by size and structure.
+  /// Which back end; kAuto chooses by size and structure.
   LinearSolverKind kind = LinearSolverKind::kAuto;
-  // KLU: a refactorisation whose reciprocal condition estimate (klu_l_rcond) falls below this
-  // is redone as a full factorisation with pivoting.
+  /// KLU: a refactorisation whose reciprocal condition estimate (klu_l_rcond) falls below this
+  /// is redone as a full factorisation with pivoting.
   double klu_rcond_threshold = 1e-12;
-  // Relative pivot threshold below which S counts as singular (all back ends).
+  /// Relative pivot threshold below which S counts as singular (all back ends).
   double relative_pivot = 1e-13;
 
   bool IsValid(std::string* why) const;
 };
 
-// What a back end has done; each counter counts exactly what it names.
+/// What a back end has done; each counter counts exactly what it names.
 struct SpdSolverStats {
-  long analyses = 0;         // symbolic analyses (Analyze calls that did work)
-  long factorizations = 0;   // numeric factorisations, refactorisations included
-  long full_factorizations = 0;  // KLU: full (pivoting) factorisations, the first included
-  long solves = 0;           // Solve calls
+  long analyses = 0;         ///< symbolic analyses (Analyze calls that did work)
+  long factorizations = 0;   ///< numeric factorisations, refactorisations included
+  long full_factorizations = 0;  ///< KLU: full (pivoting) factorisations, the first included
+  long solves = 0;           ///< Solve calls
 };
 
 class SpdSolver {
  public:
   virtual ~SpdSolver() = default;
 
-  // The back end's name, as ToString(kind) gives it.
+  /// The back end's name, as ToString(kind) gives it.
   virtual const char* name() const = 0;
-  // Symbolic analysis of the pattern of S (n×n, both triangles stored, sorted indices). Throws
-  // Error(kIllInput) when S is not square, or Error(kIllInput) when the dense back end is asked
-  // for more than DenseLimit() rows (with a message naming the sparse back ends).
+  /// Symbolic analysis of the pattern of S (n×n, both triangles stored, sorted indices). Throws
+  /// Error(kIllInput) when S is not square, or Error(kIllInput) when the dense back end is asked
+  /// for more than DenseLimit() rows (with a message naming the sparse back ends).
   virtual void Analyze(const SparseMatrix& S) = 0;
-  // Numeric factorisation of new values in the analysed pattern. Returns false when S is
-  // singular or not positive definite; Diagnose() then says why.
+  /// Numeric factorisation of new values in the analysed pattern. Returns false when S is
+  /// singular or not positive definite; Diagnose() then says why.
   virtual bool Factorize(const SparseMatrix& S) = 0;
-  // B ← S⁻¹ B for the last factorised S; B has n rows and one or two columns.
+  /// B ← S⁻¹ B for the last factorised S; B has n rows and one or two columns.
   virtual void Solve(MatrixRef B) = 0;
-  // One sentence on why the last Factorize failed: the numerical rank found against the size
-  // expected, when the back end can tell. Allocates; failure path only.
+  /// One sentence on why the last Factorize failed: the numerical rank found against the size
+  /// expected, when the back end can tell. Allocates; failure path only.
   virtual std::string Diagnose() const = 0;
 
   const SpdSolverStats& stats() const { return stats_; }
 
-  // A new back end of `options.kind` (kAuto is resolved at Analyze time). Throws
-  // Error(kIllInput) when the kind is not available in this build.
+  /// A new back end of `options.kind` (kAuto is resolved at Analyze time). Throws
+  /// Error(kIllInput) when the kind is not available in this build.
   static std::unique_ptr<SpdSolver> Create(const SpdSolverOptions& options);
-  // Whether `kind` is built into this library.
+  /// Whether `kind` is built into this library.
   static bool IsAvailable(LinearSolverKind kind);
-  // The back end `auto` picks for the pattern of S, with the reason in *why.
+  /// The back end `auto` picks for the pattern of S, with the reason in *why.
   static LinearSolverKind Choose(const SparseMatrix& S, std::string* why);
-  // Largest n the dense back end accepts (memory: 8 n² bytes).
+  /// Largest n the dense back end accepts (memory: 8 n² bytes).
   static constexpr std::int64_t DenseLimit() { return 10000; }
 
  protected:

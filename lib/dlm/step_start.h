@@ -1,5 +1,6 @@
-// The step start of method.md §3: what the discrete multiplier freezes at the beginning of a
-// step and holds for every stage of it.
+/// \file
+/// The step start of method.md §3: what the discrete multiplier freezes at the beginning of a
+/// step and holds for every stage of it.
 #ifndef DLM_STEP_START_H_
 #define DLM_STEP_START_H_
 
@@ -7,14 +8,14 @@
 
 namespace dlm {
 
-// (t_n, h) and the compensation terms of the step [t_n, t_n + h]:
-//   P_n = P(x_n, t_n),   V_n = C(x_n, t_n) y_n − d(x_n, t_n).
-// The discrete multipliers use P_n/h and V_n/h at every stage of the step.
+/// (t_n, h) and the compensation terms of the step [t_n, t_n + h]:
+///   P_n = P(x_n, t_n),   V_n = C(x_n, t_n) y_n − d(x_n, t_n).
+/// The discrete multipliers use P_n/h and V_n/h at every stage of the step.
 struct StepStart {
-  double t = 0.0;  // t_n
-  double h = 0.0;  // size of the step being served, > 0
-  Vector P;        // P_n (m)
-  Vector V;        // V_n (m)
+  double t = 0.0;  ///< t_n
+  double h = 0.0;  ///< size of the step being served, > 0
+  Vector P;        ///< P_n (m)
+  Vector V;        ///< V_n (m)
 };
 
 }  // namespace dlm
