@@ -16,10 +16,15 @@ namespace dlm {
 /// The first failure seen in a callback since the last Clear().
 class CallbackError {
  public:
+  /// True when a failure was recorded since the last Clear().
   bool failed() const { return code_ != ReturnCode::kSuccess; }
+  /// The recorded failure's return code (kSuccess when none).
   ReturnCode code() const { return code_; }
+  /// The recorded failure's message (empty when none).
   const std::string& message() const { return message_; }
+  /// Records a failure, replacing any recorded one; never throws (without memory, keeps the code).
   void Set(ReturnCode code, const char* message);
+  /// Forgets the recorded failure.
   void Clear() {
     code_ = ReturnCode::kSuccess;
     message_.clear();

@@ -79,6 +79,7 @@
 
 namespace dlm {
 
+/// Options of CvodeAdamsDriver: tolerances, the order cap and the step budget.
 struct CvodeAdamsOptions {
   /// Relative tolerance of CVODE's local error test, > 0.
   double rtol = 1e-8;
@@ -133,6 +134,8 @@ struct CvodeAdamsStats {
   double max_step = 0.0;           ///< largest accepted CVODE step
 };
 
+/// Runs a SteppedRhs on CVODE's Adams method with the step start recorded after every step (see the
+/// top of this file).
 class CvodeAdamsDriver {
  public:
   /// `rhs` must outlive the driver. Throws Error(kIllInput) for invalid options.

@@ -74,6 +74,7 @@ namespace dlm {
 /// adaptive run needs.
 std::vector<std::string> EmbeddedMethodNames();
 
+/// Options of ErkAdaptiveDriver: the embedded method, the tolerances and the step-size controller.
 struct AdaptiveStepOptions {
   /// An explicit Runge–Kutta method with an embedding, one of EmbeddedMethodNames().
   std::string method = "merson";
@@ -110,6 +111,8 @@ struct AdaptiveStepOptions {
   bool IsValid(std::string* why) const;
 };
 
+/// Runs a SteppedRhs on ERKStep with adaptive steps controlled from outside ERKStep (see the top of
+/// this file).
 class ErkAdaptiveDriver {
  public:
   /// `rhs` must outlive the driver. Throws Error(kIllInput) for invalid options.

@@ -14,6 +14,7 @@
 
 namespace dlm {
 
+/// Options of ErkFixedStepDriver: the method and the step size.
 struct FixedStepOptions {
   /// An explicit Runge–Kutta method, one of MethodNames() (butcher_tables.h).
   std::string method = "merson";
@@ -27,6 +28,7 @@ struct FixedStepOptions {
 /// Called after step `step` (0: the start) at ARKODE's time t with the state (x, y) there.
 using OutputFn = std::function<void(long step, double t, const double* state)>;
 
+/// Runs a SteppedRhs on ERKStep with fixed steps of size h.
 class ErkFixedStepDriver {
  public:
   /// `rhs` must outlive the driver. Throws Error(kIllInput) for invalid options.

@@ -33,6 +33,7 @@
 
 namespace dlm {
 
+/// The discrete multiplier attached to a user's ERKStep memory (see the top of this file).
 class ErkPlugin {
  public:
   /// `constraints` must outlive the plugin. Throws Error(kIllInput) for invalid options.
@@ -52,10 +53,12 @@ class ErkPlugin {
   const std::string& last_error() const { return error_.message(); }
   /// Evaluations, factorisations and the largest violations at step starts so far.
   const RhsCounters& counters() const { return rhs_.counters(); }
+  /// The constrained RHS that wraps the user's (its options, multipliers and counters).
   MechanicalRhs& rhs() { return rhs_; }
 
   /// The callbacks given to ERKStep; user_data is the plugin.
   static int Rhs(double t, N_Vector y, N_Vector ydot, void* user_data);
+  /// ERKStep's post-process-step callback: records the step start, then calls the user's.
   static int PostprocessStep(double t, N_Vector y, void* user_data);
 
  private:

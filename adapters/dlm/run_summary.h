@@ -10,6 +10,7 @@
 
 namespace dlm {
 
+/// How a run of the stepping layer ended and what it did.
 struct RunSummary {
   ReturnCode status = ReturnCode::kSuccess;  ///< kSuccess, or why the run stopped
   std::string message;                       ///< empty on success; a sentence otherwise
@@ -22,6 +23,7 @@ struct RunSummary {
   double max_abs_V = 0.0;  ///< max ‖C y_n − d‖∞ over the same points
   std::string linear_solver;  ///< the back end of C Z Cᵀ and why it was chosen (empty: unknown)
 
+  /// True when the run succeeded (status kSuccess).
   bool ok() const { return status == ReturnCode::kSuccess; }
   /// Copies the evaluation counters and largest violations of a run's RHS.
   void TakeCounters(const RhsCounters& counters) {

@@ -31,6 +31,7 @@ class StageObserver {
                        const StepStart& start) = 0;
 };
 
+/// The RHS and post-process-step callbacks of ERKStep for a SteppedRhs (see the top of this file).
 class StepHook {
  public:
   /// `rhs` must outlive the hook. The hook is the ERKStep user data.
@@ -46,8 +47,12 @@ class StepHook {
   /// ARKPostProcessFn: records (t_{n+1}, y_{n+1}) as the next step start. user_data is the hook.
   static int PostprocessStep(double t, N_Vector y, void* user_data);
 
+  /// The right-hand side the callbacks serve.
   SteppedRhs& rhs() { return *rhs_; }
+  /// The last failure of a callback since Start, with its message.
   const CallbackError& error() const { return error_; }
+  /// For tests and the adaptive driver: receives every RHS evaluation with its step start
+  /// (nullptr: none).
   void set_observer(StageObserver* observer) { observer_ = observer; }
   /// Whether a recoverable failure may be returned as such (> 0) so that the integrator retries
   /// with a smaller step. Off by default: a fixed-step run cannot retry, so there every failure

@@ -14,7 +14,7 @@
 /// keeps user constraints free of Eigen-specific casts.)
 ///
 /// A user model (the pendulum of method.md §5):
-///
+/// \code
 ///   class MyPendulum : public dlm::AutoDiffMechanicalSystem<MyPendulum> {
 ///    public:
 ///     MyPendulum() : AutoDiffMechanicalSystem(/*nq=*/2, /*nc=*/1) {}
@@ -25,6 +25,7 @@
 ///     template <typename T>
 ///     void EvalP(const T* x, const T& t, T* P) const { P[0] = x[0] * x[0] + x[1] * x[1] - 1.0; }
 ///   };
+/// \endcode
 ///
 /// Inside EvalP use `using std::sin; … sin(t)` (unqualified calls, so that argument-dependent
 /// lookup finds dlm::sin for duals), mix T freely with double and int constants, and compare T
@@ -62,6 +63,7 @@ struct Dual {
   /// Uninitialised derivatives (value and derivatives to be written by the caller); for the
   /// arithmetic below, which overwrites every member.
   struct Uninitialized {};
+  /// A dual left uninitialised, for the caller to write every member (see Uninitialized).
   explicit Dual(Uninitialized) {}
   /// The constant `value` (all derivatives zero); implicit, so that T x = 1.5 and x * 2 work.
   template <typename S, typename = std::enable_if_t<std::is_arithmetic<S>::value>>
@@ -98,6 +100,7 @@ inline Dual<T, N> Chain(const Dual<T, N>& a, const T& value, const T& slope) {
 }  // namespace internal
 
 /// Unary signs.
+///@{
 template <typename T, int N>
 inline Dual<T, N> operator+(const Dual<T, N>& a) {
   return a;
@@ -109,8 +112,10 @@ inline Dual<T, N> operator-(const Dual<T, N>& a) {
   for (int k = 0; k < N; ++k) r.d[k] = -a.d[k];
   return r;
 }
+///@}
 
 /// Compound assignment; (a b)' = a' b + a b', (a / b)' = (a' − (a/b) b') / b.
+///@{
 template <typename T, int N>
 inline Dual<T, N>& operator+=(Dual<T, N>& a, const Dual<T, N>& b) {
   a.v += b.v;
@@ -157,9 +162,11 @@ inline Dual<T, N>& operator/=(Dual<T, N>& a, S b) {
   for (int k = 0; k < N; ++k) a.d[k] /= b;
   return a;
 }
+///@}
 
 /// Binary arithmetic between duals and between a dual and a plain number. Each builds its result
 /// member by member (no zero-initialisation, no copies of the operands).
+///@{
 template <typename T, int N>
 inline Dual<T, N> operator+(const Dual<T, N>& a, const Dual<T, N>& b) {
   Dual<T, N> r{typename Dual<T, N>::Uninitialized()};
@@ -241,6 +248,7 @@ inline Dual<T, N> operator/(S a, const Dual<T, N>& b) {
   for (int k = 0; k < N; ++k) r.d[k] = slope * b.d[k];
   return r;
 }
+///@}
 
 /// Comparisons look at the values only (so that branches in a user's P work as for double).
 #define DLM_DUAL_COMPARISON(op)                                                   \
@@ -266,6 +274,7 @@ DLM_DUAL_COMPARISON(>=)
 
 /// Elementary functions, each f(a) = f(a.v) + f'(a.v) a.d ε. Found by argument-dependent lookup,
 /// so user code calls them unqualified after `using std::sin;` etc.
+///@{
 template <typename T, int N>
 inline Dual<T, N> sin(const Dual<T, N>& a) {
   using std::cos;
@@ -394,6 +403,8 @@ template <typename T, int N>
 inline Dual<T, N> hypot(const Dual<T, N>& a, const Dual<T, N>& b) {
   return sqrt(a * a + b * b);
 }
+///@}
+
 /// Finiteness of the value and of every derivative.
 template <typename T, int N>
 inline bool isfinite(const Dual<T, N>& a) {
@@ -406,11 +417,13 @@ inline bool isfinite(const Dual<T, N>& a) {
 }
 
 /// The innermost double value of a (possibly nested) dual, or the double itself.
+///@{
 inline double ValueOf(double a) { return a; }
 template <typename T, int N>
 inline double ValueOf(const Dual<T, N>& a) {
   return ValueOf(a.v);
 }
+///@}
 
 namespace internal {
 
@@ -479,13 +492,14 @@ void NegativeTimeDerivative(const double* x, int n, int rows, double t, Dual<dou
 /// A MechanicalSystem whose constraint derivatives are derived by automatic differentiation
 /// (CRTP: `class M : public AutoDiffMechanicalSystem<M>`). Derived provides Mass and Forces (and
 /// HasConstantMass) as for any MechanicalSystem, and, as public const member templates,
-///
+/// \verbatim
 ///   template <typename T> void EvalP(const T* x, const T& t, T* P) const;
 ///       P(x,t): x has nq entries, P has nc (zeroed before the call). Required when nc > 0.
 ///   template <typename T> void EvalVelocityResidual(const T* x, const T* y, const T& t, T* r)
 ///       const;
 ///       r(x,y,t) = A(x,t) y − b(x,t), affine in y: nv entries (zeroed before the call).
 ///       Required when nv > 0.
+/// \endverbatim
 ///
 /// From them this class implements, for T = double and T = dual numbers:
 ///
@@ -659,9 +673,9 @@ class AutoDiffMechanicalSystem : public MechanicalSystem {
 /// A FirstOrderSystem whose C = P_x and d = −P_t are derived by automatic differentiation (CRTP).
 /// Derived provides LeadingMatrix and Forces (and HasConstantLeadingMatrix), and the public const
 /// member template
-///
+/// \verbatim
 ///   template <typename T> void EvalP(const T* x, const T& t, T* P) const;   // P(x,t), nc entries
-///
+/// \endverbatim
 /// C takes ceil(nx/K) passes with Dual<double,K>, d one pass along (ẋ,ṫ) = (0, 1). Scratch as in
 /// AutoDiffMechanicalSystem: allocated once in the constructor; one object must not be evaluated
 /// from two threads at once.

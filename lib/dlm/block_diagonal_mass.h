@@ -12,6 +12,7 @@
 
 namespace dlm {
 
+/// A block-diagonal SPD mass matrix, factorised and inverted block by block.
 class BlockDiagonalMass {
  public:
   /// Largest block size (rigid bodies in 3D need 6).
@@ -20,7 +21,9 @@ class BlockDiagonalMass {
   /// n rows in blocks of b (n a multiple of b, 1 ≤ b ≤ kMaxBlockSize); throws Error(kIllInput).
   BlockDiagonalMass(int n, int b);
 
+  /// Size n of M.
   int n() const { return n_; }
+  /// Size b of each diagonal block (1: diagonal M).
   int block_size() const { return b_; }
 
   /// Inverts the blocks (n·b values, each block column-major, as MechanicalSystem::MassBlocks

@@ -20,8 +20,11 @@ class DenseCholesky {
   /// Relative pivot threshold below which A counts as singular.
   static constexpr double kRelativePivot = 1e-13;
 
+  /// Storage for n×n matrices.
   explicit DenseCholesky(int n = 0) { Resize(n); }
+  /// Resizes the storage for n×n matrices (allocates; not for the hot path).
   void Resize(int n);
+  /// The n of the n×n matrices it factorises.
   int size() const { return static_cast<int>(llt_.matrixLLT().rows()); }
 
   /// Factorises A (n×n, only the lower triangle is read). Returns false when A is refused;

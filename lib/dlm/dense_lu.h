@@ -16,9 +16,12 @@ namespace dlm {
 /// pivot is tiny: |U_ii| ≤ kRelativePivot · max_j |U_jj|, or not finite.
 class DenseLu {
  public:
+  /// A pivot |U_ii| at or below this times the largest |U_jj| counts as singular.
   static constexpr double kRelativePivot = 1e-13;
 
+  /// Storage for n×n matrices.
   explicit DenseLu(int n = 0) { Resize(n); }
+  /// Resizes the storage for n×n matrices (allocates; not for the hot path).
   void Resize(int n);
 
   /// Factorises A (n×n). Returns false when A is refused.

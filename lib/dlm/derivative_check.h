@@ -25,6 +25,7 @@
 
 namespace dlm {
 
+/// Steps and scales of the finite differences of CheckDerivatives.
 struct DerivativeCheckOptions {
   /// Relative step of the first differences: h = first_step · max(1, |x_j|) in x_j and
   /// h = first_step · time_scale in t.
@@ -52,14 +53,21 @@ struct DerivativeCheckOptions {
 /// wrong, while an error in any entry that matters does. NaN in either counts as infinite error.
 struct DerivativeCheck {
   std::string quantity;  ///< "C", "d", "Cdot*y-ddot" or "Adot*y-bdot"
+  /// Number of rows of the quantity.
   int rows = 0;
+  /// Number of columns of the quantity (1 for a vector).
   int cols = 0;
+  /// Largest absolute error |a − b| over the entries.
   double max_abs_error = 0.0;
+  /// Largest relative error over the entries (definition above).
   double max_rel_error = 0.0;
   /// The entry with the largest relative error; −1 when the quantity has no entries.
   int worst_row = -1;
+  /// Column of that entry (0 for a vector).
   int worst_col = -1;
+  /// The model's value of that entry.
   double worst_model = 0.0;
+  /// The finite-difference value of that entry.
   double worst_finite_difference = 0.0;
   /// The worst entry in words: "C(0,1): model 3, finite difference 2 (relative error 3.3e-01)";
   /// vectors are indexed "d(0)". Empty when the quantity has no entries.
@@ -69,6 +77,7 @@ struct DerivativeCheck {
 /// The outcome of CheckDerivatives: one DerivativeCheck per quantity, in the order C, d,
 /// Cdot*y-ddot, Adot*y-bdot (the last only when nv > 0; first-order systems: C, d).
 struct DerivativeReport {
+  /// The checks, one per quantity, in the order above.
   std::vector<DerivativeCheck> checks;
 
   /// True when every quantity's largest relative error is at most tol (1e-6 is a good choice).

@@ -36,8 +36,10 @@ const char* ToString(ReturnCode code);
 /// The exception thrown by dlm for every failure; what() is a full sentence for the user.
 class Error : public std::runtime_error {
  public:
+  /// An error with its return code and a message that says what went wrong and what to do.
   Error(ReturnCode code, const std::string& message)
       : std::runtime_error(message), code_(code) {}
+  /// The return code of the failure.
   ReturnCode code() const { return code_; }
 
  private:

@@ -20,11 +20,13 @@
 
 namespace dlm {
 
+/// The RHS of a FirstOrderSystem with its multiplier (formulas at the top of this file).
 class FirstOrderRhs : public SteppedRhs {
  public:
   /// Throws Error(kIllInput) for invalid options or sizes. The model must outlive this object.
   FirstOrderRhs(const FirstOrderSystem& system, const MultiplierOptions& options);
 
+  /// The model.
   const FirstOrderSystem& system() const { return system_; }
 
   int state_size() const override { return nx_; }

@@ -13,6 +13,7 @@
 
 namespace dlm {
 
+/// The model interface of a first-order constrained system G ẋ = B + F, 0 = P(x,t).
 class FirstOrderSystem {
  public:
   virtual ~FirstOrderSystem() = default;

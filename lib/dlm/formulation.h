@@ -10,6 +10,7 @@
 
 namespace dlm {
 
+/// Which multiplier the RHS forms.
 enum class Formulation {
   /// Formulation B, the method: constraints demanded at the END of each step, with the
   /// compensation terms P_n/h and V_n/h frozen at the step start (method.md §3).
@@ -29,13 +30,18 @@ enum class Weighting {
   kUser,         ///< A symmetric positive definite matrix supplied by a callback.
 };
 
+/// "discrete", "classical" or "baumgarte".
 const char* ToString(Formulation formulation);
+/// "identity", "inverse-mass" or "user".
 const char* ToString(Weighting weighting);
 /// Parse "discrete"/"classical"/"baumgarte" and "identity"/"inverse-mass"/"user"; false on an
 /// unknown name.
 bool FromString(const std::string& name, Formulation* formulation);
+/// As above, for a Weighting.
 bool FromString(const std::string& name, Weighting* weighting);
+/// The names FromString accepts for a Formulation, for messages and help texts.
 std::vector<std::string> FormulationNames();
+/// The names FromString accepts for a Weighting.
 std::vector<std::string> WeightingNames();
 
 }  // namespace dlm

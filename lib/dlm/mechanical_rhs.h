@@ -35,8 +35,11 @@ class MechanicalRhs : public SteppedRhs {
   /// Throws Error(kIllInput) for invalid options or inconsistent model sizes.
   MechanicalRhs(const MechanicalSystem& system, const MultiplierOptions& options);
 
+  /// The model.
   const MechanicalSystem& system() const { return system_; }
+  /// The options it was built with.
   const MultiplierOptions& options() const { return options_; }
+  /// Number of positions (the state is (x, y), 2 nq entries).
   int nq() const { return nq_; }
 
   int state_size() const override { return 2 * nq_; }
@@ -49,6 +52,7 @@ class MechanicalRhs : public SteppedRhs {
   /// plugins use it. A nonzero return is a failure (> 0 recoverable). The model's Forces is then
   /// not called; its Mass still defines the weights M⁻¹.
   using FreeMotionFn = std::function<int(double t, const double* state, double* state_dot)>;
+  /// Sets the free-motion function; an empty one restores the model's Forces and Mass.
   void set_free_motion(FreeMotionFn free_motion) { free_motion_ = std::move(free_motion); }
 
   /// P = P(x,t) (m) and V = [C y − d; A y − b] (m + nv) at (t, state).

@@ -31,10 +31,15 @@
 
 namespace dlm {
 
+/// A dense vector of doubles.
 using Vector = Eigen::VectorXd;
+/// A dense column-major matrix of doubles.
 using Matrix = Eigen::MatrixXd;
+/// A writable view of a vector (an output argument of the model's functions).
 using VectorRef = Eigen::Ref<Vector>;
+/// A writable view of a matrix (an output argument of the model's functions).
 using MatrixRef = Eigen::Ref<Matrix>;
+/// A read-only view of a vector (an input argument of the model's functions).
 using ConstVectorRef = const Eigen::Ref<const Vector>&;
 
 /// A holonomically constrained mechanical system with a dense constraint Jacobian. Every

@@ -16,6 +16,7 @@ namespace dlm {
 /// W(x, t), n×n symmetric positive definite, written into W; must not allocate.
 using WeightFn = std::function<void(double t, ConstVectorRef x, MatrixRef W)>;
 
+/// Options of MechanicalRhs, SparseMechanicalRhs and FirstOrderRhs.
 struct MultiplierOptions {
   /// Which multiplier: discrete (method.md §3, the method), classical, or Baumgarte.
   Formulation formulation = Formulation::kDiscrete;
@@ -30,7 +31,10 @@ struct MultiplierOptions {
   /// Z in G ẋ = B + F + G Z Cᵀ λ (first-order systems); kInverseMass means G⁻¹.
   Weighting z_weight = Weighting::kInverseMass;
   /// The matrices for the weights set to kUser.
+  ///@{
   WeightFn x_matrix, y_matrix, z_matrix;
+  ///@}
+
   /// The back end for C Z Cᵀ of models that declare their sparsity (SparseMechanicalRhs);
   /// models without a declared structure always use the dense path.
   SpdSolverOptions linear_solver;

@@ -15,6 +15,7 @@
 
 namespace dlm {
 
+/// The plan of S = J W Jᵀ for fixed patterns, and S itself (see the top of this file).
 class ProductPlan {
  public:
   /// J is rows×cols with nonzeros `pattern` (row, col) in value order; W is block diagonal with
@@ -26,6 +27,7 @@ class ProductPlan {
 
   /// S with the full symmetric pattern (both triangles, sorted); values zero until Evaluate.
   const SparseMatrix& S() const { return S_; }
+  /// S for in-place changes of its values by the caller (the pattern must stay).
   SparseMatrix& mutable_S() { return S_; }
   /// S ← J W Jᵀ for J's values (in pattern order) and W's blocks (ignored for the identity).
   void Evaluate(const double* J_values, const double* W_blocks);

@@ -30,6 +30,8 @@
 
 namespace dlm {
 
+/// The RHS of a MechanicalSystem with declared structure, on sparse linear algebra (see the top
+/// of this file).
 class SparseMechanicalRhs : public SteppedRhs {
  public:
   /// Throws Error(kIllInput) when the model declares no sparse Jacobian or no block-diagonal
@@ -51,6 +53,7 @@ class SparseMechanicalRhs : public SteppedRhs {
   std::string LinearSolverDescription() const override {
     return std::string(solver_name()) + " (" + solver_reason_ + ")";
   }
+  /// Why the back end was chosen (for --stats).
   const std::string& solver_reason() const { return solver_reason_; }
   /// The back ends' own counters (analyses, factorisations, solves).
   const SpdSolverStats& solver_stats() const;

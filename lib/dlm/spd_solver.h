@@ -31,13 +31,17 @@ namespace dlm {
 /// Column-major sparse matrix with 64-bit indices (SuiteSparse's klu_l_* API uses them).
 using SparseMatrix = Eigen::SparseMatrix<double, Eigen::ColMajor, std::int64_t>;
 
+/// The back ends of SpdSolver (see the top of this file).
 enum class LinearSolverKind { kDense, kKlu, kCholesky, kBanded, kAuto };
 
+/// "dense", "klu", "cholesky", "banded" or "auto".
 const char* ToString(LinearSolverKind kind);
 /// Parses "dense", "klu", "cholesky", "banded", "auto"; false on an unknown name.
 bool FromString(const std::string& name, LinearSolverKind* kind);
+/// The names FromString accepts for a LinearSolverKind.
 std::vector<std::string> LinearSolverNames();
 
+/// Options of SpdSolver::Create: the back end and its thresholds.
 struct SpdSolverOptions {
   /// Which back end; kAuto chooses by size and structure.
   LinearSolverKind kind = LinearSolverKind::kAuto;
@@ -47,6 +51,7 @@ struct SpdSolverOptions {
   /// Relative pivot threshold below which S counts as singular (all back ends).
   double relative_pivot = 1e-13;
 
+  /// True when usable; otherwise *why names the field and the valid values.
   bool IsValid(std::string* why) const;
 };
 
@@ -58,6 +63,8 @@ struct SpdSolverStats {
   long solves = 0;           ///< Solve calls
 };
 
+/// Solves S X = B for the SPD matrix S = C Z Cᵀ with a fixed pattern (protocol at the top of
+/// this file).
 class SpdSolver {
  public:
   virtual ~SpdSolver() = default;
@@ -77,6 +84,7 @@ class SpdSolver {
   /// expected, when the back end can tell. Allocates; failure path only.
   virtual std::string Diagnose() const = 0;
 
+  /// What the back end has done so far.
   const SpdSolverStats& stats() const { return stats_; }
 
   /// A new back end of `options.kind` (kAuto is resolved at Analyze time). Throws
@@ -90,6 +98,7 @@ class SpdSolver {
   static constexpr std::int64_t DenseLimit() { return 10000; }
 
  protected:
+  /// Updated by the back ends.
   SpdSolverStats stats_;
 };
 

@@ -23,6 +23,7 @@ struct RhsCounters {
   double max_abs_V = 0.0;   ///< max over step starts of ‖V_n‖∞
 };
 
+/// A right-hand side that serves one step at a time (see the top of this file).
 class SteppedRhs {
  public:
   virtual ~SteppedRhs() = default;
@@ -48,6 +49,7 @@ class SteppedRhs {
   /// V_n/h count as zero): for auxiliary calls that serve no step, such as a multistep
   /// integrator's initial calls, where no step size exists yet.
   void SuspendCompensation();
+  /// The current step start (t_n, h, P_n, V_n).
   const StepStart& step_start() const { return start_; }
   /// 1/h of the current step start, or 0 while compensation is suspended.
   double inverse_step() const { return inverse_h_; }
@@ -62,14 +64,17 @@ class SteppedRhs {
   /// at an output time.
   virtual void EvaluateForOutput(double t, const double* state) = 0;
 
-  /// λ and μ of the last evaluation, in method.md's signs.
+  /// λ of the last evaluation, in method.md's signs.
   virtual const Vector& lambda() const = 0;
+  /// μ of the last evaluation, in method.md's signs.
   virtual const Vector& mu() const = 0;
 
   /// Which linear-algebra back end solves C Z Cᵀ, and why it was chosen (for --stats).
   virtual std::string LinearSolverDescription() const { return "dense"; }
 
+  /// What the evaluations have done since construction or the last ResetCounters().
   const RhsCounters& counters() const { return counters_; }
+  /// Sets every counter to zero.
   void ResetCounters() { counters_ = RhsCounters(); }
 
  protected:
@@ -77,6 +82,7 @@ class SteppedRhs {
   void InitStepStart(int num_P, int num_V);
   /// The formulation's evaluation; increments counters().factorizations when `count`.
   virtual void Compute(double t, const double* state, double* state_dot, bool count) = 0;
+  /// The counters, for the derived classes' evaluations.
   RhsCounters& mutable_counters() { return counters_; }
 
  private:
