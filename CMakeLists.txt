@@ -107,6 +107,7 @@ add_library(dlm_comparisons
   comparisons/drivers/bench_command.cc
   comparisons/drivers/chain_floor.cc
   comparisons/drivers/compare_command.cc
+  comparisons/drivers/progress.cc
   comparisons/baselines/cvode_projection.cc
   comparisons/baselines/ida_baseline.cc
 )

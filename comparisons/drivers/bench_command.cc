@@ -41,6 +41,7 @@
 #include "drivers/chain_floor.h"
 #include "drivers/commands.h"
 #include "drivers/csv_file.h"
+#include "drivers/progress.h"
 #include "problems/chain.h"
 
 namespace dlm {
@@ -58,6 +59,7 @@ struct BenchFlags {
   double t_end = 0.2;
   int ida_timeout = 600;
   long dense_max = SpdSolver::DenseLimit();
+  bool quiet = false;  // no progress on a terminal
   bool no_plot = false;
   std::string python = "/usr/bin/python3";
 };
@@ -112,7 +114,7 @@ double PeakRssBytes() {
   return 1024.0 * static_cast<double>(usage.ru_maxrss);
 }
 
-bool Progress() { return isatty(STDERR_FILENO); }
+bool Progress(const BenchFlags& flags) { return !flags.quiet && isatty(STDERR_FILENO); }
 
 // Runs body(emit) in a forked child; emit(line) sends one CSV line to the parent. Returns the
 // lines, and in *failure a note when the child failed or was killed (timeout).
@@ -315,7 +317,7 @@ void MeasureIda(const BenchFlags& flags, long N, Emit&& emit) {
         dlm_h[k] = t_end / double(n), dlm_err[k] = err, dlm_wall[k] = wall;
       }
     }
-    if (Progress()) std::cerr << "  dlm rk4 h=" << t_end / double(n) << " tip error " << err
+    if (Progress(flags)) std::cerr << "  dlm rk4 h=" << t_end / double(n) << " tip error " << err
                               << " (" << wall << " s)\n";
   }
   bool done[2] = {false, false};
@@ -348,11 +350,11 @@ void MeasureIda(const BenchFlags& flags, long N, Emit&& emit) {
                 });
     const double wall = Now() - t0;
     if (!s.ok()) {
-      if (Progress()) std::cerr << "  IDA rtol=" << rtol << " failed: " << s.message << "\n";
+      if (Progress(flags)) std::cerr << "  IDA rtol=" << rtol << " failed: " << s.message << "\n";
       continue;
     }
     const double err = TipError(end, ref, nq);
-    if (Progress()) std::cerr << "  IDA-GGL rtol=" << rtol << " tip error " << err << " (" << wall
+    if (Progress(flags)) std::cerr << "  IDA-GGL rtol=" << rtol << " tip error " << err << " (" << wall
                               << " s, " << s.steps << " steps)\n";
     for (int k = 0; k < 2; ++k) {
       if (!done[k] && err <= targets[k]) {
@@ -411,12 +413,24 @@ int Scaling(const BenchFlags& flags, const std::string& sizes_text) {
   csv.WriteHeader(Columns());
   bool failed = false;
   const std::vector<std::string> backends = {"dense", "klu", "cholesky", "banded", "auto", kFloor};
+  const auto skipped = [&](long N, const std::string& backend) {
+    return backend == "dense" && N > std::min(flags.dense_max, SpdSolver::DenseLimit());
+  };
+  const auto has_ida = [&](long N) {
+    return std::find(ida_sizes.begin(), ida_sizes.end(), N) != ida_sizes.end();
+  };
+  double points = 0;  // measurements below, for the progress line
+  for (long N : sizes) {
+    for (const std::string& backend : backends) points += skipped(N, backend) ? 0 : 2;
+    points += has_ida(N) ? 1 : 0;
+  }
+  ProgressReporter reporter("dlm bench scaling", "points", points, flags.quiet);
   for (long N : sizes) {
     for (const std::string& backend : backends) {
-      if (backend == "dense" && N > std::min(flags.dense_max, SpdSolver::DenseLimit())) continue;
+      if (skipped(N, backend)) continue;
       for (Formulation f : {Formulation::kDiscrete, Formulation::kClassical}) {
-        if (Progress()) std::cerr << "dlm bench scaling: chain N=" << N << " " << backend << " "
-                                  << ToString(f) << "\n";
+        reporter.Print("dlm bench scaling: chain N=" + std::to_string(N) + " " + backend + " " +
+                       ToString(f));
         std::string failure;
         const std::vector<std::string> lines = InChild(
             0, [&](auto& emit) { emit(MeasurePoint(flags, N, backend, f).Line()); }, &failure);
@@ -428,10 +442,13 @@ int Scaling(const BenchFlags& flags, const std::string& sizes_text) {
               .Set("backend", backend).Set("formulation", ToString(f)).Set("note", failure);
           csv.WriteLine(row.Line());
         }
+        reporter.Advance();
       }
     }
-    if (std::find(ida_sizes.begin(), ida_sizes.end(), N) != ida_sizes.end()) {
-      if (Progress()) std::cerr << "dlm bench scaling: chain N=" << N << " IDA-GGL+KLU vs discrete rk4\n";
+    if (has_ida(N)) {
+      reporter.Print("dlm bench scaling: chain N=" + std::to_string(N) +
+                     " IDA-GGL+KLU vs discrete rk4");
+      reporter.Clear();  // the comparison's child process writes its own lines
       std::string failure;
       const std::vector<std::string> lines =
           InChild(static_cast<unsigned>(flags.ida_timeout),
@@ -443,8 +460,10 @@ int Scaling(const BenchFlags& flags, const std::string& sizes_text) {
             .Set("backend", "klu").Set("formulation", "ida-ggl").Set("note", "IDA comparison " + failure);
         csv.WriteLine(row.Line());
       }
+      reporter.Advance();
     }
   }
+  reporter.Finish();
   csv.Commit();
   if (flags.csv != "-" && !flags.no_plot) {
     std::string png = flags.csv;
@@ -494,6 +513,7 @@ CommandFn AddBenchCommand(CLI::App& app) {
                   "Largest size measured with the dense back end (at most its limit, 10^4)")
       ->capture_default_str();
   cmd->add_flag("--no-plot", flags->no_plot, "Do not draw the PNG");
+  cmd->add_flag("--quiet", flags->quiet, "No progress on a terminal");
   cmd->add_option("--python", flags->python, "Python with matplotlib, for the plot")
       ->capture_default_str();
   return [flags, sizes] { return Scaling(*flags, *sizes); };

@@ -28,6 +28,7 @@
 #include "baselines/ida_baseline.h"
 #include "dlm/error.h"
 #include "drivers/commands.h"
+#include "drivers/progress.h"
 #include "drivers/csv_file.h"
 #include "drivers/simulation.h"
 #include "problems/pendulum_exact.h"
@@ -45,6 +46,7 @@ struct CompareFlags {
   std::vector<std::string> params;
   std::string python = "/usr/bin/python3";
   double budget = 20.0;  // seconds: a run slower than this ends its method's sweep
+  bool quiet = false;    // no progress on a terminal
 };
 
 // One method of the comparison and its knob sweep.
@@ -416,11 +418,14 @@ int Compare(const CompareFlags& flags) {
   ParameterValues overrides;
   for (const std::string& p : flags.params) overrides.insert(ParseParam(p));
   const ProblemSetup setup = SetupFor(flags.problem, overrides, flags.quick);
-  const bool progress = isatty(STDERR_FILENO);
   MakeOutputDirectory(flags.out);
 
-  const Reference ref = MakeReference(setup, progress);
   const std::vector<MethodSpec> methods = MethodsFor(setup);
+  size_t total_rows = 0;
+  for (const MethodSpec& spec : methods) total_rows += spec.values.size();
+  ProgressReporter reporter("dlm compare", "rows", static_cast<double>(total_rows), flags.quiet);
+  const bool progress = reporter.enabled();
+  const Reference ref = MakeReference(setup, progress);
   std::vector<Row> rows;
   for (const MethodSpec& spec : methods) {
     bool skip_rest = false;
@@ -435,6 +440,7 @@ int Compare(const CompareFlags& flags) {
         row.summary.message = "skipped: a looser knob value took longer than the budget of " +
                               Num(flags.budget) + " s";
         rows.push_back(row);
+        reporter.Advance();
         continue;
       }
       std::vector<double> walls;
@@ -457,14 +463,19 @@ int Compare(const CompareFlags& flags) {
       }
       if (r.wall > flags.budget) skip_rest = true;
       if (progress) {
-        std::fprintf(stderr, "%-16s %-10s %-28s %s=%-8.3g err %-10s wall %-10s %s\n",
-                     spec.solver.c_str(), spec.formulation.c_str(), spec.method.c_str(),
-                     spec.knob.c_str(), knob, Num(row.err_x).c_str(), Num(row.wall).c_str(),
-                     ToString(row.summary.status));
+        char line[256];
+        std::snprintf(line, sizeof line, "%-16s %-10s %-28s %s=%-8.3g err %-10s wall %-10s %s",
+                      spec.solver.c_str(), spec.formulation.c_str(), spec.method.c_str(),
+                      spec.knob.c_str(), knob, Num(row.err_x).c_str(), Num(row.wall).c_str(),
+                      ToString(row.summary.status));
+        reporter.Print(line);
       }
       rows.push_back(row);
+      reporter.Advance();
     }
   }
+
+  reporter.Finish();
 
   // CSV.
   const std::string base = flags.out + "/compare_" + setup.name;
@@ -579,6 +590,7 @@ CommandFn AddCompareCommand(CLI::App& app) {
                   "Seconds: a run slower than this skips its method's tighter knob values")
       ->capture_default_str();
   cmd->add_flag("--no-plots", flags->no_plots, "Write the CSV and JSON files only");
+  cmd->add_flag("--quiet", flags->quiet, "No progress on a terminal");
   cmd->add_option("--python", flags->python, "Python with matplotlib, for the figures")
       ->capture_default_str();
   return [flags] { return Compare(*flags); };

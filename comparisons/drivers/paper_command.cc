@@ -12,6 +12,7 @@
 #include "dlm/error.h"
 #include "drivers/commands.h"
 #include "drivers/csv_file.h"
+#include "drivers/progress.h"
 #include "drivers/simulation.h"
 
 namespace dlm {
@@ -21,6 +22,7 @@ struct PaperFlags {
   std::string out = "results/paper";
   bool no_plots = false;
   std::string python = "/usr/bin/python3";
+  bool quiet = false;  // no progress on a terminal
 };
 
 Vector Vec2(double a, double b) {
@@ -39,8 +41,15 @@ SimulationRequest PendulumRun(Formulation formulation, double h, double t_end) {
   return r;
 }
 
-void RunOrFail(const SimulationRequest& request, const std::string& path) {
-  const RunSummary s = SimulateToCsv(request, path);
+// One run (one unit of `progress`, drawn only while the run lasts: the line is cleared before
+// anything is written to standard output).
+void RunOrFail(const SimulationRequest& request, const std::string& path,
+               ProgressReporter& progress) {
+  const double base = progress.done();
+  const RunSummary s = SimulateToCsv(
+      request, path, [&](const OutputRecord& r) { progress.Update(base + r.t / request.t_end); });
+  progress.Update(base + 1);
+  progress.Clear();
   if (!s.ok()) throw Error(s.status, path + ": " + s.message);
   std::cout << "  wrote " << path << "  (" << s.steps << " steps, max |P| " << s.max_abs_P
             << ", max |V| " << s.max_abs_V << ")\n";
@@ -48,19 +57,20 @@ void RunOrFail(const SimulationRequest& request, const std::string& path) {
 
 // Experiments (a)–(c) and (e): both formulations from one start.
 void PairOfRuns(const std::string& dir, const std::string& tag, const Vector& x0,
-                const Vector& y0, double t_end, double output_every) {
+                const Vector& y0, double t_end, double output_every, ProgressReporter& progress) {
   for (Formulation f : {Formulation::kClassical, Formulation::kDiscrete}) {
     SimulationRequest r = PendulumRun(f, 0.01, t_end);
     r.x0 = x0;
     r.y0 = y0;
     r.output_every = output_every;
-    RunOrFail(r, dir + "/" + tag + "_" + ToString(f) + ".csv");
+    RunOrFail(r, dir + "/" + tag + "_" + ToString(f) + ".csv", progress);
   }
 }
 
 // Experiment (d): violations at t = 0.25, …, 2 for h = 1/16, 1/32, 1/64 and the quotients of
 // successive h at the same t.
-void OrderTable(const std::string& dir) {
+void OrderTable(const std::string& dir, ProgressReporter& progress) {
+  const double base = progress.done();
   const double hs[] = {1.0 / 16, 1.0 / 32, 1.0 / 64};
   const int kTimes = 8;
   double P[3][kTimes], V[3][kTimes];
@@ -75,7 +85,9 @@ void OrderTable(const std::string& dir) {
       P[k][i] = rec.P[0];
       V[k][i] = rec.V[0];
       long_form.WriteRow({hs[k], rec.t, rec.P[0], rec.V[0]});
+      progress.Update(base + k + rec.t / 2.0);
     });
+    progress.Clear();
     if (!s.ok()) throw Error(s.status, "order table, h = " + std::to_string(hs[k]) + ": " +
                                            s.message);
   }
@@ -104,6 +116,8 @@ void OrderTable(const std::string& dir) {
     wide.WriteRow({t, P[0][i], P[1][i], P[2][i], qP1, qP2, V[0][i], V[1][i], V[2][i], qV1, qV2});
   }
   wide.Commit();
+  progress.Update(base + 3);
+  progress.Clear();
   std::cout << table.str();
   std::ofstream(dir + "/d_order_table.txt") << table.str();
 }
@@ -111,17 +125,19 @@ void OrderTable(const std::string& dir) {
 int Paper(const PaperFlags& flags) {
   const std::string& dir = flags.out;
   MakeOutputDirectory(dir);
+  ProgressReporter progress("dlm paper", "runs", 11, flags.quiet);  // 4 pairs and 3 order runs
   std::cout << "dlm paper: the pendulum experiments of ten Dam (1991), Runge-Kutta-Merson, "
                "into "
             << dir << "\n(a) consistent start x = (1,0), h = 1/100, t in [0,1]\n";
-  PairOfRuns(dir, "a", Vec2(1, 0), Vec2(0, 0), 1.0, 0.0);
+  PairOfRuns(dir, "a", Vec2(1, 0), Vec2(0, 0), 1.0, 0.0, progress);
   std::cout << "(b) inconsistent start x = (2,0)\n";
-  PairOfRuns(dir, "b", Vec2(2, 0), Vec2(0, 0), 1.0, 0.0);
+  PairOfRuns(dir, "b", Vec2(2, 0), Vec2(0, 0), 1.0, 0.0, progress);
   std::cout << "(c) inconsistent start x = (1,1/100), y = (1,1/10)\n";
-  PairOfRuns(dir, "c", Vec2(1, 0.01), Vec2(1, 0.1), 1.0, 0.0);
-  OrderTable(dir);
+  PairOfRuns(dir, "c", Vec2(1, 0.01), Vec2(1, 0.1), 1.0, 0.0, progress);
+  OrderTable(dir, progress);
   std::cout << "(e) consistent start continued to t = 240 (about 100 periods)\n";
-  PairOfRuns(dir, "e", Vec2(1, 0), Vec2(0, 0), 240.0, 0.1);
+  PairOfRuns(dir, "e", Vec2(1, 0), Vec2(0, 0), 240.0, 0.1, progress);
+  progress.Finish();
 
   if (flags.no_plots) return kExitOk;
   const std::string command =
@@ -145,6 +161,7 @@ CommandFn AddPaperCommand(CLI::App& app) {
   cmd->add_option("--out", flags->out, "Directory for the CSV and PNG files")
       ->capture_default_str();
   cmd->add_flag("--no-plots", flags->no_plots, "Write the CSV files only");
+  cmd->add_flag("--quiet", flags->quiet, "No progress on a terminal");
   cmd->add_option("--python", flags->python, "Python with matplotlib, for the figures")
       ->capture_default_str();
   return [flags] { return Paper(*flags); };

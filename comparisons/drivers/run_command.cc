@@ -1,4 +1,6 @@
 // dlm run: one simulation of a benchmark problem, written as CSV or summarised on stdout.
+#include <unistd.h>
+
 #include <cmath>
 #include <iostream>
 #include <memory>
@@ -9,6 +11,7 @@
 #include "dlm/error.h"
 #include "drivers/commands.h"
 #include "drivers/csv_file.h"
+#include "drivers/progress.h"
 #include "drivers/simulation.h"
 #include "problems/problem_registry.h"
 
@@ -37,6 +40,7 @@ struct RunFlags {
   double output_every = 0.0;
   std::string csv;
   bool list_problems = false;
+  bool quiet = false;  // no progress line on a terminal
 };
 
 // "NAME=VALUE" → (NAME, VALUE); throws Error(kIllInput) naming the flag otherwise.
@@ -195,14 +199,21 @@ int Run(const RunFlags& flags) {
   request.output_every = flags.output_every;
 
   RunSummary summary;
+  // Progress in simulated time; not when the CSV itself goes to the terminal.
+  ProgressReporter progress("dlm run", "t", request.t_end,
+                            flags.quiet || (flags.csv == "-" && isatty(STDOUT_FILENO)));
   if (!flags.csv.empty()) {
-    summary = SimulateToCsv(request, flags.csv);
+    summary = SimulateToCsv(request, flags.csv,
+                            [&](const OutputRecord& r) { progress.Update(r.t); });
+    progress.Finish();
   } else {
     Vector x, y;
     summary = Simulate(request, [&](const OutputRecord& r) {
       x = r.x;
       y = r.y;
+      progress.Update(r.t);
     });
+    progress.Finish();
     if (summary.ok()) PrintSummary(request, summary, x, y);
   }
   if (flags.stats) PrintStats(summary);
@@ -277,6 +288,7 @@ CommandFn AddRunCommand(CLI::App& app) {
                   "Write the trajectory CSV to FILE ('-' for stdout) instead of a summary");
   cmd->add_flag("--list-problems", flags->list_problems,
                 "List the problems with their parameters and exit");
+  cmd->add_flag("--quiet", flags->quiet, "No progress line on a terminal");
   cmd->add_option("--solver", flags->solver,
                   "dlm (the discrete multiplier, default) or a baseline: ida-index3, ida-index2, "
                   "ida-ggl, cvode-projection (these take --rtol/--atol)")

@@ -243,7 +243,8 @@ RunSummary Simulate(const SimulationRequest& request, const RecordFn& record) {
   return RunSummary();
 }
 
-RunSummary SimulateToCsv(const SimulationRequest& request, const std::string& path) {
+RunSummary SimulateToCsv(const SimulationRequest& request, const std::string& path,
+                         const RecordFn& also) {
   const ProblemInstance probe = MakeProblem(FindProblem(request.problem), request.parameters);
   const std::vector<std::string> columns = TrajectoryColumns(probe);
   CsvFile csv(path);
@@ -256,6 +257,7 @@ RunSummary SimulateToCsv(const SimulationRequest& request, const std::string& pa
       for (int i = 0; i < v->size(); ++i) *p++ = (*v)[i];
     }
     csv.WriteRow(row);
+    if (also) also(r);
   });
   if (summary.ok()) csv.Commit();
   return summary;

@@ -73,8 +73,9 @@ RunSummary Simulate(const SimulationRequest& request, const RecordFn& record);
 std::vector<std::string> TrajectoryColumns(const ProblemInstance& problem);
 
 // Runs the request and writes its CSV to `path` ("-": standard output). The file appears only
-// when the run succeeds.
-RunSummary SimulateToCsv(const SimulationRequest& request, const std::string& path);
+// when the run succeeds. `also`, when set, sees every record after it is written (progress).
+RunSummary SimulateToCsv(const SimulationRequest& request, const std::string& path,
+                         const RecordFn& also = nullptr);
 
 }  // namespace dlm
 
