@@ -17,6 +17,7 @@ packages=(build-essential cmake pkg-config
           libsundials-dev libeigen3-dev libsuitesparse-dev liblapack-dev
           libboost-math-dev libcli11-dev libgtest-dev libgmock-dev libbenchmark-dev
           python3-matplotlib python3-numpy)
+packages+=(doxygen)  # the API reference, target doc
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
@@ -40,6 +41,10 @@ if [ "$mode" = paper ]; then
 else
   echo "== ctest (Release)"
   ctest --test-dir build --output-on-failure -j"$jobs"
+  echo "== installed package: examples/downstream built against a temporary prefix"
+  bash scripts/check_package.sh build
+  echo "== API reference (Doxygen; any warning fails)"
+  cmake --build build --target doc
   echo "== building with AddressSanitizer and UndefinedBehaviorSanitizer in build-sanitize/"
   cmake -S . -B build-sanitize -DCMAKE_BUILD_TYPE=Debug -DCMAKE_CXX_FLAGS_DEBUG="-O1 -g" \
     -DDLM_SANITIZE=address,undefined -DDLM_BUILD_BENCHMARKS=OFF
