@@ -1,7 +1,11 @@
 # Turns the plain // declaration comments of public headers into Doxygen comments, in place:
 # the file's opening paragraph gets "/// \file", full-line comments at namespace or class scope
 # become ///, trailing comments on declarations become ///<. Comments inside function bodies,
-# "}  // namespace" and "#endif  // GUARD" stay as they are.
+# "}  // namespace" and "#endif  // GUARD" stay as they are. Displayed lines (formulas, tables,
+# code: a run of lines indented by 3 or more after a blank comment line) are indented to 5 so that
+# Doxygen shows them preformatted. Running it again changes nothing.
+#
+#   python3 scripts/doxygen_comments.py lib/dlm/foo.h ...
 import re, sys
 
 def convert(text):
@@ -15,6 +19,8 @@ def convert(text):
         stripped = line.lstrip()
         in_scope = all(s == 'scope' for s in stack)
         new = line
+        if top and i == 0 and stripped.startswith('///'):
+            top = False  # converted before
         if top:
             if stripped.startswith('//'):
                 if i == 0:
@@ -42,7 +48,7 @@ def convert(text):
             code, comment = m.group(1), m.group(3)
             gap = m.group(2)
         cs = code.strip()
-        if comment is not None and in_scope and not cs.startswith('#') and not cs.startswith('}') \
+        if comment is not None and in_scope and not cs.startswith(('#', '}', '//')) \
                 and (cs.endswith(';') or cs.endswith(',') or cs.endswith('{') is False and re.search(r'\w', cs)):
             if cs.endswith(';') or cs.endswith(','):
                 new = code + gap + '///<' + comment
@@ -67,6 +73,41 @@ def convert(text):
         pending += ' '
     return '\n'.join(out)
 
+def displays(text):
+    lines = text.split('\n')
+    out = list(lines)
+    i = 0
+    n = len(lines)
+    def doc(l):
+        m = re.match(r'^(\s*)///(?![/<])(.*)$', l)
+        return m
+    while i < n:
+        m = doc(lines[i])
+        if m and m.group(2).strip() == '' and i + 1 < n:
+            # a run after a blank doc line
+            j = i + 1
+            run = []
+            while j < n:
+                mj = doc(lines[j])
+                if not mj or mj.group(2).strip() == '':
+                    break
+                run.append(j)
+                j += 1
+            if run:
+                texts = [doc(lines[k]).group(2) for k in run]
+                inds = [len(t) - len(t.lstrip(' ')) for t in texts]
+                first = texts[0].lstrip()
+                if min(inds) >= 3 and not first.startswith(('* ', '- ', '\\')):
+                    add = max(0, 5 - min(inds))
+                    for k in run:
+                        mk = doc(lines[k])
+                        out[k] = mk.group(1) + '///' + ' ' * add + mk.group(2)
+            i = j
+        else:
+            i += 1
+    return '\n'.join(out)
+
+
 for p in sys.argv[1:]:
     s = open(p).read()
-    open(p, 'w').write(convert(s))
+    open(p, 'w').write(displays(convert(s)))

@@ -4,12 +4,12 @@
 /// RHS with the discrete multiplier and takes over ERKStep's user-data and post-process slots,
 /// chaining the user's own (ERKStep has one slot of each). In a user's program:
 ///
-///   void* mem = ERKStepCreate(MyRhs, t0, y, ctx);           // unchanged set-up …
-///   ERKStepSetFixedStep(mem, h);                              // … fixed or adaptive
-///   MyConstraints constraints;                                // a dlm::MechanicalSystem
-///   dlm::ErkPlugin plugin(constraints);                       // + the dlm lines
-///   plugin.Attach(mem, MyRhs, my_user_data, MyPostprocess, t0, y, h);
-///   ERKStepEvolve(mem, tout, y, &t, ARK_NORMAL);              // unchanged loop
+///     void* mem = ERKStepCreate(MyRhs, t0, y, ctx);           // unchanged set-up …
+///     ERKStepSetFixedStep(mem, h);                              // … fixed or adaptive
+///     MyConstraints constraints;                                // a dlm::MechanicalSystem
+///     dlm::ErkPlugin plugin(constraints);                       // + the dlm lines
+///     plugin.Attach(mem, MyRhs, my_user_data, MyPostprocess, t0, y, h);
+///     ERKStepEvolve(mem, tout, y, &t, ARK_NORMAL);              // unchanged loop
 ///
 /// MyRhs(t, y, ydot, my_user_data) computes ẋ = y, ẏ = M⁻¹ (B + F) for the state layout of
 /// mechanical_system.h; the constraints model supplies P, C, d, Ċy − ḋ and M (its Forces is not

@@ -503,14 +503,14 @@ void NegativeTimeDerivative(const double* x, int n, int rows, double t, Dual<dou
 ///
 /// From them this class implements, for T = double and T = dual numbers:
 ///
-///   Constraint              P(x,t)                          one evaluation in double
-///   ConstraintJacobian      C = P_x                         ceil(nq/K) passes with Dual<double,K>
-///   ConstraintTimeTerm      d = −P_t                        one pass along (ẋ,ṫ) = (0, 1)
-///   AccelerationTerm        Ċy − ḋ = φ''(0),  φ(s) = P(x + s y, t + s)
+///     Constraint              P(x,t)                        one evaluation in double
+///     ConstraintJacobian      C = P_x                       ceil(nq/K) passes with Dual<double,K>
+///     ConstraintTimeTerm      d = −P_t                      one pass along (ẋ,ṫ) = (0, 1)
+///     AccelerationTerm        Ċy − ḋ = φ''(0),  φ(s) = P(x + s y, t + s)
 ///                                                           one pass with Dual<Dual<double>>
-///   VelocityConstraintMatrix   A = ∂r/∂y                    ceil(nq/K) passes
-///   VelocityConstraintRhs      b = −r(x, 0, t)              one evaluation in double
-///   VelocityAccelerationTerm   Ȧy − ḃ = ∂r/∂x y + ∂r/∂t     one pass along (ẋ,ṫ) = (y, 1), y fixed
+///     VelocityConstraintMatrix   A = ∂r/∂y                  ceil(nq/K) passes
+///     VelocityConstraintRhs      b = −r(x, 0, t)            one evaluation in double
+///     VelocityAccelerationTerm   Ȧy − ḃ = ∂r/∂x y + ∂r/∂t   one pass along (ẋ,ṫ) = (y, 1), y fixed
 ///
 /// K (kDirections) is the number of directional derivatives one pass carries; choose K = nq when
 /// nq is known at compile time to get C in a single pass.

@@ -4,10 +4,11 @@
 /// AutoDiffMechanicalSystem get them exactly and need no check). At one point (t, x, y) it
 /// compares, entry by entry,
 ///
-///   C = P_x          with central differences of P in each x_j
-///   d = −P_t         with the central difference of P in t
-///   Ċy − ḋ           with the second central difference of φ(s) = P(x + s y, t + s) at s = 0
-///   Ȧy − ḃ  (nv > 0) with the central difference of ψ(s) = A(x + s y, t + s) y − b(x + s y, t + s)
+///     C = P_x          with central differences of P in each x_j
+///     d = −P_t         with the central difference of P in t
+///     Ċy − ḋ           with the second central difference of φ(s) = P(x + s y, t + s) at s = 0
+///     Ȧy − ḃ  (nv > 0) with the central difference of
+///                      ψ(s) = A(x + s y, t + s) y − b(x + s y, t + s)
 ///
 /// every difference improved by one Richardson extrapolation (step h and h/2), so that the
 /// remaining difference error is about 1e−10 relative for smooth models. A and b themselves are,
@@ -47,7 +48,7 @@ struct DerivativeCheckOptions {
 /// The comparison of one quantity (a matrix, or a vector with cols = 1). For entry (i,j) with model
 /// value a and finite-difference value b, the absolute error is |a − b| and the relative error is
 ///
-///   |a − b| / max(|a|, |b|, s, scale_floor),   s = the largest |a| or |b| over the quantity,
+///     |a − b| / max(|a|, |b|, s, scale_floor),   s = the largest |a| or |b| over the quantity,
 ///
 /// so that an entry that is zero up to difference noise beside O(1) entries does not count as
 /// wrong, while an error in any entry that matters does. NaN in either counts as infinite error.

@@ -2,11 +2,11 @@
 /// The right-hand side of a first-order constrained system (method.md §1, §3; paper §3) with its
 /// multiplier solved in every evaluation:
 ///
-///   discrete:  λ = −(C Z Cᵀ)⁻¹ (C G⁻¹ (B + F) − d + P_n/h)
-///   classical: λ = −(C Z Cᵀ)⁻¹ (C G⁻¹ (B + F) − d)                 (Ṗ = 0)
-///   Baumgarte: λ = −(C Z Cᵀ)⁻¹ (C G⁻¹ (B + F) − d + α P)           (Ṗ + α P = 0)
+///     discrete:  λ = −(C Z Cᵀ)⁻¹ (C G⁻¹ (B + F) − d + P_n/h)
+///     classical: λ = −(C Z Cᵀ)⁻¹ (C G⁻¹ (B + F) − d)                 (Ṗ = 0)
+///     Baumgarte: λ = −(C Z Cᵀ)⁻¹ (C G⁻¹ (B + F) − d + α P)           (Ṗ + α P = 0)
 ///
-///   ẋ = G⁻¹ (B + F) + Z Cᵀ λ
+///     ẋ = G⁻¹ (B + F) + Z Cᵀ λ
 ///
 /// Z ∈ {I, G⁻¹, user SPD}. G and C Z Cᵀ are factorised by LU (G need not be symmetric). All
 /// storage is sized in the constructor; evaluations allocate nothing.

@@ -20,12 +20,12 @@ namespace dlm {
 /// With J = [C; A] (the m holonomic rows, then the nv velocity-level rows), f = B + F and the
 /// residuals V = [C y − d; A y − b], an evaluation at (t, x, y) computes
 ///
-///   discrete:  μ = −(C X Cᵀ)⁻¹ (C y − d + P_n/h)
-///              λ = −(J Y Jᵀ)⁻¹ (J M⁻¹ f + [Ċy − ḋ; Ȧy − ḃ] + V_n/h)
-///   classical: μ = 0,   λ = −(J Y Jᵀ)⁻¹ (J M⁻¹ f + [Ċy − ḋ; Ȧy − ḃ])
-///   Baumgarte: μ = 0,   λ as classical with + 2α V + β² [P; 0] added in the parentheses
+///     discrete:  μ = −(C X Cᵀ)⁻¹ (C y − d + P_n/h)
+///                λ = −(J Y Jᵀ)⁻¹ (J M⁻¹ f + [Ċy − ḋ; Ȧy − ḃ] + V_n/h)
+///     classical: μ = 0,   λ = −(J Y Jᵀ)⁻¹ (J M⁻¹ f + [Ċy − ḋ; Ȧy − ḃ])
+///     Baumgarte: μ = 0,   λ as classical with + 2α V + β² [P; 0] added in the parentheses
 ///
-///   ẋ = y + X Cᵀ μ,   ẏ = M⁻¹ f + Y Jᵀ λ
+///     ẋ = y + X Cᵀ μ,   ẏ = M⁻¹ f + Y Jᵀ λ
 ///
 /// With X = Y (both identity or both M⁻¹) C X Cᵀ is the leading block of J Y Jᵀ and shares its
 /// Cholesky factorisation. All storage is sized in the constructor; evaluations allocate nothing.

@@ -5,10 +5,10 @@
 /// computed once, and solved by an SpdSolver back end (dense, klu, cholesky, banded, auto) that
 /// analyses once and factorises in every evaluation. The formulas are those of MechanicalRhs:
 ///
-///   discrete:  μ = −(C X Cᵀ)⁻¹ (C y − d + P_n/h),   λ = −(J Y Jᵀ)⁻¹ (J M⁻¹ f + acc + V_n/h)
-///   classical: μ = 0,   λ = −(J Y Jᵀ)⁻¹ (J M⁻¹ f + acc)
-///   Baumgarte: μ = 0,   λ with + 2α V + β² [P; 0]
-///   ẋ = y + X Cᵀ μ,   ẏ = M⁻¹ f + Y Jᵀ λ          (X, Y ∈ {I, M⁻¹})
+///     discrete:  μ = −(C X Cᵀ)⁻¹ (C y − d + P_n/h),   λ = −(J Y Jᵀ)⁻¹ (J M⁻¹ f + acc + V_n/h)
+///     classical: μ = 0,   λ = −(J Y Jᵀ)⁻¹ (J M⁻¹ f + acc)
+///     Baumgarte: μ = 0,   λ with + 2α V + β² [P; 0]
+///     ẋ = y + X Cᵀ μ,   ẏ = M⁻¹ f + Y Jᵀ λ          (X, Y ∈ {I, M⁻¹})
 ///
 /// When X = Y and there are no velocity-level rows, one factorisation serves both multipliers
 /// and their right-hand sides are solved together (one two-column solve). Evaluations allocate

@@ -3,13 +3,13 @@
 /// symmetric positive definite matrix S = C Z Cᵀ (method.md §3) whose sparsity pattern is fixed
 /// for a run while its values change in every RHS evaluation. Back ends:
 ///
-///   dense     Eigen LLT on a dense copy (up to DenseLimit() rows; refuses larger S);
-///   klu       SuiteSparse KLU: analyse once (AMD), refactor every evaluation, watch the
-///             reciprocal condition number and fall back to a full factorisation when it drops;
-///   cholesky  a sparse Cholesky (Eigen SimplicialLLT/LDLT with the analysis done once);
-///   banded    LAPACK banded SPD (dpbtrf/dpbtrs) after a reverse Cuthill–McKee ordering
-///             (Boost.Graph), for chains and other graphs of small bandwidth;
-///   auto      picks one of these by size and structure (Choose says which and why).
+///     dense     Eigen LLT on a dense copy (up to DenseLimit() rows; refuses larger S);
+///     klu       SuiteSparse KLU: analyse once (AMD), refactor every evaluation, watch the
+///               reciprocal condition number and fall back to a full factorisation when it drops;
+///     cholesky  a sparse Cholesky (Eigen SimplicialLLT/LDLT with the analysis done once);
+///     banded    LAPACK banded SPD (dpbtrf/dpbtrs) after a reverse Cuthill–McKee ordering
+///               (Boost.Graph), for chains and other graphs of small bandwidth;
+///     auto      picks one of these by size and structure (Choose says which and why).
 ///
 /// Protocol: Analyze(S) once with the pattern (values may be arbitrary), then for each new set of
 /// values in the SAME pattern Factorize(S) and Solve(B) as often as needed. Factorize and Solve
