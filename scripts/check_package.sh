@@ -16,9 +16,9 @@ prefix="$work/prefix"
 echo "== cmake --install $build --prefix $prefix"
 cmake --install "$build" --prefix "$prefix" >"$work/install.log"
 
-if grep -rlE "$src|$build" "$prefix/lib/cmake/dlm" >/dev/null; then
+if grep -rlF -e "$src" -e "$build" "$prefix/lib/cmake/dlm" >/dev/null; then
   echo "check_package: the installed CMake files refer to the source or build tree:" >&2
-  grep -rnE "$src|$build" "$prefix/lib/cmake/dlm" >&2
+  grep -rnF -e "$src" -e "$build" "$prefix/lib/cmake/dlm" >&2
   exit 1
 fi
 if grep -rlE '#[[:space:]]*include[[:space:]]*[<"]boost/' "$prefix/include" >/dev/null; then
