@@ -1,5 +1,5 @@
-// Tests of the progress line of the long dlm commands: its text and ETA, at most 10 redraws a
-// second with none in the first kFirstDraw seconds, an erased line at the end; and through the
+// Tests of the progress line of the long dlm commands: its text and ETA, a line at the first
+// update and then at most 10 redraws a second, an erased line at the end; and through the
 // program on a pseudo-terminal (forkpty): `dlm run` and `dlm compare` show it, --quiet silences
 // run, compare, bench and paper, and with standard error not a terminal nothing is written there.
 #include <gtest/gtest.h>
@@ -34,7 +34,7 @@ TEST(ProgressReporter, FormatsFractionAndEta) {
   EXPECT_EQ(ProgressReporter::Format("x", "rows", 5, 5, 3.0), "x: 100% (rows 5/5), ETA 0s");
 }
 
-TEST(ProgressReporter, AtMostTenRedrawsPerSecondAndNoneAtFirst) {
+TEST(ProgressReporter, DrawsAtOnceThenAtMostTenTimesPerSecond) {
   double now = 0.0;
   std::ostringstream out;
   ProgressReporter p("job", "steps", 2000, &out, [&] { return now; });
@@ -50,9 +50,9 @@ TEST(ProgressReporter, AtMostTenRedrawsPerSecondAndNoneAtFirst) {
     }
   }
   std::printf("first draw at %.3f s, %ld draws in 2 s\n", first_draw, draws);
-  EXPECT_GE(first_draw, ProgressReporter::kFirstDraw - 1e-12);
-  EXPECT_LE(draws, 2.0 / ProgressReporter::kInterval);
-  EXPECT_GE(draws, (2.0 - ProgressReporter::kFirstDraw) / ProgressReporter::kInterval - 1);
+  EXPECT_DOUBLE_EQ(first_draw, 0.001) << "the first update draws";
+  EXPECT_LE(draws, 2.0 / ProgressReporter::kInterval + 1);
+  EXPECT_GE(draws, 2.0 / ProgressReporter::kInterval - 1);
   EXPECT_NE(out.str().find("\rjob: "), std::string::npos);
 }
 
@@ -142,9 +142,9 @@ std::string TempDir() {
   return mkdtemp(name);
 }
 
-// 10⁵ steps: long enough (> kFirstDraw) for a line to be drawn, also in a sanitizer build.
+// 10⁴ steps with 100 outputs; the first output draws the line.
 const std::vector<std::string> kLongRun = {"run",    "--problem", "pendulum",      "--step",
-                                           "1e-5",   "--t-end",   "1",             "--output-every",
+                                           "1e-4",   "--t-end",   "1",             "--output-every",
                                            "0.01"};
 
 TEST(DlmProgress, RunShowsProgressOnATerminal) {

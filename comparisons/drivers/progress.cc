@@ -48,7 +48,6 @@ ProgressReporter::ProgressReporter(std::string label, std::string what, double t
       now_(std::move(now)),
       enabled_(true) {
   start_ = now_();
-  last_draw_ = start_ + kFirstDraw - kInterval;
 }
 
 ProgressReporter::~ProgressReporter() { Finish(); }
@@ -57,7 +56,7 @@ void ProgressReporter::Update(double done) {
   done_ = std::clamp(done, 0.0, total_);
   if (!enabled_) return;
   const double now = now_();
-  if (now - last_draw_ >= kInterval) Draw(now);
+  if (!ever_drawn_ || now - last_draw_ >= kInterval) Draw(now);
 }
 
 void ProgressReporter::Print(const std::string& line) {
@@ -86,6 +85,7 @@ void ProgressReporter::Draw(double now) {
         << std::flush;
   drawn_ = std::max(drawn_, text.size());
   last_draw_ = now;
+  ever_drawn_ = true;
 }
 
 std::string ProgressReporter::Format(const std::string& label, const std::string& what,

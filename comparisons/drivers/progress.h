@@ -3,9 +3,9 @@
 //   dlm compare: 42% (rows 21/50), ETA 1m05s
 //
 // rewritten in place with '\r' on standard error, and only when standard error is a terminal and
-// the command was not given --quiet: a pipe, a file or a CI log gets nothing. At most
-// 1/kInterval redraws a second, the first one kFirstDraw after the start, so that short commands
-// show nothing. The ETA is the elapsed time scaled by the work left: (total − done) / done ·
+// the command was not given --quiet: a pipe, a file or a CI log gets nothing. The first update
+// draws the line, later ones redraw it at most 1/kInterval times a second, and the line is erased
+// when the command ends. The ETA is the elapsed time scaled by the work left: (total − done) / done ·
 // elapsed. Called from a command's loop (per output, per row, per run), never from an RHS.
 #ifndef DLM_COMPARISONS_DRIVERS_PROGRESS_H_
 #define DLM_COMPARISONS_DRIVERS_PROGRESS_H_
@@ -22,8 +22,6 @@ class ProgressReporter {
   using Clock = std::function<double()>;
   // Seconds between redraws (at most 10 a second).
   static constexpr double kInterval = 0.1;
-  // Seconds after the start before the first line is drawn.
-  static constexpr double kFirstDraw = 0.2;
 
   // On standard error; enabled when !quiet and standard error is a terminal. `label` starts the
   // line ("dlm compare"), `what` names the units of `total` ("rows", "t"), total > 0.
@@ -38,7 +36,8 @@ class ProgressReporter {
 
   // True when the line is drawn at all (a terminal and no --quiet).
   bool enabled() const { return enabled_; }
-  // Reports `done` units of the total (clamped to [0, total]); redraws when kInterval has passed.
+  // Reports `done` units of the total (clamped to [0, total]); draws the line at the first call,
+  // then redraws it when kInterval has passed since the last draw.
   void Update(double done);
   // The units done so far.
   double done() const { return done_; }
@@ -68,7 +67,8 @@ class ProgressReporter {
   Clock now_;
   bool enabled_;
   double start_ = 0.0;
-  double last_draw_ = 0.0;
+  double last_draw_ = 0.0;  // time of the last draw (when ever_drawn_)
+  bool ever_drawn_ = false;
   double done_ = 0.0;
   size_t drawn_ = 0;  // characters of the line on the screen; 0: none
 };
