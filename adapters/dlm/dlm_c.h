@@ -17,13 +17,13 @@
  * x' = y, y' = M⁻¹ (B + F)):
  *
  *     void* dlm_mem = NULL;
- *     DLMCreate(2, 1, &dlm_mem);                          // n = 2 positions, m = 1 constraint
- *     DLMSetConstraintFn(dlm_mem, RodP);                  // P(x,t)
- *     DLMSetJacobianFn(dlm_mem, RodC);                    // C(x,t), m×n column-major
- *     DLMSetAccelerationTermFn(dlm_mem, RodCdotY);        // Ċ y − ḋ
+ *     DLMCreate(2, 1, &dlm_mem);                          ///< n = 2 positions, m = 1 constraint
+ *     DLMSetConstraintFn(dlm_mem, RodP);                  ///< P(x,t)
+ *     DLMSetJacobianFn(dlm_mem, RodC);                    ///< C(x,t), m×n column-major
+ *     DLMSetAccelerationTermFn(dlm_mem, RodCdotY);        ///< Ċ y − ḋ
  *     DLMAttachERKStep(dlm_mem, arkode_mem, f, f_data, NULL, t0, y, h);
- *     ERKStepEvolve(arkode_mem, tout, y, &t, ARK_NORMAL); // unchanged loop
- *     DLMFree(&dlm_mem);                                  // after ERKStepFree or before reuse
+ *     ERKStepEvolve(arkode_mem, tout, y, &t, ARK_NORMAL); ///< unchanged loop
+ *     DLMFree(&dlm_mem);                                  ///< after ERKStepFree or before reuse
  *
  * The attachment is adapters/dlm/erk_plugin.h (dlm::ErkPlugin): dlm takes over ERKStep's
  * user-data and post-process-step slots, chaining the user's; with fixed steps (h > 0) each

@@ -64,6 +64,7 @@
 #include "drivers/chain_floor.h"
 #include "drivers/commands.h"
 #include "drivers/csv_file.h"
+#include "drivers/progress.h"
 #include "drivers/stable_step.h"
 #include "problems/chain.h"
 #include "problems/problem_registry.h"
@@ -84,6 +85,7 @@ struct BenchFlags {
   int ida_timeout = 600;
   int ida_repeats = 3;
   long dense_max = SpdSolver::DenseLimit();
+  bool quiet = false;  // no progress on a terminal
   bool no_plot = false;
   std::string python = "/usr/bin/python3";
 };
@@ -138,7 +140,7 @@ double PeakRssBytes() {
   return 1024.0 * static_cast<double>(usage.ru_maxrss);
 }
 
-bool Progress() { return isatty(STDERR_FILENO); }
+bool Progress(const BenchFlags& flags) { return !flags.quiet && isatty(STDERR_FILENO); }
 
 // Runs body(emit) in a forked child; emit(line) sends one CSV line to the parent. Returns the
 // lines, and in *failure a note when the child failed or was killed (timeout).
@@ -449,7 +451,7 @@ void MeasureIda(const BenchFlags& flags, long N, Emit&& emit) {
       try {
         end = ErkRk4(rhs, start, t_end / double(n), n, &summary);
       } catch (const Error& e) {  // unstable at this h: halve it
-        if (Progress()) std::cerr << "  dlm rk4 h=" << t_end / double(n) << " failed: " << e.what() << "\n";
+        if (Progress(flags)) std::cerr << "  dlm rk4 h=" << t_end / double(n) << " failed: " << e.what() << "\n";
         failed = true;
       }
       wall = std::min(wall, Now() - t0);
@@ -461,7 +463,7 @@ void MeasureIda(const BenchFlags& flags, long N, Emit&& emit) {
         dlm_h[k] = t_end / double(n), dlm_err[k] = err, dlm_wall[k] = wall;
       }
     }
-    if (Progress()) std::cerr << "  dlm rk4 h=" << t_end / double(n) << " tip error " << err
+    if (Progress(flags)) std::cerr << "  dlm rk4 h=" << t_end / double(n) << " tip error " << err
                               << " (" << wall << " s)\n";
   }
   bool done[2] = {false, false};
@@ -480,8 +482,8 @@ void MeasureIda(const BenchFlags& flags, long N, Emit&& emit) {
   };
   // rtol in half decades; atol = rtol (in the chain's units, m and m/s: l = 1 m and velocities
   // of order 1 m/s; ida_baseline.h, "THE P ROWS ARE EXACT", has IDA's counters for both).
-  for (int k = 0; k <= 16 && !done[1]; ++k) {
-    const double rtol = 1e-4 * std::pow(10.0, -0.5 * k);
+  for (int step = 0; step <= 16 && !done[1]; ++step) {
+    const double rtol = 1e-4 * std::pow(10.0, -0.5 * step);
     IdaOptions options;
     options.formulation = IdaFormulation::kGgl;
     options.linear_solver = "klu";
@@ -502,7 +504,7 @@ void MeasureIda(const BenchFlags& flags, long N, Emit&& emit) {
       wall = std::min(wall, Now() - t0);
     }
     if (!s.ok()) {
-      if (Progress()) std::cerr << "  IDA rtol=" << rtol << " failed: " << s.message << "\n";
+      if (Progress(flags)) std::cerr << "  IDA rtol=" << rtol << " failed: " << s.message << "\n";
       continue;
     }
     const double err = TipError(end, ref, nq);
@@ -515,7 +517,7 @@ void MeasureIda(const BenchFlags& flags, long N, Emit&& emit) {
              << st.residual_evals_jacobian << ") groups " << st.jacobian_groups << " nnz "
              << st.jacobian_nonzeros << " max order " << st.max_order_used << " h "
              << st.min_step << ".." << st.max_step;
-    if (Progress()) std::cerr << "  IDA-GGL rtol=" << rtol << " tip error " << err << " (" << wall
+    if (Progress(flags)) std::cerr << "  IDA-GGL rtol=" << rtol << " tip error " << err << " (" << wall
                               << " s) " << counters.str() << "\n";
     for (int k = 0; k < 2; ++k) {
       if (!done[k] && err <= targets[k]) {
@@ -574,10 +576,26 @@ int Scaling(const BenchFlags& flags, const std::string& sizes_text) {
   csv.WriteHeader(Columns());
   bool failed = false;
   const std::vector<std::string> backends = {"dense", "klu", "cholesky", "banded", "auto", kFloor};
+  // Points not measured: dense beyond its size limit (in constraints), the floor off the chain.
+  const auto skipped = [&](long N, const std::string& backend) {
+    if (backend == kFloor) return !chain;
+    if (backend != "dense") return false;
+    const long nc = MakeInstance(flags.problem, N).system().nc();
+    return nc > std::min(flags.dense_max, SpdSolver::DenseLimit());
+  };
+  const auto has_ida = [&](long N) {
+    return std::find(ida_sizes.begin(), ida_sizes.end(), N) != ida_sizes.end();
+  };
+  double points = 0;  // measurements below, for the progress line
+  for (long N : sizes) {
+    for (const std::string& backend : backends) points += skipped(N, backend) ? 0 : 2;
+    points += has_ida(N) ? 1 : 0;
+  }
+  ProgressReporter reporter("dlm bench scaling", "points", points, flags.quiet);
   for (long N : sizes) {
     const double nc = static_cast<double>(MakeInstance(flags.problem, N).system().nc());
     // The step of this size, found in a child (its memory is not the points').
-    std::string failure;
+    std::string step_failure;
     const std::vector<std::string> step_lines = InChild(
         0,
         [&](auto& emit) {
@@ -588,24 +606,22 @@ int Scaling(const BenchFlags& flags, const std::string& sizes_text) {
           emit(text);
           emit(note);
         },
-        &failure);
-    if (!failure.empty() || step_lines.size() != 2) {
-      throw Error(ReturnCode::kInternal, "--problem " + flags.problem + " size " +
-                                              std::to_string(N) +
-                                              ": the stability estimate failed (" + failure + ")");
+        &step_failure);
+    if (!step_failure.empty() || step_lines.size() != 2) {
+      throw Error(ReturnCode::kInternal,
+                  "--problem " + flags.problem + " size " + std::to_string(N) +
+                      ": the stability estimate failed (" + step_failure + ")");
     }
     const double h = std::strtod(step_lines[0].c_str(), nullptr);
     const std::string& h_note = step_lines[1];
-    if (Progress()) std::cerr << "dlm bench scaling: " << flags.problem << " size " << N << ": "
-                              << h_note << "; h = " << h << "\n";
+    reporter.Print("dlm bench scaling: " + flags.problem + " size " + std::to_string(N) + ": " +
+                   h_note + "; h = " + std::to_string(h));
     for (const std::string& backend : backends) {
-      if (backend == "dense" && nc > double(std::min(flags.dense_max, SpdSolver::DenseLimit()))) {
-        continue;
-      }
-      if (backend == kFloor && !chain) continue;
+      if (skipped(N, backend)) continue;
       for (Formulation f : {Formulation::kDiscrete, Formulation::kClassical}) {
-        if (Progress()) std::cerr << "dlm bench scaling: " << flags.problem << " size " << N
-                                  << " " << backend << " " << ToString(f) << "\n";
+        reporter.Print("dlm bench scaling: " + flags.problem + " size " + std::to_string(N) + " " +
+                       backend + " " + ToString(f));
+        std::string failure;
         const std::vector<std::string> lines = InChild(
             0, [&](auto& emit) { emit(MeasurePoint(flags, N, h, h_note, backend, f).Line()); },
             &failure);
@@ -617,10 +633,13 @@ int Scaling(const BenchFlags& flags, const std::string& sizes_text) {
               .Set("backend", backend).Set("formulation", ToString(f)).Set("note", failure);
           csv.WriteLine(row.Line());
         }
+        reporter.Advance();
       }
     }
-    if (std::find(ida_sizes.begin(), ida_sizes.end(), N) != ida_sizes.end()) {
-      if (Progress()) std::cerr << "dlm bench scaling: chain N=" << N << " IDA-GGL+KLU vs discrete rk4\n";
+    if (has_ida(N)) {
+      reporter.Print("dlm bench scaling: chain N=" + std::to_string(N) +
+                     " IDA-GGL+KLU vs discrete rk4");
+      reporter.Clear();  // the comparison's child process writes its own lines
       std::string failure;
       const std::vector<std::string> lines =
           InChild(static_cast<unsigned>(flags.ida_timeout),
@@ -632,8 +651,10 @@ int Scaling(const BenchFlags& flags, const std::string& sizes_text) {
             .Set("backend", "klu").Set("formulation", "ida-ggl").Set("note", "IDA comparison " + failure);
         csv.WriteLine(row.Line());
       }
+      reporter.Advance();
     }
   }
+  reporter.Finish();
   csv.Commit();
   if (flags.csv != "-" && !flags.no_plot) {
     std::string png = flags.csv;
@@ -696,6 +717,7 @@ CommandFn AddBenchCommand(CLI::App& app) {
                   "Largest size measured with the dense back end (at most its limit, 10^4)")
       ->capture_default_str();
   cmd->add_flag("--no-plot", flags->no_plot, "Do not draw the PNG");
+  cmd->add_flag("--quiet", flags->quiet, "No progress on a terminal");
   cmd->add_option("--python", flags->python, "Python with matplotlib, for the plot")
       ->capture_default_str();
   return [flags, sizes] { return Scaling(*flags, *sizes); };

@@ -1,20 +1,21 @@
-// The multipliers of method.md §3 for mechanical systems that declare their structure: a sparse
-// constraint Jacobian J = [C; A] and a block-diagonal mass. Nothing of size n² or m·n is
-// stored: J is kept as its nonzero values, S = J Y Jᵀ (and C X Cᵀ) is formed by a ProductPlan
-// computed once, and solved by an SpdSolver back end (dense, klu, cholesky, banded, auto) that
-// analyses once and factorises in every evaluation. The formulas are those of MechanicalRhs:
-//
-//   discrete:  μ = −(C X Cᵀ)⁻¹ (C y − d + P_n/h),   λ = −(J Y Jᵀ)⁻¹ (J M⁻¹ f + acc + V_n/h)
-//   classical: μ = 0,   λ = −(J Y Jᵀ)⁻¹ (J M⁻¹ f + acc)
-//   Baumgarte: μ = 0,   λ with + 2α V + β² [P; 0]
-//   ẋ = y + X Cᵀ μ,   ẏ = M⁻¹ f + Y Jᵀ λ          (X, Y ∈ {I, M⁻¹})
-//
-// When X = Y and there are no velocity-level rows, one factorisation serves both multipliers
-// and their right-hand sides are solved together (one two-column solve). J is also kept row by
-// row (CSR) and column by column (CSC) as index lists fixed with the pattern, so that both
-// right-hand sides are built in one pass over the rows of J and both corrections X Cᵀ μ and
-// Y Jᵀ λ (with ẋ, ẏ and the finiteness check) in one pass over its columns; the classical
-// formulation runs the same passes with one column less. Evaluations allocate nothing.
+/// \file
+/// The multipliers of method.md §3 for mechanical systems that declare their structure: a sparse
+/// constraint Jacobian J = [C; A] and a block-diagonal mass. Nothing of size n² or m·n is
+/// stored: J is kept as its nonzero values, S = J Y Jᵀ (and C X Cᵀ) is formed by a ProductPlan
+/// computed once, and solved by an SpdSolver back end (dense, klu, cholesky, banded, auto) that
+/// analyses once and factorises in every evaluation. The formulas are those of MechanicalRhs:
+///
+///     discrete:  μ = −(C X Cᵀ)⁻¹ (C y − d + P_n/h),   λ = −(J Y Jᵀ)⁻¹ (J M⁻¹ f + acc + V_n/h)
+///     classical: μ = 0,   λ = −(J Y Jᵀ)⁻¹ (J M⁻¹ f + acc)
+///     Baumgarte: μ = 0,   λ with + 2α V + β² [P; 0]
+///     ẋ = y + X Cᵀ μ,   ẏ = M⁻¹ f + Y Jᵀ λ          (X, Y ∈ {I, M⁻¹})
+///
+/// When X = Y and there are no velocity-level rows, one factorisation serves both multipliers
+/// and their right-hand sides are solved together (one two-column solve). J is also kept row by
+/// row (CSR) and column by column (CSC) as index lists fixed with the pattern, so that both
+/// right-hand sides are built in one pass over the rows of J and both corrections X Cᵀ μ and
+/// Y Jᵀ λ (with ẋ, ẏ and the finiteness check) in one pass over its columns; the classical
+/// formulation runs the same passes with one column less. Evaluations allocate nothing.
 #ifndef DLM_SPARSE_MECHANICAL_RHS_H_
 #define DLM_SPARSE_MECHANICAL_RHS_H_
 
@@ -32,10 +33,12 @@
 
 namespace dlm {
 
+/// The RHS of a MechanicalSystem with declared structure, on sparse linear algebra (see the top
+/// of this file).
 class SparseMechanicalRhs : public SteppedRhs {
  public:
-  // Throws Error(kIllInput) when the model declares no sparse Jacobian or no block-diagonal
-  // mass, for user-supplied weights (not supported here), or for invalid options.
+  /// Throws Error(kIllInput) when the model declares no sparse Jacobian or no block-diagonal
+  /// mass, for user-supplied weights (not supported here), or for invalid options.
   SparseMechanicalRhs(const MechanicalSystem& system, const MultiplierOptions& options);
 
   int state_size() const override { return 2 * nq_; }
@@ -48,13 +51,14 @@ class SparseMechanicalRhs : public SteppedRhs {
   const Vector& lambda() const override { return lambda_; }
   const Vector& mu() const override { return mu_; }
 
-  // The back end that solves J Y Jᵀ (after `auto` resolved), and why it was chosen.
+  /// The back end that solves J Y Jᵀ (after `auto` resolved), and why it was chosen.
   const char* solver_name() const;
   std::string LinearSolverDescription() const override {
     return std::string(solver_name()) + " (" + solver_reason_ + ")";
   }
+  /// Why the back end was chosen (for --stats).
   const std::string& solver_reason() const { return solver_reason_; }
-  // The back ends' own counters (analyses, factorisations, solves).
+  /// The back ends' own counters (analyses, factorisations, solves).
   const SpdSolverStats& solver_stats() const;
 
  private:
@@ -62,35 +66,35 @@ class SparseMechanicalRhs : public SteppedRhs {
   void FactorizeMass(double t, ConstVectorRef x, bool count);
   void Factorize(SpdSolver& solver, const SparseMatrix& S, const char* name, double t,
                  bool count);
-  // The CSR and CSC index lists of J from pattern_ (construction only; allocates). Throws
-  // Error(kIllInput) for an entry outside the nk×nq matrix.
+  /// The CSR and CSC index lists of J from pattern_ (construction only; allocates). Throws
+  /// Error(kIllInput) for an entry outside the nk×nq matrix.
   void BuildRowAndColumnLists();
-  // out = J v (rows [0, rows) of J), with J's current values.
+  /// out = J v (rows [0, rows) of J), with J's current values.
   void MultiplyJ(const double* v, double* out, std::int64_t rows) const;
-  // The pass over the rows of J: column 1 of rhs_ ← J f + acc (+ V_n/h), and when `with_mu`
-  // column 0 ← C y − d + P_n/h (rows < nc; the rest zero); h⁻¹ = `inverse_h`.
+  /// The pass over the rows of J: column 1 of rhs_ ← J f + acc (+ V_n/h), and when `with_mu`
+  /// column 0 ← C y − d + P_n/h (rows < nc; the rest zero); h⁻¹ = `inverse_h`.
   void BuildRightHandSides(const double* y, double inverse_h, bool with_mu);
-  // The pass over the columns of J, for the solutions z of rhs_ (λ = −z₁, μ = −z₀):
-  // ẏ = f − Y Jᵀ z₁ and ẋ = y − X Cᵀ z₀ (ẋ = y without `with_mu`). Returns false when a
-  // component of ẋ or ẏ is not finite.
+  /// The pass over the columns of J, for the solutions z of rhs_ (λ = −z₁, μ = −z₀):
+  /// ẏ = f − Y Jᵀ z₁ and ẋ = y − X Cᵀ z₀ (ẋ = y without `with_mu`). Returns false when a
+  /// component of ẋ or ẏ is not finite.
   bool ApplyCorrections(const double* y, double* x_dot, double* y_dot, bool with_mu) const;
-  // Throws Error(kNonFinite) naming the first non-finite component of state_dot.
+  /// Throws Error(kNonFinite) naming the first non-finite component of state_dot.
   void ReportNonFinite(double t, const double* state_dot) const;
 
   const MechanicalSystem& system_;
   const MultiplierOptions options_;
   const int nq_, nc_, nv_, nk_;
-  const bool shared_;  // X = Y and nv = 0: one factorisation, one two-column solve
+  const bool shared_;  ///< X = Y and nv = 0: one factorisation, one two-column solve
 
-  std::vector<std::pair<std::int64_t, std::int64_t>> pattern_;  // of J, in value order
-  std::vector<double> J_;                                       // J's values
-  // CSR of J: row r holds J_[row_value_[p]] at column row_col_[p], p in [row_first_[r],
-  // row_first_[r+1]); row_value_ is empty when it is the identity (pattern in row order).
-  // All index lists are 32-bit (J has fewer than 2^31 nonzeros, checked): at 10⁵ links and
-  // more the passes are bound by the bytes they move.
+  std::vector<std::pair<std::int64_t, std::int64_t>> pattern_;  ///< of J, in value order
+  std::vector<double> J_;                                       ///< J's values
+  /// CSR of J: row r holds J_[row_value_[p]] at column row_col_[p], p in [row_first_[r],
+  /// row_first_[r+1]); row_value_ is empty when it is the identity (pattern in row order).
+  /// All index lists are 32-bit (J has fewer than 2^31 nonzeros, checked): at 10⁵ links and
+  /// more the passes are bound by the bytes they move.
   std::vector<std::int32_t> row_first_, row_col_, row_value_;
-  // CSC of J: column c holds J_[col_value_[p]] in row col_row_[p], p in [col_first_[c],
-  // col_first_[c+1]), the holonomic rows (< nc) first, up to col_holonomic_end_[c].
+  /// CSC of J: column c holds J_[col_value_[p]] in row col_row_[p], p in [col_first_[c],
+  /// col_first_[c+1]), the holonomic rows (< nc) first, up to col_holonomic_end_[c].
   std::vector<std::int32_t> col_first_, col_holonomic_end_, col_row_, col_value_;
   BlockDiagonalMass mass_;
   std::vector<double> mass_blocks_;
@@ -98,13 +102,13 @@ class SparseMechanicalRhs : public SteppedRhs {
   std::unique_ptr<SpdSolver> solver_y_, solver_x_;
   std::string solver_reason_;
 
-  Vector f_;            // n: B + F, then M⁻¹ (B + F)
-  Vector acc_;          // nk
-  Vector d_, b_;        // nc, nv
-  Vector P_, V_;        // stage residuals (Baumgarte)
-  Matrix rhs_;          // nk×2: column 0 μ (first nc rows), column 1 λ
+  Vector f_;            ///< n: B + F, then M⁻¹ (B + F)
+  Vector acc_;          ///< nk
+  Vector d_, b_;        ///< nc, nv
+  Vector P_, V_;        ///< stage residuals (Baumgarte)
+  Matrix rhs_;          ///< nk×2: column 0 μ (first nc rows), column 1 λ
   Vector lambda_, mu_;
-  Vector scratch_dot_;  // 2n
+  Vector scratch_dot_;  ///< 2n
 };
 
 }  // namespace dlm
