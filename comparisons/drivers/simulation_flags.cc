@@ -1,0 +1,143 @@
+// The simulation flags shared by `dlm run` and `dlm ensemble`.
+#include "drivers/simulation_flags.h"
+
+#include <cmath>
+#include <cstdlib>
+
+#include "dlm/butcher_tables.h"
+#include "dlm/error.h"
+#include "problems/problem_registry.h"
+
+namespace dlm {
+
+std::pair<std::string, double> ParseParam(const std::string& text) {
+  const size_t eq = text.find('=');
+  std::string value_text = eq == std::string::npos ? "" : text.substr(eq + 1);
+  char* end = nullptr;
+  const double value = std::strtod(value_text.c_str(), &end);
+  if (eq == std::string::npos || eq == 0 || value_text.empty() || *end != '\0' ||
+      !std::isfinite(value)) {
+    throw Error(ReturnCode::kIllInput, "--param '" + text +
+                                           "': expected NAME=VALUE with a finite number, e.g. "
+                                           "--param g=9.81");
+  }
+  return {text.substr(0, eq), value};
+}
+
+void AddSimulationFlags(CLI::App* cmd, SimulationFlags* flags) {
+  std::vector<std::string> methods = MethodNames();
+  methods.push_back(kCvodeAdamsMethod);
+  std::vector<std::string> problem_names;
+  for (const ProblemSpec& p : Problems()) problem_names.push_back(p.name);
+  cmd->add_option("--problem", flags->problem, "Problem to integrate (see dlm run --list-problems)")
+      ->check(CLI::IsMember(problem_names))
+      ->capture_default_str();
+  cmd->add_option("--param", flags->params, "Problem parameter NAME=VALUE (repeatable)");
+  cmd->add_option("--x0", flags->x0, "Start positions v,v,... (default: the problem's)")
+      ->delimiter(',');
+  cmd->add_option("--y0", flags->y0, "Start velocities v,v,... (default: the problem's)")
+      ->delimiter(',');
+  cmd->add_option("--formulation", flags->formulation,
+                  "Multiplier: discrete (the method), classical (formulation A) or baumgarte "
+                  "(classical with P'' + 2 alpha P' + beta^2 P = 0)")
+      ->check(CLI::IsMember(FormulationNames()))
+      ->capture_default_str();
+  cmd->add_option("--x-weight", flags->x_weight, "Weighting X of the position multiplier mu")
+      ->check(CLI::IsMember(WeightingNames()))
+      ->capture_default_str();
+  cmd->add_option("--y-weight", flags->y_weight, "Weighting Y of the velocity multiplier lambda")
+      ->check(CLI::IsMember(WeightingNames()))
+      ->capture_default_str();
+  cmd->add_option("--z-weight", flags->z_weight,
+                  "Weighting Z of a first-order system (inverse-mass means G^-1)")
+      ->check(CLI::IsMember(WeightingNames()))
+      ->capture_default_str();
+  cmd->add_option("--linear-solver", flags->linear_solver,
+                  "Back end for C Z Cᵀ of models that declare their sparsity (dense, klu, "
+                  "cholesky, banded, auto); --stats says which one auto picked and why")
+      ->check(CLI::IsMember(LinearSolverNames()))
+      ->capture_default_str();
+  cmd->add_option("--alpha", flags->alpha, "Baumgarte damping A >= 0 (--formulation baumgarte)");
+  cmd->add_option("--beta", flags->beta, "Baumgarte stiffness B >= 0 (--formulation baumgarte)");
+  cmd->add_option("--method", flags->method,
+                  "Explicit Runge-Kutta method: euler, heun, rk4, merson or an ARKODE ERK "
+                  "table name such as ARKODE_DORMAND_PRINCE_7_4_5, or cvode-adams (CVODE's "
+                  "Adams method, with --rtol/--atol)")
+      ->check(CLI::IsMember(methods))
+      ->capture_default_str();
+  cmd->add_option("--step", flags->step, "Fixed step size H (> 0)");
+  cmd->add_option("--rtol", flags->rtol,
+                  "Relative tolerance R: adaptive steps with error control (instead of --step)");
+  cmd->add_option("--atol", flags->atol, "Absolute tolerance A of the adaptive steps");
+  cmd->add_option("--t-end", flags->t_end, "End time T, a whole multiple of --step");
+  cmd->add_option("--solver", flags->solver,
+                  "dlm (the discrete multiplier, default) or a baseline: ida-index3, ida-index2, "
+                  "ida-ggl, cvode-projection (these take --rtol/--atol)")
+      ->check(CLI::IsMember(SolverNames()))
+      ->capture_default_str();
+}
+
+SimulationRequest BuildSimulationRequest(const SimulationFlags& flags, const CLI::App& cmd) {
+  SimulationRequest request;
+  request.solver = flags.solver;
+  if (flags.solver != "dlm") {
+    std::string given;
+    for (const char* name : {"--formulation", "--method", "--step", "--x-weight", "--y-weight",
+                             "--z-weight", "--alpha", "--beta", "--linear-solver"}) {
+      if (cmd.count(name) > 0) given += (given.empty() ? "" : ", ") + std::string(name);
+    }
+    if (!given.empty()) {
+      throw Error(ReturnCode::kIllInput,
+                  given + ": belong(s) to --solver dlm; the baseline '" + flags.solver +
+                      "' takes --rtol and --atol (and the problem, start and output flags)");
+    }
+  }
+  request.problem = flags.problem;
+  FindProblem(request.problem);  // an unknown name fails here, listing the valid ones
+  for (const std::string& p : flags.params) request.parameters.insert(ParseParam(p));
+  if (!flags.x0.empty()) request.x0 = Eigen::Map<const Vector>(flags.x0.data(), flags.x0.size());
+  if (!flags.y0.empty()) request.y0 = Eigen::Map<const Vector>(flags.y0.data(), flags.y0.size());
+  MultiplierOptions& m = request.multipliers;
+  FromString(flags.formulation, &m.formulation);
+  FromString(flags.x_weight, &m.x_weight);
+  FromString(flags.y_weight, &m.y_weight);
+  FromString(flags.z_weight, &m.z_weight);
+  FromString(flags.linear_solver, &m.linear_solver.kind);
+  for (const auto& [flag, weight] : {std::pair<const char*, Weighting>{"--x-weight", m.x_weight},
+                                     {"--y-weight", m.y_weight},
+                                     {"--z-weight", m.z_weight}}) {
+    if (weight == Weighting::kUser) {
+      throw Error(ReturnCode::kIllInput, std::string(flag) +
+                                             " user: a user-supplied weighting matrix is set "
+                                             "through the C++ API (MultiplierOptions); on the "
+                                             "command line choose identity or inverse-mass");
+    }
+  }
+  if (m.formulation == Formulation::kBaumgarte) {
+    if (!flags.alpha || !flags.beta) {
+      throw Error(ReturnCode::kIllInput,
+                  "--formulation baumgarte needs both gains: --alpha A --beta B (>= 0), for "
+                  "P'' + 2 A P' + B^2 P = 0");
+    }
+    m.alpha = *flags.alpha;
+    m.beta = *flags.beta;
+    std::string why;
+    if (!m.IsValid(&why)) throw Error(ReturnCode::kIllInput, why);
+  } else if (flags.alpha || flags.beta) {
+    throw Error(ReturnCode::kIllInput,
+                "--alpha and --beta are the gains of --formulation baumgarte; the formulation "
+                "is '" + flags.formulation + "'");
+  }
+  request.stepping.method = flags.method;
+  if (flags.step < 0.0) throw Error(ReturnCode::kIllInput, "--step H must be positive");
+  if (!(flags.t_end > 0.0)) {
+    throw Error(ReturnCode::kIllInput, "--t-end T is required: a positive end time");
+  }
+  request.stepping.h = flags.step;
+  request.rtol = flags.rtol;
+  request.atol = flags.atol;
+  request.t_end = flags.t_end;
+  return request;
+}
+
+}  // namespace dlm
