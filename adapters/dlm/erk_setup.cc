@@ -34,6 +34,9 @@ ErkStepMemory CreateFixedStepErk(const std::string& method, ARKRhsFn rhs,
 
   erk.mem.reset(ERKStepCreate(rhs, t0, erk.y.get(), erk.ctx.get()));
   if (!erk.mem) throw Error(ReturnCode::kInternal, "ERKStepCreate failed");
+  erk.sundials_message = std::make_unique<std::string>();
+  CheckArk(ERKStepSetErrHandlerFn(erk.mem.get(), &KeepSundialsMessage, erk.sundials_message.get()),
+           "ERKStepSetErrHandlerFn");
   CheckArk(ERKStepSetTable(erk.mem.get(), erk.table.get()), "ERKStepSetTable");
   CheckArk(ERKStepSetUserData(erk.mem.get(), user_data), "ERKStepSetUserData");
   CheckArk(ERKStepSetFixedStep(erk.mem.get(), h), "ERKStepSetFixedStep");

@@ -8,6 +8,7 @@
 
 #include <arkode/arkode_erkstep.h>
 
+#include <memory>
 #include <string>
 
 #include "dlm/mechanical_system.h"
@@ -22,6 +23,9 @@ struct ErkStepMemory {
   ContextHandle ctx;
   NVectorHandle y;           // the state that ERKStepEvolve advances; the start values at first
   ButcherTableHandle table;  // the method's table (ERKStep works on its own copy)
+  // ERKStep's last error message, kept by KeepSundialsMessage instead of printed on stderr (the
+  // drivers report failures in their run summary); on the heap so that moves keep its address.
+  std::unique_ptr<std::string> sundials_message;
   ErkStepHandle mem;
 };
 
