@@ -118,6 +118,29 @@ target_compile_definitions(dlm_comparisons PRIVATE
   DLM_VERSION="${PROJECT_VERSION}")
 target_compile_options(dlm_comparisons PRIVATE ${DLM_WARNINGS})
 
+# dlm ensemble and the flags it shares with dlm run. Across processes with MPI (Debian's
+# libopenmpi-dev) when found; without it (or with -DDLM_WITH_MPI=OFF) on threads only.
+find_package(Threads REQUIRED)
+find_package(MPI COMPONENTS CXX)
+option(DLM_WITH_MPI "Run dlm ensemble across MPI ranks when started by mpirun" ${MPI_CXX_FOUND})
+target_sources(dlm_comparisons PRIVATE
+  comparisons/drivers/simulation_flags.cc
+  comparisons/drivers/text_escape.cc
+  comparisons/drivers/ensemble.cc
+  comparisons/drivers/ensemble_report.cc
+  comparisons/drivers/ensemble_command.cc)
+target_link_libraries(dlm_comparisons PUBLIC Threads::Threads)
+if(DLM_WITH_MPI)
+  if(NOT MPI_CXX_FOUND)
+    message(FATAL_ERROR "DLM_WITH_MPI is ON but no MPI was found: install libopenmpi-dev and "
+                        "openmpi-bin, or configure with -DDLM_WITH_MPI=OFF (threads only)")
+  endif()
+  target_sources(dlm_comparisons PRIVATE comparisons/drivers/ensemble_mpi.cc)
+  target_link_libraries(dlm_comparisons PRIVATE MPI::MPI_CXX)
+else()
+  target_sources(dlm_comparisons PRIVATE comparisons/drivers/ensemble_mpi_off.cc)
+endif()
+
 add_executable(dlm_cli comparisons/drivers/dlm_main.cc)
 set_target_properties(dlm_cli PROPERTIES OUTPUT_NAME dlm)
 target_link_libraries(dlm_cli PRIVATE dlm_comparisons)

@@ -20,6 +20,8 @@ CommandFn AddPaperCommand(CLI::App& app);
 CommandFn AddCompareCommand(CLI::App& app);
 // dlm bench scaling: cost against the number of constraints (bench_command.cc).
 CommandFn AddBenchCommand(CLI::App& app);
+// dlm ensemble: perturbed starts on threads or MPI ranks (ensemble_command.cc).
+CommandFn AddEnsembleCommand(CLI::App& app);
 
 // Exit statuses.
 constexpr int kExitOk = 0;

@@ -30,6 +30,7 @@
 #include "drivers/commands.h"
 #include "drivers/csv_file.h"
 #include "drivers/simulation.h"
+#include "drivers/text_escape.h"
 #include "problems/pendulum_exact.h"
 #include "problems/problem_registry.h"
 
@@ -301,37 +302,6 @@ std::string Num(double v) {
   char b[64];
   std::snprintf(b, sizeof b, "%.6g", v);
   return b;
-}
-
-std::string CsvQuote(const std::string& s) {
-  std::string r = "\"";
-  for (char c : s) {
-    if (c == '"') r += "\"\"";
-    else if (c == '\n' || c == '\r') r += ' ';
-    else r += c;
-  }
-  return r + "\"";
-}
-
-std::string JsonString(const std::string& s) {
-  std::string r = "\"";
-  for (char c : s) {
-    switch (c) {
-      case '"': r += "\\\""; break;
-      case '\\': r += "\\\\"; break;
-      case '\n': r += "\\n"; break;
-      case '\t': r += "\\t"; break;
-      default:
-        if (static_cast<unsigned char>(c) < 0x20) {
-          char b[8];
-          std::snprintf(b, sizeof b, "\\u%04x", c);
-          r += b;
-        } else {
-          r += c;
-        }
-    }
-  }
-  return r + "\"";
 }
 
 std::string JsonNum(double v) { return std::isfinite(v) ? Num(v) : "null"; }

@@ -13,6 +13,7 @@ int main(int argc, char** argv) {
   const dlm::CommandFn paper = dlm::AddPaperCommand(app);
   const dlm::CommandFn compare = dlm::AddCompareCommand(app);
   const dlm::CommandFn bench = dlm::AddBenchCommand(app);
+  const dlm::CommandFn ensemble = dlm::AddEnsembleCommand(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -24,6 +25,7 @@ int main(int argc, char** argv) {
     if (app.got_subcommand("paper")) return paper();
     if (app.got_subcommand("compare")) return compare();
     if (app.got_subcommand("bench")) return bench();
+    if (app.got_subcommand("ensemble")) return ensemble();
   } catch (const dlm::Error& e) {
     std::cerr << "dlm: error: " << e.what() << "\n";
     return e.code() == dlm::ReturnCode::kIllInput ? dlm::kExitBadInput : dlm::kExitRunFailed;
