@@ -17,6 +17,7 @@ packages=(build-essential cmake pkg-config
           libsundials-dev libeigen3-dev libsuitesparse-dev liblapack-dev
           libboost-math-dev libcli11-dev libgtest-dev libgmock-dev libbenchmark-dev
           python3-matplotlib python3-numpy)
+packages+=(libopenmpi-dev openmpi-bin)  # dlm ensemble across processes (mpirun)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

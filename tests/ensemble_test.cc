@@ -378,11 +378,14 @@ TEST(DlmEnsemble, BadInputsAreExplainedWithExitStatus2) {
 }
 
 // mpirun as the tests run it: as root OpenMPI refuses to start without --allow-run-as-root,
-// and --oversubscribe lets 2 (or 3) ranks start on a machine with fewer free slots.
+// and --oversubscribe lets 2 (or 3) ranks start on a machine with fewer free slots. In the
+// AddressSanitizer build, leak checking is off for the ranks only: OpenMPI 4.1 leaves blocks
+// allocated in MPI_Init (many in plugins it has unloaded, so no suppression can name them);
+// the same ensemble code runs leak-checked in the plain-run tests above.
 std::string Mpirun(int ranks) {
 #ifdef DLM_MPIEXEC
-  return std::string(DLM_MPIEXEC) + " -np " + std::to_string(ranks) +
-         " --allow-run-as-root --oversubscribe ";
+  return "ASAN_OPTIONS=${ASAN_OPTIONS:+$ASAN_OPTIONS:}detect_leaks=0 " + std::string(DLM_MPIEXEC) +
+         " -np " + std::to_string(ranks) + " --allow-run-as-root --oversubscribe ";
 #else
   (void)ranks;
   return "";
