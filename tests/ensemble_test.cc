@@ -2,8 +2,9 @@
 // starts at the centre plus its noise and gives what Simulate gives from there; failing members
 // are reported while the others go on; the CSV has the exact columns; and the output is byte
 // for byte the same with 1 or 2 threads, with more or fewer members, and under `mpirun -np 2`.
-#include <gtest/gtest.h>
+#include "drivers/ensemble.h"
 
+#include <gtest/gtest.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -14,7 +15,6 @@
 #include <string>
 #include <vector>
 
-#include "drivers/ensemble.h"
 #include "drivers/ensemble_mpi.h"
 #include "drivers/ensemble_report.h"
 
@@ -45,8 +45,8 @@ std::string TempDir() {
 Result RunDlm(const std::string& prefix, const std::string& args) {
   static const std::string dir = TempDir();
   const std::string out = dir + "/stdout", err = dir + "/stderr";
-  const std::string command = prefix + std::string(DLM_EXECUTABLE) + " " + args + " >" + out +
-                              " 2>" + err + " </dev/null";
+  const std::string command =
+      prefix + std::string(DLM_EXECUTABLE) + " " + args + " >" + out + " 2>" + err + " </dev/null";
   const int raw = std::system(command.c_str());
   return {WIFEXITED(raw) ? WEXITSTATUS(raw) : -1, ReadFile(out), ReadFile(err)};
 }
@@ -176,8 +176,7 @@ TEST(Ensemble, ThreadsGiveTheSameResultsInMemberOrder) {
 }
 
 TEST(Ensemble, RefusesBadOptionsNamingTheFlag) {
-  for (const auto& [change, flag] :
-       std::vector<std::pair<void (*)(EnsembleOptions*), std::string>>{
+  for (const auto& [change, flag] : std::vector<std::pair<void (*)(EnsembleOptions*), std::string>>{
            {[](EnsembleOptions* o) { o->members = 0; }, "--members"},
            {[](EnsembleOptions* o) { o->sigma_x = -1.0; }, "--sigma-x"},
            {[](EnsembleOptions* o) { o->sigma_y = NAN; }, "--sigma-y"},
@@ -262,8 +261,9 @@ TEST(DlmEnsemble, HelpDescribesTheFlags) {
 }
 
 TEST(DlmEnsemble, CsvHasTheExactColumnsOneRowPerMemberInOrder) {
-  const Result r = Dlm("ensemble --problem pendulum --members 5 --seed 1 --step 0.01 "
-                       "--t-end 0.1 --threads 2 --csv -");
+  const Result r =
+      Dlm("ensemble --problem pendulum --members 5 --seed 1 --step 0.01 "
+          "--t-end 0.1 --threads 2 --csv -");
   ASSERT_EQ(r.status, 0) << r.err;
   const std::vector<std::string> lines = Lines(r.out);
   ASSERT_EQ(lines.size(), 6u);
@@ -273,17 +273,21 @@ TEST(DlmEnsemble, CsvHasTheExactColumnsOneRowPerMemberInOrder) {
         << lines[k + 1];
     EXPECT_EQ(lines[k + 1].back(), ',') << "an ok row has an empty message: " << lines[k + 1];
   }
-  const Result first_order = Dlm("ensemble --problem circle-flow --members 2 --seed 1 "
-                                 "--step 0.01 --t-end 0.1 --csv -");
+  const Result first_order =
+      Dlm("ensemble --problem circle-flow --members 2 --seed 1 "
+          "--step 0.01 --t-end 0.1 --csv -");
   ASSERT_EQ(first_order.status, 0) << first_order.err;
-  EXPECT_EQ(Lines(first_order.out)[0], "member,status,t_end,x0,x1,max_abs_P,max_abs_V,steps,message");
+  EXPECT_EQ(Lines(first_order.out)[0],
+            "member,status,t_end,x0,x1,max_abs_P,max_abs_V,steps,message");
 }
 
 TEST(DlmEnsemble, OneAndTwoThreadsGiveByteIdenticalFiles) {
   const std::string dir = TempDir();
   const std::string args = std::string(kMixedEnsemble) + " --members 12";
-  const Result one = Dlm(args + " --threads 1 --csv " + dir + "/1.csv --summary " + dir + "/1.json");
-  const Result two = Dlm(args + " --threads 2 --csv " + dir + "/2.csv --summary " + dir + "/2.json");
+  const Result one =
+      Dlm(args + " --threads 1 --csv " + dir + "/1.csv --summary " + dir + "/1.json");
+  const Result two =
+      Dlm(args + " --threads 2 --csv " + dir + "/2.csv --summary " + dir + "/2.json");
   ASSERT_EQ(one.status, 0) << one.err;
   ASSERT_EQ(two.status, 0) << two.err;
   const std::string csv = ReadFile(dir + "/1.csv");
@@ -342,8 +346,8 @@ TEST(DlmEnsemble, FailingMembersAreReportedAndTheOthersGoOn) {
 
 TEST(DlmEnsemble, WritesThePlotBesideTheCsv) {
   const std::string dir = TempDir();
-  const Result r = Dlm("ensemble --members 6 --seed 2 --step 0.01 --t-end 0.2 --csv " + dir +
-                       "/plot.csv");
+  const Result r =
+      Dlm("ensemble --members 6 --seed 2 --step 0.01 --t-end 0.2 --csv " + dir + "/plot.csv");
   ASSERT_EQ(r.status, 0) << r.err;
   EXPECT_TRUE(Exists(dir + "/plot.png")) << r.err;
 }
@@ -397,8 +401,8 @@ TEST(DlmEnsembleMpi, MpirunGivesTheSameCsvAndSummaryByteForByte) {
   const std::string dir = TempDir();
   const std::string args = std::string(kMixedEnsemble) + " --members 12";
   const Result plain = Dlm(args + " --csv " + dir + "/plain.csv --summary " + dir + "/plain.json");
-  const Result mpi = RunDlm(Mpirun(2), args + " --csv " + dir + "/mpi.csv --summary " + dir +
-                                        "/mpi.json");
+  const Result mpi =
+      RunDlm(Mpirun(2), args + " --csv " + dir + "/mpi.csv --summary " + dir + "/mpi.json");
   ASSERT_EQ(plain.status, 0) << plain.err;
   ASSERT_EQ(mpi.status, 0) << mpi.err;
   const std::string csv = ReadFile(dir + "/plain.csv");
@@ -413,8 +417,9 @@ TEST(DlmEnsembleMpi, MpirunGivesTheSameCsvAndSummaryByteForByte) {
 
   // More ranks than members: a rank with no member still takes part in the gather.
   const Result small = Dlm("ensemble --members 2 --seed 3 --step 0.01 --t-end 0.2 --csv -");
-  const Result wide = RunDlm(Mpirun(3), "ensemble --members 2 --seed 3 --step 0.01 --t-end 0.2 "
-                                     "--csv -");
+  const Result wide = RunDlm(Mpirun(3),
+                             "ensemble --members 2 --seed 3 --step 0.01 --t-end 0.2 "
+                             "--csv -");
   ASSERT_EQ(wide.status, 0) << wide.err;
   EXPECT_EQ(wide.out, small.out);
 }

@@ -123,7 +123,8 @@ std::vector<MemberResult> Ensemble::RunMembers(long first, long last, int thread
   std::vector<MemberResult> results(static_cast<size_t>(std::max(0L, last - first)));
   std::atomic<long> next{first};
   auto work = [&] {
-    for (long k = next++; k < last; k = next++) results[static_cast<size_t>(k - first)] = RunMember(k);
+    for (long k = next++; k < last; k = next++)
+      results[static_cast<size_t>(k - first)] = RunMember(k);
   };
   std::vector<std::thread> helpers;
   const long wanted = std::min<long>(std::max(threads, 1), std::max(1L, last - first)) - 1;

@@ -48,8 +48,8 @@ struct MemberResult {
   long member = 0;                           // k, 0-based
   ReturnCode status = ReturnCode::kSuccess;  // kSuccess, or why the member failed
   std::string message;                       // empty when ok; the reason otherwise
-  double t_end = 0.0;    // the end time reached (when failed: the last accepted step, if known)
-  Vector x, y;           // the final state (empty when failed; y empty for first-order)
+  double t_end = 0.0;      // the end time reached (when failed: the last accepted step, if known)
+  Vector x, y;             // the final state (empty when failed; y empty for first-order)
   double max_abs_P = 0.0;  // max ‖P‖∞ over the steps (RunSummary::max_abs_P)
   double max_abs_V = 0.0;  // max ‖V‖∞ over the steps
   long steps = 0;          // accepted steps
@@ -71,7 +71,9 @@ class Ensemble {
 
   const EnsembleOptions& options() const { return options_; }
   int nx() const { return static_cast<int>(x_centre_.size()); }  // position components
-  int ny() const { return static_cast<int>(y_centre_.size()); }  // velocity components (0: first-order)
+  int ny() const {
+    return static_cast<int>(y_centre_.size());
+  }  // velocity components (0: first-order)
 
   // Member k's start: the centre plus MemberNoise(S, k, …).
   void MemberStart(long member, Vector* x0, Vector* y0) const;

@@ -22,15 +22,15 @@ namespace dlm {
 namespace {
 
 struct EnsembleFlags {
-  SimulationFlags simulation;   // what every member runs (the flags of dlm run)
-  long members = 0;             // --members K
-  std::string seed;             // --seed S, read by ParseSeed
-  double sigma_x = 0.01;        // --sigma-x
-  double sigma_y = 0.01;        // --sigma-y
-  std::optional<int> threads;   // --threads N (default: cores; 1 per rank under mpirun)
-  std::string csv = "-";        // --csv FILE
-  std::string summary;          // --summary FILE (JSON)
-  bool no_plot = false;         // --no-plot
+  SimulationFlags simulation;  // what every member runs (the flags of dlm run)
+  long members = 0;            // --members K
+  std::string seed;            // --seed S, read by ParseSeed
+  double sigma_x = 0.01;       // --sigma-x
+  double sigma_y = 0.01;       // --sigma-y
+  std::optional<int> threads;  // --threads N (default: cores; 1 per rank under mpirun)
+  std::string csv = "-";       // --csv FILE
+  std::string summary;         // --summary FILE (JSON)
+  bool no_plot = false;        // --no-plot
   std::string python = "/usr/bin/python3";
 };
 
@@ -83,12 +83,11 @@ int Report(const EnsembleFlags& flags, const Ensemble& ensemble,
     summary_file->Commit();
   }
   std::cerr << "dlm ensemble: " << results.size() << " members, " << summary.ok << " ok, "
-            << summary.failed << " failed"
-            << (summary.failed > 0 ? " (their rows say why)" : "") << "\n";
+            << summary.failed << " failed" << (summary.failed > 0 ? " (their rows say why)" : "")
+            << "\n";
   if (flags.csv != "-" && !flags.no_plot) {
-    const std::string command = "'" + flags.python + "' '" + DLM_PLOT_DIR +
-                                "/plot_ensemble.py' '" + flags.csv + "' '" +
-                                PlotPath(flags.csv) + "'";
+    const std::string command = "'" + flags.python + "' '" + DLM_PLOT_DIR + "/plot_ensemble.py' '" +
+                                flags.csv + "' '" + PlotPath(flags.csv) + "'";
     if (std::system(command.c_str()) != 0) {
       std::cerr << "dlm ensemble: the plot script failed (" << command
                 << "); the CSV is complete. Is python3-matplotlib installed?\n";
@@ -123,7 +122,7 @@ int RunEnsemble(const EnsembleFlags& flags, const CLI::App& cmd) {
   const int size = job ? job->size() : 1;
   const int threads = flags.threads ? *flags.threads
                       : job         ? 1
-                                    : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
+                            : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
 
   // Rank 0 opens its result files before any member runs, so that a bad path stops every rank.
   std::unique_ptr<CsvFile> csv, summary;
@@ -182,8 +181,9 @@ CommandFn AddEnsembleCommand(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--threads", flags->threads,
                   "Threads per process (default: the number of cores; under mpirun 1 per rank)");
-  cmd->add_option("--csv", flags->csv, "Result CSV FILE ('-' for standard output); the plot "
-                                       "goes beside it as FILE with .png")
+  cmd->add_option("--csv", flags->csv,
+                  "Result CSV FILE ('-' for standard output); the plot "
+                  "goes beside it as FILE with .png")
       ->capture_default_str();
   cmd->add_option("--summary", flags->summary,
                   "Write the JSON summary (percentiles of the violations and of the final-state "

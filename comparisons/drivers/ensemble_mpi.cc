@@ -15,7 +15,8 @@ bool MpiBuiltIn() { return true; }
 MpiJob::MpiJob() {
   int provided = 0;
   if (MPI_Init_thread(nullptr, nullptr, MPI_THREAD_FUNNELED, &provided) != MPI_SUCCESS) {
-    throw Error(ReturnCode::kInternal, "MPI_Init_thread failed; is this process started by mpirun?");
+    throw Error(ReturnCode::kInternal,
+                "MPI_Init_thread failed; is this process started by mpirun?");
   }
   MPI_Comm_rank(MPI_COMM_WORLD, &rank_);
   MPI_Comm_size(MPI_COMM_WORLD, &size_);
@@ -59,9 +60,9 @@ std::vector<MemberResult> MpiJob::GatherToRoot(const std::vector<MemberResult>& 
   std::vector<char> text;
   numbers.reserve(local.size() * width);
   for (const MemberResult& r : local) {
-    for (double v : {static_cast<double>(r.member), static_cast<double>(r.status), r.t_end,
-                     r.max_abs_P, r.max_abs_V, static_cast<double>(r.steps),
-                     static_cast<double>(r.message.size())}) {
+    for (double v :
+         {static_cast<double>(r.member), static_cast<double>(r.status), r.t_end, r.max_abs_P,
+          r.max_abs_V, static_cast<double>(r.steps), static_cast<double>(r.message.size())}) {
       numbers.push_back(v);
     }
     for (int i = 0; i < nx; ++i) numbers.push_back(r.ok() ? r.x[i] : std::nan(""));

@@ -112,23 +112,23 @@ EnsembleSummary SummariseEnsemble(const std::vector<MemberResult>& results, int 
 std::string EnsembleSummaryJson(const EnsembleSummary& s, const EnsembleOptions& o) {
   const SimulationRequest& r = o.request;
   std::ostringstream j;
-  j << "{\n  \"problem\": " << JsonString(r.problem) << ",\n  \"solver\": "
-    << JsonString(r.solver) << ",\n  \"formulation\": "
-    << JsonString(ToString(r.multipliers.formulation)) << ",\n  \"method\": "
-    << JsonString(r.stepping.method) << ",\n  \"step\": " << JsonNum(r.stepping.h)
-    << ",\n  \"rtol\": " << JsonNum(r.rtol) << ",\n  \"atol\": " << JsonNum(r.atol)
-    << ",\n  \"t_end\": " << JsonNum(r.t_end) << ",\n  \"members\": " << o.members
-    << ",\n  \"seed\": " << o.seed << ",\n  \"sigma_x\": " << JsonNum(o.sigma_x)
-    << ",\n  \"sigma_y\": " << JsonNum(o.sigma_y) << ",\n  \"ok\": " << s.ok
-    << ",\n  \"failed\": " << s.failed << ",\n  \"failed_members\": "
-    << JsonArray(s.failed_members) << ",\n  \"percentiles\": " << JsonArray(s.percentiles)
+  j << "{\n  \"problem\": " << JsonString(r.problem) << ",\n  \"solver\": " << JsonString(r.solver)
+    << ",\n  \"formulation\": " << JsonString(ToString(r.multipliers.formulation))
+    << ",\n  \"method\": " << JsonString(r.stepping.method)
+    << ",\n  \"step\": " << JsonNum(r.stepping.h) << ",\n  \"rtol\": " << JsonNum(r.rtol)
+    << ",\n  \"atol\": " << JsonNum(r.atol) << ",\n  \"t_end\": " << JsonNum(r.t_end)
+    << ",\n  \"members\": " << o.members << ",\n  \"seed\": " << o.seed
+    << ",\n  \"sigma_x\": " << JsonNum(o.sigma_x) << ",\n  \"sigma_y\": " << JsonNum(o.sigma_y)
+    << ",\n  \"ok\": " << s.ok << ",\n  \"failed\": " << s.failed
+    << ",\n  \"failed_members\": " << JsonArray(s.failed_members)
+    << ",\n  \"percentiles\": " << JsonArray(s.percentiles)
     << ",\n  \"max_abs_P\": " << JsonArray(s.max_abs_P)
     << ",\n  \"max_abs_V\": " << JsonArray(s.max_abs_V)
     << ",\n  \"position_distance_from_mean\": " << JsonArray(s.position_distance)
     << ",\n  \"velocity_distance_from_mean\": " << JsonArray(s.velocity_distance)
-    << ",\n  \"final_mean\": {\"x\": " << JsonArray(s.x_mean) << ", \"y\": "
-    << JsonArray(s.y_mean) << "},\n  \"final_std\": {\"x\": " << JsonArray(s.x_std)
-    << ", \"y\": " << JsonArray(s.y_std) << "}\n}";
+    << ",\n  \"final_mean\": {\"x\": " << JsonArray(s.x_mean) << ", \"y\": " << JsonArray(s.y_mean)
+    << "},\n  \"final_std\": {\"x\": " << JsonArray(s.x_std) << ", \"y\": " << JsonArray(s.y_std)
+    << "}\n}";
   return j.str();
 }
 

@@ -30,16 +30,16 @@ double Percentile(std::vector<double> values, double p);
 // max |P|, max |V|, and of the distances ‖x_k − x̄‖₂, ‖y_k − ȳ‖₂ of the final states from the
 // member mean, and the mean and sample standard deviation of each final-state component.
 struct EnsembleSummary {
-  long ok = 0;                              // members with status ok
-  long failed = 0;                          // members with status failed
-  std::vector<long> failed_members;         // their indices k, ascending
-  std::vector<double> percentiles;          // the p of the rows below, e.g. 0, 5, 50, 95, 100
-  std::vector<double> max_abs_P;            // percentiles of max |P| (NaN when no member ok)
-  std::vector<double> max_abs_V;            // percentiles of max |V|
-  std::vector<double> position_distance;    // percentiles of ‖x_k − x̄‖₂
-  std::vector<double> velocity_distance;    // percentiles of ‖y_k − ȳ‖₂ (first-order: 0)
-  Vector x_mean, y_mean;                    // x̄, ȳ
-  Vector x_std, y_std;                      // sample standard deviations per component
+  long ok = 0;                            // members with status ok
+  long failed = 0;                        // members with status failed
+  std::vector<long> failed_members;       // their indices k, ascending
+  std::vector<double> percentiles;        // the p of the rows below, e.g. 0, 5, 50, 95, 100
+  std::vector<double> max_abs_P;          // percentiles of max |P| (NaN when no member ok)
+  std::vector<double> max_abs_V;          // percentiles of max |V|
+  std::vector<double> position_distance;  // percentiles of ‖x_k − x̄‖₂
+  std::vector<double> velocity_distance;  // percentiles of ‖y_k − ȳ‖₂ (first-order: 0)
+  Vector x_mean, y_mean;                  // x̄, ȳ
+  Vector x_std, y_std;                    // sample standard deviations per component
 };
 
 // The summary of `results` (any order) at the percentiles `percentiles`.

@@ -126,7 +126,8 @@ SimulationRequest BuildSimulationRequest(const SimulationFlags& flags, const CLI
   } else if (flags.alpha || flags.beta) {
     throw Error(ReturnCode::kIllInput,
                 "--alpha and --beta are the gains of --formulation baumgarte; the formulation "
-                "is '" + flags.formulation + "'");
+                "is '" +
+                    flags.formulation + "'");
   }
   request.stepping.method = flags.method;
   if (flags.step < 0.0) throw Error(ReturnCode::kIllInput, "--step H must be positive");

@@ -5,12 +5,11 @@
 #ifndef DLM_COMPARISONS_DRIVERS_SIMULATION_FLAGS_H_
 #define DLM_COMPARISONS_DRIVERS_SIMULATION_FLAGS_H_
 
+#include <CLI/CLI.hpp>
 #include <optional>
 #include <string>
 #include <utility>
 #include <vector>
-
-#include <CLI/CLI.hpp>
 
 #include "drivers/simulation.h"
 
@@ -18,21 +17,21 @@ namespace dlm {
 
 // The values of the simulation flags as parsed, before they are checked.
 struct SimulationFlags {
-  std::string solver = "dlm";              // --solver
-  std::string problem = "pendulum";        // --problem
-  std::vector<std::string> params;         // --param NAME=VALUE, repeatable
-  std::vector<double> x0, y0;              // --x0, --y0 (empty: the problem's defaults)
-  std::string formulation = "discrete";    // --formulation
-  std::string x_weight = "inverse-mass";   // --x-weight
-  std::string y_weight = "inverse-mass";   // --y-weight
-  std::string z_weight = "inverse-mass";   // --z-weight
-  std::string linear_solver = "auto";      // --linear-solver
-  std::optional<double> alpha, beta;       // --alpha, --beta (Baumgarte gains)
-  std::string method = "merson";           // --method
-  double step = 0.0;                       // --step H (0: not given)
-  double rtol = 0.0;                       // --rtol R (0: not given)
-  double atol = 0.0;                       // --atol A
-  double t_end = 0.0;                      // --t-end T (required, > 0)
+  std::string solver = "dlm";             // --solver
+  std::string problem = "pendulum";       // --problem
+  std::vector<std::string> params;        // --param NAME=VALUE, repeatable
+  std::vector<double> x0, y0;             // --x0, --y0 (empty: the problem's defaults)
+  std::string formulation = "discrete";   // --formulation
+  std::string x_weight = "inverse-mass";  // --x-weight
+  std::string y_weight = "inverse-mass";  // --y-weight
+  std::string z_weight = "inverse-mass";  // --z-weight
+  std::string linear_solver = "auto";     // --linear-solver
+  std::optional<double> alpha, beta;      // --alpha, --beta (Baumgarte gains)
+  std::string method = "merson";          // --method
+  double step = 0.0;                      // --step H (0: not given)
+  double rtol = 0.0;                      // --rtol R (0: not given)
+  double atol = 0.0;                      // --atol A
+  double t_end = 0.0;                     // --t-end T (required, > 0)
 };
 
 // Registers the simulation flags on `cmd`, writing into `*flags` (which must outlive `cmd`).
