@@ -217,6 +217,7 @@ TEST(EnsembleReport, PercentilesInterpolateBetweenOrderStatistics) {
   EXPECT_DOUBLE_EQ(Percentile(v, 25), 1.75);
   EXPECT_EQ(Percentile({7.0}, 95), 7.0);
   EXPECT_TRUE(std::isnan(Percentile({}, 50)));
+  EXPECT_EQ(Percentiles(v, {100, 25, 0}), (std::vector<double>{4.0, 1.75, 1.0}));
 }
 
 TEST(EnsembleReport, RowsAndSummaryOfOkAndFailedMembers) {

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 #include <sstream>
+#include <utility>
 
 #include "dlm/formulation.h"
 #include "drivers/text_escape.h"
@@ -50,14 +51,22 @@ std::string EnsembleCsvRow(const MemberResult& r, int nx, int ny) {
   return row;
 }
 
-double Percentile(std::vector<double> values, double p) {
-  if (values.empty()) return std::nan("");
+std::vector<double> Percentiles(std::vector<double> values, const std::vector<double>& p) {
+  std::vector<double> result(p.size(), std::nan(""));
+  if (values.empty()) return result;
   std::sort(values.begin(), values.end());
-  const double position = p / 100.0 * static_cast<double>(values.size() - 1);
-  const size_t below = static_cast<size_t>(std::floor(position));
-  const size_t above = std::min(below + 1, values.size() - 1);
-  const double fraction = position - static_cast<double>(below);
-  return values[below] + fraction * (values[above] - values[below]);
+  for (size_t i = 0; i < p.size(); ++i) {
+    const double position = p[i] / 100.0 * static_cast<double>(values.size() - 1);
+    const size_t below = static_cast<size_t>(std::floor(position));
+    const size_t above = std::min(below + 1, values.size() - 1);
+    const double fraction = position - static_cast<double>(below);
+    result[i] = values[below] + fraction * (values[above] - values[below]);
+  }
+  return result;
+}
+
+double Percentile(std::vector<double> values, double p) {
+  return Percentiles(std::move(values), {p})[0];
 }
 
 EnsembleSummary SummariseEnsemble(const std::vector<MemberResult>& results, int nx, int ny,
@@ -100,12 +109,10 @@ EnsembleSummary SummariseEnsemble(const std::vector<MemberResult>& results, int 
     dx[k] = Xc.row(k).norm();
     dy[k] = Yc.row(k).norm();
   }
-  for (double p : percentiles) {
-    s.max_abs_P.push_back(Percentile(P, p));
-    s.max_abs_V.push_back(Percentile(V, p));
-    s.position_distance.push_back(Percentile(dx, p));
-    s.velocity_distance.push_back(Percentile(dy, p));
-  }
+  s.max_abs_P = Percentiles(std::move(P), percentiles);
+  s.max_abs_V = Percentiles(std::move(V), percentiles);
+  s.position_distance = Percentiles(std::move(dx), percentiles);
+  s.velocity_distance = Percentiles(std::move(dy), percentiles);
   return s;
 }
 

@@ -22,8 +22,11 @@ std::vector<std::string> EnsembleColumns(int nx, int ny);
 // One CSV row (without the line break) of a member's result.
 std::string EnsembleCsvRow(const MemberResult& result, int nx, int ny);
 
-// The p-th percentile (0 <= p <= 100) of `values`, by linear interpolation between the order
+// The p-th percentiles (0 <= p <= 100) of `values`, by linear interpolation between the order
 // statistics (position p/100 · (n − 1) in the sorted values; NumPy's default); NaN when empty.
+// The values are sorted once for all the p.
+std::vector<double> Percentiles(std::vector<double> values, const std::vector<double>& p);
+// One percentile: Percentiles(values, {p})[0].
 double Percentile(std::vector<double> values, double p);
 
 // Statistics of an ensemble's results. Over the members that succeeded: percentiles of
