@@ -79,9 +79,48 @@
 // difference Jacobian at the start and at two nearby, deterministically perturbed points (so
 // entries that vanish at the start, at rest or at x₂ = 0, are kept), plus the structural
 // blocks. Entries that appear outside the pattern later are dropped (counted in
-// IdaStats::pattern_misses for the exactly known blocks). The model's dense M and C are
-// evaluated per residual: O(n·m) work, fine for the benchmark sizes (40-link chain: GGL with
-// KLU 0.10 s, dense 2.1 s).
+// IdaStats::pattern_misses for the exactly known blocks). For a model without declared
+// structure the dense M and C are evaluated per residual: O(n·m) work.
+//
+// DECLARED SPARSITY (IdaOptions::use_declared_sparsity, models with HasSparseJacobian() and
+// MassBlockSize() > 0, e.g. the chains and the net): the residual, the violations and the exact
+// blocks of the Jacobian are assembled from JacobianValues and MassBlocks in one pass over the
+// nonzeros, O(nnz); the start multiplier comes from SparseMechanicalRhs. The pattern is not
+// probed column by column (O(n²) residuals, 3·2n of them): it is derived from J's pattern —
+// column x_k reaches the dynamic rows (and, for GGL, the kinematic rows) of every column in the
+// support of the rows of J that contain k (the Hessian of P_r lives in support × support; the
+// same is assumed for the rows of A), and the constraint rows that contain k; y_k reaches its
+// kinematic row and the V rows that contain k — plus the dependence of the forces on x and y and
+// of a non-constant mass on x, which the model does not declare: probed column by column only
+// when the forces change at a perturbed point (constant forces, as gravity, cost 3 evaluations).
+// The structural entries are then pruned to those whose grouped difference quotient is
+// nonzero at the start or at two perturbed points (so the chain's x-y cross terms, which are
+// structurally possible but zero, cost no groups). On the chain the pattern, the groups and the
+// Jacobian equal the probed dense ones (8 groups, tests/ida_baseline_test.cc).
+// Measured (chain, 10³ links, GGL+KLU, rtol = atol = 1e-6, t ∈ [0, 0.2]): the dense path spends
+// minutes in the probe alone (3 × 4000 residuals of O(n·m)); the declared one runs the
+// whole comparison in 0.1 s of CPU, KLU's solves (20 %), IDA's norms (13 %) and the residual
+// (5 %) on top of a `perf` profile.
+//
+// THE P ROWS ARE EXACT (declared sparsity): ∂P/∂x = C is written from JacobianValues, not by
+// a difference quotient. Measured with IDA's counters before this (GGL+KLU, chain, t ∈ [0, 0.2],
+// rtol 1e-6): 10³ links, atol = rtol/100: 0 error-test failures but 15 769 Newton convergence
+// failures, 47 322 Jacobians and factorisations for 31 555 steps, h down to 1.8e-9, order ≤ 2,
+// 135 s (at rtol ≤ 1e-9 IDA_CONV_FAIL already at t = 0); 5·10³ and 10⁴ links: IDA_CONV_FAIL in
+// the first steps (t < 1e-5) at every rtol and atol tried. Ruled out by experiment: KLU's reused
+// pivot order (a fresh analysis and factorisation at every Jacobian: same counters), the h-scaled
+// weights (off: fails at t = 0), the multipliers' atol (1e-8 … 1e3: no change), a larger first
+// step (worse), scaling the multiplier columns (partial pivoting is invariant to it). Index 2
+// (no P rows) ran at 10⁴ links. The cause: IDA's increment for x_k is ≈ rtol |x_k| + atol,
+// 7e-3 at the far end of a 10⁴-link chain at rtol 1e-6, and the forward difference of
+// P = |e|² − l² errs by that much (relative 0.35 %) in C, while the Newton matrix of the chain
+// amplifies errors in C by the condition of C Cᵀ (∝ N²): modified Newton then diverges, and a
+// smaller h does not help. With C exact (and every other block as before): 10³ links, rtol
+// 1e-6, atol 1e-8: 154 steps, 0 convergence failures, 0.6 s (was 1227 steps, 532 failures,
+// 9.9 s); atol = rtol: 88 steps, 14 Jacobians; 10⁴ links, rtol = atol = 1e-6: 160 steps,
+// 0 convergence failures, 13 Jacobians. (The dense path keeps the difference quotients.)
+// `dlm bench scaling` uses atol = rtol, the chain's units being l = 1 m and velocities of
+// order 1 m/s.
 #ifndef DLM_COMPARISONS_BASELINES_IDA_BASELINE_H_
 #define DLM_COMPARISONS_BASELINES_IDA_BASELINE_H_
 
@@ -143,6 +182,11 @@ struct IdaOptions {
   // "dense" (SUNLinSol_Dense, IDA's difference-quotient Jacobian) or "klu" (SUNLinSol_KLU with
   // the generated sparse Jacobian).
   std::string linear_solver = "dense";
+  // Use the structure the model declares (MechanicalSystem::HasSparseJacobian and a
+  // block-diagonal mass, MassBlockSize() > 0) for the residual, the violations, the start values
+  // and the "klu" Jacobian: O(nnz) per evaluation instead of the dense M and J. Models that
+  // declare no structure always take the dense path; false forces it (for tests).
+  bool use_declared_sparsity = true;
 
   // True when usable; otherwise *why names the field and the valid values.
   bool IsValid(std::string* why) const;
@@ -200,6 +244,8 @@ class IdaBaseline {
   const IdaStats& stats() const { return stats_; }
   // Length of the IDA state u.
   int state_size() const { return nu_; }
+  // True when the residual and Jacobian use the model's declared sparsity (O(nnz)).
+  bool uses_declared_sparsity() const { return sparse_; }
 
   // The residual F(t, u, u̇) of the formulation (see the top of this file), written into F;
   // all three arrays have state_size() entries. Throws Error(kNonFinite) for a non-finite
@@ -226,8 +272,16 @@ class IdaBaseline {
   struct Workspace;
   struct SparsePattern;
 
-  // Fills the sparsity pattern and the column groups at (t0, u0, u̇0).
+  // Fills the sparsity pattern and the column groups at (t0, u0, u̇0): DeclaredPattern for a
+  // model with declared structure (uses_declared_sparsity()), else probed from dense evaluations.
   void ProbePattern(double t0, const double* u0, const double* u_dot0);
+  // The pattern from the declared J pattern and mass blocks (see "JACOBIAN" at the top), with
+  // the dependence of the forces (and of a non-constant mass) on x and y probed.
+  void DeclaredPattern(double t0, const double* u0, const double* u_dot0);
+  // Greedy column grouping of the x, y difference quotients (Curtis–Powell–Reed).
+  void GroupColumns();
+  // Residual of a model with declared structure (same formula as Residual), O(nnz).
+  void SparseResidual(double t, const double* u, const double* u_dot, double* F);
   // The values of the "klu" Jacobian at (t, u, u̇), F = F(t, u, u̇), into the pattern.
   void Jacobian(double t, double cj, const double* u, const double* u_dot, const double* F);
   // IDA's error weights 1/(rtol |u_i| + atol_i), scaled by h-powers for kScaleByStep.
@@ -239,6 +293,7 @@ class IdaBaseline {
   const IdaOptions options_;
   const int nq_, nc_, nv_, nk_;  // nk = nc + nv
   const int nu_;                 // 2 nq + nk (+ nc for GGL)
+  const bool sparse_;            // declared structure in use (options and model)
   std::unique_ptr<Workspace> work_;
   std::unique_ptr<SparsePattern> pattern_;
   IdaStats stats_;
