@@ -18,6 +18,7 @@ packages=(build-essential cmake pkg-config
           libboost-math-dev libcli11-dev libgtest-dev libgmock-dev libbenchmark-dev
           python3-matplotlib python3-numpy)
 packages+=(doxygen)  # the API reference, target doc
+packages+=(libopenmpi-dev openmpi-bin)  # dlm ensemble across processes (mpirun)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
