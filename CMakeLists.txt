@@ -104,6 +104,7 @@ add_library(dlm_comparisons
   comparisons/drivers/run_command.cc
   comparisons/drivers/paper_command.cc
   comparisons/drivers/bench_command.cc
+  comparisons/drivers/soak_command.cc
   comparisons/drivers/chain_floor.cc
   comparisons/drivers/compare_command.cc
   comparisons/baselines/cvode_projection.cc

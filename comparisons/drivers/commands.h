@@ -20,6 +20,9 @@ CommandFn AddPaperCommand(CLI::App& app);
 CommandFn AddCompareCommand(CLI::App& app);
 // dlm bench scaling: cost against the number of constraints (bench_command.cc).
 CommandFn AddBenchCommand(CLI::App& app);
+// dlm bench soak: long runs, memory and violations sampled (soak_command.cc); `bench` is the
+// app's bench subcommand.
+CommandFn AddSoakCommand(CLI::App& bench);
 
 // Exit statuses.
 constexpr int kExitOk = 0;

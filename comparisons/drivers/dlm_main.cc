@@ -13,6 +13,8 @@ int main(int argc, char** argv) {
   const dlm::CommandFn paper = dlm::AddPaperCommand(app);
   const dlm::CommandFn compare = dlm::AddCompareCommand(app);
   const dlm::CommandFn bench = dlm::AddBenchCommand(app);
+  CLI::App* bench_app = app.get_subcommand("bench");
+  const dlm::CommandFn soak = dlm::AddSoakCommand(*bench_app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -23,6 +25,7 @@ int main(int argc, char** argv) {
     if (app.got_subcommand("run")) return run();
     if (app.got_subcommand("paper")) return paper();
     if (app.got_subcommand("compare")) return compare();
+    if (bench_app->got_subcommand("soak")) return soak();
     if (app.got_subcommand("bench")) return bench();
   } catch (const dlm::Error& e) {
     std::cerr << "dlm: error: " << e.what() << "\n";
