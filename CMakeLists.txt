@@ -68,6 +68,7 @@ add_library(dlm_adapters
   adapters/dlm/callback_guard.cc
   adapters/dlm/step_hook.cc
   adapters/dlm/erk_fixed_step_driver.cc
+  adapters/dlm/growth_monitor.cc
   adapters/dlm/erk_setup.cc
   adapters/dlm/erk_adaptive_driver.cc
   adapters/dlm/erk_plugin.cc

@@ -45,3 +45,8 @@ if(NOT DLM_SANITIZE)
                support/allocation_counter.cc)
   dlm_add_test(autodiff_system_test autodiff_system_test.cc support/allocation_counter.cc)
 endif()
+dlm_add_test(fault_test fault_test.cc)
+dlm_add_test(bad_input_test bad_input_test.cc)
+target_compile_definitions(bad_input_test PRIVATE DLM_EXECUTABLE="$<TARGET_FILE:dlm_cli>"
+                           DLM_PLOT_DIR="${PROJECT_SOURCE_DIR}/comparisons/plots")
+add_dependencies(bad_input_test dlm_cli)

@@ -4,6 +4,9 @@
 namespace dlm {
 
 void CallbackError::Set(ReturnCode code, const char* message) {
+  // The first failure is the cause; later ones (stages evaluated at a state that the first
+  // one already made NaN) only repeat it.
+  if (failed()) return;
   try {
     code_ = code;
     message_ = message;

@@ -263,7 +263,9 @@ void CvodeAdamsDriver::CvodePhase(Progress* p) {
     if (p->steps >= options_.max_steps) {
       std::ostringstream os;
       os << "max_steps = " << options_.max_steps << " steps taken before t = " << p->t_end;
-      p->Fail(ReturnCode::kIntegratorFailure, os.str());
+      // CVODE cut its steps after recoverable failures until it ran out of them: say why.
+      if (error_.failed()) os << "; a right-hand side evaluation failed: " << error_.message();
+      p->Fail(error_.failed() ? error_.code() : ReturnCode::kIntegratorFailure, os.str());
       break;
     }
     // CVODE clamps a step that would pass the stop time to the remainder r, however small.

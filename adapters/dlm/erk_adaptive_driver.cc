@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <sstream>
 
 #include "dlm/butcher_tables.h"
@@ -78,6 +79,7 @@ ErkAdaptiveDriver::ErkAdaptiveDriver(SteppedRhs* rhs, const AdaptiveStepOptions&
   std::string why;
   if (!options_.IsValid(&why)) throw Error(ReturnCode::kIllInput, why);
   hook_.set_observer(&collector_);
+  hook_.set_allow_retry(true);  // a non-finite stage rejects the attempt (see Rhs)
 }
 
 void ErkAdaptiveDriver::StageCollector::OnStage(double t, const double* state,
@@ -92,7 +94,16 @@ void ErkAdaptiveDriver::StageCollector::OnStage(double t, const double* state,
 }
 
 int ErkAdaptiveDriver::Rhs(double t, N_Vector y, N_Vector ydot, void* user_data) {
-  return StepHook::Rhs(t, y, ydot, &static_cast<ErkAdaptiveDriver*>(user_data)->hook_);
+  auto* driver = static_cast<ErkAdaptiveDriver*>(user_data);
+  const int flag = StepHook::Rhs(t, y, ydot, &driver->hook_);
+  if (flag <= 0) return flag;
+  // A recoverable failure (the model produced NaN or Inf in this stage): the stage becomes
+  // NaN, so the attempt's error estimate is NaN and JudgeAttempt rejects it and cuts h; the
+  // message stays in hook_.error() for the report when h cannot be cut further.
+  N_VConst(std::numeric_limits<double>::quiet_NaN(), ydot);
+  driver->collector_.OnStage(t, N_VGetArrayPointer(y), N_VGetArrayPointer(ydot),
+                             driver->rhs_->step_start());
+  return 0;
 }
 
 int ErkAdaptiveDriver::EndOfAttempt(double t, N_Vector y, void* user_data) {
@@ -391,11 +402,17 @@ RunSummary ErkAdaptiveDriver::Run(double t0, ConstVectorRef state0, double t_end
         os << "at t = " << t_n_ << " the error test needs a step size h = " << h_next_
            << " (error estimate " << err_ << " with h = " << h_ << "), below the minimum step "
            << MinimumStep(t_n_) << " (min_step = " << options_.min_step << ")";
+        if (hook_.error().failed()) {
+          // Cut to the minimum because a stage kept failing: report that failure.
+          summary.status = hook_.error().code();
+          os << "; the last attempt failed: " << hook_.error().message();
+        } else {
+          summary.status = ReturnCode::kIntegratorFailure;
+        }
         if (correction_ > 0.0) {
           os << "; the part of the estimate that does not shrink with h is " << uncontrolled_
              << ", the correction of the inconsistent step start ‖D_n‖_w = " << correction_;
         }
-        summary.status = ReturnCode::kIntegratorFailure;
         summary.message = os.str();
         break;
       } else {

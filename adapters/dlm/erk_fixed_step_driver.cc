@@ -25,7 +25,7 @@ bool FixedStepOptions::IsValid(std::string* why) const {
     *why = os.str();
     return false;
   }
-  return true;
+  return growth.IsValid(why);
 }
 
 ErkFixedStepDriver::ErkFixedStepDriver(SteppedRhs* rhs, const FixedStepOptions& options)
@@ -65,6 +65,8 @@ RunSummary ErkFixedStepDriver::Run(double t0, ConstVectorRef state0, long num_st
     return summary;
   }
   if (output) output(0, t0, y_data);
+  GrowthMonitor monitor(options_.growth);
+  monitor.Start(rhs_->counters(), t0);
 
   const double t_stop = t0 + static_cast<double>(num_steps) * options_.h;
   for (long step = 1; step <= num_steps; ++step) {
@@ -85,6 +87,12 @@ RunSummary ErkFixedStepDriver::Run(double t0, ConstVectorRef state0, long num_st
     }
     summary.steps = step;
     summary.t_final = t;
+    std::string growth = monitor.Check(rhs_->counters(), t, step, options_.h);
+    if (!growth.empty()) {
+      summary.status = ReturnCode::kUnstable;
+      summary.message = std::move(growth);
+      break;
+    }
     if (output && (step % output_every == 0 || step == num_steps)) output(step, t, y_data);
   }
 

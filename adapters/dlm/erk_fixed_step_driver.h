@@ -7,6 +7,7 @@
 #include <functional>
 #include <string>
 
+#include "dlm/growth_monitor.h"
 #include "dlm/run_summary.h"
 #include "dlm/step_hook.h"
 #include "dlm/stepped_rhs.h"
@@ -18,6 +19,8 @@ struct FixedStepOptions {
   std::string method = "merson";
   // The fixed step size h, > 0.
   double h = 0.01;
+  // The run stops with kUnstable when the violations grow beyond these limits (growth_monitor.h).
+  GrowthLimits growth;
 
   // True when usable; otherwise *why names the field and the valid values.
   bool IsValid(std::string* why) const;

@@ -15,6 +15,19 @@ int main(int argc, char** argv) {
   const dlm::CommandFn bench = dlm::AddBenchCommand(app);
   CLI::App* bench_app = app.get_subcommand("bench");
   const dlm::CommandFn soak = dlm::AddSoakCommand(*bench_app);
+  // An unknown command: name it and list the valid ones (CLI11 would only say one is needed).
+  auto is_command = [&](const std::string& name) {
+    for (const CLI::App* sub : app.get_subcommands({})) {
+      if (sub->get_name() == name) return true;
+    }
+    return false;
+  };
+  if (argc > 1 && argv[1][0] != '-' && !is_command(argv[1])) {
+    std::cerr << "dlm: unknown command '" << argv[1] << "'; valid commands:";
+    for (const CLI::App* sub : app.get_subcommands({})) std::cerr << ' ' << sub->get_name();
+    std::cerr << " (dlm --help)\n";
+    return dlm::kExitBadInput;
+  }
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

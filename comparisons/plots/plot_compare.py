@@ -17,6 +17,7 @@ import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
+from atomic_save import save_figure  # noqa: E402
 
 DPI = 120
 MARKERS = "os^vD<>phX*P"
@@ -101,7 +102,7 @@ def work_precision(rows, problem, directory):
     ax.legend(fontsize=7, loc="center left", bbox_to_anchor=(1.01, 0.5))
     fig.tight_layout()
     path = os.path.join(directory, f"{problem}_work_precision.png")
-    fig.savefig(path, dpi=DPI)
+    save_figure(fig, path, dpi=DPI)
     plt.close(fig)
     print(f"wrote {path}")
 
@@ -126,7 +127,7 @@ def drift(rows, problem, directory):
     axes[1].legend(fontsize=7, loc="center left", bbox_to_anchor=(1.01, 0.5))
     fig.tight_layout()
     path = os.path.join(directory, f"{problem}_drift.png")
-    fig.savefig(path, dpi=DPI)
+    save_figure(fig, path, dpi=DPI)
     plt.close(fig)
     print(f"wrote {path}")
 

@@ -17,6 +17,7 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
+from atomic_save import save_figure  # noqa: E402
 
 DPI = 120
 METHODS = (("classical", "classical multipliers", "tab:red", "-"),
@@ -66,7 +67,7 @@ def read_pair(directory, experiment):
 
 def save(fig, directory, name):
     path = os.path.join(directory, name)
-    fig.savefig(path, dpi=DPI)
+    save_figure(fig, path, dpi=DPI)
     plt.close(fig)
     print(f"wrote {path}")
 

@@ -12,6 +12,7 @@ const char* ToString(ReturnCode code) {
     case ReturnCode::kNonFinite: return "non-finite";
     case ReturnCode::kCallbackFailed: return "callback-failed";
     case ReturnCode::kIntegratorFailure: return "integrator-failure";
+    case ReturnCode::kUnstable: return "unstable";
     case ReturnCode::kInternal: return "internal";
   }
   return "unknown";

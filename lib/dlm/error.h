@@ -25,6 +25,8 @@ enum class ReturnCode : int {
   kCallbackFailed = -4,
   // The SUNDIALS integrator itself reported a failure.
   kIntegratorFailure = -5,
+  // The constraint violations grew beyond their limit: the step is too large for stability.
+  kUnstable = -6,
   // Anything else that should not happen.
   kInternal = -99,
 };

@@ -24,6 +24,14 @@ bool SharesFactorization(const MultiplierOptions& o) {
   throw Error(ReturnCode::kNonFinite, os.str());
 }
 
+// The model's own output, named before the multiplier solve spreads it over every component.
+[[noreturn]] void ThrowNonFiniteForce(double t, int i, double value) {
+  std::ostringstream os;
+  os << "at t = " << t << ": the model's force component " << i << " (Forces f[" << i
+     << "], B + F) is " << value << "; the model produced a non-finite value";
+  throw Error(ReturnCode::kNonFinite, os.str());
+}
+
 }  // namespace
 
 MechanicalRhs::MechanicalRhs(const MechanicalSystem& system, const MultiplierOptions& options)
@@ -143,6 +151,9 @@ void MechanicalRhs::Compute(double t, const double* state, double* state_dot, bo
     f_ = y_dot;  // M⁻¹ (B + F)
   } else {
     system_.Forces(t, x, y, f_);
+    for (int i = 0; i < nq_; ++i) {
+      if (!std::isfinite(f_[i])) ThrowNonFiniteForce(t, i, f_[i]);
+    }
     chol_M_.SolveInPlace(f_);  // f_ = M⁻¹ (B + F)
     x_dot = y;
     y_dot = f_;
