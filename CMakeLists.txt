@@ -106,6 +106,7 @@ add_library(dlm_comparisons
   comparisons/drivers/paper_command.cc
   comparisons/drivers/bench_command.cc
   comparisons/drivers/soak_command.cc
+  comparisons/drivers/param_parse.cc
   comparisons/drivers/chain_floor.cc
   comparisons/drivers/compare_command.cc
   comparisons/baselines/cvode_projection.cc
@@ -138,4 +139,10 @@ add_executable(erk_plugin_example adapters/examples/erk_plugin_pendulum.cc)
 target_link_libraries(erk_plugin_example PRIVATE dlm::dlm)
 if(DLM_BUILD_TESTS)
   add_test(NAME example.erk_plugin COMMAND erk_plugin_example)
+endif()
+
+# libFuzzer targets of the command line and the parameter parsing (scripts/fuzz.sh).
+option(DLM_BUILD_FUZZERS "Build the libFuzzer targets in fuzz/ (clang)" OFF)
+if(DLM_BUILD_FUZZERS)
+  add_subdirectory(fuzz)
 endif()

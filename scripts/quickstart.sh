@@ -3,7 +3,8 @@
 # builds (Release) and then
 #   scripts/quickstart.sh paper   runs the paper's experiments into results/paper (CSV, PNG);
 #   scripts/quickstart.sh test    runs the whole test suite, then again built with
-#                                 AddressSanitizer and UndefinedBehaviorSanitizer.
+#                                 AddressSanitizer and UndefinedBehaviorSanitizer, then
+#                                 valgrind memcheck on a subset (scripts/memcheck.sh).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -16,7 +17,7 @@ esac
 packages=(build-essential cmake pkg-config
           libsundials-dev libeigen3-dev libsuitesparse-dev liblapack-dev
           libboost-math-dev libcli11-dev libgtest-dev libgmock-dev libbenchmark-dev
-          python3-matplotlib python3-numpy)
+          python3-matplotlib python3-numpy valgrind)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
@@ -46,4 +47,5 @@ else
   cmake --build build-sanitize -j"$jobs"
   echo "== ctest (sanitizers)"
   ctest --test-dir build-sanitize --output-on-failure -j"$jobs" --timeout 900
+  bash scripts/memcheck.sh build
 fi

@@ -297,10 +297,14 @@ TEST(UserCallback, GuardMapsEveryExceptionToASundialsCode) {
   EXPECT_FALSE(error.failed());
   EXPECT_EQ(GuardCallback(&error, [] { throw Error(ReturnCode::kNonFinite, "nan in f"); }), 1);
   EXPECT_EQ(error.message(), "nan in f");
-  // The first failure is kept: it is the cause.
-  EXPECT_EQ(GuardCallback(&error, [] { throw Error(ReturnCode::kSingularMatrix, "rank"); }), -1);
-  EXPECT_EQ(error.code(), ReturnCode::kNonFinite);
+  // The first recoverable failure is kept against later recoverable ones (it is the cause) ...
+  EXPECT_EQ(GuardCallback(&error, [] { throw Error(ReturnCode::kRecoverable, "later"); }), 1);
   EXPECT_EQ(error.message(), "nan in f");
+  // ... and a fatal one replaces it, and is kept.
+  EXPECT_EQ(GuardCallback(&error, [] { throw Error(ReturnCode::kSingularMatrix, "rank"); }), -1);
+  EXPECT_EQ(error.code(), ReturnCode::kSingularMatrix);
+  EXPECT_EQ(GuardCallback(&error, [] { throw std::out_of_range("other"); }), -1);
+  EXPECT_EQ(error.message(), "rank");
   error.Clear();
   EXPECT_EQ(GuardCallback(&error, [] { throw Error(ReturnCode::kSingularMatrix, "rank"); }), -1);
   EXPECT_EQ(error.code(), ReturnCode::kSingularMatrix);

@@ -5,8 +5,9 @@ namespace dlm {
 
 void CallbackError::Set(ReturnCode code, const char* message) {
   // The first failure is the cause; later ones (stages evaluated at a state that the first
-  // one already made NaN) only repeat it.
-  if (failed()) return;
+  // one already made NaN) only repeat it. A fatal failure still replaces a recoverable one,
+  // which the integrator may have passed long ago.
+  if (failed() && (ToSundialsReturn(code_) < 0 || ToSundialsReturn(code) > 0)) return;
   try {
     code_ = code;
     message_ = message;

@@ -12,7 +12,8 @@
 
 namespace dlm {
 
-// The first failure seen in a callback since the last Clear().
+// The first failure seen in a callback since the last Clear() (a fatal one replaces a
+// recoverable one).
 class CallbackError {
  public:
   bool failed() const { return code_ != ReturnCode::kSuccess; }

@@ -29,6 +29,7 @@
 #include "dlm/error.h"
 #include "drivers/commands.h"
 #include "drivers/csv_file.h"
+#include "drivers/param_parse.h"
 #include "drivers/simulation.h"
 #include "problems/pendulum_exact.h"
 #include "problems/problem_registry.h"
@@ -335,20 +336,6 @@ std::string JsonString(const std::string& s) {
 }
 
 std::string JsonNum(double v) { return std::isfinite(v) ? Num(v) : "null"; }
-
-std::pair<std::string, double> ParseParam(const std::string& text) {
-  const size_t eq = text.find('=');
-  if (eq == std::string::npos || eq == 0) {
-    throw Error(ReturnCode::kIllInput, "--param '" + text + "' is not NAME=VALUE, e.g. --param links=100");
-  }
-  char* end = nullptr;
-  const std::string value = text.substr(eq + 1);
-  const double v = std::strtod(value.c_str(), &end);
-  if (value.empty() || *end != '\0') {
-    throw Error(ReturnCode::kIllInput, "--param '" + text + "': '" + value + "' is not a number");
-  }
-  return {text.substr(0, eq), v};
-}
 
 Reference MakeReference(const ProblemSetup& setup, bool progress) {
   Reference ref;

@@ -105,7 +105,12 @@ void OrderTable(const std::string& dir) {
   }
   wide.Commit();
   std::cout << table.str();
-  std::ofstream(dir + "/d_order_table.txt") << table.str();
+  // The text table too is written whole or not at all.
+  std::string text = table.str();
+  if (!text.empty() && text.back() == '\n') text.pop_back();
+  CsvFile text_file(dir + "/d_order_table.txt");
+  text_file.WriteLine(text);
+  text_file.Commit();
 }
 
 int Paper(const PaperFlags& flags) {

@@ -9,6 +9,7 @@
 #include "dlm/error.h"
 #include "drivers/commands.h"
 #include "drivers/csv_file.h"
+#include "drivers/param_parse.h"
 #include "drivers/simulation.h"
 #include "problems/problem_registry.h"
 
@@ -38,21 +39,6 @@ struct RunFlags {
   std::string csv;
   bool list_problems = false;
 };
-
-// "NAME=VALUE" → (NAME, VALUE); throws Error(kIllInput) naming the flag otherwise.
-std::pair<std::string, double> ParseParam(const std::string& text) {
-  const size_t eq = text.find('=');
-  std::string value_text = eq == std::string::npos ? "" : text.substr(eq + 1);
-  char* end = nullptr;
-  const double value = std::strtod(value_text.c_str(), &end);
-  if (eq == std::string::npos || eq == 0 || value_text.empty() || *end != '\0' ||
-      !std::isfinite(value)) {
-    throw Error(ReturnCode::kIllInput, "--param '" + text +
-                                           "': expected NAME=VALUE with a finite number, e.g. "
-                                           "--param g=9.81");
-  }
-  return {text.substr(0, eq), value};
-}
 
 void ListProblems() {
   for (const ProblemSpec& p : Problems()) {

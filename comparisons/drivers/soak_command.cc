@@ -89,7 +89,8 @@ bool RunCase(const SoakCase& c, int samples, CsvFile& csv) {
     csv.WriteLine(row.str());
     std::cerr << "dlm bench soak: " << c.name << " step " << step << "/" << c.steps
               << "  VmRSS " << ResidentBytes() / 1048576.0 << " MiB  max|P| "
-              << std::max(k.max_abs_P, abs_P) << "  " << seconds << " s\n";
+              << std::max(k.max_abs_P, abs_P) << "  max|V| " << std::max(k.max_abs_V, abs_V)
+              << "  " << seconds << " s\n";
   };
   const RunSummary summary = driver.Run(0.0, state, c.steps, every, record);
   if (!summary.ok()) {
