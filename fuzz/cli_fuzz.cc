@@ -59,11 +59,12 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
 
   CLI::App app{"dlm (fuzzed)"};
   app.require_subcommand(1);
+  // Each CommandFn owns the flags its options write to: all must live through the parse.
   const dlm::CommandFn run = dlm::AddRunCommand(app);
-  dlm::AddPaperCommand(app);
-  dlm::AddCompareCommand(app);
-  dlm::AddBenchCommand(app);
-  dlm::AddSoakCommand(*app.get_subcommand("bench"));
+  const dlm::CommandFn paper = dlm::AddPaperCommand(app);
+  const dlm::CommandFn compare = dlm::AddCompareCommand(app);
+  const dlm::CommandFn bench = dlm::AddBenchCommand(app);
+  const dlm::CommandFn soak = dlm::AddSoakCommand(*app.get_subcommand("bench"));
   std::vector<std::string> reversed(args.rbegin(), args.rend());  // CLI11 parses from the back
   try {
     app.parse(reversed);

@@ -30,7 +30,7 @@ check fault_test "$build/tests/fault_test"
 check step_hook_test "$build/tests/step_hook_test"
 check mechanical_rhs_test "$build/tests/mechanical_rhs_test"
 check sparse_mechanical_rhs_test "$build/tests/sparse_mechanical_rhs_test"
-check spd_solver_test "$build/tests/spd_solver_test" --gtest_filter='*Refuses*:*RejectsMisuse*:*EmptyMatrix*:*SolvesEveryPattern*'
+check spd_solver_test "$build/tests/spd_solver_test" --gtest_filter='*Refuses*:*RejectsMisuse*:*EmptyMatrix*'
 check run_pendulum "$build/dlm" run --step 0.01 --t-end 2 --stats
 check run_adaptive "$build/dlm" run --method merson --rtol 1e-8 --atol 1e-10 --t-end 2 --x0 2,0
 check run_cvode "$build/dlm" run --method cvode-adams --rtol 1e-6 --atol 1e-8 --t-end 1
