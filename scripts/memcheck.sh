@@ -30,7 +30,7 @@ check fault_test "$build/tests/fault_test"
 check step_hook_test "$build/tests/step_hook_test"
 check mechanical_rhs_test "$build/tests/mechanical_rhs_test"
 check sparse_mechanical_rhs_test "$build/tests/sparse_mechanical_rhs_test"
-check spd_solver_test "$build/tests/spd_solver_test" --gtest_filter='*Refuses*:*RejectsMisuse*:*EmptyMatrix*'
+check spd_solver_test "$build/tests/spd_solver_test" --gtest_filter='*RefusesAZeroRow*:*RefusesIndefinite*:*RejectsMisuse*:*EmptyMatrix*'
 check run_pendulum "$build/dlm" run --step 0.01 --t-end 2 --stats
 check run_adaptive "$build/dlm" run --method merson --rtol 1e-8 --atol 1e-10 --t-end 2 --x0 2,0
 check run_cvode "$build/dlm" run --method cvode-adams --rtol 1e-6 --atol 1e-8 --t-end 1
@@ -38,14 +38,14 @@ check run_chain_klu "$build/dlm" run --problem chain --param links=200 --method 
   --step 0.005 --t-end 0.5 --linear-solver klu --csv "$out/chain.csv"
 check run_ida "$build/dlm" run --problem andrews --solver ida-ggl --rtol 1e-6 --atol 1e-8 \
   --t-end 0.003
-# A failed run (singular C M⁻¹ Cᵀ) must release everything too; its exit status 1 is expected.
-if ! valgrind --error-exitcode=99 --leak-check=full --errors-for-leak-kinds=definite,possible \
-    --quiet --log-file="$out/failed_run.log" "$build/dlm" run --step 0.01 --t-end 1 --x0 0,0 \
-    >/dev/null 2>&1; then
-  status=$?
-  if [ "$status" -ne 1 ]; then
-    echo "!! memcheck: the failed run exited $status"; cat "$out/failed_run.log"; exit 1
-  fi
+# A failed run (singular C M⁻¹ Cᵀ) must release everything too; its exit status 1 is expected
+# (valgrind's own error status is 99).
+status=0
+valgrind --error-exitcode=99 --leak-check=full --errors-for-leak-kinds=definite,possible \
+  --quiet --log-file="$out/failed_run.log" "$build/dlm" run --step 0.01 --t-end 1 --x0 0,0 \
+  >/dev/null 2>&1 || status=$?
+if [ "$status" -ne 1 ]; then
+  echo "!! memcheck: the failed run exited $status (expected 1)"; cat "$out/failed_run.log"; exit 1
 fi
 echo "   failed_run clean"
 echo "== memcheck: all clean"
