@@ -124,7 +124,9 @@ class ErkAdaptiveDriver {
   // The summary counts accepted steps, rejected attempts (each costs the s evaluations of the
   // attempt and one stage 0 that serves no step) and all RHS evaluations. Failures
   // (minimum step, max_steps, a model failure) are reported in the summary, never thrown, except
-  // for bad arguments (Error(kIllInput)).
+  // for bad arguments (Error(kIllInput)). A recoverable model failure (NaN or Inf in a stage)
+  // rejects the attempt like a failed error test and h is cut; when it persists down to the
+  // minimum step, the summary carries that failure's code and message (component and time).
   RunSummary Run(double t0, ConstVectorRef state0, double t_end, double output_every,
                  const OutputFn& output);
 
