@@ -69,6 +69,7 @@ add_library(dlm_adapters
   adapters/dlm/callback_guard.cc
   adapters/dlm/step_hook.cc
   adapters/dlm/erk_fixed_step_driver.cc
+  adapters/dlm/growth_monitor.cc
   adapters/dlm/erk_setup.cc
   adapters/dlm/serial_vector_ops.cc
   adapters/dlm/erk_adaptive_driver.cc
@@ -108,6 +109,8 @@ add_library(dlm_comparisons
   comparisons/drivers/run_command.cc
   comparisons/drivers/paper_command.cc
   comparisons/drivers/bench_command.cc
+  comparisons/drivers/soak_command.cc
+  comparisons/drivers/param_parse.cc
   comparisons/drivers/chain_floor.cc
   comparisons/drivers/stable_step.cc
   comparisons/drivers/compare_command.cc
@@ -179,3 +182,8 @@ endif()
 include(DlmPackage)
 # The Doxygen API reference, target doc (cmake/DlmDoc.cmake).
 include(DlmDoc)
+# libFuzzer targets of the command line and the parameter parsing (scripts/fuzz.sh).
+option(DLM_BUILD_FUZZERS "Build the libFuzzer targets in fuzz/ (clang)" OFF)
+if(DLM_BUILD_FUZZERS)
+  add_subdirectory(fuzz)
+endif()

@@ -65,3 +65,8 @@ if(DLM_WITH_MPI)
   target_compile_definitions(ensemble_test PRIVATE DLM_MPIEXEC="${MPIEXEC_EXECUTABLE}")
 endif()
 add_dependencies(ensemble_test dlm_cli)
+dlm_add_test(fault_test fault_test.cc)
+dlm_add_test(bad_input_test bad_input_test.cc)
+target_compile_definitions(bad_input_test PRIVATE DLM_EXECUTABLE="$<TARGET_FILE:dlm_cli>"
+                           DLM_PLOT_DIR="${PROJECT_SOURCE_DIR}/comparisons/plots")
+add_dependencies(bad_input_test dlm_cli)

@@ -13,7 +13,8 @@
 
 namespace dlm {
 
-/// The first failure seen in a callback since the last Clear().
+/// The first failure seen in a callback since the last Clear() (a fatal one replaces a
+/// recoverable one).
 class CallbackError {
  public:
   /// True when a failure was recorded since the last Clear().
@@ -22,7 +23,8 @@ class CallbackError {
   ReturnCode code() const { return code_; }
   /// The recorded failure's message (empty when none).
   const std::string& message() const { return message_; }
-  /// Records a failure, replacing any recorded one; never throws (without memory, keeps the code).
+  /// Records a failure unless one is recorded already (a fatal one replaces a recoverable one);
+  /// never throws (without memory, keeps the code).
   void Set(ReturnCode code, const char* message);
   /// Forgets the recorded failure.
   void Clear() {

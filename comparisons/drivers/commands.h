@@ -22,6 +22,9 @@ CommandFn AddCompareCommand(CLI::App& app);
 CommandFn AddBenchCommand(CLI::App& app);
 // dlm ensemble: perturbed starts on threads or MPI ranks (ensemble_command.cc).
 CommandFn AddEnsembleCommand(CLI::App& app);
+// dlm bench soak: long runs, memory and violations sampled (soak_command.cc); `bench` is the
+// app's bench subcommand.
+CommandFn AddSoakCommand(CLI::App& bench);
 
 // Exit statuses.
 constexpr int kExitOk = 0;

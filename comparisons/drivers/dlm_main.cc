@@ -15,6 +15,21 @@ int main(int argc, char** argv) {
   const dlm::CommandFn compare = dlm::AddCompareCommand(app);
   const dlm::CommandFn bench = dlm::AddBenchCommand(app);
   const dlm::CommandFn ensemble = dlm::AddEnsembleCommand(app);
+  CLI::App* bench_app = app.get_subcommand("bench");
+  const dlm::CommandFn soak = dlm::AddSoakCommand(*bench_app);
+  // An unknown command: name it and list the valid ones (CLI11 would only say one is needed).
+  auto is_command = [&](const std::string& name) {
+    for (const CLI::App* sub : app.get_subcommands({})) {
+      if (sub->get_name() == name) return true;
+    }
+    return false;
+  };
+  if (argc > 1 && argv[1][0] != '-' && !is_command(argv[1])) {
+    std::cerr << "dlm: unknown command '" << argv[1] << "'; valid commands:";
+    for (const CLI::App* sub : app.get_subcommands({})) std::cerr << ' ' << sub->get_name();
+    std::cerr << " (dlm --help)\n";
+    return dlm::kExitBadInput;
+  }
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -25,6 +40,7 @@ int main(int argc, char** argv) {
     if (app.got_subcommand("run")) return run();
     if (app.got_subcommand("paper")) return paper();
     if (app.got_subcommand("compare")) return compare();
+    if (bench_app->got_subcommand("soak")) return soak();
     if (app.got_subcommand("bench")) return bench();
     if (app.got_subcommand("ensemble")) return ensemble();
   } catch (const dlm::Error& e) {

@@ -6,23 +6,10 @@
 
 #include "dlm/butcher_tables.h"
 #include "dlm/error.h"
+#include "drivers/param_parse.h"
 #include "problems/problem_registry.h"
 
 namespace dlm {
-
-std::pair<std::string, double> ParseParam(const std::string& text) {
-  const size_t eq = text.find('=');
-  std::string value_text = eq == std::string::npos ? "" : text.substr(eq + 1);
-  char* end = nullptr;
-  const double value = std::strtod(value_text.c_str(), &end);
-  if (eq == std::string::npos || eq == 0 || value_text.empty() || *end != '\0' ||
-      !std::isfinite(value)) {
-    throw Error(ReturnCode::kIllInput, "--param '" + text +
-                                           "': expected NAME=VALUE with a finite number, e.g. "
-                                           "--param g=9.81");
-  }
-  return {text.substr(0, eq), value};
-}
 
 void AddSimulationFlags(CLI::App* cmd, SimulationFlags* flags) {
   std::vector<std::string> methods = MethodNames();

@@ -43,9 +43,6 @@ void AddSimulationFlags(CLI::App* cmd, SimulationFlags* flags);
 // message naming the flag and what it expects.
 SimulationRequest BuildSimulationRequest(const SimulationFlags& flags, const CLI::App& cmd);
 
-// "NAME=VALUE" → (NAME, VALUE); throws Error(kIllInput) naming the flag --param otherwise.
-std::pair<std::string, double> ParseParam(const std::string& text);
-
 }  // namespace dlm
 
 #endif  // DLM_COMPARISONS_DRIVERS_SIMULATION_FLAGS_H_
