@@ -331,7 +331,11 @@ TEST(DlmEnsemble, FailingMembersAreReportedAndTheOthersGoOn) {
       ++failed;
       EXPECT_NE(row.find(",failed,"), std::string::npos) << row;
       EXPECT_NE(row.find(",,,,"), std::string::npos) << "no final state when failed: " << row;
-      EXPECT_NE(row.find("\"non-finite: "), std::string::npos) << "the reason: " << row;
+      // The growth monitor stops a blow-up before it overflows (unstable); a member whose
+      // first steps already overflow ends with non-finite values.
+      EXPECT_TRUE(row.find("\"unstable: ") != std::string::npos ||
+                  row.find("\"non-finite: ") != std::string::npos)
+          << "the reason: " << row;
     }
   }
   std::printf("%d ok, %d failed of 12\n", ok, failed);

@@ -10,6 +10,7 @@
 #include <memory>
 #include <sstream>
 #include <string>
+#include <utility>
 #include <type_traits>
 
 #include "dlm/c_callback_system.h"
@@ -65,6 +66,7 @@ thread_local CallbackError null_memory_error;
 template <typename Body>
 int Call(void* dlm_mem, const char* function, Body&& body) noexcept {
   if (dlm_mem == nullptr) {
+    null_memory_error.Clear();  // the last call's message, not the first one's
     null_memory_error.Set(ReturnCode::kIllInput,
                           (std::string(function) +
                            ": dlm_mem is NULL; pass the memory created by DLMCreate")
@@ -72,7 +74,10 @@ int Call(void* dlm_mem, const char* function, Body&& body) noexcept {
     return DLM_MEM_NULL;
   }
   auto* memory = static_cast<CMemory*>(dlm_mem);
-  if (GuardCallback(&memory->api_error, [&] { body(*memory); }) == 0) return DLM_SUCCESS;
+  // This call's failure replaces the one recorded before (CallbackError keeps a first failure).
+  CallbackError this_call;
+  if (GuardCallback(&this_call, [&] { body(*memory); }) == 0) return DLM_SUCCESS;
+  memory->api_error = std::move(this_call);
   return static_cast<int>(memory->api_error.code());
 }
 
@@ -150,6 +155,7 @@ extern "C" {
 
 int DLMCreate(int nq, int nc, void** dlm_mem) {
   auto& error = dlm::internal::null_memory_error;
+  error.Clear();  // this call's message replaces the last one
   if (dlm_mem == nullptr) {
     error.Set(dlm::ReturnCode::kIllInput, "DLMCreate: dlm_mem is NULL; pass &mem, a void* mem");
     return DLM_ILL_INPUT;
