@@ -1,6 +1,6 @@
 // Tests of the progress line of the long dlm commands: its text and ETA, a line at the first
 // update and then at most 10 redraws a second, an erased line at the end; and through the
-// program on a pseudo-terminal (forkpty): `dlm run` and `dlm compare` show it, --quiet silences
+// program on a pseudo-terminal (forkpty): `dlm run`, `dlm compare` and `dlm ensemble` show it, --quiet silences
 // run, compare, bench and paper, and with standard error not a terminal nothing is written there.
 #include <gtest/gtest.h>
 
@@ -186,6 +186,23 @@ TEST(DlmProgress, CompareShowsProgressOnATerminalAndQuietSilencesIt) {
   const Output shown = DlmOnTerminal(args);
   ASSERT_EQ(shown.status, 0) << shown.text;
   EXPECT_TRUE(HasProgress(shown.text, "dlm compare")) << shown.text;
+  std::vector<std::string> quiet_args = args;
+  quiet_args.push_back("--quiet");
+  const Output quiet = DlmOnTerminal(quiet_args);
+  ASSERT_EQ(quiet.status, 0) << quiet.text;
+  EXPECT_FALSE(HasBareCarriageReturn(quiet.text)) << quiet.text;
+  EXPECT_EQ(quiet.text.find("ETA"), std::string::npos) << quiet.text;
+}
+
+TEST(DlmProgress, EnsembleShowsProgressOnATerminalAndQuietSilencesIt) {
+  const std::string dir = TempDir();
+  const std::vector<std::string> args = {"ensemble", "--problem", "pendulum", "--members", "40",
+                                         "--seed",   "3",         "--step",    "0.01",
+                                         "--t-end",  "1",         "--no-plot", "--csv",
+                                         dir + "/ensemble.csv"};
+  const Output shown = DlmOnTerminal(args);
+  ASSERT_EQ(shown.status, 0) << shown.text;
+  EXPECT_TRUE(HasProgress(shown.text, "dlm ensemble")) << shown.text;
   std::vector<std::string> quiet_args = args;
   quiet_args.push_back("--quiet");
   const Output quiet = DlmOnTerminal(quiet_args);

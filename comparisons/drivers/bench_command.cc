@@ -657,11 +657,8 @@ int Scaling(const BenchFlags& flags, const std::string& sizes_text) {
   reporter.Finish();
   csv.Commit();
   if (flags.csv != "-" && !flags.no_plot) {
-    std::string png = flags.csv;
-    const size_t dot = png.rfind('.');
+    const std::string png = PngBeside(flags.csv);
     const size_t slash = png.rfind('/');
-    if (dot != std::string::npos && (slash == std::string::npos || dot > slash)) png.resize(dot);
-    png += ".png";
     // The other problems' results in the same directory (chain.csv, chain3d.csv, net.csv) are
     // drawn too, each in its own panel; this file's rows come last and win.
     const std::string dir = slash == std::string::npos ? std::string() : png.substr(0, slash + 1);

@@ -21,6 +21,10 @@ namespace {
 
 }  // namespace
 
+std::string PngBeside(const std::string& csv_path) {
+  return std::filesystem::path(csv_path).replace_extension(".png").string();
+}
+
 void MakeOutputDirectory(const std::string& path) {
   std::error_code error;
   std::filesystem::create_directories(path, error);

@@ -14,6 +14,10 @@ namespace dlm {
 // naming the flag --out and the path when that fails.
 void MakeOutputDirectory(const std::string& path);
 
+// The plot beside a result file: "dir/name.csv" → "dir/name.png" (the last extension of the
+// file name replaced, or ".png" appended when it has none).
+std::string PngBeside(const std::string& csv_path);
+
 class CsvFile {
  public:
   // Opens the temporary file; throws Error(kIllInput) naming the path when it cannot.

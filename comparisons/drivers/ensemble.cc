@@ -5,6 +5,7 @@
 #include <atomic>
 #include <cmath>
 #include <exception>
+#include <mutex>
 #include <random>
 #include <sstream>
 #include <system_error>
@@ -119,12 +120,19 @@ MemberResult Ensemble::RunMember(long member) const {
   return result;
 }
 
-std::vector<MemberResult> Ensemble::RunMembers(long first, long last, int threads) const {
+std::vector<MemberResult> Ensemble::RunMembers(long first, long last, int threads,
+                                               const std::function<void()>& member_done) const {
   std::vector<MemberResult> results(static_cast<size_t>(std::max(0L, last - first)));
   std::atomic<long> next{first};
+  std::mutex done_lock;
   auto work = [&] {
-    for (long k = next++; k < last; k = next++)
+    for (long k = next++; k < last; k = next++) {
       results[static_cast<size_t>(k - first)] = RunMember(k);
+      if (member_done) {
+        const std::lock_guard<std::mutex> hold(done_lock);
+        member_done();
+      }
+    }
   };
   std::vector<std::thread> helpers;
   const long wanted = std::min<long>(std::max(threads, 1), std::max(1L, last - first)) - 1;

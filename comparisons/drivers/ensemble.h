@@ -12,6 +12,7 @@
 #define DLM_COMPARISONS_DRIVERS_ENSEMBLE_H_
 
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -85,7 +86,10 @@ class Ensemble {
 
   // Runs members [first, last) on `threads` threads (the calling one included; >= 1), each
   // taking the next member not yet started; results in member order whatever the threads.
-  std::vector<MemberResult> RunMembers(long first, long last, int threads) const;
+  // `member_done` (may be empty) is called after each member, from the thread that ran it and
+  // under a lock, so it may update a progress line.
+  std::vector<MemberResult> RunMembers(long first, long last, int threads,
+                                       const std::function<void()>& member_done = {}) const;
 
  private:
   EnsembleOptions options_;

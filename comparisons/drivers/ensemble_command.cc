@@ -2,6 +2,8 @@
 // when mpirun started the process, split over the MPI ranks and gathered on rank 0; rank 0
 // writes the CSV (ensemble_report.h), the JSON summary and the plot of plots/plot_ensemble.py.
 // The output is the same byte for byte however the members are split.
+#include <unistd.h>
+
 #include <charconv>
 #include <cstdint>
 #include <cstdlib>
@@ -16,6 +18,7 @@
 #include "drivers/ensemble.h"
 #include "drivers/ensemble_mpi.h"
 #include "drivers/ensemble_report.h"
+#include "drivers/progress.h"
 #include "drivers/simulation_flags.h"
 
 namespace dlm {
@@ -31,6 +34,7 @@ struct EnsembleFlags {
   std::string csv = "-";       // --csv FILE
   std::string summary;         // --summary FILE (JSON)
   bool no_plot = false;        // --no-plot
+  bool quiet = false;          // --quiet: no progress line on a terminal
   std::string python = "/usr/bin/python3";
 };
 
@@ -50,15 +54,6 @@ std::uint64_t ParseSeed(const std::string& text) {
                                            "from 0 to 18446744073709551615 (2^64 - 1)");
   }
   return seed;
-}
-
-// FILE.csv → FILE.png (the plot beside the CSV).
-std::string PlotPath(const std::string& csv) {
-  std::string png = csv;
-  const size_t dot = png.rfind('.');
-  const size_t slash = png.rfind('/');
-  if (dot != std::string::npos && (slash == std::string::npos || dot > slash)) png.resize(dot);
-  return png + ".png";
 }
 
 // The percentiles of the summary.
@@ -87,7 +82,7 @@ int Report(const EnsembleFlags& flags, const Ensemble& ensemble,
             << "\n";
   if (flags.csv != "-" && !flags.no_plot) {
     const std::string command = "'" + flags.python + "' '" + DLM_PLOT_DIR + "/plot_ensemble.py' '" +
-                                flags.csv + "' '" + PlotPath(flags.csv) + "'";
+                                flags.csv + "' '" + PngBeside(flags.csv) + "'";
     if (std::system(command.c_str()) != 0) {
       std::cerr << "dlm ensemble: the plot script failed (" << command
                 << "); the CSV is complete. Is python3-matplotlib installed?\n";
@@ -144,7 +139,13 @@ int RunEnsemble(const EnsembleFlags& flags, const CLI::App& cmd) {
   }
 
   const auto [first, last] = MembersOfRank(options.members, rank, size);
-  std::vector<MemberResult> results = ensemble.RunMembers(first, last, threads);
+  // Progress of rank 0's own members (the others' ranks are silent).
+  ProgressReporter progress("dlm ensemble", "members", static_cast<double>(last - first),
+                            flags.quiet || rank != 0 ||
+                                (flags.csv == "-" && isatty(STDOUT_FILENO)));
+  std::vector<MemberResult> results =
+      ensemble.RunMembers(first, last, threads, [&progress] { progress.Advance(); });
+  progress.Finish();
   if (job) {
     results = job->GatherToRoot(results, ensemble.nx(), ensemble.ny());
     job.reset();  // MPI_Finalize before the plot script is started
@@ -189,6 +190,7 @@ CommandFn AddEnsembleCommand(CLI::App& app) {
                   "Write the JSON summary (percentiles of the violations and of the final-state "
                   "spread, counts of ok and failed members) to FILE");
   cmd->add_flag("--no-plot", flags->no_plot, "Do not draw the PNG");
+  cmd->add_flag("--quiet", flags->quiet, "No progress line on a terminal");
   cmd->add_option("--python", flags->python, "Python with matplotlib, for the plot")
       ->capture_default_str();
   return [flags, cmd] { return RunEnsemble(*flags, *cmd); };
