@@ -52,6 +52,7 @@ add_library(dlm_core
   lib/dlm/block_diagonal_mass.cc
   lib/dlm/product_plan.cc
   lib/dlm/sparse_mechanical_rhs.cc
+  lib/dlm/tridiagonal_sweeps.cc
 )
 target_include_directories(dlm_core PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/lib> $<INSTALL_INTERFACE:include>)

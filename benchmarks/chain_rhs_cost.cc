@@ -3,7 +3,8 @@
 //
 //   chain_rhs_cost BACKEND FORMULATION N EVALUATIONS [rhs|plain|erk]
 //
-// BACKEND is a --linear-solver name or tridiagonal-floor (ChainFloorRhs); FORMULATION discrete
+// BACKEND is a --linear-solver name, banded-unfused (banded without the fused sweeps) or
+// tridiagonal-floor (ChainFloorRhs); FORMULATION discrete
 // or classical. Mode rhs (default) calls Evaluate EVALUATIONS times after one BeginStep; plain
 // runs EVALUATIONS/4 steps of a hand-written rk4 loop; erk the same steps through ERKStep (rk4).
 // Instructions per evaluation (or per step) = the difference of two runs with different
@@ -43,7 +44,10 @@ int main(int argc, char** argv) {
   } else {
     dlm::MultiplierOptions options;
     options.formulation = formulation;
-    if (!dlm::FromString(backend, &options.linear_solver.kind)) {
+    // banded-unfused: the banded back end through the generic plan and passes.
+    options.fuse_tridiagonal = backend != "banded-unfused";
+    const std::string kind = options.fuse_tridiagonal ? backend : "banded";
+    if (!dlm::FromString(kind, &options.linear_solver.kind)) {
       std::fprintf(stderr, "unknown back end %s\n", backend.c_str());
       return 2;
     }

@@ -33,6 +33,10 @@ struct MultiplierOptions {
   // The back end for C Z Cᵀ of models that declare their sparsity (SparseMechanicalRhs);
   // models without a declared structure always use the dense path.
   SpdSolverOptions linear_solver;
+  // SparseMechanicalRhs with the banded back end (requested or chosen by auto): when the
+  // constraint graph is a path and the mass diagonal, fuse product, elimination and corrections
+  // into two sweeps (TridiagonalSweeps) instead of plan + LAPACK + passes. false: never.
+  bool fuse_tridiagonal = true;
 
   // True when the options are usable; otherwise *why names the field and what it needs.
   bool IsValid(std::string* why) const;

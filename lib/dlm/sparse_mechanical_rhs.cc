@@ -63,6 +63,18 @@ SparseMechanicalRhs::SparseMechanicalRhs(const MechanicalSystem& system,
     solver_options.kind = kind;
     solver_y_ = SpdSolver::Create(solver_options);
     solver_y_->Analyze(plan_y_->S());
+    // The fused sweeps need one S for both multipliers (X = Y, or no μ) and a diagonal W.
+    const bool one_matrix = options.formulation == Formulation::kClassical ||
+                            (options.formulation == Formulation::kDiscrete && shared_);
+    if (kind == LinearSolverKind::kBanded && options.fuse_tridiagonal && nv_ == 0 && b == 1 &&
+        one_matrix) {
+      std::string why_not;
+      sweeps_ = TridiagonalSweeps::Plan(nk_, nq_, pattern_, plan_y_->S(),
+                                        IsMass(options.y_weight),
+                                        options.linear_solver.relative_pivot, &why_not);
+      solver_reason_ += sweeps_ ? "; fused tridiagonal sweeps: path graph, diagonal mass"
+                                : "; not fused: " + why_not;
+    }
     if (!shared_ && nc_ > 0 && options.formulation == Formulation::kDiscrete) {
       plan_x_.emplace(nk_, nq_, pattern_, b, !IsMass(options.x_weight), nc_);
       solver_x_ = SpdSolver::Create(solver_options);
@@ -362,13 +374,58 @@ void SparseMechanicalRhs::EvaluateForOutput(double t, const double* state) {
   Compute(t, state, scratch_dot_.data(), /*count=*/false);
 }
 
+void SparseMechanicalRhs::ReportSweepPivot(double t) {
+  // The banded back end refuses the same S by the same rule and says why (rank, size).
+  plan_y_->Evaluate(J_.data(), mass_.inverse_blocks());
+  Factorize(*solver_y_, plan_y_->S(), "J Y Jᵀ", t, /*count=*/false);
+  std::ostringstream os;
+  os << "at t = " << t << ": J Y Jᵀ (" << nk_ << "×" << nk_
+     << ", fused tridiagonal sweeps): the pivot d = " << sweeps_->pivot()
+     << " at elimination step " << sweeps_->pivot_step() + 1 << " of " << nk_ << " (row "
+     << sweeps_->pivot_row() << ", from 0) is not above the floor " << sweeps_->pivot_floor()
+     << " = relative_pivot · max |S_jj|. Check for redundant constraints, a degenerate "
+        "configuration or a start value far from the constraint manifold";
+  throw Error(ReturnCode::kSingularMatrix, os.str());
+}
+
+void SparseMechanicalRhs::ComputeBySweeps(double t, const double* state, double* state_dot,
+                                          bool count, bool with_mu) {
+  Eigen::Map<const Vector> x(state, nq_), y(state + nq_, nq_);
+  if (!system_.HasConstantMass()) FactorizeMass(t, x, count);
+  system_.Forces(t, x, y, f_);
+  const bool y_mass = IsMass(options_.y_weight);
+  if (!y_mass) mass_.SolveInPlace(f_.data());  // W = I: the sweeps take M⁻¹ (B + F)
+  system_.JacobianValues(t, x, J_.data());
+  if (nc_ > 0) system_.AccelerationTerm(t, x, y, acc_);
+  if (with_mu) system_.ConstraintTimeTerm(t, x, d_);
+  if (count) ++mutable_counters().factorizations;
+  TridiagonalSweeps::Inputs in{J_.data(),  mass_.inverse_blocks(), f_.data(),
+                               y.data(),   acc_.data(),            d_.data(),
+                               step_start().P.data(), step_start().V.data(), inverse_step()};
+  TridiagonalSweeps::Outputs out{state_dot, state_dot + nq_, lambda_.data(), mu_.data()};
+  switch (sweeps_->Run(in, out, with_mu)) {
+    case TridiagonalSweeps::Status::kOk:
+      return;
+    case TridiagonalSweeps::Status::kPivot:
+      ReportSweepPivot(t);
+      return;
+    case TridiagonalSweeps::Status::kNonFinite:
+      ReportNonFinite(t, state_dot);
+      return;
+  }
+}
+
 void SparseMechanicalRhs::Compute(double t, const double* state, double* state_dot, bool count) {
+  const bool discrete = options_.formulation == Formulation::kDiscrete;
+  const bool with_mu = discrete && nc_ > 0;
+  if (sweeps_) {
+    ComputeBySweeps(t, state, state_dot, count, with_mu);
+    return;
+  }
   Eigen::Map<const Vector> x(state, nq_), y(state + nq_, nq_);
   if (!system_.HasConstantMass()) FactorizeMass(t, x, count);
   system_.Forces(t, x, y, f_);
   mass_.SolveInPlace(f_.data());  // f_ = M⁻¹ (B + F)
-  const bool discrete = options_.formulation == Formulation::kDiscrete;
-  const bool with_mu = discrete && nc_ > 0;
   if (nk_ > 0) {
     system_.JacobianValues(t, x, J_.data());
     if (nc_ > 0) system_.AccelerationTerm(t, x, y, acc_.head(nc_));

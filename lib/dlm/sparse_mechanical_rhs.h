@@ -14,7 +14,9 @@
 // row (CSR) and column by column (CSC) as index lists fixed with the pattern, so that both
 // right-hand sides are built in one pass over the rows of J and both corrections X Cᵀ μ and
 // Y Jᵀ λ (with ẋ, ẏ and the finiteness check) in one pass over its columns; the classical
-// formulation runs the same passes with one column less. Evaluations allocate nothing.
+// formulation runs the same passes with one column less. With the banded back end on a path
+// graph with diagonal mass, all of it is two fused sweeps instead (TridiagonalSweeps).
+// Evaluations allocate nothing.
 #ifndef DLM_SPARSE_MECHANICAL_RHS_H_
 #define DLM_SPARSE_MECHANICAL_RHS_H_
 
@@ -29,6 +31,7 @@
 #include "dlm/product_plan.h"
 #include "dlm/spd_solver.h"
 #include "dlm/stepped_rhs.h"
+#include "dlm/tridiagonal_sweeps.h"
 
 namespace dlm {
 
@@ -74,6 +77,12 @@ class SparseMechanicalRhs : public SteppedRhs {
   // ẏ = f − Y Jᵀ z₁ and ẋ = y − X Cᵀ z₀ (ẋ = y without `with_mu`). Returns false when a
   // component of ẋ or ẏ is not finite.
   bool ApplyCorrections(const double* y, double* x_dot, double* y_dot, bool with_mu) const;
+  // The evaluation through the fused sweeps (sweeps_ set); with_mu as in Compute.
+  void ComputeBySweeps(double t, const double* state, double* state_dot, bool count,
+                       bool with_mu);
+  // Throws Error(kSingularMatrix) for a pivot the sweeps refused, diagnosed by the banded back
+  // end on the same S (failure path only; allocates).
+  void ReportSweepPivot(double t);
   // Throws Error(kNonFinite) naming the first non-finite component of state_dot.
   void ReportNonFinite(double t, const double* state_dot) const;
 
@@ -96,6 +105,9 @@ class SparseMechanicalRhs : public SteppedRhs {
   std::vector<double> mass_blocks_;
   std::optional<ProductPlan> plan_y_, plan_x_;
   std::unique_ptr<SpdSolver> solver_y_, solver_x_;
+  // The fused tridiagonal sweeps, when the banded back end applies to a path graph with a
+  // diagonal mass (X = Y or classical, no velocity-level rows); solver_y_ then only diagnoses.
+  std::unique_ptr<TridiagonalSweeps> sweeps_;
   std::string solver_reason_;
 
   Vector f_;            // n: B + F, then M⁻¹ (B + F)

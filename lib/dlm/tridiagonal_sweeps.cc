@@ -1,0 +1,272 @@
+// Planning and running the fused tridiagonal sweeps.
+#include "dlm/tridiagonal_sweeps.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numeric>
+#include <sstream>
+
+#include "dlm/spd_solver_backends.h"
+
+// The loops over the few nonzeros of one row or column are too short for vector code (see
+// sparse_mechanical_rhs.cc).
+#if defined(__GNUC__) && !defined(__clang__)
+#define DLM_SHORT_LOOPS __attribute__((optimize("no-tree-vectorize")))
+#else
+#define DLM_SHORT_LOOPS
+#endif
+
+namespace dlm {
+
+std::unique_ptr<TridiagonalSweeps> TridiagonalSweeps::Plan(
+    std::int64_t rows, std::int64_t cols,
+    const std::vector<std::pair<std::int64_t, std::int64_t>>& pattern, const SparseMatrix& S,
+    bool weight_is_inverse_mass, double relative_pivot, std::string* why_not) {
+  auto refuse = [&](const std::string& why) {
+    if (why_not != nullptr) *why_not = why;
+    return std::unique_ptr<TridiagonalSweeps>();
+  };
+  const std::int64_t nnz = static_cast<std::int64_t>(pattern.size());
+  if (S.rows() != rows || S.cols() != rows || !S.isCompressed()) {
+    return refuse("S does not match the rows of J");
+  }
+  if (nnz >= std::numeric_limits<std::int32_t>::max() ||
+      rows >= std::numeric_limits<std::int32_t>::max() ||
+      cols >= std::numeric_limits<std::int32_t>::max()) {
+    return refuse("more than 2^31 rows, columns or nonzeros");
+  }
+  // The elimination order: the rows' own when S is already tridiagonal, else reverse
+  // Cuthill–McKee, which makes the graph of S banded with bandwidth 1 exactly when it is a union
+  // of paths.
+  const std::int64_t* outer = S.outerIndexPtr();
+  const std::int64_t* inner = S.innerIndexPtr();
+  std::int64_t natural = 0;
+  for (std::int64_t j = 0; j < rows; ++j) {
+    for (std::int64_t p = outer[j]; p < outer[j + 1]; ++p) {
+      natural = std::max(natural, std::abs(inner[p] - j));
+    }
+  }
+  std::vector<std::int64_t> perm(rows);
+  std::iota(perm.begin(), perm.end(), 0);
+  if (natural > 1) {
+    const std::int64_t kd = internal::ReverseCuthillMcKee(rows, outer, inner, &perm);
+    if (kd > 1) {
+      std::ostringstream os;
+      os << "the constraint graph is not a path: bandwidth " << kd
+         << " after reverse Cuthill–McKee";
+      return refuse(os.str());
+    }
+  }
+  auto sweeps = std::unique_ptr<TridiagonalSweeps>(new TridiagonalSweeps());
+  TridiagonalSweeps& s = *sweeps;
+  s.m_ = rows;
+  s.n_ = cols;
+  s.y_mass_ = weight_is_inverse_mass;
+  s.natural_ = natural <= 1;
+  s.relative_pivot_ = relative_pivot;
+  s.order_.assign(rows, 0);
+  for (std::int64_t r = 0; r < rows; ++r) s.order_[perm[r]] = static_cast<std::int32_t>(r);
+  // Rows in elimination order, each row's entries in pattern order.
+  std::vector<std::int32_t> by_row(nnz);
+  std::iota(by_row.begin(), by_row.end(), 0);
+  std::stable_sort(by_row.begin(), by_row.end(), [&](std::int32_t a, std::int32_t b) {
+    return perm[pattern[a].first] < perm[pattern[b].first];
+  });
+  s.first_.assign(rows + 1, 0);
+  s.col_.resize(nnz);
+  s.value_ = by_row;
+  for (std::int64_t e = 0; e < nnz; ++e) {
+    const auto [r, c] = pattern[by_row[e]];
+    if (r < 0 || r >= rows || c < 0 || c >= cols) return refuse("a pattern entry is out of range");
+    ++s.first_[perm[r] + 1];
+    s.col_[e] = static_cast<std::int32_t>(c);
+  }
+  for (std::int64_t k = 0; k < rows; ++k) s.first_[k + 1] += s.first_[k];
+  // The columns each row shares with its predecessor; a repeated column refuses the plan.
+  std::vector<std::int32_t> owner(cols, -1), owner_entry(cols, -1);
+  s.pair_first_.assign(rows + 1, 0);
+  for (std::int64_t k = 0; k < rows; ++k) {
+    for (std::int32_t e = s.first_[k]; e < s.first_[k + 1]; ++e) {
+      const std::int32_t c = s.col_[e];
+      if (owner[c] == k) return refuse("a row of J repeats a column");
+      if (k > 0 && owner[c] == k - 1) {
+        s.cur_.push_back(e);
+        s.prev_value_.push_back(s.value_[owner_entry[c]]);
+      }
+    }
+    for (std::int32_t e = s.first_[k]; e < s.first_[k + 1]; ++e) {
+      owner[s.col_[e]] = static_cast<std::int32_t>(k);
+      owner_entry[s.col_[e]] = e;
+    }
+    s.pair_first_[k + 1] = static_cast<std::int32_t>(s.cur_.size());
+  }
+  // Columns: the entries in each (with their steps), finished at their smallest step.
+  std::vector<std::int32_t> count(cols + 1, 0), finished(cols, -1);
+  for (std::int64_t k = 0; k < rows; ++k) {
+    for (std::int32_t e = s.first_[k]; e < s.first_[k + 1]; ++e) {
+      const std::int32_t c = s.col_[e];
+      ++count[c + 1];
+      if (finished[c] < 0) finished[c] = static_cast<std::int32_t>(k);
+    }
+  }
+  std::vector<std::int32_t> by_column(cols);
+  std::iota(by_column.begin(), by_column.end(), 0);
+  std::stable_sort(by_column.begin(), by_column.end(), [&](std::int32_t a, std::int32_t b) {
+    return finished[a] < finished[b];
+  });
+  std::vector<std::int32_t> column_first(cols + 1, 0);
+  for (std::int64_t c = 0; c < cols; ++c) column_first[c + 1] = column_first[c] + count[c + 1];
+  std::vector<std::int32_t> column_entry(nnz), column_step(nnz), fill(column_first.begin(),
+                                                                      column_first.end() - 1);
+  for (std::int64_t k = 0; k < rows; ++k) {
+    for (std::int32_t e = s.first_[k]; e < s.first_[k + 1]; ++e) {
+      const std::int32_t p = fill[s.col_[e]]++;
+      column_entry[p] = e;
+      column_step[p] = static_cast<std::int32_t>(k);
+    }
+  }
+  s.done_first_.assign(rows + 1, 0);
+  s.ccol_first_.push_back(0);
+  for (std::int32_t c : by_column) {
+    if (finished[c] < 0) {
+      s.free_cols_.push_back(c);
+      continue;
+    }
+    ++s.done_first_[finished[c] + 1];
+    s.done_col_.push_back(c);
+    for (std::int32_t p = column_first[c]; p < column_first[c + 1]; ++p) {
+      s.ccol_entry_.push_back(column_entry[p]);
+      s.ccol_step_.push_back(column_step[p]);
+    }
+    s.ccol_first_.push_back(static_cast<std::int32_t>(s.ccol_entry_.size()));
+  }
+  for (std::int64_t k = 0; k < rows; ++k) s.done_first_[k + 1] += s.done_first_[k];
+  s.wj_.assign(nnz, 0.0);
+  s.l_.assign(rows + 1, 0.0);
+  s.dinv_.assign(rows, 0.0);
+  s.rl_.assign(rows + 1, 0.0);
+  s.rm_.assign(rows + 1, 0.0);
+  return sweeps;
+}
+
+template <bool kMu, bool kYMass>
+DLM_SHORT_LOOPS TridiagonalSweeps::Status TridiagonalSweeps::Sweep(const Inputs& in,
+                                                                  const Outputs& out) {
+  const std::int64_t m = m_;
+  const std::int32_t* order = order_.data();
+  const std::int32_t* first = first_.data();
+  const std::int32_t* col = col_.data();
+  const std::int32_t* value = value_.data();
+  const std::int32_t* pair_first = pair_first_.data();
+  const std::int32_t* cur = cur_.data();
+  const std::int32_t* prev_value = prev_value_.data();
+  const double* J = in.J;
+  const double* w = in.inverse_mass;
+  const double* f = in.f;
+  const double* y = in.y;
+  const double ih = in.inverse_h;
+  double* wj = wj_.data();
+  double* L = l_.data();
+  double* dinv = dinv_.data();
+  double* rl = rl_.data();
+  double* rm = rm_.data();
+  // Forward: S's row k, both right-hand sides, and the elimination.
+  double prev_dinv = 0.0, prev_rl = 0.0, prev_rm = 0.0;
+  double max_diagonal = 0.0, min_pivot = std::numeric_limits<double>::infinity();
+  std::int64_t min_step = -1;
+  for (std::int64_t k = 0; k < m; ++k) {
+    const std::int32_t r = order[k];
+    double diag = 0.0, r_l = 0.0, r_m = 0.0;
+    for (std::int32_t e = first[k]; e < first[k + 1]; ++e) {
+      const std::int32_t c = col[e];
+      const double j = J[value[e]];
+      const double u = kYMass ? j * w[c] : j;  // (W Jᵀ)_c
+      wj[e] = u;
+      diag += u * j;
+      r_l += u * f[c];  // J M⁻¹ (B + F): f is B + F with W = M⁻¹, M⁻¹ (B + F) with W = I
+      if (kMu) r_m += j * y[c];
+    }
+    double off = 0.0;
+    for (std::int32_t q = pair_first[k]; q < pair_first[k + 1]; ++q) {
+      off += wj[cur[q]] * J[prev_value[q]];
+    }
+    r_l += kMu ? in.acc[r] + ih * in.Vn[r] : in.acc[r];  // classical: no compensation
+    if (kMu) r_m += ih * in.Pn[r] - in.d[r];
+    const double l = off * prev_dinv;
+    const double pivot = diag - l * off;
+    r_l -= l * prev_rl;
+    if (kMu) r_m -= l * prev_rm;
+    max_diagonal = std::max(max_diagonal, std::abs(diag));
+    if (!(pivot >= min_pivot)) {  // NaN counts as the smallest
+      min_pivot = pivot;
+      min_step = k;
+    }
+    const double di = 1.0 / pivot;
+    L[k] = l;
+    dinv[k] = di;
+    rl[k] = r_l;
+    if (kMu) rm[k] = r_m;
+    prev_dinv = di, prev_rl = r_l, prev_rm = r_m;
+  }
+  floor_ = relative_pivot_ * max_diagonal;
+  if (m > 0 && !(min_pivot > floor_)) {
+    pivot_step_ = min_step;
+    pivot_ = min_pivot;
+    return Status::kPivot;
+  }
+  pivot_step_ = -1;
+  // Backward: z_k, then the columns finished at k.
+  const std::int32_t* done_first = done_first_.data();
+  const std::int32_t* ccol_first = ccol_first_.data();
+  const std::int32_t* ccol_entry = ccol_entry_.data();
+  const std::int32_t* ccol_step = ccol_step_.data();
+  const std::int32_t* done_col = done_col_.data();
+  double* x_dot = out.x_dot;
+  double* y_dot = out.y_dot;
+  double check = 0.0;
+  double next_l = 0.0, next_m = 0.0, next_L = 0.0;  // z and l at k + 1 (0 beyond the end)
+  for (std::int64_t k = m - 1; k >= 0; --k) {
+    const std::int32_t r = order[k];
+    const double zl = rl[k] * dinv[k] - next_L * next_l;
+    rl[k] = zl;
+    out.lambda[r] = -zl;
+    next_l = zl;
+    if (kMu) {
+      const double zm = rm[k] * dinv[k] - next_L * next_m;
+      rm[k] = zm;
+      out.mu[r] = -zm;
+      next_m = zm;
+    }
+    next_L = L[k];
+    for (std::int32_t j = done_first[k]; j < done_first[k + 1]; ++j) {
+      const std::int32_t c = done_col[j];
+      double sl = 0.0, sm = 0.0;
+      for (std::int32_t p = ccol_first[j]; p < ccol_first[j + 1]; ++p) {
+        const double u = wj[ccol_entry[p]];
+        sl += u * rl[ccol_step[p]];
+        if (kMu) sm += u * rm[ccol_step[p]];
+      }
+      const double yd = (kYMass ? w[c] * f[c] : f[c]) - sl;
+      const double xd = kMu ? y[c] - sm : y[c];
+      y_dot[c] = yd;
+      x_dot[c] = xd;
+      check += (yd - yd) + (xd - xd);
+    }
+  }
+  for (std::int32_t c : free_cols_) {
+    const double yd = kYMass ? w[c] * f[c] : f[c];
+    y_dot[c] = yd;
+    x_dot[c] = y[c];
+    check += (yd - yd) + (y[c] - y[c]);
+  }
+  return check == 0.0 ? Status::kOk : Status::kNonFinite;
+}
+
+TridiagonalSweeps::Status TridiagonalSweeps::Run(const Inputs& in, const Outputs& out,
+                                                 bool with_mu) {
+  if (with_mu) return y_mass_ ? Sweep<true, true>(in, out) : Sweep<true, false>(in, out);
+  return y_mass_ ? Sweep<false, true>(in, out) : Sweep<false, false>(in, out);
+}
+
+}  // namespace dlm

@@ -1,0 +1,109 @@
+// The structure-exploiting multiplier kernel for a constraint graph that is a path (method.md §3,
+// issue 5 §3): when every row of J couples only with its predecessor and successor in some
+// order of the rows (S = J W Jᵀ tridiagonal after that order: chains) and W is diagonal, the
+// product S, both right-hand sides and the elimination S = L D Lᵀ (unit bidiagonal L, as
+// LAPACK dpttrf) are done in ONE forward sweep over the rows, and the back substitution and the
+// corrections ẋ, ẏ in ONE backward sweep:
+//
+//   forward, row k:  (W Jᵀ)_k = W J_kᵀ,  S_kk = J_k W J_kᵀ,  S_k,k−1 = J_k W J_{k−1}ᵀ,
+//                    r_λ = J_k M⁻¹ f + acc_k (+ V_n,k/h),   r_μ = C_k y − d_k + P_n,k/h,
+//                    l_k = S_k,k−1 / D_{k−1},  D_k = S_kk − l_k S_k,k−1,  r ← r − l_k r_{k−1}
+//   backward, row k: z_k = r_k / D_k − l_{k+1} z_{k+1}     (λ = −z_λ, μ = −z_μ)
+//                    for the columns c finished at k (no row after k in the backward order
+//                    touches them):  ẏ_c = (M⁻¹f)_c − Σ_r (W Jᵀ)_cr z_λ,r,
+//                                    ẋ_c = y_c − Σ_r (W Jᵀ)_cr z_μ,r          (X = Y = W)
+//
+// W is Y = M⁻¹ (diagonal) or the identity. The classical formulation runs the same sweeps with
+// one right-hand side and without the compensation term V_n/h. Pivots are held to the rule of every SpdSolver back end: D_k above
+// relative_pivot · max_j S_jj (checked after the forward sweep, before any output is written).
+// Qualification is decided from the pattern alone (Plan returns nothing when it fails); the
+// sweeps allocate nothing.
+#ifndef DLM_TRIDIAGONAL_SWEEPS_H_
+#define DLM_TRIDIAGONAL_SWEEPS_H_
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "dlm/spd_solver.h"
+
+namespace dlm {
+
+class TridiagonalSweeps {
+ public:
+  // What one evaluation reads (n = columns of J, m = rows) and writes.
+  struct Inputs {
+    const double* J;           // J's values, in pattern order
+    const double* inverse_mass;  // the diagonal of M⁻¹ (n)
+    const double* f;           // B + F (n) when W = M⁻¹; M⁻¹ (B + F) when W = I
+    const double* y;           // velocities (n)
+    const double* acc;         // acceleration terms (m)
+    const double* d;           // −P_t (m; read only with μ)
+    const double* Pn;          // P_n (m; with μ)
+    const double* Vn;          // V_n (m; with μ)
+    double inverse_h;          // 1/h, or 0 without compensation
+  };
+  struct Outputs {
+    double* x_dot;   // n
+    double* y_dot;   // n
+    double* lambda;  // m
+    double* mu;      // m (with μ)
+  };
+  enum class Status { kOk, kPivot, kNonFinite };
+
+  // The sweeps for J (rows×cols, nonzeros `pattern` in value order) with W = M⁻¹ when
+  // `weight_is_inverse_mass`, else the identity, given the full symmetric pattern of
+  // S = J W Jᵀ. Returns nullptr, with the reason in *why_not, when the graph of S is not a union
+  // of paths (reverse Cuthill–McKee bandwidth above 1) or a row of J repeats a column.
+  static std::unique_ptr<TridiagonalSweeps> Plan(
+      std::int64_t rows, std::int64_t cols,
+      const std::vector<std::pair<std::int64_t, std::int64_t>>& pattern,
+      const SparseMatrix& S, bool weight_is_inverse_mass, double relative_pivot,
+      std::string* why_not);
+
+  // One evaluation; with `with_mu` also μ and ẋ's correction (else ẋ = y). kPivot: a pivot
+  // D_k is not above the floor (nothing written; pivot_step() says where); kNonFinite: a
+  // component of ẋ or ẏ is not finite.
+  Status Run(const Inputs& in, const Outputs& out, bool with_mu);
+
+  // The elimination step (0-based), row of S and pivot of the last refusal.
+  std::int64_t pivot_step() const { return pivot_step_; }
+  std::int64_t pivot_row() const { return pivot_step_ >= 0 ? order_[pivot_step_] : -1; }
+  double pivot() const { return pivot_; }
+  double pivot_floor() const { return floor_; }
+  // Whether the rows are eliminated in their own order (no reverse Cuthill–McKee permutation).
+  bool natural_order() const { return natural_; }
+
+ private:
+  TridiagonalSweeps() = default;
+  template <bool kMu, bool kYMass>
+  Status Sweep(const Inputs& in, const Outputs& out);
+
+  std::int64_t m_ = 0, n_ = 0;
+  bool y_mass_ = false, natural_ = false;
+  double relative_pivot_ = 0.0;
+  // Rows in elimination order: order_[k] = row of J. Row k's nonzeros are the entries
+  // [first_[k], first_[k+1]) at columns col_[e] with J values J[value_[e]].
+  std::vector<std::int32_t> order_, first_, col_, value_;
+  // S_k,k−1 = Σ (W J)[cur_[q]] · J[prev_value_[q]], q in [pair_first_[k], pair_first_[k+1]):
+  // the columns row k shares with row k − 1 (cur_ an entry of row k, prev_value_ the J value
+  // index of the entry of row k − 1 in that column).
+  std::vector<std::int32_t> pair_first_, cur_, prev_value_;
+  // The columns finished at step k of the backward sweep: done_col_[j], j in
+  // [done_first_[k], done_first_[k+1]); column c's nonzeros are the entries ccol_entry_[p] of
+  // rows ccol_step_[p], p in [ccol_first_[j], ccol_first_[j+1]) (indexed by j). Columns that
+  // no row touches are listed in free_cols_.
+  std::vector<std::int32_t> done_first_, done_col_, ccol_first_, ccol_entry_, ccol_step_;
+  std::vector<std::int32_t> free_cols_;
+  // Per evaluation: W J by entry; l_k, 1/D_k, the right-hand sides, then z, by step (m + 1:
+  // entry m stays 0 for the back substitution).
+  std::vector<double> wj_, l_, dinv_, rl_, rm_;
+  std::int64_t pivot_step_ = -1;
+  double pivot_ = 0.0, floor_ = 0.0;
+};
+
+}  // namespace dlm
+
+#endif  // DLM_TRIDIAGONAL_SWEEPS_H_
