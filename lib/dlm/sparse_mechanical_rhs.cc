@@ -409,7 +409,7 @@ void SparseMechanicalRhs::ComputeBySweeps(double t, const double* state, double*
     case TridiagonalSweeps::Status::kPivot:
       ReportSweepPivot(t);
       return;
-    case TridiagonalSweeps::Status::kNonFinite:
+    case TridiagonalSweeps::Status::kNonFinite:  // throws unless it was a false alarm
       ReportNonFinite(t, state_dot);
       return;
   }

@@ -83,66 +83,57 @@ std::unique_ptr<TridiagonalSweeps> TridiagonalSweeps::Plan(
     s.col_[e] = static_cast<std::int32_t>(c);
   }
   for (std::int64_t k = 0; k < rows; ++k) s.first_[k + 1] += s.first_[k];
-  // The columns each row shares with its predecessor; a repeated column refuses the plan.
+  // For each entry, the entry of the previous row in the same column (or the zero slot nnz);
+  // a repeated column refuses the plan.
   std::vector<std::int32_t> owner(cols, -1), owner_entry(cols, -1);
-  s.pair_first_.assign(rows + 1, 0);
+  s.prev_.assign(nnz, static_cast<std::int32_t>(nnz));
   for (std::int64_t k = 0; k < rows; ++k) {
     for (std::int32_t e = s.first_[k]; e < s.first_[k + 1]; ++e) {
       const std::int32_t c = s.col_[e];
       if (owner[c] == k) return refuse("a row of J repeats a column");
-      if (k > 0 && owner[c] == k - 1) {
-        s.cur_.push_back(e);
-        s.prev_value_.push_back(s.value_[owner_entry[c]]);
-      }
+      if (k > 0 && owner[c] == k - 1) s.prev_[e] = owner_entry[c];
     }
     for (std::int32_t e = s.first_[k]; e < s.first_[k + 1]; ++e) {
       owner[s.col_[e]] = static_cast<std::int32_t>(k);
       owner_entry[s.col_[e]] = e;
     }
-    s.pair_first_[k + 1] = static_cast<std::int32_t>(s.cur_.size());
   }
-  // Columns: the entries in each (with their steps), finished at their smallest step.
-  std::vector<std::int32_t> count(cols + 1, 0), finished(cols, -1);
+  // Columns: the entries in each, at most two (rows sharing a column are adjacent in S's
+  // graph, which is a path), at consecutive steps; finished at the smaller step.
+  std::vector<std::int32_t> count(cols, 0), here(cols, -1), next(cols, -1), step(cols, -1);
   for (std::int64_t k = 0; k < rows; ++k) {
     for (std::int32_t e = s.first_[k]; e < s.first_[k + 1]; ++e) {
       const std::int32_t c = s.col_[e];
-      ++count[c + 1];
-      if (finished[c] < 0) finished[c] = static_cast<std::int32_t>(k);
+      if (count[c] == 0) {
+        here[c] = e;
+        step[c] = static_cast<std::int32_t>(k);
+      } else if (count[c] == 1 && step[c] == k - 1) {
+        next[c] = e;
+      } else {
+        return refuse("a column of J couples rows that are not neighbours in the path");
+      }
+      ++count[c];
     }
   }
   std::vector<std::int32_t> by_column(cols);
   std::iota(by_column.begin(), by_column.end(), 0);
-  std::stable_sort(by_column.begin(), by_column.end(), [&](std::int32_t a, std::int32_t b) {
-    return finished[a] < finished[b];
-  });
-  std::vector<std::int32_t> column_first(cols + 1, 0);
-  for (std::int64_t c = 0; c < cols; ++c) column_first[c + 1] = column_first[c] + count[c + 1];
-  std::vector<std::int32_t> column_entry(nnz), column_step(nnz), fill(column_first.begin(),
-                                                                      column_first.end() - 1);
-  for (std::int64_t k = 0; k < rows; ++k) {
-    for (std::int32_t e = s.first_[k]; e < s.first_[k + 1]; ++e) {
-      const std::int32_t p = fill[s.col_[e]]++;
-      column_entry[p] = e;
-      column_step[p] = static_cast<std::int32_t>(k);
-    }
-  }
+  std::stable_sort(by_column.begin(), by_column.end(),
+                   [&](std::int32_t a, std::int32_t b) { return step[a] < step[b]; });
   s.done_first_.assign(rows + 1, 0);
-  s.ccol_first_.push_back(0);
   for (std::int32_t c : by_column) {
-    if (finished[c] < 0) {
+    if (count[c] == 0) {
       s.free_cols_.push_back(c);
       continue;
     }
-    ++s.done_first_[finished[c] + 1];
-    s.done_col_.push_back(c);
-    for (std::int32_t p = column_first[c]; p < column_first[c + 1]; ++p) {
-      s.ccol_entry_.push_back(column_entry[p]);
-      s.ccol_step_.push_back(column_step[p]);
-    }
-    s.ccol_first_.push_back(static_cast<std::int32_t>(s.ccol_entry_.size()));
+    ++s.done_first_[step[c] + 1];
+    s.done_.push_back({c, here[c], next[c] >= 0 ? next[c] : static_cast<std::int32_t>(nnz)});
   }
   for (std::int64_t k = 0; k < rows; ++k) s.done_first_[k + 1] += s.done_first_[k];
-  s.wj_.assign(nnz, 0.0);
+  s.values_in_order_ = true;
+  for (std::int64_t e = 0; e < nnz; ++e) {
+    if (s.value_[e] != e) s.values_in_order_ = false;
+  }
+  s.wj_.assign(nnz + 1, 0.0);
   s.l_.assign(rows + 1, 0.0);
   s.dinv_.assign(rows, 0.0);
   s.rl_.assign(rows + 1, 0.0);
@@ -150,7 +141,7 @@ std::unique_ptr<TridiagonalSweeps> TridiagonalSweeps::Plan(
   return sweeps;
 }
 
-template <bool kMu, bool kYMass>
+template <bool kMu, bool kYMass, bool kInOrder>
 DLM_SHORT_LOOPS TridiagonalSweeps::Status TridiagonalSweeps::Sweep(const Inputs& in,
                                                                   const Outputs& out) {
   const std::int64_t m = m_;
@@ -158,9 +149,7 @@ DLM_SHORT_LOOPS TridiagonalSweeps::Status TridiagonalSweeps::Sweep(const Inputs&
   const std::int32_t* first = first_.data();
   const std::int32_t* col = col_.data();
   const std::int32_t* value = value_.data();
-  const std::int32_t* pair_first = pair_first_.data();
-  const std::int32_t* cur = cur_.data();
-  const std::int32_t* prev_value = prev_value_.data();
+  const std::int32_t* prev = prev_.data();
   const double* J = in.J;
   const double* w = in.inverse_mass;
   const double* f = in.f;
@@ -171,28 +160,26 @@ DLM_SHORT_LOOPS TridiagonalSweeps::Status TridiagonalSweeps::Sweep(const Inputs&
   double* dinv = dinv_.data();
   double* rl = rl_.data();
   double* rm = rm_.data();
-  // Forward: S's row k, both right-hand sides, and the elimination.
+  // Forward: S's row k, both right-hand sides, and the elimination. The right-hand sides are
+  // negated (r = −(J M⁻¹ f + …), −(C y − …)), so that the solutions are λ and μ themselves.
   double prev_dinv = 0.0, prev_rl = 0.0, prev_rm = 0.0;
   double max_diagonal = 0.0, min_pivot = std::numeric_limits<double>::infinity();
   std::int64_t min_step = -1;
   for (std::int64_t k = 0; k < m; ++k) {
     const std::int32_t r = order[k];
-    double diag = 0.0, r_l = 0.0, r_m = 0.0;
+    double diag = 0.0, off = 0.0, r_l = 0.0, r_m = 0.0;
     for (std::int32_t e = first[k]; e < first[k + 1]; ++e) {
       const std::int32_t c = col[e];
-      const double j = J[value[e]];
+      const double j = J[kInOrder ? e : value[e]];
       const double u = kYMass ? j * w[c] : j;  // (W Jᵀ)_c
       wj[e] = u;
       diag += u * j;
-      r_l += u * f[c];  // J M⁻¹ (B + F): f is B + F with W = M⁻¹, M⁻¹ (B + F) with W = I
-      if (kMu) r_m += j * y[c];
+      off += wj[prev[e]] * j;  // (W Jᵀ)_c of row k − 1, or the zero slot
+      r_l -= u * f[c];  // J M⁻¹ (B + F): f is B + F with W = M⁻¹, M⁻¹ (B + F) with W = I
+      if (kMu) r_m -= j * y[c];
     }
-    double off = 0.0;
-    for (std::int32_t q = pair_first[k]; q < pair_first[k + 1]; ++q) {
-      off += wj[cur[q]] * J[prev_value[q]];
-    }
-    r_l += kMu ? in.acc[r] + ih * in.Vn[r] : in.acc[r];  // classical: no compensation
-    if (kMu) r_m += ih * in.Pn[r] - in.d[r];
+    r_l -= kMu ? in.acc[r] + ih * in.Vn[r] : in.acc[r];  // classical: no compensation
+    if (kMu) r_m -= ih * in.Pn[r] - in.d[r];
     const double l = off * prev_dinv;
     const double pivot = diag - l * off;
     r_l -= l * prev_rl;
@@ -218,55 +205,58 @@ DLM_SHORT_LOOPS TridiagonalSweeps::Status TridiagonalSweeps::Sweep(const Inputs&
   pivot_step_ = -1;
   // Backward: z_k, then the columns finished at k.
   const std::int32_t* done_first = done_first_.data();
-  const std::int32_t* ccol_first = ccol_first_.data();
-  const std::int32_t* ccol_entry = ccol_entry_.data();
-  const std::int32_t* ccol_step = ccol_step_.data();
-  const std::int32_t* done_col = done_col_.data();
+  const Column* done = done_.data();
   double* x_dot = out.x_dot;
   double* y_dot = out.y_dot;
   double check = 0.0;
   double next_l = 0.0, next_m = 0.0, next_L = 0.0;  // z and l at k + 1 (0 beyond the end)
   for (std::int64_t k = m - 1; k >= 0; --k) {
     const std::int32_t r = order[k];
-    const double zl = rl[k] * dinv[k] - next_L * next_l;
-    rl[k] = zl;
-    out.lambda[r] = -zl;
-    next_l = zl;
+    const double zl = rl[k] * dinv[k] - next_L * next_l;  // λ
+    out.lambda[r] = zl;
+    double zm = 0.0;
     if (kMu) {
-      const double zm = rm[k] * dinv[k] - next_L * next_m;
-      rm[k] = zm;
-      out.mu[r] = -zm;
-      next_m = zm;
+      zm = rm[k] * dinv[k] - next_L * next_m;  // μ
+      out.mu[r] = zm;
     }
     next_L = L[k];
     for (std::int32_t j = done_first[k]; j < done_first[k + 1]; ++j) {
-      const std::int32_t c = done_col[j];
-      double sl = 0.0, sm = 0.0;
-      for (std::int32_t p = ccol_first[j]; p < ccol_first[j + 1]; ++p) {
-        const double u = wj[ccol_entry[p]];
-        sl += u * rl[ccol_step[p]];
-        if (kMu) sm += u * rm[ccol_step[p]];
-      }
-      const double yd = (kYMass ? w[c] * f[c] : f[c]) - sl;
-      const double xd = kMu ? y[c] - sm : y[c];
+      const Column& d = done[j];
+      const std::int32_t c = d.col;
+      const double u = wj[d.here], v = wj[d.next];
+      const double yd = (kYMass ? w[c] * f[c] : f[c]) + (u * zl + v * next_l);
+      const double xd = kMu ? y[c] + (u * zm + v * next_m) : y[c];
       y_dot[c] = yd;
       x_dot[c] = xd;
-      check += (yd - yd) + (xd - xd);
+      check += yd + xd;
     }
+    next_l = zl;
+    next_m = zm;
   }
   for (std::int32_t c : free_cols_) {
     const double yd = kYMass ? w[c] * f[c] : f[c];
     y_dot[c] = yd;
     x_dot[c] = y[c];
-    check += (yd - yd) + (y[c] - y[c]);
+    check += yd + y[c];
   }
-  return check == 0.0 ? Status::kOk : Status::kNonFinite;
+  // Not finite when a component is not, or (rarely) when the sum itself overflowed.
+  return std::isfinite(check) ? Status::kOk : Status::kNonFinite;
 }
 
 TridiagonalSweeps::Status TridiagonalSweeps::Run(const Inputs& in, const Outputs& out,
                                                  bool with_mu) {
-  if (with_mu) return y_mass_ ? Sweep<true, true>(in, out) : Sweep<true, false>(in, out);
-  return y_mass_ ? Sweep<false, true>(in, out) : Sweep<false, false>(in, out);
+  using Kernel = Status (TridiagonalSweeps::*)(const Inputs&, const Outputs&);
+  // [μ][W = M⁻¹][values in order]
+  static constexpr Kernel kKernels[2][2][2] = {
+      {{&TridiagonalSweeps::Sweep<false, false, false>,
+        &TridiagonalSweeps::Sweep<false, false, true>},
+       {&TridiagonalSweeps::Sweep<false, true, false>,
+        &TridiagonalSweeps::Sweep<false, true, true>}},
+      {{&TridiagonalSweeps::Sweep<true, false, false>,
+        &TridiagonalSweeps::Sweep<true, false, true>},
+       {&TridiagonalSweeps::Sweep<true, true, false>,
+        &TridiagonalSweeps::Sweep<true, true, true>}}};
+  return (this->*kKernels[with_mu][y_mass_][values_in_order_])(in, out);
 }
 
 }  // namespace dlm

@@ -6,12 +6,12 @@
 // corrections ẋ, ẏ in ONE backward sweep:
 //
 //   forward, row k:  (W Jᵀ)_k = W J_kᵀ,  S_kk = J_k W J_kᵀ,  S_k,k−1 = J_k W J_{k−1}ᵀ,
-//                    r_λ = J_k M⁻¹ f + acc_k (+ V_n,k/h),   r_μ = C_k y − d_k + P_n,k/h,
+//                    r_λ = −(J_k M⁻¹ f + acc_k (+ V_n,k/h)),  r_μ = −(C_k y − d_k + P_n,k/h),
 //                    l_k = S_k,k−1 / D_{k−1},  D_k = S_kk − l_k S_k,k−1,  r ← r − l_k r_{k−1}
-//   backward, row k: z_k = r_k / D_k − l_{k+1} z_{k+1}     (λ = −z_λ, μ = −z_μ)
+//   backward, row k: λ_k = r_λ,k / D_k − l_{k+1} λ_{k+1}  (μ likewise)
 //                    for the columns c finished at k (no row after k in the backward order
-//                    touches them):  ẏ_c = (M⁻¹f)_c − Σ_r (W Jᵀ)_cr z_λ,r,
-//                                    ẋ_c = y_c − Σ_r (W Jᵀ)_cr z_μ,r          (X = Y = W)
+//                    touches them):  ẏ_c = (M⁻¹f)_c + Σ_r (W Jᵀ)_cr λ_r,
+//                                    ẋ_c = y_c + Σ_r (W Jᵀ)_cr μ_r            (X = Y = W)
 //
 // W is Y = M⁻¹ (diagonal) or the identity. The classical formulation runs the same sweeps with
 // one right-hand side and without the compensation term V_n/h. Pivots are held to the rule of every SpdSolver back end: D_k above
@@ -65,7 +65,8 @@ class TridiagonalSweeps {
 
   // One evaluation; with `with_mu` also μ and ẋ's correction (else ẋ = y). kPivot: a pivot
   // D_k is not above the floor (nothing written; pivot_step() says where); kNonFinite: a
-  // component of ẋ or ẏ is not finite.
+  // component of ẋ or ẏ is not finite (or, rarely, their sum overflowed: the caller then finds
+  // every component finite).
   Status Run(const Inputs& in, const Outputs& out, bool with_mu);
 
   // The elimination step (0-based), row of S and pivot of the last refusal.
@@ -78,26 +79,33 @@ class TridiagonalSweeps {
 
  private:
   TridiagonalSweeps() = default;
-  template <bool kMu, bool kYMass>
+  template <bool kMu, bool kYMass, bool kInOrder>
   Status Sweep(const Inputs& in, const Outputs& out);
 
   std::int64_t m_ = 0, n_ = 0;
   bool y_mass_ = false, natural_ = false;
+  bool values_in_order_ = false;  // value_[e] = e: J's values need no gather
   double relative_pivot_ = 0.0;
   // Rows in elimination order: order_[k] = row of J. Row k's nonzeros are the entries
   // [first_[k], first_[k+1]) at columns col_[e] with J values J[value_[e]].
   std::vector<std::int32_t> order_, first_, col_, value_;
-  // S_k,k−1 = Σ (W J)[cur_[q]] · J[prev_value_[q]], q in [pair_first_[k], pair_first_[k+1]):
-  // the columns row k shares with row k − 1 (cur_ an entry of row k, prev_value_ the J value
-  // index of the entry of row k − 1 in that column).
-  std::vector<std::int32_t> pair_first_, cur_, prev_value_;
-  // The columns finished at step k of the backward sweep: done_col_[j], j in
-  // [done_first_[k], done_first_[k+1]); column c's nonzeros are the entries ccol_entry_[p] of
-  // rows ccol_step_[p], p in [ccol_first_[j], ccol_first_[j+1]) (indexed by j). Columns that
-  // no row touches are listed in free_cols_.
-  std::vector<std::int32_t> done_first_, done_col_, ccol_first_, ccol_entry_, ccol_step_;
+  // S_k,k−1 = Σ_e (W Jᵀ)[prev_[e]] · J_e over row k's entries e: prev_[e] is the entry of row
+  // k − 1 in the same column, or the zero slot nnz when row k − 1 does not touch it.
+  std::vector<std::int32_t> prev_;
+  // A column of J and its (at most two) nonzeros: on a path with diagonal W, rows that share a
+  // column are neighbours, so the column is touched by the rows of steps k and k + 1 only.
+  struct Column {
+    std::int32_t col;
+    std::int32_t here;  // its entry in the row of step k
+    std::int32_t next;  // its entry in the row of step k + 1, or nnz (a slot that stays 0)
+  };
+  // The columns finished at step k of the backward sweep (no earlier step touches them):
+  // done_[j], j in [done_first_[k], done_first_[k+1]). Columns that no row touches are listed
+  // in free_cols_.
+  std::vector<std::int32_t> done_first_;
+  std::vector<Column> done_;
   std::vector<std::int32_t> free_cols_;
-  // Per evaluation: W J by entry; l_k, 1/D_k, the right-hand sides, then z, by step (m + 1:
+  // Per evaluation: W J by entry (nnz + 1: the last stays 0); l_k, 1/D_k, the right-hand sides, then z, by step (m + 1:
   // entry m stays 0 for the back substitution).
   std::vector<double> wj_, l_, dinv_, rl_, rm_;
   std::int64_t pivot_step_ = -1;
