@@ -129,7 +129,7 @@ std::unique_ptr<TridiagonalSweeps> TridiagonalSweeps::Plan(
     s.done_.push_back({c, here[c], next[c] >= 0 ? next[c] : static_cast<std::int32_t>(nnz)});
   }
   for (std::int64_t k = 0; k < rows; ++k) s.done_first_[k + 1] += s.done_first_[k];
-  s.values_in_order_ = true;
+  s.values_in_order_ = s.natural_;
   for (std::int64_t e = 0; e < nnz; ++e) {
     if (s.value_[e] != e) s.values_in_order_ = false;
   }
@@ -166,7 +166,7 @@ DLM_SHORT_LOOPS TridiagonalSweeps::Status TridiagonalSweeps::Sweep(const Inputs&
   double max_diagonal = 0.0, min_pivot = std::numeric_limits<double>::infinity();
   std::int64_t min_step = -1;
   for (std::int64_t k = 0; k < m; ++k) {
-    const std::int32_t r = order[k];
+    const std::int64_t r = kInOrder ? k : order[k];
     double diag = 0.0, off = 0.0, r_l = 0.0, r_m = 0.0;
     for (std::int32_t e = first[k]; e < first[k + 1]; ++e) {
       const std::int32_t c = col[e];
@@ -211,7 +211,7 @@ DLM_SHORT_LOOPS TridiagonalSweeps::Status TridiagonalSweeps::Sweep(const Inputs&
   double check = 0.0;
   double next_l = 0.0, next_m = 0.0, next_L = 0.0;  // z and l at k + 1 (0 beyond the end)
   for (std::int64_t k = m - 1; k >= 0; --k) {
-    const std::int32_t r = order[k];
+    const std::int64_t r = kInOrder ? k : order[k];
     const double zl = rl[k] * dinv[k] - next_L * next_l;  // λ
     out.lambda[r] = zl;
     double zm = 0.0;

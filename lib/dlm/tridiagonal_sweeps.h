@@ -84,7 +84,9 @@ class TridiagonalSweeps {
 
   std::int64_t m_ = 0, n_ = 0;
   bool y_mass_ = false, natural_ = false;
-  bool values_in_order_ = false;  // value_[e] = e: J's values need no gather
+  // The rows in their own order and value_[e] = e: neither the rows nor J's values need a
+  // gather (the kInOrder kernels).
+  bool values_in_order_ = false;
   double relative_pivot_ = 0.0;
   // Rows in elimination order: order_[k] = row of J. Row k's nonzeros are the entries
   // [first_[k], first_[k+1]) at columns col_[e] with J values J[value_[e]].
