@@ -252,5 +252,28 @@ TEST(TridiagonalSweeps, RefuseASingularS) {
   }
 }
 
+TEST(TridiagonalSweeps, ReportANonFiniteDerivative) {
+  // A velocity of 1e200 makes Ċ y = 2 |Δy|² overflow: the derivative is not finite, and the
+  // fused path says so as the generic one does.
+  Chain chain(8, 1.0, 1.0, 9.81);
+  Vector state = Vector::Zero(2 * chain.nq());
+  state.head(chain.nq()) = chain.StraightStart(0.6);
+  state[chain.nq() + 6] = 1e200;
+  for (bool fuse : {true, false}) {
+    MultiplierOptions o = Options(kAccepted[0], LinearSolverKind::kBanded, fuse);
+    SparseMechanicalRhs rhs(chain, o);
+    EXPECT_EQ(Fused(Result{Vector(), Vector(), Vector(), rhs.LinearSolverDescription()}), fuse);
+    Vector dot(state.size());
+    rhs.BeginStep(0.0, state.data(), 0.01);
+    try {
+      rhs.Evaluate(0.0, state.data(), dot.data());
+      ADD_FAILURE() << "a non-finite derivative was accepted";
+    } catch (const Error& e) {
+      std::cout << (fuse ? "fused: " : "generic: ") << e.what() << "\n";
+      EXPECT_EQ(e.code(), ReturnCode::kNonFinite);
+    }
+  }
+}
+
 }  // namespace
 }  // namespace dlm
