@@ -72,8 +72,8 @@ SparseMechanicalRhs::SparseMechanicalRhs(const MechanicalSystem& system,
       sweeps_ = TridiagonalSweeps::Plan(nk_, nq_, pattern_, plan_y_->S(),
                                         IsMass(options.y_weight),
                                         options.linear_solver.relative_pivot, &why_not);
-      solver_reason_ += sweeps_ ? "; fused tridiagonal sweeps: path graph, diagonal mass"
-                                : "; not fused: " + why_not;
+      fusion_ = sweeps_ ? " with fused tridiagonal sweeps (path graph, diagonal mass)"
+                        : " (not fused: " + why_not + ")";
     }
     if (!shared_ && nc_ > 0 && options.formulation == Formulation::kDiscrete) {
       plan_x_.emplace(nk_, nq_, pattern_, b, !IsMass(options.x_weight), nc_);

@@ -51,10 +51,12 @@ class SparseMechanicalRhs : public SteppedRhs {
   const Vector& lambda() const override { return lambda_; }
   const Vector& mu() const override { return mu_; }
 
-  // The back end that solves J Y Jᵀ (after `auto` resolved), and why it was chosen.
+  // The back end that solves J Y Jᵀ (after `auto` resolved), and why it was chosen; with the
+  // banded back end also whether the fused tridiagonal sweeps replace it, e.g. "banded
+  // (requested) with fused tridiagonal sweeps (path graph, diagonal mass)".
   const char* solver_name() const;
   std::string LinearSolverDescription() const override {
-    return std::string(solver_name()) + " (" + solver_reason_ + ")";
+    return std::string(solver_name()) + " (" + solver_reason_ + ")" + fusion_;
   }
   const std::string& solver_reason() const { return solver_reason_; }
   // The back ends' own counters (analyses, factorisations, solves).
@@ -109,6 +111,7 @@ class SparseMechanicalRhs : public SteppedRhs {
   // diagonal mass (X = Y or classical, no velocity-level rows); solver_y_ then only diagnoses.
   std::unique_ptr<TridiagonalSweeps> sweeps_;
   std::string solver_reason_;
+  std::string fusion_;  // " with fused tridiagonal sweeps (…)", " (not fused: why)" or empty
 
   Vector f_;            // n: B + F, then M⁻¹ (B + F)
   Vector acc_;          // nk
