@@ -14,10 +14,12 @@
 //                                    ẋ_c = y_c + Σ_r (W Jᵀ)_cr μ_r            (X = Y = W)
 //
 // W is Y = M⁻¹ (diagonal) or the identity. The classical formulation runs the same sweeps with
-// one right-hand side and without the compensation term V_n/h. Pivots are held to the rule of every SpdSolver back end: D_k above
-// relative_pivot · max_j S_jj (checked after the forward sweep, before any output is written).
-// Qualification is decided from the pattern alone (Plan returns nothing when it fails); the
-// sweeps allocate nothing.
+// one right-hand side and without the compensation term V_n/h. Pivots are held to the rule of
+// every SpdSolver back end: D_k above relative_pivot · max_j S_jj (checked after the forward
+// sweep, before any output is written). On a path with diagonal W, rows that share a column
+// are neighbours, so every column has at most two nonzeros, at consecutive steps: that is what
+// makes the backward sweep a fixed two-term update per column. Qualification is decided from
+// the pattern alone (Plan returns nothing when it fails); the sweeps allocate nothing.
 #ifndef DLM_TRIDIAGONAL_SWEEPS_H_
 #define DLM_TRIDIAGONAL_SWEEPS_H_
 
