@@ -432,10 +432,12 @@ TEST(IdaBaselineTest, VelocityConstraintsInAllFormulations) {
 
 // Output times as stop times (IDASetStopTime) against IDA's interpolation (IDAGetDky), every
 // 0.01 on [0, 2] at rtol 1e-8. A stop time shortens the step that reaches it; for index 3 the
-// abrupt step-size change spoils λ at some output times (measured |λ − λ_exact| = 9.4 dense,
-// 110 KLU, against 0.02–0.03 interpolated) and every formulation pays with new Jacobians
-// (≈ 400 factorisations against ≈ 70–90).
+// abrupt step-size change spoils λ at some output times (measured |λ − λ_exact| = 0.04 dense,
+// 110 KLU, against 0.02–0.03 interpolated; how badly depends on round-off: 9.4 dense with
+// SUNDIALS' own vector operations) and every formulation pays with new Jacobians (≈ 400
+// factorisations against ≈ 70–90).
 TEST(IdaBaselineTest, StopTimesAgainstInterpolatedOutputs) {
+  double worst_stopped_index3_lambda = 0.0;
   for (IdaFormulation f : kFormulations) {
     for (const char* solver : kSolvers) {
       IdaOptions o = Options(f, solver, 1e-8);
@@ -449,11 +451,13 @@ TEST(IdaBaselineTest, StopTimesAgainstInterpolatedOutputs) {
       for (size_t i = 0; i < stopped.t.size(); ++i) EXPECT_EQ(interpolated.t[i], stopped.t[i]);
       EXPECT_GT(stopped.summary.factorizations, 2 * interpolated.summary.factorizations);
       if (f == IdaFormulation::kIndex3) {
-        EXPECT_GT(stopped.lambda, 1.0);
+        EXPECT_GT(stopped.lambda, interpolated.lambda);
         EXPECT_LT(interpolated.lambda, 0.2);
+        worst_stopped_index3_lambda = std::max(worst_stopped_index3_lambda, stopped.lambda);
       }
     }
   }
+  EXPECT_GT(worst_stopped_index3_lambda, 1.0) << "index 3 with stop times, dense or KLU";
 }
 
 // What the error-test treatment does, at rtol 1e-8 on the pendulum (dense and KLU). Measured

@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "dlm/butcher_tables.h"
+#include "dlm/serial_vector_ops.h"
 #include "dlm/sundials_flags.h"
 #include "dlm/sundials_handles.h"
 
@@ -230,6 +231,7 @@ void CvodeAdamsDriver::CvodePhase(Progress* p) {
   internal::ContextHandle ctx = internal::MakeContext();
   internal::NVectorHandle yv(N_VNew_Serial(n, ctx.get()));
   if (!yv) throw Error(ReturnCode::kInternal, "N_VNew_Serial failed");
+  internal::UseEigenSerialOps(yv.get());  // unoptimised Debian SUNDIALS (serial_vector_ops.h)
   double* y_data = N_VGetArrayPointer(yv.get());
   std::copy(p->y.begin(), p->y.end(), y_data);
 

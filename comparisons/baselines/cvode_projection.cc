@@ -16,6 +16,7 @@
 #include <sstream>
 
 #include "dlm/error.h"
+#include "dlm/serial_vector_ops.h"
 #include "dlm/sundials_flags.h"
 #include "dlm/sundials_handles.h"
 
@@ -343,6 +344,8 @@ RunSummary CvodeProjection::Run(double t0, ConstVectorRef x0, ConstVectorRef y0,
     atol.reset(N_VNew_Serial(2 * n, ctx.get()));
     ewt.reset(N_VNew_Serial(2 * n, ctx.get()));
     if (!yv || !atol || !ewt) throw Error(ReturnCode::kInternal, "N_VNew_Serial failed");
+    // Optimised vector operations, as in dlm's own drivers (serial_vector_ops.h).
+    internal::UseEigenSerialOps(yv.get());  // CVODE's work vectors are clones of yv
     double* y = N_VGetArrayPointer(yv.get());
     Eigen::Map<Vector> state(y, 2 * n);
     state.head(n) = x0;

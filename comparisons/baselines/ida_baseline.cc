@@ -25,6 +25,7 @@
 #include "dlm/error.h"
 #include "dlm/mechanical_rhs.h"
 #include "dlm/multiplier_options.h"
+#include "dlm/serial_vector_ops.h"
 #include "dlm/sparse_mechanical_rhs.h"
 #include "dlm/sundials_flags.h"
 #include "dlm/sundials_handles.h"
@@ -974,6 +975,10 @@ RunSummary IdaBaseline::Run(double t0, ConstVectorRef x0, ConstVectorRef y0, dou
     if (!uu || !up || !id || !atol || !u_out) {
       throw Error(ReturnCode::kInternal, "N_VNew_Serial failed");
     }
+    // The same optimised vector operations as dlm's own drivers (Debian's SUNDIALS is built
+    // without optimisation; serial_vector_ops.h), so that the comparison is of the methods.
+    internal::UseEigenSerialOps(uu.get());  // IDA's work vectors are clones of uu
+    internal::UseEigenSerialOps(up.get());
     double* u = N_VGetArrayPointer(uu.get());
     double* u_dot = N_VGetArrayPointer(up.get());
     Eigen::Map<Vector> u_map(u, nu_), u_dot_map(u_dot, nu_);
