@@ -612,7 +612,9 @@ TEST(IdaBaselineTest, DeclaredSparsityGivesDenseResidualAndJacobian) {
       // Every entry of the dense Jacobian that is nonzero is in the declared pattern.
       for (int j = 0; j < nu; ++j) {
         for (int i = 0; i < nu; ++i) {
-          if (J_dense(i, j) != 0.0) EXPECT_NE(J_sparse(i, j), 0.0) << i << ", " << j;
+          if (J_dense(i, j) != 0.0) {
+            EXPECT_NE(J_sparse(i, j), 0.0) << i << ", " << j;
+          }
         }
       }
     }

@@ -15,8 +15,6 @@
 namespace dlm {
 namespace {
 
-void PrintTo(LinearSolverKind kind, std::ostream* os) { *os << ToString(kind); }
-
 class SparseAgainstDense : public ::testing::TestWithParam<LinearSolverKind> {};
 
 TEST_P(SparseAgainstDense, SameDerivativeAndMultipliers) {
