@@ -245,6 +245,35 @@ IdaBaseline::IdaBaseline(const MechanicalSystem& system, const IdaOptions& optio
 
 IdaBaseline::~IdaBaseline() = default;
 
+void IdaBaseline::SubtractTimeTerms(double t, ConstVectorRef x) {
+  Workspace& w = *work_;
+  if (nc_ > 0) {
+    system_.ConstraintTimeTerm(t, x, w.d);
+    w.V.head(nc_) -= w.d;
+  }
+  if (nv_ > 0) {
+    system_.VelocityConstraintRhs(t, x, w.b);
+    w.V.tail(nv_) -= w.b;
+  }
+}
+
+void IdaBaseline::ConstraintRows(double t, ConstVectorRef x, VectorRef rows) {
+  const Vector& V = work_->V;
+  switch (options_.formulation) {
+    case IdaFormulation::kIndex3:
+      if (nc_ > 0) system_.Constraint(t, x, rows.head(nc_));
+      if (nv_ > 0) rows.segment(nc_, nv_) = V.tail(nv_);
+      break;
+    case IdaFormulation::kIndex2:
+      rows = V;
+      break;
+    case IdaFormulation::kGgl:
+      rows.head(nk_) = V;
+      if (nc_ > 0) system_.Constraint(t, x, rows.tail(nc_));
+      break;
+  }
+}
+
 void IdaBaseline::Residual(double t, const double* u, const double* u_dot, double* F) {
   if (sparse_) {
     SparseResidual(t, u, u_dot, F);
@@ -276,28 +305,9 @@ void IdaBaseline::Residual(double t, const double* u, const double* u_dot, doubl
   // The constraint rows: V = [C y − d; A y − b] where the formulation uses it.
   if (options_.formulation != IdaFormulation::kIndex3 || nv_ > 0) {
     w.V.noalias() = w.J * y;
-    if (nc_ > 0) {
-      system_.ConstraintTimeTerm(t, x, w.d);
-      w.V.head(nc_) -= w.d;
-    }
-    if (nv_ > 0) {
-      system_.VelocityConstraintRhs(t, x, w.b);
-      w.V.tail(nv_) -= w.b;
-    }
+    SubtractTimeTerms(t, x);
   }
-  switch (options_.formulation) {
-    case IdaFormulation::kIndex3:
-      if (nc_ > 0) system_.Constraint(t, x, F_c.head(nc_));
-      if (nv_ > 0) F_c.segment(nc_, nv_) = w.V.tail(nv_);
-      break;
-    case IdaFormulation::kIndex2:
-      F_c = w.V;
-      break;
-    case IdaFormulation::kGgl:
-      F_c.head(nk_) = w.V;
-      if (nc_ > 0) system_.Constraint(t, x, F_c.tail(nc_));
-      break;
-  }
+  ConstraintRows(t, x, F_c);
 
   CheckFinite(t, F, nu_);
 }
@@ -343,29 +353,10 @@ void IdaBaseline::SparseResidual(double t, const double* u, const double* u_dot,
     if (uses_V) w.V[r] += v * u[n + c];
   }
   if (uses_V) {
-    if (nc_ > 0) {
-      system_.ConstraintTimeTerm(t, x, w.d);
-      w.V.head(nc_) -= w.d;
-    }
-    if (nv_ > 0) {
-      system_.VelocityConstraintRhs(t, x, w.b);
-      w.V.tail(nv_) -= w.b;
-    }
+    SubtractTimeTerms(t, x);
   }
   Eigen::Map<Vector> constraint_rows(F_c, nu_ - 2 * n);
-  switch (options_.formulation) {
-    case IdaFormulation::kIndex3:
-      if (nc_ > 0) system_.Constraint(t, x, constraint_rows.head(nc_));
-      if (nv_ > 0) constraint_rows.segment(nc_, nv_) = w.V.tail(nv_);
-      break;
-    case IdaFormulation::kIndex2:
-      constraint_rows = w.V;
-      break;
-    case IdaFormulation::kGgl:
-      constraint_rows.head(nk_) = w.V;
-      if (nc_ > 0) system_.Constraint(t, x, constraint_rows.tail(nc_));
-      break;
-  }
+  ConstraintRows(t, x, constraint_rows);
   CheckFinite(t, F, nu_);
 }
 

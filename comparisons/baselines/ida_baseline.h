@@ -280,6 +280,11 @@ class IdaBaseline {
   void DeclaredPattern(double t0, const double* u0, const double* u_dot0);
   // Greedy column grouping of the x, y difference quotients (Curtis–Powell–Reed).
   void GroupColumns();
+  // V ← V − [d; b] (the time terms of C y − d and A y − b), in the workspace.
+  void SubtractTimeTerms(double t, ConstVectorRef x);
+  // The constraint rows of the residual from the workspace's V: index 3 [P; A y − b], index 2
+  // V, GGL [V; P] (the formulations at the top of this file). Shared by both residuals.
+  void ConstraintRows(double t, ConstVectorRef x, VectorRef rows);
   // Residual of a model with declared structure (same formula as Residual), O(nnz).
   void SparseResidual(double t, const double* u, const double* u_dot, double* F);
   // The values of the "klu" Jacobian at (t, u, u̇), F = F(t, u, u̇), into the pattern.
