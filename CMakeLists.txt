@@ -20,7 +20,24 @@ if(DLM_SANITIZE)
   add_link_options(-fsanitize=${DLM_SANITIZE})
 endif()
 
-find_package(SUNDIALS 6.4 REQUIRED COMPONENTS arkode cvode ida sunlinsolklu)
+# SUNDIALS: by default the optimised 6.4.1 that `scripts/quickstart.sh deps` builds from Debian's
+# source package into a private prefix (docs/sundials.md "Debian's build"); Debian's packaged
+# libraries (compiled without optimisation) with -DDLM_SUNDIALS_PREFIX=/usr. The libraries are
+# linked with an RPATH to that prefix, in the build tree and when installed.
+set(DLM_SUNDIALS_DEFAULT_PREFIX /opt/dlm/sundials-6.4.1)
+if(EXISTS ${DLM_SUNDIALS_DEFAULT_PREFIX}/lib/cmake/sundials/SUNDIALSConfig.cmake)
+  set(_dlm_sundials_prefix ${DLM_SUNDIALS_DEFAULT_PREFIX})
+else()
+  set(_dlm_sundials_prefix /usr)
+endif()
+set(DLM_SUNDIALS_PREFIX ${_dlm_sundials_prefix} CACHE PATH
+    "Prefix of the SUNDIALS 6.4 to build against (default: the optimised build of quickstart.sh deps when present, else /usr)")
+find_package(SUNDIALS 6.4 REQUIRED COMPONENTS arkode cvode ida sunlinsolklu
+             PATHS ${DLM_SUNDIALS_PREFIX} NO_DEFAULT_PATH)
+message(STATUS "dlm: SUNDIALS ${SUNDIALS_VERSION} from ${SUNDIALS_DIR}")
+if(NOT DLM_SUNDIALS_PREFIX STREQUAL "/usr")
+  list(APPEND CMAKE_INSTALL_RPATH ${DLM_SUNDIALS_PREFIX}/lib)
+endif()
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(KLU REQUIRED)
 find_package(LAPACK REQUIRED)
@@ -67,6 +84,7 @@ add_library(dlm_adapters
   adapters/dlm/butcher_tables.cc
   adapters/dlm/sundials_handles.cc
   adapters/dlm/sundials_flags.cc
+  adapters/dlm/sundials_build_info.cc
   adapters/dlm/callback_guard.cc
   adapters/dlm/step_hook.cc
   adapters/dlm/erk_fixed_step_driver.cc

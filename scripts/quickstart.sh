@@ -1,20 +1,25 @@
 #!/usr/bin/env bash
-# The quick start of dlm on Debian 12, as root: installs the Debian packages that are missing,
-# builds (Release) and then
-#   scripts/quickstart.sh paper   runs the paper's experiments into results/paper (CSV, PNG);
-#   scripts/quickstart.sh test    runs the whole test suite, then again built with
-#                                 AddressSanitizer and UndefinedBehaviorSanitizer, then
-#                                 valgrind memcheck on a subset (scripts/memcheck.sh).
+# The quick start of dlm on Debian 12, as root:
+#   scripts/quickstart.sh deps    installs what is missing and nothing else: the Debian packages,
+#                                 and SUNDIALS 6.4.1 built with optimisation from Debian's source
+#                                 package into /opt/dlm/sundials-6.4.1 (scripts/build_sundials.sh;
+#                                 a second run does nothing);
+#   scripts/quickstart.sh paper   deps, a Release build, then the paper's experiments into
+#                                 results/paper (CSV, PNG);
+#   scripts/quickstart.sh test    deps, a Release build, then the whole test suite, the installed
+#                                 package, the API reference, the suite again with AddressSanitizer
+#                                 and UndefinedBehaviorSanitizer, valgrind memcheck on a subset, and
+#                                 the library with its core tests against Debian's packaged SUNDIALS.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
 mode="${1:-}"
 case "$mode" in
-  paper|test) ;;
-  *) echo "usage: $0 paper|test" >&2; exit 2 ;;
+  deps|paper|test) ;;
+  *) echo "usage: $0 deps|paper|test" >&2; exit 2 ;;
 esac
 
-packages=(build-essential cmake pkg-config
+packages=(build-essential cmake pkg-config dpkg-dev
           libsundials-dev libeigen3-dev libsuitesparse-dev liblapack-dev
           libboost-math-dev libcli11-dev libgtest-dev libgmock-dev libbenchmark-dev
           python3-matplotlib python3-numpy valgrind)
@@ -29,7 +34,12 @@ if [ ${#missing[@]} -gt 0 ]; then
   export DEBIAN_FRONTEND=noninteractive
   apt-get update -qq
   apt-get install -y -qq --no-install-recommends "${missing[@]}"
+else
+  echo "== Debian packages: all there"
 fi
+# The optimised SUNDIALS that the default `cmake -S . -B build` finds (docs/sundials.md).
+bash scripts/build_sundials.sh
+if [ "$mode" = deps ]; then exit 0; fi
 
 jobs=$(nproc)
 echo "== building (Release) in build/"
@@ -54,4 +64,12 @@ else
   echo "== ctest (sanitizers)"
   ctest --test-dir build-sanitize --output-on-failure -j"$jobs" --timeout 900
   bash scripts/memcheck.sh build
+  echo "== the library and its core tests against Debian's packaged SUNDIALS in build-debian-sundials/"
+  cmake -S . -B build-debian-sundials -DCMAKE_BUILD_TYPE=Release -DDLM_SUNDIALS_PREFIX=/usr \
+    -DDLM_BUILD_BENCHMARKS=OFF
+  cmake --build build-debian-sundials -j"$jobs" --target dlm_core dlm_adapters dlm_cli \
+    version_test erk_plugin_test c_api_test cvode_adams_test
+  for t in version_test erk_plugin_test c_api_test cvode_adams_test; do
+    build-debian-sundials/tests/$t --gtest_brief=1
+  done
 fi

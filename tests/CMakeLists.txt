@@ -59,7 +59,9 @@ target_compile_definitions(progress_test PRIVATE DLM_EXECUTABLE="$<TARGET_FILE:d
 target_link_libraries(progress_test PRIVATE util)  # forkpty (in libc since glibc 2.34)
 add_dependencies(progress_test dlm_cli)
 dlm_add_test(version_test version_test.cc)
-target_compile_definitions(version_test PRIVATE DLM_EXECUTABLE="$<TARGET_FILE:dlm_cli>")
+target_compile_definitions(version_test PRIVATE DLM_EXECUTABLE="$<TARGET_FILE:dlm_cli>"
+  DLM_SUNDIALS_PREFIX="${DLM_SUNDIALS_PREFIX}"
+  DLM_EXPECT_OPTIMISED_SUNDIALS=$<BOOL:$<STREQUAL:${DLM_SUNDIALS_PREFIX},${DLM_SUNDIALS_DEFAULT_PREFIX}>>)
 add_dependencies(version_test dlm_cli)
 # dlm ensemble; the mpirun test runs when MPI is built in (DLM_WITH_MPI).
 dlm_add_test(ensemble_test ensemble_test.cc)

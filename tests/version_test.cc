@@ -1,5 +1,7 @@
 // Tests that the one version number (project(VERSION) in CMakeLists.txt) reaches dlm/version.h
-// consistently and that `dlm --version` prints it.
+// consistently, that `dlm --version` prints it, and that it names the SUNDIALS it runs on: the
+// library loaded from the prefix the build was configured with and, for the default prefix (the
+// optimised build of scripts/quickstart.sh deps), the optimisation marker.
 #include <gtest/gtest.h>
 
 #include <sys/wait.h>
@@ -18,15 +20,37 @@ TEST(Version, HeaderStringMatchesItsNumbers) {
   EXPECT_EQ(std::string(DLM_VERSION_STRING), expected);
 }
 
-TEST(Version, ProgramPrintsTheHeaderVersion) {
+// The output of `dlm --version`; fails the test on a non-zero exit.
+std::string VersionOutput() {
   FILE* pipe = popen(DLM_EXECUTABLE " --version", "r");
-  ASSERT_NE(pipe, nullptr);
+  EXPECT_NE(pipe, nullptr);
+  if (pipe == nullptr) return "";
   std::string out;
-  char buffer[256];
+  char buffer[512];
   while (std::fgets(buffer, sizeof buffer, pipe) != nullptr) out += buffer;
   const int raw = pclose(pipe);
   EXPECT_TRUE(WIFEXITED(raw) && WEXITSTATUS(raw) == 0);
-  EXPECT_EQ(out, std::string("dlm ") + DLM_VERSION_STRING + "\n");
+  return out;
+}
+
+TEST(Version, ProgramPrintsTheHeaderVersion) {
+  const std::string out = VersionOutput();
+  EXPECT_EQ(out.substr(0, out.find('\n') + 1), std::string("dlm ") + DLM_VERSION_STRING + "\n");
+}
+
+TEST(Version, ProgramNamesTheSundialsLibraryItLoaded) {
+  const std::string out = VersionOutput();
+  std::printf("dlm --version:\n%s", out.c_str());
+  const std::string second = out.substr(out.find('\n') + 1);
+  EXPECT_EQ(second.rfind("SUNDIALS 6.4.1, ", 0), 0u) << second;
+  // The loaded ARKODE library lives in the configured prefix (Debian's: under /usr/lib).
+  EXPECT_NE(second.find(std::string(DLM_SUNDIALS_PREFIX) + "/lib"), std::string::npos) << second;
+  EXPECT_NE(second.find("libsundials_arkode.so"), std::string::npos) << second;
+  if (DLM_EXPECT_OPTIMISED_SUNDIALS) {
+    EXPECT_NE(second.find("(optimised build: -O2"), std::string::npos) << second;
+  } else {
+    EXPECT_NE(second.find("no optimisation marker"), std::string::npos) << second;
+  }
 }
 
 }  // namespace

@@ -2,13 +2,15 @@
 #include <iostream>
 
 #include "dlm/error.h"
+#include "dlm/sundials_build_info.h"
 #include "dlm/version.h"
 #include "drivers/commands.h"
 
 int main(int argc, char** argv) {
   CLI::App app{"dlm: constrained dynamics with discrete Lagrange multipliers on SUNDIALS "
                "explicit integrators"};
-  app.set_version_flag("--version", std::string("dlm ") + DLM_VERSION_STRING);
+  app.set_version_flag("--version", std::string("dlm ") + DLM_VERSION_STRING + "\n" +
+                                         dlm::DescribeSundialsBuild(dlm::GetSundialsBuildInfo()));
   app.require_subcommand(1);
   const dlm::CommandFn run = dlm::AddRunCommand(app);
   const dlm::CommandFn paper = dlm::AddPaperCommand(app);
