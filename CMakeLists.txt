@@ -70,6 +70,7 @@ add_library(dlm_core
   lib/dlm/product_plan.cc
   lib/dlm/sparse_mechanical_rhs.cc
   lib/dlm/tridiagonal_sweeps.cc
+  lib/dlm/constrained_rhs.cc
 )
 target_include_directories(dlm_core PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/lib> $<INSTALL_INTERFACE:include>)

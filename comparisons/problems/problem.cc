@@ -3,10 +3,8 @@
 
 #include <sstream>
 
+#include "dlm/constrained_rhs.h"
 #include "dlm/error.h"
-#include "dlm/first_order_rhs.h"
-#include "dlm/mechanical_rhs.h"
-#include "dlm/sparse_mechanical_rhs.h"
 
 namespace dlm {
 
@@ -26,20 +24,8 @@ Vector ProblemInstance::StartState(const Vector& x, const Vector& y) const {
 }
 
 std::unique_ptr<SteppedRhs> ProblemInstance::MakeRhs(const MultiplierOptions& options) const {
-  if (is_mechanical()) {
-    if (mechanical->HasSparseJacobian() && mechanical->MassBlockSize() > 0) {
-      return std::make_unique<SparseMechanicalRhs>(*mechanical, options);
-    }
-    const LinearSolverKind kind = options.linear_solver.kind;
-    if (kind != LinearSolverKind::kDense && kind != LinearSolverKind::kAuto) {
-      throw Error(ReturnCode::kIllInput,
-                  std::string("--linear-solver ") + ToString(kind) +
-                      ": this model declares no sparsity pattern, so only the dense path "
-                      "applies (--linear-solver dense or auto)");
-    }
-    return std::make_unique<MechanicalRhs>(*mechanical, options);
-  }
-  return std::make_unique<FirstOrderRhs>(*first_order, options);
+  if (is_mechanical()) return MakeConstrainedRhs(*mechanical, options);
+  return MakeConstrainedRhs(*first_order, options);
 }
 
 }  // namespace dlm

@@ -1,0 +1,33 @@
+// The core's entry point: dense or sparse stepping RHS, chosen from the model.
+#include "dlm/constrained_rhs.h"
+
+#include <string>
+
+#include "dlm/error.h"
+#include "dlm/first_order_rhs.h"
+#include "dlm/mechanical_rhs.h"
+#include "dlm/sparse_mechanical_rhs.h"
+
+namespace dlm {
+
+std::unique_ptr<SteppedRhs> MakeConstrainedRhs(const MechanicalSystem& system,
+                                               const MultiplierOptions& options) {
+  if (system.HasSparseJacobian() && system.MassBlockSize() > 0) {
+    return std::make_unique<SparseMechanicalRhs>(system, options);
+  }
+  const LinearSolverKind kind = options.linear_solver.kind;
+  if (kind != LinearSolverKind::kDense && kind != LinearSolverKind::kAuto) {
+    throw Error(ReturnCode::kIllInput,
+                std::string("linear solver ") + ToString(kind) +
+                    " (--linear-solver): this model declares no sparsity pattern with a "
+                    "block-diagonal mass, so only the dense path applies (dense or auto)");
+  }
+  return std::make_unique<MechanicalRhs>(system, options);
+}
+
+std::unique_ptr<SteppedRhs> MakeConstrainedRhs(const FirstOrderSystem& system,
+                                               const MultiplierOptions& options) {
+  return std::make_unique<FirstOrderRhs>(system, options);
+}
+
+}  // namespace dlm
