@@ -1,5 +1,5 @@
 // A Google Benchmark reporter for programs that print, at the end of their run, ratios between
-// benchmarks measured in that same run (style.md: "speed lives in benchmarks, which print
+// benchmarks measured in that same run (docs/style.md: "speed lives in benchmarks, which print
 // ratios measured in one run"). It forwards everything to the library's display reporter (so
 // that --benchmark_format and --benchmark_color are honoured) and keeps the CPU time per item
 // of each benchmark whose name has been given an item count: the median aggregate when

@@ -1,4 +1,4 @@
-# The GoogleTest suite. Numerical order tests live in numeric/ (style.md).
+# The GoogleTest suite. Numerical order tests live in numeric/ (docs/style.md "Tests").
 find_package(GTest REQUIRED)
 include(GoogleTest)
 

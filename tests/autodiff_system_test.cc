@@ -44,7 +44,7 @@ Vector RandomVector(std::mt19937* rng, int n, double lo, double hi) {
 // ---------------------------------------------------------------------------------------------
 // Models written with EvalP / EvalVelocityResidual only.
 
-// The pendulum of method.md §5: P = x₁² + x₂² − l².
+// The pendulum of docs/method.md §5: P = x₁² + x₂² − l².
 class AdPendulum : public AutoDiffMechanicalSystem<AdPendulum> {
  public:
   AdPendulum(double m, double l, double g) : AutoDiffMechanicalSystem(2, 1), m_(m), l_(l), g_(g) {}

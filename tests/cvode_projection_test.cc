@@ -1,6 +1,6 @@
 // Tests of the baseline cvode-projection (comparisons/baselines/cvode_projection.h): CVODE BDF on
 // the classical mechanical ODE with CVodeSetProjFn. On the planar pendulum (m = 1, l = 1,
-// g = 9.8; method.md §5) against the exact libration PendulumExact: the motion and λ agree at a
+// g = 9.8; docs/method.md §5) against the exact libration PendulumExact: the motion and λ agree at a
 // level set by rtol, and it falls with rtol (not in proportion); P and V stay at round-off over
 // 240 s (about 100 periods) and do not grow; without the projection the same classical ODE
 // drifts; an inconsistent start x = (2, 0) is pulled to the circle by the first projection. A
@@ -85,7 +85,7 @@ Vector Vec(std::initializer_list<double> values) {
   return v;
 }
 
-// The classical λ of the pendulum at an exact state (method.md §3 with Y = M⁻¹):
+// The classical λ of the pendulum at an exact state (docs/method.md §3 with Y = M⁻¹):
 // λ = −(C M⁻¹ Cᵀ)⁻¹ (C M⁻¹ B + Ċ y) = −(−2 g x₂ + 2 |y|²) m / (4 |x|²).
 double ExactLambda(const PendulumExactState& s) {
   return -(-2.0 * kGravity * s.x[1] + 2.0 * s.y.squaredNorm()) * kMass / (4.0 * s.x.squaredNorm());

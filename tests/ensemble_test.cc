@@ -134,7 +134,7 @@ TEST(Ensemble, MemberStartsAtTheCentrePlusItsNoiseAndRunsAsSimulateDoes) {
   ensemble.MemberStart(2, &x0, &y0);
   const StartNoise noise = MemberNoise(o.seed, 2, 2, 2, o.sigma_x, o.sigma_y);
   Vector centre_x(2), centre_y(2);
-  centre_x << 1.0, 0.0;  // the pendulum's default start (problems.md)
+  centre_x << 1.0, 0.0;  // the pendulum's default start (docs/problems.md §1)
   centre_y << 0.0, 0.0;
   EXPECT_EQ(x0, centre_x + noise.dx);
   EXPECT_EQ(y0, centre_y + noise.dy);

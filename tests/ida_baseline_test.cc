@@ -1,13 +1,13 @@
-// Tests of IdaBaseline (comparisons/baselines/ida_baseline.h), the IDA baselines of method.md §6
+// Tests of IdaBaseline (comparisons/baselines/ida_baseline.h), the IDA baselines of docs/method.md §6
 // generated from the MechanicalSystem that dlm integrates: the options and names; consistent
-// start values in method.md's signs (λ₀ = 0 for the pendulum released at rest from the
+// start values in docs/method.md's signs (λ₀ = 0 for the pendulum released at rest from the
 // horizontal, λ₀ = −m g/(2l) hanging at rest); the generated sparse Jacobian against central
 // differences of the residual; the motion and λ of the pendulum (m = l = 1, g = 9.8) against
 // its closed-form libration (PendulumExact) for ida-index3, ida-index2 and ida-ggl with the
 // dense and the KLU linear solver, and dense against KLU; the drift of P under index 2 and its
 // absence under GGL; velocity-level constraints (a second, uncoupled mass on a rail, A y = 0);
 // stop times against interpolated outputs; what happens without the error-test treatment of
-// the multipliers and of the index-3 velocities; and Andrews' mechanism (index 3, problems.md
+// the multipliers and of the index-3 velocities; and Andrews' mechanism (index 3, docs/problems.md
 // §3), which needs the step-scaled weights; and, on the chain (a model that declares its
 // sparsity), the O(nnz) residual and Jacobian against the dense ones, and unchanged GGL+KLU runs. Every test prints what it measured; the bounds are
 // the measured levels with a margin (a factor 4–10).
@@ -42,7 +42,7 @@ Vector Vec(std::initializer_list<double> values) {
   return v;
 }
 
-// The pendulum of problems.md §1 and, uncoupled from it, a second mass on a rail through its
+// The pendulum of docs/problems.md §1 and, uncoupled from it, a second mass on a rail through its
 // start at angle α to the horizontal, held there by a VELOCITY-level constraint only:
 //
 //   x = (p₁, p₂, r₁, r₂);  M = m I;  B = (0, −m g, 0, −m g)
@@ -498,7 +498,7 @@ TEST(IdaBaselineTest, ErrorTestTreatmentIsNeeded) {
   }
 }
 
-// Andrews' squeezing mechanism (problems.md §3; index 3, λ₀ ≈ 100, angles and velocities of
+// Andrews' squeezing mechanism (docs/problems.md §3; index 3, λ₀ ≈ 100, angles and velocities of
 // very different scales) on [0, 0.03] at rtol 1e-8, atol 1e-10, dense and KLU. Checked with
 // the energy identity E(t) = E(0) + mom (β(t) − β(0)) at the outputs (every 0.001), index 2
 // against GGL at t = 0.03, and λ₀ against the collection's (sign flipped). Measured: index 2

@@ -1,4 +1,4 @@
-// Tests of MechanicalRhs against the formulas of method.md §3: multiplier signs, the frozen
+// Tests of MechanicalRhs against the formulas of docs/method.md §3: multiplier signs, the frozen
 // compensation terms, the factorisation counts, and the errors for singular C M⁻¹ Cᵀ.
 #include "dlm/mechanical_rhs.h"
 
@@ -24,7 +24,7 @@ TEST(MultiplierOptions, DefaultsAreValid) {
   EXPECT_TRUE(MultiplierOptions().IsValid(&why)) << why;
 }
 
-// method.md §3: for the pendulum hanging at rest at the bottom, λ = −m g/(2l), in both
+// docs/method.md §3: for the pendulum hanging at rest at the bottom, λ = −m g/(2l), in both
 // formulations, and the constraint force Cᵀλ holds the mass up (ẏ = 0).
 TEST(MechanicalRhs, PendulumAtRestHasLambdaMinusMgOver2l) {
   const double m = 2.0, l = 1.5, g = 9.8;

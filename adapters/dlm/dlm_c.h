@@ -5,7 +5,7 @@
  * DLMGetLastErrorMessage says what went wrong and what to do. Valid C99 and C++; callable from
  * Fortran through ISO_C_BINDING (all arguments are plain C types).
  *
- * The model (method.md §1), with n = nq positions and m = nc holonomic constraints:
+ * The model (docs/method.md §1), with n = nq positions and m = nc holonomic constraints:
  *
  *     x' = y,   M(x,t) y' = B(x,y,t) + F(t),   0 = P(x,t),   C = dP/dx,   d = -dP/dt
  *
@@ -27,7 +27,7 @@
  *
  * The attachment is adapters/dlm/erk_plugin.h (dlm::ErkPlugin): dlm takes over ERKStep's
  * user-data and post-process-step slots, chaining the user's; with fixed steps (h > 0) each
- * step is exactly the discrete-multiplier step of method.md §3. CVODE: dlm's stepping layer
+ * step is exactly the discrete-multiplier step of docs/method.md §3. CVODE: dlm's stepping layer
  * drives CVODE Adams only as a whole integrator (dlm::CvodeAdamsDriver), it has no plugin for an
  * existing CVODE memory, so this API has none either.
  *
@@ -75,12 +75,12 @@ extern "C" {
 
 /* DLMSetFormulation: the discrete multiplier (formulation B, the method, the default); the
  * classical multiplier from P'' = 0 (formulation A; drifts); classical with Baumgarte
- * stabilisation P'' + 2α P' + β² P = 0 (method.md §6, gains from DLMSetBaumgarteGains). */
+ * stabilisation P'' + 2α P' + β² P = 0 (docs/method.md §6, gains from DLMSetBaumgarteGains). */
 #define DLM_DISCRETE 0
 #define DLM_CLASSICAL 1
 #define DLM_BAUMGARTE 2
 
-/* DLMSetWeighting: X in x' = y + X Cᵀ μ and Y in M y' = B + F + M Y Cᵀ λ (method.md §2). */
+/* DLMSetWeighting: X in x' = y + X Cᵀ μ and Y in M y' = B + F + M Y Cᵀ λ (docs/method.md §2). */
 #define DLM_WEIGHT_IDENTITY 0
 #define DLM_WEIGHT_INVERSE_MASS 1 /* M⁻¹, the default for X and Y */
 

@@ -1,10 +1,10 @@
 /// \file
 /// Adaptive-step integration of a constrained system with ARKODE ERKStep through the stepping
-/// layer, with the step size controlled from OUTSIDE ERKStep (shared sundials-notes.md, "Two
+/// layer, with the step size controlled from OUTSIDE ERKStep (docs/sundials.md, "Two
 /// designs for adaptive steps"). ERKStep runs in fixed-step mode, one step per
 /// ERKStepEvolve(…, ARK_ONE_STEP) call; the driver sets the size of every step itself, so that
 /// every RHS evaluation of a step, stage 0 included, carries the compensation terms P_n/h and
-/// V_n/h of exactly the h that step has (method.md §3).
+/// V_n/h of exactly the h that step has (docs/method.md §3).
 ///
 /// Where the decisions are made. ERKStep evaluates stage 0 of step n+1 inside the call that
 /// completes step n, right after the post-process-step function. So the post-process function
@@ -38,7 +38,7 @@
 /// not depend on h (for X = Y = M⁻¹: D_n = −(M⁻¹Cᵀ(C M⁻¹ Cᵀ)⁻¹ P_n, M⁻¹Jᵀ(J M⁻¹ Jᵀ)⁻¹ V_n)). The
 /// error of integrating that pull does not shrink with h either — the stage states do not
 /// approach y_n as h → 0 — so err ≤ 1 can be out of reach and the step size would collapse
-/// (sundials-notes.md: the simple design ends in ARK_ERR_FAILURE there). The driver therefore
+/// (docs/sundials.md, "Two designs…": the first one ends in ARK_ERR_FAILURE there). So the driver
 /// models the error of a retried step as err(h) = E + A h^(p+1): from the rejected attempt
 /// (h', err') and the retry (h, err) at the same (t_n, y_n) it splits err into the part that the
 /// step size controls, A h^(p+1) = (err' − err) r/(1 − r) with r = (h/h')^(p+1), and the rest E.

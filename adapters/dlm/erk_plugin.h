@@ -19,8 +19,8 @@
 /// see the compensation terms P_n/h, V_n/h of that step, frozen at its start.
 /// Adaptive steps (h = 0): the attempt's h is read from ERKStepGetCurrentStep for stages 1…s−1;
 /// stage 0 is evaluated before its step size exists and uses the previous step's h (none for
-/// the very first step), so a step leaves b₀ (1 − h/h_prev) P_n behind instead of 0 (shared
-/// sundials-notes.md). Attach caps ERKStep's growth factors at 1 + 1/(2 b₀), which keeps that
+/// the very first step), so a step leaves b₀ (1 − h/h_prev) P_n behind instead of 0 (docs/method.md
+/// §7.9). Attach caps ERKStep's growth factors at 1 + 1/(2 b₀), which keeps that
 /// factor below 1/2: the violation still contracts every accepted step and cannot accumulate.
 /// For one-step exactness with adaptive steps use ErkAdaptiveDriver, which controls h itself.
 #ifndef DLM_ERK_PLUGIN_H_

@@ -3,7 +3,7 @@
 /// holding the start values, the method's Butcher table, and an ERKStep memory in fixed-step
 /// mode whose RHS and post-process-step function both receive the driver's user data. Setting
 /// the post-process-step function is not optional: in SUNDIALS 6.4.1 it is what makes stage 0
-/// of every step a fresh evaluation at (t_n, y_n) (shared sundials-notes.md, step_hook.h).
+/// of every step a fresh evaluation at (t_n, y_n) (docs/sundials.md "Bug #311", step_hook.h).
 #ifndef DLM_ERK_SETUP_H_
 #define DLM_ERK_SETUP_H_
 

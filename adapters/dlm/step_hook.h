@@ -1,9 +1,9 @@
 /// \file
 /// The stepping layer's glue to ARKODE ERKStep: the RHS callback and the post-process-step
 /// callback that together give every RHS evaluation the step start (t_n, x_n, y_n) and the step
-/// size h of the step it serves (method.md §3).
+/// size h of the step it serves (docs/method.md §3).
 ///
-/// How ERKStep 6.4.1 calls the RHS (shared sundials-notes.md): stage 0 of step n+1 is evaluated at
+/// In ERKStep 6.4.1 (docs/sundials.md "ERKStep stage 0"): stage 0 of step n+1 is evaluated at
 /// the end of step n; the step-size getter returns 0 at the first call; and tables whose last node
 /// is c_s = 1 (rk4, merson, heun, …) get their last stage copied into the next step's stage 0
 /// (upstream issue #311) unless a post-process-step function is set. StepHook therefore

@@ -1,7 +1,7 @@
 /* An ordinary SUNDIALS C program — a point mass in free fall integrated with ARKODE ERKStep —
  * that gets the pendulum's rod constraint P = |x|² − l² = 0 through dlm's C API (the lines
  * marked "dlm"). It starts OFF the constraint (radius 1.1 instead of 1, and an outward velocity),
- * which the discrete multiplier pulls back within the first steps (method.md §4, promise 3).
+ * which the discrete multiplier pulls back within the first steps (docs/method.md §4, promise 3).
  *
  * Exits non-zero when max |P| at the output times from t = 0.1 s (ten steps) to 10 s exceeds
  * 1e-8: that is the level the same method holds from a CONSISTENT start (the C++ example

@@ -32,7 +32,7 @@ int CountSteps(double, N_Vector, void* user_data) {
   return 0;
 }
 
-// dlm: the constraint, with its derivatives (method.md §1): P = |x|² − 1.
+// dlm: the constraint, with its derivatives (docs/method.md §1): P = |x|² − 1.
 class Rod : public dlm::MechanicalSystem {
  public:
   int nq() const override { return 2; }

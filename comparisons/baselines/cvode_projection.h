@@ -1,12 +1,12 @@
-// The baseline `cvode-projection` of method.md §6: CVODE's variable-order BDF method (Newton
+// The baseline `cvode-projection` of docs/method.md §6: CVODE's variable-order BDF method (Newton
 // iteration, dense direct linear solver, difference-quotient Jacobian) on the mechanical form
-// with the CLASSICAL multiplier (method.md §3, formulation A, Y = M⁻¹),
+// with the CLASSICAL multiplier (docs/method.md §3, formulation A, Y = M⁻¹),
 //
 //     ẋ = y,   ẏ = M⁻¹ (B + F + Jᵀ λ_A),   λ_A = −(J M⁻¹ Jᵀ)⁻¹ (J M⁻¹ (B + F) + [Ċy − ḋ; Ȧy − ḃ]),
 //
 // J = [C; A], and CVODE's coordinate projection (CVodeSetProjFn) after every step onto the
 // constraint manifold {P(x,t) = 0, C y − d = 0, A y − b = 0}. The classical ODE alone drifts off
-// the manifold (method.md §3); the projection is what keeps this baseline on it.
+// the manifold (docs/method.md §3); the projection is what keeps this baseline on it.
 //
 // THE PROJECTION (called by CVODE with the corrected, not yet accepted state ỹ = (x̃, ỹ_v) at
 // t_{n+1}; it returns the correction and, optionally, projects the local error estimate):
@@ -31,7 +31,7 @@
 //
 // THE METRIC W. CVODE's theory (Mathematics: "the orthogonal projection", minimising ‖Δ‖) leaves
 // the norm to the user; the norm of its error test is the WRMS norm, i.e. W = diag(1/ewt²). The
-// default here is W = M⁻¹ (kInverseMass), the metric of most mechanical codes and of method.md
+// default here is W = M⁻¹ (kInverseMass), the metric of most mechanical codes and of docs/method.md
 // (Y = M⁻¹): the velocity correction is then an impulse, M Δy = Jᵀ ν, that removes the smallest
 // kinetic energy, and the result does not change when the coordinates are rescaled. It equals
 // the WRMS projection when M ∝ I and the position (velocity) components have equal weights, as
@@ -41,7 +41,7 @@
 // OUTPUT. CVODE runs in CV_ONE_STEP mode with CVodeSetStopTime at every output time, so every
 // reported state is a projected step end (no interpolation: an interpolant of the Nordsieck
 // history between steps is not on the manifold). Stop times also cap the step size at the output
-// spacing. λ is the classical multiplier at the reported state, in method.md §3's sign (the
+// spacing. λ is the classical multiplier at the reported state, in docs/method.md §3's sign (the
 // pendulum hanging at rest: λ = −m g/(2l)).
 //
 // TOLERANCES. rtol for all components; per-component atol: `atol` for the positions, and
@@ -134,7 +134,7 @@ struct CvodeProjectionStats {
 
 class CvodeProjection {
  public:
-  // Receives the state at an output time with the classical λ there (method.md's sign).
+  // Receives the state at an output time with the classical λ there (docs/method.md's sign).
   using OutputFn =
       std::function<void(double t, ConstVectorRef x, ConstVectorRef y, ConstVectorRef lambda)>;
 

@@ -1036,7 +1036,7 @@ RunSummary IdaBaseline::Run(double t0, ConstVectorRef x0, ConstVectorRef y0, dou
       if (!A) throw Error(ReturnCode::kInternal, "SUNSparseMatrix failed");
       LS.reset(SUNLinSol_KLU(uu.get(), A.get(), ctx.get()));
       if (!LS) throw Error(ReturnCode::kInternal, "SUNLinSol_KLU failed");
-      // AMD: COLAMD gave 1.8× the fill and 3× the time (sundials-notes.md).
+      // AMD: COLAMD gave 1.8× the fill and 3× the time (docs/sundials.md "KLU orderings").
       Check(SUNLinSol_KLUSetOrdering(LS.get(), 0), "SUNLinSol_KLUSetOrdering");
       Check(IDASetLinearSolver(mem.get(), LS.get(), A.get()), "IDASetLinearSolver");
       Check(IDASetJacFn(mem.get(), &IdaBaseline::JacobianFn), "IDASetJacFn");

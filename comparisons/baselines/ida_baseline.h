@@ -1,4 +1,4 @@
-// This file defines IdaBaseline, the IDA baselines of method.md §6: the constrained mechanical
+// This file defines IdaBaseline, the IDA baselines of docs/method.md §6: the constrained mechanical
 // system integrated as a DAE by SUNDIALS IDA (variable-order, variable-step BDF) in one of three
 // formulations, with the residual and its Jacobian generated from the same MechanicalSystem
 // object that dlm integrates (no second, hand-written model). It also defines the options
@@ -12,16 +12,16 @@
 //   ida-ggl:     ẋ − y − Cᵀμ = 0,    M ẏ − f − Jᵀλ = 0,   V = 0,   P = 0       u = (x, y, λ, μ)
 //
 // λ has m + nv entries, μ has m (Gear–Gupta–Leimkuhler, X = I; μ = 0 analytically). The signs
-// are method.md §3's: M ẏ = B + F + Cᵀλ, so the pendulum hanging at rest has λ = −m g/(2l).
+// are docs/method.md §3's: M ẏ = B + F + Cᵀλ, so the pendulum hanging at rest has λ = −m g/(2l).
 // Equation rows in the IDA residual are ordered like u: the n kinematic rows, the n dynamic
 // rows, then the constraint rows in the order written above.
 //
 // WHAT EACH NEEDS.
 // - Consistent start values: P(x₀) = 0 and V(x₀, y₀) = 0 (index 3 and GGL use both, index 2
-//   only V), λ₀ the classical multiplier (method.md §3, formulation A, from MechanicalRhs),
+//   only V), λ₀ the classical multiplier (docs/method.md §3, formulation A, from MechanicalRhs),
 //   ẏ₀ = M⁻¹(f + Jᵀλ₀), ẋ₀ = y₀, μ₀ = 0, and λ̇₀ = μ̇₀ = 0 (the residual does not contain them;
 //   IDA uses them only in its first predictor). IDACalcIC is not called: it fails unless x and
-//   y already satisfy the constraints (sundials-notes.md), and then these values are exact. An
+//   y already satisfy the constraints (docs/sundials.md "IDA"), and then these values are exact. An
 //   inconsistent start is not repaired; IdaStats::initial_residual reports ‖F(t₀, u₀, u̇₀)‖∞.
 // - suppress_alg: the multipliers are algebraic (IDASetId 0) and left out of IDA's local error
 //   test (IDASetSuppressAlg, DASPK's INFO(16); Brenan–Campbell–Petzold §5.4): their BDF error
@@ -60,7 +60,7 @@
 // - Index 2 drifts in P: over [0, 200] (rtol 1e-8, KLU) max |P| at the outputs grows from
 //   1.1e-6 in [0, 20] to 9.1e-6 in [180, 200]; GGL stays at 4.4e-9 … 4.7e-9 (1.1e-8 over
 //   every step end); index 3 keeps P at 1e-8 but V only at 1e-4.
-// - Andrews' mechanism (problems.md §3, rtol 1e-8, [0, 0.03]): index 2 and GGL satisfy the
+// - Andrews' mechanism (docs/problems.md §3, rtol 1e-8, [0, 0.03]): index 2 and GGL satisfy the
 //   energy identity to 4e-7 and agree with each other to 4e-7; index 3 only to 1.4e-4 and
 //   1e-3 from GGL. Without scale_by_step, GGL and index 3 fail in the first step
 //   (IDA_CONV_FAIL at t = 0); index 2 runs unscaled and then needs 1.7× fewer steps (the
@@ -214,7 +214,7 @@ struct IdaStats {
 
 class IdaBaseline {
  public:
-  // Called at the output times with the state and the multipliers there, in method.md's
+  // Called at the output times with the state and the multipliers there, in docs/method.md's
   // signs; mu has m entries and is identically 0 except for GGL.
   using OutputFn = std::function<void(double t, ConstVectorRef x, ConstVectorRef y,
                                       ConstVectorRef lambda, ConstVectorRef mu)>;

@@ -1,4 +1,4 @@
-// dlm paper: the pendulum experiments (a)–(e) of ten Dam 1991 (method.md §5), as CSV files, an
+// dlm paper: the pendulum experiments (a)–(e) of ten Dam 1991 (docs/method.md §5), as CSV files, an
 // order table on stdout and PNG figures drawn by plots/plot_paper.py.
 #include <sys/stat.h>
 

@@ -103,7 +103,7 @@ std::vector<std::string> SolverNames() {
 namespace {
 
 // A baseline run (IDA or CVODE with projection) of a mechanical problem, with the same output
-// record as dlm's (P and V from the model, multipliers in method.md's signs).
+// record as dlm's (P and V from the model, multipliers in docs/method.md's signs).
 RunSummary SimulateBaseline(const SimulationRequest& request, const ProblemInstance& problem,
                             const RecordFn& record) {
   if (!problem.is_mechanical()) {

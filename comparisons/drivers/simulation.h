@@ -6,7 +6,7 @@
 //                lambda0 … lambda{m+nv−1}, mu0 … mu{m−1}
 //   first-order: t, x0 … x{n−1}, P0 … P{m−1}, lambda0 … lambda{m−1}
 //
-// with P = P(x,t) and V = [C y − d; A y − b] signed, λ and μ in method.md's signs (evaluated at
+// with P = P(x,t) and V = [C y − d; A y − b] signed, λ, μ in docs/method.md's signs (evaluated at
 // the output point with the compensation terms of the step that starts there).
 #ifndef DLM_COMPARISONS_DRIVERS_SIMULATION_H_
 #define DLM_COMPARISONS_DRIVERS_SIMULATION_H_

@@ -86,7 +86,7 @@ ProblemSpec AndrewsProblem() {
   ProblemSpec spec;
   spec.name = "andrews";
   spec.description =
-      "Andrews' squeezing mechanism (IVP Test Set 'andrews'; problems.md section 3): seven "
+      "Andrews' squeezing mechanism (IVP Test Set 'andrews'; docs/problems.md section 3): seven "
       "planar rigid bodies, x = (beta, Theta, gamma, Phi, delta, Omega, epsilon), y likewise, "
       "configuration-dependent M(q), forces f(q, qdot) with the driving torque mom on beta and "
       "the spring c0 on body 3, six holonomic loop constraints g1..g6 (C and Cdot*y by automatic "

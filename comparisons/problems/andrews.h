@@ -1,4 +1,4 @@
-// Andrews' squeezing mechanism (problems.md §3; the IVP Test Set problem "andrews", after
+// Andrews' squeezing mechanism (docs/problems.md §3; the IVP Test Set problem "andrews", after
 // Schiehlen 1990 and Hairer–Wanner 1996 §VII.7): seven rigid bodies in the plane, seven angles,
 // six holonomic constraints (two closed loops), no gravity, driven by a constant torque mom on
 // β and loaded by a spring c0 on body 3. Index 3 in the DAE sense; scleronomic.
@@ -27,7 +27,7 @@
 //   g5 = rr cosβ − d cβΘ − zf cΩε − u sinε − xa  g6 = rr sinβ − d sβΘ − zf sΩε + u cosε − ya
 //
 // Parameters: the collection's (AndrewsParameters below, SI units). The collection writes
-// M q̈ = f − Gᵀλ with G = ∂g/∂q: its λ is MINUS dlm's (method.md §3). Start: the collection's
+// M q̈ = f − Gᵀλ with G = ∂g/∂q: its λ is MINUS dlm's (docs/method.md §3). Start: the collection's
 // consistent q0 at rest (kAndrewsQ0), interval [0, 0.03]. References without a printed solution
 // (whose positions hold only 9–10 digits): the collection's q̈(0) and λ(0) as a check of the
 // transcription, the energy identity E(t) = E(0) + mom (β(t) − β(0)) with

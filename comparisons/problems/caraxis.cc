@@ -47,7 +47,7 @@ ProblemSpec CarAxisProblem() {
   ProblemSpec spec;
   spec.name = "caraxis";
   spec.description =
-      "Car axis (IVP Test Set 'caraxis'; problems.md section 4): two wheels of mass "
+      "Car axis (IVP Test Set 'caraxis'; docs/problems.md section 4): two wheels of mass "
       "k = Mc eps^2/2 on springs, joined by an axis of length L, the right spring anchored on a "
       "moving road point yb(t) = r sin(omega t), xb = sqrt(L^2 - yb^2). x = (xl, yl, xr, yr), y "
       "likewise; M = k I; rheonomic Phi1 = xb xl + yb yl and Phi2 = (xl-xr)^2 + (yl-yr)^2 - L^2 "

@@ -1,4 +1,4 @@
-// The car axis (problems.md §4; the IVP Test Set problem "caraxis", after Rentrop, Roche and
+// The car axis (docs/problems.md §4; the IVP Test Set problem "caraxis", after Rentrop, Roche and
 // Steinebach 1989): an axis of length L carries a wheel at each end; the left wheel (xl, yl) is
 // held at the fixed length L0 by a spring to the origin and the right one (xr, yr) by a spring
 // to the point (xb, yb) of a bumpy road that moves with time. Two holonomic constraints, the

@@ -86,7 +86,7 @@ ProblemSpec ChainProblem() {
   ProblemSpec spec;
   spec.name = "chain";
   spec.description =
-      "N-link planar chain (problems.md section 2): N point masses m on massless rods of length "
+      "N-link planar chain (docs/problems.md §2): N point masses m on massless rods of length "
       "l, the first pinned at the origin, gravity g in -x2. x = (p1x, p1y, ..., pNx, pNy), y "
       "likewise; constraint i is the rod into mass i, Pi = |pi - p(i-1)|^2 - l^2 with p0 = 0, "
       "hand-written block-bidiagonal C and Cdot*y = 2|yi - y(i-1)|^2. Start: straight at angle "

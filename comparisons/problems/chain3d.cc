@@ -101,7 +101,7 @@ ProblemSpec Chain3dProblem() {
   ProblemSpec spec;
   spec.name = "chain3d";
   spec.description =
-      "N-link chain in 3D (problems.md section 2, variant): N point masses m on massless rods "
+      "N-link chain in 3D (docs/problems.md section 2, variant): N point masses m on massless rods "
       "of length l, the first pinned at the origin, gravity g in -x2, the masses free to leave "
       "the x1-x2 plane. x = (p1x, p1y, p1z, ..., pNx, pNy, pNz), y likewise; constraint i is "
       "the rod into mass i, Pi = |pi - p(i-1)|^2 - l^2 with p0 = 0, hand-written "

@@ -1,4 +1,4 @@
-// The N-link chain in 3D (problems.md §2, variant "chain3d"): the planar chain of chain.h with
+// The N-link chain in 3D (docs/problems.md §2, variant "chain3d"): the planar chain of chain.h with
 // three coordinates per mass, so that the masses are free to leave the x₁-x₂ plane. N point
 // masses m joined by massless rods of length l, the first rod-linked to a fixed pivot at the
 // origin, gravity g in −x₂. A benchmark for large sparse constraint sets (up to 10⁶ links):

@@ -1,5 +1,5 @@
 // A point mass sliding without friction on a straight line through the origin at angle α to the
-// horizontal, gravity g in −x₂: the simplest problem with a LINEAR constraint (method.md §4,
+// horizontal, gravity g in −x₂: the simplest problem with a LINEAR constraint (docs/method.md §4,
 // promise 4: met to round-off after one step, for any explicit method).
 //
 //   x = (x₁, x₂), y = (y₁, y₂);  M = m I;  B = (0, −m g)

@@ -100,7 +100,7 @@ ProblemSpec NetProblem() {
   ProblemSpec spec;
   spec.name = "net";
   spec.description =
-      "Net held at one corner (problems.md section 2, variant): a KxK grid of point masses m "
+      "Net held at one corner (docs/problems.md section 2, variant): a KxK grid of point masses m "
       "in 3D, spacing l, joined by rods of length l along the grid lines, flat in x3 = 0 at "
       "rest; grid point (0,0) is fixed at the origin and left out of the state; gravity g in "
       "-x3. x: the K^2-1 free points (i,j) row by row (grid index i*K+j, skipping (0,0)), 3 "

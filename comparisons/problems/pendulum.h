@@ -1,4 +1,4 @@
-// The planar pendulum of the paper (method.md §5, problems.md §1): a point mass m on a massless
+// The planar pendulum of the paper (docs/method.md §5, docs/problems.md §1): a mass m on a massless
 // rod of length l pinned at the origin, gravity g in −x₂.
 //
 //   x = (x₁, x₂), y = (y₁, y₂);  M = m I;  B = (0, −m g);  P = x₁² + x₂² − l²

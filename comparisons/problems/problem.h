@@ -1,5 +1,5 @@
 // A benchmark problem as the drivers see it: a named, self-describing factory of a mechanical
-// model with its default start values and parameters (shared problems.md; style.md "Problems
+// model with its default start values and parameters (docs/problems.md; docs/style.md "Problems
 // are small self-describing types").
 #ifndef DLM_COMPARISONS_PROBLEMS_PROBLEM_H_
 #define DLM_COMPARISONS_PROBLEMS_PROBLEM_H_

@@ -9,7 +9,7 @@
 #include "dlm/mechanical_rhs.h"
 #include "dlm/version.h"
 
-// The pendulum (method.md §1): M = I, B + F = (0, −g), P = |x|² − 1, C = 2 xᵀ, Ċy = 2 |y|².
+// The pendulum (docs/method.md §1): M = I, B + F = (0, −g), P = |x|² − 1, C = 2 xᵀ, Ċy = 2 |y|².
 class Pendulum : public dlm::MechanicalSystem {
  public:
   int nq() const override { return 2; }

@@ -190,7 +190,7 @@ DerivativeReport CheckDerivatives(const MechanicalSystem& system, double t, Cons
   system.AccelerationTerm(t, x0, y0, acc_model);
   ConstraintDifferences(P, t, x0, options, &C_fd, &d_fd);
   const double s = PathStep(x0, y0, options.second_step, options.time_scale);
-  // Ċy − ḋ = φ''(0), φ(s) = P(x + s y, t + s) (method.md §3).
+  // Ċy − ḋ = φ''(0), φ(s) = P(x + s y, t + s) (docs/method.md §3).
   const Vector acc_fd = SecondDerivative([&](double u) { return P(t + u, x0 + u * y0); }, s);
   report.checks.push_back(Compare("C", C_model, C_fd, false, options.scale_floor));
   report.checks.push_back(Compare("d", d_model, d_fd, true, options.scale_floor));

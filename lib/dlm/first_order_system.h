@@ -1,10 +1,10 @@
 /// \file
-/// The first-order constrained system of method.md §1 (paper §3):
+/// The first-order constrained system of docs/method.md §1 (paper §3):
 ///
 ///     G(x,t) ẋ = B(x,t) + F(t),    0 = P(x,t)
 ///
 /// with state x ∈ Rⁿ, m ≤ n constraints, G non-singular, C = P_x (m×n, full row rank) and
-/// d = −P_t. The constrained motion is G ẋ = B + F + G Z Cᵀ λ with the weighting Z (method.md §2).
+/// d = −P_t. The constrained motion is G ẋ = B + F + G Z Cᵀ λ with weighting Z (docs/method.md §2).
 /// State layout: x₀ … x_{n−1}; residual outputs P₀ … P_{m−1} (no velocity constraints).
 #ifndef DLM_FIRST_ORDER_SYSTEM_H_
 #define DLM_FIRST_ORDER_SYSTEM_H_

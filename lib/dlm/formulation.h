@@ -1,5 +1,5 @@
 /// \file
-/// The choices that define how the multipliers are formed (method.md §2–§3, §6): the
+/// The choices that define how the multipliers are formed (docs/method.md §2–§3, §6): the
 /// formulation (discrete multiplier B, classical multiplier A, classical with Baumgarte
 /// stabilisation) and the weighting matrices X, Y (mechanical) and Z (first-order).
 #ifndef DLM_FORMULATION_H_
@@ -13,11 +13,11 @@ namespace dlm {
 /// Which multiplier the RHS forms.
 enum class Formulation {
   /// Formulation B, the method: constraints demanded at the END of each step, with the
-  /// compensation terms P_n/h and V_n/h frozen at the step start (method.md §3).
+  /// compensation terms P_n/h and V_n/h frozen at the step start (docs/method.md §3).
   kDiscrete,
   /// Formulation A: λ from P̈ = 0 (first-order: Ṗ = 0), μ = 0; drifts (the baseline).
   kClassical,
-  /// Formulation A with Baumgarte stabilisation: λ from P̈ + 2α Ṗ + β² P = 0 (method.md §6);
+  /// Formulation A with Baumgarte stabilisation: λ from P̈ + 2α Ṗ + β² P = 0 (docs/method.md §6);
   /// velocity-level constraints V̇ + 2α V = 0; first-order systems Ṗ + α P = 0.
   kBaumgarte,
 };

@@ -1,4 +1,4 @@
-// The discrete, classical and Baumgarte multipliers of method.md §3 and §6 for mechanical
+// The discrete, classical and Baumgarte multipliers of docs/method.md §3 and §6 for mechanical
 // systems, dense linear algebra.
 #include "dlm/mechanical_rhs.h"
 

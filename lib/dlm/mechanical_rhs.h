@@ -1,6 +1,6 @@
 /// \file
 /// The right-hand side of a constrained mechanical system with its multipliers solved in every
-/// evaluation (method.md §3): the discrete multiplier (formulation B, the method), the
+/// evaluation (docs/method.md §3): the discrete multiplier (formulation B, the method), the
 /// classical one (formulation A) or the classical one with Baumgarte stabilisation (§6), with
 /// holonomic and velocity-level constraints and the weightings X, Y. Dense linear algebra.
 #ifndef DLM_MECHANICAL_RHS_H_

@@ -1,5 +1,5 @@
 /// \file
-/// The constrained mechanical system of method.md §1, as a model that dlm integrates:
+/// The constrained mechanical system of docs/method.md §1, as a model that dlm integrates:
 ///
 ///     ẋ = y,   M(x) ẏ = B(x,y,t) + F(t),   0 = P(x,t),   0 = C(x,t) y − d(x,t)
 ///                                           0 = A(x,t) y − b(x,t)      (nonholonomic)
@@ -18,7 +18,7 @@
 /// Constraint residuals, in the order every output uses: P₀ … P_{m−1} (positions), then
 /// V₀ … V_{m−1} = C y − d followed by V_m … V_{m+nv−1} = A y − b (velocities).
 ///
-/// Multiplier signs (method.md §3): with Y = M⁻¹ the constraint force is Cᵀλ, and
+/// Multiplier signs (docs/method.md §3): with Y = M⁻¹ the constraint force is Cᵀλ, and
 /// ẋ = y + X Cᵀ μ. For the pendulum hanging at rest, λ = −m g/(2l).
 #ifndef DLM_MECHANICAL_SYSTEM_H_
 #define DLM_MECHANICAL_SYSTEM_H_

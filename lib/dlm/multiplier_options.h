@@ -1,6 +1,6 @@
 /// \file
 /// Options of the multiplier formulations (MechanicalRhs, FirstOrderRhs): which multiplier, the
-/// Baumgarte gains, and the weighting matrices X, Y, Z of method.md §2.
+/// Baumgarte gains, and the weighting matrices X, Y, Z of docs/method.md §2.
 #ifndef DLM_MULTIPLIER_OPTIONS_H_
 #define DLM_MULTIPLIER_OPTIONS_H_
 
@@ -18,7 +18,7 @@ using WeightFn = std::function<void(double t, ConstVectorRef x, MatrixRef W)>;
 
 /// Options of MechanicalRhs, SparseMechanicalRhs and FirstOrderRhs.
 struct MultiplierOptions {
-  /// Which multiplier: discrete (method.md §3, the method), classical, or Baumgarte.
+  /// Which multiplier: discrete (docs/method.md §3, the method), classical, or Baumgarte.
   Formulation formulation = Formulation::kDiscrete;
   /// Baumgarte damping α ≥ 0 in P̈ + 2α Ṗ + β² P = 0 (kBaumgarte only).
   double alpha = 0.0;

@@ -1,8 +1,8 @@
 /// \file
-/// The product S = J W Jᵀ (method.md §3: C Z Cᵀ) for a sparse J with a fixed pattern and a
+/// The product S = J W Jᵀ (docs/method.md §3: C Z Cᵀ) for a sparse J with a fixed pattern and a
 /// block-diagonal W (M⁻¹ with b×b blocks, or the identity), planned once from the patterns:
 /// every contribution J_ik W_kl J_jl to an entry S_ij is listed with the positions of its three
-/// factors, so that each evaluation only multiplies and adds numbers (style.md: "the product
+/// factors, so that each evaluation only multiplies and adds numbers (docs/style.md: "the product
 /// C Z Cᵀ gets a pattern and a plan once, then only numbers").
 #ifndef DLM_PRODUCT_PLAN_H_
 #define DLM_PRODUCT_PLAN_H_

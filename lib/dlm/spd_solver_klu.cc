@@ -51,7 +51,7 @@ class KluSpdSolver final : public SpdSolverBackend {
   void AnalyzePattern() override {
     Free();
     klu_l_defaults(&common_);
-    common_.ordering = 0;  // AMD: 3× faster than the default COLAMD here (sundials-notes.md)
+    common_.ordering = 0;  // AMD: 3× faster than COLAMD (docs/sundials.md "KLU orderings")
     common_.btf = 0;
     common_.scale = 0;
     common_.tol = std::min(1e-3, std::sqrt(options_.relative_pivot));

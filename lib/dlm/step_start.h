@@ -1,5 +1,5 @@
 /// \file
-/// The step start of method.md §3: what the discrete multiplier freezes at the beginning of a
+/// The step start of docs/method.md §3: what the discrete multiplier freezes at the beginning of a
 /// step and holds for every stage of it.
 #ifndef DLM_STEP_START_H_
 #define DLM_STEP_START_H_

@@ -1,6 +1,6 @@
 /// \file
 /// The seam between the multiplier formulations and the SUNDIALS adapters: a right-hand side
-/// that serves one step at a time (method.md §3). Before a step [t_n, t_n + h] the adapter calls
+/// that serves one step at a time (docs/method.md §3). Before a step [t_n, t_n + h] the adapter calls
 /// BeginStep(t_n, state_n, h), which freezes the compensation terms P_n and V_n; every RHS
 /// evaluation of that step's stages then uses them. MechanicalRhs (x, y state) and FirstOrderRhs
 /// (x state) implement it.
@@ -64,9 +64,9 @@ class SteppedRhs {
   /// at an output time.
   virtual void EvaluateForOutput(double t, const double* state) = 0;
 
-  /// λ of the last evaluation, in method.md's signs.
+  /// λ of the last evaluation, in docs/method.md's signs.
   virtual const Vector& lambda() const = 0;
-  /// μ of the last evaluation, in method.md's signs.
+  /// μ of the last evaluation, in docs/method.md's signs.
   virtual const Vector& mu() const = 0;
 
   /// Which linear-algebra back end solves C Z Cᵀ, and why it was chosen (for --stats).

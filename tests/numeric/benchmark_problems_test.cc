@@ -1,5 +1,5 @@
 // Correctness of the benchmark problems andrews, caraxis, chain and slider-crank (shared
-// problems.md §2–§5) without any printed reference solution: consistency of the published start
+// docs/problems.md §2–§5) without any printed reference solution: consistency of the published start
 // values (and, for Andrews, the collection's q̈(0) and λ(0) as a check of the transcription),
 // invariants (the energy identities), self-convergence, hand-written derivatives against finite
 // differences, an independent formulation (the chain in absolute link angles, integrated by a
@@ -412,7 +412,7 @@ TEST(SliderCrank, FollowsTheExactKinematics) {
 }
 
 // The driving constraint does work: E(T) − E(0) = ∫₀ᵀ λ₅ ω dt (the driving torque λ₅, sign as in
-// method.md), over a quarter turn (T = 0.25, where E has changed; over a half turn the gain is
+// docs/method.md), over a quarter turn (T = 0.25, where E has changed; over a half turn the gain is
 // zero by symmetry). The integral by the composite Simpson rule over the outputs at every step;
 // the measured difference (about 6e-11 of a gain of 1.2) is the quadrature's and the run's
 // error, while a wrong sign or factor of λ₅ would be of the order of the gain itself.

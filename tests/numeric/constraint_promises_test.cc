@@ -1,5 +1,5 @@
-// The promises of the discrete Lagrange multiplier (shared method.md §4), measured on the planar
-// pendulum of the paper (m = 1, l = 1, g = 9.8; problems.md §1) with each of dlm's fixed-step
+// The promises of the discrete Lagrange multiplier (docs/method.md §4), measured on the planar
+// pendulum of the paper (m = 1, l = 1, g = 9.8; docs/problems.md §1) with each of dlm's fixed-step
 // methods euler (order k = 1), heun (2), rk4 (4) and merson (4), and on the inclined line (a
 // linear constraint) with every explicit method dlm offers:
 //   1. no accumulation: the constraint violation of a long run does not grow, while the classical

@@ -1,4 +1,4 @@
-// Correctness of the large sparse benchmark problems chain3d and net (shared problems.md §2,
+// Correctness of the large sparse benchmark problems chain3d and net (docs/problems.md §2,
 // variants): hand-written derivatives against finite differences, consistent starts, energy
 // conservation at order 4 with rk4 (discrete multiplier), the sparse path (SparseMechanicalRhs,
 // which Simulate takes for these models since they declare their structure) against the dense

@@ -1,5 +1,5 @@
 // The global error of the motion itself (not of the constraint) under the discrete Lagrange
-// multiplier (shared method.md §3): the planar pendulum (m = 1, l = 1, g = 9.8; problems.md §1)
+// multiplier (docs/method.md §3): the planar pendulum (m = 1, l = 1, g = 9.8; docs/problems.md §1)
 // against its closed-form libration PendulumExact, from two consistent starts, for euler (order
 // k = 1), heun (2), rk4 (4) and merson (4): halving h must divide max over t in [0, 2] of
 // ‖x − x_exact‖∞ and of ‖y − y_exact‖∞ by 2^k, within the band [0.7·2^k, 1.4·2^k]. And the

@@ -1,4 +1,4 @@
-// The promises of method.md §4 on the other problem classes, each against its closed-form
+// The promises of docs/method.md §4 on the other problem classes, each against its closed-form
 // solution: a first-order system (circle-flow), a rheonomic constraint (rotating-wire), a
 // nonholonomic one (knife-edge), and a two-constraint system (double-pendulum, energy).
 // Expected orders are stated per test; every test prints what it measured.
