@@ -19,52 +19,31 @@
 ///    other call is refused (Error kInternal).
 ///  * Outputs are stop times (CVodeSetStopTime), so they are accepted steps, never interpolated.
 ///
-/// What is and is not stable, and why (pendulum m = l = 1, g = 9.8, x = (1, 0), y = 0, atol =
-/// rtol/100, max over every step; "early" = (2.4 s, 24 s], "late" = [216 s, 240 s]):
+/// What is and is not stable, and why (docs/method.md §7.11; the measurements on the pendulum
+/// behind each choice are in docs/notes/cvode_adams.md):
 ///  1. The Nordsieck history carries f values with the compensation terms of earlier steps. In
 ///     the P direction (a model: constant h, order q, linearised) a step gives p_{n+1} = p_n −
 ///     Σ_{j<q} β_j p_{n−j} (β_j Adams–Moulton weights): P no longer vanishes in one step (as with
-///     explicit Runge–Kutta methods) but contracts by the spectral radius 0, .71, .78, .79, .76,
-///     .72, .83, .96 for q = 1 … 8 — and GROWS by 1.09, 1.22, 1.35, 1.48 for q = 9 … 12. Measured:
-///     with CVODE's default max order 12 the run reaches q = 9 and blows up (x_dot = inf) at
-///     t = 9.5 s (rtol 1e-8) and 124 s (rtol 1e-10); at rtol 1e-6 it stays at q ≤ 8 and
-///     survives. Hence max_order = 5 by default:
-///       rtol 1e-6:  16 583 steps, max|P| early 2.7e-7 late 2.7e-7, max|V| 3.2e-6 / 3.3e-6
-///       rtol 1e-8:  34 925 steps, max|P| 2.8e-9 / 2.9e-9, max|V| 2.4e-8 / 2.7e-8
-///       rtol 1e-10: 75 138 steps, max|P| 2.8e-11 / 5.4e-12, max|V| 2.3e-10 / 4.3e-11
-///     (classical multiplier, same driver, rtol 1e-8: 34 778 steps, max|P| 2.4e-6 → 7.2e-4).
-///     max_order 6 is also bounded with 30–45 % fewer steps (rtol 1e-8: 24 139 steps, max|P|
-///     5.2e-9 / 3.4e-9; 1e-10: 42 594, 4.5e-11 / 3.9e-11); orders 7 and 8 give 10–70× larger P
-///     (rtol 1e-8: 2.8e-8 → 1.0e-7 and 1.6e-7 → 2.0e-7).
+///     explicit Runge–Kutta methods) but contracts for q ≤ 8 and grows for q ≥ 9 (spectral radius
+///     above 1). Hence max_order = 5 by default: bounded violations at the tolerance level
+///     without drift, where the classical multiplier on the same driver drifts.
 ///  2. Compensation with the corrector's own coefficient, P_n/γ with γ = h/l1 = h β_0
 ///     (CVodeGetCurrentGamma), would cancel P in one step if the history held no compensation;
-///     with the history it gives p_{n+1} = −Σ_{j≥1} (β_j/β_0) p_{n−j}, the roots of σ(ζ): radius
-///     1 at q = 2, 1.27 at q = 3, 1.61 at q = 5. Measured: blow-up at t = 0.07 s for
-///     max_order 3 and 5 (rtol 1e-8). Not used.
+///     with the history it gives p_{n+1} = −Σ_{j≥1} (β_j/β_0) p_{n−j}, unstable from q = 3.
+///     Not used.
 ///  3. The fixed-point corrector does not iterate the compensation: every iteration of a step
 ///     sees the same frozen P_n/h, V_n/h; only C(x) moves with the iterate.
 ///  4. Step-size changes: Nordsieck rescaling keeps the history's f values, so a compensation
 ///     term P_k/h_k enters the next step with weight ∝ h_new/h_k. CVODE clamps the step before a
-///     stop time to the remainder, however small (here down to 2e-7 s between steps of 1e-2 s),
-///     then grows h by up to 10× per step: the tiny step's P_k/h_k is amplified. Therefore a step
-///     that would leave less than one step to the stop time is split into two equal ones
-///     (split_last_step). Outputs every 0.013 s, rtol 1e-8, 240 s: without, 82 760 steps (1 122
-///     rejected), max|P| 1.6e-8; with, 56 300 steps (2 rejected), max|P| 2.6e-10, smallest step
-///     1.5e-4 s. Every 0.05 s: 45 834 → 37 709 steps, max|P| 2.5e-9 either way.
+///     stop time to the remainder, however small, then grows h by up to 10× per step: the tiny
+///     step's P_k/h_k is amplified. Therefore a step that would leave less than one step to the
+///     stop time is split into two equal ones (split_last_step).
 ///  5. Inconsistent starts defeat CVODE on its own, for any h, because the pull-back does not
-///     shrink with h: for x = (2, 0) (P = 3) the corrector equation of the first (order-1) step,
-///     x₁ = 2 − 1.5/x₁, has no real solution → CV_CONV_FAILURE at h = 1e-17; for x = (1, 0.01),
-///     y = (1, 0.1) (C y = 2.002) the predictor lacks the pull-back, the error estimate sees all
-///     of it → CV_ERR_FAILURE at h = 4.5e-12. So the driver first takes explicit steps of the
+///     shrink with h (the corrector equation of the first step can lack a real solution, or the
+///     error estimate sees the whole pull-back). So the driver first takes explicit steps of the
 ///     method (merson, the same compensation terms) until the pull-back Δ = h (f − f without
 ///     compensation) is below start_threshold in CVODE's weighted norm, then starts CVODE there
-///     (no projection, no re-initialisation inside the run). rtol 1e-8: (2, 0): two steps of
-///     1.0e-5 s, |P| 3 → 1.4e-3 → 0, CVODE from t = 2.0e-5, afterwards max|P| 1.5e-9, max|V|
-///     1.2e-8; (1, 0.01), (1, 0.1): two steps of 2.0e-4 s, |V| 2.0 → 1.8e-4 → 1.1e-12, |P|
-///     1e-4 → 0, afterwards max|P| 2.3e-9, max|V| 1.8e-8.
-///  Error against the exact libration, max over [0, 10 s]: 1.8e-4, 4.1e-6, 1.0e-7 for rtol 1e-6,
-///  1e-8, 1e-10 (over 240 s: 5.0e-2, 2.4e-3, 5.8e-5; classical at rtol 1e-8: 7.9e-2). Anderson
-///  acceleration (m = 2) and 5 corrector iterations change none of these figures noticeably.
+///     (no projection, no re-initialisation inside the run).
 #ifndef DLM_CVODE_ADAMS_DRIVER_H_
 #define DLM_CVODE_ADAMS_DRIVER_H_
 

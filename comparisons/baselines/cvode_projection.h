@@ -47,18 +47,16 @@
 // TOLERANCES. rtol for all components; per-component atol: `atol` for the positions, and
 // `atol_velocity` for the velocities, which have other units (CVodeSVtolerances).
 //
-// MEASURED (tests/cvode_projection_test.cc, pendulum, rtol 1e-8, atol 1e-10):
-// - max |x − x_exact| 14 rtol on [0, 2]; 9–150 rtol over rtol 1e-6 … 1e-10, not proportional to
-//   rtol. P and V after every step at round-off (≤ 4.4e-16, 1.3e-15 over 240 s, no growth);
-//   without the projection the same ODE drifts to |P| = 2.2e-3 at t = 240.
+// BEHAVIOUR (figures in docs/notes/cvode_projection.md; tests/cvode_projection_test.cc):
+// - P and V after every step at round-off, without growth; the error of the motion follows
+//   rtol only loosely. Without the projection the same ODE drifts.
 // - The error projection (on by default, as in CVODE) lets the normal part of the unprojected
-//   error grow: at rtol 1e-8 the corrections are 50× larger (|Δy| 1e-6 against 2e-9 without it),
-//   for about the same accuracy and step count. It also keeps BDF at low order longer in the
-//   start phase (CVODE's order selection compares the projected error at order q with
-//   unprojected estimates at q ± 1).
-// - An inconsistent start (pendulum at radius 2) is projected after CVODE's first step
-//   (h ≈ 1e-12, 6 Gauss–Newton iterations); with max_projection_iters < 6 every retry fails
-//   alike (a smaller h does not make the start less inconsistent): CV_REPTD_PROJFUNC_ERR.
+//   error grow (larger corrections for about the same accuracy and step count) and keeps BDF at
+//   low order longer in the start phase (CVODE's order selection compares the projected error
+//   at order q with unprojected estimates at q ± 1).
+// - An inconsistent start is projected after CVODE's first step; when that needs more than
+//   max_projection_iters Gauss–Newton iterations every retry fails alike (a smaller h does not
+//   make the start less inconsistent): CV_REPTD_PROJFUNC_ERR.
 // - Nothing here allocates per step; CVODE's difference-quotient Jacobian does (3 mallocs per
 //   Jacobian evaluation in 6.4.1, cvLsDenseDQJac's N_VCloneEmpty).
 #ifndef DLM_COMPARISONS_BASELINES_CVODE_PROJECTION_H_

@@ -41,30 +41,18 @@
 //   does); t_end is IDA's only stop time. With stop times at the outputs (the alternative),
 //   each one shortens a step.
 //
-// WHERE EACH FAILS (measured; tests/ida_baseline_test.cc prints these figures). Pendulum
-// m = l = 1, g = 9.8 from x = (1, 0) at rest, t ∈ [0, 2], outputs every 0.01, atol = rtol/100,
-// the defaults above, dense | KLU:
-//   rtol 1e-8:   max ‖x − x_exact‖∞   |λ − λ_exact|   steps   factorisations
-//     index 3    6.6e-5 | 7.8e-5      2e-2 | 3e-2     626 | 709      68 | 69
-//     index 2    2.0e-7 | 3.9e-7      5e-5            1076 | 1084     76 | 77
-//     GGL        6.6e-8 | 6.7e-8      3e-5            878 | 937      73 | 85
-//   rtol 1e-10: index 3 9.4e-7 | 1.2e-6, index 2 2.2e-9 | 3.1e-9, GGL 2.7e-9 | 1.6e-9.
-// - Plain IDA (every component in the error test, unscaled weights) fails for all three at
-//   rtol 1e-8: h is cut to 1e-12 … 1e-17 near t = 0 (IDA_ERR_FAIL at t = 4.6e-5 for index 3;
-//   20 000 steps spent before t = 0.0025 for index 2 and t = 1e-4 for GGL). Index 3 also fails
-//   with λ suppressed but y in the test (IDA_ERR_FAIL at t = 0.0067, or 20 000 steps), and with
-//   only the h-scaling (IDA_ERR_FAIL at t = 0.02). Index 2 and GGL run with suppress_alg alone.
-// - Index 3 is the least accurate for a tolerance (x 300× worse than GGL at rtol 1e-8) and its
-//   λ is poor; with stop times at the outputs λ is wrong by 9 (dense) and 110 (KLU) at single
-//   output times (the cut step), and all formulations make 5× more factorisations.
-// - Index 2 drifts in P: over [0, 200] (rtol 1e-8, KLU) max |P| at the outputs grows from
-//   1.1e-6 in [0, 20] to 9.1e-6 in [180, 200]; GGL stays at 4.4e-9 … 4.7e-9 (1.1e-8 over
-//   every step end); index 3 keeps P at 1e-8 but V only at 1e-4.
-// - Andrews' mechanism (docs/problems.md §3, rtol 1e-8, [0, 0.03]): index 2 and GGL satisfy the
-//   energy identity to 4e-7 and agree with each other to 4e-7; index 3 only to 1.4e-4 and
-//   1e-3 from GGL. Without scale_by_step, GGL and index 3 fail in the first step
-//   (IDA_CONV_FAIL at t = 0); index 2 runs unscaled and then needs 1.7× fewer steps (the
-//   scaling costs index 2 the same on the pendulum).
+// WHERE EACH FAILS (the figures, on the pendulum and Andrews' mechanism, are in
+// docs/notes/ida_baseline.md; tests/ida_baseline_test.cc prints them):
+// - Plain IDA (every component in the error test, unscaled weights) fails for all three
+//   formulations on the pendulum at rtol 1e-8: h collapses near t = 0. Index 3 also fails with
+//   λ suppressed but y in the test, and with only the h-scaling. Index 2 and GGL run with
+//   suppress_alg alone.
+// - Index 3 is the least accurate for a tolerance and its λ is poor; with stop times at the
+//   outputs λ is wrong at single output times (the cut step), and every formulation makes
+//   several times more factorisations.
+// - Index 2 drifts in P over long runs; GGL does not; index 3 keeps P but V only loosely.
+// - Andrews' mechanism (docs/problems.md §3): without scale_by_step, GGL and index 3 fail in the
+//   first step (IDA_CONV_FAIL at t = 0); index 2 runs unscaled.
 //
 // JACOBIAN. "dense": SUNLinSol_Dense with IDA's own difference-quotient Jacobian. "klu":
 // SUNLinSol_KLU (AMD ordering, SUNLinSol_KLUSetOrdering(LS, 0)) with a user Jacobian in CSC,
@@ -97,30 +85,17 @@
 // nonzero at the start or at two perturbed points (so the chain's x-y cross terms, which are
 // structurally possible but zero, cost no groups). On the chain the pattern, the groups and the
 // Jacobian equal the probed dense ones (8 groups, tests/ida_baseline_test.cc).
-// Measured (chain, 10³ links, GGL+KLU, rtol = atol = 1e-6, t ∈ [0, 0.2]): the dense path spends
-// minutes in the probe alone (3 × 4000 residuals of O(n·m)); the declared one runs the
-// whole comparison in 0.1 s of CPU, KLU's solves (20 %), IDA's norms (13 %) and the residual
-// (5 %) on top of a `perf` profile.
+// On the 10³-link chain the dense path spends minutes in the probe alone; the declared one runs
+// the whole comparison in a fraction of a second (docs/notes/ida_baseline.md).
 //
 // THE P ROWS ARE EXACT (declared sparsity): ∂P/∂x = C is written from JacobianValues, not by
-// a difference quotient. Measured with IDA's counters before this (GGL+KLU, chain, t ∈ [0, 0.2],
-// rtol 1e-6): 10³ links, atol = rtol/100: 0 error-test failures but 15 769 Newton convergence
-// failures, 47 322 Jacobians and factorisations for 31 555 steps, h down to 1.8e-9, order ≤ 2,
-// 135 s (at rtol ≤ 1e-9 IDA_CONV_FAIL already at t = 0); 5·10³ and 10⁴ links: IDA_CONV_FAIL in
-// the first steps (t < 1e-5) at every rtol and atol tried. Ruled out by experiment: KLU's reused
-// pivot order (a fresh analysis and factorisation at every Jacobian: same counters), the h-scaled
-// weights (off: fails at t = 0), the multipliers' atol (1e-8 … 1e3: no change), a larger first
-// step (worse), scaling the multiplier columns (partial pivoting is invariant to it). Index 2
-// (no P rows) ran at 10⁴ links. The cause: IDA's increment for x_k is ≈ rtol |x_k| + atol,
-// 7e-3 at the far end of a 10⁴-link chain at rtol 1e-6, and the forward difference of
-// P = |e|² − l² errs by that much (relative 0.35 %) in C, while the Newton matrix of the chain
-// amplifies errors in C by the condition of C Cᵀ (∝ N²): modified Newton then diverges, and a
-// smaller h does not help. With C exact (and every other block as before): 10³ links, rtol
-// 1e-6, atol 1e-8: 154 steps, 0 convergence failures, 0.6 s (was 1227 steps, 532 failures,
-// 9.9 s); atol = rtol: 88 steps, 14 Jacobians; 10⁴ links, rtol = atol = 1e-6: 160 steps,
-// 0 convergence failures, 13 Jacobians. (The dense path keeps the difference quotients.)
-// `dlm bench scaling` uses atol = rtol, the chain's units being l = 1 m and velocities of
-// order 1 m/s.
+// a difference quotient. With difference quotients IDA-GGL on long chains failed: IDA's increment
+// for x_k is ≈ rtol |x_k| + atol, the forward difference of P = |e|² − l² errs by that much in C,
+// and the Newton matrix of the chain amplifies errors in C by the condition of C Cᵀ (∝ N²), so
+// modified Newton diverges and a smaller h does not help (the counters before and after, and
+// what was ruled out, in docs/notes/ida_baseline.md). (The dense path keeps the difference
+// quotients.) `dlm bench scaling` uses atol = rtol, the chain's units being l = 1 m and
+// velocities of order 1 m/s.
 #ifndef DLM_COMPARISONS_BASELINES_IDA_BASELINE_H_
 #define DLM_COMPARISONS_BASELINES_IDA_BASELINE_H_
 

@@ -13,17 +13,15 @@
 //   rhs_seconds   one SparseMechanicalRhs evaluation (repeated ≥ min_seconds/2),
 //   step_seconds  one rk4 step of ERKStep (ErkFixedStepDriver), steps sized to take
 //                 ≥ min_seconds, at HALF the explicit stability limit of rk4:
-//                 chain: h = 0.27/√N (the limit measured with throwaway programs is ≈ 0.54/√N);
+//                 chain: h = 0.27/√N (half the measured limit, docs/notes/bench_scaling.md);
 //                 chain3d, net: h = ½ · 2√2/ω_max (stable_step.h), ω_max the largest frequency of
 //                 the linearised motion (power iteration on J², J the Jacobian of the classical
 //                 RHS) — the larger of its values at the start and at the end of a discrete rk4
 //                 pre-run over the longest stretch a point times (≤ 0.5 s simulated, ≤ 4 ×
 //                 min_seconds wall), since the net starts slack (no tension, small ω) and
 //                 tightens as it falls; one h per size, in a child of its own, for all back ends.
-//                 Checked on the chain (bench_command_test StableStep): 2√2/ω_max at the chain's
-//                 start is 0.080 for N = 50 and 0.0395 for N = 200 against the measured
-//                 0.54/√N = 0.076, 0.038, and rk4 at 0.8× it stays bounded over 2 s, at 1.3× it
-//                 blows up; chain3d gives h = 0.085 (N = 10), 0.041 (N = 40), as 0.27/√N does.
+//                 How 2√2/ω_max compares with the measured limit: docs/notes/bench_scaling.md
+//                 (checked by bench_command_test StableStep).
 // The plot (plot_scaling.py, next to a --csv file) has a panel per problem whose CSV
 // (chain.csv, chain3d.csv, net.csv) lies in the same directory.
 //   plain_step_seconds  the same steps by a plain C++ RK4 loop calling the same RHS

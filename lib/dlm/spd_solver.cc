@@ -39,18 +39,7 @@ constexpr std::int64_t kEigenvalueDiagnosisLimit = 1000;
 // measured on the development machine (Release, 2 shared cores, reference BLAS/LAPACK, Eigen
 // without -march) on tridiagonal chains (n = 1 … 10⁶), full bands (n = 20000, kd = 1 … 32), dense
 // patterns (n = 2 … 1000) and K×K nets (K = 3 … 200); spd_solver_benchmark prints the chain and
-// net part. Measured CPU ns per row (Factorize + Solve(2 columns)):
-//
-//                     banded   cholesky   klu     dense
-//   chain n = 10³        16        28      35     27500
-//   chain n = 10⁶        32        50      65        -
-//   band kd = 4          61        51      98        -     (full band, n = 20000)
-//   band kd = 8          89       103     248        -
-//   band kd = 16        160       215     631        -
-//   net K = 30          840       394     538     79000
-//   net K = 200           -      6375   15687        -
-//   full n = 64         418       752    1346       333
-//
+// net part; the measured CPU times per row are in docs/notes/spd_solver_cost_model.md, and
 // so: banded wins for chains (dpttrf) and for full bands from kd ≈ 8, cholesky for nets and
 // everything irregular, dense only for (nearly) full S beyond n ≈ 30. KLU is never chosen: on
 // SPD S it factorises L and U (twice the entries of L D Lᵀ) and searches for pivots; it measured
