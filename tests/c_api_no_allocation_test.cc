@@ -1,4 +1,4 @@
-// Proves that integrating through the C API allocates nothing per step (docs/style.md): the callback
+// Proves that integrating via the C API allocates nothing per step (docs/style.md): the callback
 // adapter (CCallbackSystem) passes Eigen's storage to the C callbacks and the plugin's RHS and
 // post-process functions allocate nothing, so whole ERKStep steps count zero heap allocations,
 // for the free-motion path and the forces path with a varying mass. Not built with sanitizers.

@@ -1,6 +1,6 @@
 // Tests of the baseline cvode-projection (comparisons/baselines/cvode_projection.h): CVODE BDF on
 // the classical mechanical ODE with CVodeSetProjFn. On the planar pendulum (m = 1, l = 1,
-// g = 9.8; docs/method.md §5) against the exact libration PendulumExact: the motion and λ agree at a
+// g = 9.8; docs/method.md §5) against the exact libration PendulumExact: motion and λ agree at a
 // level set by rtol, and it falls with rtol (not in proportion); P and V stay at round-off over
 // 240 s (about 100 periods) and do not grow; without the projection the same classical ODE
 // drifts; an inconsistent start x = (2, 0) is pulled to the circle by the first projection. A

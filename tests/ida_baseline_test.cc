@@ -1,4 +1,4 @@
-// Tests of IdaBaseline (comparisons/baselines/ida_baseline.h), the IDA baselines of docs/method.md §6
+// Tests of IdaBaseline (comparisons/baselines/ida_baseline.h), IDA baselines of docs/method.md §6
 // generated from the MechanicalSystem that dlm integrates: the options and names; consistent
 // start values in docs/method.md's signs (λ₀ = 0 for the pendulum released at rest from the
 // horizontal, λ₀ = −m g/(2l) hanging at rest); the generated sparse Jacobian against central

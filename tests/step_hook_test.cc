@@ -1,5 +1,5 @@
 // Tests of the stepping layer on ERKStep (StepHook through ErkFixedStepDriver): what each RHS
-// evaluation sees. These catch what an order test cannot (docs/sundials.md "Bug #311"): Merson keeps
+// evaluation sees. These catch what order tests cannot (docs/sundials.md "Bug #311"): Merson keeps
 // a measured order of 4 even with SUNDIALS 6.4.1's stage-0 copy, so we check that stage 0 is
 // evaluated exactly once per step, at the recorded step start, and that every other stage sees
 // that step start and h. Classical RK4 through the layer must keep order 4 on a plain ODE.

@@ -1,6 +1,6 @@
 /// \file
 /// The explicit Runge–Kutta methods that dlm's stepping layer offers by name: its own fixed-step
-/// methods of docs/method.md §5 (euler, heun, rk4, merson) and each built-in ERK table of ARKODE 6.4
+/// methods of docs/method.md §5 (euler, heun, rk4, merson) and each ERK table built into ARKODE 6.4
 /// by its enumerator name (e.g. ARKODE_DORMAND_PRINCE_7_4_5).
 #ifndef DLM_BUTCHER_TABLES_H_
 #define DLM_BUTCHER_TABLES_H_

@@ -1,4 +1,4 @@
-// A FIRST-ORDER constrained system (docs/method.md §1, paper §3) with a closed-form solution, a flow
+// A FIRST-ORDER constrained system (docs/method.md §1, paper §3) with closed-form solution, a flow
 // in the plane that rotates and spirals outwards, held on the unit circle.
 //
 //   x = (x₁, x₂);  G(x) = (1 + |x|²) I + κ J  (J = [[0, −1], [1, 0]]; not symmetric for κ ≠ 0)

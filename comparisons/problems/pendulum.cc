@@ -31,7 +31,7 @@ ProblemSpec PendulumProblem() {
   ProblemSpec spec;
   spec.name = "pendulum";
   spec.description =
-      "Planar pendulum (ten Dam 1991, docs/problems.md §1): point mass m on a massless rod of length "
+      "Planar pendulum (ten Dam 1991, docs/problems.md §1): mass m on a massless rod of length "
       "l pinned at the origin, gravity g in -x2. x = (x1, x2), y = (y1, y2), one constraint "
       "P = x1^2 + x2^2 - l^2. Start x = (l, 0), y = (0, 0) unless --x0/--y0 say otherwise. "
       "Reference: the exact libration theta(t) = 2 asin(k sn(w0 t + u0 | k^2)) (Boost.Math).";

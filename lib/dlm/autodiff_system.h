@@ -1,7 +1,7 @@
 /// \file
 /// Models whose constraint derivatives are computed by automatic differentiation: the user writes
 /// the holonomic constraint P(x,t) once, as a member template on the scalar type, and dlm derives
-/// C = P_x, d = −P_t and Ċy − ḋ from it (docs/method.md §1, §3) by forward-mode dual numbers, exactly
+/// C = P_x, d = −P_t and Ċy − ḋ from it (docs/method.md §1, §3) by forward dual numbers, exactly
 /// to round-off and without finite differences. A velocity-level (nonholonomic) constraint is
 /// written as its residual r(x,y,t) = A(x,t) y − b(x,t), from which A = ∂r/∂y, b = −r(x,0,t) and
 /// Ȧy − ḃ follow. The file defines the dual number type Dual<T, N> (value and N directional

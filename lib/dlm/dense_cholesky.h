@@ -1,6 +1,6 @@
 /// \file
 /// Dense Cholesky factorisation of the symmetric positive definite matrices of dlm (M, and
-/// C Z Cᵀ of docs/method.md §3), with storage sized once and a diagnosis of why a matrix was refused.
+/// C Z Cᵀ of docs/method.md §3), storage sized once and a diagnosis of why a matrix is refused.
 #ifndef DLM_DENSE_CHOLESKY_H_
 #define DLM_DENSE_CHOLESKY_H_
 

@@ -1,5 +1,5 @@
 /// \file
-/// The right-hand side of a first-order constrained system (docs/method.md §1, §3; paper §3) with its
+/// The right-hand side of a first-order constrained system (docs/method.md §1, §3; paper §3), its
 /// multiplier solved in every evaluation:
 ///
 ///     discrete:  λ = −(C Z Cᵀ)⁻¹ (C G⁻¹ (B + F) − d + P_n/h)

@@ -1,5 +1,5 @@
 /// \file
-/// The multipliers of docs/method.md §3 for mechanical systems that declare their structure: a sparse
+/// The multipliers of docs/method.md §3 for mechanical systems declaring their structure: a sparse
 /// constraint Jacobian J = [C; A] and a block-diagonal mass. Nothing of size n² or m·n is
 /// stored: J is kept as its nonzero values, S = J Y Jᵀ (and C X Cᵀ) is formed by a ProductPlan
 /// computed once, and solved by an SpdSolver back end (dense, klu, cholesky, banded, auto) that

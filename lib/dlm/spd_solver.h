@@ -1,6 +1,6 @@
 /// \file
 /// The seam between the multiplier formulations and their linear algebra: solves with the
-/// symmetric positive definite matrix S = C Z Cᵀ (docs/method.md §3) whose sparsity pattern is fixed
+/// symmetric positive definite matrix S = C Z Cᵀ (docs/method.md §3) whose sparsity pattern is set
 /// for a run while its values change in every RHS evaluation. Back ends:
 ///
 ///     dense     Eigen LLT on a dense copy (up to DenseLimit() rows; refuses larger S);

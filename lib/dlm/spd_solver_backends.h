@@ -4,7 +4,7 @@
 /// (Analyze, then Factorize and Solve) and writes the diagnosis of a refused S; the record a back
 /// end fills when it refuses S; the structural estimates that Choose compares; and one factory
 /// function per back end. Every back end factorises S = L D Lᵀ in some elimination order and
-/// refuses S when a pivot d_k is not above the floor relative_pivot·max_j |S_jj| (docs/method.md §3:
+/// refuses S when a pivot d_k is not above relative_pivot·max_j |S_jj| (docs/method.md §3:
 /// S = C Z Cᵀ is positive semidefinite by construction, so a small pivot means rank deficiency).
 #ifndef DLM_SPD_SOLVER_BACKENDS_H_
 #define DLM_SPD_SOLVER_BACKENDS_H_

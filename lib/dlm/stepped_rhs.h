@@ -1,6 +1,6 @@
 /// \file
 /// The seam between the multiplier formulations and the SUNDIALS adapters: a right-hand side
-/// that serves one step at a time (docs/method.md §3). Before a step [t_n, t_n + h] the adapter calls
+/// that serves one step at a time (docs/method.md §3). For a step [t_n, t_n + h] the adapter calls
 /// BeginStep(t_n, state_n, h), which freezes the compensation terms P_n and V_n; every RHS
 /// evaluation of that step's stages then uses them. MechanicalRhs (x, y state) and FirstOrderRhs
 /// (x state) implement it.

@@ -1,5 +1,5 @@
 /// \file
-/// The structure-exploiting multiplier kernel for a path-shaped constraint graph (docs/method.md §3,
+/// The structure-exploiting multiplier kernel of a path-shaped constraint graph (docs/method.md §3,
 /// issue 5 §3): when every row of J couples only with its predecessor and successor in some
 /// order of the rows (S = J W Jᵀ tridiagonal after that order: chains) and W is diagonal, the
 /// product S, both right-hand sides and the elimination S = L D Lᵀ (unit bidiagonal L, as

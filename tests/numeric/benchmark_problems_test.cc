@@ -1,5 +1,5 @@
-// Correctness of the benchmark problems andrews, caraxis, chain and slider-crank (shared
-// docs/problems.md §2–§5) without any printed reference solution: consistency of the published start
+// Correctness of the benchmark problems andrews, caraxis, chain and slider-crank (see
+// docs/problems.md §2–§5) without any printed reference solution: consistency of published start
 // values (and, for Andrews, the collection's q̈(0) and λ(0) as a check of the transcription),
 // invariants (the energy identities), self-convergence, hand-written derivatives against finite
 // differences, an independent formulation (the chain in absolute link angles, integrated by a

@@ -1,6 +1,6 @@
 // Counting heap allocations in a test: allocation_counter.cc interposes malloc, calloc and
 // realloc for the test program that links it (glibc), and counts while a CountAllocations body
-// runs. For the "the RHS hot path allocates nothing" tests (docs/style.md); not for sanitizer builds,
+// runs. For the "RHS hot path allocates nothing" tests (docs/style.md); not for sanitizer builds,
 // which interpose malloc themselves.
 #ifndef DLM_TESTS_SUPPORT_ALLOCATION_COUNTER_H_
 #define DLM_TESTS_SUPPORT_ALLOCATION_COUNTER_H_
