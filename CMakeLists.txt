@@ -93,7 +93,10 @@ add_library(dlm_adapters
   adapters/dlm/erk_setup.cc
   adapters/dlm/serial_vector_ops.cc
   adapters/dlm/erk_adaptive_driver.cc
+  adapters/dlm/plugin_link.cc
   adapters/dlm/erk_plugin.cc
+  adapters/dlm/arkstep_plugin.cc
+  adapters/dlm/cvode_plugin.cc
   adapters/dlm/cvode_adams_driver.cc
   adapters/dlm/c_callback_system.cc
   adapters/dlm/c_api.cc

@@ -19,6 +19,7 @@
 #include "dlm/butcher_tables.h"
 #include "dlm/erk_fixed_step_driver.h"
 #include "dlm/erk_plugin.h"
+#include "dlm/mechanical_rhs.h"
 #include "dlm/sundials_handles.h"
 
 namespace dlm {

@@ -1,49 +1,41 @@
-// The ERKStep plugin: the user's free-motion RHS wrapped with the discrete multiplier.
+// The ERKStep plugin: the user's free-motion RHS wrapped with the discrete multiplier, served
+// by StepHook's callbacks.
 #include "dlm/erk_plugin.h"
 
 #include <nvector/nvector_serial.h>
 
+#include <cmath>
 #include <sstream>
 
 namespace dlm {
 
-ErkPlugin::ErkPlugin(const MechanicalSystem& constraints, const MultiplierOptions& options)
-    : rhs_(constraints, options) {}
+ErkPlugin::ErkPlugin(const MechanicalSystem& model, const MultiplierOptions& options)
+    : link_(model, options) {}
 
 int ErkPlugin::Attach(void* arkode_mem, ARKRhsFn user_rhs, void* user_data,
                       ARKPostProcessFn user_postprocess, double t0, N_Vector y0, double h) {
-  error_.Clear();
-  auto fail = [&](ReturnCode code, const std::string& message) {
-    error_.Set(code, message.c_str());
-    return static_cast<int>(code);
-  };
-  if (arkode_mem == nullptr || y0 == nullptr) {
-    return fail(ReturnCode::kIllInput, "ErkPlugin::Attach: arkode_mem and y0 must be set");
+  link_.ClearErrors();
+  const char* who = "ErkPlugin::Attach";
+  try {
+    RequireMemory(arkode_mem, who, "arkode_mem");
+    if (!(h >= 0.0) || !std::isfinite(h)) {
+      std::ostringstream os;
+      os << who << ": h = " << h << "; expected the fixed step size (> 0) or 0 for adaptive steps";
+      throw Error(ReturnCode::kIllInput, os.str());
+    }
+    link_.Connect(who, user_rhs, user_data, y0);
+  } catch (const Error& e) {
+    return link_.Fail(e);
   }
-  if (N_VGetLength(y0) != rhs_.state_size()) {
-    std::ostringstream os;
-    os << "ErkPlugin::Attach: the state vector has " << N_VGetLength(y0)
-       << " components, the constraints model expects " << rhs_.state_size() << " (x then y)";
-    return fail(ReturnCode::kIllInput, os.str());
-  }
-  if (!(h >= 0.0)) return fail(ReturnCode::kIllInput, "ErkPlugin::Attach: h must be >= 0");
   arkode_mem_ = arkode_mem;
-  user_rhs_ = user_rhs;
-  user_data_ = user_data;
   user_postprocess_ = user_postprocess;
   fixed_h_ = h;
   last_h_ = h;
-  if (user_rhs != nullptr) {
-    rhs_.set_free_motion([this](double t, const double*, double*) {
-      return user_rhs_(t, y_, ydot_, user_data_);
-    });
-  } else {
-    rhs_.set_free_motion(nullptr);  // the model's Forces and Mass give the free motion
-  }
   if (ERKStepReInit(arkode_mem, &ErkPlugin::Rhs, t0, y0) != ARK_SUCCESS ||
       ERKStepSetUserData(arkode_mem, this) != ARK_SUCCESS ||
       ERKStepSetPostprocessStepFn(arkode_mem, &ErkPlugin::PostprocessStep) != ARK_SUCCESS) {
-    return fail(ReturnCode::kIntegratorFailure, "ErkPlugin::Attach: ERKStep refused the set-up");
+    return link_.Fail(
+        Error(ReturnCode::kIntegratorFailure, "ErkPlugin::Attach: ERKStep refused the set-up"));
   }
   if (h == 0.0) {
     ARKodeButcherTable table = nullptr;
@@ -54,56 +46,73 @@ int ErkPlugin::Attach(void* arkode_mem, ARKRhsFn user_rhs, void* user_data,
       ERKStepSetMaxFirstGrowth(arkode_mem, growth);
     }
   }
-  const int flag = GuardCallback(&error_, [&] {
-    if (h > 0.0) {
-      rhs_.BeginStep(t0, N_VGetArrayPointer(y0), h);
-    } else {
-      rhs_.BeginStep(t0, N_VGetArrayPointer(y0), 1.0);
-      rhs_.SuspendCompensation();  // no step size exists before the first step
-    }
-  });
-  return flag == 0 ? 0 : static_cast<int>(error_.code());
+  StepHook& hook = link_.hook();
+  hook.set_allow_retry(h == 0.0);  // adaptive steps can retry a recoverable failure smaller
+  try {
+    hook.Start(t0, N_VGetArrayPointer(y0), h > 0.0 ? h : 1.0);
+    if (h == 0.0) link_.rhs().SuspendCompensation();  // no step size before the first step
+  } catch (const Error& e) {
+    return link_.Fail(e);
+  }
+  return 0;
+}
+
+int ErkPlugin::Detach(double t, N_Vector y) {
+  link_.ClearErrors();
+  if (arkode_mem_ == nullptr || link_.user_rhs() == nullptr) {
+    return link_.Fail(
+        Error(ReturnCode::kIllInput,
+              arkode_mem_ == nullptr
+                  ? "ErkPlugin::Detach: nothing is attached"
+                  : "ErkPlugin::Detach: the program gave no RHS (f = NULL) to restore"));
+  }
+  if (ERKStepReInit(arkode_mem_, link_.user_rhs(), t, y) != ARK_SUCCESS ||
+      ERKStepSetUserData(arkode_mem_, link_.user_data()) != ARK_SUCCESS ||
+      ERKStepSetPostprocessStepFn(arkode_mem_, user_postprocess_) != ARK_SUCCESS) {
+    return link_.Fail(Error(ReturnCode::kIntegratorFailure,
+                            "ErkPlugin::Detach: ERKStep refused the re-initialisation"));
+  }
+  arkode_mem_ = nullptr;
+  return 0;
 }
 
 int ErkPlugin::Rhs(double t, N_Vector y, N_Vector ydot, void* user_data) {
   auto* plugin = static_cast<ErkPlugin*>(user_data);
-  return GuardCallback(&plugin->error_, [&] {
-    if (plugin->fixed_h_ == 0.0) {
-      double h = 0.0;
-      ERKStepGetCurrentStep(plugin->arkode_mem_, &h);
-      if (t == plugin->rhs_.step_start().t) {
-        // Stage 0: evaluated before its step size exists.
-        if (plugin->last_h_ > 0.0) {
-          plugin->rhs_.SetStepSize(plugin->last_h_);
-        } else {
-          plugin->rhs_.SuspendCompensation();
-        }
-      } else if (h > 0.0) {
-        plugin->rhs_.SetStepSize(h);
+  if (plugin->fixed_h_ == 0.0) {
+    SteppedRhs& rhs = plugin->link_.rhs();
+    double h = 0.0;
+    ERKStepGetCurrentStep(plugin->arkode_mem_, &h);
+    if (t == rhs.step_start().t) {
+      // Stage 0: evaluated before its step size exists.
+      if (plugin->last_h_ > 0.0) {
+        rhs.SetStepSize(plugin->last_h_);
       } else {
-        plugin->rhs_.SuspendCompensation();  // an auxiliary call (initial step estimate)
+        rhs.SuspendCompensation();
       }
+    } else if (h > 0.0) {
+      rhs.SetStepSize(h);
+    } else {
+      rhs.SuspendCompensation();  // an auxiliary call (initial step estimate)
     }
-    plugin->y_ = y;
-    plugin->ydot_ = ydot;
-    plugin->rhs_.Evaluate(t, N_VGetArrayPointer(y), N_VGetArrayPointer(ydot));
-  });
+  }
+  return StepHook::Rhs(t, y, ydot, &plugin->link_.hook());
 }
 
 int ErkPlugin::PostprocessStep(double t, N_Vector y, void* user_data) {
   auto* plugin = static_cast<ErkPlugin*>(user_data);
-  const int flag = GuardCallback(&plugin->error_, [&] {
-    double h = plugin->fixed_h_;
-    if (h == 0.0) {
-      // In the post-process function the current step is the one just taken (the next size is
-      // chosen after it); ERKStepGetLastStep is not yet updated there.
-      ERKStepGetCurrentStep(plugin->arkode_mem_, &h);
+  if (plugin->fixed_h_ == 0.0) {
+    // In the post-process function the current step is the one just taken (the next size is
+    // chosen after it); ERKStepGetLastStep is not yet updated there.
+    double h = 0.0;
+    ERKStepGetCurrentStep(plugin->arkode_mem_, &h);
+    if (h > 0.0) {
       plugin->last_h_ = h;
+      plugin->link_.hook().SetStepSize(h);
     }
-    plugin->rhs_.BeginStep(t, N_VGetArrayPointer(y), h);
-  });
+  }
+  const int flag = StepHook::PostprocessStep(t, y, &plugin->link_.hook());
   if (flag != 0 || plugin->user_postprocess_ == nullptr) return flag;
-  return plugin->user_postprocess_(t, y, plugin->user_data_);
+  return plugin->user_postprocess_(t, y, plugin->link_.user_data());
 }
 
 }  // namespace dlm

@@ -13,51 +13,66 @@
 ///
 /// MyRhs(t, y, ydot, my_user_data) computes ẋ = y, ẏ = M⁻¹ (B + F) for the state layout of
 /// mechanical_system.h; the constraints model supplies P, C, d, Ċy − ḋ and M (its Forces is not
-/// used). Attach swaps the RHS in with ERKStepReInit, which keeps every option already set.
+/// used). The stepping RHS is MakeConstrainedRhs(model, options) (constrained_rhs.h): a model
+/// that declares its sparsity and a block-diagonal mass gets the sparse back ends, as `dlm run`.
+/// Attach swaps the RHS in with ERKStepReInit, which keeps every option already set; the
+/// callbacks are StepHook's (step_hook.h), so the step start is recorded exactly as in
+/// ErkFixedStepDriver.
 ///
 /// Fixed steps (h > 0): exactly the stepping layer of ErkFixedStepDriver — each step's stages
 /// see the compensation terms P_n/h, V_n/h of that step, frozen at its start.
 /// Adaptive steps (h = 0): the attempt's h is read from ERKStepGetCurrentStep for stages 1…s−1;
 /// stage 0 is evaluated before its step size exists and uses the previous step's h (none for
-/// the very first step), so a step leaves b₀ (1 − h/h_prev) P_n behind instead of 0 (shared
-/// sundials-notes.md). Attach caps ERKStep's growth factors at 1 + 1/(2 b₀), which keeps that
+/// the very first step), so a step leaves b₀ (1 − h/h_prev) P_n behind instead of 0
+/// (docs/sundials.md). Attach caps ERKStep's growth factors at 1 + 1/(2 b₀), which keeps that
 /// factor below 1/2: the violation still contracts every accepted step and cannot accumulate.
-/// For one-step exactness with adaptive steps use ErkAdaptiveDriver, which controls h itself.
+/// For one-step exactness with adaptive steps use ErkAdaptiveDriver, which controls h itself,
+/// or ARKStep through ArkStepPlugin (ARKStep evaluates stage 0 inside each attempt).
 #ifndef DLM_ERK_PLUGIN_H_
 #define DLM_ERK_PLUGIN_H_
 
 #include <arkode/arkode_erkstep.h>
 
-#include "dlm/callback_guard.h"
-#include "dlm/mechanical_rhs.h"
+#include <string>
+
+#include "dlm/plugin_link.h"
 
 namespace dlm {
 
 /// The discrete multiplier attached to a user's ERKStep memory (see the top of this file).
 class ErkPlugin {
  public:
-  /// `constraints` must outlive the plugin. Throws Error(kIllInput) for invalid options.
-  explicit ErkPlugin(const MechanicalSystem& constraints,
+  /// `model` must outlive the plugin. Throws Error(kIllInput) for invalid options.
+  explicit ErkPlugin(const MechanicalSystem& model,
                      const MultiplierOptions& options = MultiplierOptions());
   ErkPlugin(const ErkPlugin&) = delete;
   ErkPlugin& operator=(const ErkPlugin&) = delete;
 
   /// Attaches to `arkode_mem`, whose RHS `user_rhs` takes `user_data`; `user_postprocess` (may
   /// be null) is the user's post-process-step function, called after dlm's. A null `user_rhs`
-  /// makes the model's Forces and Mass give the free motion (ẋ = y, ẏ = M⁻¹ (B + F)). (t0, y0) is the
-  /// start; h > 0 the fixed step size, 0 for adaptive stepping. Returns 0, or a negative
+  /// makes the model's Forces and Mass give the free motion (ẋ = y, ẏ = M⁻¹ (B + F)). (t0, y0) is
+  /// the start; h > 0 the fixed step size, 0 for adaptive stepping. Returns 0, or a negative
   /// ReturnCode value with last_error() set. Call before the first ERKStepEvolve.
   int Attach(void* arkode_mem, ARKRhsFn user_rhs, void* user_data,
              ARKPostProcessFn user_postprocess, double t0, N_Vector y0, double h);
+  /// Gives the ERKStep memory back to the program: ERKStepReInit at (t, y) with the program's
+  /// RHS, its user data and post-process function (the growth caps of an adaptive Attach
+  /// stay; set your own again if you had any). Fails (kIllInput) when nothing is attached or
+  /// the program gave no RHS (user_rhs = nullptr). Returns 0 or a negative ReturnCode value.
+  int Detach(double t, N_Vector y);
 
   /// The message of the last failure (empty when none): what went wrong, and at which t.
-  const std::string& last_error() const { return error_.message(); }
+  const std::string& last_error() const { return link_.last_error().message(); }
   /// The code of that failure (kSuccess when none).
-  ReturnCode last_error_code() const { return error_.code(); }
+  ReturnCode last_error_code() const { return link_.last_error().code(); }
   /// Evaluations, factorisations and the largest violations at step starts so far.
-  const RhsCounters& counters() const { return rhs_.counters(); }
+  const RhsCounters& counters() const { return link_.rhs().counters(); }
   /// The constrained RHS that wraps the user's (its options, multipliers and counters).
-  MechanicalRhs& rhs() { return rhs_; }
+  SteppedRhs& rhs() { return link_.rhs(); }
+  /// The shared plugin state (RHS, hook, failures).
+  PluginLink& link() { return link_; }
+  /// For tests: receives every RHS evaluation with its step start.
+  void set_observer(StageObserver* observer) { link_.hook().set_observer(observer); }
 
   /// The callbacks given to ERKStep; user_data is the plugin.
   static int Rhs(double t, N_Vector y, N_Vector ydot, void* user_data);
@@ -65,16 +80,11 @@ class ErkPlugin {
   static int PostprocessStep(double t, N_Vector y, void* user_data);
 
  private:
-  MechanicalRhs rhs_;
+  PluginLink link_;
   void* arkode_mem_ = nullptr;
-  ARKRhsFn user_rhs_ = nullptr;
-  void* user_data_ = nullptr;
   ARKPostProcessFn user_postprocess_ = nullptr;
   double fixed_h_ = 0.0;  ///< > 0: fixed steps
   double last_h_ = 0.0;   ///< size of the last accepted step (adaptive)
-  N_Vector y_ = nullptr;  ///< the state vector being evaluated (for the free-motion call)
-  N_Vector ydot_ = nullptr;
-  CallbackError error_;
 };
 
 }  // namespace dlm
