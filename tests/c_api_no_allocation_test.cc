@@ -2,13 +2,15 @@
 // adapter (CCallbackSystem) passes Eigen's storage to the C callbacks and the plugin's RHS and
 // post-process functions allocate nothing, so whole ERKStep steps count zero heap allocations,
 // for the free-motion path and the forces path with a varying mass. Not built with sanitizers.
-#include <gtest/gtest.h>
-
+#include <arkode/arkode_arkstep.h>
 #include <arkode/arkode_erkstep.h>
+#include <gtest/gtest.h>
 #include <nvector/nvector_serial.h>
 
 #include <iostream>
+#include <vector>
 
+#include "../adapters/examples/c_chain_model.h"
 #include "dlm/dlm_c.h"
 #include "dlm/sundials_handles.h"
 #include "support/allocation_counter.h"
@@ -89,6 +91,61 @@ TEST(CApiNoAllocation, ErkStepStepsAllocateNothing) {
                 << ", X = " << (x_weight == DLM_WEIGHT_IDENTITY ? "I" : "M^-1") << ": " << n
                 << " allocations in 1000 ERKStep steps\n";
       EXPECT_EQ(n, 0);
+      DLMFree(&dlm_mem);
+    }
+  }
+}
+
+// The sparse chain through the CSR functions and mass blocks (the fused sweeps of the banded
+// back end) and the dense chain from the same sparse values, on ERKStep and ARKStep.
+TEST(CApiNoAllocation, SparseModelStepsAllocateNothing) {
+  for (bool sparse : {true, false}) {
+    for (bool arkstep : {false, true}) {
+      ChainModel chain = {8, 9.81};
+      internal::ContextHandle ctx = internal::MakeContext();
+      internal::NVectorHandle y(N_VNew_Serial(4 * chain.links, ctx.get()));
+      ChainStart(chain.links, N_VGetArrayPointer(y.get()));
+      void* dlm_mem = nullptr;
+      ASSERT_EQ(DLMCreate(2 * chain.links, chain.links, &dlm_mem), DLM_SUCCESS);
+      std::vector<sunindextype> row_ptr(chain.links + 1), col_idx(ChainNnz(chain.links));
+      ChainPattern(chain.links, row_ptr.data(), col_idx.data());
+      DLMSetUserData(dlm_mem, &chain);
+      DLMSetConstraintFn(dlm_mem, ChainP);
+      DLMSetJacobianSparsity(dlm_mem, ChainNnz(chain.links), row_ptr.data(), col_idx.data());
+      DLMSetSparseJacobianFn(dlm_mem, ChainCvals);
+      DLMSetAccelerationTermFn(dlm_mem, ChainCdotY);
+      DLMSetForcesFn(dlm_mem, ChainForces);
+      if (sparse) DLMSetMassBlocks(dlm_mem, 1, ChainMassBlocks, 1);
+      void* mem = arkstep ? ARKStepCreate(ChainFreeFall, nullptr, 0.0, y.get(), ctx.get())
+                          : ERKStepCreate(ChainFreeFall, 0.0, y.get(), ctx.get());
+      int flag = 0;
+      if (arkstep) {
+        ARKStepSetFixedStep(mem, 0.001);
+        flag = DLMAttachARKStep(dlm_mem, mem, nullptr, nullptr, nullptr, 0.0, y.get(), 0.001);
+      } else {
+        ERKStepSetFixedStep(mem, 0.001);
+        flag = DLMAttachERKStep(dlm_mem, mem, nullptr, nullptr, nullptr, 0.0, y.get(), 0.001);
+      }
+      ASSERT_EQ(flag, DLM_SUCCESS) << DLMGetLastErrorMessage(dlm_mem);
+      auto step = [&] {
+        double t = 0.0;
+        return arkstep ? ARKStepEvolve(mem, 100.0, y.get(), &t, ARK_ONE_STEP)
+                       : ERKStepEvolve(mem, 100.0, y.get(), &t, ARK_ONE_STEP);
+      };
+      ASSERT_GE(step(), 0);  // warm-up
+      const long n = testing::CountAllocations([&] {
+        for (int k = 0; k < 500 && flag >= 0; ++k) flag = step();
+      });
+      ASSERT_GE(flag, 0) << DLMGetLastErrorMessage(dlm_mem);
+      std::cout << (sparse ? "sparse" : "dense from sparse values") << " chain on "
+                << (arkstep ? "ARKStep" : "ERKStep") << " (" << DLMGetLinearSolverName(dlm_mem)
+                << "): " << n << " allocations in 500 steps\n";
+      EXPECT_EQ(n, 0);
+      if (arkstep) {
+        ARKStepFree(&mem);
+      } else {
+        ERKStepFree(&mem);
+      }
       DLMFree(&dlm_mem);
     }
   }

@@ -1,20 +1,22 @@
 // The C API of dlm_c.h over the C++ library: the memory holds the C callbacks, the options and,
-// once attached, a dlm::ErkPlugin. Every function body runs through GuardCallback, so no
-// exception leaves it; a failure's code and message are kept in the memory (or, without one,
-// per thread) for DLMGetLastErrorFlag and DLMGetLastErrorMessage.
-#include "dlm/dlm_c.h"
-
+// once attached, the plugin of the integrator (ErkPlugin, ArkStepPlugin, CvodePlugin). Every
+// function body runs through GuardCallback, so no exception leaves it; a failure's code and message
+// are kept in the memory (or, without one, per thread) for DLMGetLastErrorFlag and
+// DLMGetLastErrorMessage.
 #include <nvector/nvector_serial.h>
 
 #include <cmath>
 #include <memory>
 #include <sstream>
 #include <string>
-#include <utility>
 #include <type_traits>
+#include <utility>
 
+#include "dlm/arkstep_plugin.h"
 #include "dlm/c_callback_system.h"
 #include "dlm/callback_guard.h"
+#include "dlm/cvode_plugin.h"
+#include "dlm/dlm_c.h"
 #include "dlm/erk_plugin.h"
 #include "dlm/error.h"
 
@@ -52,9 +54,15 @@ struct CMemory {
   CCallbacks callbacks;
   MultiplierOptions options;
   CCallbackSystem system;
-  std::unique_ptr<ErkPlugin> plugin;  // created by the first DLMAttachERKStep
-  CallbackError api_error;            // the last failed call of the API on this memory
-  Matrix C;                           // nc×nq, DLMComputeViolations' scratch
+  // The plugins, each created by its first attachment; `active` is the last one attached.
+  std::unique_ptr<ErkPlugin> erk;
+  std::unique_ptr<ArkStepPlugin> ark;
+  std::unique_ptr<CvodePlugin> cvode;
+  PluginLink* active = nullptr;
+  bool fixed = false;       // the model and options are fixed once a plugin holds them
+  std::string solver_name;  // DLMGetLinearSolverName's string
+  CallbackError api_error;  // the last failed call of the API on this memory
+  Matrix C;                 // nc×nq, DLMComputeViolations' scratch
   Vector d, b, P, V;
 };
 
@@ -67,10 +75,10 @@ template <typename Body>
 int Call(void* dlm_mem, const char* function, Body&& body) noexcept {
   if (dlm_mem == nullptr) {
     null_memory_error.Clear();  // the last call's message, not the first one's
-    null_memory_error.Set(ReturnCode::kIllInput,
-                          (std::string(function) +
-                           ": dlm_mem is NULL; pass the memory created by DLMCreate")
-                              .c_str());
+    null_memory_error.Set(
+        ReturnCode::kIllInput,
+        (std::string(function) + ": dlm_mem is NULL; pass the memory created by DLMCreate")
+            .c_str());
     return DLM_MEM_NULL;
   }
   auto* memory = static_cast<CMemory*>(dlm_mem);
@@ -85,18 +93,23 @@ int Call(void* dlm_mem, const char* function, Body&& body) noexcept {
   throw Error(ReturnCode::kIllInput, std::string(function) + ": " + what);
 }
 
-// The model and the options are fixed once an ErkPlugin holds them.
+// The model and the options are fixed once a plugin holds them.
 void RequireNotAttached(const CMemory& memory, const char* function) {
-  if (memory.plugin) {
+  if (memory.fixed) {
     Fail(function,
-         "the model and its options are fixed once DLMAttachERKStep has been called; set them "
-         "before attaching, or create another memory with DLMCreate");
+         "the model and its options are fixed once DLMAttachERKStep, DLMAttachARKStep or "
+         "DLMCVodeInit has been called; set them before attaching, or create another memory "
+         "with DLMCreate");
   }
 }
 
-const ErkPlugin& RequireAttached(const CMemory& memory, const char* function) {
-  if (!memory.plugin) Fail(function, "nothing is attached yet; call DLMAttachERKStep first");
-  return *memory.plugin;
+const PluginLink& RequireAttached(const CMemory& memory, const char* function) {
+  if (memory.active == nullptr) {
+    Fail(function,
+         "nothing is attached yet; call DLMAttachERKStep first (or DLMAttachARKStep, "
+         "DLMCVodeInit)");
+  }
+  return *memory.active;
 }
 
 template <typename Fn>
@@ -122,9 +135,12 @@ int SetCallback(void* dlm_mem, const char* function, const char* what, Fn fn,
 
 Weighting WeightingOf(int weight, const char* function, const char* which) {
   switch (weight) {
-    case DLM_WEIGHT_IDENTITY: return Weighting::kIdentity;
-    case DLM_WEIGHT_INVERSE_MASS: return Weighting::kInverseMass;
-    default: break;
+    case DLM_WEIGHT_IDENTITY:
+      return Weighting::kIdentity;
+    case DLM_WEIGHT_INVERSE_MASS:
+      return Weighting::kInverseMass;
+    default:
+      break;
   }
   std::ostringstream os;
   os << which << " is " << weight << "; expected DLM_WEIGHT_IDENTITY (" << DLM_WEIGHT_IDENTITY
@@ -142,6 +158,61 @@ const double* StateOf(const CMemory& memory, N_Vector y, const char* function) {
     Fail(function, os.str());
   }
   return state;
+}
+
+// The multiplier options with the user weightings, for a plugin created now; fixes the model.
+MultiplierOptions PluginOptions(CMemory& memory) {
+  MultiplierOptions options = memory.options;
+  const CCallbackSystem* system = &memory.system;
+  if (memory.callbacks.x_matrix != nullptr) {
+    options.x_weight = Weighting::kUser;
+    options.x_matrix = [system, fn = memory.callbacks.x_matrix](double t, ConstVectorRef x,
+                                                                MatrixRef W) {
+      system->Weight(fn, "the weighting X (DLMSetWeightMatrixFns)", t, x, W);
+    };
+  }
+  if (memory.callbacks.y_matrix != nullptr) {
+    options.y_weight = Weighting::kUser;
+    options.y_matrix = [system, fn = memory.callbacks.y_matrix](double t, ConstVectorRef x,
+                                                                MatrixRef W) {
+      system->Weight(fn, "the weighting Y (DLMSetWeightMatrixFns)", t, x, W);
+    };
+  }
+  memory.system.Prepare();
+  return options;
+}
+
+// Checks what every attachment needs: the integrator memory, a finite t0, the state, a
+// complete model (f == NULL: the forces too).
+void CheckAttachment(const CMemory& memory, const char* function, const void* integrator_mem,
+                     const char* integrator_name, bool have_f, double t0, N_Vector y0) {
+  if (integrator_mem == nullptr) {
+    Fail(function, std::string(integrator_name) + " is NULL; pass the integrator's memory");
+  }
+  if (!std::isfinite(t0)) Fail(function, "t0 is not finite");
+  StateOf(memory, y0, function);
+  const std::string missing = memory.system.Missing(have_f);
+  if (!missing.empty()) {
+    Fail(function, "the model is incomplete; call " + missing + " first" +
+                       (have_f ? "" : " (f is NULL: dlm needs the forces)"));
+  }
+}
+
+// Throws the plugin's failure when an attachment call returned nonzero; otherwise makes the
+// plugin the active one.
+template <typename Plugin>
+void Activate(CMemory& memory, Plugin& plugin, int flag) {
+  if (flag != 0) throw Error(plugin.last_error_code(), plugin.last_error());
+  memory.active = &plugin.link();
+  memory.solver_name = plugin.link().rhs().LinearSolverDescription();
+}
+
+void CheckStepSize(const char* function, double h) {
+  if (!(h >= 0.0) || !std::isfinite(h)) {
+    std::ostringstream os;
+    os << "h = " << h << "; expected the fixed step size (> 0) or 0 for adaptive steps";
+    Fail(function, os.str());
+  }
 }
 
 }  // namespace
@@ -194,13 +265,13 @@ int DLMSetMassFn(void* dlm_mem, DLMMassFn mass, int constant) {
 }
 
 int DLMSetForcesFn(void* dlm_mem, DLMForcesFn forces) {
-  return dlm::internal::SetCallback(dlm_mem, "DLMSetForcesFn", "the forces function B + F",
-                                    forces, &dlm::internal::CCallbacks::forces);
+  return dlm::internal::SetCallback(dlm_mem, "DLMSetForcesFn", "the forces function B + F", forces,
+                                    &dlm::internal::CCallbacks::forces);
 }
 
 int DLMSetConstraintFn(void* dlm_mem, DLMConstraintFn P) {
-  return dlm::internal::SetCallback(dlm_mem, "DLMSetConstraintFn", "the constraint function P",
-                                    P, &dlm::internal::CCallbacks::constraint);
+  return dlm::internal::SetCallback(dlm_mem, "DLMSetConstraintFn", "the constraint function P", P,
+                                    &dlm::internal::CCallbacks::constraint);
 }
 
 int DLMSetJacobianFn(void* dlm_mem, DLMJacobianFn C) {
@@ -209,9 +280,8 @@ int DLMSetJacobianFn(void* dlm_mem, DLMJacobianFn C) {
 }
 
 int DLMSetConstraintTimeFn(void* dlm_mem, DLMConstraintTimeFn d) {
-  return dlm::internal::SetCallback(dlm_mem, "DLMSetConstraintTimeFn",
-                                    "the constraint time term d", d,
-                                    &dlm::internal::CCallbacks::time_term);
+  return dlm::internal::SetCallback(dlm_mem, "DLMSetConstraintTimeFn", "the constraint time term d",
+                                    d, &dlm::internal::CCallbacks::time_term);
 }
 
 int DLMSetAccelerationTermFn(void* dlm_mem, DLMAccelerationTermFn a) {
@@ -220,20 +290,148 @@ int DLMSetAccelerationTermFn(void* dlm_mem, DLMAccelerationTermFn a) {
                                     &dlm::internal::CCallbacks::acceleration);
 }
 
+int DLMSetJacobianSparsity(void* dlm_mem, sunindextype nnz, const sunindextype* row_ptr,
+                           const sunindextype* col_idx) {
+  const char* function = "DLMSetJacobianSparsity";
+  return Call(dlm_mem, function, [&](CMemory& memory) {
+    dlm::internal::RequireNotAttached(memory, function);
+    dlm::internal::CsrPattern pattern;
+    dlm::internal::CheckCsrPattern(function, memory.nc, memory.nq, nnz, row_ptr, col_idx, &pattern);
+    memory.callbacks.c_pattern = std::move(pattern);
+  });
+}
+
+int DLMSetSparseJacobianFn(void* dlm_mem, DLMSparseJacobianFn Cvals) {
+  return dlm::internal::SetCallback(dlm_mem, "DLMSetSparseJacobianFn",
+                                    "the sparse Jacobian function Cvals", Cvals,
+                                    &dlm::internal::CCallbacks::c_values);
+}
+
+int DLMSetMassBlocks(void* dlm_mem, int block_size, DLMMassBlocksFn blocks, int constant) {
+  const char* function = "DLMSetMassBlocks";
+  return Call(dlm_mem, function, [&](CMemory& memory) {
+    dlm::internal::RequireNotAttached(memory, function);
+    dlm::internal::RequireFunction(blocks, function, "the mass blocks function");
+    if (block_size < 1 || memory.nq % block_size != 0) {
+      std::ostringstream os;
+      os << "block_size = " << block_size << "; expected b >= 1 dividing nq = " << memory.nq;
+      dlm::internal::Fail(function, os.str());
+    }
+    memory.callbacks.mass = nullptr;
+    memory.callbacks.mass_block_size = block_size;
+    memory.callbacks.mass_blocks = blocks;
+    memory.callbacks.constant_mass = constant != 0;
+  });
+}
+
+int DLMSetVelocityConstraintFns(void* dlm_mem, int nv, DLMVelocityMatrixFn A, DLMConstraintTimeFn b,
+                                DLMAccelerationTermFn a) {
+  const char* function = "DLMSetVelocityConstraintFns";
+  return Call(dlm_mem, function, [&](CMemory& memory) {
+    dlm::internal::RequireNotAttached(memory, function);
+    if (nv < 1 || memory.nc + nv > memory.nq) {
+      std::ostringstream os;
+      os << "nv = " << nv << "; expected 1 <= nv <= nq - nc = " << memory.nq - memory.nc
+         << " (the stacked [C; A] needs full row rank)";
+      dlm::internal::Fail(function, os.str());
+    }
+    dlm::internal::RequireFunction(a, function, "the acceleration term a (Ȧ y − ḃ)");
+    memory.callbacks.nv = nv;
+    memory.callbacks.velocity_matrix = A;
+    memory.callbacks.velocity_rhs = b;
+    memory.callbacks.velocity_acceleration = a;
+    memory.V = dlm::Vector::Zero(memory.nc + nv);
+    memory.C = dlm::Matrix::Zero(memory.nc + nv, memory.nq);
+    memory.b = dlm::Vector::Zero(nv);
+  });
+}
+
+int DLMSetVelocityConstraintSparsity(void* dlm_mem, sunindextype nnz, const sunindextype* row_ptr,
+                                     const sunindextype* col_idx) {
+  const char* function = "DLMSetVelocityConstraintSparsity";
+  return Call(dlm_mem, function, [&](CMemory& memory) {
+    dlm::internal::RequireNotAttached(memory, function);
+    if (memory.callbacks.nv == 0) {
+      dlm::internal::Fail(function,
+                          "no velocity-level constraints; call "
+                          "DLMSetVelocityConstraintFns first (it sets nv)");
+    }
+    dlm::internal::CsrPattern pattern;
+    dlm::internal::CheckCsrPattern(function, memory.callbacks.nv, memory.nq, nnz, row_ptr, col_idx,
+                                   &pattern);
+    memory.callbacks.a_pattern = std::move(pattern);
+  });
+}
+
+int DLMSetSparseVelocityJacobianFn(void* dlm_mem, DLMSparseJacobianFn Avals) {
+  return dlm::internal::SetCallback(dlm_mem, "DLMSetSparseVelocityJacobianFn",
+                                    "the sparse velocity constraint function Avals", Avals,
+                                    &dlm::internal::CCallbacks::a_values);
+}
+
+int DLMSetWeightMatrixFns(void* dlm_mem, DLMWeightFn X, DLMWeightFn Y) {
+  const char* function = "DLMSetWeightMatrixFns";
+  return Call(dlm_mem, function, [&](CMemory& memory) {
+    dlm::internal::RequireNotAttached(memory, function);
+    if (X == nullptr && Y == nullptr) {
+      dlm::internal::Fail(function, "X and Y are both NULL; pass at least one weighting");
+    }
+    memory.callbacks.x_matrix = X;
+    memory.callbacks.y_matrix = Y;
+  });
+}
+
+int DLMSetLinearSolver(void* dlm_mem, int solver) {
+  const char* function = "DLMSetLinearSolver";
+  return Call(dlm_mem, function, [&](CMemory& memory) {
+    dlm::internal::RequireNotAttached(memory, function);
+    using dlm::LinearSolverKind;
+    switch (solver) {
+      case DLM_LINEAR_SOLVER_AUTO:
+        memory.options.linear_solver.kind = LinearSolverKind::kAuto;
+        return;
+      case DLM_LINEAR_SOLVER_DENSE:
+        memory.options.linear_solver.kind = LinearSolverKind::kDense;
+        return;
+      case DLM_LINEAR_SOLVER_KLU:
+        memory.options.linear_solver.kind = LinearSolverKind::kKlu;
+        return;
+      case DLM_LINEAR_SOLVER_CHOLESKY:
+        memory.options.linear_solver.kind = LinearSolverKind::kCholesky;
+        return;
+      case DLM_LINEAR_SOLVER_BANDED:
+        memory.options.linear_solver.kind = LinearSolverKind::kBanded;
+        return;
+      default:
+        break;
+    }
+    std::ostringstream os;
+    os << "solver is " << solver << "; expected DLM_LINEAR_SOLVER_AUTO (0), _DENSE (1), _KLU (2), "
+       << "_CHOLESKY (3) or _BANDED (4)";
+    dlm::internal::Fail(function, os.str());
+  });
+}
+
 int DLMSetFormulation(void* dlm_mem, int formulation) {
   const char* function = "DLMSetFormulation";
   return Call(dlm_mem, function, [&](CMemory& memory) {
     dlm::internal::RequireNotAttached(memory, function);
     switch (formulation) {
-      case DLM_DISCRETE: memory.options.formulation = dlm::Formulation::kDiscrete; return;
-      case DLM_CLASSICAL: memory.options.formulation = dlm::Formulation::kClassical; return;
-      case DLM_BAUMGARTE: memory.options.formulation = dlm::Formulation::kBaumgarte; return;
-      default: break;
+      case DLM_DISCRETE:
+        memory.options.formulation = dlm::Formulation::kDiscrete;
+        return;
+      case DLM_CLASSICAL:
+        memory.options.formulation = dlm::Formulation::kClassical;
+        return;
+      case DLM_BAUMGARTE:
+        memory.options.formulation = dlm::Formulation::kBaumgarte;
+        return;
+      default:
+        break;
     }
     std::ostringstream os;
     os << "formulation is " << formulation << "; expected DLM_DISCRETE (" << DLM_DISCRETE
-       << "), DLM_CLASSICAL (" << DLM_CLASSICAL << ") or DLM_BAUMGARTE (" << DLM_BAUMGARTE
-       << ")";
+       << "), DLM_CLASSICAL (" << DLM_CLASSICAL << ") or DLM_BAUMGARTE (" << DLM_BAUMGARTE << ")";
     dlm::internal::Fail(function, os.str());
   });
 }
@@ -268,26 +466,84 @@ int DLMAttachERKStep(void* dlm_mem, void* arkode_mem, ARKRhsFn f, void* f_data,
                      ARKPostProcessFn postprocess, sunrealtype t0, N_Vector y0, sunrealtype h) {
   const char* function = "DLMAttachERKStep";
   return Call(dlm_mem, function, [&](CMemory& memory) {
-    if (arkode_mem == nullptr) {
-      dlm::internal::Fail(function, "arkode_mem is NULL; pass the memory from ERKStepCreate");
+    using namespace dlm::internal;
+    if (arkode_mem == nullptr)
+      Fail(function, "arkode_mem is NULL; pass the memory from ERKStepCreate");
+    CheckStepSize(function, h);
+    CheckAttachment(memory, function, arkode_mem, "arkode_mem", f != nullptr, t0, y0);
+    if (!memory.erk) {
+      memory.erk = std::make_unique<dlm::ErkPlugin>(memory.system, PluginOptions(memory));
+      memory.fixed = true;
     }
-    if (!(h >= 0.0) || !std::isfinite(h)) {
-      std::ostringstream os;
-      os << "h = " << h << "; expected the fixed step size (> 0) or 0 for adaptive steps";
-      dlm::internal::Fail(function, os.str());
+    Activate(memory, *memory.erk,
+             memory.erk->Attach(arkode_mem, f, f_data, postprocess, t0, y0, h));
+  });
+}
+
+int DLMDetachERKStep(void* dlm_mem, sunrealtype t, N_Vector y) {
+  const char* function = "DLMDetachERKStep";
+  return Call(dlm_mem, function, [&](CMemory& memory) {
+    if (!memory.erk)
+      dlm::internal::Fail(function, "no ERKStep memory was attached (DLMAttachERKStep)");
+    dlm::internal::StateOf(memory, y, function);
+    if (memory.erk->Detach(t, y) != 0) {
+      throw dlm::Error(memory.erk->last_error_code(), memory.erk->last_error());
     }
-    if (!std::isfinite(t0)) dlm::internal::Fail(function, "t0 is not finite");
-    dlm::internal::StateOf(memory, y0, function);
-    const std::string missing = memory.system.Missing(f != nullptr);
-    if (!missing.empty()) {
-      dlm::internal::Fail(function, "the model is incomplete; call " + missing + " first" +
-                                        (f == nullptr ? " (f is NULL: dlm needs the forces)" : ""));
+  });
+}
+
+int DLMAttachARKStep(void* dlm_mem, void* arkode_mem, ARKRhsFn fe, void* user_data,
+                     ARKPostProcessFn postprocess, sunrealtype t0, N_Vector y0, sunrealtype h) {
+  const char* function = "DLMAttachARKStep";
+  return Call(dlm_mem, function, [&](CMemory& memory) {
+    using namespace dlm::internal;
+    if (arkode_mem == nullptr)
+      Fail(function, "arkode_mem is NULL; pass the memory from ARKStepCreate");
+    CheckStepSize(function, h);
+    CheckAttachment(memory, function, arkode_mem, "arkode_mem", fe != nullptr, t0, y0);
+    if (!memory.ark) {
+      memory.ark = std::make_unique<dlm::ArkStepPlugin>(memory.system, PluginOptions(memory));
+      memory.fixed = true;
     }
-    if (!memory.plugin) {
-      memory.plugin = std::make_unique<dlm::ErkPlugin>(memory.system, memory.options);
+    Activate(memory, *memory.ark,
+             memory.ark->Attach(arkode_mem, fe, user_data, postprocess, t0, y0, h));
+  });
+}
+
+int DLMDetachARKStep(void* dlm_mem, sunrealtype t, N_Vector y) {
+  const char* function = "DLMDetachARKStep";
+  return Call(dlm_mem, function, [&](CMemory& memory) {
+    if (!memory.ark)
+      dlm::internal::Fail(function, "no ARKStep memory was attached (DLMAttachARKStep)");
+    dlm::internal::StateOf(memory, y, function);
+    if (memory.ark->Detach(t, y) != 0) {
+      throw dlm::Error(memory.ark->last_error_code(), memory.ark->last_error());
     }
-    if (memory.plugin->Attach(arkode_mem, f, f_data, postprocess, t0, y0, h) != 0) {
-      throw dlm::Error(memory.plugin->last_error_code(), memory.plugin->last_error());
+  });
+}
+
+int DLMCVodeInit(void* dlm_mem, void* cvode_mem, CVRhsFn f, void* user_data, sunrealtype t0,
+                 N_Vector y0) {
+  const char* function = "DLMCVodeInit";
+  return Call(dlm_mem, function, [&](CMemory& memory) {
+    using namespace dlm::internal;
+    if (cvode_mem == nullptr) Fail(function, "cvode_mem is NULL; pass the memory from CVodeCreate");
+    CheckAttachment(memory, function, cvode_mem, "cvode_mem", f != nullptr, t0, y0);
+    if (!memory.cvode) {
+      memory.cvode = std::make_unique<dlm::CvodePlugin>(memory.system, PluginOptions(memory));
+      memory.fixed = true;
+    }
+    Activate(memory, *memory.cvode, memory.cvode->Init(cvode_mem, f, user_data, t0, y0));
+  });
+}
+
+int DLMDetachCVode(void* dlm_mem) {
+  const char* function = "DLMDetachCVode";
+  return Call(dlm_mem, function, [&](CMemory& memory) {
+    if (!memory.cvode)
+      dlm::internal::Fail(function, "no CVODE memory was initialised (DLMCVodeInit)");
+    if (memory.cvode->Detach() != 0) {
+      throw dlm::Error(memory.cvode->last_error_code(), memory.cvode->last_error());
     }
   });
 }
@@ -296,7 +552,7 @@ int DLMGetNumRhsEvals(void* dlm_mem, long int* nfevals) {
   const char* function = "DLMGetNumRhsEvals";
   return Call(dlm_mem, function, [&](CMemory& memory) {
     dlm::internal::RequireOutput(nfevals, function, "nfevals");
-    *nfevals = dlm::internal::RequireAttached(memory, function).counters().rhs_evals;
+    *nfevals = dlm::internal::RequireAttached(memory, function).rhs().counters().rhs_evals;
   });
 }
 
@@ -304,7 +560,8 @@ int DLMGetNumFactorizations(void* dlm_mem, long int* nfactorizations) {
   const char* function = "DLMGetNumFactorizations";
   return Call(dlm_mem, function, [&](CMemory& memory) {
     dlm::internal::RequireOutput(nfactorizations, function, "nfactorizations");
-    *nfactorizations = dlm::internal::RequireAttached(memory, function).counters().factorizations;
+    *nfactorizations =
+        dlm::internal::RequireAttached(memory, function).rhs().counters().factorizations;
   });
 }
 
@@ -312,7 +569,7 @@ int DLMGetNumStepStarts(void* dlm_mem, long int* nstarts) {
   const char* function = "DLMGetNumStepStarts";
   return Call(dlm_mem, function, [&](CMemory& memory) {
     dlm::internal::RequireOutput(nstarts, function, "nstarts");
-    *nstarts = dlm::internal::RequireAttached(memory, function).counters().step_starts;
+    *nstarts = dlm::internal::RequireAttached(memory, function).rhs().counters().step_starts;
   });
 }
 
@@ -320,7 +577,7 @@ int DLMGetMaxViolations(void* dlm_mem, sunrealtype* max_abs_P, sunrealtype* max_
   const char* function = "DLMGetMaxViolations";
   return Call(dlm_mem, function, [&](CMemory& memory) {
     const dlm::RhsCounters& counters =
-        dlm::internal::RequireAttached(memory, function).counters();
+        dlm::internal::RequireAttached(memory, function).rhs().counters();
     if (max_abs_P != nullptr) *max_abs_P = counters.max_abs_P;
     if (max_abs_V != nullptr) *max_abs_V = counters.max_abs_V;
   });
@@ -331,25 +588,31 @@ int DLMComputeViolations(void* dlm_mem, sunrealtype t, N_Vector y, sunrealtype* 
   const char* function = "DLMComputeViolations";
   return Call(dlm_mem, function, [&](CMemory& memory) {
     const double* state = dlm::internal::StateOf(memory, y, function);
-    if (memory.nc > 0) {
+    const bool any = memory.nc + memory.callbacks.nv > 0;
+    if (any) {
       const std::string missing = memory.system.Missing(/*free_motion_given=*/true);
       if (!missing.empty()) dlm::internal::Fail(function, "call " + missing + " first");
+      if (!memory.fixed) memory.system.Prepare();  // sized once a plugin holds the model
       Eigen::Map<const dlm::Vector> x(state, memory.nq), v(state + memory.nq, memory.nq);
       memory.system.Constraint(t, x, memory.P);
       dlm::VelocityResiduals(memory.system, t, x, v, memory.C, memory.d, memory.b, memory.V);
     }
-    const bool any = memory.nc > 0;
-    if (abs_P != nullptr) *abs_P = any ? memory.P.cwiseAbs().maxCoeff() : 0.0;
+    if (abs_P != nullptr) *abs_P = memory.nc > 0 ? memory.P.cwiseAbs().maxCoeff() : 0.0;
     if (abs_V != nullptr) *abs_V = any ? memory.V.cwiseAbs().maxCoeff() : 0.0;
   });
+}
+
+const char* DLMGetLinearSolverName(void* dlm_mem) {
+  if (dlm_mem == nullptr) return "";
+  return static_cast<const CMemory*>(dlm_mem)->solver_name.c_str();
 }
 
 int DLMGetLastErrorFlag(void* dlm_mem, int* flag) {
   const char* function = "DLMGetLastErrorFlag";
   return Call(dlm_mem, function, [&](CMemory& memory) {
     dlm::internal::RequireOutput(flag, function, "flag");
-    if (memory.plugin && memory.plugin->last_error_code() != dlm::ReturnCode::kSuccess) {
-      *flag = static_cast<int>(memory.plugin->last_error_code());
+    if (memory.active != nullptr && memory.active->last_error().failed()) {
+      *flag = static_cast<int>(memory.active->last_error().code());
     } else {
       *flag = static_cast<int>(memory.api_error.code());
     }
@@ -359,24 +622,34 @@ int DLMGetLastErrorFlag(void* dlm_mem, int* flag) {
 const char* DLMGetLastErrorMessage(void* dlm_mem) {
   if (dlm_mem == nullptr) return dlm::internal::null_memory_error.message().c_str();
   const auto* memory = static_cast<const CMemory*>(dlm_mem);
-  if (memory->plugin && memory->plugin->last_error_code() != dlm::ReturnCode::kSuccess) {
-    return memory->plugin->last_error().c_str();
+  if (memory->active != nullptr && memory->active->last_error().failed()) {
+    return memory->active->last_error().message().c_str();
   }
   return memory->api_error.message().c_str();
 }
 
 const char* DLMGetReturnFlagName(int flag) {
   switch (flag) {
-    case DLM_SUCCESS: return "DLM_SUCCESS";
-    case DLM_RECOVERABLE: return "DLM_RECOVERABLE";
-    case DLM_ILL_INPUT: return "DLM_ILL_INPUT";
-    case DLM_SINGULAR_MATRIX: return "DLM_SINGULAR_MATRIX";
-    case DLM_NON_FINITE: return "DLM_NON_FINITE";
-    case DLM_CALLBACK_FAIL: return "DLM_CALLBACK_FAIL";
-    case DLM_INTEGRATOR_FAIL: return "DLM_INTEGRATOR_FAIL";
-    case DLM_MEM_NULL: return "DLM_MEM_NULL";
-    case DLM_INTERNAL: return "DLM_INTERNAL";
-    default: return "DLM_UNKNOWN_FLAG";
+    case DLM_SUCCESS:
+      return "DLM_SUCCESS";
+    case DLM_RECOVERABLE:
+      return "DLM_RECOVERABLE";
+    case DLM_ILL_INPUT:
+      return "DLM_ILL_INPUT";
+    case DLM_SINGULAR_MATRIX:
+      return "DLM_SINGULAR_MATRIX";
+    case DLM_NON_FINITE:
+      return "DLM_NON_FINITE";
+    case DLM_CALLBACK_FAIL:
+      return "DLM_CALLBACK_FAIL";
+    case DLM_INTEGRATOR_FAIL:
+      return "DLM_INTEGRATOR_FAIL";
+    case DLM_MEM_NULL:
+      return "DLM_MEM_NULL";
+    case DLM_INTERNAL:
+      return "DLM_INTERNAL";
+    default:
+      return "DLM_UNKNOWN_FLAG";
   }
 }
 

@@ -8,7 +8,10 @@
 #ifndef DLM_C_CALLBACK_SYSTEM_H_
 #define DLM_C_CALLBACK_SYSTEM_H_
 
+#include <cstdint>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "dlm/dlm_c.h"
 #include "dlm/mechanical_system.h"
@@ -16,10 +19,39 @@
 namespace dlm {
 namespace internal {
 
+/// A pattern in compressed sparse rows, as DLMSetJacobianSparsity takes it (0-based).
+struct CsrPattern {
+  std::vector<sunindextype> row_ptr;  ///< rows + 1 offsets; empty: no pattern declared
+  std::vector<sunindextype> col_idx;  ///< nnz column indices
+  /// True when a pattern was declared.
+  bool declared() const { return !row_ptr.empty(); }
+  /// Number of nonzeros.
+  std::int64_t nnz() const { return static_cast<std::int64_t>(col_idx.size()); }
+};
+
+/// Checks a CSR pattern of a rows×cols matrix and copies it into *out; throws
+/// Error(kIllInput) "function: …" naming the argument (row_ptr, col_idx, nnz) that is wrong:
+/// row_ptr[0] ≠ 0, a decreasing row_ptr, row_ptr[rows] ≠ nnz, a column outside [0, cols) or a
+/// column repeated within a row.
+void CheckCsrPattern(const char* function, int rows, int cols, sunindextype nnz,
+                     const sunindextype* row_ptr, const sunindextype* col_idx, CsrPattern* out);
+
 /// The callbacks of one C model and the pointer they receive.
 struct CCallbacks {
-  DLMMassFn mass = nullptr;  ///< null: M = I
+  DLMMassFn mass = nullptr;  ///< null: M = I (or the blocks below)
   bool constant_mass = true;
+  int mass_block_size = 0;  ///< > 0: M block diagonal (DLMSetMassBlocks)
+  DLMMassBlocksFn mass_blocks = nullptr;
+  CsrPattern c_pattern;  ///< DLMSetJacobianSparsity
+  DLMSparseJacobianFn c_values = nullptr;
+  int nv = 0;  ///< velocity-level constraints A y = b
+  DLMVelocityMatrixFn velocity_matrix = nullptr;
+  DLMConstraintTimeFn velocity_rhs = nullptr;  ///< b(x,t); null: 0
+  DLMAccelerationTermFn velocity_acceleration = nullptr;
+  CsrPattern a_pattern;  ///< DLMSetVelocityConstraintSparsity
+  DLMSparseJacobianFn a_values = nullptr;
+  DLMWeightFn x_matrix = nullptr;  ///< DLMSetWeightMatrixFns
+  DLMWeightFn y_matrix = nullptr;
   DLMForcesFn forces = nullptr;
   DLMConstraintFn constraint = nullptr;
   DLMJacobianFn jacobian = nullptr;
@@ -33,6 +65,8 @@ class CCallbackSystem : public MechanicalSystem {
   /// nq > 0 positions, nc >= 0 constraints; `callbacks` must outlive this object (the C memory
   /// owns both) and may change user_data between calls.
   CCallbackSystem(int nq, int nc, const CCallbacks* callbacks);
+  /// Sizes the scratch storage for the callbacks as set now; call once before a run.
+  void Prepare();
 
   /// Empty when the callbacks suffice for an attachment (with `free_motion_given`: the program
   /// supplies ẋ, M⁻¹ (B + F) itself); otherwise which DLMSetXxx is missing.
@@ -46,8 +80,20 @@ class CCallbackSystem : public MechanicalSystem {
   void Constraint(double t, ConstVectorRef x, VectorRef P) const override;
   void ConstraintJacobian(double t, ConstVectorRef x, MatrixRef C) const override;
   void ConstraintTimeTerm(double t, ConstVectorRef x, VectorRef d) const override;
-  void AccelerationTerm(double t, ConstVectorRef x, ConstVectorRef y,
-                        VectorRef a) const override;
+  void AccelerationTerm(double t, ConstVectorRef x, ConstVectorRef y, VectorRef a) const override;
+  int nv() const override { return callbacks_->nv; }
+  void VelocityConstraintMatrix(double t, ConstVectorRef x, MatrixRef A) const override;
+  void VelocityConstraintRhs(double t, ConstVectorRef x, VectorRef b) const override;
+  void VelocityAccelerationTerm(double t, ConstVectorRef x, ConstVectorRef y,
+                                VectorRef a) const override;
+  /// True when the C pattern (and, with nv > 0, the A pattern) and their value functions are set.
+  bool HasSparseJacobian() const override;
+  void JacobianPattern(std::vector<std::pair<std::int64_t, std::int64_t>>* entries) const override;
+  void JacobianValues(double t, ConstVectorRef x, double* values) const override;
+  int MassBlockSize() const override { return callbacks_->mass_block_size; }
+  void MassBlocks(double t, ConstVectorRef x, double* blocks) const override;
+  /// Calls the user weight function `fn` (DLMSetWeightMatrixFns) for X or Y into W.
+  void Weight(DLMWeightFn fn, const char* name, double t, ConstVectorRef x, MatrixRef W) const;
 
  private:
   /// Writes the matrix of `fill` (a callback filling rows×cols column-major values) into out.
@@ -56,7 +102,11 @@ class CCallbackSystem : public MechanicalSystem {
 
   const int nq_, nc_;
   const CCallbacks* callbacks_;
-  mutable Matrix scratch_;  ///< nq×nq: for a matrix block that is not contiguous
+  /// Scatters sparse values in the CSR order of `pattern` into the dense rows×nq matrix out.
+  void Scatter(const CsrPattern& pattern, const double* values, MatrixRef out) const;
+
+  mutable Matrix scratch_;              ///< nq×nq: for a matrix block that is not contiguous
+  mutable std::vector<double> values_;  ///< nnz of C or A, or the mass blocks (dense fallbacks)
 };
 
 /// Throws Error(kRecoverable) for flag > 0 and Error(kCallbackFailed) for flag < 0, naming the

@@ -1,17 +1,34 @@
 /* The C API of dlm, in the style of SUNDIALS: an opaque memory created by DLMCreate, callbacks
- * and options set with DLMSetXxx, attached to an existing ARKODE ERKStep memory with
- * DLMAttachERKStep, statistics read with DLMGetXxx, freed with DLMFree. Every function returns
- * an int flag: DLM_SUCCESS (0), or one of the negative DLM_* codes below, and then
- * DLMGetLastErrorMessage says what went wrong and what to do. Valid C99 and C++; callable from
- * Fortran through ISO_C_BINDING (all arguments are plain C types).
+ * and options set with DLMSetXxx, attached to an existing integrator memory (ARKODE ERKStep,
+ * ARKODE ARKStep in explicit mode, CVODE Adams), statistics read with DLMGetXxx, freed with
+ * DLMFree. Every function returns an int flag: DLM_SUCCESS (0), or one of the negative DLM_*
+ * codes below, and then DLMGetLastErrorMessage says what went wrong and what to do. Valid C99
+ * and C++; callable from Fortran through ISO_C_BINDING (all arguments are plain C types).
  *
- * The model (method.md §1), with n = nq positions and m = nc holonomic constraints:
+ * The model (docs/method.md §1), with n = nq positions, m = nc holonomic and nv velocity-level
+ * constraints:
  *
- *     x' = y,   M(x,t) y' = B(x,y,t) + F(t),   0 = P(x,t),   C = dP/dx,   d = -dP/dt
+ *     x' = y,   M(x,t) y' = B(x,y,t) + F(t),   0 = P(x,t),   C = dP/dx,   d = -dP/dt,
+ *     0 = A(x,t) y - b(x,t)
  *
- * State layout (the ERKStep state vector, N_Vector of length 2n): components 0 … n-1 are the
- * positions x, n … 2n-1 the velocities y. Matrices passed to callbacks are dense and
- * COLUMN-MAJOR, as SUNDIALS' dense matrices: entry (i, j) of an r×c matrix A is A[i + j*r].
+ * State layout (the integrator's N_Vector, serial, of length 2n): components 0 … n-1 are the
+ * positions x, n … 2n-1 the velocities y. Dense matrices passed to callbacks are COLUMN-MAJOR,
+ * as SUNDIALS' dense matrices: entry (i, j) of an r×c matrix A is A[i + j*r]. Sparse ones are
+ * their nonzero values in the order of a CSR pattern declared once (0-based sunindextype).
+ *
+ * Every function (one line each; details at the declarations):
+ *   memory      DLMCreate, DLMFree, DLMSetUserData
+ *   model       DLMSetMassFn, DLMSetMassBlocks, DLMSetForcesFn, DLMSetConstraintFn,
+ *               DLMSetJacobianFn, DLMSetJacobianSparsity, DLMSetSparseJacobianFn,
+ *               DLMSetConstraintTimeFn, DLMSetAccelerationTermFn, DLMSetVelocityConstraintFns,
+ *               DLMSetVelocityConstraintSparsity, DLMSetSparseVelocityJacobianFn
+ *   method      DLMSetFormulation, DLMSetBaumgarteGains, DLMSetWeighting, DLMSetWeightMatrixFns,
+ *               DLMSetLinearSolver
+ *   integrators DLMAttachERKStep, DLMDetachERKStep, DLMAttachARKStep, DLMDetachARKStep,
+ *               DLMCVodeInit, DLMDetachCVode
+ *   statistics  DLMGetNumRhsEvals, DLMGetNumFactorizations, DLMGetNumStepStarts,
+ *               DLMGetMaxViolations, DLMComputeViolations, DLMGetLinearSolverName
+ *   errors      DLMGetLastErrorFlag, DLMGetLastErrorMessage, DLMGetReturnFlagName
  *
  * In an existing ERKStep program (its RHS `f` computes the UNCONSTRAINED motion
  * x' = y, y' = M⁻¹ (B + F)):
@@ -25,15 +42,18 @@
  *     ERKStepEvolve(arkode_mem, tout, y, &t, ARK_NORMAL); ///< unchanged loop
  *     DLMFree(&dlm_mem);                                  ///< after ERKStepFree or before reuse
  *
- * The attachment is adapters/dlm/erk_plugin.h (dlm::ErkPlugin): dlm takes over ERKStep's
- * user-data and post-process-step slots, chaining the user's; with fixed steps (h > 0) each
- * step is exactly the discrete-multiplier step of method.md §3. CVODE: dlm's stepping layer
- * drives CVODE Adams only as a whole integrator (dlm::CvodeAdamsDriver), it has no plugin for an
- * existing CVODE memory, so this API has none either.
+ * ARKStep: DLMAttachARKStep in the same place (explicit set-ups only). CVODE: DLMCVodeInit
+ * IN PLACE OF the program's CVodeInit, options (tolerances, the fixed-point nonlinear solver)
+ * after it as usual, the program's CVode loop unchanged. f == NULL everywhere: dlm computes the
+ * free motion from DLMSetForcesFn and the mass. The guarantees of each: adapters/dlm/
+ * erk_plugin.h, arkstep_plugin.h, cvode_plugin.h (dlm::ErkPlugin, ArkStepPlugin, CvodePlugin).
+ * A model with DLMSetJacobianSparsity + DLMSetSparseJacobianFn and DLMSetMassBlocks gets the
+ * sparse back ends (KLU, LDLᵀ, banded, the fused sweeps) exactly as `dlm run`; without mass
+ * blocks it runs dense, its C scattered from the sparse values.
  *
  * Callbacks return 0 on success, a positive value for a recoverable failure (the integrator may
  * retry with a smaller step) and a negative value for a fatal one, as SUNDIALS' callbacks do.
- * The failure is reported by ERKStepEvolve as an RHS failure and its cause is readable with
+ * The failure is reported by the integrator as an RHS failure and its cause is readable with
  * DLMGetLastErrorFlag (DLM_RECOVERABLE or DLM_CALLBACK_FAIL) and DLMGetLastErrorMessage. No C++
  * exception ever leaves a function of this API.
  *
@@ -42,7 +62,9 @@
 #ifndef DLM_DLM_C_H_
 #define DLM_DLM_C_H_
 
+#include <arkode/arkode_arkstep.h>
 #include <arkode/arkode_erkstep.h>
+#include <cvode/cvode.h>
 #include <sundials/sundials_nvector.h>
 #include <sundials/sundials_types.h>
 
@@ -84,6 +106,13 @@ extern "C" {
 #define DLM_WEIGHT_IDENTITY 0
 #define DLM_WEIGHT_INVERSE_MASS 1 /* M⁻¹, the default for X and Y */
 
+/* DLMSetLinearSolver: the back end for C Y Cᵀ of a sparse model (dense models: dense). */
+#define DLM_LINEAR_SOLVER_AUTO 0 /* chosen from the pattern, the default */
+#define DLM_LINEAR_SOLVER_DENSE 1
+#define DLM_LINEAR_SOLVER_KLU 2
+#define DLM_LINEAR_SOLVER_CHOLESKY 3 /* sparse LDLᵀ */
+#define DLM_LINEAR_SOLVER_BANDED 4
+
 /* --- Callbacks (all receive the pointer given to DLMSetUserData) ---------------------------- */
 
 /* M(x,t), n×n symmetric positive definite, column-major into M (n*n values). */
@@ -103,6 +132,20 @@ typedef int (*DLMConstraintTimeFn)(sunrealtype t, const sunrealtype* x, sunrealt
 /* Ċ y − ḋ along x' = y, the part of P'' that does not contain y', into a (m values). */
 typedef int (*DLMAccelerationTermFn)(sunrealtype t, const sunrealtype* x,
                                      const sunrealtype* y, sunrealtype* a, void* user_data);
+/* The nnz values of C (or of A) in the order of the pattern declared with
+ * DLMSetJacobianSparsity (or DLMSetVelocityConstraintSparsity), into values. */
+typedef int (*DLMSparseJacobianFn)(sunrealtype t, const sunrealtype* x, sunrealtype* values,
+                                   void* user_data);
+/* The n/b diagonal b×b blocks of a block-diagonal M (b = 1: the diagonal), each column-major,
+ * one after the other, into blocks (n*b values). */
+typedef int (*DLMMassBlocksFn)(sunrealtype t, const sunrealtype* x, sunrealtype* blocks,
+                               void* user_data);
+/* A(x,t) of the velocity-level constraints A y = b, nv×n column-major, into A. */
+typedef int (*DLMVelocityMatrixFn)(sunrealtype t, const sunrealtype* x, sunrealtype* A,
+                                   void* user_data);
+/* A user weighting X or Y (docs/method.md §2): n×n symmetric positive definite, column-major,
+ * into W. */
+typedef int (*DLMWeightFn)(sunrealtype t, const sunrealtype* x, sunrealtype* W, void* user_data);
 
 /* --- Creation and destruction --------------------------------------------------------------- */
 
@@ -113,7 +156,7 @@ int DLMCreate(int nq, int nc, void** dlm_mem);
  * must not be evolved afterwards (its RHS is dlm's). */
 void DLMFree(void** dlm_mem);
 
-/* --- The model (set before DLMAttachERKStep; afterwards they return DLM_ILL_INPUT) ----------- */
+/* --- The model (set before the first attachment; afterwards they return DLM_ILL_INPUT) ------- */
 
 /* The pointer passed to every callback below; NULL by default. May be changed at any time. */
 int DLMSetUserData(void* dlm_mem, void* user_data);
@@ -125,12 +168,34 @@ int DLMSetMassFn(void* dlm_mem, DLMMassFn mass, int constant);
 int DLMSetForcesFn(void* dlm_mem, DLMForcesFn forces);
 /* P(x,t); required when nc > 0. */
 int DLMSetConstraintFn(void* dlm_mem, DLMConstraintFn P);
-/* C(x,t); required when nc > 0. */
+/* C(x,t), dense; required when nc > 0 unless DLMSetSparseJacobianFn gives C. */
 int DLMSetJacobianFn(void* dlm_mem, DLMJacobianFn C);
 /* d(x,t) = −P_t; optional: without it d = 0 (scleronomic constraints). */
 int DLMSetConstraintTimeFn(void* dlm_mem, DLMConstraintTimeFn d);
 /* Ċ y − ḋ; required when nc > 0. */
 int DLMSetAccelerationTermFn(void* dlm_mem, DLMAccelerationTermFn a);
+/* The sparsity pattern of C (m×n) in compressed sparse rows: row_ptr has m + 1 entries
+ * (row_ptr[0] = 0, non-decreasing, row_ptr[m] = nnz), col_idx nnz column indices in [0, n), no
+ * column twice in a row; 0-based. Copied. Bad input: DLM_ILL_INPUT naming the argument. */
+int DLMSetJacobianSparsity(void* dlm_mem, sunindextype nnz, const sunindextype* row_ptr,
+                           const sunindextype* col_idx);
+/* C's nnz values in that CSR order (instead of, or beside, DLMSetJacobianFn). */
+int DLMSetSparseJacobianFn(void* dlm_mem, DLMSparseJacobianFn Cvals);
+/* A block-diagonal mass: block_size b >= 1 dividing n, the blocks from `blocks`; constant != 0
+ * when M depends on neither x nor t. With the sparse pattern this selects the sparse path;
+ * replaces DLMSetMassFn. */
+int DLMSetMassBlocks(void* dlm_mem, int block_size, DLMMassBlocksFn blocks, int constant);
+/* nv >= 1 velocity-level constraints A(x,t) y = b(x,t): A (nv×n column-major; may be NULL
+ * when DLMSetSparseVelocityJacobianFn gives it), b (may be NULL: b = 0), and the acceleration
+ * term Ȧ y − ḃ along x' = y (nv values, required). */
+int DLMSetVelocityConstraintFns(void* dlm_mem, int nv, DLMVelocityMatrixFn A,
+                                DLMConstraintTimeFn b, DLMAccelerationTermFn a);
+/* The CSR pattern of A (nv×n), as DLMSetJacobianSparsity; after DLMSetVelocityConstraintFns.
+ * A sparse model with nv > 0 needs it. */
+int DLMSetVelocityConstraintSparsity(void* dlm_mem, sunindextype nnz, const sunindextype* row_ptr,
+                                     const sunindextype* col_idx);
+/* A's nnz values in that CSR order. */
+int DLMSetSparseVelocityJacobianFn(void* dlm_mem, DLMSparseJacobianFn Avals);
 
 /* --- Method options (before DLMAttachERKStep) -------------------------------------------------
  * The integration method itself (Butcher table, fixed step or tolerances) is the ERKStep
@@ -142,6 +207,12 @@ int DLMSetFormulation(void* dlm_mem, int formulation);
 int DLMSetBaumgarteGains(void* dlm_mem, sunrealtype alpha, sunrealtype beta);
 /* X and Y: each DLM_WEIGHT_IDENTITY or DLM_WEIGHT_INVERSE_MASS (default). */
 int DLMSetWeighting(void* dlm_mem, int x_weight, int y_weight);
+/* User weightings: X from `X`, Y from `Y` (either may be NULL: that one keeps DLMSetWeighting's
+ * choice). Dense models only (the sparse back ends take identity or inverse mass). */
+int DLMSetWeightMatrixFns(void* dlm_mem, DLMWeightFn X, DLMWeightFn Y);
+/* The back end of a sparse model: DLM_LINEAR_SOLVER_AUTO (default), _DENSE, _KLU, _CHOLESKY,
+ * _BANDED (a dense model accepts AUTO and DENSE only; refused at the attachment otherwise). */
+int DLMSetLinearSolver(void* dlm_mem, int solver);
 
 /* --- Attachment to ARKODE ERKStep ------------------------------------------------------------ */
 
@@ -156,7 +227,34 @@ int DLMSetWeighting(void* dlm_mem, int x_weight, int y_weight);
 int DLMAttachERKStep(void* dlm_mem, void* arkode_mem, ARKRhsFn f, void* f_data,
                      ARKPostProcessFn postprocess, sunrealtype t0, N_Vector y0, sunrealtype h);
 
-/* --- Statistics (after DLMAttachERKStep; counted since the first attachment) ----------------- */
+/* Gives the ERKStep memory back to the program: ERKStepReInit at (t, y) with the program's f,
+ * its user data and post-process function. Needs f != NULL at the attachment. */
+int DLMDetachERKStep(void* dlm_mem, sunrealtype t, N_Vector y);
+
+/* --- Attachment to ARKODE ARKStep (explicit mode) -------------------------------------------- */
+
+/* As DLMAttachERKStep for a memory from ARKStepCreate(fe, NULL, …): ARKStepReInit with dlm's
+ * fe and no fi. Refused (DLM_ILL_INPUT): an implicit part fi (ImEx) or a mass matrix solver.
+ * Fixed (h > 0) and adaptive (h = 0) steps are both one-step exact (see arkstep_plugin.h). */
+int DLMAttachARKStep(void* dlm_mem, void* arkode_mem, ARKRhsFn fe, void* user_data,
+                     ARKPostProcessFn postprocess, sunrealtype t0, N_Vector y0, sunrealtype h);
+/* ARKStepReInit(mem, fe, NULL, t, y), the program's user data and post-process function. */
+int DLMDetachARKStep(void* dlm_mem, sunrealtype t, N_Vector y);
+
+/* --- CVODE (Adams with the fixed-point corrector) ------------------------------------------- */
+
+/* IN PLACE OF CVodeInit(cvode_mem, f, t0, y0): cvode_mem from CVodeCreate(CV_ADAMS, ctx), not
+ * yet initialised; f the program's RHS (called with user_data), or NULL. Sets CVODE's user
+ * data (do not call CVodeSetUserData afterwards) and CVodeSetMaxOrd(5); an inconsistent start
+ * is first pulled onto the constraints (CVODE then starts a little after t0). Set tolerances
+ * and SUNNonlinSol_FixedPoint after it as usual. Not one-step exact: see cvode_plugin.h. */
+int DLMCVodeInit(void* dlm_mem, void* cvode_mem, CVRhsFn f, void* user_data, sunrealtype t0,
+                 N_Vector y0);
+/* CVODE cannot take its RHS back: from now on dlm's RHS calls the program's f unchanged (the
+ * dlm memory must outlive the CVODE memory). Needs f != NULL at DLMCVodeInit. */
+int DLMDetachCVode(void* dlm_mem);
+
+/* --- Statistics (after an attachment; counted since the attachment) ------------------------- */
 
 /* Evaluations of the constrained RHS. */
 int DLMGetNumRhsEvals(void* dlm_mem, long int* nfevals);
@@ -169,6 +267,10 @@ int DLMGetMaxViolations(void* dlm_mem, sunrealtype* max_abs_P, sunrealtype* max_
 /* ‖P(x,t)‖∞ and ‖C y − d‖∞ at (t, y), a state of length 2 nq (either output may be NULL). */
 int DLMComputeViolations(void* dlm_mem, sunrealtype t, N_Vector y, sunrealtype* abs_P,
                          sunrealtype* abs_V);
+
+/* The back end that solves C Y Cᵀ and why it was chosen (as `dlm run --stats` prints it);
+ * "" before an attachment. Valid until the next attachment. */
+const char* DLMGetLinearSolverName(void* dlm_mem);
 
 /* --- Errors ---------------------------------------------------------------------------------- */
 
