@@ -192,15 +192,18 @@ if(DLM_BUILD_TESTS)
   add_test(NAME example.erk_plugin COMMAND erk_plugin_example)
 endif()
 
-# The C API example: a C99 program (the header must compile as C), run as a test.
-add_executable(c_pendulum_example adapters/examples/c_pendulum.c)
-set_target_properties(c_pendulum_example PROPERTIES C_STANDARD 99 C_STANDARD_REQUIRED ON
-                                                    C_EXTENSIONS OFF)
-target_compile_options(c_pendulum_example PRIVATE -Wall -Wextra -Wpedantic)
-target_link_libraries(c_pendulum_example PRIVATE dlm::dlm m)
-if(DLM_BUILD_TESTS)
-  add_test(NAME example.c_pendulum COMMAND c_pendulum_example)
-endif()
+# The C API examples, one per integrator and a sparse model: C99 programs (the header must
+# compile as C), each run as a test that fails when its violation exceeds the stated bound.
+foreach(example c_pendulum c_cvode_pendulum c_arkstep_pendulum c_chain_sparse)
+  add_executable(${example}_example adapters/examples/${example}.c)
+  set_target_properties(${example}_example PROPERTIES C_STANDARD 99 C_STANDARD_REQUIRED ON
+                                                      C_EXTENSIONS OFF)
+  target_compile_options(${example}_example PRIVATE -Wall -Wextra -Wpedantic)
+  target_link_libraries(${example}_example PRIVATE dlm::dlm m)
+  if(DLM_BUILD_TESTS)
+    add_test(NAME example.${example} COMMAND ${example}_example)
+  endif()
+endforeach()
 # Install rules, package config and dlm/version.h (cmake/DlmPackage.cmake).
 include(DlmPackage)
 # The Doxygen API reference, target doc (cmake/DlmDoc.cmake).

@@ -7,7 +7,7 @@
  * with C in compressed sparse rows: row 0 has the two columns of p_0, row i the four of p_{i−1}
  * and p_i (nnz = 4·links − 2). The mass is the identity (diagonal blocks of size 1). The
  * program's own RHS ChainFreeFall is the unconstrained motion x' = y, y' = (0, −g, 0, −g, …).
- * Header-only (static functions), valid C99 and C++. */
+ * Header-only (static inline functions), valid C99 and C++. */
 #ifndef DLM_EXAMPLES_C_CHAIN_MODEL_H_
 #define DLM_EXAMPLES_C_CHAIN_MODEL_H_
 
@@ -20,10 +20,10 @@ typedef struct {
 } ChainModel;
 
 /* Number of nonzeros of C. */
-static sunindextype ChainNnz(int links) { return (sunindextype)(4 * links - 2); }
+static inline sunindextype ChainNnz(int links) { return (sunindextype)(4 * links - 2); }
 
 /* The CSR pattern of C into row_ptr (links + 1) and col_idx (ChainNnz). */
-static void ChainPattern(int links, sunindextype* row_ptr, sunindextype* col_idx) {
+static inline void ChainPattern(int links, sunindextype* row_ptr, sunindextype* col_idx) {
   sunindextype p = 0;
   int i, k;
   row_ptr[0] = 0;
@@ -34,11 +34,11 @@ static void ChainPattern(int links, sunindextype* row_ptr, sunindextype* col_idx
 }
 
 /* Coordinate k (0: x, 1: y) of p_i − p_{i−1} (p_{−1} = 0). */
-static sunrealtype ChainDiff(const sunrealtype* x, int i, int k) {
+static inline sunrealtype ChainDiff(const sunrealtype* x, int i, int k) {
   return x[2 * i + k] - (i > 0 ? x[2 * (i - 1) + k] : 0.0);
 }
 
-static int ChainP(sunrealtype t, const sunrealtype* x, sunrealtype* P, void* user_data) {
+static inline int ChainP(sunrealtype t, const sunrealtype* x, sunrealtype* P, void* user_data) {
   const ChainModel* chain = (const ChainModel*)user_data;
   int i;
   (void)t;
@@ -50,7 +50,8 @@ static int ChainP(sunrealtype t, const sunrealtype* x, sunrealtype* P, void* use
 }
 
 /* C's values in the order of ChainPattern: ∂P_i/∂p_{i−1} = −2 d, ∂P_i/∂p_i = 2 d. */
-static int ChainCvals(sunrealtype t, const sunrealtype* x, sunrealtype* values, void* user_data) {
+static inline int ChainCvals(sunrealtype t, const sunrealtype* x, sunrealtype* values,
+                             void* user_data) {
   const ChainModel* chain = (const ChainModel*)user_data;
   sunindextype p = 0;
   int i;
@@ -68,8 +69,8 @@ static int ChainCvals(sunrealtype t, const sunrealtype* x, sunrealtype* values, 
 }
 
 /* Ċ y − ḋ = 2 |v_i − v_{i−1}|². */
-static int ChainCdotY(sunrealtype t, const sunrealtype* x, const sunrealtype* y, sunrealtype* a,
-                      void* user_data) {
+static inline int ChainCdotY(sunrealtype t, const sunrealtype* x, const sunrealtype* y,
+                             sunrealtype* a, void* user_data) {
   const ChainModel* chain = (const ChainModel*)user_data;
   int i;
   (void)t;
@@ -82,8 +83,8 @@ static int ChainCdotY(sunrealtype t, const sunrealtype* x, const sunrealtype* y,
 }
 
 /* The unit masses: n diagonal blocks of size 1. */
-static int ChainMassBlocks(sunrealtype t, const sunrealtype* x, sunrealtype* blocks,
-                           void* user_data) {
+static inline int ChainMassBlocks(sunrealtype t, const sunrealtype* x, sunrealtype* blocks,
+                                  void* user_data) {
   const ChainModel* chain = (const ChainModel*)user_data;
   int i;
   (void)t;
@@ -93,8 +94,8 @@ static int ChainMassBlocks(sunrealtype t, const sunrealtype* x, sunrealtype* blo
 }
 
 /* Gravity on every mass: B + F = (0, −g, 0, −g, …). */
-static int ChainForces(sunrealtype t, const sunrealtype* x, const sunrealtype* y, sunrealtype* f,
-                       void* user_data) {
+static inline int ChainForces(sunrealtype t, const sunrealtype* x, const sunrealtype* y,
+                              sunrealtype* f, void* user_data) {
   const ChainModel* chain = (const ChainModel*)user_data;
   int i;
   (void)t;
@@ -108,7 +109,7 @@ static int ChainForces(sunrealtype t, const sunrealtype* x, const sunrealtype* y
 }
 
 /* The program's own RHS (unit masses): x' = y, y' = (0, −g, …). user_data: the ChainModel. */
-static int ChainFreeFall(sunrealtype t, N_Vector y, N_Vector ydot, void* user_data) {
+static inline int ChainFreeFall(sunrealtype t, N_Vector y, N_Vector ydot, void* user_data) {
   const ChainModel* chain = (const ChainModel*)user_data;
   const sunrealtype* s = N_VGetArrayPointer(y);
   sunrealtype* d = N_VGetArrayPointer(ydot);
@@ -120,7 +121,7 @@ static int ChainFreeFall(sunrealtype t, N_Vector y, N_Vector ydot, void* user_da
 }
 
 /* The start: the chain straight along +x, at rest (consistent). */
-static void ChainStart(int links, sunrealtype* state) {
+static inline void ChainStart(int links, sunrealtype* state) {
   int i;
   for (i = 0; i < 4 * links; ++i) state[i] = 0.0;
   for (i = 0; i < links; ++i) state[2 * i] = (sunrealtype)(i + 1);

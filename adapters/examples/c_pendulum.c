@@ -9,63 +9,13 @@
  * the violation does not accumulate (promise 1), so once the start's violation of 0.21 has been
  * removed the run must be as good as one that never had it. */
 #include <arkode/arkode_erkstep.h>
+#include <dlm/dlm_c.h> /* dlm */
+#include <math.h>
 #include <nvector/nvector_serial.h>
+#include <stdio.h>
 #include <sundials/sundials_context.h>
 
-#include <math.h>
-#include <stdio.h>
-
-#include <dlm/dlm_c.h> /* dlm */
-
-/* The program's own data and RHS: free fall ẋ = y, ẏ = (0, −g) (unit mass). */
-typedef struct {
-  sunrealtype g;
-  long steps; /* counted by the program's post-process function */
-} FreeFall;
-
-static int FreeFallRhs(sunrealtype t, N_Vector y, N_Vector ydot, void* user_data) {
-  const FreeFall* p = (const FreeFall*)user_data;
-  const sunrealtype* s = N_VGetArrayPointer(y);
-  sunrealtype* d = N_VGetArrayPointer(ydot);
-  (void)t;
-  d[0] = s[2];
-  d[1] = s[3];
-  d[2] = 0.0;
-  d[3] = -p->g;
-  return 0;
-}
-
-static int CountSteps(sunrealtype t, N_Vector y, void* user_data) {
-  (void)t;
-  (void)y;
-  ++((FreeFall*)user_data)->steps;
-  return 0;
-}
-
-/* dlm: the rod of length l (its address is dlm's user data). P = x₁² + x₂² − l². */
-static int RodP(sunrealtype t, const sunrealtype* x, sunrealtype* P, void* user_data) {
-  const sunrealtype l = *(const sunrealtype*)user_data;
-  (void)t;
-  P[0] = x[0] * x[0] + x[1] * x[1] - l * l;
-  return 0;
-}
-/* C = ∂P/∂x = (2x₁, 2x₂), 1×2 (column-major is the same as row-major here). */
-static int RodC(sunrealtype t, const sunrealtype* x, sunrealtype* C, void* user_data) {
-  (void)t;
-  (void)user_data;
-  C[0] = 2.0 * x[0];
-  C[1] = 2.0 * x[1];
-  return 0;
-}
-/* Ċ y − ḋ = 2 (y₁² + y₂²). */
-static int RodCdotY(sunrealtype t, const sunrealtype* x, const sunrealtype* y, sunrealtype* a,
-                    void* user_data) {
-  (void)t;
-  (void)x;
-  (void)user_data;
-  a[0] = 2.0 * (y[0] * y[0] + y[1] * y[1]);
-  return 0;
-}
+#include "c_rod_model.h" /* the program's free fall, and the rod for dlm */
 
 int main(void) {
   const sunrealtype h = 0.01, level = 1e-8;
@@ -98,7 +48,8 @@ int main(void) {
   if (flag == DLM_SUCCESS) flag = DLMSetConstraintFn(dlm_mem, RodP);
   if (flag == DLM_SUCCESS) flag = DLMSetJacobianFn(dlm_mem, RodC);
   if (flag == DLM_SUCCESS) flag = DLMSetAccelerationTermFn(dlm_mem, RodCdotY);
-  if (flag == DLM_SUCCESS) flag = DLMSetWeighting(dlm_mem, DLM_WEIGHT_IDENTITY, DLM_WEIGHT_INVERSE_MASS);
+  if (flag == DLM_SUCCESS)
+    flag = DLMSetWeighting(dlm_mem, DLM_WEIGHT_IDENTITY, DLM_WEIGHT_INVERSE_MASS);
   if (flag == DLM_SUCCESS) flag = DLMComputeViolations(dlm_mem, 0.0, y, &P_start, NULL);
   if (flag == DLM_SUCCESS) {
     flag = DLMAttachERKStep(dlm_mem, arkode_mem, FreeFallRhs, &user, CountSteps, 0.0, y, h);
@@ -122,13 +73,17 @@ int main(void) {
 
   ERKStepGetNumSteps(arkode_mem, &nst);
   ERKStepGetNumRhsEvals(arkode_mem, &nfe);
-  DLMGetNumRhsEvals(dlm_mem, &n_rhs);                              /* dlm */
-  DLMGetNumFactorizations(dlm_mem, &n_fact);                       /* dlm */
-  DLMGetMaxViolations(dlm_mem, &max_P_starts, &max_V_starts);      /* dlm */
-  printf("ERKStep: %ld steps, %ld RHS evaluations; the program's post-process function counted "
-         "%ld steps\n", nst, nfe, user.steps);
-  printf("dlm: %ld constrained RHS evaluations, %ld factorisations; max over step starts "
-         "|P| = %.3e (the start), |C y - d| = %.3e\n", n_rhs, n_fact, max_P_starts, max_V_starts);
+  DLMGetNumRhsEvals(dlm_mem, &n_rhs);                         /* dlm */
+  DLMGetNumFactorizations(dlm_mem, &n_fact);                  /* dlm */
+  DLMGetMaxViolations(dlm_mem, &max_P_starts, &max_V_starts); /* dlm */
+  printf(
+      "ERKStep: %ld steps, %ld RHS evaluations; the program's post-process function counted "
+      "%ld steps\n",
+      nst, nfe, user.steps);
+  printf(
+      "dlm: %ld constrained RHS evaluations, %ld factorisations; max over step starts "
+      "|P| = %.3e (the start), |C y - d| = %.3e\n",
+      n_rhs, n_fact, max_P_starts, max_V_starts);
   printf("|P| at t = 0: %.3e; max |P| at the outputs 0.1 ... 10 s: %.3e (level %.0e)\n", P_start,
          max_abs_P, level);
   status = (max_abs_P <= level && user.steps == nst && nst >= 1000) ? 0 : 1;
