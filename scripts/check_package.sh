@@ -29,7 +29,9 @@ fi
 
 echo "== downstream example against $prefix"
 launcher=()
-if command -v ccache >/dev/null; then launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache); fi
+if command -v ccache >/dev/null; then
+  launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache -DCMAKE_C_COMPILER_LAUNCHER=ccache)
+fi
 cmake -S "$src/examples/downstream" -B "$work/downstream" -DCMAKE_BUILD_TYPE=Release \
   -DCMAKE_PREFIX_PATH="$prefix" -DCMAKE_FIND_USE_PACKAGE_REGISTRY=OFF "${launcher[@]}" \
   >"$work/configure.log" || { cat "$work/configure.log" >&2; exit 1; }
@@ -39,5 +41,7 @@ if [ "$found" != "$prefix/lib/cmake/dlm" ]; then
   exit 1
 fi
 cmake --build "$work/downstream" >"$work/build.log" || { cat "$work/build.log" >&2; exit 1; }
-"$work/downstream/pendulum_downstream"
+for program in pendulum plugins c_pendulum c_cvode_pendulum c_arkstep_pendulum c_chain_sparse; do
+  "$work/downstream/${program}_downstream"
+done
 echo "== package check passed"
