@@ -34,7 +34,7 @@
 ///    start (to round-off) and its attempt's h — as CvodeAdamsDriver;
 ///  * it is NOT one-step exact: the Adams history carries f values with the compensation terms
 ///    of earlier steps, so P contracts by a factor per step (spectral radius ≤ 0.83 for orders
-///    ≤ 7, docs/method.md) instead of vanishing; the violation stays bounded at the level of
+///    ≤ 7, cvode_adams_driver.h) instead of vanishing; the violation stays bounded at the level of
 ///    CVODE's local error (as CvodeAdamsDriver's figures, docs/notes/);
 ///  * the order is capped: Init sets CVodeSetMaxOrd(max_order, 5 by default) and an attempt at
 ///    an order above 8 (where P grows) stops the run with a message naming CVodeSetMaxOrd;
