@@ -10,15 +10,15 @@
 //   arkstep  a user's ARKStep program (explicit, fixed steps) with ArkStepPlugin
 // Each configuration runs REPEATS times, interleaved; the minimum per step is kept. Prints the
 // ratio plugin / driver (the target: within 1.3) and the back end each used.
+#include <arkode/arkode_arkstep.h>
+#include <arkode/arkode_erkstep.h>
+#include <nvector/nvector_serial.h>
+
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <string>
-
-#include <arkode/arkode_arkstep.h>
-#include <arkode/arkode_erkstep.h>
-#include <nvector/nvector_serial.h>
 
 #include "dlm/arkstep_plugin.h"
 #include "dlm/butcher_tables.h"

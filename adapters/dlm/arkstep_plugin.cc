@@ -59,13 +59,8 @@ int ArkStepPlugin::Attach(void* arkode_mem, ARKRhsFn fe, void* user_data,
   const char* who = "ArkStepPlugin::Attach";
   try {
     RequireMemory(arkode_mem, who, "arkode_mem");
-    if (!(h >= 0.0) || !std::isfinite(h)) {
-      std::ostringstream os;
-      os << who << ": h = " << h << "; expected the fixed step size (> 0) or 0 for adaptive steps";
-      throw Error(ReturnCode::kIllInput, os.str());
-    }
     RequireExplicit(arkode_mem);
-    link_.Connect(who, fe, user_data, y0);
+    link_.ConnectStepper(who, arkode_mem, fe, user_data, y0, h);
     if (ARKStepReInit(arkode_mem, &ArkStepPlugin::Rhs, nullptr, t0, y0) != ARK_SUCCESS ||
         ARKStepSetUserData(arkode_mem, this) != ARK_SUCCESS ||
         ARKStepSetPostprocessStepFn(arkode_mem, &ArkStepPlugin::PostprocessStep) != ARK_SUCCESS) {
@@ -92,12 +87,10 @@ int ArkStepPlugin::Attach(void* arkode_mem, ARKRhsFn fe, void* user_data,
 
 int ArkStepPlugin::Detach(double t, N_Vector y) {
   link_.ClearErrors();
-  if (arkode_mem_ == nullptr || link_.user_rhs() == nullptr) {
-    return link_.Fail(Error(ReturnCode::kIllInput,
-                            arkode_mem_ == nullptr
-                                ? "ArkStepPlugin::Detach: nothing is attached"
-                                : "ArkStepPlugin::Detach: the program gave no RHS (fe = NULL) "
-                                  "to restore"));
+  try {
+    link_.RequireDetachable("ArkStepPlugin::Detach", arkode_mem_);
+  } catch (const Error& e) {
+    return link_.Fail(e);
   }
   if (ARKStepReInit(arkode_mem_, link_.user_rhs(), nullptr, t, y) != ARK_SUCCESS ||
       ARKStepSetUserData(arkode_mem_, link_.user_data()) != ARK_SUCCESS ||

@@ -462,64 +462,71 @@ int DLMSetWeighting(void* dlm_mem, int x_weight, int y_weight) {
   });
 }
 
-int DLMAttachERKStep(void* dlm_mem, void* arkode_mem, ARKRhsFn f, void* f_data,
-                     ARKPostProcessFn postprocess, sunrealtype t0, N_Vector y0, sunrealtype h) {
-  const char* function = "DLMAttachERKStep";
+}  // extern "C"
+
+namespace dlm {
+namespace internal {
+namespace {
+
+// DLMAttachERKStep and DLMAttachARKStep: the checks, the plugin in `slot` (created at the
+// first attachment, which fixes the model) and its Attach.
+template <typename Plugin, typename Rhs>
+int AttachStepper(void* dlm_mem, const char* function, std::unique_ptr<Plugin> CMemory::*slot,
+                  void* arkode_mem, Rhs f, void* user_data, ARKPostProcessFn postprocess,
+                  sunrealtype t0, N_Vector y0, sunrealtype h) {
   return Call(dlm_mem, function, [&](CMemory& memory) {
-    using namespace dlm::internal;
-    if (arkode_mem == nullptr)
-      Fail(function, "arkode_mem is NULL; pass the memory from ERKStepCreate");
+    if (arkode_mem == nullptr) {
+      Fail(function, "arkode_mem is NULL; pass the memory from the integrator's Create");
+    }
     CheckStepSize(function, h);
     CheckAttachment(memory, function, arkode_mem, "arkode_mem", f != nullptr, t0, y0);
-    if (!memory.erk) {
-      memory.erk = std::make_unique<dlm::ErkPlugin>(memory.system, PluginOptions(memory));
+    std::unique_ptr<Plugin>& plugin = memory.*slot;
+    if (!plugin) {
+      plugin = std::make_unique<Plugin>(memory.system, PluginOptions(memory));
       memory.fixed = true;
     }
-    Activate(memory, *memory.erk,
-             memory.erk->Attach(arkode_mem, f, f_data, postprocess, t0, y0, h));
+    Activate(memory, *plugin, plugin->Attach(arkode_mem, f, user_data, postprocess, t0, y0, h));
   });
 }
 
-int DLMDetachERKStep(void* dlm_mem, sunrealtype t, N_Vector y) {
-  const char* function = "DLMDetachERKStep";
+// DLMDetachERKStep and DLMDetachARKStep: the plugin in `slot` gives the memory back at (t, y).
+template <typename Plugin>
+int DetachStepper(void* dlm_mem, const char* function, std::unique_ptr<Plugin> CMemory::*slot,
+                  const char* attach_function, sunrealtype t, N_Vector y) {
   return Call(dlm_mem, function, [&](CMemory& memory) {
-    if (!memory.erk)
-      dlm::internal::Fail(function, "no ERKStep memory was attached (DLMAttachERKStep)");
-    dlm::internal::StateOf(memory, y, function);
-    if (memory.erk->Detach(t, y) != 0) {
-      throw dlm::Error(memory.erk->last_error_code(), memory.erk->last_error());
-    }
+    const std::unique_ptr<Plugin>& plugin = memory.*slot;
+    if (!plugin) Fail(function, std::string("nothing was attached by ") + attach_function);
+    StateOf(memory, y, function);
+    if (plugin->Detach(t, y) != 0) throw Error(plugin->last_error_code(), plugin->last_error());
   });
+}
+
+}  // namespace
+}  // namespace internal
+}  // namespace dlm
+
+extern "C" {
+
+int DLMAttachERKStep(void* dlm_mem, void* arkode_mem, ARKRhsFn f, void* f_data,
+                     ARKPostProcessFn postprocess, sunrealtype t0, N_Vector y0, sunrealtype h) {
+  return dlm::internal::AttachStepper(dlm_mem, "DLMAttachERKStep", &CMemory::erk, arkode_mem, f,
+                                      f_data, postprocess, t0, y0, h);
+}
+
+int DLMDetachERKStep(void* dlm_mem, sunrealtype t, N_Vector y) {
+  return dlm::internal::DetachStepper(dlm_mem, "DLMDetachERKStep", &CMemory::erk,
+                                      "DLMAttachERKStep", t, y);
 }
 
 int DLMAttachARKStep(void* dlm_mem, void* arkode_mem, ARKRhsFn fe, void* user_data,
                      ARKPostProcessFn postprocess, sunrealtype t0, N_Vector y0, sunrealtype h) {
-  const char* function = "DLMAttachARKStep";
-  return Call(dlm_mem, function, [&](CMemory& memory) {
-    using namespace dlm::internal;
-    if (arkode_mem == nullptr)
-      Fail(function, "arkode_mem is NULL; pass the memory from ARKStepCreate");
-    CheckStepSize(function, h);
-    CheckAttachment(memory, function, arkode_mem, "arkode_mem", fe != nullptr, t0, y0);
-    if (!memory.ark) {
-      memory.ark = std::make_unique<dlm::ArkStepPlugin>(memory.system, PluginOptions(memory));
-      memory.fixed = true;
-    }
-    Activate(memory, *memory.ark,
-             memory.ark->Attach(arkode_mem, fe, user_data, postprocess, t0, y0, h));
-  });
+  return dlm::internal::AttachStepper(dlm_mem, "DLMAttachARKStep", &CMemory::ark, arkode_mem, fe,
+                                      user_data, postprocess, t0, y0, h);
 }
 
 int DLMDetachARKStep(void* dlm_mem, sunrealtype t, N_Vector y) {
-  const char* function = "DLMDetachARKStep";
-  return Call(dlm_mem, function, [&](CMemory& memory) {
-    if (!memory.ark)
-      dlm::internal::Fail(function, "no ARKStep memory was attached (DLMAttachARKStep)");
-    dlm::internal::StateOf(memory, y, function);
-    if (memory.ark->Detach(t, y) != 0) {
-      throw dlm::Error(memory.ark->last_error_code(), memory.ark->last_error());
-    }
-  });
+  return dlm::internal::DetachStepper(dlm_mem, "DLMDetachARKStep", &CMemory::ark,
+                                      "DLMAttachARKStep", t, y);
 }
 
 int DLMCVodeInit(void* dlm_mem, void* cvode_mem, CVRhsFn f, void* user_data, sunrealtype t0,

@@ -77,12 +77,22 @@ void CCallbackSystem::Prepare() {
   if (callbacks_->nv > nq_) scratch_.setZero(callbacks_->nv, nq_);
 }
 
-void CCallbackSystem::Scatter(const CsrPattern& pattern, const double* values,
-                              MatrixRef out) const {
+void CCallbackSystem::FillDenseOrSparse(MatrixRef out, DLMJacobianFn dense, const char* dense_name,
+                                        DLMSparseJacobianFn values, const char* sparse_name,
+                                        const CsrPattern& pattern, double t,
+                                        ConstVectorRef x) const {
+  if (dense != nullptr) {
+    FillMatrix(out, [&](double* v) {
+      CheckCallbackFlag(dense(t, x.data(), v, callbacks_->user_data), dense_name, t);
+    });
+    return;
+  }
+  // Only the sparse values were given: scatter them (the dense path).
+  CheckCallbackFlag(values(t, x.data(), values_.data(), callbacks_->user_data), sparse_name, t);
   out.setZero();
   for (Eigen::Index r = 0; r < out.rows(); ++r) {
     for (sunindextype p = pattern.row_ptr[r]; p < pattern.row_ptr[r + 1]; ++p) {
-      out(r, pattern.col_idx[p]) = values[p];
+      out(r, pattern.col_idx[p]) = values_[p];
     }
   }
 }
@@ -166,17 +176,9 @@ void CCallbackSystem::Constraint(double t, ConstVectorRef x, VectorRef P) const 
 
 void CCallbackSystem::ConstraintJacobian(double t, ConstVectorRef x, MatrixRef C) const {
   if (nc_ == 0) return;
-  if (callbacks_->jacobian == nullptr) {
-    // Only the sparse values were given: scatter them (the dense path).
-    CheckCallbackFlag(callbacks_->c_values(t, x.data(), values_.data(), callbacks_->user_data),
-                      "the sparse Jacobian function C (DLMSetSparseJacobianFn)", t);
-    Scatter(callbacks_->c_pattern, values_.data(), C);
-    return;
-  }
-  FillMatrix(C, [&](double* values) {
-    CheckCallbackFlag(callbacks_->jacobian(t, x.data(), values, callbacks_->user_data),
-                      "the Jacobian function C (DLMSetJacobianFn)", t);
-  });
+  FillDenseOrSparse(C, callbacks_->jacobian, "the Jacobian function C (DLMSetJacobianFn)",
+                    callbacks_->c_values, "the sparse Jacobian function C (DLMSetSparseJacobianFn)",
+                    callbacks_->c_pattern, t, x);
 }
 
 void CCallbackSystem::ConstraintTimeTerm(double t, ConstVectorRef x, VectorRef d) const {
@@ -197,17 +199,11 @@ void CCallbackSystem::AccelerationTerm(double t, ConstVectorRef x, ConstVectorRe
 }
 
 void CCallbackSystem::VelocityConstraintMatrix(double t, ConstVectorRef x, MatrixRef A) const {
-  if (callbacks_->velocity_matrix == nullptr) {
-    CheckCallbackFlag(callbacks_->a_values(t, x.data(), values_.data(), callbacks_->user_data),
-                      "the sparse velocity constraint matrix A (DLMSetSparseVelocityJacobianFn)",
-                      t);
-    Scatter(callbacks_->a_pattern, values_.data(), A);
-    return;
-  }
-  FillMatrix(A, [&](double* values) {
-    CheckCallbackFlag(callbacks_->velocity_matrix(t, x.data(), values, callbacks_->user_data),
-                      "the velocity constraint matrix A (DLMSetVelocityConstraintFns)", t);
-  });
+  FillDenseOrSparse(A, callbacks_->velocity_matrix,
+                    "the velocity constraint matrix A (DLMSetVelocityConstraintFns)",
+                    callbacks_->a_values,
+                    "the sparse velocity constraint matrix A (DLMSetSparseVelocityJacobianFn)",
+                    callbacks_->a_pattern, t, x);
 }
 
 void CCallbackSystem::VelocityConstraintRhs(double t, ConstVectorRef x, VectorRef b) const {

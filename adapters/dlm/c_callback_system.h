@@ -102,8 +102,12 @@ class CCallbackSystem : public MechanicalSystem {
 
   const int nq_, nc_;
   const CCallbacks* callbacks_;
-  /// Scatters sparse values in the CSR order of `pattern` into the dense rows×nq matrix out.
-  void Scatter(const CsrPattern& pattern, const double* values, MatrixRef out) const;
+  /// Fills the dense matrix `out` (C or A) from the dense callback `dense` (named `dense_name`)
+  /// or, when that is null, from the sparse `values` (named `sparse_name`) scattered in the CSR
+  /// order of `pattern`.
+  void FillDenseOrSparse(MatrixRef out, DLMJacobianFn dense, const char* dense_name,
+                         DLMSparseJacobianFn values, const char* sparse_name,
+                         const CsrPattern& pattern, double t, ConstVectorRef x) const;
 
   mutable Matrix scratch_;              ///< nq×nq: for a matrix block that is not contiguous
   mutable std::vector<double> values_;  ///< nnz of C or A, or the mass blocks (dense fallbacks)

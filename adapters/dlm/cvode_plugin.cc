@@ -139,12 +139,10 @@ int CvodePlugin::Init(void* cvode_mem, CVRhsFn f, void* user_data, double t0, N_
 
 int CvodePlugin::Detach() {
   link_.ClearErrors();
-  if (cvode_mem_ == nullptr || link_.user_rhs() == nullptr) {
-    return link_.Fail(Error(ReturnCode::kIllInput,
-                            cvode_mem_ == nullptr
-                                ? "CvodePlugin::Detach: nothing is attached"
-                                : "CvodePlugin::Detach: the program gave no RHS (f = NULL) to "
-                                  "pass through"));
+  try {
+    link_.RequireDetachable("CvodePlugin::Detach", cvode_mem_);
+  } catch (const Error& e) {
+    return link_.Fail(e);
   }
   detached_ = true;
   return 0;

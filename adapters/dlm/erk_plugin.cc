@@ -17,13 +17,7 @@ int ErkPlugin::Attach(void* arkode_mem, ARKRhsFn user_rhs, void* user_data,
   link_.ClearErrors();
   const char* who = "ErkPlugin::Attach";
   try {
-    RequireMemory(arkode_mem, who, "arkode_mem");
-    if (!(h >= 0.0) || !std::isfinite(h)) {
-      std::ostringstream os;
-      os << who << ": h = " << h << "; expected the fixed step size (> 0) or 0 for adaptive steps";
-      throw Error(ReturnCode::kIllInput, os.str());
-    }
-    link_.Connect(who, user_rhs, user_data, y0);
+    link_.ConnectStepper(who, arkode_mem, user_rhs, user_data, y0, h);
   } catch (const Error& e) {
     return link_.Fail(e);
   }
@@ -59,12 +53,10 @@ int ErkPlugin::Attach(void* arkode_mem, ARKRhsFn user_rhs, void* user_data,
 
 int ErkPlugin::Detach(double t, N_Vector y) {
   link_.ClearErrors();
-  if (arkode_mem_ == nullptr || link_.user_rhs() == nullptr) {
-    return link_.Fail(
-        Error(ReturnCode::kIllInput,
-              arkode_mem_ == nullptr
-                  ? "ErkPlugin::Detach: nothing is attached"
-                  : "ErkPlugin::Detach: the program gave no RHS (f = NULL) to restore"));
+  try {
+    link_.RequireDetachable("ErkPlugin::Detach", arkode_mem_);
+  } catch (const Error& e) {
+    return link_.Fail(e);
   }
   if (ERKStepReInit(arkode_mem_, link_.user_rhs(), t, y) != ARK_SUCCESS ||
       ERKStepSetUserData(arkode_mem_, link_.user_data()) != ARK_SUCCESS ||

@@ -56,6 +56,27 @@ void PluginLink::Connect(const char* who, UserRhsFn f, void* user_data, N_Vector
   });
 }
 
+void PluginLink::ConnectStepper(const char* who, const void* integrator_mem, UserRhsFn f,
+                                void* user_data, N_Vector y0, double h) {
+  RequireMemory(integrator_mem, who, "arkode_mem");
+  if (!(h >= 0.0) || !std::isfinite(h)) {
+    std::ostringstream os;
+    os << who << ": h = " << h << "; expected the fixed step size (> 0) or 0 for adaptive steps";
+    throw Error(ReturnCode::kIllInput, os.str());
+  }
+  Connect(who, f, user_data, y0);
+}
+
+void PluginLink::RequireDetachable(const char* who, const void* integrator_mem) const {
+  if (integrator_mem == nullptr) {
+    throw Error(ReturnCode::kIllInput, std::string(who) + ": nothing is attached");
+  }
+  if (user_rhs_ == nullptr) {
+    throw Error(ReturnCode::kIllInput,
+                std::string(who) + ": the program gave no RHS (f = NULL) to restore");
+  }
+}
+
 void PluginLink::ClearErrors() { error_.Clear(); }
 
 int PluginLink::Fail(const Error& e) {

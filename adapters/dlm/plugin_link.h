@@ -41,6 +41,13 @@ class PluginLink {
   /// takes the program's RHS f with its user_data as the free motion (f = nullptr: the model's
   /// Forces and Mass give it). `who` names the caller in messages. Throws Error(kIllInput).
   void Connect(const char* who, UserRhsFn f, void* user_data, N_Vector y0);
+  /// Connect for a one-step integrator (ERKStep, ARKStep): also checks that `integrator_mem` is
+  /// set and that h (> 0 fixed steps, 0 adaptive) is finite and not negative.
+  void ConnectStepper(const char* who, const void* integrator_mem, UserRhsFn f, void* user_data,
+                      N_Vector y0, double h);
+  /// Throws Error(kIllInput) "who: …" unless a memory is attached (`integrator_mem` set) and
+  /// the program gave an RHS to restore.
+  void RequireDetachable(const char* who, const void* integrator_mem) const;
 
   /// The stepping RHS.
   SteppedRhs& rhs() { return *rhs_; }

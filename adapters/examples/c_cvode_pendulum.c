@@ -25,7 +25,7 @@ int main(void) {
   SUNNonlinearSolver nls = NULL;
   void* cvode_mem = NULL;
   void* dlm_mem = NULL; /* dlm */
-  sunrealtype t = 0.0, abs_P = 0.0, abs_V = 0.0, max_abs_P = 0.0;
+  sunrealtype t = 0.0, max_abs_P = 0.0;
   long nst = 0, nfe = 0, n_rhs = 0;
   int k, flag, status = 1;
   sunrealtype* s;
@@ -61,9 +61,7 @@ int main(void) {
               DLMGetLastErrorMessage(dlm_mem));
       goto done;
     }
-    DLMComputeViolations(dlm_mem, t, y, &abs_P, &abs_V); /* dlm */
-    if (abs_P > max_abs_P) max_abs_P = abs_P;
-    if (k <= 2 || k == 100) printf("t = %4.1f  |P| = %.3e  |C y| = %.3e\n", t, abs_P, abs_V);
+    RodOutput(dlm_mem, k, 100, t, y, &max_abs_P); /* dlm: |P|, |C y| */
   }
 
   CVodeGetNumSteps(cvode_mem, &nst);

@@ -3,7 +3,9 @@
 #ifndef DLM_EXAMPLES_C_ROD_MODEL_H_
 #define DLM_EXAMPLES_C_ROD_MODEL_H_
 
+#include <dlm/dlm_c.h>
 #include <nvector/nvector_serial.h>
+#include <stdio.h>
 #include <sundials/sundials_types.h>
 
 /* The program's own data: gravity, and the steps its post-process function counted. */
@@ -56,6 +58,16 @@ static inline int RodCdotY(sunrealtype t, const sunrealtype* x, const sunrealtyp
   (void)user_data;
   a[0] = 2.0 * (y[0] * y[0] + y[1] * y[1]);
   return 0;
+}
+
+/* dlm: |P| and |C y| at output k (time t, state y), printed for the first two outputs and the
+ * last one (k == last); the largest |P| so far is kept in *max_abs_P. */
+static inline void RodOutput(void* dlm_mem, int k, int last, sunrealtype t, N_Vector y,
+                             sunrealtype* max_abs_P) {
+  sunrealtype abs_P = 0.0, abs_V = 0.0;
+  DLMComputeViolations(dlm_mem, t, y, &abs_P, &abs_V);
+  if (abs_P > *max_abs_P) *max_abs_P = abs_P;
+  if (k <= 2 || k == last) printf("t = %4.1f  |P| = %.3e  |C y| = %.3e\n", t, abs_P, abs_V);
 }
 
 #endif /* DLM_EXAMPLES_C_ROD_MODEL_H_ */

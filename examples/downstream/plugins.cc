@@ -18,30 +18,9 @@
 #include "dlm/arkstep_plugin.h"
 #include "dlm/cvode_plugin.h"
 #include "dlm/erk_plugin.h"
+#include "pendulum.h"
 
 namespace {
-
-// The pendulum (unit mass, rod of length 1): P = |x|² − 1, C = 2 xᵀ, Ċy = 2 |y|².
-class Pendulum : public dlm::MechanicalSystem {
- public:
-  int nq() const override { return 2; }
-  int nc() const override { return 1; }
-  void Mass(double, dlm::ConstVectorRef, dlm::MatrixRef M) const override { M.setIdentity(); }
-  bool HasConstantMass() const override { return true; }
-  void Forces(double, dlm::ConstVectorRef, dlm::ConstVectorRef, dlm::VectorRef f) const override {
-    f << 0.0, -9.81;
-  }
-  void Constraint(double, dlm::ConstVectorRef x, dlm::VectorRef P) const override {
-    P[0] = x.squaredNorm() - 1.0;
-  }
-  void ConstraintJacobian(double, dlm::ConstVectorRef x, dlm::MatrixRef C) const override {
-    C = 2.0 * x.transpose();
-  }
-  void AccelerationTerm(double, dlm::ConstVectorRef, dlm::ConstVectorRef y,
-                        dlm::VectorRef a) const override {
-    a[0] = 2.0 * y.squaredNorm();
-  }
-};
 
 // A chain of `links` unit masses on rods of length 1 hanging from the origin (sparse C: each
 // row touches the two masses of its rod), gravity −y.

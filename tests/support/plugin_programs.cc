@@ -100,120 +100,131 @@ int ArkodeLoop(double h, double t0, double t_end, double output_every, N_Vector 
                     });
 }
 
-class ErkStepProgram : public PluginProgram {
+// What every program holds: its options, its own free-motion RHS and the plugin.
+template <typename Plugin>
+class ProgramBase : public PluginProgram {
  public:
-  ErkStepProgram(const MechanicalSystem& model, const ProgramOptions& options)
+  ProgramBase(const MechanicalSystem& model, const ProgramOptions& options)
       : options_(options), free_(model), plugin_(model, options.multiplier) {}
   void set_observer(StageObserver* observer) override { plugin_.set_observer(observer); }
-  RunSummary Run(double t0, ConstVectorRef state0, double t_end, double output_every,
-                 const ProgramOutputFn& output) override {
-    internal::ContextHandle ctx = internal::MakeContext();
-    internal::NVectorHandle y(N_VNew_Serial(state0.size(), ctx.get()));
+
+ protected:
+  // The program's state vector, holding state0.
+  static internal::NVectorHandle State(SUNContext ctx, ConstVectorRef state0) {
+    internal::NVectorHandle y(N_VNew_Serial(state0.size(), ctx));
     std::copy(state0.data(), state0.data() + state0.size(), N_VGetArrayPointer(y.get()));
-    internal::ErkStepHandle mem(ERKStepCreate(FreeMotion::Rhs, t0, y.get(), ctx.get()));
-    internal::ButcherTableHandle table = MakeButcherTable(options_.method);
-    ERKStepSetTable(mem.get(), table.get());
-    if (options_.h > 0.0) {
-      ERKStepSetFixedStep(mem.get(), options_.h);
-    } else {
-      ERKStepSStolerances(mem.get(), options_.rtol, options_.atol);
-    }
-    ERKStepSetMaxNumSteps(mem.get(), 10000000);
+    return y;
+  }
+  // The RHS the program gives the plugin: its own, or none (dlm's free motion).
+  UserRhsFn GivenRhs() const { return options_.own_rhs ? FreeMotion::Rhs : nullptr; }
+  // The summary of a refused attachment.
+  RunSummary Refused() const {
     RunSummary summary;
-    const int attach = plugin_.Attach(mem.get(), options_.own_rhs ? FreeMotion::Rhs : nullptr,
-                                      &free_, nullptr, t0, y.get(), options_.h);
-    if (attach != 0) {
-      summary.status = plugin_.last_error_code();
-      summary.message = plugin_.last_error();
-      return summary;
-    }
-    const int flag = ArkodeLoop(options_.h, t0, t_end, output_every, y.get(), output, &summary,
-                                [&](double tout, double* t, int task) {
-                                  return ERKStepEvolve(mem.get(), tout, y.get(), t, task);
-                                });
-    long steps = 0, attempts = 0;
-    ERKStepGetNumSteps(mem.get(), &steps);
-    ERKStepGetNumStepAttempts(mem.get(), &attempts);
-    summary.steps = steps;
-    summary.rejected_steps = attempts - steps;
-    Finish(plugin_, flag, "ERKStepEvolve", &summary);
+    summary.status = plugin_.last_error_code();
+    summary.message = plugin_.last_error();
     return summary;
   }
 
- private:
   ProgramOptions options_;
   FreeMotion free_;
-  ErkPlugin plugin_;
+  Plugin plugin_;
 };
 
-class ArkStepProgram : public PluginProgram {
+// ERKStep's and ARKStep's calls, so that one program serves both.
+struct ErkStepCalls {
+  using Plugin = ErkPlugin;
+  static constexpr const char* kEvolve = "ERKStepEvolve";
+  static void* Create(N_Vector y, double t0, SUNContext ctx) {
+    return ERKStepCreate(FreeMotion::Rhs, t0, y, ctx);
+  }
+  static void SetTable(void* mem, ARKodeButcherTable table) { ERKStepSetTable(mem, table); }
+  static void SetFixedStep(void* mem, double h) { ERKStepSetFixedStep(mem, h); }
+  static void SetTolerances(void* mem, double r, double a) { ERKStepSStolerances(mem, r, a); }
+  static void SetMaxNumSteps(void* mem, long n) { ERKStepSetMaxNumSteps(mem, n); }
+  static int Evolve(void* mem, double tout, N_Vector y, double* t, int task) {
+    return ERKStepEvolve(mem, tout, y, t, task);
+  }
+  static void Counts(void* mem, long* steps, long* attempts) {
+    ERKStepGetNumSteps(mem, steps);
+    ERKStepGetNumStepAttempts(mem, attempts);
+  }
+  static void Free(void** mem) { ERKStepFree(mem); }
+};
+
+struct ArkStepCalls {
+  using Plugin = ArkStepPlugin;
+  static constexpr const char* kEvolve = "ARKStepEvolve";
+  static void* Create(N_Vector y, double t0, SUNContext ctx) {
+    return ARKStepCreate(FreeMotion::Rhs, nullptr, t0, y, ctx);  // explicit: no fi
+  }
+  static void SetTable(void* mem, ARKodeButcherTable table) {
+    ARKStepSetTables(mem, table->q, table->p, nullptr, table);
+  }
+  static void SetFixedStep(void* mem, double h) { ARKStepSetFixedStep(mem, h); }
+  static void SetTolerances(void* mem, double r, double a) { ARKStepSStolerances(mem, r, a); }
+  static void SetMaxNumSteps(void* mem, long n) { ARKStepSetMaxNumSteps(mem, n); }
+  static int Evolve(void* mem, double tout, N_Vector y, double* t, int task) {
+    return ARKStepEvolve(mem, tout, y, t, task);
+  }
+  static void Counts(void* mem, long* steps, long* attempts) {
+    ARKStepGetNumSteps(mem, steps);
+    ARKStepGetNumStepAttempts(mem, attempts);
+  }
+  static void Free(void** mem) { ARKStepFree(mem); }
+};
+
+// A user's ERKStep or ARKStep program: table, fixed step or tolerances, the plugin attached.
+template <typename Calls>
+class ArkodeProgram : public ProgramBase<typename Calls::Plugin> {
  public:
-  ArkStepProgram(const MechanicalSystem& model, const ProgramOptions& options)
-      : options_(options), free_(model), plugin_(model, options.multiplier) {}
-  void set_observer(StageObserver* observer) override { plugin_.set_observer(observer); }
+  using ProgramBase<typename Calls::Plugin>::ProgramBase;
   RunSummary Run(double t0, ConstVectorRef state0, double t_end, double output_every,
                  const ProgramOutputFn& output) override {
+    const ProgramOptions& options = this->options_;
     internal::ContextHandle ctx = internal::MakeContext();
-    internal::NVectorHandle y(N_VNew_Serial(state0.size(), ctx.get()));
-    std::copy(state0.data(), state0.data() + state0.size(), N_VGetArrayPointer(y.get()));
-    void* mem = ARKStepCreate(FreeMotion::Rhs, nullptr, t0, y.get(), ctx.get());
-    internal::ButcherTableHandle table = MakeButcherTable(options_.method);
-    ARKStepSetTables(mem, table->q, table->p, nullptr, table.get());
-    if (options_.h > 0.0) {
-      ARKStepSetFixedStep(mem, options_.h);
+    internal::NVectorHandle y = this->State(ctx.get(), state0);
+    void* mem = Calls::Create(y.get(), t0, ctx.get());
+    internal::ButcherTableHandle table = MakeButcherTable(options.method);
+    Calls::SetTable(mem, table.get());
+    if (options.h > 0.0) {
+      Calls::SetFixedStep(mem, options.h);
     } else {
-      ARKStepSStolerances(mem, options_.rtol, options_.atol);
+      Calls::SetTolerances(mem, options.rtol, options.atol);
     }
-    ARKStepSetMaxNumSteps(mem, 10000000);
+    Calls::SetMaxNumSteps(mem, 10000000);
     RunSummary summary;
-    const int attach = plugin_.Attach(mem, options_.own_rhs ? FreeMotion::Rhs : nullptr, &free_,
-                                      nullptr, t0, y.get(), options_.h);
-    int flag = 0;
-    if (attach != 0) {
-      summary.status = plugin_.last_error_code();
-      summary.message = plugin_.last_error();
+    if (this->plugin_.Attach(mem, this->GivenRhs(), &this->free_, nullptr, t0, y.get(),
+                             options.h) != 0) {
+      summary = this->Refused();
     } else {
-      flag = ArkodeLoop(options_.h, t0, t_end, output_every, y.get(), output, &summary,
-                        [&](double tout, double* t, int task) {
-                          return ARKStepEvolve(mem, tout, y.get(), t, task);
-                        });
+      const int flag = ArkodeLoop(options.h, t0, t_end, output_every, y.get(), output, &summary,
+                                  [&](double tout, double* t, int task) {
+                                    return Calls::Evolve(mem, tout, y.get(), t, task);
+                                  });
       long steps = 0, attempts = 0;
-      ARKStepGetNumSteps(mem, &steps);
-      ARKStepGetNumStepAttempts(mem, &attempts);
+      Calls::Counts(mem, &steps, &attempts);
       summary.steps = steps;
       summary.rejected_steps = attempts - steps;
-      Finish(plugin_, flag, "ARKStepEvolve", &summary);
+      Finish(this->plugin_, flag, Calls::kEvolve, &summary);
     }
-    ARKStepFree(&mem);
+    Calls::Free(&mem);
     return summary;
   }
-  ArkStepPlugin& plugin() { return plugin_; }
-
- private:
-  ProgramOptions options_;
-  FreeMotion free_;
-  ArkStepPlugin plugin_;
 };
 
-class CvodeProgram : public PluginProgram {
+class CvodeProgram : public ProgramBase<CvodePlugin> {
  public:
-  CvodeProgram(const MechanicalSystem& model, const ProgramOptions& options)
-      : options_(options), free_(model), plugin_(model, options.multiplier) {}
-  void set_observer(StageObserver* observer) override { plugin_.set_observer(observer); }
+  using ProgramBase<CvodePlugin>::ProgramBase;
   RunSummary Run(double t0, ConstVectorRef state0, double t_end, double output_every,
                  const ProgramOutputFn& output) override {
     internal::ContextHandle ctx = internal::MakeContext();
-    internal::NVectorHandle y(N_VNew_Serial(state0.size(), ctx.get()));
-    std::copy(state0.data(), state0.data() + state0.size(), N_VGetArrayPointer(y.get()));
+    internal::NVectorHandle y = State(ctx.get(), state0);
     void* mem = CVodeCreate(CV_ADAMS, ctx.get());
     RunSummary summary;
-    // In place of CVodeInit(mem, FreeMotion::Rhs, t0, y):
-    const int init =
-        plugin_.Init(mem, options_.own_rhs ? FreeMotion::Rhs : nullptr, &free_, t0, y.get());
     SUNNonlinearSolver nls = SUNNonlinSol_FixedPoint(y.get(), 0, ctx.get());
-    if (init != 0) {
-      summary.status = plugin_.last_error_code();
-      summary.message = plugin_.last_error();
+    // In place of CVodeInit(mem, FreeMotion::Rhs, t0, y):
+    if (plugin_.Init(mem, GivenRhs(), &free_, t0, y.get()) != 0) {
+      summary = Refused();
     } else {
       CVodeSStolerances(mem, options_.rtol, options_.atol);
       CVodeSetNonlinearSolver(mem, nls);
@@ -235,23 +246,18 @@ class CvodeProgram : public PluginProgram {
     SUNNonlinSolFree(nls);
     return summary;
   }
-
- private:
-  ProgramOptions options_;
-  FreeMotion free_;
-  CvodePlugin plugin_;
 };
 
 }  // namespace
 
 std::unique_ptr<PluginProgram> MakeErkStepProgram(const MechanicalSystem& model,
                                                   const ProgramOptions& options) {
-  return std::make_unique<ErkStepProgram>(model, options);
+  return std::make_unique<ArkodeProgram<ErkStepCalls>>(model, options);
 }
 
 std::unique_ptr<PluginProgram> MakeArkStepProgram(const MechanicalSystem& model,
                                                   const ProgramOptions& options) {
-  return std::make_unique<ArkStepProgram>(model, options);
+  return std::make_unique<ArkodeProgram<ArkStepCalls>>(model, options);
 }
 
 std::unique_ptr<PluginProgram> MakeCvodeProgram(const MechanicalSystem& model,
