@@ -4,8 +4,10 @@
 // for the free-motion path and the forces path with a varying mass. Not built with sanitizers.
 #include <arkode/arkode_arkstep.h>
 #include <arkode/arkode_erkstep.h>
+#include <cvode/cvode.h>
 #include <gtest/gtest.h>
 #include <nvector/nvector_serial.h>
+#include <sunnonlinsol/sunnonlinsol_fixedpoint.h>
 
 #include <iostream>
 #include <vector>
@@ -149,6 +151,43 @@ TEST(CApiNoAllocation, SparseModelStepsAllocateNothing) {
       DLMFree(&dlm_mem);
     }
   }
+}
+
+// CVODE Adams through DLMCVodeInit: the step-start recovery (CVodeGetDky into vectors made at
+// the initialisation) allocates nothing either.
+TEST(CApiNoAllocation, CvodeStepsAllocateNothing) {
+  ChainModel chain = {8, 9.81};
+  internal::ContextHandle ctx = internal::MakeContext();
+  internal::NVectorHandle y(N_VNew_Serial(4 * chain.links, ctx.get()));
+  ChainStart(chain.links, N_VGetArrayPointer(y.get()));
+  void* dlm_mem = nullptr;
+  ASSERT_EQ(DLMCreate(2 * chain.links, chain.links, &dlm_mem), DLM_SUCCESS);
+  std::vector<sunindextype> row_ptr(chain.links + 1), col_idx(ChainNnz(chain.links));
+  ChainPattern(chain.links, row_ptr.data(), col_idx.data());
+  DLMSetUserData(dlm_mem, &chain);
+  DLMSetConstraintFn(dlm_mem, ChainP);
+  DLMSetJacobianSparsity(dlm_mem, ChainNnz(chain.links), row_ptr.data(), col_idx.data());
+  DLMSetSparseJacobianFn(dlm_mem, ChainCvals);
+  DLMSetAccelerationTermFn(dlm_mem, ChainCdotY);
+  void* mem = CVodeCreate(CV_ADAMS, ctx.get());
+  ASSERT_EQ(DLMCVodeInit(dlm_mem, mem, ChainFreeFall, &chain, 0.0, y.get()), DLM_SUCCESS)
+      << DLMGetLastErrorMessage(dlm_mem);
+  CVodeSStolerances(mem, 1e-8, 1e-10);
+  SUNNonlinearSolver nls = SUNNonlinSol_FixedPoint(y.get(), 0, ctx.get());
+  CVodeSetNonlinearSolver(mem, nls);
+  double t = 0.0;
+  int flag = 0;
+  for (int k = 0; k < 20 && flag >= 0; ++k) flag = CVode(mem, 10.0, y.get(), &t, CV_ONE_STEP);
+  const long n = testing::CountAllocations([&] {
+    for (int k = 0; k < 300 && flag >= 0; ++k) flag = CVode(mem, 10.0, y.get(), &t, CV_ONE_STEP);
+  });
+  ASSERT_GE(flag, 0) << DLMGetLastErrorMessage(dlm_mem);
+  std::cout << "CVODE Adams, dense chain from sparse values: " << n
+            << " allocations in 300 steps (to t = " << t << ")\n";
+  EXPECT_EQ(n, 0);
+  CVodeFree(&mem);
+  SUNNonlinSolFree(nls);
+  DLMFree(&dlm_mem);
 }
 
 }  // namespace
