@@ -48,10 +48,4 @@ void SteppedRhs::SetStepSize(double h) {
 
 void SteppedRhs::SuspendCompensation() { inverse_h_ = 0.0; }
 
-void SteppedRhs::set_free_motion(FreeMotionFn) {
-  throw Error(ReturnCode::kIllInput,
-              "this right-hand side takes no free-motion function (the program's own RHS): "
-              "pass f = NULL so that the model's forces and mass give the free motion");
-}
-
 }  // namespace dlm

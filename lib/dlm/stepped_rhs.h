@@ -7,7 +7,6 @@
 #ifndef DLM_STEPPED_RHS_H_
 #define DLM_STEPPED_RHS_H_
 
-#include <functional>
 #include <string>
 
 #include "dlm/mechanical_system.h"
@@ -23,11 +22,6 @@ struct RhsCounters {
   double max_abs_P = 0.0;   ///< max over step starts of ‖P_n‖∞
   double max_abs_V = 0.0;   ///< max over step starts of ‖V_n‖∞
 };
-
-/// The FREE motion (ẋ, M⁻¹(B + F)) at (t, state) written into state_dot: an existing code's RHS
-/// for the unconstrained dynamics, as the plugins use it. A nonzero return is a failure (> 0
-/// recoverable).
-using FreeMotionFn = std::function<int(double t, const double* state, double* state_dot)>;
 
 /// A right-hand side that serves one step at a time (see the top of this file).
 class SteppedRhs {
@@ -74,11 +68,6 @@ class SteppedRhs {
   virtual const Vector& lambda() const = 0;
   /// μ of the last evaluation, in method.md's signs.
   virtual const Vector& mu() const = 0;
-
-  /// Replaces B + F and the mass solve by `free_motion` (the model's Forces is then not called;
-  /// its Mass still defines the weights M⁻¹); an empty function restores the model's. The
-  /// default throws Error(kIllInput): this formulation takes no free-motion function.
-  virtual void set_free_motion(FreeMotionFn free_motion);
 
   /// Which linear-algebra back end solves C Z Cᵀ, and why it was chosen (for --stats).
   virtual std::string LinearSolverDescription() const { return "dense"; }
