@@ -216,17 +216,19 @@ TEST(CApiWeights, UserMatricesGiveTheMotionOfTheNamedWeighting) {
   EXPECT_LT(difference, 1e-12);
   DLMFree(&user);
   DLMFree(&named);
-  // The sparse back ends take no user weightings: refused at the attachment.
+  // The sparse back ends take no user weightings: MakeConstrainedRhs gives such a model the
+  // dense path (its C scattered from the sparse values).
   void* sparse = ChainMemory(&chain, true);
-  DLMSetWeightMatrixFns(sparse, IdentityWeight, nullptr);
-  internal::ContextHandle ctx = internal::MakeContext();
-  internal::NVectorHandle y(N_VNew_Serial(12, ctx.get()));
-  ChainStart(3, N_VGetArrayPointer(y.get()));
-  internal::ErkStepHandle erk(ERKStepCreate(ChainFreeFall, 0.0, y.get(), ctx.get()));
-  EXPECT_EQ(DLMAttachERKStep(sparse, erk.get(), nullptr, &chain, nullptr, 0.0, y.get(), 0.01),
-            DLM_ILL_INPUT);
-  std::cout << DLMGetLastErrorMessage(sparse) << "\n";
-  EXPECT_TRUE(Contains(DLMGetLastErrorMessage(sparse), "user-supplied weighting"));
+  ASSERT_EQ(DLMSetWeightMatrixFns(sparse, IdentityWeight, IdentityWeight), DLM_SUCCESS);
+  const ChainRun d = RunErk(sparse, &chain, true, 0.002, 200);
+  difference = 0.0;
+  for (size_t i = 0; i < d.state.size(); ++i) {
+    difference = std::max(difference, std::abs(d.state[i] - w.state[i]));
+  }
+  std::cout << "sparse model with user weightings: " << d.solver << ", difference " << difference
+            << "\n";
+  EXPECT_EQ(d.solver, "dense");
+  EXPECT_LT(difference, 1e-12);
   DLMFree(&sparse);
 }
 

@@ -190,16 +190,19 @@ TEST(Plugins, ASparseModelGetsTheSparseBackEndOfTheLibrary) {
   MultiplierOptions multiplier;
   const std::string expected = MakeConstrainedRhs(sparse, multiplier)->LinearSolverDescription();
   for (const Case& c : kCases) {
-    ProgramOptions options;
-    options.h = c.h;
-    options.own_rhs = false;  // the sparse RHS computes the free motion itself (f = NULL)
-    auto program = c.make(sparse, options);
-    const RunSummary s = program->Run(0.0, PendulumStart(), 2.0, 0.5, nullptr);
-    ASSERT_TRUE(s.ok()) << c.name << ": " << s.message;
-    std::cout << c.name << ": " << s.linear_solver << ", max |P| " << s.max_abs_P << "\n";
-    EXPECT_EQ(s.linear_solver, expected) << c.name;
-    EXPECT_NE(s.linear_solver, "dense") << c.name;
-    EXPECT_LT(s.max_abs_P, 1e-7) << c.name;
+    for (bool own_rhs : {true, false}) {  // the program's RHS, or f = NULL (dlm's free motion)
+      ProgramOptions options;
+      options.h = c.h;
+      options.own_rhs = own_rhs;
+      auto program = c.make(sparse, options);
+      const RunSummary s = program->Run(0.0, PendulumStart(), 2.0, 0.5, nullptr);
+      ASSERT_TRUE(s.ok()) << c.name << ": " << s.message;
+      std::cout << c.name << (own_rhs ? ", own f: " : ", f = NULL: ") << s.linear_solver
+                << ", max |P| " << s.max_abs_P << "\n";
+      EXPECT_EQ(s.linear_solver, expected) << c.name;
+      EXPECT_NE(s.linear_solver, "dense") << c.name;
+      EXPECT_LT(s.max_abs_P, 1e-7) << c.name;
+    }
   }
 }
 

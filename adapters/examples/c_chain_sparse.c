@@ -42,8 +42,7 @@ int main(void) {
   ERKStepSetMaxNumSteps(arkode_mem, 10000);
   ERKStepSetUserData(arkode_mem, &chain);
 
-  /* dlm: the sparse model, then the attachment. f = NULL: dlm computes the free motion from the
-   * forces and the mass blocks. */
+  /* dlm: the sparse model, then the attachment with the program's own RHS. */
   row_ptr = (sunindextype*)malloc(sizeof(sunindextype) * (size_t)(chain.links + 1));
   col_idx = (sunindextype*)malloc(sizeof(sunindextype) * (size_t)ChainNnz(chain.links));
   if (row_ptr == NULL || col_idx == NULL) goto done;
@@ -57,9 +56,8 @@ int main(void) {
   if (flag == DLM_SUCCESS) flag = DLMSetSparseJacobianFn(dlm_mem, ChainCvals);
   if (flag == DLM_SUCCESS) flag = DLMSetAccelerationTermFn(dlm_mem, ChainCdotY);
   if (flag == DLM_SUCCESS) flag = DLMSetMassBlocks(dlm_mem, 1, ChainMassBlocks, 1);
-  if (flag == DLM_SUCCESS) flag = DLMSetForcesFn(dlm_mem, ChainForces);
   if (flag == DLM_SUCCESS)
-    flag = DLMAttachERKStep(dlm_mem, arkode_mem, NULL, NULL, NULL, 0.0, y, h);
+    flag = DLMAttachERKStep(dlm_mem, arkode_mem, ChainFreeFall, &chain, NULL, 0.0, y, h);
   if (flag != DLM_SUCCESS) {
     fprintf(stderr, "dlm: %s: %s\n", DLMGetReturnFlagName(flag), DLMGetLastErrorMessage(dlm_mem));
     goto done;

@@ -2,7 +2,7 @@
 // through the C++ plugins: ERKStep (ErkPlugin), ARKStep in explicit mode (ArkStepPlugin) and
 // CVODE Adams (CvodePlugin, in place of CVodeInit), each with a dense model (the pendulum, the
 // program's own free-fall RHS) and a sparse one (a 50-link hanging chain that declares its
-// Jacobian pattern and diagonal mass, so dlm picks a sparse back end; f = NULL). Exits non-zero
+// Jacobian pattern and diagonal mass, so dlm picks a sparse back end). Exits non-zero
 // when a run fails, when the sparse model runs on the dense back end, or when max |P| at the
 // step starts exceeds 1e-7 (CVODE, not one-step exact) or 1e-9 (ERKStep, ARKStep).
 #include <arkode/arkode_arkstep.h>
@@ -113,7 +113,7 @@ void RunErk(const dlm::MechanicalSystem& model, bool sparse, SUNContext ctx) {
   ERKStepSetFixedStep(mem, 1e-3);
   ERKStepSetMaxNumSteps(mem, 100000);
   dlm::ErkPlugin plugin(model);  // … plus the dlm lines
-  int flag = plugin.Attach(mem, sparse ? nullptr : FreeFall, nullptr, nullptr, 0.0, y, 1e-3);
+  int flag = plugin.Attach(mem, FreeFall, nullptr, nullptr, 0.0, y, 1e-3);
   double t = 0.0;
   if (flag == 0) flag = ERKStepEvolve(mem, 1.0, y, &t, ARK_NORMAL);
   Report("ERKStep", sparse, flag, plugin.last_error(), plugin.counters(),
@@ -128,7 +128,7 @@ void RunArk(const dlm::MechanicalSystem& model, bool sparse, SUNContext ctx) {
   ARKStepSStolerances(mem, 1e-8, 1e-10);
   ARKStepSetMaxNumSteps(mem, 100000);
   dlm::ArkStepPlugin plugin(model);
-  int flag = plugin.Attach(mem, sparse ? nullptr : FreeFall, nullptr, nullptr, 0.0, y, 0.0);
+  int flag = plugin.Attach(mem, FreeFall, nullptr, nullptr, 0.0, y, 0.0);
   double t = 0.0;
   for (int k = 1; k <= 10 && flag >= 0; ++k) flag = ARKStepEvolve(mem, 0.1 * k, y, &t, ARK_NORMAL);
   Report("ARKStep", sparse, flag, plugin.last_error(), plugin.counters(),
@@ -141,7 +141,7 @@ void RunCvode(const dlm::MechanicalSystem& model, bool sparse, SUNContext ctx) {
   N_Vector y = Start(model, ctx);
   void* mem = CVodeCreate(CV_ADAMS, ctx);
   dlm::CvodePlugin plugin(model);
-  int flag = plugin.Init(mem, sparse ? nullptr : FreeFall, nullptr, 0.0, y);  // not CVodeInit
+  int flag = plugin.Init(mem, FreeFall, nullptr, 0.0, y);  // not CVodeInit
   SUNNonlinearSolver nls = SUNNonlinSol_FixedPoint(y, 0, ctx);
   CVodeSStolerances(mem, 1e-8, 1e-10);
   CVodeSetNonlinearSolver(mem, nls);
