@@ -1,15 +1,20 @@
-// plugin_step_cost: time per step of the sparse N-link chain (comparisons/problems/chain.h,
+// plugin_step_cost: cost per step of the sparse N-link chain (comparisons/problems/chain.h,
 // declared sparsity and diagonal mass) through the plugins against the library's own driver —
 // the `dlm run` path, MakeConstrainedRhs + ErkFixedStepDriver — measured in one run:
 //
-//   plugin_step_cost [N=10000] [STEPS=200] [REPEATS=5]
+//   plugin_step_cost [N=10000] [STEPS=200] [REPEATS=5] [ONLY]
 //
-// The same model, options (auto back end), method (merson) and step size for all three:
+// The same model, options (auto back end), method (merson) and step size for all:
 //   driver   ErkFixedStepDriver on MakeConstrainedRhs(chain, options)
 //   erk      a user's ERKStep program with ErkPlugin (f = NULL: dlm's free motion)
+//   erk-f    the same with the program's own RHS f (free fall) instead of f = NULL
+//   erk-ops  as erk, with the driver's vector operations on the program's vector
+//            (internal::UseEigenSerialOps): what is left is the plugin's own cost
 //   arkstep  a user's ARKStep program (explicit, fixed steps) with ArkStepPlugin
 // Each configuration runs REPEATS times, interleaved; the minimum per step is kept. Prints the
-// ratio plugin / driver (the target: within 1.3) and the back end each used.
+// ratios to the driver (the target: within 1.3) and the back end used. ONLY (one of the names
+// above) runs that configuration alone, for instruction counts under callgrind: the difference
+// of two runs with STEPS 20 and 40, divided by 20, is the count per step.
 #include <arkode/arkode_arkstep.h>
 #include <arkode/arkode_erkstep.h>
 #include <nvector/nvector_serial.h>
@@ -25,6 +30,7 @@
 #include "dlm/constrained_rhs.h"
 #include "dlm/erk_fixed_step_driver.h"
 #include "dlm/erk_plugin.h"
+#include "dlm/serial_vector_ops.h"
 #include "dlm/sundials_handles.h"
 #include "problems/chain.h"
 
@@ -32,7 +38,14 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-int NoRhs(double, N_Vector, N_Vector, void*) { return -1; }  // replaced by the plugin
+// A program's own RHS for the chain of unit masses: x' = y, y' = (0, −9.81, 0, −9.81, …).
+int FreeFall(double, N_Vector y, N_Vector ydot, void*) {
+  const long n = N_VGetLength(y) / 2;
+  const double* s = N_VGetArrayPointer(y);
+  double* d = N_VGetArrayPointer(ydot);
+  for (long i = 0; i < n; ++i) d[i] = s[n + i], d[n + i] = (i % 2 == 1) ? -9.81 : 0.0;
+  return 0;
+}
 
 double Seconds(Clock::time_point start) {
   return std::chrono::duration<double>(Clock::now() - start).count();
@@ -44,17 +57,26 @@ int main(int argc, char** argv) {
   const int links = argc > 1 ? std::atoi(argv[1]) : 10000;
   const long steps = argc > 2 ? std::atol(argv[2]) : 200;
   const int repeats = argc > 3 ? std::atoi(argv[3]) : 5;
+  const std::string only = argc > 4 ? argv[4] : "";
+  auto runs = [&](const std::string& name) { return only.empty() || only == name; };
   const double h = 1e-3;
   dlm::Chain chain(links, 1.0, 1.0, 9.81);
   dlm::Vector start = dlm::Vector::Zero(2 * chain.nq());  // (x, y): straight, at rest
   start.head(chain.nq()) = chain.StraightStart(0.3);
   const dlm::MultiplierOptions options;
   dlm::internal::ContextHandle ctx = dlm::internal::MakeContext();
+  dlm::internal::ButcherTableHandle table = dlm::MakeButcherTable("merson");
+  auto state = [&] {
+    N_Vector y = N_VNew_Serial(start.size(), ctx.get());
+    std::copy(start.data(), start.data() + start.size(), N_VGetArrayPointer(y));
+    return dlm::internal::NVectorHandle(y);
+  };
 
-  double best_driver = 1e300, best_erk = 1e300, best_ark = 1e300;
-  std::string solver_driver, solver_erk, solver_ark;
+  const char* names[] = {"driver", "erk", "erk-f", "erk-ops", "arkstep"};
+  double best[5] = {1e300, 1e300, 1e300, 1e300, 1e300};
+  std::string solver;
   for (int r = 0; r < repeats; ++r) {
-    {  // the library's own driver: what `dlm run --problem chain` does
+    if (runs("driver")) {  // the library's own driver: what `dlm run --problem chain` does
       std::unique_ptr<dlm::SteppedRhs> rhs = dlm::MakeConstrainedRhs(chain, options);
       dlm::FixedStepOptions fixed;
       fixed.method = "merson";
@@ -62,35 +84,31 @@ int main(int argc, char** argv) {
       dlm::ErkFixedStepDriver driver(rhs.get(), fixed);
       const auto t0 = Clock::now();
       const dlm::RunSummary s = driver.Run(0.0, start, steps, steps, nullptr);
-      best_driver = std::min(best_driver, Seconds(t0) / steps);
+      best[0] = std::min(best[0], Seconds(t0) / steps);
       if (!s.ok()) std::fprintf(stderr, "driver: %s\n", s.message.c_str());
-      solver_driver = rhs->LinearSolverDescription();
+      solver = rhs->LinearSolverDescription();
     }
-    auto state = [&] {
-      N_Vector y = N_VNew_Serial(start.size(), ctx.get());
-      std::copy(start.data(), start.data() + start.size(), N_VGetArrayPointer(y));
-      return dlm::internal::NVectorHandle(y);
-    };
-    dlm::internal::ButcherTableHandle table = dlm::MakeButcherTable("merson");
-    {  // a user's ERKStep program with the plugin
+    for (int v = 1; v <= 3; ++v) {  // a user's ERKStep program with the plugin
+      if (!runs(names[v])) continue;
       dlm::internal::NVectorHandle y = state();
-      dlm::internal::ErkStepHandle mem(ERKStepCreate(NoRhs, 0.0, y.get(), ctx.get()));
+      if (v == 3) dlm::internal::UseEigenSerialOps(y.get());
+      dlm::internal::ErkStepHandle mem(ERKStepCreate(FreeFall, 0.0, y.get(), ctx.get()));
       ERKStepSetTable(mem.get(), table.get());
       ERKStepSetFixedStep(mem.get(), h);
       dlm::ErkPlugin plugin(chain, options);
-      if (plugin.Attach(mem.get(), nullptr, nullptr, nullptr, 0.0, y.get(), h) != 0) {
-        std::fprintf(stderr, "erk: %s\n", plugin.last_error().c_str());
+      if (plugin.Attach(mem.get(), v == 2 ? FreeFall : nullptr, nullptr, nullptr, 0.0, y.get(),
+                        h) != 0) {
+        std::fprintf(stderr, "%s: %s\n", names[v], plugin.last_error().c_str());
         return 1;
       }
       double t = 0.0;
       const auto t0 = Clock::now();
       for (long k = 0; k < steps; ++k) ERKStepEvolve(mem.get(), 1e9, y.get(), &t, ARK_ONE_STEP);
-      best_erk = std::min(best_erk, Seconds(t0) / steps);
-      solver_erk = plugin.rhs().LinearSolverDescription();
+      best[v] = std::min(best[v], Seconds(t0) / steps);
     }
-    {  // a user's ARKStep program (explicit) with the plugin
+    if (runs("arkstep")) {  // a user's ARKStep program (explicit) with the plugin
       dlm::internal::NVectorHandle y = state();
-      void* mem = ARKStepCreate(NoRhs, nullptr, 0.0, y.get(), ctx.get());
+      void* mem = ARKStepCreate(FreeFall, nullptr, 0.0, y.get(), ctx.get());
       ARKStepSetTables(mem, table->q, table->p, nullptr, table.get());
       ARKStepSetFixedStep(mem, h);
       dlm::ArkStepPlugin plugin(chain, options);
@@ -101,20 +119,17 @@ int main(int argc, char** argv) {
       double t = 0.0;
       const auto t0 = Clock::now();
       for (long k = 0; k < steps; ++k) ARKStepEvolve(mem, 1e9, y.get(), &t, ARK_ONE_STEP);
-      best_ark = std::min(best_ark, Seconds(t0) / steps);
-      solver_ark = plugin.link().rhs().LinearSolverDescription();
+      best[4] = std::min(best[4], Seconds(t0) / steps);
       ARKStepFree(&mem);
     }
   }
-  std::printf("chain, %d links, merson h = %g, %ld steps, best of %d (interleaved)\n", links, h,
-              steps, repeats);
-  std::printf("  driver  (MakeConstrainedRhs + ErkFixedStepDriver): %9.1f us/step  %s\n",
-              1e6 * best_driver, solver_driver.c_str());
-  std::printf("  ErkPlugin on the user's ERKStep:                   %9.1f us/step  %s\n",
-              1e6 * best_erk, solver_erk.c_str());
-  std::printf("  ArkStepPlugin on the user's ARKStep:               %9.1f us/step  %s\n",
-              1e6 * best_ark, solver_ark.c_str());
-  std::printf("ratio ErkPlugin / driver = %.3f, ArkStepPlugin / driver = %.3f (target <= 1.3)\n",
-              best_erk / best_driver, best_ark / best_driver);
+  std::printf("chain, %d links, merson h = %g, %ld steps, best of %d (interleaved); back end %s\n",
+              links, h, steps, repeats, solver.c_str());
+  for (int v = 0; v < 5; ++v) {
+    if (!runs(names[v])) continue;
+    std::printf("  %-8s %9.1f us/step", names[v], 1e6 * best[v]);
+    if (v > 0 && runs("driver")) std::printf("  ratio to the driver %.3f", best[v] / best[0]);
+    std::printf("\n");
+  }
   return 0;
 }
