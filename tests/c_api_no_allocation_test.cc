@@ -12,10 +12,10 @@
 #include <iostream>
 #include <vector>
 
-#include "../adapters/examples/c_chain_model.h"
 #include "dlm/dlm_c.h"
 #include "dlm/sundials_handles.h"
 #include "support/allocation_counter.h"
+#include "support/c_chain_memory.h"
 
 namespace dlm {
 namespace {
@@ -107,17 +107,8 @@ TEST(CApiNoAllocation, SparseModelStepsAllocateNothing) {
       internal::ContextHandle ctx = internal::MakeContext();
       internal::NVectorHandle y(N_VNew_Serial(4 * chain.links, ctx.get()));
       ChainStart(chain.links, N_VGetArrayPointer(y.get()));
-      void* dlm_mem = nullptr;
-      ASSERT_EQ(DLMCreate(2 * chain.links, chain.links, &dlm_mem), DLM_SUCCESS);
-      std::vector<sunindextype> row_ptr(chain.links + 1), col_idx(ChainNnz(chain.links));
-      ChainPattern(chain.links, row_ptr.data(), col_idx.data());
-      DLMSetUserData(dlm_mem, &chain);
-      DLMSetConstraintFn(dlm_mem, ChainP);
-      DLMSetJacobianSparsity(dlm_mem, ChainNnz(chain.links), row_ptr.data(), col_idx.data());
-      DLMSetSparseJacobianFn(dlm_mem, ChainCvals);
-      DLMSetAccelerationTermFn(dlm_mem, ChainCdotY);
-      DLMSetForcesFn(dlm_mem, ChainForces);
-      if (sparse) DLMSetMassBlocks(dlm_mem, 1, ChainMassBlocks, 1);
+      void* dlm_mem = testing::ChainMemory(&chain, sparse);
+      ASSERT_NE(dlm_mem, nullptr);
       void* mem = arkstep ? ARKStepCreate(ChainFreeFall, nullptr, 0.0, y.get(), ctx.get())
                           : ERKStepCreate(ChainFreeFall, 0.0, y.get(), ctx.get());
       int flag = 0;
@@ -160,15 +151,8 @@ TEST(CApiNoAllocation, CvodeStepsAllocateNothing) {
   internal::ContextHandle ctx = internal::MakeContext();
   internal::NVectorHandle y(N_VNew_Serial(4 * chain.links, ctx.get()));
   ChainStart(chain.links, N_VGetArrayPointer(y.get()));
-  void* dlm_mem = nullptr;
-  ASSERT_EQ(DLMCreate(2 * chain.links, chain.links, &dlm_mem), DLM_SUCCESS);
-  std::vector<sunindextype> row_ptr(chain.links + 1), col_idx(ChainNnz(chain.links));
-  ChainPattern(chain.links, row_ptr.data(), col_idx.data());
-  DLMSetUserData(dlm_mem, &chain);
-  DLMSetConstraintFn(dlm_mem, ChainP);
-  DLMSetJacobianSparsity(dlm_mem, ChainNnz(chain.links), row_ptr.data(), col_idx.data());
-  DLMSetSparseJacobianFn(dlm_mem, ChainCvals);
-  DLMSetAccelerationTermFn(dlm_mem, ChainCdotY);
+  void* dlm_mem = testing::ChainMemory(&chain, false);
+  ASSERT_NE(dlm_mem, nullptr);
   void* mem = CVodeCreate(CV_ADAMS, ctx.get());
   ASSERT_EQ(DLMCVodeInit(dlm_mem, mem, ChainFreeFall, &chain, 0.0, y.get()), DLM_SUCCESS)
       << DLMGetLastErrorMessage(dlm_mem);

@@ -17,6 +17,7 @@
 #include "../adapters/examples/c_chain_model.h"
 #include "dlm/dlm_c.h"
 #include "dlm/sundials_handles.h"
+#include "support/c_chain_memory.h"
 
 namespace dlm {
 namespace {
@@ -27,21 +28,8 @@ bool Contains(const char* text, const std::string& part) {
 
 // A chain memory: sparse (pattern, values, mass blocks) or dense (values only: C scattered).
 void* ChainMemory(ChainModel* chain, bool sparse) {
-  void* mem = nullptr;
-  EXPECT_EQ(DLMCreate(2 * chain->links, chain->links, &mem), DLM_SUCCESS);
-  std::vector<sunindextype> row_ptr(chain->links + 1), col_idx(ChainNnz(chain->links));
-  ChainPattern(chain->links, row_ptr.data(), col_idx.data());
-  DLMSetUserData(mem, chain);
-  DLMSetConstraintFn(mem, ChainP);
-  EXPECT_EQ(DLMSetJacobianSparsity(mem, ChainNnz(chain->links), row_ptr.data(), col_idx.data()),
-            DLM_SUCCESS)
-      << DLMGetLastErrorMessage(mem);
-  DLMSetSparseJacobianFn(mem, ChainCvals);
-  DLMSetAccelerationTermFn(mem, ChainCdotY);
-  DLMSetForcesFn(mem, ChainForces);
-  if (sparse) {
-    EXPECT_EQ(DLMSetMassBlocks(mem, 1, ChainMassBlocks, 1), DLM_SUCCESS);
-  }
+  void* mem = testing::ChainMemory(chain, sparse);
+  EXPECT_NE(mem, nullptr) << DLMGetLastErrorMessage(nullptr);
   return mem;
 }
 
