@@ -2,16 +2,20 @@
 // adapter (CCallbackSystem) passes Eigen's storage to the C callbacks and the plugin's RHS and
 // post-process functions allocate nothing, so whole ERKStep steps count zero heap allocations,
 // for the free-motion path and the forces path with a varying mass. Not built with sanitizers.
-#include <gtest/gtest.h>
-
+#include <arkode/arkode_arkstep.h>
 #include <arkode/arkode_erkstep.h>
+#include <cvode/cvode.h>
+#include <gtest/gtest.h>
 #include <nvector/nvector_serial.h>
+#include <sunnonlinsol/sunnonlinsol_fixedpoint.h>
 
 #include <iostream>
+#include <vector>
 
 #include "dlm/dlm_c.h"
 #include "dlm/sundials_handles.h"
 #include "support/allocation_counter.h"
+#include "support/c_chain_memory.h"
 
 namespace dlm {
 namespace {
@@ -92,6 +96,82 @@ TEST(CApiNoAllocation, ErkStepStepsAllocateNothing) {
       DLMFree(&dlm_mem);
     }
   }
+}
+
+// The sparse chain through the CSR functions and mass blocks (the fused sweeps of the banded
+// back end) and the dense chain from the same sparse values, on ERKStep and ARKStep.
+TEST(CApiNoAllocation, SparseModelStepsAllocateNothing) {
+  for (bool sparse : {true, false}) {
+    for (bool arkstep : {false, true}) {
+      ChainModel chain = {8, 9.81};
+      internal::ContextHandle ctx = internal::MakeContext();
+      internal::NVectorHandle y(N_VNew_Serial(4 * chain.links, ctx.get()));
+      ChainStart(chain.links, N_VGetArrayPointer(y.get()));
+      void* dlm_mem = testing::ChainMemory(&chain, sparse);
+      ASSERT_NE(dlm_mem, nullptr);
+      void* mem = arkstep ? ARKStepCreate(ChainFreeFall, nullptr, 0.0, y.get(), ctx.get())
+                          : ERKStepCreate(ChainFreeFall, 0.0, y.get(), ctx.get());
+      int flag = 0;
+      if (arkstep) {
+        ARKStepSetFixedStep(mem, 0.001);
+        flag = DLMAttachARKStep(dlm_mem, mem, nullptr, nullptr, nullptr, 0.0, y.get(), 0.001);
+      } else {
+        ERKStepSetFixedStep(mem, 0.001);
+        flag = DLMAttachERKStep(dlm_mem, mem, nullptr, nullptr, nullptr, 0.0, y.get(), 0.001);
+      }
+      ASSERT_EQ(flag, DLM_SUCCESS) << DLMGetLastErrorMessage(dlm_mem);
+      auto step = [&] {
+        double t = 0.0;
+        return arkstep ? ARKStepEvolve(mem, 100.0, y.get(), &t, ARK_ONE_STEP)
+                       : ERKStepEvolve(mem, 100.0, y.get(), &t, ARK_ONE_STEP);
+      };
+      ASSERT_GE(step(), 0);  // warm-up
+      const long n = testing::CountAllocations([&] {
+        for (int k = 0; k < 500 && flag >= 0; ++k) flag = step();
+      });
+      ASSERT_GE(flag, 0) << DLMGetLastErrorMessage(dlm_mem);
+      std::cout << (sparse ? "sparse" : "dense from sparse values") << " chain on "
+                << (arkstep ? "ARKStep" : "ERKStep") << " (" << DLMGetLinearSolverName(dlm_mem)
+                << "): " << n << " allocations in 500 steps\n";
+      EXPECT_EQ(n, 0);
+      if (arkstep) {
+        ARKStepFree(&mem);
+      } else {
+        ERKStepFree(&mem);
+      }
+      DLMFree(&dlm_mem);
+    }
+  }
+}
+
+// CVODE Adams through DLMCVodeInit: the step-start recovery (CVodeGetDky into vectors made at
+// the initialisation) allocates nothing either.
+TEST(CApiNoAllocation, CvodeStepsAllocateNothing) {
+  ChainModel chain = {8, 9.81};
+  internal::ContextHandle ctx = internal::MakeContext();
+  internal::NVectorHandle y(N_VNew_Serial(4 * chain.links, ctx.get()));
+  ChainStart(chain.links, N_VGetArrayPointer(y.get()));
+  void* dlm_mem = testing::ChainMemory(&chain, false);
+  ASSERT_NE(dlm_mem, nullptr);
+  void* mem = CVodeCreate(CV_ADAMS, ctx.get());
+  ASSERT_EQ(DLMCVodeInit(dlm_mem, mem, ChainFreeFall, &chain, 0.0, y.get()), DLM_SUCCESS)
+      << DLMGetLastErrorMessage(dlm_mem);
+  CVodeSStolerances(mem, 1e-8, 1e-10);
+  SUNNonlinearSolver nls = SUNNonlinSol_FixedPoint(y.get(), 0, ctx.get());
+  CVodeSetNonlinearSolver(mem, nls);
+  double t = 0.0;
+  int flag = 0;
+  for (int k = 0; k < 20 && flag >= 0; ++k) flag = CVode(mem, 10.0, y.get(), &t, CV_ONE_STEP);
+  const long n = testing::CountAllocations([&] {
+    for (int k = 0; k < 300 && flag >= 0; ++k) flag = CVode(mem, 10.0, y.get(), &t, CV_ONE_STEP);
+  });
+  ASSERT_GE(flag, 0) << DLMGetLastErrorMessage(dlm_mem);
+  std::cout << "CVODE Adams, dense chain from sparse values: " << n
+            << " allocations in 300 steps (to t = " << t << ")\n";
+  EXPECT_EQ(n, 0);
+  CVodeFree(&mem);
+  SUNNonlinSolFree(nls);
+  DLMFree(&dlm_mem);
 }
 
 }  // namespace
