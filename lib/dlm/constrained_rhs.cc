@@ -12,15 +12,22 @@ namespace dlm {
 
 std::unique_ptr<SteppedRhs> MakeConstrainedRhs(const MechanicalSystem& system,
                                                const MultiplierOptions& options) {
-  if (system.HasSparseJacobian() && system.MassBlockSize() > 0) {
+  const bool user_weighting =
+      options.x_weight == Weighting::kUser || options.y_weight == Weighting::kUser;
+  const bool structured = system.HasSparseJacobian() && system.MassBlockSize() > 0;
+  if (structured && !user_weighting) {
     return std::make_unique<SparseMechanicalRhs>(system, options);
   }
   const LinearSolverKind kind = options.linear_solver.kind;
   if (kind != LinearSolverKind::kDense && kind != LinearSolverKind::kAuto) {
+    const char* why = structured
+                          ? ": a user weighting X or Y is a dense n×n matrix, which only the "
+                            "dense path takes; use the dense or auto linear solver, or the "
+                            "identity or inverse-mass weighting"
+                          : ": this model declares no sparsity pattern with a block-diagonal "
+                            "mass, so only the dense path applies (dense or auto)";
     throw Error(ReturnCode::kIllInput,
-                std::string("linear solver ") + ToString(kind) +
-                    " (--linear-solver): this model declares no sparsity pattern with a "
-                    "block-diagonal mass, so only the dense path applies (dense or auto)");
+                std::string("linear solver ") + ToString(kind) + " (--linear-solver)" + why);
   }
   return std::make_unique<MechanicalRhs>(system, options);
 }

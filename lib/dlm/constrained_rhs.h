@@ -7,10 +7,14 @@
 ///
 /// The choice for a MechanicalSystem:
 ///   - it declares its Jacobian pattern (HasSparseJacobian) and a block-diagonal mass
-///     (MassBlockSize() > 0): SparseMechanicalRhs, with the back end of options.linear_solver
-///     (kAuto chooses from the pattern);
-///   - otherwise: MechanicalRhs (dense); options.linear_solver must then be kDense or kAuto.
-/// A FirstOrderSystem always gets FirstOrderRhs (dense).
+///     (MassBlockSize() > 0), and X, Y ∈ {identity, inverse-mass}: SparseMechanicalRhs, with the
+///     back end of options.linear_solver (kAuto chooses from the pattern);
+///   - otherwise — no declared structure, or a user weighting (Weighting::kUser: X or Y is a
+///     dense n×n matrix, so C X Cᵀ is formed densely anyway): MechanicalRhs (dense), through the
+///     model's dense Mass and ConstraintJacobian; options.linear_solver must then be kDense or
+///     kAuto.
+/// A FirstOrderSystem always gets FirstOrderRhs (dense). Every result takes a free-motion
+/// function (SteppedRhs::set_free_motion) in place of the model's forces.
 #ifndef DLM_CONSTRAINED_RHS_H_
 #define DLM_CONSTRAINED_RHS_H_
 

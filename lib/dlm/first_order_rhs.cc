@@ -61,9 +61,14 @@ void FirstOrderRhs::Compute(double t, const double* state, double* state_dot, bo
   Eigen::Map<const Vector> x(state, nx_);
   Eigen::Map<Vector> x_dot(state_dot, nx_);
   if (!system_.HasConstantLeadingMatrix()) FactorizeG(t, x, count);
-  system_.Forces(t, x, f_);
-  lu_G_.SolveInPlace(f_);  // f_ = G⁻¹ (B + F)
-  x_dot = f_;
+  if (has_free_motion()) {
+    EvaluateFreeMotion(t, state, state_dot);  // G⁻¹ (B + F)
+    f_ = x_dot;
+  } else {
+    system_.Forces(t, x, f_);
+    lu_G_.SolveInPlace(f_);  // f_ = G⁻¹ (B + F)
+    x_dot = f_;
+  }
   if (nc_ > 0) {
     system_.ConstraintJacobian(t, x, C_);
     system_.ConstraintTimeTerm(t, x, d_);

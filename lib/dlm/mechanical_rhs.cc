@@ -141,14 +141,9 @@ void MechanicalRhs::Compute(double t, const double* state, double* state_dot, bo
   Eigen::Map<Vector> x_dot(state_dot, nq_), y_dot(state_dot + nq_, nq_);
 
   if (!system_.HasConstantMass()) FactorizeMass(t, x, count);
-  if (free_motion_) {
-    const int flag = free_motion_(t, state, state_dot);
-    if (flag != 0) {
-      std::ostringstream os;
-      os << "at t = " << t << ": the free-motion right-hand side returned " << flag;
-      throw Error(flag > 0 ? ReturnCode::kRecoverable : ReturnCode::kCallbackFailed, os.str());
-    }
-    f_ = y_dot;  // M⁻¹ (B + F)
+  if (has_free_motion()) {
+    EvaluateFreeMotion(t, state, state_dot);  // (ẋ, M⁻¹ (B + F))
+    f_ = y_dot;
   } else {
     system_.Forces(t, x, y, f_);
     for (int i = 0; i < nq_; ++i) {

@@ -47,14 +47,6 @@ class MechanicalRhs : public SteppedRhs {
   int num_velocity_residuals() const override { return nc_ + nv_; }
   int num_lambda() const override { return nc_ + nv_; }
 
-  /// Replaces B + F and the mass solve by a function that writes the FREE motion (ẋ, M⁻¹(B + F))
-  /// at (t, state) into state_dot — an existing code's RHS for the unconstrained dynamics, as the
-  /// plugins use it. A nonzero return is a failure (> 0 recoverable). The model's Forces is then
-  /// not called; its Mass still defines the weights M⁻¹.
-  using FreeMotionFn = std::function<int(double t, const double* state, double* state_dot)>;
-  /// Sets the free-motion function; an empty one restores the model's Forces and Mass.
-  void set_free_motion(FreeMotionFn free_motion) { free_motion_ = std::move(free_motion); }
-
   /// P = P(x,t) (m) and V = [C y − d; A y − b] (m + nv) at (t, state).
   void Violations(double t, const double* state, VectorRef P, VectorRef V) override;
   void EvaluateForOutput(double t, const double* state) override;
@@ -76,7 +68,6 @@ class MechanicalRhs : public SteppedRhs {
   const int nq_, nc_, nv_, nk_;  ///< nk = nc + nv
   const bool x_shares_y_;        ///< X = Y: one factorisation serves μ and λ
   std::string s_y_name_;         ///< "C M⁻¹ Cᵀ", "[C; A] Y [C; A]ᵀ", … for messages
-  FreeMotionFn free_motion_;     ///< empty: ẋ = y, ẏ = M⁻¹ (B + F) from the model
 
   /// Workspace, sized once.
   Matrix M_;                ///< n×n mass matrix

@@ -45,7 +45,8 @@ SparseMechanicalRhs::SparseMechanicalRhs(const MechanicalSystem& system,
   if (options.x_weight == Weighting::kUser || options.y_weight == Weighting::kUser) {
     throw Error(ReturnCode::kIllInput,
                 "user-supplied weighting matrices are dense n×n; the sparse back ends take X, "
-                "Y in {identity, inverse-mass}");
+                "Y in {identity, inverse-mass}: use MakeConstrainedRhs (which takes the dense "
+                "path for user weightings) or --linear-solver dense");
   }
   InitStepStart(nc_, nk_);
   system.JacobianPattern(&pattern_);
@@ -91,6 +92,7 @@ SparseMechanicalRhs::SparseMechanicalRhs(const MechanicalSystem& system,
   lambda_ = Vector::Zero(nk_);
   mu_ = Vector::Zero(nc_);
   scratch_dot_ = Vector::Zero(2 * nq_);
+  free_x_dot_ = Vector::Zero(sweeps_ ? nq_ : 0);
   if (system_.HasConstantMass()) FactorizeMass(0.0, Vector::Zero(nq_), /*count=*/false);
 }
 
@@ -328,7 +330,7 @@ double ColumnPassFor(bool y_mass, bool x_mass, int blocks, int b, const std::int
 
 }  // namespace
 
-bool SparseMechanicalRhs::ApplyCorrections(const double* y, double* x_dot, double* y_dot,
+bool SparseMechanicalRhs::ApplyCorrections(const double* x_free, double* x_dot, double* y_dot,
                                            bool with_mu) const {
   const int b = mass_.block_size();
   const bool y_mass = IsMass(options_.y_weight), x_mass = IsMass(options_.x_weight);
@@ -339,7 +341,7 @@ bool SparseMechanicalRhs::ApplyCorrections(const double* y, double* x_dot, doubl
   const double check = pass(y_mass, x_mass, nq_ / b, b, col_first_.data(),
                             col_holonomic_end_.data(), col_row_.data(), col_value_.data(),
                             J_.data(), rhs_.col(1).data(), rhs_.col(0).data(),
-                            mass_.inverse_blocks(), f_.data(), y, x_dot, y_dot);
+                            mass_.inverse_blocks(), f_.data(), x_free, x_dot, y_dot);
   return check == 0.0;
 }
 
@@ -392,9 +394,19 @@ void SparseMechanicalRhs::ComputeBySweeps(double t, const double* state, double*
                                           bool count, bool with_mu) {
   Eigen::Map<const Vector> x(state, nq_), y(state + nq_, nq_);
   if (!system_.HasConstantMass()) FactorizeMass(t, x, count);
-  system_.Forces(t, x, y, f_);
   const bool y_mass = IsMass(options_.y_weight);
-  if (!y_mass) mass_.SolveInPlace(f_.data());  // W = I: the sweeps take M⁻¹ (B + F)
+  if (has_free_motion()) {
+    // The sweeps write state_dot: keep the free ẋ aside. W = M⁻¹ takes B + F = M · (M⁻¹ (B + F))
+    // (the sweeps run on a diagonal mass only).
+    EvaluateFreeMotion(t, state, state_dot);
+    std::copy(state_dot, state_dot + nq_, free_x_dot_.data());
+    for (int i = 0; i < nq_; ++i) {
+      f_[i] = y_mass ? mass_blocks_[i] * state_dot[nq_ + i] : state_dot[nq_ + i];
+    }
+  } else {
+    system_.Forces(t, x, y, f_);
+    if (!y_mass) mass_.SolveInPlace(f_.data());  // W = I: the sweeps take M⁻¹ (B + F)
+  }
   system_.JacobianValues(t, x, J_.data());
   if (nc_ > 0) system_.AccelerationTerm(t, x, y, acc_);
   if (with_mu) system_.ConstraintTimeTerm(t, x, d_);
@@ -405,6 +417,9 @@ void SparseMechanicalRhs::ComputeBySweeps(double t, const double* state, double*
   TridiagonalSweeps::Outputs out{state_dot, state_dot + nq_, lambda_.data(), mu_.data()};
   switch (sweeps_->Run(in, out, with_mu)) {
     case TridiagonalSweeps::Status::kOk:
+      if (has_free_motion()) {  // ẋ = ẋ_free + X Cᵀ μ: the sweeps started from y
+        for (int i = 0; i < nq_; ++i) state_dot[i] += free_x_dot_[i] - y[i];
+      }
       return;
     case TridiagonalSweeps::Status::kPivot:
       ReportSweepPivot(t);
@@ -424,8 +439,15 @@ void SparseMechanicalRhs::Compute(double t, const double* state, double* state_d
   }
   Eigen::Map<const Vector> x(state, nq_), y(state + nq_, nq_);
   if (!system_.HasConstantMass()) FactorizeMass(t, x, count);
-  system_.Forces(t, x, y, f_);
-  mass_.SolveInPlace(f_.data());  // f_ = M⁻¹ (B + F)
+  const double* x_free = state + nq_;  // ẋ before the corrections: y, or the free motion's ẋ
+  if (has_free_motion()) {
+    EvaluateFreeMotion(t, state, state_dot);  // (ẋ, M⁻¹ (B + F))
+    std::copy(state_dot + nq_, state_dot + 2 * nq_, f_.data());
+    x_free = state_dot;  // ApplyCorrections reads each component before it writes it
+  } else {
+    system_.Forces(t, x, y, f_);
+    mass_.SolveInPlace(f_.data());  // f_ = M⁻¹ (B + F)
+  }
   if (nk_ > 0) {
     system_.JacobianValues(t, x, J_.data());
     if (nc_ > 0) system_.AccelerationTerm(t, x, y, acc_.head(nc_));
@@ -453,7 +475,7 @@ void SparseMechanicalRhs::Compute(double t, const double* state, double* state_d
     if (with_mu) mu_ = -rhs_.col(0).head(nc_);
   }
   // ẋ = y + X Cᵀ μ,  ẏ = M⁻¹ f + Y Jᵀ λ  (λ = −z₁, μ = −z₀)
-  if (!ApplyCorrections(state + nq_, state_dot, state_dot + nq_, with_mu)) {
+  if (!ApplyCorrections(x_free, state_dot, state_dot + nq_, with_mu)) {
     ReportNonFinite(t, state_dot);
   }
 }

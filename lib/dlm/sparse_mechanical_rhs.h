@@ -41,7 +41,8 @@ namespace dlm {
 class SparseMechanicalRhs : public SteppedRhs {
  public:
   /// Throws Error(kIllInput) when the model declares no sparse Jacobian or no block-diagonal
-  /// mass, for user-supplied weights (not supported here), or for invalid options.
+  /// mass, for user-supplied weights (not supported here: MakeConstrainedRhs takes the dense
+  /// path for them), or for invalid options.
   SparseMechanicalRhs(const MechanicalSystem& system, const MultiplierOptions& options);
 
   int state_size() const override { return 2 * nq_; }
@@ -80,9 +81,10 @@ class SparseMechanicalRhs : public SteppedRhs {
   /// column 0 ← C y − d + P_n/h (rows < nc; the rest zero); h⁻¹ = `inverse_h`.
   void BuildRightHandSides(const double* y, double inverse_h, bool with_mu);
   /// The pass over the columns of J, for the solutions z of rhs_ (λ = −z₁, μ = −z₀):
-  /// ẏ = f − Y Jᵀ z₁ and ẋ = y − X Cᵀ z₀ (ẋ = y without `with_mu`). Returns false when a
-  /// component of ẋ or ẏ is not finite.
-  bool ApplyCorrections(const double* y, double* x_dot, double* y_dot, bool with_mu) const;
+  /// ẏ = f − Y Jᵀ z₁ and ẋ = x_free − X Cᵀ z₀ (ẋ = x_free without `with_mu`), where x_free is y
+  /// or the free motion's ẋ (it may be x_dot itself). Returns false when a component of ẋ or ẏ
+  /// is not finite.
+  bool ApplyCorrections(const double* x_free, double* x_dot, double* y_dot, bool with_mu) const;
   /// The evaluation through the fused sweeps (sweeps_ set); with_mu as in Compute.
   void ComputeBySweeps(double t, const double* state, double* state_dot, bool count,
                        bool with_mu);
@@ -124,6 +126,7 @@ class SparseMechanicalRhs : public SteppedRhs {
   Matrix rhs_;          ///< nk×2: column 0 μ (first nc rows), column 1 λ
   Vector lambda_, mu_;
   Vector scratch_dot_;  ///< 2n
+  Vector free_x_dot_;   ///< n with the fused sweeps (the free motion's ẋ), else empty
 };
 
 }  // namespace dlm

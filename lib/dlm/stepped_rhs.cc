@@ -48,4 +48,12 @@ void SteppedRhs::SetStepSize(double h) {
 
 void SteppedRhs::SuspendCompensation() { inverse_h_ = 0.0; }
 
+void SteppedRhs::EvaluateFreeMotion(double t, const double* state, double* state_dot) const {
+  const int flag = free_motion_(t, state, state_dot);
+  if (flag == 0) return;
+  std::ostringstream os;
+  os << "at t = " << t << ": the free-motion right-hand side returned " << flag;
+  throw Error(flag > 0 ? ReturnCode::kRecoverable : ReturnCode::kCallbackFailed, os.str());
+}
+
 }  // namespace dlm

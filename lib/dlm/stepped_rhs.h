@@ -2,11 +2,13 @@
 /// The seam between the multiplier formulations and the SUNDIALS adapters: a right-hand side
 /// that serves one step at a time (method.md §3). Before a step [t_n, t_n + h] the adapter calls
 /// BeginStep(t_n, state_n, h), which freezes the compensation terms P_n and V_n; every RHS
-/// evaluation of that step's stages then uses them. MechanicalRhs (x, y state) and FirstOrderRhs
-/// (x state) implement it.
+/// evaluation of that step's stages then uses them. MechanicalRhs and SparseMechanicalRhs (x, y
+/// state) and FirstOrderRhs (x state) implement it; MakeConstrainedRhs (constrained_rhs.h)
+/// chooses one from the model.
 #ifndef DLM_STEPPED_RHS_H_
 #define DLM_STEPPED_RHS_H_
 
+#include <functional>
 #include <string>
 
 #include "dlm/mechanical_system.h"
@@ -22,6 +24,13 @@ struct RhsCounters {
   double max_abs_P = 0.0;   ///< max over step starts of ‖P_n‖∞
   double max_abs_V = 0.0;   ///< max over step starts of ‖V_n‖∞
 };
+
+/// The FREE motion of a model at (t, state), written into state_dot (the state's length): for a
+/// mechanical state (x, y) the pair (ẋ, M⁻¹ (B + F)) — ẋ = y for an ordinary model —, for a
+/// first-order state G⁻¹ (B + F): an existing code's RHS for the unconstrained dynamics, as the
+/// plugins take it. Returns 0 on success, > 0 for a recoverable failure (the integrator may retry
+/// with a smaller step), < 0 for an unrecoverable one.
+using FreeMotionFn = std::function<int(double t, const double* state, double* state_dot)>;
 
 /// A right-hand side that serves one step at a time (see the top of this file).
 class SteppedRhs {
@@ -69,6 +78,16 @@ class SteppedRhs {
   /// μ of the last evaluation, in method.md's signs.
   virtual const Vector& mu() const = 0;
 
+  /// Replaces the model's forces and mass solve by `free_motion` (see FreeMotionFn): every
+  /// evaluation then takes the unconstrained ẋ and M⁻¹ (B + F) (or G⁻¹ (B + F)) from it and adds
+  /// the multipliers' corrections; the model's Forces is not called, its Mass (or G) still
+  /// defines the weights M⁻¹. An empty function restores the model's Forces and Mass. A nonzero
+  /// return makes Evaluate throw Error(kRecoverable) (> 0) or Error(kCallbackFailed) (< 0),
+  /// naming the time and the value. Calling it allocates nothing beyond what `free_motion` does.
+  virtual void set_free_motion(FreeMotionFn free_motion) { free_motion_ = std::move(free_motion); }
+  /// Whether a free-motion function is set.
+  bool has_free_motion() const { return static_cast<bool>(free_motion_); }
+
   /// Which linear-algebra back end solves C Z Cᵀ, and why it was chosen (for --stats).
   virtual std::string LinearSolverDescription() const { return "dense"; }
 
@@ -84,11 +103,15 @@ class SteppedRhs {
   virtual void Compute(double t, const double* state, double* state_dot, bool count) = 0;
   /// The counters, for the derived classes' evaluations.
   RhsCounters& mutable_counters() { return counters_; }
+  /// Calls the free-motion function (has_free_motion() must hold); throws as set_free_motion
+  /// says for a nonzero return.
+  void EvaluateFreeMotion(double t, const double* state, double* state_dot) const;
 
  private:
   StepStart start_;
   double inverse_h_ = 0.0;
   RhsCounters counters_;
+  FreeMotionFn free_motion_;  ///< empty: the model's Forces and Mass give the free motion
 };
 
 }  // namespace dlm
