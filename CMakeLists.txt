@@ -12,6 +12,16 @@ endif()
 list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
 
 option(DLM_BUILD_TESTS "Build the GoogleTest suite" ON)
+# OFF: the library (dlm_core, dlm_adapters) and its core and adapter tests only — no CLI11, no
+# IDA, no benchmark problems, baselines or `dlm` program (README "Layers").
+option(DLM_BUILD_COMPARISONS "Build the dlm program, the comparisons and their tests" ON)
+# The installed libraries are shared, with a SOVERSION (cmake/DlmPackage.cmake says why).
+option(DLM_SHARED_LIBS "Build dlm_core and dlm_adapters as shared libraries" ON)
+if(DLM_SHARED_LIBS)
+  set(DLM_LIBRARY_TYPE SHARED)
+else()
+  set(DLM_LIBRARY_TYPE STATIC)
+endif()
 option(DLM_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
 set(DLM_SANITIZE "" CACHE STRING "Sanitizers to build with, e.g. address,undefined")
 
@@ -32,24 +42,34 @@ else()
 endif()
 set(DLM_SUNDIALS_PREFIX ${_dlm_sundials_prefix} CACHE PATH
     "Prefix of the SUNDIALS 6.4 to build against (default: the optimised build of quickstart.sh deps when present, else /usr)")
-find_package(SUNDIALS 6.4 REQUIRED COMPONENTS arkode cvode ida sunlinsolklu
+if(DLM_BUILD_COMPARISONS)
+  set(_dlm_sundials_components arkode cvode ida sunlinsolklu)
+else()
+  set(_dlm_sundials_components arkode cvode)
+endif()
+find_package(SUNDIALS 6.4 REQUIRED COMPONENTS ${_dlm_sundials_components}
              PATHS ${DLM_SUNDIALS_PREFIX} NO_DEFAULT_PATH)
 message(STATUS "dlm: SUNDIALS ${SUNDIALS_VERSION} from ${SUNDIALS_DIR}")
 if(NOT DLM_SUNDIALS_PREFIX STREQUAL "/usr")
   list(APPEND CMAKE_INSTALL_RPATH ${DLM_SUNDIALS_PREFIX}/lib)
 endif()
+# The installed dlm finds its libraries relative to itself, the libraries each other likewise.
+include(GNUInstallDirs)
+list(APPEND CMAKE_INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}" "$ORIGIN")
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(KLU REQUIRED)
 find_package(LAPACK REQUIRED)
 # SuiteSparse LDL (same package as KLU), for the allocation-free sparse Cholesky back end.
 find_package(LDL REQUIRED)
 find_package(Boost 1.74 REQUIRED)
-find_package(CLI11 REQUIRED)
+if(DLM_BUILD_COMPARISONS)
+  find_package(CLI11 REQUIRED)
+endif()
 
 set(DLM_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor)
 
 # The core: models, multipliers, solvers. Depends on Eigen only.
-add_library(dlm_core
+add_library(dlm_core ${DLM_LIBRARY_TYPE}
   lib/dlm/error.cc
   lib/dlm/formulation.cc
   lib/dlm/mechanical_system.cc
@@ -81,7 +101,7 @@ target_link_libraries(dlm_core PRIVATE $<BUILD_INTERFACE:Boost::headers>)
 target_compile_options(dlm_core PRIVATE ${DLM_WARNINGS})
 
 # Glue to the SUNDIALS integrators.
-add_library(dlm_adapters
+add_library(dlm_adapters ${DLM_LIBRARY_TYPE}
   adapters/dlm/butcher_tables.cc
   adapters/dlm/sundials_handles.cc
   adapters/dlm/sundials_flags.cc
@@ -95,6 +115,8 @@ add_library(dlm_adapters
   adapters/dlm/erk_adaptive_driver.cc
   adapters/dlm/erk_plugin.cc
   adapters/dlm/cvode_adams_driver.cc
+  adapters/dlm/run_clock.cc
+  adapters/dlm/stepper.cc
   adapters/dlm/c_callback_system.cc
   adapters/dlm/c_api.cc
 )
@@ -106,6 +128,15 @@ target_compile_options(dlm_adapters PRIVATE ${DLM_WARNINGS})
 add_library(dlm INTERFACE)
 target_link_libraries(dlm INTERFACE dlm_core dlm_adapters)
 add_library(dlm::dlm ALIAS dlm)
+# A consumer of the exported targets compiles as C++17 at least (the headers need it).
+target_compile_features(dlm_core PUBLIC cxx_std_17)
+target_compile_features(dlm_adapters PUBLIC cxx_std_17)
+target_compile_features(dlm INTERFACE cxx_std_17)
+# The ABI changes with the minor version before 1.0 (as the package's version compatibility).
+set_target_properties(dlm_core dlm_adapters PROPERTIES
+  VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR}.${PROJECT_VERSION_MINOR})
+
+if(DLM_BUILD_COMPARISONS)
 
 # Benchmark problems, references and the drivers behind the dlm program.
 add_library(dlm_comparisons
@@ -135,16 +166,16 @@ add_library(dlm_comparisons
   comparisons/drivers/stable_step.cc
   comparisons/drivers/compare_command.cc
   comparisons/drivers/progress.cc
+  comparisons/drivers/plot_scripts.cc
   comparisons/baselines/cvode_projection.cc
   comparisons/baselines/ida_baseline.cc
+  comparisons/baselines/baseline_stepper.cc
 )
 target_include_directories(dlm_comparisons PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/comparisons)
 target_link_libraries(dlm_comparisons PUBLIC dlm::dlm Boost::headers CLI11::CLI11)
 target_link_libraries(dlm_comparisons PUBLIC SUNDIALS::cvode)
 target_link_libraries(dlm_comparisons PUBLIC SUNDIALS::ida SUNDIALS::sunlinsolklu KLU::KLU)
-target_compile_definitions(dlm_comparisons PRIVATE
-  DLM_PLOT_DIR="${CMAKE_CURRENT_SOURCE_DIR}/comparisons/plots"
-  DLM_VERSION="${PROJECT_VERSION}")
+target_compile_definitions(dlm_comparisons PRIVATE DLM_VERSION="${PROJECT_VERSION}")
 target_compile_options(dlm_comparisons PRIVATE ${DLM_WARNINGS})
 
 # dlm ensemble and the flags it shares with dlm run. Across processes with MPI (Debian's
@@ -173,12 +204,19 @@ endif()
 add_executable(dlm_cli comparisons/drivers/dlm_main.cc)
 set_target_properties(dlm_cli PROPERTIES OUTPUT_NAME dlm)
 target_link_libraries(dlm_cli PRIVATE dlm_comparisons)
+# The plot scripts beside the program, where it looks for them (drivers/plot_scripts.h):
+# <dir of dlm>/share/dlm/plots in the build tree, <prefix>/share/dlm/plots when installed.
+add_custom_command(TARGET dlm_cli POST_BUILD
+  COMMAND ${CMAKE_COMMAND} -E copy_directory ${CMAKE_CURRENT_SOURCE_DIR}/comparisons/plots
+          $<TARGET_FILE_DIR:dlm_cli>/share/dlm/plots
+  COMMENT "Copying the plot scripts beside dlm")
+endif()  # DLM_BUILD_COMPARISONS
 
 if(DLM_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
 endif()
-if(DLM_BUILD_BENCHMARKS)
+if(DLM_BUILD_BENCHMARKS AND DLM_BUILD_COMPARISONS)
   add_subdirectory(benchmarks)
 endif()
 
@@ -204,6 +242,6 @@ include(DlmPackage)
 include(DlmDoc)
 # libFuzzer targets of the command line and the parameter parsing (scripts/fuzz.sh).
 option(DLM_BUILD_FUZZERS "Build the libFuzzer targets in fuzz/ (clang)" OFF)
-if(DLM_BUILD_FUZZERS)
+if(DLM_BUILD_FUZZERS AND DLM_BUILD_COMPARISONS)
   add_subdirectory(fuzz)
 endif()

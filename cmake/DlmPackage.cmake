@@ -10,14 +10,32 @@ configure_file(${PROJECT_SOURCE_DIR}/lib/dlm/version.h.in
 target_include_directories(dlm_core PUBLIC $<BUILD_INTERFACE:${PROJECT_BINARY_DIR}/include>)
 
 set(DLM_INSTALL_CMAKEDIR ${CMAKE_INSTALL_LIBDIR}/cmake/dlm)
+# Shared libraries with a SOVERSION (DLM_SHARED_LIBS, the default): a program linked against
+# the package keeps running when a compatible dlm is installed over it, and the SOVERSION
+# (MAJOR.MINOR before 1.0, as the version compatibility below) says when it would not. One
+# library type only: a static twin would compile the library a second time on every build.
 install(TARGETS dlm_core dlm_adapters dlm EXPORT dlmTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
   RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+# The program and its plot scripts, which it finds relative to itself (plot_scripts.h).
+if(TARGET dlm_cli)
+  install(TARGETS dlm_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+  install(DIRECTORY ${PROJECT_SOURCE_DIR}/comparisons/plots/
+          DESTINATION ${CMAKE_INSTALL_DATADIR}/dlm/plots FILES_MATCHING PATTERN "*.py")
+endif()
+# Public headers are what a user includes; these implementation details are not installed (no
+# installed header includes one: scripts/check_package.sh checks it).
+set(DLM_INTERNAL_HEADERS spd_solver_backends.h erk_setup.h sundials_handles.h
+    serial_vector_ops.h sundials_flags.h sundials_build_info.h c_callback_system.h)
+set(_dlm_header_excludes)
+foreach(header IN LISTS DLM_INTERNAL_HEADERS)
+  list(APPEND _dlm_header_excludes PATTERN ${header} EXCLUDE)
+endforeach()
 # By directory, so that headers added later are installed without touching this list. The
 # targets' INSTALL_INTERFACE include directory is "include".
 install(DIRECTORY ${PROJECT_SOURCE_DIR}/lib/dlm ${PROJECT_SOURCE_DIR}/adapters/dlm
-        DESTINATION include FILES_MATCHING PATTERN "*.h")
+        DESTINATION include FILES_MATCHING PATTERN "*.h" ${_dlm_header_excludes})
 install(FILES ${PROJECT_BINARY_DIR}/include/dlm/version.h DESTINATION include/dlm)
 install(EXPORT dlmTargets NAMESPACE dlm:: DESTINATION ${DLM_INSTALL_CMAKEDIR})
 
@@ -33,3 +51,18 @@ write_basic_package_version_file(${PROJECT_BINARY_DIR}/dlmConfigVersion.cmake
 install(FILES ${PROJECT_BINARY_DIR}/dlmConfig.cmake ${PROJECT_BINARY_DIR}/dlmConfigVersion.cmake
               ${PROJECT_SOURCE_DIR}/cmake/FindKLU.cmake ${PROJECT_SOURCE_DIR}/cmake/FindLDL.cmake
         DESTINATION ${DLM_INSTALL_CMAKEDIR})
+
+# pkg-config, beside the CMake package: `pkg-config --cflags --libs dlm`. The prefix is found
+# from the file's own place (${pcfiledir}), so the package can be installed anywhere.
+get_target_property(_dlm_eigen_includes Eigen3::Eigen INTERFACE_INCLUDE_DIRECTORIES)
+set(DLM_PC_CFLAGS "")
+foreach(dir IN LISTS _dlm_eigen_includes)
+  string(APPEND DLM_PC_CFLAGS " -I${dir}")
+endforeach()
+if(NOT DLM_SUNDIALS_PREFIX STREQUAL "/usr")
+  string(APPEND DLM_PC_CFLAGS " -I${DLM_SUNDIALS_PREFIX}/include")
+  set(DLM_PC_SUNDIALS_LIBS "-L${DLM_SUNDIALS_PREFIX}/lib -Wl,-rpath,${DLM_SUNDIALS_PREFIX}/lib ")
+endif()
+string(APPEND DLM_PC_SUNDIALS_LIBS "-lsundials_arkode -lsundials_cvode -lsundials_nvecserial")
+configure_file(${PROJECT_SOURCE_DIR}/cmake/dlm.pc.in ${PROJECT_BINARY_DIR}/dlm.pc @ONLY)
+install(FILES ${PROJECT_BINARY_DIR}/dlm.pc DESTINATION ${CMAKE_INSTALL_LIBDIR}/pkgconfig)

@@ -1,9 +1,12 @@
 #!/usr/bin/env bash
 # Checks the installed package as a user gets it: installs the build in BUILD_DIR (default build)
-# into a temporary prefix, checks that no installed file refers to the source or build tree and
-# that no installed header includes Boost, then configures, builds and runs examples/downstream
-# against that prefix ONLY (the CMake package registry is off and dlm exports nothing from its
-# build tree). Exits non-zero on the first failure.
+# into a temporary prefix, checks that no installed file refers to the source or build tree,
+# that no installed header includes Boost or a dlm header that is not installed, that the
+# libraries carry a SOVERSION, then configures, builds and runs examples/downstream against that
+# prefix ONLY (the CMake package registry is off and dlm exports nothing from its build tree),
+# builds the same program with `pkg-config --cflags --libs dlm`, and runs the installed `dlm`
+# (`dlm run` and the plot-producing `dlm paper`) from a MOVED copy of the prefix, with no source
+# path in the program. Exits non-zero on the first failure.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 src=$(pwd)
@@ -27,6 +30,23 @@ if grep -rlE '#[[:space:]]*include[[:space:]]*[<"]boost/' "$prefix/include" >/de
   exit 1
 fi
 
+missing=0
+for header in $(find "$prefix/include/dlm" -name '*.h'); do
+  for included in $(sed -n 's/^#[[:space:]]*include[[:space:]]*"\(dlm\/[^"]*\)".*/\1/p' "$header"); do
+    if [ ! -f "$prefix/include/$included" ]; then
+      echo "check_package: $header includes $included, which is not installed" >&2
+      missing=1
+    fi
+  done
+done
+[ "$missing" = 0 ] || exit 1
+for lib in dlm_core dlm_adapters; do
+  if ! ls "$prefix"/lib*/lib$lib.so.* >/dev/null 2>&1; then
+    echo "check_package: lib$lib has no versioned shared library (SOVERSION) in $prefix" >&2
+    exit 1
+  fi
+done
+
 echo "== downstream example against $prefix"
 launcher=()
 if command -v ccache >/dev/null; then launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache); fi
@@ -40,4 +60,26 @@ if [ "$found" != "$prefix/lib/cmake/dlm" ]; then
 fi
 cmake --build "$work/downstream" >"$work/build.log" || { cat "$work/build.log" >&2; exit 1; }
 "$work/downstream/pendulum_downstream"
+
+echo "== the same program with pkg-config"
+pcdir=$(dirname "$(find "$prefix" -name dlm.pc | head -1)")
+# shellcheck disable=SC2046
+g++ -std=c++17 -O1 "$src/examples/downstream/main.cc" -o "$work/pendulum_pkgconfig" \
+  $(PKG_CONFIG_PATH="$pcdir" pkg-config --cflags --libs dlm)
+"$work/pendulum_pkgconfig"
+
+if [ -x "$prefix/bin/dlm" ]; then
+  echo "== the installed dlm, from a moved prefix"
+  if grep -qF "$src" "$prefix/bin/dlm"; then
+    echo "check_package: the installed dlm has the source path $src compiled in" >&2
+    exit 1
+  fi
+  mv "$prefix" "$work/moved"
+  (cd "$work" && env -u DLM_PLOT_DIR "$work/moved/bin/dlm" run --step 0.01 --t-end 0.1 >/dev/null)
+  (cd "$work" && env -u DLM_PLOT_DIR "$work/moved/bin/dlm" paper --out "$work/paper" >/dev/null)
+  if [ ! -s "$work/paper/d_order.png" ]; then
+    echo "check_package: dlm paper from the moved prefix wrote no d_order.png" >&2
+    exit 1
+  fi
+fi
 echo "== package check passed"

@@ -66,10 +66,7 @@ else
   bash scripts/memcheck.sh build
   echo "== the library and its core tests against Debian's packaged SUNDIALS in build-debian-sundials/"
   cmake -S . -B build-debian-sundials -DCMAKE_BUILD_TYPE=Release -DDLM_SUNDIALS_PREFIX=/usr \
-    -DDLM_BUILD_BENCHMARKS=OFF
-  cmake --build build-debian-sundials -j"$jobs" --target dlm_core dlm_adapters dlm_cli \
-    version_test erk_plugin_test c_api_test cvode_adams_test
-  for t in version_test erk_plugin_test c_api_test cvode_adams_test; do
-    build-debian-sundials/tests/$t --gtest_brief=1
-  done
+    -DDLM_BUILD_BENCHMARKS=OFF -DDLM_BUILD_COMPARISONS=OFF
+  cmake --build build-debian-sundials -j"$jobs"
+  ctest --test-dir build-debian-sundials --output-on-failure -j"$jobs" --timeout 900
 fi

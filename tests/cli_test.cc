@@ -3,6 +3,7 @@
 // result file after a failed run, and `dlm paper` writing its CSV and PNG files.
 #include <gtest/gtest.h>
 
+#include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -131,6 +132,47 @@ TEST(DlmRun, StatsTableAndCsv) {
   EXPECT_EQ(lines[1].rfind("100,501,501,0,", 0), 0u) << lines[1];
 }
 
+// --stats prints "wall seconds: …" and --stats-csv ends with wall_seconds, for every kind of
+// solver (fixed, adaptive, CVODE Adams, the baselines); --help says what it covers.
+TEST(DlmRun, WallSecondsIsTheLastStatsColumnForEverySolver) {
+  const char* runs[] = {"--step 0.01", "--rtol 1e-6 --atol 1e-8",
+                        "--method cvode-adams --rtol 1e-6 --atol 1e-8",
+                        "--solver ida-ggl --rtol 1e-6 --atol 1e-8",
+                        "--solver cvode-projection --rtol 1e-6 --atol 1e-8"};
+  for (const char* run : runs) {
+    const std::string csv = TempDir() + "/stats.csv";
+    const Result r = Dlm(std::string("run --t-end 1 --stats --stats-csv ") + csv + " " + run);
+    ASSERT_EQ(r.status, 0) << run << ": " << r.err;
+    const size_t at = r.err.find("wall seconds: ");
+    ASSERT_NE(at, std::string::npos) << run << ": " << r.err;
+    const std::vector<std::string> lines = Lines(ReadFile(csv));
+    ASSERT_EQ(lines.size(), 2u) << run;
+    const std::string suffix = ",wall_seconds";
+    ASSERT_GE(lines[0].size(), suffix.size());
+    EXPECT_EQ(lines[0].substr(lines[0].size() - suffix.size()), suffix) << lines[0];
+    const double wall = std::stod(lines[1].substr(lines[1].rfind(',') + 1));
+    const double printed = std::stod(r.err.substr(at + 14));
+    std::cout << run << ": wall_seconds " << wall << "\n";
+    EXPECT_TRUE(std::isfinite(wall) && wall > 0.0) << run << ": " << lines[1];
+    EXPECT_EQ(wall, printed) << run;
+  }
+  const Result help = Dlm("run --help");
+  EXPECT_NE(help.out.find("wall seconds: the time of the integration itself"), std::string::npos)
+      << help.out;
+}
+
+// Without --csv a large final state is summarised: first and last components and the count.
+TEST(DlmRun, LargeFinalStateIsSummarised) {
+  const Result r = Dlm("run --problem chain --param links=1000 --step 0.001 --t-end 0.002");
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_NE(r.out.find("(2000 components; --csv FILE writes them all)"), std::string::npos)
+      << r.out.substr(0, 2000);
+  EXPECT_LT(r.out.size(), 2000u);
+  const Result small = Dlm("run --step 0.01 --t-end 0.02");
+  ASSERT_EQ(small.status, 0) << small.err;
+  EXPECT_EQ(small.out.find("components"), std::string::npos) << small.out;
+}
+
 // Every back end integrates the chain to the same state, and --stats names the one used.
 TEST(DlmRun, LinearSolverBackEndsAgreeAndAreNamed) {
   std::string reference_last;
@@ -242,10 +284,22 @@ TEST(Dlm, EverySubcommandHasHelp) {
   EXPECT_EQ(Dlm("--version").status, 0);
 }
 
+// The mode of a file without the file-type bits.
+unsigned ModeOf(const std::string& path) {
+  struct stat st;
+  if (stat(path.c_str(), &st) != 0) return 0;
+  return st.st_mode & 07777u;
+}
+
 TEST(DlmPaper, WritesEveryExperimentAndFigure) {
   const std::string dir = TempDir() + "/paper";
+  // Result files get the umask's mode (0666 & ~umask), not a temporary file's 0600.
+  const mode_t old_umask = umask(027);
   const Result r = Dlm("paper --out " + dir);
+  umask(old_umask);
   ASSERT_EQ(r.status, 0) << r.out << r.err;
+  EXPECT_EQ(ModeOf(dir + "/a_discrete.csv"), 0640u) << std::oct << ModeOf(dir + "/a_discrete.csv");
+  EXPECT_EQ(ModeOf(dir + "/d_order.png"), 0640u) << std::oct << ModeOf(dir + "/d_order.png");
   for (const char* tag : {"a", "b", "c", "e"}) {
     for (const char* f : {"classical", "discrete"}) {
       EXPECT_TRUE(Exists(dir + "/" + tag + "_" + f + ".csv")) << tag << "_" << f;

@@ -1,8 +1,7 @@
-// Tests of the stepping layer on ERKStep (StepHook through ErkFixedStepDriver): what each RHS
-// evaluation sees. These catch what an order test cannot (shared sundials-notes.md): Merson keeps
-// a measured order of 4 even with SUNDIALS 6.4.1's stage-0 copy, so we check that stage 0 is
-// evaluated exactly once per step, at the recorded step start, and that every other stage sees
-// that step start and h. Classical RK4 through the layer must keep order 4 on a plain ODE.
+// Tests of the stepping layer on ERKStep (StepHook through ErkFixedStepDriver). Classical RK4
+// through the layer must keep order 4 on a plain ODE. (What each RHS evaluation sees — stage 0
+// exactly once per step at the recorded step start, every other stage with that start and h —
+// is checked for every stepper in stepper_conformance_test.cc.)
 #include "dlm/step_hook.h"
 
 #include <gtest/gtest.h>
@@ -22,88 +21,6 @@
 
 namespace dlm {
 namespace {
-
-struct StageCall {
-  double t;
-  std::vector<double> state;
-  double start_t;
-  double start_h;
-};
-
-class RecordingObserver : public StageObserver {
- public:
-  void OnStage(double t, const double* state, const double*, const StepStart& start) override {
-    calls.push_back({t, std::vector<double>(state, state + 4), start.t, start.h});
-  }
-  std::vector<StageCall> calls;
-};
-
-class StageTimesTest : public ::testing::TestWithParam<const char*> {};
-
-TEST_P(StageTimesTest, StageZeroOncePerStepAtStepStartAndStagesSeeStartAndH) {
-  const std::string method = GetParam();
-  internal::ButcherTableHandle table = MakeButcherTable(method);
-  const int stages = table->stages;
-  const double h = 0.01;
-  const long steps = 40;
-
-  Pendulum pendulum(1.0, 1.0, 9.8);
-  MechanicalRhs rhs(pendulum, MultiplierOptions());
-  FixedStepOptions options;
-  options.method = method;
-  options.h = h;
-  ErkFixedStepDriver driver(&rhs, options);
-  RecordingObserver observer;
-  driver.set_observer(&observer);
-  std::vector<std::vector<double>> step_states;  // y_n after each step n (and y_0)
-  std::vector<double> step_times;
-  Vector start(4);
-  start << 0.6, -0.8, 1.2, 0.9;
-  const RunSummary summary = driver.Run(0.0, start, steps, 1, [&](long, double t, const double* s) {
-    step_states.emplace_back(s, s + 4);
-    step_times.push_back(t);
-  });
-  ASSERT_TRUE(summary.ok()) << summary.message;
-  ASSERT_EQ(static_cast<long>(step_states.size()), steps + 1);
-
-  // Every call belongs to the step whose start it sees: start.h == h, t = t_n + c_i h.
-  std::vector<int> stage_zero_calls(steps + 1, 0);
-  for (const StageCall& call : observer.calls) {
-    EXPECT_EQ(call.start_h, h) << method << " at t = " << call.t;
-    const long n = std::lround(call.start_t / h);
-    ASSERT_GE(n, 0);
-    ASSERT_LE(n, steps);
-    EXPECT_EQ(call.start_t, step_times[n]) << "the step start is ERKStep's t_n";
-    bool on_node = false;
-    for (int i = 0; i < stages; ++i) {
-      on_node |= std::abs(call.t - (call.start_t + table->c[i] * h)) <= 1e-12;
-    }
-    EXPECT_TRUE(on_node) << method << ": t = " << call.t << " is no stage time of the step "
-                         << "starting at " << call.start_t;
-    if (call.t == call.start_t) {
-      ++stage_zero_calls[n];
-      // Stage 0 is evaluated at exactly (t_n, y_n), bit for bit.
-      EXPECT_EQ(call.state, step_states[n]) << method << ": stage 0 of step " << n
-                                            << " is not at y_n";
-    }
-  }
-  int wrong = 0;
-  for (long n = 0; n <= steps; ++n) wrong += stage_zero_calls[n] != 1;
-  std::cout << method << ": " << observer.calls.size() << " RHS calls for " << steps
-            << " steps of " << stages << " stages; steps whose stage 0 was not evaluated "
-            << "exactly once: " << wrong << "\n";
-  EXPECT_EQ(wrong, 0);
-  // s stages per step, plus stage 0 of the step after the last (evaluated at its end).
-  EXPECT_EQ(static_cast<long>(observer.calls.size()), steps * stages + 1);
-  EXPECT_EQ(summary.rhs_evals, steps * stages + 1);
-}
-
-INSTANTIATE_TEST_SUITE_P(Methods, StageTimesTest,
-                         ::testing::Values("euler", "heun", "rk4", "merson",
-                                           "ARKODE_HEUN_EULER_2_1_2",
-                                           "ARKODE_BOGACKI_SHAMPINE_4_2_3",
-                                           "ARKODE_DORMAND_PRINCE_7_4_5",
-                                           "ARKODE_VERNER_8_5_6"));
 
 // The error of the harmonic oscillator (ω = 2, x0 = 1 at rest) at t = 5 for step h.
 double OscillatorError(const std::string& method, double h) {

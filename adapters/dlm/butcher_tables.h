@@ -5,12 +5,25 @@
 #ifndef DLM_BUTCHER_TABLES_H_
 #define DLM_BUTCHER_TABLES_H_
 
+#include <arkode/arkode_butcher.h>
+
+#include <memory>
 #include <string>
+#include <type_traits>
 #include <vector>
 
-#include "dlm/sundials_handles.h"
-
 namespace dlm {
+namespace internal {
+
+/// Frees a Butcher table with ARKodeButcherTable_Free.
+struct ButcherTableDeleter {
+  void operator()(ARKodeButcherTable table) const { ARKodeButcherTable_Free(table); }
+};
+/// An owned Butcher table.
+using ButcherTableHandle =
+    std::unique_ptr<std::remove_pointer_t<ARKodeButcherTable>, ButcherTableDeleter>;
+
+}  // namespace internal
 
 /// All method names accepted by MakeButcherTable, dlm's own first.
 std::vector<std::string> MethodNames();

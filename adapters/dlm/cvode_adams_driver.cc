@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "dlm/butcher_tables.h"
+#include "dlm/run_clock.h"
 #include "dlm/serial_vector_ops.h"
 #include "dlm/sundials_flags.h"
 #include "dlm/sundials_handles.h"
@@ -59,15 +60,8 @@ bool CvodeAdamsOptions::IsValid(std::string* why) const {
 
 namespace {
 
-struct CvodeDeleter {
-  void operator()(void* mem) const { CVodeFree(&mem); }
-};
-struct NonlinearSolverDeleter {
-  void operator()(SUNNonlinearSolver nls) const { SUNNonlinSolFree(nls); }
-};
-using CvodeHandle = std::unique_ptr<void, CvodeDeleter>;
-using NonlinearSolverHandle =
-    std::unique_ptr<std::remove_pointer_t<SUNNonlinearSolver>, NonlinearSolverDeleter>;
+using internal::CvodeHandle;
+using internal::NonlinearSolverHandle;
 
 // The package's flag names, through the shared helper (sundials_flags.h).
 std::string FlagName(int flag) { return internal::FlagName(&CVodeGetReturnFlagName, flag); }
@@ -350,10 +344,18 @@ RunSummary CvodeAdamsDriver::Run(double t0, ConstVectorRef state0, double t_end,
   p.t0 = t0;
   p.t_end = t_end;
   p.output_every = output_every;
-  p.output = &output;
+  // Every output goes through the clock (run_clock.h): its time is left out of wall_seconds.
+  RunClock clock;
+  const OutputFn timed_output =
+      output ? OutputFn([&](long step, double t, const double* y) {
+        clock.Excluding([&] { output(step, t, y); });
+      })
+             : OutputFn();
+  p.output = &timed_output;
   p.summary = &summary;
+  clock.Start();
   try {
-    if (output) output(0, t0, p.y.data());
+    if (output) timed_output(0, t0, p.y.data());
     stats_.start_pull_back = PullBack(p.t, p.y);
     stats_.cvode_pull_back = stats_.start_pull_back;
     if (options_.pull_back_start && stats_.start_pull_back > options_.start_threshold) {
@@ -367,7 +369,18 @@ RunSummary CvodeAdamsDriver::Run(double t0, ConstVectorRef state0, double t_end,
   }
 
   summary.TakeCounters(rhs_->counters());
+  summary.wall_seconds = clock.Seconds();
   return summary;
+}
+
+StepperPromises CvodeAdamsDriver::promises() const {
+  StepperPromises p;
+  // Every corrector call sees the recorded step start (t_n, y_n) with CVODE's current h; the
+  // initial and step-estimate calls serve no step (compensation suspended). Not one-step exact:
+  // the Nordsieck history carries earlier compensation terms (see the top of the header).
+  p.stages_see_their_step_start = true;
+  p.pulls_back_inconsistent_start = true;
+  return p;
 }
 
 }  // namespace dlm

@@ -76,6 +76,7 @@
 #include "dlm/run_summary.h"
 #include "dlm/step_hook.h"
 #include "dlm/stepped_rhs.h"
+#include "dlm/stepper.h"
 
 namespace dlm {
 
@@ -135,8 +136,11 @@ struct CvodeAdamsStats {
 };
 
 /// Runs a SteppedRhs on CVODE's Adams method with the step start recorded after every step (see the
-/// top of this file).
-class CvodeAdamsDriver {
+/// top of this file). Promises: every corrector call sees the recorded step start; inconsistent
+/// starts pulled back (start phase); callback failures stop the run. NOT one-step exact for
+/// linear constraints (the Adams history carries earlier compensation terms, item 1 above) and
+/// no violation order (error control, no fixed h).
+class CvodeAdamsDriver : public Stepper {
  public:
   /// `rhs` must outlive the driver. Throws Error(kIllInput) for invalid options.
   CvodeAdamsDriver(SteppedRhs* rhs, const CvodeAdamsOptions& options);
@@ -148,13 +152,14 @@ class CvodeAdamsDriver {
   /// (never interpolated), or after every accepted step when output_every = 0. Failures are
   /// reported in the summary, never thrown, except for bad arguments (Error(kIllInput)).
   RunSummary Run(double t0, ConstVectorRef state0, double t_end, double output_every,
-                 const OutputFn& output);
+                 const OutputFn& output) override;
+  StepperPromises promises() const override;
 
   /// The figures of the last Run.
   const CvodeAdamsStats& stats() const { return stats_; }
   /// For tests: receives every RHS evaluation of CVODE and of the start phase with the step
   /// start it used (compensation suspended when rhs->inverse_step() is 0).
-  void set_observer(StageObserver* observer) { observer_ = observer; }
+  void set_observer(StageObserver* observer) override { observer_ = observer; }
 
   /// CVRhsFn: ydot = f(t, y) for the recorded step start with CVODE's current step size h:
   /// h = 0 (initial and step-estimate calls) suspends the compensation; otherwise the call must

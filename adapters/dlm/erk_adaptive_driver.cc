@@ -9,6 +9,7 @@
 
 #include "dlm/butcher_tables.h"
 #include "dlm/erk_setup.h"
+#include "dlm/run_clock.h"
 
 namespace dlm {
 namespace {
@@ -292,6 +293,7 @@ RunSummary ErkAdaptiveDriver::Run(double t0, ConstVectorRef state0, double t_end
     if (output) output(0, t0, state0.data());
     return summary;
   }
+  RunClock clock;
 
   internal::ErkStepMemory erk;
   internal::NVectorHandle y_start;
@@ -323,6 +325,7 @@ RunSummary ErkAdaptiveDriver::Run(double t0, ConstVectorRef state0, double t_end
 
     restoration_steps_ = 0;
     err_previous_ = 1.0;
+    clock.Start();  // the initial-step estimate's evaluations count as integration
     double h0 = options_.initial_step > 0.0 ? options_.initial_step : EstimateInitialStep(t0, y_n_);
     h0 = std::min(std::max(h0, options_.min_step), options_.max_step);
 
@@ -339,7 +342,7 @@ RunSummary ErkAdaptiveDriver::Run(double t0, ConstVectorRef state0, double t_end
     summary.message = e.what();
     return summary;
   }
-  if (output) output(0, t0, y_n_);
+  if (output) clock.Excluding([&] { output(0, t0, y_n_); });
 
   long attempts = 0;
   bool done = false;
@@ -386,7 +389,9 @@ RunSummary ErkAdaptiveDriver::Run(double t0, ConstVectorRef state0, double t_end
         after_rejection_ = false;
         internal::CheckArk(ERKStepSetFixedStep(erk.mem.get(), h_), "ERKStepSetFixedStep");
         done = landed && t == t_end;
-        if (output && (output_every == 0.0 || landed)) output(summary.steps, t, y_data);
+        if (output && (output_every == 0.0 || landed)) {
+          clock.Excluding([&] { output(summary.steps, t, y_data); });
+        }
       } else if (verdict_ == Verdict::kRejected) {
         ++summary.rejected_steps;
         internal::CheckArk(ERKStepReset(erk.mem.get(), t_n_, y_start.get()), "ERKStepReset");
@@ -427,7 +432,16 @@ RunSummary ErkAdaptiveDriver::Run(double t0, ConstVectorRef state0, double t_end
   }
 
   summary.TakeCounters(rhs_->counters());
+  summary.wall_seconds = clock.Seconds();
   return summary;
+}
+
+StepperPromises ErkAdaptiveDriver::promises() const {
+  StepperPromises p;
+  p.stages_see_their_step_start = true;
+  p.one_step_exact_for_linear_constraints = true;  // after the first ACCEPTED step
+  p.pulls_back_inconsistent_start = true;
+  return p;
 }
 
 }  // namespace dlm

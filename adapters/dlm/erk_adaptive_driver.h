@@ -67,6 +67,7 @@
 #include "dlm/run_summary.h"
 #include "dlm/step_hook.h"
 #include "dlm/stepped_rhs.h"
+#include "dlm/stepper.h"
 
 namespace dlm {
 
@@ -112,8 +113,12 @@ struct AdaptiveStepOptions {
 };
 
 /// Runs a SteppedRhs on ERKStep with adaptive steps controlled from outside ERKStep (see the top of
-/// this file).
-class ErkAdaptiveDriver {
+/// this file). Promises: every stage of an attempt sees its step start and h; a linear
+/// constraint met to round-off after the first accepted step; inconsistent starts pulled back
+/// (restoration steps); callback failures stop the run. No violation order (no fixed h to
+/// halve); steps allocate nothing, but the promise is not declared: the suite's allocation
+/// check runs fixed-size step sequences only.
+class ErkAdaptiveDriver : public Stepper {
  public:
   /// `rhs` must outlive the driver. Throws Error(kIllInput) for invalid options.
   ErkAdaptiveDriver(SteppedRhs* rhs, const AdaptiveStepOptions& options);
@@ -132,14 +137,15 @@ class ErkAdaptiveDriver {
   /// rejects the attempt like a failed error test and h is cut; when it persists down to the
   /// minimum step, the summary carries that failure's code and message (component and time).
   RunSummary Run(double t0, ConstVectorRef state0, double t_end, double output_every,
-                 const OutputFn& output);
+                 const OutputFn& output) override;
+  StepperPromises promises() const override;
 
   /// Accepted restoration steps of the last run (see the top of this file).
   long restoration_steps() const { return restoration_steps_; }
 
   /// For tests: receives every RHS evaluation with its step start (see the top of this file for
   /// the evaluations that serve no step).
-  void set_observer(StageObserver* observer) { observer_ = observer; }
+  void set_observer(StageObserver* observer) override { observer_ = observer; }
 
  private:
   /// Keeps the stage derivatives k_i of the current attempt and forwards every evaluation to

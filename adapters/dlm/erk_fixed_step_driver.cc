@@ -7,6 +7,7 @@
 
 #include "dlm/butcher_tables.h"
 #include "dlm/erk_setup.h"
+#include "dlm/run_clock.h"
 
 namespace dlm {
 
@@ -57,14 +58,17 @@ RunSummary ErkFixedStepDriver::Run(double t0, ConstVectorRef state0, long num_st
   N_Vector y = erk.y.get();
   double* y_data = N_VGetArrayPointer(y);
 
+  RunClock clock;
+  clock.Start();
   try {
     hook_.Start(t0, y_data, options_.h);
   } catch (const Error& e) {
     summary.status = e.code();
     summary.message = e.what();
+    summary.wall_seconds = clock.Seconds();
     return summary;
   }
-  if (output) output(0, t0, y_data);
+  if (output) clock.Excluding([&] { output(0, t0, y_data); });
   GrowthMonitor monitor(options_.growth);
   monitor.Start(rhs_->counters(), t0);
 
@@ -93,14 +97,39 @@ RunSummary ErkFixedStepDriver::Run(double t0, ConstVectorRef state0, long num_st
       summary.message = std::move(growth);
       break;
     }
-    if (output && (step % output_every == 0 || step == num_steps)) output(step, t, y_data);
+    if (output && (step % output_every == 0 || step == num_steps)) {
+      clock.Excluding([&] { output(step, t, y_data); });
+    }
   }
+  summary.wall_seconds = clock.Seconds();
 
   long attempts = 0;
   ERKStepGetNumStepAttempts(mem, &attempts);
   summary.rejected_steps = attempts - summary.steps;
   summary.TakeCounters(rhs_->counters());
   return summary;
+}
+
+RunSummary ErkFixedStepDriver::Run(double t0, ConstVectorRef state0, double t_end,
+                                   double output_every, const OutputFn& output) {
+  if (!(output_every >= 0.0)) {
+    throw Error(ReturnCode::kIllInput, "output_every must be 0 (every step) or positive");
+  }
+  const long num_steps = WholeMultiple(t_end - t0, options_.h, "t_end - t0", "the step size h");
+  const long every = output_every > 0.0 ? WholeMultiple(output_every, options_.h, "output_every",
+                                                        "the step size h")
+                                        : 1;
+  return Run(t0, state0, num_steps, every, output);
+}
+
+StepperPromises ErkFixedStepDriver::promises() const {
+  StepperPromises p;
+  p.stages_see_their_step_start = true;
+  p.one_step_exact_for_linear_constraints = true;
+  p.violation_order = MakeButcherTable(options_.method)->q + 1;
+  p.pulls_back_inconsistent_start = true;
+  p.allocation_free_steps = true;
+  return p;
 }
 
 }  // namespace dlm

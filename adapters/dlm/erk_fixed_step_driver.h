@@ -1,7 +1,7 @@
 /// \file
 /// Fixed-step integration of a constrained system with ARKODE ERKStep through the stepping layer
 /// (StepHook): the explicit Runge–Kutta method by name, the step size h, and a loop of
-/// ERKStepEvolve(…, ARK_ONE_STEP) calls with output every k steps.
+/// ERKStepEvolve(…, ARK_ONE_STEP) calls with output every k steps. A Stepper (stepper.h).
 #ifndef DLM_ERK_FIXED_STEP_DRIVER_H_
 #define DLM_ERK_FIXED_STEP_DRIVER_H_
 
@@ -12,6 +12,7 @@
 #include "dlm/run_summary.h"
 #include "dlm/step_hook.h"
 #include "dlm/stepped_rhs.h"
+#include "dlm/stepper.h"
 
 namespace dlm {
 
@@ -28,11 +29,11 @@ struct FixedStepOptions {
   bool IsValid(std::string* why) const;
 };
 
-/// Called after step `step` (0: the start) at ARKODE's time t with the state (x, y) there.
-using OutputFn = std::function<void(long step, double t, const double* state)>;
-
-/// Runs a SteppedRhs on ERKStep with fixed steps of size h.
-class ErkFixedStepDriver {
+/// Runs a SteppedRhs on ERKStep with fixed steps of size h. Promises: every stage sees its step
+/// start; linear constraints met to round-off after one step; violation order k + 1 for a
+/// method of order k; inconsistent starts pulled back; no allocation per step; callback
+/// failures stop the run with their message.
+class ErkFixedStepDriver : public Stepper {
  public:
   /// `rhs` must outlive the driver. Throws Error(kIllInput) for invalid options.
   ErkFixedStepDriver(SteppedRhs* rhs, const FixedStepOptions& options);
@@ -42,9 +43,14 @@ class ErkFixedStepDriver {
   /// never thrown, except for bad arguments (Error(kIllInput)).
   RunSummary Run(double t0, ConstVectorRef state0, long num_steps, long output_every,
                  const OutputFn& output);
+  /// The Stepper form: t_end − t0 and output_every (0: every step) must be whole multiples of h
+  /// (Error(kIllInput) otherwise); then Run with the step counts.
+  RunSummary Run(double t0, ConstVectorRef state0, double t_end, double output_every,
+                 const OutputFn& output) override;
+  StepperPromises promises() const override;
 
   /// For tests: receives every RHS evaluation with its step start.
-  void set_observer(StageObserver* observer) { hook_.set_observer(observer); }
+  void set_observer(StageObserver* observer) override { hook_.set_observer(observer); }
 
  private:
   SteppedRhs* rhs_;

@@ -22,6 +22,9 @@ struct RunSummary {
   double max_abs_P = 0.0;  ///< max ‖P(x_n, t_n)‖∞ over all step starts, start and end included
   double max_abs_V = 0.0;  ///< max ‖C y_n − d‖∞ over the same points
   std::string linear_solver;  ///< the back end of C Z Cᵀ and why it was chosen (empty: unknown)
+  /// Seconds of the integration itself (run_clock.h): from just before the first step to the
+  /// end of the last, without model construction, symbolic analysis or output callbacks.
+  double wall_seconds = 0.0;
 
   /// True when the run succeeded (status kSuccess).
   bool ok() const { return status == ReturnCode::kSuccess; }

@@ -23,19 +23,9 @@
 namespace dlm {
 namespace {
 
-struct CvodeDeleter {
-  void operator()(void* mem) const { CVodeFree(&mem); }
-};
-struct MatrixDeleter {
-  void operator()(SUNMatrix A) const { SUNMatDestroy(A); }
-};
-struct LinearSolverDeleter {
-  void operator()(SUNLinearSolver LS) const { SUNLinSolFree(LS); }
-};
-using CvodeHandle = std::unique_ptr<void, CvodeDeleter>;
-using MatrixHandle = std::unique_ptr<std::remove_pointer_t<SUNMatrix>, MatrixDeleter>;
-using LinearSolverHandle =
-    std::unique_ptr<std::remove_pointer_t<SUNLinearSolver>, LinearSolverDeleter>;
+using internal::CvodeHandle;  // the deleters of sundials_handles.h
+using internal::LinearSolverHandle;
+using internal::MatrixHandle;
 
 // The package's flag names, through the shared helper (sundials_flags.h).
 std::string FlagName(int flag) { return internal::FlagName(&CVodeGetReturnFlagName, flag); }

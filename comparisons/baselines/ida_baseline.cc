@@ -137,19 +137,9 @@ struct IdaBaseline::SparsePattern {
 
 namespace {
 
-struct IdaDeleter {
-  void operator()(void* mem) const { IDAFree(&mem); }
-};
-struct MatrixDeleter {
-  void operator()(SUNMatrix A) const { SUNMatDestroy(A); }
-};
-struct LinearSolverDeleter {
-  void operator()(SUNLinearSolver LS) const { SUNLinSolFree(LS); }
-};
-using IdaHandle = std::unique_ptr<void, IdaDeleter>;
-using MatrixHandle = std::unique_ptr<std::remove_pointer_t<SUNMatrix>, MatrixDeleter>;
-using LinearSolverHandle =
-    std::unique_ptr<std::remove_pointer_t<SUNLinearSolver>, LinearSolverDeleter>;
+using IdaHandle = internal::MemoryHandle<IDAFree>;  // the deleters of sundials_handles.h
+using internal::LinearSolverHandle;
+using internal::MatrixHandle;
 
 // The package's flag names, through the shared helper (sundials_flags.h).
 std::string FlagName(int flag) { return internal::FlagName(&IDAGetReturnFlagName, flag); }

@@ -66,6 +66,7 @@
 #include "drivers/csv_file.h"
 #include "drivers/progress.h"
 #include "drivers/stable_step.h"
+#include "drivers/plot_scripts.h"
 #include "problems/chain.h"
 #include "problems/problem_registry.h"
 
@@ -667,7 +668,7 @@ int Scaling(const BenchFlags& flags, const std::string& sizes_text) {
       const std::string sibling = dir + name + ".csv";
       if (sibling != flags.csv && std::ifstream(sibling).good()) inputs += "'" + sibling + "' ";
     }
-    const std::string command = "'" + flags.python + "' '" + DLM_PLOT_DIR + "/plot_scaling.py' " +
+    const std::string command = "'" + flags.python + "' '" + PlotScriptDir() + "/plot_scaling.py' " +
                                 inputs + "'" + flags.csv + "' '" + png + "'";
     if (std::system(command.c_str()) != 0) {
       std::cerr << "dlm bench scaling: the plot script failed (" << command

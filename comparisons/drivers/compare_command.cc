@@ -33,6 +33,7 @@
 #include "drivers/param_parse.h"
 #include "drivers/simulation.h"
 #include "drivers/text_escape.h"
+#include "drivers/plot_scripts.h"
 #include "problems/pendulum_exact.h"
 #include "problems/problem_registry.h"
 
@@ -515,7 +516,7 @@ int Compare(const CompareFlags& flags) {
             << ".csv and " << base << ".json\n";
 
   if (flags.no_plots) return kExitOk;
-  const std::string command = "'" + flags.python + "' '" + DLM_PLOT_DIR + "/plot_compare.py' '" +
+  const std::string command = "'" + flags.python + "' '" + PlotScriptDir() + "/plot_compare.py' '" +
                               base + ".csv' '" + flags.out + "'";
   const int status = std::system(command.c_str());
   if (status != 0) {

@@ -20,6 +20,7 @@
 #include "drivers/ensemble_report.h"
 #include "drivers/progress.h"
 #include "drivers/simulation_flags.h"
+#include "drivers/plot_scripts.h"
 
 namespace dlm {
 namespace {
@@ -81,7 +82,7 @@ int Report(const EnsembleFlags& flags, const Ensemble& ensemble,
             << summary.failed << " failed" << (summary.failed > 0 ? " (their rows say why)" : "")
             << "\n";
   if (flags.csv != "-" && !flags.no_plot) {
-    const std::string command = "'" + flags.python + "' '" + DLM_PLOT_DIR + "/plot_ensemble.py' '" +
+    const std::string command = "'" + flags.python + "' '" + PlotScriptDir() + "/plot_ensemble.py' '" +
                                 flags.csv + "' '" + PngBeside(flags.csv) + "'";
     if (std::system(command.c_str()) != 0) {
       std::cerr << "dlm ensemble: the plot script failed (" << command

@@ -14,6 +14,7 @@
 #include "drivers/csv_file.h"
 #include "drivers/progress.h"
 #include "drivers/simulation.h"
+#include "drivers/plot_scripts.h"
 
 namespace dlm {
 namespace {
@@ -146,7 +147,7 @@ int Paper(const PaperFlags& flags) {
 
   if (flags.no_plots) return kExitOk;
   const std::string command =
-      "'" + flags.python + "' '" + DLM_PLOT_DIR + "/plot_paper.py' '" + dir + "'";
+      "'" + flags.python + "' '" + PlotScriptDir() + "/plot_paper.py' '" + dir + "'";
   const int status = std::system(command.c_str());
   if (status != 0) {
     std::cerr << "dlm paper: the plot script failed (" << command

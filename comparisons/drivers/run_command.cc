@@ -37,6 +37,23 @@ void ListProblems() {
   }
 }
 
+// The components of v for a terminal: all of them up to kShownInFull, otherwise the first and
+// the last kShownAtEachEnd with how many there are ("1 2 3 … 8 9 10 (10000 components)").
+constexpr Eigen::Index kShownInFull = 12;
+constexpr Eigen::Index kShownAtEachEnd = 4;
+
+std::string Components(const Vector& v) {
+  std::ostringstream os;
+  os.precision(10);
+  if (v.size() <= kShownInFull) {
+    os << v.transpose();
+    return os.str();
+  }
+  os << v.head(kShownAtEachEnd).transpose() << " … " << v.tail(kShownAtEachEnd).transpose()
+     << " (" << v.size() << " components; --csv FILE writes them all)";
+  return os.str();
+}
+
 void PrintSummary(const SimulationRequest& request, const RunSummary& summary,
                   const Vector& x, const Vector& y) {
   std::cout.precision(10);
@@ -56,7 +73,7 @@ void PrintSummary(const SimulationRequest& request, const RunSummary& summary,
             << "  steps " << summary.steps << " (rejected " << summary.rejected_steps
             << "), RHS evaluations " << summary.rhs_evals << ", factorizations "
             << summary.factorizations << "\n"
-            << "  final x = (" << x.transpose() << "), y = (" << y.transpose() << ")\n"
+            << "  final x = (" << Components(x) << "), y = (" << Components(y) << ")\n"
             << "  max |P| = " << summary.max_abs_P << ", max |V| = " << summary.max_abs_V
             << " (over all steps)\n";
 }
@@ -76,13 +93,18 @@ std::vector<std::pair<std::string, std::string>> StatsFields(const RunSummary& s
           {"max_abs_V", num(s.max_abs_V)},
           {"t_final", num(s.t_final)},
           {"status", ToString(s.status)},
-          {"linear_solver", s.linear_solver.empty() ? "-" : s.linear_solver}};
+          {"linear_solver", s.linear_solver.empty() ? "-" : s.linear_solver},
+          {"wall_seconds", num(s.wall_seconds)}};  // last column (see --help)
 }
 
 void PrintStats(const RunSummary& summary) {
   std::cerr << "run statistics\n";
   for (const auto& [name, value] : StatsFields(summary)) {
-    std::fprintf(stderr, "  %-16s %s\n", name.c_str(), value.c_str());
+    if (name == "wall_seconds") {
+      std::fprintf(stderr, "  wall seconds: %s\n", value.c_str());
+    } else {
+      std::fprintf(stderr, "  %-16s %s\n", name.c_str(), value.c_str());
+    }
   }
 }
 
@@ -151,9 +173,13 @@ CommandFn AddRunCommand(CLI::App& app) {
   AddSimulationFlags(cmd, &flags->simulation);
   cmd->add_flag("--stats", flags->stats,
                 "Print run statistics (steps, RHS evaluations, factorizations, rejected steps, "
-                "largest violations) as a table on stderr");
+                "largest violations, wall seconds) as a table on stderr. wall seconds: the time "
+                "of the integration itself, from just before the first step to the end of the "
+                "last, measured the same way for every solver; model construction, symbolic "
+                "analysis and writing the outputs are not in it");
   cmd->add_option("--stats-csv", flags->stats_csv,
-                  "Write the run statistics as CSV (header and one row) to FILE");
+                  "Write the run statistics as CSV (header and one row) to FILE; the last "
+                  "column is wall_seconds (as in --stats)");
   cmd->add_option("--output-every", flags->output_every,
                   "Output interval DT, a whole multiple of --step (default: every step)");
   cmd->add_option("--csv", flags->csv,

@@ -4,28 +4,13 @@
 #include <cmath>
 #include <sstream>
 
-#include "baselines/cvode_projection.h"
-#include "baselines/ida_baseline.h"
-#include "dlm/cvode_adams_driver.h"
-#include "dlm/erk_adaptive_driver.h"
+#include <algorithm>
+
+#include "baselines/baseline_stepper.h"
 #include "drivers/csv_file.h"
 #include "problems/problem_registry.h"
 
 namespace dlm {
-
-long WholeMultiple(double value, double h, const char* flag) {
-  const double ratio = value / h;
-  const double rounded = std::round(ratio);
-  if (!std::isfinite(ratio) || rounded < 1.0 ||
-      std::abs(ratio - rounded) > 1e-9 * std::max(1.0, rounded)) {
-    std::ostringstream os;
-    os.precision(17);
-    os << flag << " " << value << " is not a positive whole multiple of --step " << h
-       << " (ratio " << ratio << "); choose " << flag << " = k * step for an integer k >= 1";
-    throw Error(ReturnCode::kIllInput, os.str());
-  }
-  return static_cast<long>(rounded);
-}
 
 namespace {
 
@@ -59,12 +44,48 @@ std::vector<std::string> TrajectoryColumns(const ProblemInstance& problem) {
   return columns;
 }
 
+std::vector<std::string> SolverNames() {
+  std::vector<std::string> names = {"dlm"};
+  for (const std::string& n : BaselineNames()) names.push_back(n);
+  return names;
+}
+
 namespace {
 
-// The stepping mode of a request, checked: exactly one of a fixed step or tolerances.
-enum class Stepping { kFixed, kAdaptive, kCvodeAdams };
+void RequireTolerances(const SimulationRequest& r, const std::string& what) {
+  if (!(r.rtol > 0.0) || !(r.atol > 0.0)) {
+    throw Error(ReturnCode::kIllInput, what + " needs --rtol R and --atol A, both > 0");
+  }
+}
 
-Stepping CheckStepping(const SimulationRequest& r) {
+}  // namespace
+
+SteppingPlan ParseStepping(const SimulationRequest& r) {
+  SteppingPlan plan;
+  if (r.solver != "dlm") {
+    const std::vector<std::string> baselines = BaselineNames();
+    if (std::find(baselines.begin(), baselines.end(), r.solver) == baselines.end()) {
+      std::ostringstream os;
+      os << "unknown --solver '" << r.solver << "'; valid solvers:";
+      for (const std::string& n : SolverNames()) os << ' ' << n;
+      throw Error(ReturnCode::kIllInput, os.str());
+    }
+    RequireTolerances(r, "--solver " + r.solver);
+    plan.is_baseline = true;
+    plan.baseline.solver = r.solver;
+    plan.baseline.ida.rtol = r.rtol;
+    plan.baseline.ida.atol = r.atol;
+    plan.baseline.cvode.rtol = r.rtol;
+    plan.baseline.cvode.atol = r.atol;
+    plan.baseline.cvode.atol_velocity = r.atol;
+    return plan;
+  }
+  StepperOptions& o = plan.dlm;
+  o.method = r.stepping.method;
+  o.h = r.stepping.h;
+  o.growth = r.stepping.growth;
+  o.rtol = r.rtol;
+  o.atol = r.atol;
   const bool cvode = r.stepping.method == kCvodeAdamsMethod;
   if (r.stepping.h > 0.0 && r.rtol > 0.0) {
     throw Error(ReturnCode::kIllInput,
@@ -72,167 +93,80 @@ Stepping CheckStepping(const SimulationRequest& r) {
                 "--rtol R --atol A for error control");
   }
   if (cvode || r.rtol > 0.0) {
-    if (!(r.rtol > 0.0) || !(r.atol > 0.0)) {
-      throw Error(ReturnCode::kIllInput, std::string(cvode ? "--method cvode-adams" : "--rtol") +
-                                             " needs --rtol R and --atol A, both > 0");
-    }
-    if (cvode) return Stepping::kCvodeAdams;
-    AdaptiveStepOptions o;
-    o.method = r.stepping.method;
-    o.rtol = r.rtol;
-    o.atol = r.atol;
-    std::string why;
-    if (!o.IsValid(&why)) throw Error(ReturnCode::kIllInput, why);
-    return Stepping::kAdaptive;
-  }
-  if (!(r.stepping.h > 0.0)) {
+    RequireTolerances(r, cvode ? "--method cvode-adams" : "--rtol");
+    o.kind = cvode ? StepperKind::kCvodeAdams : StepperKind::kErkAdaptive;
+  } else if (r.stepping.h > 0.0) {
+    o.kind = StepperKind::kErkFixed;
+  } else {
     throw Error(ReturnCode::kIllInput,
                 "either --step H (fixed steps) or --rtol R --atol A (error control) is required");
   }
   std::string why;
-  if (!r.stepping.IsValid(&why)) throw Error(ReturnCode::kIllInput, why);
-  return Stepping::kFixed;
+  if (!o.IsValid(&why)) throw Error(ReturnCode::kIllInput, why);
+  if (!(r.t_end > 0.0) || !std::isfinite(r.t_end)) {
+    throw Error(ReturnCode::kIllInput, "--t-end must be a positive finite time");
+  }
+  if (r.output_every < 0.0) {
+    throw Error(ReturnCode::kIllInput, "--output-every must be positive");
+  }
+  if (o.kind == StepperKind::kErkFixed) {  // the driver checks too; here with the flags' names
+    WholeMultiple(r.t_end, o.h, "--t-end", "--step");
+    if (r.output_every > 0.0) WholeMultiple(r.output_every, o.h, "--output-every", "--step");
+  }
+  return plan;
 }
 
-}  // namespace
-
-std::vector<std::string> SolverNames() {
-  return {"dlm", "ida-index3", "ida-index2", "ida-ggl", "cvode-projection"};
-}
-
-namespace {
-
-// A baseline run (IDA or CVODE with projection) of a mechanical problem, with the same output
-// record as dlm's (P and V from the model, multipliers in method.md's signs).
-RunSummary SimulateBaseline(const SimulationRequest& request, const ProblemInstance& problem,
-                            const RecordFn& record) {
+std::unique_ptr<Stepper> SetUpStepper(const SteppingPlan& plan, const ProblemInstance& problem,
+                                      SteppedRhs* rhs) {
+  if (!plan.is_baseline) return MakeStepper(rhs, plan.dlm);
   if (!problem.is_mechanical()) {
-    throw Error(ReturnCode::kIllInput, "--solver " + request.solver +
+    throw Error(ReturnCode::kIllInput, "--solver " + plan.baseline.solver +
                                            ": the baselines take mechanical problems only");
   }
-  if (!(request.rtol > 0.0) || !(request.atol > 0.0)) {
-    throw Error(ReturnCode::kIllInput,
-                "--solver " + request.solver + " needs --rtol R and --atol A, both > 0");
-  }
-  const Vector x0 = request.x0 ? *request.x0 : problem.x0;
-  const Vector y0 = request.y0 ? *request.y0 : problem.y0;
-  problem.StartState(x0, y0);  // checks sizes and finiteness
-  const MechanicalSystem& system = *problem.mechanical;
-  MultiplierOptions classical;
-  classical.formulation = Formulation::kClassical;
-  std::unique_ptr<SteppedRhs> residuals = problem.MakeRhs(classical);
-  Vector P(residuals->num_position_residuals()), V(residuals->num_velocity_residuals());
-  Vector state(2 * system.nq());
-  const Vector no_mu = Vector::Zero(system.nc());
-  auto output = [&](double t, ConstVectorRef x, ConstVectorRef y, ConstVectorRef lambda,
-                    ConstVectorRef mu) {
-    state << x, y;
-    residuals->Violations(t, state.data(), P, V);
-    const double t_row =
-        std::abs(t - request.t_end) <= 1e-12 * request.t_end ? request.t_end
-        : request.output_every > 0.0 ? std::round(t / request.output_every) * request.output_every
-                                     : t;
-    record(OutputRecord{t_row, x, y, P, V, lambda, mu});
-  };
-  if (request.solver == "cvode-projection") {
-    CvodeProjectionOptions o;
-    o.rtol = request.rtol;
-    o.atol = request.atol;
-    o.atol_velocity = request.atol;
-    CvodeProjection solver(system, o);
-    return solver.Run(0.0, x0, y0, request.t_end, request.output_every,
-                      [&](double t, ConstVectorRef x, ConstVectorRef y, ConstVectorRef lambda) {
-                        output(t, x, y, lambda, no_mu);
-                      });
-  }
-  IdaOptions o;
-  if (!FromString(request.solver, &o.formulation)) {
-    std::ostringstream os;
-    os << "unknown --solver '" << request.solver << "'; valid solvers:";
-    for (const std::string& n : SolverNames()) os << ' ' << n;
-    throw Error(ReturnCode::kIllInput, os.str());
-  }
-  o.rtol = request.rtol;
-  o.atol = request.atol;
-  IdaBaseline solver(system, o);
-  return solver.Run(0.0, x0, y0, request.t_end, request.output_every, output);
+  return std::make_unique<BaselineStepper>(*problem.mechanical, plan.baseline);
 }
-
-}  // namespace
 
 RunSummary Simulate(const SimulationRequest& request, const RecordFn& record) {
   const ProblemSpec& spec = FindProblem(request.problem);
-  if (request.solver != "dlm") {
-    const ProblemInstance problem = MakeProblem(spec, request.parameters);
-    return SimulateBaseline(request, problem, record);
-  }
   const ProblemInstance problem = MakeProblem(spec, request.parameters);
   const Vector state = problem.StartState(request.x0 ? *request.x0 : problem.x0,
                                           request.y0 ? *request.y0 : problem.y0);
-  const Stepping stepping = CheckStepping(request);
-  if (!(request.t_end > 0.0) || !std::isfinite(request.t_end)) {
-    throw Error(ReturnCode::kIllInput, "--t-end must be a positive finite time");
-  }
-  if (request.output_every < 0.0) {
-    throw Error(ReturnCode::kIllInput, "--output-every must be positive");
-  }
-  const double h = request.stepping.h;
-  long num_steps = 0, every = 1;
-  if (stepping == Stepping::kFixed) {
-    num_steps = WholeMultiple(request.t_end, h, "--t-end");
-    if (request.output_every > 0.0) {
-      every = WholeMultiple(request.output_every, h, "--output-every");
-    }
-  }
+  const SteppingPlan plan = ParseStepping(request);
+  // dlm's RHS; for a baseline the classical one, which gives the violations at the outputs.
+  MultiplierOptions classical;
+  classical.formulation = Formulation::kClassical;
+  std::unique_ptr<SteppedRhs> rhs =
+      problem.MakeRhs(plan.is_baseline ? classical : request.multipliers);
+  std::unique_ptr<Stepper> stepper = SetUpStepper(plan, problem, rhs.get());
+  const auto* baseline = dynamic_cast<const BaselineStepper*>(stepper.get());
 
-  std::unique_ptr<SteppedRhs> rhs = problem.MakeRhs(request.multipliers);
   const Sizes n = SizesOf(problem);
   Vector P(n.nP), V(n.nV);
-  // The t column: k · output interval as a product (fixed steps: k steps of h), t_end exactly
-  // at the end, the step's own time when every step is output.
+  const bool fixed = !plan.is_baseline && plan.dlm.kind == StepperKind::kErkFixed;
+  const long last_step = fixed ? WholeMultiple(request.t_end, plan.dlm.h, "--t-end", "--step") : -1;
+  // The t column: k · output interval as a product, t_end exactly at the end, the step's own
+  // time (fixed steps: step · h) when every step is output.
   auto row_time = [&](long step, double t) {
-    if (stepping == Stepping::kFixed) {
-      if (step == num_steps) return request.t_end;
-      return request.output_every > 0.0 ? static_cast<double>(step / every) * request.output_every
-                                        : static_cast<double>(step) * h;
+    if (step == last_step || std::abs(t - request.t_end) <= 1e-12 * request.t_end) {
+      return request.t_end;
     }
-    if (std::abs(t - request.t_end) <= 1e-12 * request.t_end) return request.t_end;
-    if (request.output_every > 0.0) return std::round(t / request.output_every) * request.output_every;
-    return t;
+    if (request.output_every > 0.0) {
+      return std::round(t / request.output_every) * request.output_every;
+    }
+    return fixed ? static_cast<double>(step) * plan.dlm.h : t;
   };
   auto output = [&](long step, double t, const double* s) {
     rhs->Violations(t, s, P, V);
-    rhs->EvaluateForOutput(t, s);
+    if (!baseline) rhs->EvaluateForOutput(t, s);
     record(OutputRecord{row_time(step, t), Eigen::Map<const Vector>(s, n.nx),
-                        Eigen::Map<const Vector>(s + n.nx, n.ny), P, V, rhs->lambda(),
-                        rhs->mu()});
-  };
-  auto with_solver = [&](RunSummary summary) {
-    summary.linear_solver = rhs->LinearSolverDescription();
-    return summary;
+                        Eigen::Map<const Vector>(s + n.nx, n.ny), P, V,
+                        baseline ? baseline->last_lambda() : rhs->lambda(),
+                        baseline ? baseline->last_mu() : rhs->mu()});
   };
   try {
-    switch (stepping) {
-      case Stepping::kFixed: {
-        ErkFixedStepDriver driver(rhs.get(), request.stepping);
-        return with_solver(driver.Run(0.0, state, num_steps, every, output));
-      }
-      case Stepping::kAdaptive: {
-        AdaptiveStepOptions o;
-        o.method = request.stepping.method;
-        o.rtol = request.rtol;
-        o.atol = request.atol;
-        ErkAdaptiveDriver driver(rhs.get(), o);
-        return with_solver(driver.Run(0.0, state, request.t_end, request.output_every, output));
-      }
-      case Stepping::kCvodeAdams: {
-        CvodeAdamsOptions o;
-        o.rtol = request.rtol;
-        o.atol = request.atol;
-        CvodeAdamsDriver driver(rhs.get(), o);
-        return with_solver(driver.Run(0.0, state, request.t_end, request.output_every, output));
-      }
-    }
+    RunSummary summary = stepper->Run(0.0, state, request.t_end, request.output_every, output);
+    if (!baseline) summary.linear_solver = rhs->LinearSolverDescription();
+    return summary;
   } catch (const Error& e) {
     if (e.code() == ReturnCode::kIllInput) throw;
     RunSummary failed;
@@ -240,7 +174,6 @@ RunSummary Simulate(const SimulationRequest& request, const RecordFn& record) {
     failed.message = e.what();
     return failed;
   }
-  return RunSummary();
 }
 
 RunSummary SimulateToCsv(const SimulationRequest& request, const std::string& path,

@@ -16,8 +16,12 @@
 #include <string>
 #include <vector>
 
+#include <memory>
+
+#include "baselines/baseline_stepper.h"
 #include "dlm/erk_fixed_step_driver.h"
 #include "dlm/multiplier_options.h"
+#include "dlm/stepper.h"
 #include "dlm/run_summary.h"
 #include "problems/problem.h"
 
@@ -58,14 +62,28 @@ struct OutputRecord {
 
 using RecordFn = std::function<void(const OutputRecord&)>;
 
-// value / h when it is a whole number (to 1e-9 relative); otherwise throws Error(kIllInput)
-// naming `flag` ("--t-end") and both values.
-long WholeMultiple(double value, double h, const char* flag);
+// The request's stepping parsed once: dlm's StepperOptions, or a baseline's options.
+struct SteppingPlan {
+  bool is_baseline = false;
+  StepperOptions dlm;        // when !is_baseline
+  BaselineOptions baseline;  // when is_baseline
+};
+
+// The request's --solver, --method, --step, --rtol/--atol, --t-end and --output-every as a
+// SteppingPlan. Throws Error(kIllInput) naming the flags for a bad combination (fixed steps:
+// --t-end and --output-every whole multiples of --step).
+SteppingPlan ParseStepping(const SimulationRequest& request);
+
+// The one place a stepper is set up for a plan: MakeStepper on `rhs` for dlm, BaselineStepper
+// on the problem's model for a baseline (mechanical problems only; rhs is then unused).
+std::unique_ptr<Stepper> SetUpStepper(const SteppingPlan& plan, const ProblemInstance& problem,
+                                      SteppedRhs* rhs);
 
 // Runs the request, calling `record` at t = 0, every output interval and t_end (or every step).
-// Fixed steps when stepping.h > 0; ERKStep with dlm's own step-size control when rtol > 0;
-// CVODE Adams when stepping.method is kCvodeAdamsMethod (rtol > 0). Output times are step
-// ends, never interpolated. Throws Error(kIllInput) for a bad request; run failures are
+// The stepper is the one ParseStepping and SetUpStepper choose: fixed steps when stepping.h > 0;
+// ERKStep with dlm's own step-size control when rtol > 0; CVODE Adams when stepping.method is
+// kCvodeAdamsMethod (rtol > 0); a baseline when solver is not "dlm". dlm's output times are
+// step ends, never interpolated. Throws Error(kIllInput) for a bad request; run failures are
 // reported in the summary.
 RunSummary Simulate(const SimulationRequest& request, const RecordFn& record);
 

@@ -2,8 +2,8 @@
 // fixed-step mode, issue "Adaptive ERKStep"), on the pendulum of the paper (m = 1, l = 1,
 // g = 9.8) and on the inclined line (a linear constraint), with merson, Dormand–Prince 5(4)
 // (first-same-as-last) and Bogacki–Shampine 3(2) (first-same-as-last):
-//   * every RHS evaluation sees the step start and the h of the step it serves, stage 0
-//     included, also on the retries after rejections, and every evaluation is accounted for;
+//   * (every RHS evaluation sees the step start and the h of the step it serves, also after
+//     rejections: stepper_conformance_test.cc, for every stepper;)
 //   * no drift: over 100 periods (t = 240) max |P| and |C y| stay bounded and do not grow;
 //   * the error against the exact pendulum falls with the tolerance;
 //   * inconsistent starts are pulled back onto the manifold within a few steps;
@@ -41,28 +41,6 @@ Vector State(double x1, double x2, double y1, double y2) {
   s << x1, x2, y1, y2;
   return s;
 }
-
-// One RHS evaluation as an observer saw it.
-struct StageCall {
-  double t;
-  std::vector<double> state;
-  double start_t;
-  double start_h;
-  double inverse_step;  // 0: compensation suspended (an evaluation that serves no step)
-};
-
-class RecordingObserver : public StageObserver {
- public:
-  explicit RecordingObserver(const SteppedRhs* rhs) : rhs_(rhs) {}
-  void OnStage(double t, const double* state, const double*, const StepStart& start) override {
-    calls.push_back({t, std::vector<double>(state, state + rhs_->state_size()), start.t, start.h,
-                     rhs_->inverse_step()});
-  }
-  std::vector<StageCall> calls;
-
- private:
-  const SteppedRhs* rhs_;
-};
 
 // What a run produced at its outputs: times, states and ‖P‖∞, ‖V‖∞ there.
 struct Trajectory {
@@ -164,98 +142,6 @@ TEST(AdaptiveStepOptions, RefusesTablesWithoutEmbeddingNamingThoseWithOne) {
 }
 
 class AdaptiveMethodTest : public ::testing::TestWithParam<const char*> {};
-
-// Every evaluation is either a stage of a step attempt — at t_n + c_i h with the step start
-// (t_n, h) of that attempt, stage 0 at exactly y_n — or serves no step (compensation suspended:
-// one at the end of each rejected attempt). The attempts from each t_n are the rejected ones,
-// then the accepted one, whose h is the step ERKStep took (t_{n+1} = t_n + h).
-TEST_P(AdaptiveMethodTest, EveryStageSeesTheStepItServesAlsoAfterRejections) {
-  const std::string method = GetParam();
-  internal::ButcherTableHandle table = MakeButcherTable(method);
-  const int s = table->stages;
-  Pendulum pendulum(kMass, kLength, kGravity);
-  MechanicalRhs rhs(pendulum, MultiplierOptions());
-  RecordingObserver run_observer(&rhs);
-  AdaptiveStepOptions options;
-  options.method = method;
-  options.rtol = 1e-10;
-  options.atol = 1e-12;
-  options.initial_step = 0.3;  // far too large: the first attempts are rejected
-  const double t_end = 1.0;
-  ErkAdaptiveDriver driver(&rhs, options);
-  driver.set_observer(&run_observer);
-  std::vector<double> step_t;
-  std::vector<std::vector<double>> step_y;
-  const RunSummary summary =
-      driver.Run(0.0, State(0.6, -0.8, 1.2, 0.9), t_end, 0.0, [&](long, double t, const double* y) {
-        step_t.push_back(t);
-        step_y.emplace_back(y, y + 4);
-      });
-  ASSERT_TRUE(summary.ok()) << summary.message;
-  ASSERT_EQ(static_cast<long>(step_t.size()), summary.steps + 1);
-
-  struct Attempt {
-    double t_n, h;
-    int calls;
-  };
-  std::vector<Attempt> attempts;
-  long no_step_calls = 0;
-  int bad_time = 0, bad_stage0 = 0;
-  for (const StageCall& call : run_observer.calls) {
-    if (call.inverse_step == 0.0) {
-      ++no_step_calls;
-      continue;
-    }
-    EXPECT_EQ(call.inverse_step, 1.0 / call.start_h);
-    if (attempts.empty() || attempts.back().calls == s || attempts.back().t_n != call.start_t ||
-        attempts.back().h != call.start_h) {
-      attempts.push_back({call.start_t, call.start_h, 0});
-    }
-    Attempt& a = attempts.back();
-    // ERKStep's stage time is t_n + c_i h, with its own h: equal bit for bit iff h is the same.
-    if (call.t != a.t_n + table->c[a.calls] * a.h) ++bad_time;
-    if (a.calls == 0) {
-      const auto it = std::find(step_t.begin(), step_t.end(), a.t_n);
-      if (it == step_t.end() || call.state != step_y[it - step_t.begin()]) ++bad_stage0;
-    }
-    ++a.calls;
-  }
-  // The last attempt is stage 0 of the step after t_end, evaluated at the end of the last step.
-  ASSERT_FALSE(attempts.empty());
-  EXPECT_EQ(attempts.back().calls, 1);
-  EXPECT_EQ(attempts.back().t_n, t_end);
-  attempts.pop_back();
-
-  int incomplete = 0, wrong_step = 0;
-  long rejected = 0;
-  size_t a = 0;
-  for (size_t n = 0; n + 1 < step_t.size(); ++n) {
-    // The attempts from t_n: all but the last rejected, the last one the step taken.
-    size_t first = a;
-    while (a < attempts.size() && attempts[a].t_n == step_t[n]) ++a;
-    ASSERT_GT(a, first) << "no attempt from t = " << step_t[n];
-    for (size_t k = first; k < a; ++k) incomplete += attempts[k].calls != s;
-    rejected += static_cast<long>(a - first) - 1;
-    wrong_step += step_t[n] + attempts[a - 1].h != step_t[n + 1];
-  }
-  EXPECT_EQ(a, attempts.size());
-  std::cout << method << ": " << summary.steps << " steps, " << summary.rejected_steps
-            << " rejected (observed " << rejected << "), " << run_observer.calls.size()
-            << " evaluations observed, " << summary.rhs_evals << " counted, " << no_step_calls
-            << " serving no step; wrong stage times " << bad_time << ", stage 0 not at y_n "
-            << bad_stage0 << ", incomplete attempts " << incomplete
-            << ", accepted h not the step taken " << wrong_step << "\n";
-  EXPECT_EQ(bad_time, 0);
-  EXPECT_EQ(bad_stage0, 0);
-  EXPECT_EQ(incomplete, 0);
-  EXPECT_EQ(wrong_step, 0);
-  EXPECT_GT(summary.rejected_steps, 0) << "the test must exercise rejections";
-  EXPECT_EQ(rejected, summary.rejected_steps);
-  EXPECT_EQ(no_step_calls, summary.rejected_steps);  // initial step given: no estimate
-  EXPECT_EQ(static_cast<long>(run_observer.calls.size()), summary.rhs_evals);
-  EXPECT_EQ(summary.rhs_evals,
-            s * (summary.steps + summary.rejected_steps) + 1 + summary.rejected_steps);
-}
 
 // 100 periods of the paper's swing (x = (1, 0) at rest, period ≈ 2.369 s) at rtol 1e-8: the
 // violations stay bounded and the last 10 periods show no more than the first (≤ 2×).

@@ -7,9 +7,8 @@
 //   2. accuracy: the error of the motion falls when rtol is tightened;
 //   3. robust start: the paper's inconsistent starts are pulled onto the manifold within a few
 //      start steps and stay there;
-//   4. bookkeeping: every RHS call CVODE makes during a step sees the recorded step start, i.e.
-//      t − h = t_n with (t_n, y_n) the last accepted step, and outputs are accepted steps that
-//      land exactly on the output times.
+//   4. (bookkeeping — every RHS call CVODE makes during a step sees the recorded step start,
+//      outputs are accepted steps on the output times — is in stepper_conformance_test.cc.)
 // Every test prints what it measured; the thresholds are the promises, not recorded results.
 #include <gtest/gtest.h>
 
@@ -199,115 +198,6 @@ TEST(CvodeAdamsTest, InconsistentStartsArePulledBack) {
     const Trace alone = Simulated(plain, start, t_end);
     std::cout << "  without the start phase: "
               << (alone.summary.ok() ? "ok" : alone.summary.message) << "\n";
-  }
-}
-
-// Records every RHS evaluation with the outputs seen before it.
-class CallRecorder : public StageObserver {
- public:
-  struct Call {
-    double t;
-    double h;
-    double t_n;
-    double P_n;
-    double V_n;
-    bool compensated;
-    size_t outputs_before;
-  };
-
-  CallRecorder(const SteppedRhs* rhs, const std::vector<Sample>* samples)
-      : rhs_(rhs), samples_(samples) {}
-  void OnStage(double t, const double*, const double*, const StepStart& start) override {
-    calls.push_back({t, start.h, start.t, start.P[0], start.V[0], rhs_->inverse_step() > 0.0,
-                     samples_->size()});
-  }
-  std::vector<Call> calls;
-
- private:
-  const SteppedRhs* rhs_;
-  const std::vector<Sample>* samples_;
-};
-
-// Promise 4, from a consistent start (no start phase), outputs after every step, then at stop
-// times every 0.25 s.
-TEST(CvodeAdamsTest, EveryCallServesTheRecordedStepStart) {
-  const double rtol = 1e-8, t_end = 20.0;
-  const Vector start = State(1.0, 0.0, 0.0, 0.0);
-  Pendulum pendulum(kMass, kLength, kGravity);
-  MechanicalRhs rhs(pendulum, MultiplierOptions());
-  for (double output_every : {0.0, 0.25}) {
-    std::vector<Sample> samples;
-    CallRecorder recorder(&rhs, &samples);
-    CvodeAdamsDriver driver(&rhs, Tolerances(rtol));
-    driver.set_observer(&recorder);
-    Vector P(1), V(1);
-    const RunSummary summary =
-        driver.Run(0.0, start, t_end, output_every, [&](long, double t, const double* state) {
-          rhs.Violations(t, state, P, V);
-          samples.push_back({t, std::vector<double>(state, state + 4), P[0], V[0]});
-        });
-    ASSERT_TRUE(summary.ok()) << summary.message;
-    const CvodeAdamsStats& stats = driver.stats();
-    EXPECT_EQ(stats.start_steps, 0);
-
-    long suspended = 0, corrector = 0, restart = 0, wrong_start = 0, wrong_h = 0;
-    for (const CallRecorder::Call& c : recorder.calls) {
-      ASSERT_GE(c.outputs_before, 1u);
-      if (!c.compensated) {
-        ++suspended;
-        // Only CVODE's initial derivative and step estimate, before the first step.
-        EXPECT_EQ(c.outputs_before, 1u) << "uncompensated call at t = " << c.t;
-        continue;
-      }
-      if (output_every == 0.0) {
-        // The recorded start is the last accepted step, bitwise, with its P_n and V_n.
-        const Sample& last = samples[c.outputs_before - 1];
-        if (c.t_n != last.t || c.P_n != last.P || c.V_n != last.V) ++wrong_start;
-      }
-      const double tol =
-          16.0 * std::numeric_limits<double>::epsilon() * (std::abs(c.t) + std::abs(c.h));
-      if (std::abs((c.t - c.h) - c.t_n) <= tol) {
-        ++corrector;
-      } else if (c.t == c.t_n) {
-        ++restart;  // CVODE's order-1 reload of h f(t_n, y_n) after repeated failures
-      } else {
-        ++wrong_h;
-      }
-    }
-    // Each output is an accepted step: its last RHS call was a corrector iteration at that time
-    // (no interpolation), and with outputs every 0.25 s the times are exactly k · 0.25. "At that
-    // time" up to round-off: a step clamped to a stop time ends at t_n + (tstop − t_n)(1 − 4u),
-    // which CVODE then relabels tstop (cvode.c: "If tstop is set and was reached, reset tn").
-    std::vector<double> last_call_t(samples.size() + 1, std::nan(""));
-    for (const CallRecorder::Call& c : recorder.calls) last_call_t[c.outputs_before] = c.t;
-    long not_stepped = 0, off_grid = 0;
-    for (size_t m = 1; m < samples.size(); ++m) {
-      const double tol = 16.0 * std::numeric_limits<double>::epsilon() * samples[m].t;
-      if (!(std::abs(last_call_t[m] - samples[m].t) <= tol)) ++not_stepped;
-      const double expected = std::min(t_end, static_cast<double>(m) * output_every);
-      if (output_every > 0.0 && samples[m].t != expected) ++off_grid;
-    }
-    double max_P = 0.0;
-    for (const Sample& s : samples) max_P = std::max(max_P, std::abs(s.P));
-    std::cout << "output every " << output_every << ": " << recorder.calls.size() << " RHS calls ("
-              << suspended << " uncompensated, " << corrector << " corrector, " << restart
-              << " restart), " << summary.steps << " steps, " << summary.rejected_steps
-              << " rejected; wrong start " << wrong_start << ", t - h != t_n " << wrong_h << "; "
-              << samples.size() - 1 << " outputs, " << not_stepped << " not at a step end, "
-              << off_grid << " off the grid; max|P| "
-              << "at outputs " << max_P << "; max |t - h - t_n| " << stats.max_time_mismatch
-              << "\n";
-    EXPECT_GE(suspended, 1);
-    EXPECT_LE(suspended, 4);
-    EXPECT_EQ(wrong_start, 0);
-    EXPECT_EQ(wrong_h, 0);
-    EXPECT_EQ(not_stepped, 0);
-    EXPECT_EQ(off_grid, 0);
-    EXPECT_EQ(corrector, stats.corrector_calls);
-    EXPECT_EQ(restart, stats.restart_calls);
-    if (output_every > 0.0) {
-      EXPECT_EQ(samples.size(), static_cast<size_t>(std::lround(t_end / output_every)) + 1);
-    }
   }
 }
 

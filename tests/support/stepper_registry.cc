@@ -1,0 +1,199 @@
+// The registered steppers (one line each in RegisteredSteppers) and the test's own ERKStep
+// program that the ErkPlugin attaches to.
+#include "support/stepper_registry.h"
+
+#include <arkode/arkode_erkstep.h>
+#include <nvector/nvector_serial.h>
+
+#include <sstream>
+
+#include "baselines/baseline_stepper.h"
+#include "dlm/butcher_tables.h"
+#include "dlm/constrained_rhs.h"
+#include "dlm/dense_cholesky.h"
+#include "dlm/erk_plugin.h"
+#include "dlm/run_clock.h"
+#include "dlm/step_hook.h"
+#include "dlm/sundials_handles.h"
+
+namespace dlm {
+namespace testing {
+
+StepperFactory DlmStepper(const StepperOptions& options) {
+  return [options](const MechanicalSystem& model, const MultiplierOptions& multipliers, double h) {
+    StepperSetup setup;
+    setup.rhs = MakeConstrainedRhs(model, multipliers);
+    StepperOptions o = options;
+    if (o.kind == StepperKind::kErkFixed) o.h = h;
+    setup.stepper = MakeStepper(setup.rhs.get(), o);
+    return setup;
+  };
+}
+
+namespace {
+
+// A user's ERKStep program with the ErkPlugin attached: ERKStepCreate with the user's RHS (the
+// free motion y, M⁻¹ (B + F) of the model), a table, fixed steps, Attach, then the user's own
+// loop of ERKStepEvolve(…, ARK_ONE_STEP). With an observer the user's RHS reports every
+// evaluation with the plugin's step start; without one, f = NULL (dlm computes the free motion).
+class ErkPluginStepper : public Stepper {
+ public:
+  ErkPluginStepper(const MechanicalSystem& model, const MultiplierOptions& options,
+                   std::string method, double h)
+      : model_(model),
+        plugin_(model, options),
+        method_(std::move(method)),
+        h_(h),
+        M_(model.nq(), model.nq()),
+        f_(model.nq()),
+        chol_(model.nq()) {}
+
+  RunSummary Run(double t0, ConstVectorRef state0, double t_end, double output_every,
+                 const OutputFn& output) override {
+    const long steps = WholeMultiple(t_end - t0, h_, "t_end - t0", "h");
+    const long every =
+        output_every > 0.0 ? WholeMultiple(output_every, h_, "output_every", "h") : 1;
+    internal::ContextHandle ctx = internal::MakeContext();
+    const int n = static_cast<int>(state0.size());
+    internal::NVectorHandle y(N_VNew_Serial(n, ctx.get()));
+    double* s = N_VGetArrayPointer(y.get());
+    std::copy(state0.data(), state0.data() + n, s);
+    internal::ErkStepHandle mem(ERKStepCreate(UserRhs, t0, y.get(), ctx.get()));
+    internal::ButcherTableHandle table = MakeButcherTable(method_);
+    ERKStepSetTable(mem.get(), table.get());
+    ERKStepSetFixedStep(mem.get(), h_);
+    RunSummary summary;
+    summary.t_final = t0;
+    if (plugin_.Attach(mem.get(), observer_ ? UserRhs : nullptr, this, nullptr, t0, y.get(), h_) !=
+        0) {
+      summary.status = plugin_.last_error_code();
+      summary.message = plugin_.last_error();
+      return summary;
+    }
+    RunClock clock;
+    clock.Start();
+    if (output) clock.Excluding([&] { output(0, t0, s); });
+    for (long step = 1; step <= steps; ++step) {
+      double t = 0.0;
+      if (ERKStepEvolve(mem.get(), t_end, y.get(), &t, ARK_ONE_STEP) < 0) {
+        summary.status = plugin_.last_error_code() == ReturnCode::kSuccess
+                             ? ReturnCode::kIntegratorFailure
+                             : plugin_.last_error_code();
+        summary.message = plugin_.last_error();
+        break;
+      }
+      summary.steps = step;
+      summary.t_final = t;
+      if (output && (step % every == 0 || step == steps)) {
+        clock.Excluding([&] { output(step, t, s); });
+      }
+    }
+    summary.wall_seconds = clock.Seconds();
+    summary.TakeCounters(plugin_.counters());
+    return summary;
+  }
+
+  StepperPromises promises() const override {  // fixed steps: those of the stepping layer
+    StepperPromises p;
+    p.stages_see_their_step_start = true;
+    p.one_step_exact_for_linear_constraints = true;
+    p.violation_order = MakeButcherTable(method_)->q + 1;
+    p.pulls_back_inconsistent_start = true;
+    p.allocation_free_steps = true;
+    return p;
+  }
+
+  void set_observer(StageObserver* observer) override { observer_ = observer; }
+
+ private:
+  // The user's RHS: the free motion, and the evaluation reported with the plugin's step start.
+  static int UserRhs(double t, N_Vector y, N_Vector ydot, void* user_data) {
+    auto* self = static_cast<ErkPluginStepper*>(user_data);
+    const int n = self->model_.nq();
+    const double* s = N_VGetArrayPointer(y);
+    double* d = N_VGetArrayPointer(ydot);
+    Eigen::Map<const Vector> x(s, n), v(s + n, n);
+    self->model_.Mass(t, x, self->M_);
+    self->model_.Forces(t, x, v, self->f_);  // models of the suite do not throw here
+    if (!self->chol_.Factorize(self->M_)) return -1;
+    self->chol_.SolveInPlace(self->f_);
+    Eigen::Map<Vector>(d, n) = v;
+    Eigen::Map<Vector>(d + n, n) = self->f_;
+    if (self->observer_) self->observer_->OnStage(t, s, d, self->plugin_.rhs().step_start());
+    return 0;
+  }
+
+  const MechanicalSystem& model_;
+  ErkPlugin plugin_;
+  const std::string method_;
+  const double h_;
+  StageObserver* observer_ = nullptr;
+  Matrix M_;
+  Vector f_;
+  DenseCholesky chol_;
+};
+
+}  // namespace
+
+StepperFactory ErkPluginProgram(const std::string& method) {
+  return [method](const MechanicalSystem& model, const MultiplierOptions& multipliers, double h) {
+    StepperSetup setup;
+    setup.stepper = std::make_unique<ErkPluginStepper>(model, multipliers, method, h);
+    return setup;
+  };
+}
+
+StepperFactory Baseline(const std::string& solver) {
+  return [solver](const MechanicalSystem& model, const MultiplierOptions&, double) {
+    BaselineOptions o;
+    o.solver = solver;
+    o.ida.rtol = o.cvode.rtol = 1e-8;
+    o.ida.atol = o.cvode.atol = o.cvode.atol_velocity = 1e-10;
+    StepperSetup setup;
+    setup.stepper = std::make_unique<BaselineStepper>(model, o);
+    return setup;
+  };
+}
+
+namespace {
+
+StepperOptions Fixed(const char* method) {
+  StepperOptions o;
+  o.kind = StepperKind::kErkFixed;
+  o.method = method;
+  return o;
+}
+
+StepperOptions Tolerances(StepperKind kind, const char* method) {
+  StepperOptions o;
+  o.kind = kind;
+  o.method = method;
+  o.rtol = 1e-8;
+  o.atol = 1e-10;
+  return o;
+}
+
+}  // namespace
+
+const std::vector<StepperEntry>& RegisteredSteppers() {
+  static const std::vector<StepperEntry> entries = {
+      {"erk_fixed_euler", DlmStepper(Fixed("euler"))},
+      {"erk_fixed_heun", DlmStepper(Fixed("heun"))},
+      {"erk_fixed_rk4", DlmStepper(Fixed("rk4"))},
+      {"erk_fixed_merson", DlmStepper(Fixed("merson"))},
+      {"erk_fixed_bogacki_shampine", DlmStepper(Fixed("ARKODE_BOGACKI_SHAMPINE_4_2_3"))},
+      {"erk_adaptive_merson", DlmStepper(Tolerances(StepperKind::kErkAdaptive, "merson"))},
+      {"erk_adaptive_dormand_prince",
+       DlmStepper(Tolerances(StepperKind::kErkAdaptive, "ARKODE_DORMAND_PRINCE_7_4_5"))},
+      {"cvode_adams", DlmStepper(Tolerances(StepperKind::kCvodeAdams, "merson"))},
+      {"erk_plugin_rk4", ErkPluginProgram("rk4")},
+      {"erk_plugin_merson", ErkPluginProgram("merson")},
+      {"ida_ggl", Baseline("ida-ggl")},
+      {"ida_index3", Baseline("ida-index3")},
+      {"cvode_projection", Baseline("cvode-projection")},
+  };
+  return entries;
+}
+
+}  // namespace testing
+}  // namespace dlm
