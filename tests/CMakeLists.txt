@@ -68,6 +68,14 @@ add_dependencies(compare_command_test dlm_cli)
 if(NOT DLM_SANITIZE)
   dlm_add_test(no_allocation_test no_allocation_test.cc support/allocation_counter.cc)
   dlm_add_test(autodiff_system_test autodiff_system_test.cc support/allocation_counter.cc)
+  # GCC 12 at -O2 reports -Warray-bounds inside Eigen's SSE packet loads and stores for the
+  # 1-element dynamic vectors of the knife-edge and pendulum cases (autodiff_system.h's
+  # VelocityConstraintRhs inlined into the test): a false positive — the packet branch is never
+  # taken for fewer than 2 entries, Eigen checks the size at run time. Only this test program
+  # inlines it with sizes GCC can see; the library itself is compiled with the warning on.
+  if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+    target_compile_options(autodiff_system_test PRIVATE -Wno-array-bounds)
+  endif()
   dlm_add_test(tridiagonal_sweeps_no_allocation_test tridiagonal_sweeps_no_allocation_test.cc
                support/allocation_counter.cc)
 endif()

@@ -15,11 +15,13 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <iostream>
 #include <limits>
 #include <map>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "dlm/butcher_tables.h"
@@ -275,6 +277,32 @@ TEST_P(StepperConformance, FailingCallbackStopsTheRunWithItsMessage) {
   EXPECT_LE(out.t.back(), 0.2);
 }
 
+// wall_seconds (run_clock.h) counts the integration and leaves the output callbacks out, for
+// every stepper: it is positive and at most the time around Run minus the time spent inside
+// the callbacks (each sleeps 2 ms), both measured here on the same clock.
+TEST_P(StepperConformance, WallSecondsLeaveTheOutputCallbacksOut) {
+  using Clock = std::chrono::steady_clock;
+  Pendulum pendulum(1.0, 1.0, 9.8);
+  StepperSetup setup = entry().make(pendulum, MultiplierOptions(), 0.01);
+  double inside = 0.0;
+  long outputs = 0;
+  const Clock::time_point before = Clock::now();
+  const RunSummary summary = setup.stepper->Run(
+      0.0, State(1.0, 0.0, 0.0, 0.0), 0.2, 0.05, [&](long, double, const double*) {
+        const Clock::time_point in = Clock::now();
+        std::this_thread::sleep_for(std::chrono::milliseconds(2));
+        inside += std::chrono::duration<double>(Clock::now() - in).count();
+        ++outputs;
+      });
+  const double around = std::chrono::duration<double>(Clock::now() - before).count();
+  ASSERT_TRUE(summary.ok()) << summary.message;
+  std::cout << entry().name << ": wall_seconds " << summary.wall_seconds << ", around Run "
+            << around << ", inside " << outputs << " outputs " << inside << "\n";
+  EXPECT_GT(summary.wall_seconds, 0.0);
+  EXPECT_LE(summary.wall_seconds, around - inside);
+  EXPECT_GE(outputs, 5);
+}
+
 // Every stepper keeps at least the promise every stepper makes, and its name says what it is.
 TEST_P(StepperConformance, DeclaresItsPromises) {
   const StepperPromises p = promises();
@@ -285,6 +313,48 @@ TEST_P(StepperConformance, DeclaresItsPromises) {
             << ", reports failures " << p.reports_callback_failures << "\n";
   EXPECT_TRUE(p.reports_callback_failures);
   EXPECT_GE(p.violation_order, 0);
+}
+
+// The seam's own contract: names round-trip, options are checked naming the field, fixed steps
+// refuse a t_end or output interval that is not a whole multiple of h.
+TEST(StepperSeam, KindsOptionsAndWholeMultiples) {
+  for (const std::string& name : StepperKindNames()) {
+    StepperKind kind;
+    ASSERT_TRUE(FromString(name, &kind)) << name;
+    EXPECT_EQ(name, ToString(kind));
+  }
+  StepperKind kind = StepperKind::kCvodeAdams;
+  EXPECT_FALSE(FromString("rk4", &kind));
+  EXPECT_EQ(kind, StepperKind::kCvodeAdams);
+
+  StepperOptions o;
+  std::string why;
+  EXPECT_TRUE(o.IsValid(&why)) << why;
+  o.h = -1.0;
+  EXPECT_FALSE(o.IsValid(&why));
+  EXPECT_NE(why.find("step size"), std::string::npos) << why;
+  o.kind = StepperKind::kErkAdaptive;  // h is not used by the adaptive kind
+  o.method = "rk4";                    // … but it needs an embedded table
+  EXPECT_FALSE(o.IsValid(&why));
+  EXPECT_NE(why.find("embedded"), std::string::npos) << why;
+
+  Pendulum pendulum(1.0, 1.0, 9.8);
+  MechanicalRhs rhs(pendulum, MultiplierOptions());
+  StepperOptions fixed;
+  fixed.h = 0.01;
+  std::unique_ptr<Stepper> stepper = MakeStepper(&rhs, fixed);
+  for (const auto& [t_end, every] : {std::pair<double, double>{1.005, 0.01}, {1.0, 0.015}}) {
+    try {
+      stepper->Run(0.0, State(1.0, 0.0, 0.0, 0.0), t_end, every, nullptr);
+      ADD_FAILURE() << "t_end " << t_end << ", output_every " << every << " accepted";
+    } catch (const Error& e) {
+      EXPECT_EQ(e.code(), ReturnCode::kIllInput);
+      EXPECT_NE(std::string(e.what()).find("whole multiple"), std::string::npos) << e.what();
+    }
+  }
+  StepperOptions bad;
+  bad.method = "no-such-table";
+  EXPECT_THROW(MakeStepper(&rhs, bad), Error);
 }
 
 INSTANTIATE_TEST_SUITE_P(Registered, StepperConformance,

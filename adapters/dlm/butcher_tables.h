@@ -5,6 +5,8 @@
 #ifndef DLM_BUTCHER_TABLES_H_
 #define DLM_BUTCHER_TABLES_H_
 
+#include <cstdio>  // before arkode_butcher.h, which uses FILE without including it
+
 #include <arkode/arkode_butcher.h>
 
 #include <memory>

@@ -23,18 +23,22 @@ FixedStepOptions FixedOf(const StepperOptions& o) {
   return f;
 }
 
+// The driver options of the error-controlled kinds: their defaults with the seam's tolerances.
+template <typename DriverOptions>
+DriverOptions WithTolerances(const StepperOptions& o, DriverOptions d) {
+  d.rtol = o.rtol;
+  d.atol = o.atol;
+  return d;
+}
+
 AdaptiveStepOptions AdaptiveOf(const StepperOptions& o) {
-  AdaptiveStepOptions a;
+  AdaptiveStepOptions a = WithTolerances(o, AdaptiveStepOptions());
   a.method = o.method;
-  a.rtol = o.rtol;
-  a.atol = o.atol;
   return a;
 }
 
 CvodeAdamsOptions CvodeAdamsOf(const StepperOptions& o) {
-  CvodeAdamsOptions c;
-  c.rtol = o.rtol;
-  c.atol = o.atol;
+  CvodeAdamsOptions c = WithTolerances(o, CvodeAdamsOptions());
   c.max_order = o.max_order;
   return c;
 }

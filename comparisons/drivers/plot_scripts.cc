@@ -16,8 +16,8 @@ std::string PlotScriptDir() {
   const fs::path exe = fs::read_symlink("/proc/self/exe", error);
   if (error) {
     throw Error(ReturnCode::kIllInput,
-                "cannot find the plot scripts: /proc/self/exe is unreadable (" +
-                    error.message() + "); set DLM_PLOT_DIR to the directory of plot_paper.py");
+                "cannot find the plot scripts: /proc/self/exe is unreadable (" + error.message() +
+                    "); set DLM_PLOT_DIR to the directory of plot_paper.py");
   }
   const fs::path bin = exe.parent_path();
   const fs::path candidates[] = {bin / ".." / "share" / "dlm" / "plots",  // installed

@@ -9,7 +9,8 @@
 
 namespace dlm {
 
-Chain::Chain(int links, double m, double l, double g) : links_(links), m_(m), l_(l), g_(g) {
+Chain::Chain(int links, double m, double l, double g)
+    : RodNetwork(m, l, g, /*gravity_axis=*/1), links_(links) {
   if (links < 1 || !(m > 0.0) || !(l > 0.0) || !std::isfinite(m) || !std::isfinite(l) ||
       !std::isfinite(g)) {
     std::ostringstream os;
@@ -19,65 +20,11 @@ Chain::Chain(int links, double m, double l, double g) : links_(links), m_(m), l_
   }
 }
 
-void Chain::Mass(double, ConstVectorRef, MatrixRef M) const {
-  M.setIdentity();
-  M *= m_;
-}
-
-void Chain::JacobianPattern(std::vector<std::pair<std::int64_t, std::int64_t>>* entries) const {
-  entries->clear();
-  entries->reserve(4 * links_);
-  ForEachJacobianEntry(Vector::Zero(2 * links_),
-                       [&](int row, int col, double) { entries->emplace_back(row, col); });
-}
-
-void Chain::JacobianValues(double, ConstVectorRef x, double* values) const {
-  ForEachJacobianEntry(x, [&](int, int, double value) { *values++ = value; });
-}
-
-void Chain::MassBlocks(double, ConstVectorRef, double* blocks) const {
-  std::fill(blocks, blocks + 2 * links_, m_);
-}
-
-void Chain::Forces(double, ConstVectorRef, ConstVectorRef, VectorRef f) const {
-  for (int i = 0; i < links_; ++i) {
-    f[2 * i] = 0.0;
-    f[2 * i + 1] = -m_ * g_;
-  }
-}
-
-void Chain::Constraint(double, ConstVectorRef x, VectorRef P) const {
-  for (int i = 0; i < links_; ++i) {
-    const double ex = x[2 * i] - (i > 0 ? x[2 * i - 2] : 0.0);
-    const double ey = x[2 * i + 1] - (i > 0 ? x[2 * i - 1] : 0.0);
-    P[i] = ex * ex + ey * ey - l_ * l_;
-  }
-}
-
-void Chain::ConstraintJacobian(double, ConstVectorRef x, MatrixRef C) const {
-  C.setZero();
-  ForEachJacobianEntry(x, [&C](int row, int col, double value) { C(row, col) = value; });
-}
-
-void Chain::AccelerationTerm(double, ConstVectorRef, ConstVectorRef y, VectorRef a) const {
-  for (int i = 0; i < links_; ++i) {
-    const double wx = y[2 * i] - (i > 0 ? y[2 * i - 2] : 0.0);
-    const double wy = y[2 * i + 1] - (i > 0 ? y[2 * i - 1] : 0.0);
-    a[i] = 2.0 * (wx * wx + wy * wy);
-  }
-}
-
-double Chain::Energy(ConstVectorRef x, ConstVectorRef y) const {
-  double height = 0.0;
-  for (int i = 0; i < links_; ++i) height += x[2 * i + 1];
-  return 0.5 * m_ * y.squaredNorm() + m_ * g_ * height;
-}
-
 Vector Chain::StraightStart(double theta0) const {
   Vector x(2 * links_);
   for (int i = 0; i < links_; ++i) {
-    x[2 * i] = (i + 1) * l_ * std::sin(theta0);
-    x[2 * i + 1] = -(i + 1) * l_ * std::cos(theta0);
+    x[2 * i] = (i + 1) * l() * std::sin(theta0);
+    x[2 * i + 1] = -(i + 1) * l() * std::cos(theta0);
   }
   return x;
 }

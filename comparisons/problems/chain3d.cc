@@ -9,7 +9,8 @@
 
 namespace dlm {
 
-Chain3d::Chain3d(int links, double m, double l, double g) : links_(links), m_(m), l_(l), g_(g) {
+Chain3d::Chain3d(int links, double m, double l, double g)
+    : RodNetwork(m, l, g, /*gravity_axis=*/1), links_(links) {
   if (links < 1 || links > 100000000 || !(m > 0.0) || !(l > 0.0) || !std::isfinite(m) ||
       !std::isfinite(l) || !std::isfinite(g)) {
     std::ostringstream os;
@@ -19,73 +20,11 @@ Chain3d::Chain3d(int links, double m, double l, double g) : links_(links), m_(m)
   }
 }
 
-void Chain3d::Mass(double, ConstVectorRef, MatrixRef M) const {
-  M.setIdentity();
-  M *= m_;
-}
-
-void Chain3d::JacobianPattern(
-    std::vector<std::pair<std::int64_t, std::int64_t>>* entries) const {
-  entries->clear();
-  entries->reserve(6 * static_cast<std::size_t>(links_));
-  ForEachJacobianEntry(Vector::Zero(3 * links_),
-                       [&](int row, int col, double) { entries->emplace_back(row, col); });
-}
-
-void Chain3d::JacobianValues(double, ConstVectorRef x, double* values) const {
-  ForEachJacobianEntry(x, [&](int, int, double value) { *values++ = value; });
-}
-
-void Chain3d::MassBlocks(double, ConstVectorRef, double* blocks) const {
-  std::fill(blocks, blocks + 3 * static_cast<std::size_t>(links_), m_);
-}
-
-void Chain3d::Forces(double, ConstVectorRef, ConstVectorRef, VectorRef f) const {
-  for (int i = 0; i < links_; ++i) {
-    f[3 * i] = 0.0;
-    f[3 * i + 1] = -m_ * g_;
-    f[3 * i + 2] = 0.0;
-  }
-}
-
-void Chain3d::Constraint(double, ConstVectorRef x, VectorRef P) const {
-  for (int i = 0; i < links_; ++i) {
-    double sum = 0.0;
-    for (int k = 0; k < 3; ++k) {
-      const double e = x[3 * i + k] - (i > 0 ? x[3 * i - 3 + k] : 0.0);
-      sum += e * e;
-    }
-    P[i] = sum - l_ * l_;
-  }
-}
-
-void Chain3d::ConstraintJacobian(double, ConstVectorRef x, MatrixRef C) const {
-  C.setZero();
-  ForEachJacobianEntry(x, [&C](int row, int col, double value) { C(row, col) = value; });
-}
-
-void Chain3d::AccelerationTerm(double, ConstVectorRef, ConstVectorRef y, VectorRef a) const {
-  for (int i = 0; i < links_; ++i) {
-    double sum = 0.0;
-    for (int k = 0; k < 3; ++k) {
-      const double w = y[3 * i + k] - (i > 0 ? y[3 * i - 3 + k] : 0.0);
-      sum += w * w;
-    }
-    a[i] = 2.0 * sum;
-  }
-}
-
-double Chain3d::Energy(ConstVectorRef x, ConstVectorRef y) const {
-  double height = 0.0;
-  for (int i = 0; i < links_; ++i) height += x[3 * i + 1];
-  return 0.5 * m_ * y.squaredNorm() + m_ * g_ * height;
-}
-
 Vector Chain3d::StraightStart(double theta0) const {
   Vector x(3 * links_);
   for (int i = 0; i < links_; ++i) {
-    x[3 * i] = (i + 1) * l_ * std::sin(theta0);
-    x[3 * i + 1] = -(i + 1) * l_ * std::cos(theta0);
+    x[3 * i] = (i + 1) * l() * std::sin(theta0);
+    x[3 * i + 1] = -(i + 1) * l() * std::cos(theta0);
     x[3 * i + 2] = 0.0;
   }
   return x;

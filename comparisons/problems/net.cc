@@ -9,77 +9,14 @@
 
 namespace dlm {
 
-Net::Net(int K, double m, double l, double g) : K_(K), m_(m), l_(l), g_(g) {
-  if (K < 2 || K > 10000 || !(m > 0.0) || !(l > 0.0) || !std::isfinite(m) ||
-      !std::isfinite(l) || !std::isfinite(g)) {
+Net::Net(int K, double m, double l, double g) : RodNetwork(m, l, g, /*gravity_axis=*/2), K_(K) {
+  if (K < 2 || K > 10000 || !(m > 0.0) || !(l > 0.0) || !std::isfinite(m) || !std::isfinite(l) ||
+      !std::isfinite(g)) {
     std::ostringstream os;
     os << "net: expected 2 <= K <= 10000, m > 0, l > 0 and a finite g; got K = " << K
        << ", m = " << m << ", l = " << l << ", g = " << g;
     throw Error(ReturnCode::kIllInput, os.str());
   }
-}
-
-void Net::Mass(double, ConstVectorRef, MatrixRef M) const {
-  M.setIdentity();
-  M *= m_;
-}
-
-void Net::JacobianPattern(std::vector<std::pair<std::int64_t, std::int64_t>>* entries) const {
-  entries->clear();
-  entries->reserve(12 * static_cast<std::size_t>(K_) * (K_ - 1));
-  ForEachJacobianEntry(Vector::Zero(nq()),
-                       [&](int row, int col, double) { entries->emplace_back(row, col); });
-}
-
-void Net::JacobianValues(double, ConstVectorRef x, double* values) const {
-  ForEachJacobianEntry(x, [&](int, int, double value) { *values++ = value; });
-}
-
-void Net::MassBlocks(double, ConstVectorRef, double* blocks) const {
-  std::fill(blocks, blocks + nq(), m_);
-}
-
-void Net::Forces(double, ConstVectorRef, ConstVectorRef, VectorRef f) const {
-  const int points = K_ * K_ - 1;
-  for (int s = 0; s < points; ++s) {
-    f[3 * s] = 0.0;
-    f[3 * s + 1] = 0.0;
-    f[3 * s + 2] = -m_ * g_;
-  }
-}
-
-void Net::Constraint(double, ConstVectorRef x, VectorRef P) const {
-  ForEachRod([&](int r, int a, int b) {
-    double sum = 0.0;
-    for (int k = 0; k < 3; ++k) {
-      const double e = x[3 * b + k] - (a >= 0 ? x[3 * a + k] : 0.0);
-      sum += e * e;
-    }
-    P[r] = sum - l_ * l_;
-  });
-}
-
-void Net::ConstraintJacobian(double, ConstVectorRef x, MatrixRef C) const {
-  C.setZero();
-  ForEachJacobianEntry(x, [&C](int row, int col, double value) { C(row, col) = value; });
-}
-
-void Net::AccelerationTerm(double, ConstVectorRef, ConstVectorRef y, VectorRef a_out) const {
-  ForEachRod([&](int r, int a, int b) {
-    double sum = 0.0;
-    for (int k = 0; k < 3; ++k) {
-      const double w = y[3 * b + k] - (a >= 0 ? y[3 * a + k] : 0.0);
-      sum += w * w;
-    }
-    a_out[r] = 2.0 * sum;
-  });
-}
-
-double Net::Energy(ConstVectorRef x, ConstVectorRef y) const {
-  double height = 0.0;
-  const int points = K_ * K_ - 1;
-  for (int s = 0; s < points; ++s) height += x[3 * s + 2];
-  return 0.5 * m_ * y.squaredNorm() + m_ * g_ * height;
 }
 
 Vector Net::FlatStart() const {
@@ -88,8 +25,8 @@ Vector Net::FlatStart() const {
     for (int j = 0; j < K_; ++j) {
       const int s = i * K_ + j - 1;
       if (s < 0) continue;
-      x[3 * s] = j * l_;
-      x[3 * s + 1] = i * l_;
+      x[3 * s] = j * l();
+      x[3 * s + 1] = i * l();
       x[3 * s + 2] = 0.0;
     }
   }

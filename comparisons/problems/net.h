@@ -29,38 +29,20 @@
 #ifndef DLM_COMPARISONS_PROBLEMS_NET_H_
 #define DLM_COMPARISONS_PROBLEMS_NET_H_
 
-#include "dlm/mechanical_system.h"
 #include "problems/problem.h"
+#include "problems/rod_network.h"
 
 namespace dlm {
 
-class Net : public MechanicalSystem {
+// The net: rods along the grid rows, then along its columns (rod_network.h for the model's
+// functions).
+class Net final : public RodNetwork<Net, 3> {
  public:
   // 2 ≤ K ≤ 10000, m > 0, l > 0, g finite. Throws Error(kIllInput) otherwise.
   Net(int K, double m, double l, double g);
 
   int nq() const override { return 3 * (K_ * K_ - 1); }
   int nc() const override { return 2 * K_ * (K_ - 1); }
-  // M = m I.
-  void Mass(double t, ConstVectorRef x, MatrixRef M) const override;
-  bool HasConstantMass() const override { return true; }
-  // B = (0, 0, −m g) for every free point.
-  void Forces(double t, ConstVectorRef x, ConstVectorRef y, VectorRef f) const override;
-  // P_r = |p_b − p_a|² − l².
-  void Constraint(double t, ConstVectorRef x, VectorRef P) const override;
-  // The dense C (small K only); its nonzeros are written by ForEachJacobianEntry.
-  void ConstraintJacobian(double t, ConstVectorRef x, MatrixRef C) const override;
-  // (Ċ y)_r = 2 |y_b − y_a|² (d = 0).
-  void AccelerationTerm(double t, ConstVectorRef x, ConstVectorRef y, VectorRef a) const override;
-
-  // The structure (declared once): C's pattern from ForEachJacobianEntry, M = m I as 1×1
-  // blocks, so that the sparse back ends apply (SparseMechanicalRhs).
-  bool HasSparseJacobian() const override { return true; }
-  void JacobianPattern(
-      std::vector<std::pair<std::int64_t, std::int64_t>>* entries) const override;
-  void JacobianValues(double t, ConstVectorRef x, double* values) const override;
-  int MassBlockSize() const override { return 1; }
-  void MassBlocks(double t, ConstVectorRef x, double* blocks) const override;
 
   // Calls rod(r, a, b) for every rod r = 0 … nc−1 in constraint order, with a and b the state
   // points of its two ends (a = −1 for the fixed corner; b is never the corner).
@@ -75,36 +57,13 @@ class Net : public MechanicalSystem {
     }
   }
 
-  // Calls sink(row, col, value) once for each of the 12K(K−1) − 6 structural nonzeros of C at x,
-  // rod by rod in constraint order: C(r, 3b + k) = 2e_k (k = 0, 1, 2) and, unless a is the fixed
-  // corner, C(r, 3a + k) = −2e_k, with e = p_b − p_a. The one place where C's entries are
-  // defined, for a dense matrix and for a sparse pattern alike (the pattern is the same for
-  // every x).
-  template <typename Sink>
-  void ForEachJacobianEntry(ConstVectorRef x, Sink&& sink) const {
-    ForEachRod([&](int r, int a, int b) {
-      double e[3];
-      for (int k = 0; k < 3; ++k) e[k] = x[3 * b + k] - (a >= 0 ? x[3 * a + k] : 0.0);
-      for (int k = 0; k < 3; ++k) sink(r, 3 * b + k, 2.0 * e[k]);
-      if (a >= 0) {
-        for (int k = 0; k < 3; ++k) sink(r, 3 * a + k, -2.0 * e[k]);
-      }
-    });
-  }
-
-  // E = ½ m |y|² + m g Σ p_z over the free points, conserved by the exact motion.
-  double Energy(ConstVectorRef x, ConstVectorRef y) const;
   // The flat rest positions: point (i, j) at (j l, i l, 0), 3(K² − 1) entries.
   Vector FlatStart() const;
 
   int K() const { return K_; }
-  double m() const { return m_; }
-  double l() const { return l_; }
-  double g() const { return g_; }
 
  private:
   int K_;
-  double m_, l_, g_;
 };
 
 // The registry entry "net".
