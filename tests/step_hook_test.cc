@@ -16,6 +16,7 @@
 #include "dlm/butcher_tables.h"
 #include "dlm/erk_fixed_step_driver.h"
 #include "dlm/mechanical_rhs.h"
+#include "dlm/sundials_handles.h"
 #include "problems/pendulum.h"
 #include "support/test_models.h"
 

@@ -316,8 +316,8 @@ void CvodeAdamsDriver::CvodePhase(Progress* p) {
   cvode_mem_ = nullptr;
 }
 
-RunSummary CvodeAdamsDriver::Run(double t0, ConstVectorRef state0, double t_end,
-                                 double output_every, const OutputFn& output) {
+RunSummary CvodeAdamsDriver::Integrate(double t0, ConstVectorRef state0, double t_end,
+                                       double output_every, const OutputFn& output) {
   const int n = rhs_->state_size();
   if (state0.size() != n) {
     std::ostringstream os;
@@ -346,11 +346,12 @@ RunSummary CvodeAdamsDriver::Run(double t0, ConstVectorRef state0, double t_end,
   p.output_every = output_every;
   // Every output goes through the clock (run_clock.h): its time is left out of wall_seconds.
   RunClock clock;
-  const OutputFn timed_output =
-      output ? OutputFn([&](long step, double t, const double* y) {
-        clock.Excluding([&] { output(step, t, y); });
-      })
-             : OutputFn();
+  OutputFn timed_output;
+  if (output) {
+    timed_output = [&](long step, double t, const double* y) {
+      clock.Excluding([&] { output(step, t, y); });
+    };
+  }
   p.output = &timed_output;
   p.summary = &summary;
   clock.Start();

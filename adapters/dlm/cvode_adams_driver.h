@@ -152,7 +152,9 @@ class CvodeAdamsDriver : public Stepper {
   /// (never interpolated), or after every accepted step when output_every = 0. Failures are
   /// reported in the summary, never thrown, except for bad arguments (Error(kIllInput)).
   RunSummary Run(double t0, ConstVectorRef state0, double t_end, double output_every,
-                 const OutputFn& output) override;
+                 const OutputFn& output) {
+    return Integrate(t0, state0, t_end, output_every, output);
+  }
   StepperPromises promises() const override;
 
   /// The figures of the last Run.
@@ -165,6 +167,12 @@ class CvodeAdamsDriver : public Stepper {
   /// h = 0 (initial and step-estimate calls) suspends the compensation; otherwise the call must
   /// be a corrector call, t − h = t_n, or CVODE's order-1 reload at t = t_n. user_data: the driver.
   static int Rhs(double t, N_Vector y, N_Vector ydot, void* user_data);
+
+
+ protected:
+  /// Run's body (the Stepper form, same contract).
+  RunSummary Integrate(double t0, ConstVectorRef state0, double t_end, double output_every,
+                       const OutputFn& output) override;
 
  private:
   struct Progress;

@@ -262,8 +262,8 @@ void ErkAdaptiveDriver::JudgeAttempt(double t, N_Vector y) {
   next_stage_ = 0;
 }
 
-RunSummary ErkAdaptiveDriver::Run(double t0, ConstVectorRef state0, double t_end,
-                                  double output_every, const OutputFn& output) {
+RunSummary ErkAdaptiveDriver::Integrate(double t0, ConstVectorRef state0, double t_end,
+                                        double output_every, const OutputFn& output) {
   if (state0.size() != rhs_->state_size()) {
     std::ostringstream os;
     os << "the start state has " << state0.size() << " components, the model expects "

@@ -137,7 +137,9 @@ class ErkAdaptiveDriver : public Stepper {
   /// rejects the attempt like a failed error test and h is cut; when it persists down to the
   /// minimum step, the summary carries that failure's code and message (component and time).
   RunSummary Run(double t0, ConstVectorRef state0, double t_end, double output_every,
-                 const OutputFn& output) override;
+                 const OutputFn& output) {
+    return Integrate(t0, state0, t_end, output_every, output);
+  }
   StepperPromises promises() const override;
 
   /// Accepted restoration steps of the last run (see the top of this file).
@@ -146,6 +148,12 @@ class ErkAdaptiveDriver : public Stepper {
   /// For tests: receives every RHS evaluation with its step start (see the top of this file for
   /// the evaluations that serve no step).
   void set_observer(StageObserver* observer) override { observer_ = observer; }
+
+
+ protected:
+  /// Run's body (the Stepper form, same contract).
+  RunSummary Integrate(double t0, ConstVectorRef state0, double t_end, double output_every,
+                       const OutputFn& output) override;
 
  private:
   /// Keeps the stage derivatives k_i of the current attempt and forwards every evaluation to

@@ -110,8 +110,8 @@ RunSummary ErkFixedStepDriver::Run(double t0, ConstVectorRef state0, long num_st
   return summary;
 }
 
-RunSummary ErkFixedStepDriver::Run(double t0, ConstVectorRef state0, double t_end,
-                                   double output_every, const OutputFn& output) {
+RunSummary ErkFixedStepDriver::Integrate(double t0, ConstVectorRef state0, double t_end,
+                                         double output_every, const OutputFn& output) {
   if (!(output_every >= 0.0)) {
     throw Error(ReturnCode::kIllInput, "output_every must be 0 (every step) or positive");
   }

@@ -43,14 +43,16 @@ class ErkFixedStepDriver : public Stepper {
   /// never thrown, except for bad arguments (Error(kIllInput)).
   RunSummary Run(double t0, ConstVectorRef state0, long num_steps, long output_every,
                  const OutputFn& output);
-  /// The Stepper form: t_end − t0 and output_every (0: every step) must be whole multiples of h
-  /// (Error(kIllInput) otherwise); then Run with the step counts.
-  RunSummary Run(double t0, ConstVectorRef state0, double t_end, double output_every,
-                 const OutputFn& output) override;
   StepperPromises promises() const override;
 
   /// For tests: receives every RHS evaluation with its step start.
   void set_observer(StageObserver* observer) override { hook_.set_observer(observer); }
+
+ protected:
+  /// The Stepper form (Stepper::Run): t_end − t0 and output_every (0: every step) must be whole
+  /// multiples of h (Error(kIllInput) otherwise); then Run with the step counts.
+  RunSummary Integrate(double t0, ConstVectorRef state0, double t_end, double output_every,
+                       const OutputFn& output) override;
 
  private:
   SteppedRhs* rhs_;

@@ -99,14 +99,23 @@ class Stepper {
  public:
   virtual ~Stepper() = default;
 
-  /// Integrates from (t0, state0) to t_end (see the top of this file for the output times).
-  virtual RunSummary Run(double t0, ConstVectorRef state0, double t_end, double output_every,
-                         const OutputFn& output) = 0;
+  /// Integrates from (t0, state0) to t_end (see the top of this file for the output times):
+  /// Integrate of the stepper. (Not virtual, so that a driver may keep a Run of its own with
+  /// other arguments — ErkFixedStepDriver's step counts — without an ambiguous overload.)
+  RunSummary Run(double t0, ConstVectorRef state0, double t_end, double output_every,
+                 const OutputFn& output) {
+    return Integrate(t0, state0, t_end, output_every, output);
+  }
   /// The promises this stepper keeps (see StepperPromises).
   virtual StepperPromises promises() const = 0;
   /// For tests: receives every RHS evaluation with its step start (nullptr: none). Steppers
   /// that evaluate no SteppedRhs (the baselines) ignore it.
   virtual void set_observer(StageObserver* observer) = 0;
+
+ protected:
+  /// The stepper's Run (same contract).
+  virtual RunSummary Integrate(double t0, ConstVectorRef state0, double t_end, double output_every,
+                               const OutputFn& output) = 0;
 };
 
 /// The stepper of options.kind on `rhs`, which must outlive it. Throws Error(kIllInput) for

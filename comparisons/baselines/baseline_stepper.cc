@@ -35,8 +35,8 @@ BaselineStepper::BaselineStepper(const MechanicalSystem& system, const BaselineO
 
 BaselineStepper::~BaselineStepper() = default;
 
-RunSummary BaselineStepper::Run(double t0, ConstVectorRef state0, double t_end, double output_every,
-                                const OutputFn& output) {
+RunSummary BaselineStepper::Integrate(double t0, ConstVectorRef state0, double t_end,
+                                      double output_every, const OutputFn& output) {
   const int n = system_.nq();
   if (state0.size() != 2 * n) {
     std::ostringstream os;

@@ -38,8 +38,8 @@ class BaselineStepper : public Stepper {
 
   // Splits state0 into (x0, y0) and forwards to the baseline's Run; output receives (x, y) and,
   // as its step argument, the index of the output (the baselines report no step index).
-  RunSummary Run(double t0, ConstVectorRef state0, double t_end, double output_every,
-                 const OutputFn& output) override;
+  RunSummary Integrate(double t0, ConstVectorRef state0, double t_end, double output_every,
+                       const OutputFn& output) override;
   // No stepping-layer promise: the baselines integrate the classical equations (index 3, 2,
   // GGL, or BDF with projection). cvode-projection pulls an inconsistent start back (its first
   // projection); both report callback failures in the summary.

@@ -48,8 +48,8 @@ class ErkPluginStepper : public Stepper {
         f_(model.nq()),
         chol_(model.nq()) {}
 
-  RunSummary Run(double t0, ConstVectorRef state0, double t_end, double output_every,
-                 const OutputFn& output) override {
+  RunSummary Integrate(double t0, ConstVectorRef state0, double t_end, double output_every,
+                       const OutputFn& output) override {
     const long steps = WholeMultiple(t_end - t0, h_, "t_end - t0", "h");
     const long every =
         output_every > 0.0 ? WholeMultiple(output_every, h_, "output_every", "h") : 1;
