@@ -11,18 +11,41 @@ function(dlm_add_test name)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
 endfunction()
 
+# dlm_add_core_test(NAME SOURCE...): a test of the library alone, linked with dlm::dlm only (it
+# builds with DLM_BUILD_COMPARISONS=OFF).
+function(dlm_add_core_test name)
+  add_executable(${name} ${ARGN})
+  target_link_libraries(${name} PRIVATE dlm::dlm GTest::gtest GTest::gtest_main)
+  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_compile_options(${name} PRIVATE ${DLM_WARNINGS})
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+endfunction()
+
+dlm_add_core_test(butcher_tables_test butcher_tables_test.cc)
+dlm_add_core_test(spd_solver_test spd_solver_test.cc)
+dlm_add_core_test(serial_vector_ops_test serial_vector_ops_test.cc)
+dlm_add_core_test(c_api_test c_api_test.cc)
+if(NOT DLM_SANITIZE)
+  dlm_add_core_test(spd_solver_no_allocation_test spd_solver_no_allocation_test.cc
+                    support/allocation_counter.cc)
+  dlm_add_core_test(c_api_no_allocation_test c_api_no_allocation_test.cc
+                    support/allocation_counter.cc)
+endif()
+
+# Everything below uses the benchmark problems, the baselines or the dlm program.
+if(NOT DLM_BUILD_COMPARISONS)
+  return()
+endif()
+
 dlm_add_test(pendulum_exact_test pendulum_exact_test.cc)
 dlm_add_test(mechanical_rhs_test mechanical_rhs_test.cc)
 dlm_add_test(step_hook_test step_hook_test.cc)
-dlm_add_test(butcher_tables_test butcher_tables_test.cc)
-dlm_add_test(spd_solver_test spd_solver_test.cc)
 dlm_add_test(multiplier_identities_test multiplier_identities_test.cc)
 dlm_add_test(sparse_mechanical_rhs_test sparse_mechanical_rhs_test.cc)
 dlm_add_test(sparse_layouts_test sparse_layouts_test.cc)
 dlm_add_test(tridiagonal_sweeps_test tridiagonal_sweeps_test.cc)
 dlm_add_test(erk_plugin_test erk_plugin_test.cc)
 dlm_add_test(plugins_test plugins_test.cc support/plugin_programs.cc)
-dlm_add_test(serial_vector_ops_test serial_vector_ops_test.cc)
 dlm_add_test(constraint_promises_test numeric/constraint_promises_test.cc)
 dlm_add_test(motion_accuracy_test numeric/motion_accuracy_test.cc)
 dlm_add_test(problem_classes_test numeric/problem_classes_test.cc)
@@ -45,23 +68,29 @@ add_dependencies(compare_command_test dlm_cli)
 # Counts heap allocations by interposing malloc; sanitizers interpose it themselves.
 if(NOT DLM_SANITIZE)
   dlm_add_test(no_allocation_test no_allocation_test.cc support/allocation_counter.cc)
-  dlm_add_test(spd_solver_no_allocation_test spd_solver_no_allocation_test.cc
-               support/allocation_counter.cc)
   dlm_add_test(autodiff_system_test autodiff_system_test.cc support/allocation_counter.cc)
+  # GCC 12 at -O2 reports -Warray-bounds inside Eigen's SSE packet loads and stores for the
+  # 1-element dynamic vectors of the knife-edge and pendulum cases (autodiff_system.h's
+  # VelocityConstraintRhs inlined into the test): a false positive — the packet branch is never
+  # taken for fewer than 2 entries, Eigen checks the size at run time. Only this test program
+  # inlines it with sizes GCC can see; the library itself is compiled with the warning on.
+  if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+    target_compile_options(autodiff_system_test PRIVATE -Wno-array-bounds)
+  endif()
   dlm_add_test(tridiagonal_sweeps_no_allocation_test tridiagonal_sweeps_no_allocation_test.cc
                support/allocation_counter.cc)
 endif()
-dlm_add_test(c_api_test c_api_test.cc)
 if(DLM_SANITIZE)
+  dlm_add_test(stepper_conformance_test stepper_conformance_test.cc support/stepper_registry.cc)
+  target_compile_definitions(stepper_conformance_test PRIVATE DLM_NO_ALLOCATION_COUNTER)
   dlm_add_test(constrained_rhs_test constrained_rhs_test.cc)
   target_compile_definitions(constrained_rhs_test PRIVATE DLM_NO_ALLOCATION_COUNTER)
 else()
+  dlm_add_test(stepper_conformance_test stepper_conformance_test.cc support/stepper_registry.cc
+               support/allocation_counter.cc)
   dlm_add_test(constrained_rhs_test constrained_rhs_test.cc support/allocation_counter.cc)
 endif()
 dlm_add_test(c_api_plugins_test c_api_plugins_test.cc)
-if(NOT DLM_SANITIZE)
-  dlm_add_test(c_api_no_allocation_test c_api_no_allocation_test.cc support/allocation_counter.cc)
-endif()
 dlm_add_test(progress_test progress_test.cc)
 target_compile_definitions(progress_test PRIVATE DLM_EXECUTABLE="$<TARGET_FILE:dlm_cli>")
 target_link_libraries(progress_test PRIVATE util)  # forkpty (in libc since glibc 2.34)

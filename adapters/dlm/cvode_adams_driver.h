@@ -55,6 +55,7 @@
 #include "dlm/run_summary.h"
 #include "dlm/step_hook.h"
 #include "dlm/stepped_rhs.h"
+#include "dlm/stepper.h"
 
 namespace dlm {
 
@@ -114,8 +115,11 @@ struct CvodeAdamsStats {
 };
 
 /// Runs a SteppedRhs on CVODE's Adams method with the step start recorded after every step (see the
-/// top of this file).
-class CvodeAdamsDriver {
+/// top of this file). Promises: every corrector call sees the recorded step start; inconsistent
+/// starts pulled back (start phase); callback failures stop the run. NOT one-step exact for
+/// linear constraints (the Adams history carries earlier compensation terms, item 1 above) and
+/// no violation order (error control, no fixed h).
+class CvodeAdamsDriver : public Stepper {
  public:
   /// `rhs` must outlive the driver. Throws Error(kIllInput) for invalid options.
   CvodeAdamsDriver(SteppedRhs* rhs, const CvodeAdamsOptions& options);
@@ -127,18 +131,27 @@ class CvodeAdamsDriver {
   /// (never interpolated), or after every accepted step when output_every = 0. Failures are
   /// reported in the summary, never thrown, except for bad arguments (Error(kIllInput)).
   RunSummary Run(double t0, ConstVectorRef state0, double t_end, double output_every,
-                 const OutputFn& output);
+                 const OutputFn& output) {
+    return Integrate(t0, state0, t_end, output_every, output);
+  }
+  StepperPromises promises() const override;
 
   /// The figures of the last Run.
   const CvodeAdamsStats& stats() const { return stats_; }
   /// For tests: receives every RHS evaluation of CVODE and of the start phase with the step
   /// start it used (compensation suspended when rhs->inverse_step() is 0).
-  void set_observer(StageObserver* observer) { observer_ = observer; }
+  void set_observer(StageObserver* observer) override { observer_ = observer; }
 
   /// CVRhsFn: ydot = f(t, y) for the recorded step start with CVODE's current step size h:
   /// h = 0 (initial and step-estimate calls) suspends the compensation; otherwise the call must
   /// be a corrector call, t − h = t_n, or CVODE's order-1 reload at t = t_n. user_data: the driver.
   static int Rhs(double t, N_Vector y, N_Vector ydot, void* user_data);
+
+
+ protected:
+  /// Run's body (the Stepper form, same contract).
+  RunSummary Integrate(double t0, ConstVectorRef state0, double t_end, double output_every,
+                       const OutputFn& output) override;
 
  private:
   struct Progress;
