@@ -55,6 +55,7 @@ add_library(dlm_core
   lib/dlm/mechanical_system.cc
   lib/dlm/multiplier_options.cc
   lib/dlm/dense_cholesky.cc
+  lib/dlm/least_squares_solver.cc
   lib/dlm/dense_lu.cc
   lib/dlm/stepped_rhs.cc
   lib/dlm/mechanical_rhs.cc

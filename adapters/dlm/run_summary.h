@@ -22,6 +22,8 @@ struct RunSummary {
   double max_abs_P = 0.0;  ///< max ‖P(x_n, t_n)‖∞ over all step starts, start and end included
   double max_abs_V = 0.0;  ///< max ‖C y_n − d‖∞ over the same points
   std::string linear_solver;  ///< the back end of C Z Cᵀ and why it was chosen (empty: unknown)
+  long min_rank = -1;         ///< smallest numerical rank of C Z Cᵀ met (−1: always full rank)
+  double min_rank_t = 0.0;    ///< t where min_rank was first met (NaN when min_rank is −1)
 
   /// True when the run succeeded (status kSuccess).
   bool ok() const { return status == ReturnCode::kSuccess; }
@@ -31,6 +33,8 @@ struct RunSummary {
     factorizations = counters.factorizations;
     max_abs_P = counters.max_abs_P;
     max_abs_V = counters.max_abs_V;
+    min_rank = counters.min_rank;
+    min_rank_t = counters.min_rank_t;
   }
 };
 

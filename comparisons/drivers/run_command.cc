@@ -76,7 +76,9 @@ std::vector<std::pair<std::string, std::string>> StatsFields(const RunSummary& s
           {"max_abs_V", num(s.max_abs_V)},
           {"t_final", num(s.t_final)},
           {"status", ToString(s.status)},
-          {"linear_solver", s.linear_solver.empty() ? "-" : s.linear_solver}};
+          {"linear_solver", s.linear_solver.empty() ? "-" : s.linear_solver},
+          {"min_rank", std::to_string(s.min_rank)},  // −1: C Z Cᵀ had full rank throughout
+          {"min_rank_t", s.min_rank < 0 ? std::string("nan") : num(s.min_rank_t)}};
 }
 
 void PrintStats(const RunSummary& summary) {

@@ -44,6 +44,12 @@ void AddSimulationFlags(CLI::App* cmd, SimulationFlags* flags) {
                   "cholesky, banded, auto); --stats says which one auto picked and why")
       ->check(CLI::IsMember(LinearSolverNames()))
       ->capture_default_str();
+  cmd->add_option("--rank-deficient", flags->rank_deficient,
+                  "When C Z Cᵀ is rank-deficient (redundant constraints, a singular "
+                  "configuration): error (stop, the default) or least-squares (minimum-norm "
+                  "multipliers; an inconsistent set is still reported)")
+      ->check(CLI::IsMember(RankDeficientNames()))
+      ->capture_default_str();
   cmd->add_option("--alpha", flags->alpha, "Baumgarte damping A >= 0 (--formulation baumgarte)");
   cmd->add_option("--beta", flags->beta, "Baumgarte stiffness B >= 0 (--formulation baumgarte)");
   cmd->add_option("--method", flags->method,
@@ -70,7 +76,8 @@ SimulationRequest BuildSimulationRequest(const SimulationFlags& flags, const CLI
   if (flags.solver != "dlm") {
     std::string given;
     for (const char* name : {"--formulation", "--method", "--step", "--x-weight", "--y-weight",
-                             "--z-weight", "--alpha", "--beta", "--linear-solver"}) {
+                             "--z-weight", "--alpha", "--beta", "--linear-solver",
+                             "--rank-deficient"}) {
       if (cmd.count(name) > 0) given += (given.empty() ? "" : ", ") + std::string(name);
     }
     if (!given.empty()) {
@@ -90,6 +97,7 @@ SimulationRequest BuildSimulationRequest(const SimulationFlags& flags, const CLI
   FromString(flags.y_weight, &m.y_weight);
   FromString(flags.z_weight, &m.z_weight);
   FromString(flags.linear_solver, &m.linear_solver.kind);
+  FromString(flags.rank_deficient, &m.rank_deficient);
   for (const auto& [flag, weight] : {std::pair<const char*, Weighting>{"--x-weight", m.x_weight},
                                      {"--y-weight", m.y_weight},
                                      {"--z-weight", m.z_weight}}) {

@@ -26,6 +26,7 @@ struct SimulationFlags {
   std::string y_weight = "inverse-mass";  // --y-weight
   std::string z_weight = "inverse-mass";  // --z-weight
   std::string linear_solver = "auto";     // --linear-solver
+  std::string rank_deficient = "error";   // --rank-deficient
   std::optional<double> alpha, beta;      // --alpha, --beta (Baumgarte gains)
   std::string method = "merson";          // --method
   double step = 0.0;                      // --step H (0: not given)

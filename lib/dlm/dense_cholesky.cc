@@ -10,18 +10,19 @@ void DenseCholesky::Resize(int n) {
   llt_.compute(Matrix::Identity(n, n));
 }
 
-bool DenseCholesky::Factorize(const Eigen::Ref<const Matrix>& A) {
+bool DenseCholesky::Factorize(const Eigen::Ref<const Matrix>& A, double relative_pivot) {
   llt_.compute(A);
   if (llt_.info() != Eigen::Success) return false;
   const double scale = A.diagonal().cwiseAbs().maxCoeff();
   const auto& L = llt_.matrixLLT();
   for (int i = 0; i < L.rows(); ++i) {
-    if (L(i, i) * L(i, i) <= kRelativePivot * scale) return false;
+    if (L(i, i) * L(i, i) <= relative_pivot * scale) return false;
   }
   return true;
 }
 
-std::string DenseCholesky::Diagnose(const Eigen::Ref<const Matrix>& A, const char* name) {
+std::string DenseCholesky::Diagnose(const Eigen::Ref<const Matrix>& A, const char* name,
+                                    double relative_pivot) {
   std::ostringstream os;
   const int n = static_cast<int>(A.rows());
   if (!A.allFinite()) {
@@ -33,7 +34,7 @@ std::string DenseCholesky::Diagnose(const Eigen::Ref<const Matrix>& A, const cha
   const double largest = ev.cwiseAbs().maxCoeff();
   int rank = 0;
   for (int i = 0; i < n; ++i) {
-    if (ev[i] > kRelativePivot * largest) ++rank;
+    if (ev[i] > relative_pivot * largest) ++rank;
   }
   os << name << " (" << n << "×" << n << ") is "
      << (ev.minCoeff() < 0 ? "not positive definite" : "singular") << ": numerical rank "

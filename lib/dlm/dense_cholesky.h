@@ -9,16 +9,17 @@
 #include <Eigen/Dense>
 
 #include "dlm/mechanical_system.h"
+#include "dlm/spd_solver.h"
 
 namespace dlm {
 
 /// A = L Lᵀ with Eigen's LLT, allocation-free after Resize. A matrix is refused when Eigen
-/// finds a non-positive pivot or when a pivot is so small (L_ii² < kRelativePivot · max_j A_jj)
+/// finds a non-positive pivot or when a pivot is so small (L_ii² ≤ relative_pivot · max_j A_jj)
 /// that the solve would amplify round-off beyond use: a singular matrix in floating point.
 class DenseCholesky {
  public:
-  /// Relative pivot threshold below which A counts as singular.
-  static constexpr double kRelativePivot = 1e-13;
+  /// The default relative pivot threshold: dlm's one rank threshold (kDefaultRelativePivot).
+  static constexpr double kRelativePivot = kDefaultRelativePivot;
 
   /// Storage for n×n matrices.
   explicit DenseCholesky(int n = 0) { Resize(n); }
@@ -29,7 +30,7 @@ class DenseCholesky {
 
   /// Factorises A (n×n, only the lower triangle is read). Returns false when A is refused;
   /// Diagnose() then explains why.
-  bool Factorize(const Eigen::Ref<const Matrix>& A);
+  bool Factorize(const Eigen::Ref<const Matrix>& A, double relative_pivot = kRelativePivot);
   /// B ← A⁻¹ B for one or several right-hand sides.
   template <typename Derived>
   void SolveInPlace(Eigen::MatrixBase<Derived>& B) const {
@@ -46,7 +47,8 @@ class DenseCholesky {
   /// One sentence on why `A` (the matrix passed to the failed Factorize, named `name`) was
   /// refused: the numerical rank found against the size expected, and the smallest eigenvalue.
   /// Allocates; call it on the failure path only.
-  static std::string Diagnose(const Eigen::Ref<const Matrix>& A, const char* name);
+  static std::string Diagnose(const Eigen::Ref<const Matrix>& A, const char* name,
+                              double relative_pivot = kRelativePivot);
 
  private:
   Eigen::LLT<Matrix> llt_;

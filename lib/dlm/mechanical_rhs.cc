@@ -44,10 +44,13 @@ MechanicalRhs::MechanicalRhs(const MechanicalSystem& system, const MultiplierOpt
       x_shares_y_(SharesFactorization(options)) {
   std::string why;
   if (!options.IsValid(&why)) throw Error(ReturnCode::kIllInput, why);
-  if (nq_ <= 0 || nc_ < 0 || nv_ < 0 || nk_ > nq_) {
+  // More constraints than positions can only be redundant: allowed with least squares.
+  const bool redundant_allowed = options.rank_deficient == RankDeficient::kLeastSquares;
+  if (nq_ <= 0 || nc_ < 0 || nv_ < 0 || (nk_ > nq_ && !redundant_allowed)) {
     std::ostringstream os;
     os << "the model has nq = " << nq_ << " positions, nc = " << nc_ << " holonomic and nv = "
-       << nv_ << " velocity-level constraints; expected nq > 0 and nc + nv <= nq";
+       << nv_ << " velocity-level constraints; expected nq > 0 and nc + nv <= nq (more "
+       << "constraints than positions are redundant: pass --rank-deficient least-squares)";
     throw Error(ReturnCode::kIllInput, os.str());
   }
   const char* weight = options_.y_weight == Weighting::kInverseMass ? " M⁻¹ "
@@ -68,6 +71,11 @@ MechanicalRhs::MechanicalRhs(const MechanicalSystem& system, const MultiplierOpt
     S_x_ = Matrix::Zero(nc_, nc_);
     chol_S_x_.Resize(nc_);
   }
+  if (options_.rank_deficient == RankDeficient::kLeastSquares) {
+    least_squares_y_.Resize(nk_);
+    least_squares_x_.Resize(nc_);  // C X Cᵀ, or the leading block of J Y Jᵀ when nv > 0
+    chol_S_x_.Resize(nc_);
+  }
   if (options_.x_weight == Weighting::kUser || options_.y_weight == Weighting::kUser) {
     user_weight_ = Matrix::Zero(nq_, nq_);
   }
@@ -86,20 +94,42 @@ MechanicalRhs::MechanicalRhs(const MechanicalSystem& system, const MultiplierOpt
   }
 }
 
-void MechanicalRhs::Factorize(DenseCholesky& chol, const Matrix& A, const char* name, double t,
+bool MechanicalRhs::Factorize(DenseCholesky& chol, LeastSquaresSolver* least_squares,
+                              const Eigen::Ref<const Matrix>& A, const char* name, double t,
                               bool count) {
   if (count) ++mutable_counters().factorizations;
-  if (chol.Factorize(A)) return;
+  const double relative_pivot = options_.linear_solver.relative_pivot;
+  if (chol.Factorize(A, relative_pivot)) return false;
+  if (least_squares != nullptr) {
+    const int rank = least_squares->Factorize(A, relative_pivot);
+    if (count) RecordRankDeficiency(t, rank);
+    return true;
+  }
   std::ostringstream os;
-  os << "at t = " << t << ": " << DenseCholesky::Diagnose(A, name)
+  os << "at t = " << t << ": " << DenseCholesky::Diagnose(A, name, relative_pivot)
      << ". Check for redundant constraints, a degenerate configuration or a start value far "
         "from the constraint manifold";
+  if (&chol != &chol_M_) os << kRankDeficientHint;
   throw Error(ReturnCode::kSingularMatrix, os.str());
+}
+
+double MechanicalRhs::MuScale(ConstVectorRef y) const {
+  return J_.topRows(nc_).norm() * y.norm() + d_.norm() + inverse_step() * step_start().P.norm();
+}
+
+double MechanicalRhs::LambdaScale() const {
+  const bool discrete = options_.formulation == Formulation::kDiscrete;
+  const bool baumgarte = options_.formulation == Formulation::kBaumgarte;
+  return J_.norm() * f_.norm() + acc_.norm() +
+         (discrete ? inverse_step() * step_start().V.norm() : 0.0) +
+         (baumgarte ? 2.0 * options_.alpha * V_.norm() +
+                          options_.beta * options_.beta * P_.norm()
+                    : 0.0);
 }
 
 void MechanicalRhs::FactorizeMass(double t, ConstVectorRef x, bool count) {
   system_.Mass(t, x, M_);
-  Factorize(chol_M_, M_, "the mass matrix M", t, count);
+  Factorize(chol_M_, nullptr, M_, "the mass matrix M", t, count);
 }
 
 void MechanicalRhs::Jacobian(double t, ConstVectorRef x) {
@@ -164,7 +194,10 @@ void MechanicalRhs::Compute(double t, const double* state, double* state_dot, bo
     if (nv_ > 0) system_.VelocityAccelerationTerm(t, x, y, acc_.tail(nv_));
     ApplyWeight(options_.y_weight, options_.y_matrix, t, x, J_, W_y_);  // Y Jᵀ
     S_y_.noalias() = J_ * W_y_;
-    Factorize(chol_S_y_, S_y_, s_y_name_.c_str(), t, count);
+    LeastSquaresSolver* const allow_least_squares =
+        options_.rank_deficient == RankDeficient::kLeastSquares ? &least_squares_y_ : nullptr;
+    const bool deficient =
+        Factorize(chol_S_y_, allow_least_squares, S_y_, s_y_name_.c_str(), t, count);
 
     lambda_.noalias() = J_ * f_;
     lambda_ += acc_;
@@ -177,16 +210,38 @@ void MechanicalRhs::Compute(double t, const double* state, double* state_dot, bo
         system_.ConstraintTimeTerm(t, x, d_);
         mu_.noalias() = J_.topRows(nc_) * y;
         mu_ += inv_h * step_start().P - d_;
-        if (x_shares_y_) {
+        if (x_shares_y_ && !deficient) {
           // C X Cᵀ is the leading block of J Y Jᵀ: its factor is the leading block of L.
           chol_S_y_.SolveLeadingInPlace(nc_, mu_);
+          mu_ = -mu_;
+          x_dot.noalias() += W_y_.leftCols(nc_) * mu_;
+        } else if (x_shares_y_ && nv_ == 0) {
+          SolveLeastSquares(least_squares_y_, mu_, MuScale(y), s_y_name_.c_str(),
+                            "the multiplier mu", t);
+          mu_ = -mu_;
+          x_dot.noalias() += W_y_.leftCols(nc_) * mu_;
+        } else if (x_shares_y_) {
+          // The leading block C Y Cᵀ of a rank-deficient J Y Jᵀ, on its own (counted with it).
+          LeastSquaresSolver* const ls = &least_squares_x_;
+          if (Factorize(chol_S_x_, ls, S_y_.topLeftCorner(nc_, nc_), "C X Cᵀ", t, false)) {
+            SolveLeastSquares(least_squares_x_, mu_, MuScale(y), "C X Cᵀ", "the multiplier mu",
+                              t);
+          } else {
+            chol_S_x_.SolveInPlace(mu_);
+          }
           mu_ = -mu_;
           x_dot.noalias() += W_y_.leftCols(nc_) * mu_;
         } else {
           ApplyWeight(options_.x_weight, options_.x_matrix, t, x, J_.topRows(nc_), W_x_);
           S_x_.noalias() = J_.topRows(nc_) * W_x_;
-          Factorize(chol_S_x_, S_x_, "C X Cᵀ", t, count);
-          chol_S_x_.SolveInPlace(mu_);
+          LeastSquaresSolver* const ls =
+              options_.rank_deficient == RankDeficient::kLeastSquares ? &least_squares_x_ : nullptr;
+          if (Factorize(chol_S_x_, ls, S_x_, "C X Cᵀ", t, count)) {
+            SolveLeastSquares(least_squares_x_, mu_, MuScale(y), "C X Cᵀ", "the multiplier mu",
+                              t);
+          } else {
+            chol_S_x_.SolveInPlace(mu_);
+          }
           mu_ = -mu_;
           x_dot.noalias() += W_x_ * mu_;
         }
@@ -200,7 +255,12 @@ void MechanicalRhs::Compute(double t, const double* state, double* state_dot, bo
       case Formulation::kClassical:
         break;
     }
-    chol_S_y_.SolveInPlace(lambda_);
+    if (deficient) {
+      SolveLeastSquares(least_squares_y_, lambda_, LambdaScale(), s_y_name_.c_str(),
+                        "the multiplier lambda", t);
+    } else {
+      chol_S_y_.SolveInPlace(lambda_);
+    }
     lambda_ = -lambda_;
     y_dot.noalias() += W_y_ * lambda_;
   }

@@ -11,6 +11,7 @@
 #include <utility>
 
 #include "dlm/dense_cholesky.h"
+#include "dlm/least_squares_solver.h"
 #include "dlm/mechanical_system.h"
 #include "dlm/multiplier_options.h"
 #include "dlm/stepped_rhs.h"
@@ -30,6 +31,11 @@ namespace dlm {
 /// With X = Y (both identity or both M⁻¹) C X Cᵀ is the leading block of J Y Jᵀ and shares its
 /// Cholesky factorisation. All storage is sized in the constructor; evaluations allocate nothing.
 /// The model must outlive this object.
+///
+/// Rank loss (options.rank_deficient = kLeastSquares): when the Cholesky factorisation refuses
+/// J Y Jᵀ (or C X Cᵀ), the same formulas are solved for the minimum-norm multipliers
+/// z = S⁺ b (LeastSquaresSolver: pivoted Cholesky and QR, LAPACK); a residual ‖S z − b‖/‖b‖
+/// above options.inconsistency_tolerance stops the evaluation as an inconsistent set.
 class MechanicalRhs : public SteppedRhs {
  public:
   /// Throws Error(kIllInput) for invalid options or inconsistent model sizes.
@@ -64,7 +70,21 @@ class MechanicalRhs : public SteppedRhs {
  private:
   void Compute(double t, const double* state, double* state_dot, bool count) override;
   void FactorizeMass(double t, ConstVectorRef x, bool count);
-  void Factorize(DenseCholesky& chol, const Matrix& A, const char* name, double t, bool count);
+  /// Factorises A by Cholesky; when that refuses A and `least_squares` is given (rank loss
+  /// allowed), factorises it with *least_squares instead and returns true. Otherwise throws
+  /// Error(kSingularMatrix) with the diagnosis.
+  bool Factorize(DenseCholesky& chol, LeastSquaresSolver* least_squares,
+                 const Eigen::Ref<const Matrix>& A, const char* name, double t, bool count);
+  /// b ← S⁺ b with the least-squares factor of S (named `name`) for the multiplier `which`;
+  /// throws Error(kSingularMatrix) with the residual when the set is inconsistent.
+  void SolveLeastSquares(LeastSquaresSolver& least_squares, VectorRef b, double scale,
+                         const char* name, const char* which, double t) {
+    SolveMinimumNorm(least_squares, b, &scale, options_.inconsistency_tolerance, name, which, t);
+  }
+  /// The sizes of the terms the right-hand sides of μ (‖C‖ ‖y‖ + ‖d‖ + ‖P_n‖/h) and of λ
+  /// (‖J‖ ‖M⁻¹f‖ + ‖acc‖ + ‖V_n‖/h + Baumgarte terms) are summed from, at the current stage.
+  double MuScale(ConstVectorRef y) const;
+  double LambdaScale() const;
   /// out = W Jᵀ-like product: W · Bᵀ for the weighting `weighting` (B is rows × n).
   void ApplyWeight(Weighting weighting, const WeightFn& matrix, double t, ConstVectorRef x,
                    const Eigen::Ref<const Matrix>& B, MatrixRef out);
@@ -88,6 +108,8 @@ class MechanicalRhs : public SteppedRhs {
   Matrix W_x_;              ///< n×m, X Cᵀ (X ≠ Y only)
   Matrix S_x_;              ///< m×m, C X Cᵀ (X ≠ Y only)
   DenseCholesky chol_S_x_;
+  LeastSquaresSolver least_squares_y_;  ///< J Y Jᵀ at rank loss (kLeastSquares only)
+  LeastSquaresSolver least_squares_x_;  ///< C X Cᵀ at rank loss (kLeastSquares only)
   Matrix user_weight_;      ///< n×n, a user-supplied X or Y
   Vector f_;                ///< n: B + F, then M⁻¹ (B + F)
   Vector acc_;              ///< nk: [Ċy − ḋ; Ȧy − ḃ]

@@ -6,6 +6,20 @@
 
 namespace dlm {
 
+const char* ToString(RankDeficient mode) {
+  return mode == RankDeficient::kLeastSquares ? "least-squares" : "error";
+}
+
+bool FromString(const std::string& name, RankDeficient* mode) {
+  if (name == "error" || name == "least-squares") {
+    *mode = name == "error" ? RankDeficient::kError : RankDeficient::kLeastSquares;
+    return true;
+  }
+  return false;
+}
+
+std::vector<std::string> RankDeficientNames() { return {"error", "least-squares"}; }
+
 bool MultiplierOptions::IsValid(std::string* why) const {
   std::ostringstream os;
   if (!(alpha >= 0.0) || !std::isfinite(alpha) || !(beta >= 0.0) || !std::isfinite(beta)) {
@@ -17,6 +31,13 @@ bool MultiplierOptions::IsValid(std::string* why) const {
     os << "y_weight is 'user' but no y_matrix callback is set";
   } else if (z_weight == Weighting::kUser && !z_matrix) {
     os << "z_weight is 'user' but no z_matrix callback is set";
+  } else if (rank_deficient != RankDeficient::kError &&
+             rank_deficient != RankDeficient::kLeastSquares) {
+    os << "rank_deficient " << static_cast<int>(rank_deficient)
+       << " is not a RankDeficient value (error, least-squares)";
+  } else if (!(inconsistency_tolerance > 0.0) || !std::isfinite(inconsistency_tolerance)) {
+    os << "inconsistency_tolerance = " << inconsistency_tolerance
+       << ": expected a finite number > 0";
   } else if (!linear_solver.IsValid(why)) {
     return false;
   } else {

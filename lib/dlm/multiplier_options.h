@@ -6,6 +6,7 @@
 
 #include <functional>
 #include <string>
+#include <vector>
 
 #include "dlm/formulation.h"
 #include "dlm/mechanical_system.h"
@@ -15,6 +16,22 @@ namespace dlm {
 
 /// W(x, t), n×n symmetric positive definite, written into W; must not allocate.
 using WeightFn = std::function<void(double t, ConstVectorRef x, MatrixRef W)>;
+
+/// What the multiplier solve does when J Z Jᵀ is rank-deficient: its numerical rank, the number of
+/// pivots above the one rank threshold τ = linear_solver.relative_pivot · max_j S_jj (the
+/// largest pivot of a pivoted factorisation), is below its size (redundant constraints, a
+/// singular configuration; docs/notes/rank_deficient.md).
+enum class RankDeficient {
+  kError,         ///< stop with Error(kSingularMatrix) naming the rank, the size and the time
+  kLeastSquares,  ///< the minimum-norm least-squares multipliers z = S⁺ b (LeastSquaresSolver)
+};
+
+/// "error" or "least-squares".
+const char* ToString(RankDeficient mode);
+/// Parses "error", "least-squares"; false on an unknown name.
+bool FromString(const std::string& name, RankDeficient* mode);
+/// The names FromString accepts for a RankDeficient.
+std::vector<std::string> RankDeficientNames();
 
 /// Options of MechanicalRhs, SparseMechanicalRhs and FirstOrderRhs.
 struct MultiplierOptions {
@@ -36,8 +53,22 @@ struct MultiplierOptions {
   ///@}
 
   /// The back end for C Z Cᵀ of models that declare their sparsity (SparseMechanicalRhs);
-  /// models without a declared structure always use the dense path.
+  /// models without a declared structure always use the dense path. Its relative_pivot is the
+  /// ONE rank threshold of every path, dense and sparse: S counts as rank-deficient when a pivot
+  /// of its factorisation is not above relative_pivot · max_j S_jj (default 1e-13).
   SpdSolverOptions linear_solver;
+  /// At rank loss of J Z Jᵀ: stop (the default) or use the minimum-norm multipliers.
+  RankDeficient rank_deficient = RankDeficient::kError;
+  /// With kLeastSquares: the set is INCONSISTENT, and the evaluation stops with
+  /// Error(kSingularMatrix) stating the residual, when a multiplier's least-squares residual
+  /// ‖S z − b‖₂, relative to the size of the terms b is summed from (LeastSquaresSolver),
+  /// exceeds this. The default 1e-3 lies above what a consistent redundant set leaves at the
+  /// stages of a step near a singular configuration (the stage states are off the manifold by
+  /// the local error, where the dependent rows are dependent only to within their pivot floor:
+  /// up to 6.5e-6 measured on redundant-four-bar from the flat start, rk4 h = 0.01) and far
+  /// below the residual of constraints that contradict each other (0.5–0.7 measured; a crank
+  /// 1e-4 too long at h = 0.01 gives about 2e-3). docs/notes/rank_deficient.md.
+  double inconsistency_tolerance = 1e-3;
   /// SparseMechanicalRhs with the banded back end (requested or chosen by auto): when the
   /// constraint graph is a path and the mass diagonal, fuse product, elimination and corrections
   /// into two sweeps (TridiagonalSweeps) instead of plan + LAPACK + passes. false: never.

@@ -112,16 +112,52 @@ void SparseMechanicalRhs::FactorizeMass(double t, ConstVectorRef x, bool count) 
   throw Error(ReturnCode::kSingularMatrix, os.str());
 }
 
-void SparseMechanicalRhs::Factorize(SpdSolver& solver, const SparseMatrix& S, const char* name,
-                                    double t, bool count) {
+bool SparseMechanicalRhs::Factorize(SpdSolver& solver, const SparseMatrix& S, const char* name,
+                                    double t, bool count, int which) {
   if (count) ++mutable_counters().factorizations;
-  if (solver.Factorize(S)) return;
+  if (solver.Factorize(S)) return false;
+  const bool allowed = options_.rank_deficient == RankDeficient::kLeastSquares;
+  if (allowed && S.rows() <= kLeastSquaresLimit) {
+    if (least_squares_[which].size() != S.rows()) {  // the first rank loss sizes the storage
+      dense_S_[which] = Matrix::Zero(S.rows(), S.rows());
+      least_squares_[which].Resize(static_cast<int>(S.rows()));
+    }
+    dense_S_[which] = S;
+    const int rank =
+        least_squares_[which].Factorize(dense_S_[which], options_.linear_solver.relative_pivot);
+    if (count && which == 0) RecordRankDeficiency(t, rank);
+    return true;
+  }
   std::ostringstream os;
   os << "at t = " << t << ": " << name << " (" << S.rows() << "×" << S.rows() << ", "
      << solver.name() << "): " << solver.Diagnose()
      << ". Check for redundant constraints, a degenerate configuration or a start value far "
         "from the constraint manifold";
+  if (allowed) {
+    os << "; the least-squares multipliers of the sparse path are dense, for at most "
+       << kLeastSquaresLimit << " rows";
+  } else {
+    os << kRankDeficientHint;
+  }
   throw Error(ReturnCode::kSingularMatrix, os.str());
+}
+
+void SparseMechanicalRhs::SolveLeastSquares(int which, MatrixRef B, int first_column,
+                                            const double* y, const char* name,
+                                            const char* multipliers, double t) {
+  const double j_norm = Eigen::Map<const Vector>(J_.data(), J_.size()).norm();
+  const bool discrete = options_.formulation == Formulation::kDiscrete;
+  const bool baumgarte = options_.formulation == Formulation::kBaumgarte;
+  const double scales[2] = {
+      j_norm * Eigen::Map<const Vector>(y, nq_).norm() + d_.norm() +
+          inverse_step() * step_start().P.norm(),
+      j_norm * f_.norm() + acc_.norm() +
+          (discrete ? inverse_step() * step_start().V.norm() : 0.0) +
+          (baumgarte ? 2.0 * options_.alpha * V_.norm() +
+                           options_.beta * options_.beta * P_.norm()
+                     : 0.0)};
+  SolveMinimumNorm(least_squares_[which], B, scales + first_column,
+                   options_.inconsistency_tolerance, name, multipliers, t);
 }
 
 void SparseMechanicalRhs::BuildRowAndColumnLists() {
@@ -388,7 +424,7 @@ void SparseMechanicalRhs::ReportSweepPivot(double t) {
   throw Error(ReturnCode::kSingularMatrix, os.str());
 }
 
-void SparseMechanicalRhs::ComputeBySweeps(double t, const double* state, double* state_dot,
+bool SparseMechanicalRhs::ComputeBySweeps(double t, const double* state, double* state_dot,
                                           bool count, bool with_mu) {
   Eigen::Map<const Vector> x(state, nq_), y(state + nq_, nq_);
   if (!system_.HasConstantMass()) FactorizeMass(t, x, count);
@@ -405,23 +441,22 @@ void SparseMechanicalRhs::ComputeBySweeps(double t, const double* state, double*
   TridiagonalSweeps::Outputs out{state_dot, state_dot + nq_, lambda_.data(), mu_.data()};
   switch (sweeps_->Run(in, out, with_mu)) {
     case TridiagonalSweeps::Status::kOk:
-      return;
+      return true;
     case TridiagonalSweeps::Status::kPivot:
+      if (options_.rank_deficient == RankDeficient::kLeastSquares) return false;
       ReportSweepPivot(t);
-      return;
+      return true;
     case TridiagonalSweeps::Status::kNonFinite:  // throws unless it was a false alarm
       ReportNonFinite(t, state_dot);
-      return;
+      return true;
   }
+  return true;
 }
 
 void SparseMechanicalRhs::Compute(double t, const double* state, double* state_dot, bool count) {
   const bool discrete = options_.formulation == Formulation::kDiscrete;
   const bool with_mu = discrete && nc_ > 0;
-  if (sweeps_) {
-    ComputeBySweeps(t, state, state_dot, count, with_mu);
-    return;
-  }
+  if (sweeps_ && ComputeBySweeps(t, state, state_dot, count, with_mu)) return;
   Eigen::Map<const Vector> x(state, nq_), y(state + nq_, nq_);
   if (!system_.HasConstantMass()) FactorizeMass(t, x, count);
   system_.Forces(t, x, y, f_);
@@ -432,7 +467,7 @@ void SparseMechanicalRhs::Compute(double t, const double* state, double* state_d
     if (nv_ > 0) system_.VelocityAccelerationTerm(t, x, y, acc_.tail(nv_));
     if (with_mu) system_.ConstraintTimeTerm(t, x, d_);
     plan_y_->Evaluate(J_.data(), mass_.inverse_blocks());
-    Factorize(*solver_y_, plan_y_->S(), "J Y Jᵀ", t, count);
+    const bool deficient = Factorize(*solver_y_, plan_y_->S(), "J Y Jᵀ", t, count);
     BuildRightHandSides(state + nq_, inverse_step(), with_mu);
     if (options_.formulation == Formulation::kBaumgarte) {
       Violations(t, state, P_, V_);
@@ -440,13 +475,27 @@ void SparseMechanicalRhs::Compute(double t, const double* state, double* state_d
       rhs_.col(1).head(nc_) += (options_.beta * options_.beta) * P_;
     }
     if (with_mu && shared_) {
-      solver_y_->Solve(rhs_);  // one factorisation, one two-column solve
+      // One factorisation, one two-column solve.
+      if (deficient) {
+        SolveLeastSquares(0, rhs_, 0, state + nq_, "J Y Jᵀ", "the multipliers (mu, lambda)", t);
+      } else {
+        solver_y_->Solve(rhs_);
+      }
     } else {
-      solver_y_->Solve(rhs_.rightCols(1));
+      if (deficient) {
+        SolveLeastSquares(0, rhs_.rightCols(1), 1, state + nq_, "J Y Jᵀ", "the multiplier lambda",
+                          t);
+      } else {
+        solver_y_->Solve(rhs_.rightCols(1));
+      }
       if (with_mu) {
         plan_x_->Evaluate(J_.data(), mass_.inverse_blocks());
-        Factorize(*solver_x_, plan_x_->S(), "C X Cᵀ", t, count);
-        solver_x_->Solve(rhs_.topLeftCorner(nc_, 1));
+        if (Factorize(*solver_x_, plan_x_->S(), "C X Cᵀ", t, count, 1)) {
+          SolveLeastSquares(1, rhs_.topLeftCorner(nc_, 1), 0, state + nq_, "C X Cᵀ",
+                            "the multiplier mu", t);
+        } else {
+          solver_x_->Solve(rhs_.topLeftCorner(nc_, 1));
+        }
       }
     }
     lambda_ = -rhs_.col(1);

@@ -18,6 +18,18 @@
 /// formulation runs the same passes with one column less. With the banded back end on a path
 /// graph with diagonal mass, all of it is two fused sweeps instead (TridiagonalSweeps).
 /// Evaluations allocate nothing.
+///
+/// Rank loss (options.rank_deficient = kLeastSquares): when a back end (or the fused sweeps)
+/// refuses S, S is copied into a dense matrix and solved for the minimum-norm multipliers by
+/// the LeastSquaresSolver of the dense path (pivoted Cholesky and QR, LAPACK), up to
+/// kLeastSquaresLimit rows. Why dense and not a sparse rank-revealing factorisation
+/// (docs/notes/rank_deficient.md): SuiteSparseQR is GPL-2+ (dlm_core links only LGPL/BSD
+/// code) and allocates in every factorisation; Eigen's SparseQR allocates too and returns a
+/// basic, not a minimum-norm, solution; LDL and KLU have no rank-revealing mode. The work is
+/// done only in evaluations where the ordinary factorisation refused S — at the instants a
+/// mechanism passes a singular configuration — and the first of them sizes the dense storage
+/// (allocates once, 3 n² doubles); a persistently redundant set of n rows costs n³/3 flops per
+/// evaluation.
 #ifndef DLM_SPARSE_MECHANICAL_RHS_H_
 #define DLM_SPARSE_MECHANICAL_RHS_H_
 
@@ -27,6 +39,7 @@
 #include <vector>
 
 #include "dlm/block_diagonal_mass.h"
+#include "dlm/least_squares_solver.h"
 #include "dlm/mechanical_system.h"
 #include "dlm/multiplier_options.h"
 #include "dlm/product_plan.h"
@@ -65,12 +78,22 @@ class SparseMechanicalRhs : public SteppedRhs {
   const std::string& solver_reason() const { return solver_reason_; }
   /// The back ends' own counters (analyses, factorisations, solves).
   const SpdSolverStats& solver_stats() const;
+  /// The largest S solved by least squares at rank loss (dense storage of 3 n² doubles).
+  static constexpr int kLeastSquaresLimit = 4000;
 
  private:
   void Compute(double t, const double* state, double* state_dot, bool count) override;
   void FactorizeMass(double t, ConstVectorRef x, bool count);
-  void Factorize(SpdSolver& solver, const SparseMatrix& S, const char* name, double t,
-                 bool count);
+  /// Factorises S with `solver`; when it refuses S and rank loss is allowed, factorises the
+  /// dense copy of S with least_squares_[which] (0: J Y Jᵀ, 1: C X Cᵀ) and returns true.
+  /// Otherwise throws Error(kSingularMatrix) with the back end's diagnosis.
+  bool Factorize(SpdSolver& solver, const SparseMatrix& S, const char* name, double t,
+                 bool count, int which = 0);
+  /// B ← S⁺ B with least_squares_[which] (see Factorize); throws for an inconsistent set.
+  /// The columns of B are those of rhs_ from column `first_column` on (their term sizes, as in
+  /// MechanicalRhs: ‖C‖ ‖y‖ + ‖d‖ + ‖P_n‖/h for μ, ‖J‖ ‖M⁻¹f‖ + ‖acc‖ + ‖V_n‖/h + … for λ).
+  void SolveLeastSquares(int which, MatrixRef B, int first_column, const double* y,
+                         const char* name, const char* multipliers, double t);
   /// The CSR and CSC index lists of J from pattern_ (construction only; allocates). Throws
   /// Error(kIllInput) for an entry outside the nk×nq matrix.
   void BuildRowAndColumnLists();
@@ -83,8 +106,10 @@ class SparseMechanicalRhs : public SteppedRhs {
   /// ẏ = f − Y Jᵀ z₁ and ẋ = y − X Cᵀ z₀ (ẋ = y without `with_mu`). Returns false when a
   /// component of ẋ or ẏ is not finite.
   bool ApplyCorrections(const double* y, double* x_dot, double* y_dot, bool with_mu) const;
-  /// The evaluation through the fused sweeps (sweeps_ set); with_mu as in Compute.
-  void ComputeBySweeps(double t, const double* state, double* state_dot, bool count,
+  /// The evaluation through the fused sweeps (sweeps_ set); with_mu as in Compute. Returns
+  /// false, having written nothing, when the sweeps refused a pivot and rank loss is allowed
+  /// (the general path then solves by least squares).
+  bool ComputeBySweeps(double t, const double* state, double* state_dot, bool count,
                        bool with_mu);
   /// Throws Error(kSingularMatrix) for a pivot the sweeps refused, diagnosed by the banded back
   /// end on the same S (failure path only; allocates).
@@ -115,6 +140,10 @@ class SparseMechanicalRhs : public SteppedRhs {
   /// diagonal mass (X = Y or classical, no velocity-level rows); solver_y_ then only diagnoses.
   std::unique_ptr<TridiagonalSweeps> sweeps_;
   std::string solver_reason_;
+  /// At rank loss: the dense copy of S and its least-squares factor, for J Y Jᵀ (0) and
+  /// C X Cᵀ (1); sized at the first rank-deficient evaluation.
+  Matrix dense_S_[2];
+  LeastSquaresSolver least_squares_[2];
   std::string fusion_;  ///< " with fused tridiagonal sweeps (…)", " (not fused: why)" or empty
 
   Vector f_;            ///< n: B + F, then M⁻¹ (B + F)

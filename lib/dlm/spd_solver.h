@@ -28,6 +28,10 @@
 
 namespace dlm {
 
+/// The default of the one rank threshold of dlm (SpdSolverOptions::relative_pivot): a pivot d_k
+/// of a factorisation of S counts as zero when d_k ≤ kDefaultRelativePivot · max_j S_jj.
+constexpr double kDefaultRelativePivot = 1e-13;
+
 /// Column-major sparse matrix with 64-bit indices (SuiteSparse's klu_l_* API uses them).
 using SparseMatrix = Eigen::SparseMatrix<double, Eigen::ColMajor, std::int64_t>;
 
@@ -48,8 +52,10 @@ struct SpdSolverOptions {
   /// KLU: a refactorisation whose reciprocal condition estimate (klu_l_rcond) falls below this
   /// is redone as a full factorisation with pivoting.
   double klu_rcond_threshold = 1e-12;
-  /// Relative pivot threshold below which S counts as singular (all back ends).
-  double relative_pivot = 1e-13;
+  /// The rank threshold: S counts as singular (rank-deficient) when a pivot d_k is not above
+  /// relative_pivot · max_j S_jj. Every path uses it: these back ends, the fused sweeps, the
+  /// dense MechanicalRhs and the least-squares solves (MultiplierOptions::rank_deficient).
+  double relative_pivot = kDefaultRelativePivot;
 
   /// True when usable; otherwise *why names the field and the valid values.
   bool IsValid(std::string* why) const;

@@ -7,6 +7,7 @@
 #ifndef DLM_STEPPED_RHS_H_
 #define DLM_STEPPED_RHS_H_
 
+#include <limits>
 #include <string>
 
 #include "dlm/mechanical_system.h"
@@ -21,6 +22,14 @@ struct RhsCounters {
   long step_starts = 0;     ///< calls of BeginStep
   double max_abs_P = 0.0;   ///< max over step starts of ‖P_n‖∞
   double max_abs_V = 0.0;   ///< max over step starts of ‖V_n‖∞
+  /// Evaluations whose J Z Jᵀ was rank-deficient (solved by least squares,
+  /// MultiplierOptions::rank_deficient).
+  long rank_deficient_evals = 0;
+  /// Smallest numerical rank of J Z Jᵀ met by Evaluate; −1 while every factorisation had full
+  /// rank.
+  long min_rank = -1;
+  /// t of the first evaluation that met min_rank (NaN while min_rank is −1).
+  double min_rank_t = std::numeric_limits<double>::quiet_NaN();
 };
 
 /// A right-hand side that serves one step at a time (see the top of this file).
@@ -84,6 +93,14 @@ class SteppedRhs {
   virtual void Compute(double t, const double* state, double* state_dot, bool count) = 0;
   /// The counters, for the derived classes' evaluations.
   RhsCounters& mutable_counters() { return counters_; }
+  /// Counts a rank-deficient evaluation at t with numerical rank `rank` (min_rank, min_rank_t).
+  void RecordRankDeficiency(double t, long rank) {
+    ++counters_.rank_deficient_evals;
+    if (counters_.min_rank < 0 || rank < counters_.min_rank) {
+      counters_.min_rank = rank;
+      counters_.min_rank_t = t;
+    }
+  }
 
  private:
   StepStart start_;
