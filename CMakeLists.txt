@@ -71,6 +71,7 @@ add_library(dlm_core
   lib/dlm/product_plan.cc
   lib/dlm/sparse_mechanical_rhs.cc
   lib/dlm/tridiagonal_sweeps.cc
+  lib/dlm/augmented_mechanical_rhs.cc
   lib/dlm/constrained_rhs.cc
 )
 target_include_directories(dlm_core PUBLIC
@@ -122,6 +123,7 @@ add_library(dlm_comparisons
   comparisons/problems/caraxis.cc
   comparisons/problems/chain.cc
   comparisons/problems/slider_crank.cc
+  comparisons/problems/n_four_bar.cc
   comparisons/problems/chain3d.cc
   comparisons/problems/net.cc
   comparisons/problems/problem_registry.cc

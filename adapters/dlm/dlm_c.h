@@ -142,6 +142,12 @@ int DLMSetFormulation(void* dlm_mem, int formulation);
 int DLMSetBaumgarteGains(void* dlm_mem, sunrealtype alpha, sunrealtype beta);
 /* X and Y: each DLM_WEIGHT_IDENTITY or DLM_WEIGHT_INVERSE_MASS (default). */
 int DLMSetWeighting(void* dlm_mem, int x_weight, int y_weight);
+/* At rank loss of C Z Cᵀ (redundant constraints, a singular configuration): DLM_RANK_ERROR
+ * (default: DLM_SINGULAR_MATRIX naming the rank) or DLM_RANK_LEAST_SQUARES (the minimum-norm
+ * multipliers; an inconsistent set still fails with DLM_SINGULAR_MATRIX and its residual). */
+#define DLM_RANK_ERROR 0
+#define DLM_RANK_LEAST_SQUARES 1
+int DLMSetRankDeficient(void* dlm_mem, int mode);
 
 /* --- Attachment to ARKODE ERKStep ------------------------------------------------------------ */
 

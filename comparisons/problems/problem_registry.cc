@@ -13,6 +13,7 @@
 #include "problems/double_pendulum.h"
 #include "problems/inclined_line.h"
 #include "problems/knife_edge.h"
+#include "problems/n_four_bar.h"
 #include "problems/net.h"
 #include "problems/pendulum.h"
 #include "problems/rotating_wire.h"
@@ -25,7 +26,8 @@ const std::vector<ProblemSpec>& Problems() {
       PendulumProblem(),     DoublePendulumProblem(), InclinedLineProblem(),
       RotatingWireProblem(), KnifeEdgeProblem(),      CircleFlowProblem(),
       ChainProblem(),        AndrewsProblem(),        CarAxisProblem(),
-      SliderCrankProblem(),   Chain3dProblem(),        NetProblem()};
+      SliderCrankProblem(),   Chain3dProblem(),        NetProblem(),
+      NFourBarProblem(),      RedundantFourBarProblem()};
   return problems;
 }
 

@@ -3,6 +3,7 @@
 
 #include <string>
 
+#include "dlm/augmented_mechanical_rhs.h"
 #include "dlm/error.h"
 #include "dlm/first_order_rhs.h"
 #include "dlm/mechanical_rhs.h"
@@ -16,6 +17,16 @@ std::unique_ptr<SteppedRhs> MakeConstrainedRhs(const MechanicalSystem& system,
     return std::make_unique<SparseMechanicalRhs>(system, options);
   }
   const LinearSolverKind kind = options.linear_solver.kind;
+  if (system.HasSparseJacobian() && system.HasSparseMass() && kind != LinearSolverKind::kDense) {
+    if (kind == LinearSolverKind::kKlu || kind == LinearSolverKind::kAuto) {
+      return std::make_unique<AugmentedMechanicalRhs>(system, options);
+    }
+    throw Error(ReturnCode::kIllInput,
+                std::string("linear solver ") + ToString(kind) +
+                    " (--linear-solver): this model declares a sparse mass that is not block "
+                    "diagonal; its sparse path solves the indefinite augmented system "
+                    "[M Jᵀ; J 0] with klu (or auto), and dense applies too");
+  }
   if (kind != LinearSolverKind::kDense && kind != LinearSolverKind::kAuto) {
     throw Error(ReturnCode::kIllInput,
                 std::string("linear solver ") + ToString(kind) +

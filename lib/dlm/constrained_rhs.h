@@ -9,6 +9,8 @@
 ///   - it declares its Jacobian pattern (HasSparseJacobian) and a block-diagonal mass
 ///     (MassBlockSize() > 0): SparseMechanicalRhs, with the back end of options.linear_solver
 ///     (kAuto chooses from the pattern);
+///   - it declares its Jacobian pattern and a sparse constant mass that is not block diagonal
+///     (HasSparseMass): AugmentedMechanicalRhs, KLU on [M Jᵀ; J 0], for klu and auto;
 ///   - otherwise: MechanicalRhs (dense); options.linear_solver must then be kDense or kAuto.
 /// A FirstOrderSystem always gets FirstOrderRhs (dense).
 #ifndef DLM_CONSTRAINED_RHS_H_

@@ -38,6 +38,12 @@ void MechanicalSystem::JacobianValues(double, ConstVectorRef, double*) const {
 void MechanicalSystem::MassBlocks(double, ConstVectorRef, double*) const {
   NotDeclared("a block-diagonal mass matrix (MassBlocks)");
 }
+void MechanicalSystem::MassPattern(std::vector<std::pair<std::int64_t, std::int64_t>>*) const {
+  NotDeclared("a sparse mass matrix (MassPattern)");
+}
+void MechanicalSystem::MassValues(double, ConstVectorRef, double*) const {
+  NotDeclared("a sparse mass matrix (MassValues)");
+}
 
 namespace {
 

@@ -6,7 +6,10 @@
 ///
 /// with positions x ∈ Rⁿ (n = nq), velocities y ∈ Rⁿ, m = nc holonomic constraints, C = P_x
 /// (m×n) and d = −P_t, and nv velocity-level (nonholonomic) constraints A y = b (nv×n). The
-/// stacked Jacobian [C; A] must have full row rank. A model is constant during a run: it
+/// stacked Jacobian [C; A] should have full row rank; where it does not (redundant constraints,
+/// a singular configuration), the run stops with the rank found unless
+/// MultiplierOptions::rank_deficient asks for the minimum-norm multipliers, which need the
+/// dependent rows to be consistent (docs/notes/rank_deficient.md). A model is constant during a run: it
 /// describes sizes, mass, forces and constraints and keeps no per-run state (that lives in
 /// MechanicalRhs).
 ///
@@ -98,6 +101,15 @@ class MechanicalSystem {
   /// The n/b diagonal blocks of M (each b×b, column-major, one after the other: n·b values);
   /// for MassBlockSize() > 0; must not allocate.
   virtual void MassBlocks(double t, ConstVectorRef x, double* blocks) const;
+  /// True when M is a general sparse constant matrix declared by MassPattern and MassValues
+  /// (banded consistent masses of natural coordinates): with HasSparseJacobian, the sparse path
+  /// then solves the augmented system [M Jᵀ; J 0] (AugmentedMechanicalRhs).
+  virtual bool HasSparseMass() const { return false; }
+  /// The structurally nonzero entries (row, column) of M, both triangles, in the order in which
+  /// MassValues writes them. Called once per run; may allocate.
+  virtual void MassPattern(std::vector<std::pair<std::int64_t, std::int64_t>>* entries) const;
+  /// The values of those entries at (t, x), in pattern order; must not allocate.
+  virtual void MassValues(double t, ConstVectorRef x, double* values) const;
 };
 
 /// Throws Error(kIllInput) when x or y do not have nq() entries or hold NaN or Inf; `what` names
