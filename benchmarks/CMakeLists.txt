@@ -13,3 +13,7 @@ target_compile_options(spd_solver_benchmark PRIVATE ${DLM_WARNINGS})
 add_executable(chain_rhs_cost chain_rhs_cost.cc)
 target_link_libraries(chain_rhs_cost PRIVATE dlm_comparisons)
 target_compile_options(chain_rhs_cost PRIVATE ${DLM_WARNINGS})
+
+add_executable(rank_loss_cost rank_loss_cost.cc)
+target_link_libraries(rank_loss_cost PRIVATE dlm_comparisons)
+target_compile_options(rank_loss_cost PRIVATE ${DLM_WARNINGS})

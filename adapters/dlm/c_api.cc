@@ -220,6 +220,21 @@ int DLMSetAccelerationTermFn(void* dlm_mem, DLMAccelerationTermFn a) {
                                     &dlm::internal::CCallbacks::acceleration);
 }
 
+int DLMSetRankDeficient(void* dlm_mem, int mode) {
+  const char* function = "DLMSetRankDeficient";
+  return Call(dlm_mem, function, [&](CMemory& memory) {
+    dlm::internal::RequireNotAttached(memory, function);
+    if (mode != DLM_RANK_ERROR && mode != DLM_RANK_LEAST_SQUARES) {
+      dlm::internal::Fail(function, "mode is " + std::to_string(mode) +
+                                        "; expected DLM_RANK_ERROR (0) or "
+                                        "DLM_RANK_LEAST_SQUARES (1)");
+    }
+    memory.options.rank_deficient = mode == DLM_RANK_LEAST_SQUARES
+                                        ? dlm::RankDeficient::kLeastSquares
+                                        : dlm::RankDeficient::kError;
+  });
+}
+
 int DLMSetFormulation(void* dlm_mem, int formulation) {
   const char* function = "DLMSetFormulation";
   return Call(dlm_mem, function, [&](CMemory& memory) {

@@ -140,7 +140,8 @@ TEST(RedundantFourBar, ConsistentExtraCranksMoveAsA02DenseAndSparse) {
       const FourBarRun r =
           RunFourBar("redundant-four-bar", {{"N", 4.0}, {"flat", flat}}, kind, 0.01);
       ASSERT_TRUE(r.summary.ok()) << r.summary.message;
-      EXPECT_EQ(r.summary.min_rank, 9);  // 13 rows, 9 independent (2N + 1)
+      // 13 rows: 9 independent (2N + 1) at every position, 5 (N + 1) on the ground line.
+      EXPECT_EQ(r.summary.min_rank, flat == 1.0 ? 5 : 9);
       EXPECT_LT(r.max_b0_error, 1e-3);
       // The redundant rows change nothing beyond round-off from the vertical start (the same
       // error, 3.0e-4, to all digits printed), and 0.2 % of the error from the singular flat
