@@ -69,15 +69,17 @@ std::pair<double, double> SolveSeconds(const Matrix& S, long repetitions) {
 int main(int argc, char** argv) {
   using namespace dlm;
   const long repetitions = argc > 1 ? std::atol(argv[1]) : 2000;
-  std::printf("1. full-rank RHS of A02 (N = 40), least-squares enabled / error (ratio ~1 "
-              "expected)\n");
+  std::printf(
+      "1. full-rank RHS of A02 (N = 40), least-squares enabled / error (ratio ~1 "
+      "expected)\n");
   for (LinearSolverKind kind : {LinearSolverKind::kDense, LinearSolverKind::kKlu}) {
     const double error = RhsSeconds(40, kind, RankDeficient::kError, repetitions);
     const double ls = RhsSeconds(40, kind, RankDeficient::kLeastSquares, repetitions);
     const double error2 = RhsSeconds(40, kind, RankDeficient::kError, repetitions);
-    std::printf("   %-6s error %.3g us, least-squares %.3g us, ratio %.3f (error repeated: "
-                "%.3f)\n",
-                ToString(kind), 1e6 * error, 1e6 * ls, ls / error, error2 / error);
+    std::printf(
+        "   %-6s error %.3g us, least-squares %.3g us, ratio %.3f (error repeated: "
+        "%.3f)\n",
+        ToString(kind), 1e6 * error, 1e6 * ls, ls / error, error2 / error);
   }
   std::printf("2. rank-revealing / ordinary factorisation + 2-column solve of a full-rank S\n");
   const ProblemInstance p = MakeProblem(FindProblem("n-four-bar"), {});
@@ -90,8 +92,7 @@ int main(int argc, char** argv) {
   for (const Matrix* s : {&small, &S}) {
     const auto [ordinary, revealing] = SolveSeconds(*s, repetitions);
     std::printf("   n = %3d: ordinary %.3g us, rank-revealing %.3g us, ratio %.2f\n",
-                static_cast<int>(s->rows()), 1e6 * ordinary, 1e6 * revealing,
-                revealing / ordinary);
+                static_cast<int>(s->rows()), 1e6 * ordinary, 1e6 * revealing, revealing / ordinary);
   }
   return 0;
 }

@@ -126,6 +126,21 @@ TEST(Faults, SingularConstraintsNameRankSizeAndTimeOnEveryBackEnd) {
   });
 }
 
+TEST(Faults, RankDeficientFlagSolvesConsistentRedundantSetsAndReportsInconsistentOnes) {
+  // redundant-four-bar: 13 constraints on 10 positions, 9 independent (docs/problems_rank_loss.md).
+  ExpectAnswers({
+      {"run --step 0.01 --t-end 0.1 --problem redundant-four-bar", 1,
+       {"rank 9 of 13", "t = 0", "--rank-deficient least-squares"}},
+      {"run --step 0.01 --t-end 0.1 --problem redundant-four-bar --rank-deficient least-squares "
+       "--stats", 0, {"min_rank", "9"}},
+      {"run --step 0.01 --t-end 0.1 --problem n-four-bar --param flat=1", 1,
+       {"rank 41 of 81", "t = 0", "--rank-deficient least-squares"}},
+      {"run --step 0.01 --t-end 0.1 --problem redundant-four-bar --param length=1.1 "
+       "--rank-deficient least-squares", 1, {"inconsistent", "|S z - b|/|b| = ", "t = 0"}},
+      {"run --step 0.01 --t-end 0.1 --rank-deficient average", 2, {"--rank-deficient"}},
+  });
+}
+
 TEST(Faults, StepTooLargeForStabilityIsReportedAndLeavesNoCsv) {
   const std::string dir = TempDir();
   const std::string csv = dir + "/unstable.csv", stats = dir + "/unstable-stats.csv";

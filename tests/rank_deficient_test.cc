@@ -116,11 +116,11 @@ void ExpectBehavesAsIndependentSubset(SteppedRhs* rhs, const RunResult& subset) 
   const RunResult r = RunPendulum(rhs);
   ASSERT_TRUE(r.summary.ok()) << r.summary.message;
   const double difference = (r.final_state - subset.final_state).cwiseAbs().maxCoeff();
-  std::cout << rhs->LinearSolverDescription().substr(0, 30) << ": |state - subset's| = "
-            << difference << ", max violation " << r.max_violation << " (subset "
-            << subset.max_violation << "), min rank " << rhs->counters().min_rank << " at t = "
-            << rhs->counters().min_rank_t << " in " << rhs->counters().rank_deficient_evals
-            << " evaluations\n";
+  std::cout << rhs->LinearSolverDescription().substr(0, 30)
+            << ": |state - subset's| = " << difference << ", max violation " << r.max_violation
+            << " (subset " << subset.max_violation << "), min rank " << rhs->counters().min_rank
+            << " at t = " << rhs->counters().min_rank_t << " in "
+            << rhs->counters().rank_deficient_evals << " evaluations\n";
   EXPECT_LT(difference, 1e-12);  // the same motion to round-off
   // The violations are the independent subset's (the method's level at h = 0.01, 1.6e-9)
   // up to round-off: the redundant row adds nothing.
@@ -142,8 +142,7 @@ TEST(RedundantConsistent, DenseMovesAsTheIndependentSubsetWithMinimumNormMultipl
   EXPECT_NEAR(fresh.lambda()[0], fresh.lambda()[1], 1e-14);
   Pendulum single(1.0, 1.0, 9.8);
   MechanicalRhs single_rhs(single, MultiplierOptions());
-  single_rhs.EvaluateForOutput(0.25,
-                               Vector((Vector(4) << 0.6, -0.8, 0.0, 0.0).finished()).data());
+  single_rhs.EvaluateForOutput(0.25, Vector((Vector(4) << 0.6, -0.8, 0.0, 0.0).finished()).data());
   EXPECT_NEAR(fresh.lambda()[0] + fresh.lambda()[1], single_rhs.lambda()[0], 1e-13);
 }
 
@@ -183,8 +182,7 @@ TEST(RedundantInconsistent, IsReportedWithItsResidualOnEveryPath) {
   }
   for (auto& rhs : paths) {
     const RunResult r = RunPendulum(rhs.get());
-    std::cout << rhs->LinearSolverDescription().substr(0, 30) << ": " << r.summary.message
-              << "\n";
+    std::cout << rhs->LinearSolverDescription().substr(0, 30) << ": " << r.summary.message << "\n";
     EXPECT_EQ(r.summary.status, ReturnCode::kSingularMatrix);
     EXPECT_TRUE(Contains(r.summary.message, "inconsistent")) << r.summary.message;
     EXPECT_TRUE(Contains(r.summary.message, "numerical rank 1")) << r.summary.message;

@@ -2,11 +2,10 @@
 // consistent mass, the exact parallelogram motion and the registry entries.
 #include "problems/n_four_bar.h"
 
-#include <cmath>
-#include <sstream>
-
 #include <boost/math/special_functions/ellint_1.hpp>
 #include <boost/math/special_functions/jacobi_elliptic.hpp>
+#include <cmath>
+#include <sstream>
 
 #include "dlm/error.h"
 
@@ -60,8 +59,8 @@ NFourBar::NFourBar(int links, double g, bool extra, double extra_length)
     : links_(links), g_(g), extra_(extra), extra_length_(extra_length) {
   if (links < 1 || !std::isfinite(g) || !(extra_length > 0.0) || !std::isfinite(extra_length)) {
     std::ostringstream os;
-    os << "n-four-bar: expected N >= 1, a finite g and an extra crank length > 0; got N = "
-       << links << ", g = " << g << ", length = " << extra_length;
+    os << "n-four-bar: expected N >= 1, a finite g and an extra crank length > 0; got N = " << links
+       << ", g = " << g << ", length = " << extra_length;
     throw Error(ReturnCode::kIllInput, os.str());
   }
   f_ = Vector::Zero(nq());
@@ -176,8 +175,7 @@ double NFourBar::Energy(ConstVectorRef x, ConstVectorRef y) const {
   return kinetic - f_.dot(x);
 }
 
-void NFourBar::ParallelogramState(double theta, double theta_dot, VectorRef x,
-                                  VectorRef y) const {
+void NFourBar::ParallelogramState(double theta, double theta_dot, VectorRef x, VectorRef y) const {
   for (int i = 0; i <= links_; ++i) {
     x[2 * i] = i + std::cos(theta);
     x[2 * i + 1] = std::sin(theta);

@@ -60,8 +60,7 @@ class NFourBar : public MechanicalSystem {
 
   // The structure: C's pattern from ForEachJacobianEntry (6 nonzeros per row at most).
   bool HasSparseJacobian() const override { return true; }
-  void JacobianPattern(
-      std::vector<std::pair<std::int64_t, std::int64_t>>* entries) const override;
+  void JacobianPattern(std::vector<std::pair<std::int64_t, std::int64_t>>* entries) const override;
   void JacobianValues(double t, ConstVectorRef x, double* values) const override;
   // The banded consistent mass as a sparse pattern (the augmented sparse path).
   bool HasSparseMass() const override { return true; }

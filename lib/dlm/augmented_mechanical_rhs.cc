@@ -159,8 +159,7 @@ void AugmentedMechanicalRhs::EvaluateForOutput(double t, const double* state) {
   Compute(t, state, scratch_dot_.data(), /*count=*/false);
 }
 
-void AugmentedMechanicalRhs::Compute(double t, const double* state, double* state_dot,
-                                     bool count) {
+void AugmentedMechanicalRhs::Compute(double t, const double* state, double* state_dot, bool count) {
   Eigen::Map<const Vector> x(state, nq_), y(state + nq_, nq_);
   Eigen::Map<Vector> x_dot(state_dot, nq_), y_dot(state_dot + nq_, nq_);
   const bool with_mu = options_.formulation == Formulation::kDiscrete && nc_ > 0;
@@ -227,8 +226,8 @@ void AugmentedMechanicalRhs::ComputeDense(double t, const double* state, double*
   const double relative_pivot = options_.linear_solver.relative_pivot;
   if (options_.rank_deficient != RankDeficient::kLeastSquares) {
     std::ostringstream os;
-    os << "at t = " << t << ": the augmented system [M Jᵀ; J 0] (" << nq_ + nc_ << "×"
-       << nq_ + nc_ << ", klu) is singular (reciprocal condition " << common_.rcond
+    os << "at t = " << t << ": the augmented system [M Jᵀ; J 0] (" << nq_ + nc_ << "×" << nq_ + nc_
+       << ", klu) is singular (reciprocal condition " << common_.rcond
        << "): " << DenseCholesky::Diagnose(S_, "J M⁻¹ Jᵀ", relative_pivot)
        << ". Check for redundant constraints, a degenerate configuration or a start value far "
           "from the constraint manifold"
@@ -257,8 +256,8 @@ void AugmentedMechanicalRhs::ComputeDense(double t, const double* state, double*
   mu_.setZero();
   if (options_.formulation == Formulation::kDiscrete && nc_ > 0) {
     mu_ = -rhs_.col(0).head(nc_);
-    SolveMinimumNorm(least_squares_, mu_, &mu_scale, options_.inconsistency_tolerance,
-                     "J M⁻¹ Jᵀ", "the multiplier mu", t);
+    SolveMinimumNorm(least_squares_, mu_, &mu_scale, options_.inconsistency_tolerance, "J M⁻¹ Jᵀ",
+                     "the multiplier mu", t);
     mu_ = -mu_;
     x_dot.noalias() += W_ * mu_;
   }

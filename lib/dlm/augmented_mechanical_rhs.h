@@ -26,12 +26,12 @@
 #ifndef DLM_AUGMENTED_MECHANICAL_RHS_H_
 #define DLM_AUGMENTED_MECHANICAL_RHS_H_
 
+#include <klu.h>
+
 #include <cstdint>
 #include <string>
 #include <utility>
 #include <vector>
-
-#include <klu.h>
 
 #include "dlm/dense_cholesky.h"
 #include "dlm/least_squares_solver.h"
@@ -80,7 +80,7 @@ class AugmentedMechanicalRhs : public SteppedRhs {
   const MultiplierOptions options_;
   const int nq_, nc_;
   std::vector<std::pair<std::int64_t, std::int64_t>> pattern_J_;
-  std::vector<double> J_;          ///< J's values in pattern order
+  std::vector<double> J_;              ///< J's values in pattern order
   std::vector<std::int64_t> Kp_, Ki_;  ///< K in CSC, (n + m)×(n + m)
   std::vector<double> Kx_;
   std::vector<std::int64_t> J_in_K_;  ///< 2 per J entry: its positions (lower, upper) in Kx_

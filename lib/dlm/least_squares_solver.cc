@@ -87,7 +87,7 @@ double LeastSquaresSolver::SolveInPlace(MatrixRef B, const double* scales) {
       R.transpose().solveInPlace(c_.head(r));  // R⁻ᵀ R⁻¹ (Qᵀ Pᵀ b)₁
       c_.tail(n - r).setZero();
       dormqr_("L", "N", &n, &one, &r, A_.data(), &n, tau_.data(), c_.data(), &n, work_.data(),
-              &lwork, &info, 1, 1);  // Q [·; 0]
+              &lwork, &info, 1, 1);                        // Q [·; 0]
       for (int k = 0; k < n; ++k) z[piv_[k] - 1] = c_[k];  // z = P c
     }
     // ‖S z − b‖ / ‖b‖ in c_ as scratch.

@@ -23,9 +23,8 @@
 #ifndef DLM_LEAST_SQUARES_SOLVER_H_
 #define DLM_LEAST_SQUARES_SOLVER_H_
 
-#include <vector>
-
 #include <Eigen/Dense>
+#include <vector>
 
 #include "dlm/mechanical_system.h"
 
@@ -55,12 +54,12 @@ class LeastSquaresSolver {
  private:
   int n_ = 0;
   int rank_ = 0;
-  Matrix S_;                 ///< n×n, the full S (for the residual)
-  Matrix A_;                 ///< n×n, dpstrf's work copy; then L = Q R in its first r columns
-  std::vector<int> piv_;     ///< n, dpstrf's pivots (1-based): (Pᵀ b)_k = b[piv_k − 1]
-  std::vector<double> tau_;  ///< n, the Householder scalars of Q
-  std::vector<double> work_; ///< LAPACK workspace (dpstrf 2n, dgeqrf, dormqr)
-  Vector c_, b_;             ///< n, a column in the pivoted order; the right-hand side
+  Matrix S_;                  ///< n×n, the full S (for the residual)
+  Matrix A_;                  ///< n×n, dpstrf's work copy; then L = Q R in its first r columns
+  std::vector<int> piv_;      ///< n, dpstrf's pivots (1-based): (Pᵀ b)_k = b[piv_k − 1]
+  std::vector<double> tau_;   ///< n, the Householder scalars of Q
+  std::vector<double> work_;  ///< LAPACK workspace (dpstrf 2n, dgeqrf, dormqr)
+  Vector c_, b_;              ///< n, a column in the pivoted order; the right-hand side
 };
 
 /// The sentence every refusal of a rank-deficient J Z Jᵀ ends with: how to get the
@@ -68,9 +67,10 @@ class LeastSquaresSolver {
 extern const char* const kRankDeficientHint;
 
 /// B ← S⁺ B with the factorised `least_squares` (of S, named `name` in messages, e.g. "J Y Jᵀ")
-/// for the multiplier(s) `which` at time t; `scales` as for LeastSquaresSolver::SolveInPlace. Throws Error(kSingularMatrix) stating the rank, the
-/// size and the residual when ‖S z − b‖/‖b‖ exceeds `tolerance` (an inconsistent set); never
-/// returns an averaged solution of contradicting constraints. Allocates only when it throws.
+/// for the multiplier(s) `which` at time t; `scales` as for LeastSquaresSolver::SolveInPlace.
+/// Throws Error(kSingularMatrix) stating the rank, the size and the residual when ‖S z − b‖/‖b‖
+/// exceeds `tolerance` (an inconsistent set); never returns an averaged solution of contradicting
+/// constraints. Allocates only when it throws.
 void SolveMinimumNorm(LeastSquaresSolver& least_squares, MatrixRef B, const double* scales,
                       double tolerance, const char* name, const char* which, double t);
 

@@ -7,6 +7,13 @@
 
 #include "dlm/error.h"
 
+// Marks the rank-loss paths out of line and cold.
+#if defined(__GNUC__)
+#define DLM_COLD __attribute__((noinline, cold))
+#else
+#define DLM_COLD
+#endif
+
 namespace dlm {
 namespace {
 
@@ -98,8 +105,17 @@ bool MechanicalRhs::Factorize(DenseCholesky& chol, LeastSquaresSolver* least_squ
                               const Eigen::Ref<const Matrix>& A, const char* name, double t,
                               bool count) {
   if (count) ++mutable_counters().factorizations;
+  if (chol.Factorize(A, options_.linear_solver.relative_pivot)) return false;
+  return FactorizeRefused(chol, least_squares, A, name, t, count);
+}
+
+// Out of line and cold: the full-rank evaluation keeps the code size (and the inlining) it had
+// before rank loss was handled (callgrind: docs/notes/rank_deficient.md).
+DLM_COLD bool MechanicalRhs::FactorizeRefused(DenseCholesky& chol,
+                                              LeastSquaresSolver* least_squares,
+                                              const Eigen::Ref<const Matrix>& A,
+                                              const char* name, double t, bool count) {
   const double relative_pivot = options_.linear_solver.relative_pivot;
-  if (chol.Factorize(A, relative_pivot)) return false;
   if (least_squares != nullptr) {
     const int rank = least_squares->Factorize(A, relative_pivot);
     if (count) RecordRankDeficiency(t, rank);
@@ -111,6 +127,20 @@ bool MechanicalRhs::Factorize(DenseCholesky& chol, LeastSquaresSolver* least_squ
         "from the constraint manifold";
   if (&chol != &chol_M_) os << kRankDeficientHint;
   throw Error(ReturnCode::kSingularMatrix, os.str());
+}
+
+DLM_COLD void MechanicalRhs::SharedMuAtRankLoss(double t, ConstVectorRef y) {
+  if (nv_ == 0) {
+    SolveLeastSquares(least_squares_y_, mu_, MuScale(y), s_y_name_.c_str(), "the multiplier mu",
+                      t);
+  } else if (Factorize(chol_S_x_, &least_squares_x_, S_y_.topLeftCorner(nc_, nc_), "C X Cᵀ", t,
+                       false)) {
+    // The leading block C Y Cᵀ of a rank-deficient J Y Jᵀ, on its own (counted with it).
+    SolveLeastSquares(least_squares_x_, mu_, MuScale(y), "C X Cᵀ", "the multiplier mu", t);
+  } else {
+    chol_S_x_.SolveInPlace(mu_);
+  }
+  mu_ = -mu_;
 }
 
 double MechanicalRhs::MuScale(ConstVectorRef y) const {
@@ -215,21 +245,8 @@ void MechanicalRhs::Compute(double t, const double* state, double* state_dot, bo
           chol_S_y_.SolveLeadingInPlace(nc_, mu_);
           mu_ = -mu_;
           x_dot.noalias() += W_y_.leftCols(nc_) * mu_;
-        } else if (x_shares_y_ && nv_ == 0) {
-          SolveLeastSquares(least_squares_y_, mu_, MuScale(y), s_y_name_.c_str(),
-                            "the multiplier mu", t);
-          mu_ = -mu_;
-          x_dot.noalias() += W_y_.leftCols(nc_) * mu_;
         } else if (x_shares_y_) {
-          // The leading block C Y Cᵀ of a rank-deficient J Y Jᵀ, on its own (counted with it).
-          LeastSquaresSolver* const ls = &least_squares_x_;
-          if (Factorize(chol_S_x_, ls, S_y_.topLeftCorner(nc_, nc_), "C X Cᵀ", t, false)) {
-            SolveLeastSquares(least_squares_x_, mu_, MuScale(y), "C X Cᵀ", "the multiplier mu",
-                              t);
-          } else {
-            chol_S_x_.SolveInPlace(mu_);
-          }
-          mu_ = -mu_;
+          SharedMuAtRankLoss(t, y);
           x_dot.noalias() += W_y_.leftCols(nc_) * mu_;
         } else {
           ApplyWeight(options_.x_weight, options_.x_matrix, t, x, J_.topRows(nc_), W_x_);

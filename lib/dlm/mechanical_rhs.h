@@ -75,6 +75,12 @@ class MechanicalRhs : public SteppedRhs {
   /// Error(kSingularMatrix) with the diagnosis.
   bool Factorize(DenseCholesky& chol, LeastSquaresSolver* least_squares,
                  const Eigen::Ref<const Matrix>& A, const char* name, double t, bool count);
+  /// Factorize after the Cholesky factorisation refused A (the rank-loss part, out of line).
+  bool FactorizeRefused(DenseCholesky& chol, LeastSquaresSolver* least_squares,
+                        const Eigen::Ref<const Matrix>& A, const char* name, double t,
+                        bool count);
+  /// μ ← −(C Y Cᵀ)⁺ μ at rank loss of J Y Jᵀ with X = Y (out of line).
+  void SharedMuAtRankLoss(double t, ConstVectorRef y);
   /// b ← S⁺ b with the least-squares factor of S (named `name`) for the multiplier `which`;
   /// throws Error(kSingularMatrix) with the residual when the set is inconsistent.
   void SolveLeastSquares(LeastSquaresSolver& least_squares, VectorRef b, double scale,

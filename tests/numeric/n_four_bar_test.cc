@@ -3,6 +3,8 @@
 // passed) and from the flat singular start (least-squares multipliers), against the exact
 // parallelogram motion; the redundant four-bar (consistent: the same motion; inconsistent:
 // reported). Requirement of the benchmark: B0 within 1e-3 at each of 400 outputs over 20 s.
+#include "problems/n_four_bar.h"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -11,7 +13,6 @@
 #include <string>
 
 #include "dlm/erk_fixed_step_driver.h"
-#include "problems/n_four_bar.h"
 #include "problems/problem_registry.h"
 
 namespace dlm {
@@ -71,23 +72,22 @@ FourBarRun RunFourBar(const std::string& problem, ParameterValues params, Linear
   r.solver = rhs->LinearSolverDescription();
   Vector P(model.nc());
   const long steps = std::lround(20.0 / h), every = std::lround(0.05 / h);
-  r.summary = driver.Run(0.0, p.StartState(p.x0, p.y0), steps, every,
-                         [&](long, double t, const double* state) {
-                           Eigen::Map<const Vector> x(state, nq), y(state + nq, nq);
-                           double theta, theta_dot;
-                           exact.Angle(t, &theta, &theta_dot);
-                           r.max_b0_error = std::max(
-                               r.max_b0_error, std::hypot(x[0] - std::cos(theta),
-                                                          x[1] - std::sin(theta)));
-                           r.max_energy_drift =
-                               std::max(r.max_energy_drift, std::abs(model.Energy(x, y) - e0) / std::abs(e0));
-                           model.Constraint(t, x, P);
-                           r.max_abs_P = std::max(r.max_abs_P, P.cwiseAbs().maxCoeff());
-                         });
+  r.summary = driver.Run(
+      0.0, p.StartState(p.x0, p.y0), steps, every, [&](long, double t, const double* state) {
+        Eigen::Map<const Vector> x(state, nq), y(state + nq, nq);
+        double theta, theta_dot;
+        exact.Angle(t, &theta, &theta_dot);
+        r.max_b0_error =
+            std::max(r.max_b0_error, std::hypot(x[0] - std::cos(theta), x[1] - std::sin(theta)));
+        r.max_energy_drift =
+            std::max(r.max_energy_drift, std::abs(model.Energy(x, y) - e0) / std::abs(e0));
+        model.Constraint(t, x, P);
+        r.max_abs_P = std::max(r.max_abs_P, P.cwiseAbs().maxCoeff());
+      });
   std::cout << problem << (flat ? " flat" : "") << ", " << r.solver.substr(0, 40)
-            << ", rk4 h = " << h << ": max B0 error " << r.max_b0_error << ", relative energy drift "
-            << r.max_energy_drift << ", max |P| " << r.max_abs_P << ", min rank "
-            << r.summary.min_rank << " at t = " << r.summary.min_rank_t << "\n";
+            << ", rk4 h = " << h << ": max B0 error " << r.max_b0_error
+            << ", relative energy drift " << r.max_energy_drift << ", max |P| " << r.max_abs_P
+            << ", min rank " << r.summary.min_rank << " at t = " << r.summary.min_rank_t << "\n";
   return r;
 }
 
@@ -98,9 +98,9 @@ TEST(NFourBar, MeetsA02AccuracyFromTheVerticalStartDenseAndSparse) {
   for (LinearSolverKind kind : {LinearSolverKind::kDense, LinearSolverKind::kKlu}) {
     const FourBarRun r = RunFourBar("n-four-bar", {}, kind, kRecommendedStep);
     ASSERT_TRUE(r.summary.ok()) << r.summary.message;
-    EXPECT_LT(r.max_b0_error, 1e-3);  // A02's requirement (got 9.1e-6)
+    EXPECT_LT(r.max_b0_error, 1e-3);      // A02's requirement (got 9.1e-6)
     EXPECT_LT(r.max_energy_drift, 1e-6);  // got 4.5e-8
-    EXPECT_EQ(r.summary.min_rank, -1);  // no step start lands on a singular instant
+    EXPECT_EQ(r.summary.min_rank, -1);    // no step start lands on a singular instant
   }
 }
 
@@ -108,9 +108,9 @@ TEST(NFourBar, MeetsA02AccuracyFromTheFlatSingularStartDenseAndSparse) {
   for (LinearSolverKind kind : {LinearSolverKind::kDense, LinearSolverKind::kKlu}) {
     const FourBarRun r = RunFourBar("n-four-bar", {{"flat", 1.0}}, kind, kRecommendedStep);
     ASSERT_TRUE(r.summary.ok()) << r.summary.message;
-    EXPECT_LT(r.max_b0_error, 1e-3);  // A02's requirement (got 3.3e-8)
+    EXPECT_LT(r.max_b0_error, 1e-3);      // A02's requirement (got 3.3e-8)
     EXPECT_LT(r.max_energy_drift, 1e-6);  // got 3e-7 of E0
-    EXPECT_EQ(r.summary.min_rank, 41);  // C has rank N + 1 of 2N + 1 on the ground line
+    EXPECT_EQ(r.summary.min_rank, 41);    // C has rank N + 1 of 2N + 1 on the ground line
     EXPECT_EQ(r.summary.min_rank_t, 0.0);
   }
 }
@@ -153,8 +153,7 @@ TEST(RedundantFourBar, ConsistentExtraCranksMoveAsA02DenseAndSparse) {
 }
 
 TEST(RedundantFourBar, InconsistentExtraCranksAreReportedWithTheResidual) {
-  const ProblemInstance p =
-      MakeProblem(FindProblem("redundant-four-bar"), {{"length", 1.1}});
+  const ProblemInstance p = MakeProblem(FindProblem("redundant-four-bar"), {{"length", 1.1}});
   for (LinearSolverKind kind : {LinearSolverKind::kDense, LinearSolverKind::kKlu}) {
     MultiplierOptions options;
     options.linear_solver.kind = kind;
