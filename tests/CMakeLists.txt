@@ -53,6 +53,8 @@ endif()
 dlm_add_test(c_api_test c_api_test.cc)
 if(NOT DLM_SANITIZE)
   dlm_add_test(c_api_no_allocation_test c_api_no_allocation_test.cc support/allocation_counter.cc)
+  dlm_add_test(rank_deficient_no_allocation_test rank_deficient_no_allocation_test.cc
+               support/allocation_counter.cc)
 endif()
 dlm_add_test(progress_test progress_test.cc)
 target_compile_definitions(progress_test PRIVATE DLM_EXECUTABLE="$<TARGET_FILE:dlm_cli>")

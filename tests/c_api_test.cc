@@ -178,6 +178,7 @@ TEST(CApi, EveryFunctionRefusesANullMemoryAndSaysWhich) {
       {"DLMSetBaumgarteGains", [&] { return DLMSetBaumgarteGains(nullptr, 1.0, 1.0); }},
       {"DLMSetWeighting",
        [&] { return DLMSetWeighting(nullptr, DLM_WEIGHT_IDENTITY, DLM_WEIGHT_IDENTITY); }},
+      {"DLMSetRankDeficient", [&] { return DLMSetRankDeficient(nullptr, DLM_RANK_ERROR); }},
       {"DLMAttachERKStep",
        [&] { return DLMAttachERKStep(nullptr, nullptr, FreeFall, nullptr, nullptr, 0.0, y.get(),
                                      0.01); }},
@@ -342,6 +343,30 @@ TEST(CApi, CallbackFailuresMapToRecoverableAndFatal) {
     EXPECT_TRUE(Contains(message, "at t = 0.0533")) << message;
     DLMFree(&mem);
   }
+}
+
+// DLMSetRankDeficient reaches the multiplier solve: at the origin C = 0 (rank 0) while P = −l²,
+// an inconsistent set that least squares reports with its residual instead of averaging.
+TEST(CApi, RankDeficientLeastSquaresReachesTheMultiplierSolve) {
+  Program program("merson", 0.01, /*x1=*/0.0);
+  Rod rod;
+  void* mem = RodMemory(&rod);
+  EXPECT_EQ(DLMSetRankDeficient(mem, 7), DLM_ILL_INPUT);
+  EXPECT_TRUE(Contains(DLMGetLastErrorMessage(mem), "DLM_RANK_LEAST_SQUARES"));
+  ASSERT_EQ(DLMSetRankDeficient(mem, DLM_RANK_LEAST_SQUARES), DLM_SUCCESS);
+  ASSERT_EQ(DLMAttachERKStep(mem, program.mem.get(), FreeFall, &rod, nullptr, 0.0,
+                             program.y.get(), 0.01),
+            DLM_SUCCESS);
+  int erk_flag = 0;
+  program.Steps(1, &erk_flag);
+  int flag = 0;
+  DLMGetLastErrorFlag(mem, &flag);
+  std::cout << DLMGetReturnFlagName(flag) << ": " << DLMGetLastErrorMessage(mem) << "\n";
+  EXPECT_LT(erk_flag, 0);
+  EXPECT_EQ(flag, DLM_SINGULAR_MATRIX);
+  EXPECT_TRUE(Contains(DLMGetLastErrorMessage(mem), "inconsistent"));
+  EXPECT_TRUE(Contains(DLMGetLastErrorMessage(mem), "numerical rank 0"));
+  DLMFree(&mem);
 }
 
 TEST(CApi, SingularConstraintMatrixIsReportedAsSuch) {

@@ -227,8 +227,7 @@ void AugmentedMechanicalRhs::ComputeDense(double t, const double* state, double*
   if (options_.rank_deficient != RankDeficient::kLeastSquares) {
     std::ostringstream os;
     os << "at t = " << t << ": the augmented system [M Jᵀ; J 0] (" << nq_ + nc_ << "×" << nq_ + nc_
-       << ", klu) is singular (reciprocal condition " << common_.rcond
-       << "): " << DenseCholesky::Diagnose(S_, "J M⁻¹ Jᵀ", relative_pivot)
+       << ", klu) is singular: " << DenseCholesky::Diagnose(S_, "J M⁻¹ Jᵀ", relative_pivot)
        << ". Check for redundant constraints, a degenerate configuration or a start value far "
           "from the constraint manifold"
        << kRankDeficientHint;
