@@ -48,8 +48,11 @@ class AugmentedMechanicalRhs : public SteppedRhs {
   /// Throws Error(kIllInput) when the model declares no sparse Jacobian or sparse constant mass,
   /// has velocity-level constraints, for weights other than inverse-mass, or invalid options.
   AugmentedMechanicalRhs(const MechanicalSystem& system, const MultiplierOptions& options);
+  /// Frees KLU's symbolic and numeric objects.
   ~AugmentedMechanicalRhs() override;
+  /// Not copyable (owns KLU objects).
   AugmentedMechanicalRhs(const AugmentedMechanicalRhs&) = delete;
+  /// Not copyable (owns KLU objects).
   AugmentedMechanicalRhs& operator=(const AugmentedMechanicalRhs&) = delete;
 
   int state_size() const override { return 2 * nq_; }
