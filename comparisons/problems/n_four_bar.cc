@@ -226,7 +226,9 @@ ProblemSpec NFourBarProblem() {
       "I = (N+1)/3 + N, K = (N+1)/2 + N, in Jacobi elliptic functions); the energy "
       "1/2 y'My - f'x is conserved. Accuracy requirement: B0 within 1e-3 at each of 400 outputs "
       "over t in [0, 20] (--t-end 20 --output-every 0.05). Steps (measured, "
-      "docs/notes/rank_deficient.md): rk4 --step 0.005 meets it from both starts.";
+      "docs/notes/rank_deficient.md): rk4 --step 0.01 meets it from both starts (2.9e-4 and "
+      "1.5e-6; 0.005: 9.1e-6 and 3.3e-8; largest 0.0125 and 0.025); adaptive "
+      "ARKODE_DORMAND_PRINCE_7_4_5 with --rtol 1e-7 --atol 1e-7.";
   spec.parameters = {{"N", 40.0, "number of couplers (N + 1 cranks)"},
                      {"flat", 0.0, "1: start at the singular flat configuration"},
                      {"g", 9.81, "gravity [m/s^2], along -y"}};

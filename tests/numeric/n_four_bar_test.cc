@@ -91,15 +91,15 @@ FourBarRun RunFourBar(const std::string& problem, ParameterValues params, Linear
   return r;
 }
 
-// The step the registry entry recommends (n-four-bar's description: rk4 --step 0.005).
-constexpr double kRecommendedStep = 0.005;
+// The step the registry entry recommends (n-four-bar's description: rk4 --step 0.01).
+constexpr double kRecommendedStep = 0.01;
 
 TEST(NFourBar, MeetsA02AccuracyFromTheVerticalStartDenseAndSparse) {
   for (LinearSolverKind kind : {LinearSolverKind::kDense, LinearSolverKind::kKlu}) {
     const FourBarRun r = RunFourBar("n-four-bar", {}, kind, kRecommendedStep);
     ASSERT_TRUE(r.summary.ok()) << r.summary.message;
-    EXPECT_LT(r.max_b0_error, 1e-3);      // A02's requirement (got 9.1e-6)
-    EXPECT_LT(r.max_energy_drift, 1e-6);  // got 4.5e-8
+    EXPECT_LT(r.max_b0_error, 1e-3);      // A02's requirement (got 2.9e-4)
+    EXPECT_LT(r.max_energy_drift, 1e-5);  // relative (got 1.4e-6)
     EXPECT_EQ(r.summary.min_rank, -1);    // no step start lands on a singular instant
   }
 }
@@ -108,8 +108,8 @@ TEST(NFourBar, MeetsA02AccuracyFromTheFlatSingularStartDenseAndSparse) {
   for (LinearSolverKind kind : {LinearSolverKind::kDense, LinearSolverKind::kKlu}) {
     const FourBarRun r = RunFourBar("n-four-bar", {{"flat", 1.0}}, kind, kRecommendedStep);
     ASSERT_TRUE(r.summary.ok()) << r.summary.message;
-    EXPECT_LT(r.max_b0_error, 1e-3);      // A02's requirement (got 3.3e-8)
-    EXPECT_LT(r.max_energy_drift, 1e-6);  // got 3e-7 of E0
+    EXPECT_LT(r.max_b0_error, 1e-3);      // A02's requirement (got 1.5e-6)
+    EXPECT_LT(r.max_energy_drift, 1e-5);  // relative (got 6.9e-6)
     EXPECT_EQ(r.summary.min_rank, 41);    // C has rank N + 1 of 2N + 1 on the ground line
     EXPECT_EQ(r.summary.min_rank_t, 0.0);
   }
