@@ -75,6 +75,7 @@ add_library(dlm_core ${DLM_LIBRARY_TYPE}
   lib/dlm/mechanical_system.cc
   lib/dlm/multiplier_options.cc
   lib/dlm/dense_cholesky.cc
+  lib/dlm/least_squares_solver.cc
   lib/dlm/dense_lu.cc
   lib/dlm/stepped_rhs.cc
   lib/dlm/mechanical_rhs.cc
@@ -90,6 +91,7 @@ add_library(dlm_core ${DLM_LIBRARY_TYPE}
   lib/dlm/product_plan.cc
   lib/dlm/sparse_mechanical_rhs.cc
   lib/dlm/tridiagonal_sweeps.cc
+  lib/dlm/augmented_mechanical_rhs.cc
   lib/dlm/constrained_rhs.cc
 )
 target_include_directories(dlm_core PUBLIC
@@ -155,6 +157,7 @@ add_library(dlm_comparisons
   comparisons/problems/caraxis.cc
   comparisons/problems/chain.cc
   comparisons/problems/slider_crank.cc
+  comparisons/problems/n_four_bar.cc
   comparisons/problems/chain3d.cc
   comparisons/problems/net.cc
   comparisons/problems/problem_registry.cc

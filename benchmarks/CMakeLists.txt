@@ -17,3 +17,7 @@ target_compile_options(chain_rhs_cost PRIVATE ${DLM_WARNINGS})
 add_executable(plugin_step_cost plugin_step_cost.cc)
 target_link_libraries(plugin_step_cost PRIVATE dlm_comparisons)
 target_compile_options(plugin_step_cost PRIVATE ${DLM_WARNINGS})
+
+add_executable(rank_loss_cost rank_loss_cost.cc)
+target_link_libraries(rank_loss_cost PRIVATE dlm_comparisons)
+target_compile_options(rank_loss_cost PRIVATE ${DLM_WARNINGS})

@@ -213,6 +213,12 @@ int DLMSetWeightMatrixFns(void* dlm_mem, DLMWeightFn X, DLMWeightFn Y);
 /* The back end of a sparse model: DLM_LINEAR_SOLVER_AUTO (default), _DENSE, _KLU, _CHOLESKY,
  * _BANDED (a dense model accepts AUTO and DENSE only; refused at the attachment otherwise). */
 int DLMSetLinearSolver(void* dlm_mem, int solver);
+/* At rank loss of C Z Cᵀ (redundant constraints, a singular configuration): DLM_RANK_ERROR
+ * (default: DLM_SINGULAR_MATRIX naming the rank) or DLM_RANK_LEAST_SQUARES (the minimum-norm
+ * multipliers; an inconsistent set still fails with DLM_SINGULAR_MATRIX and its residual). */
+#define DLM_RANK_ERROR 0
+#define DLM_RANK_LEAST_SQUARES 1
+int DLMSetRankDeficient(void* dlm_mem, int mode);
 
 /* --- Attachment to ARKODE ERKStep ------------------------------------------------------------ */
 

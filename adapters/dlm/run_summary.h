@@ -25,6 +25,8 @@ struct RunSummary {
   /// Seconds of the integration itself (run_clock.h): from just before the first step to the
   /// end of the last, without model construction, symbolic analysis or output callbacks.
   double wall_seconds = 0.0;
+  long min_rank = -1;         ///< smallest numerical rank of C Z Cᵀ met (−1: always full rank)
+  double min_rank_t = 0.0;    ///< t where min_rank was first met (NaN when min_rank is −1)
 
   /// True when the run succeeded (status kSuccess).
   bool ok() const { return status == ReturnCode::kSuccess; }
@@ -34,6 +36,8 @@ struct RunSummary {
     factorizations = counters.factorizations;
     max_abs_P = counters.max_abs_P;
     max_abs_V = counters.max_abs_V;
+    min_rank = counters.min_rank;
+    min_rank_t = counters.min_rank_t;
   }
 };
 

@@ -94,6 +94,8 @@ std::vector<std::pair<std::string, std::string>> StatsFields(const RunSummary& s
           {"t_final", num(s.t_final)},
           {"status", ToString(s.status)},
           {"linear_solver", s.linear_solver.empty() ? "-" : s.linear_solver},
+          {"min_rank", std::to_string(s.min_rank)},  // −1: C Z Cᵀ had full rank throughout
+          {"min_rank_t", s.min_rank < 0 ? std::string("nan") : num(s.min_rank_t)},
           {"wall_seconds", num(s.wall_seconds)}};  // last column (see --help)
 }
 

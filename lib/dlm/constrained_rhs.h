@@ -9,6 +9,8 @@
 ///   - it declares its Jacobian pattern (HasSparseJacobian) and a block-diagonal mass
 ///     (MassBlockSize() > 0), and X, Y ∈ {identity, inverse-mass}: SparseMechanicalRhs, with the
 ///     back end of options.linear_solver (kAuto chooses from the pattern);
+///   - it declares its Jacobian pattern and a sparse constant mass that is not block diagonal
+///     (HasSparseMass): AugmentedMechanicalRhs, KLU on [M Jᵀ; J 0], for klu and auto;
 ///   - otherwise — no declared structure, or a user weighting (Weighting::kUser: X or Y is a
 ///     dense n×n matrix, so C X Cᵀ is formed densely anyway): MechanicalRhs (dense), through the
 ///     model's dense Mass and ConstraintJacobian; options.linear_solver must then be kDense or

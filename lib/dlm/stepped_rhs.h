@@ -9,6 +9,7 @@
 #define DLM_STEPPED_RHS_H_
 
 #include <functional>
+#include <limits>
 #include <string>
 
 #include "dlm/mechanical_system.h"
@@ -23,6 +24,14 @@ struct RhsCounters {
   long step_starts = 0;     ///< calls of BeginStep
   double max_abs_P = 0.0;   ///< max over step starts of ‖P_n‖∞
   double max_abs_V = 0.0;   ///< max over step starts of ‖V_n‖∞
+  /// Evaluations whose J Z Jᵀ was rank-deficient (solved by least squares,
+  /// MultiplierOptions::rank_deficient).
+  long rank_deficient_evals = 0;
+  /// Smallest numerical rank of J Z Jᵀ met by Evaluate; −1 while every factorisation had full
+  /// rank.
+  long min_rank = -1;
+  /// t of the first evaluation that met min_rank (NaN while min_rank is −1).
+  double min_rank_t = std::numeric_limits<double>::quiet_NaN();
 };
 
 /// The FREE motion of a model at (t, state), written into state_dot (the state's length): for a
@@ -106,6 +115,14 @@ class SteppedRhs {
   /// Calls the free-motion function (has_free_motion() must hold); throws as set_free_motion
   /// says for a nonzero return.
   void EvaluateFreeMotion(double t, const double* state, double* state_dot) const;
+  /// Counts a rank-deficient evaluation at t with numerical rank `rank` (min_rank, min_rank_t).
+  void RecordRankDeficiency(double t, long rank) {
+    ++counters_.rank_deficient_evals;
+    if (counters_.min_rank < 0 || rank < counters_.min_rank) {
+      counters_.min_rank = rank;
+      counters_.min_rank_t = t;
+    }
+  }
 
  private:
   StepStart start_;
