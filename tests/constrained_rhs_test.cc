@@ -16,6 +16,7 @@
 #include "dlm/mechanical_rhs.h"
 #include "problems/chain.h"
 #include "problems/double_pendulum.h"
+#include "problems/problem_registry.h"
 #include "support/allocation_counter.h"
 #include "support/test_models.h"
 
@@ -126,12 +127,28 @@ struct FreeMotionCase {
   Vector state;
 };
 
+// A02 with 4 cranks (a sparse constant, banded mass: the augmented path [M Jᵀ; J 0]), its start.
+const ProblemInstance& FourBar() {
+  static const ProblemInstance instance =
+      MakeProblem(FindProblem("n-four-bar"), ParameterValues{{"N", 4.0}});
+  return instance;
+}
+
 // Every path: dense, the generic sparse path (X = Y and X ≠ Y, KLU), the fused sweeps (banded
-// on a chain, W = M⁻¹ and W = I), for the discrete formulation and Baumgarte.
+// on a chain, W = M⁻¹ and W = I), the augmented system of a sparse mass (KLU), for the discrete
+// formulation and Baumgarte.
 std::vector<FreeMotionCase> FreeMotionCases(const MechanicalSystem& pendulum,
                                             const MechanicalSystem& structured,
                                             const Chain& chain) {
   std::vector<FreeMotionCase> cases;
+  {
+    const ProblemInstance& bar = FourBar();
+    Vector state(2 * bar.x0.size());
+    state << bar.x0, bar.y0;
+    MultiplierOptions klu;
+    klu.linear_solver.kind = LinearSolverKind::kKlu;
+    cases.push_back({"n-four-bar augmented", bar.mechanical.get(), klu, state});
+  }
   for (Formulation f : {Formulation::kDiscrete, Formulation::kBaumgarte}) {
     MultiplierOptions o;
     o.formulation = f;

@@ -34,10 +34,12 @@ AugmentedMechanicalRhs::AugmentedMechanicalRhs(const MechanicalSystem& system,
   }
   InitStepStart(nc_, nc_);
   const std::int64_t n = nq_, size = nq_ + nc_;
-  std::vector<std::pair<std::int64_t, std::int64_t>> pattern_M;
-  system.MassPattern(&pattern_M);
-  std::vector<double> M_values(pattern_M.size(), 0.0);
-  system.MassValues(0.0, Vector::Zero(nq_), M_values.data());
+  system.MassPattern(&pattern_M_);
+  const auto& pattern_M = pattern_M_;
+  M_values_.assign(pattern_M.size(), 0.0);
+  system.MassValues(0.0, Vector::Zero(nq_), M_values_.data());
+  const auto& M_values = M_values_;
+  free_dot_ = Vector::Zero(2 * nq_);
   system.JacobianPattern(&pattern_J_);
   J_.assign(pattern_J_.size(), 0.0);
   // Entries (column, row, source): source ≥ 0 is M's value index, −1 − e is J's entry e.
@@ -159,11 +161,25 @@ void AugmentedMechanicalRhs::EvaluateForOutput(double t, const double* state) {
   Compute(t, state, scratch_dot_.data(), /*count=*/false);
 }
 
+void AugmentedMechanicalRhs::LoadForces(double t, const double* state) {
+  Eigen::Map<const Vector> x(state, nq_), y(state + nq_, nq_);
+  if (!has_free_motion()) {
+    system_.Forces(t, x, y, f_);
+    return;
+  }
+  // The program's free motion gives (ẋ, M⁻¹ (B + F)); the augmented system wants B + F = M a.
+  EvaluateFreeMotion(t, state, free_dot_.data());
+  f_.setZero();
+  for (std::size_t e = 0; e < pattern_M_.size(); ++e) {
+    f_[pattern_M_[e].first] += M_values_[e] * free_dot_[nq_ + pattern_M_[e].second];
+  }
+}
+
 void AugmentedMechanicalRhs::Compute(double t, const double* state, double* state_dot, bool count) {
   Eigen::Map<const Vector> x(state, nq_), y(state + nq_, nq_);
   Eigen::Map<Vector> x_dot(state_dot, nq_), y_dot(state_dot + nq_, nq_);
   const bool with_mu = options_.formulation == Formulation::kDiscrete && nc_ > 0;
-  system_.Forces(t, x, y, f_);
+  LoadForces(t, state);
   system_.JacobianValues(t, x, J_.data());
   system_.AccelerationTerm(t, x, y, acc_);
   if (!FactorizeAugmented(count)) {
@@ -178,7 +194,7 @@ void AugmentedMechanicalRhs::Compute(double t, const double* state, double* stat
   klu_l_solve(symbolic_, numeric_, rhs_.rows(), columns, first, &common_);
   y_dot = rhs_.col(1).head(nq_);
   lambda_ = -rhs_.col(1).tail(nc_);
-  x_dot = y;
+  x_dot = has_free_motion() ? free_dot_.head(nq_) : y;
   if (with_mu) {
     x_dot += rhs_.col(0).head(nq_);
     mu_ = -rhs_.col(0).tail(nc_);
@@ -251,7 +267,7 @@ void AugmentedMechanicalRhs::ComputeDense(double t, const double* state, double*
   lambda_ = -lambda_;
   y_dot = f_;
   y_dot.noalias() += W_ * lambda_;
-  x_dot = y;
+  x_dot = has_free_motion() ? free_dot_.head(nq_) : y;
   mu_.setZero();
   if (options_.formulation == Formulation::kDiscrete && nc_ > 0) {
     mu_ = -rhs_.col(0).head(nc_);

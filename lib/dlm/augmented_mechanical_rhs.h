@@ -71,6 +71,9 @@ class AugmentedMechanicalRhs : public SteppedRhs {
 
  private:
   void Compute(double t, const double* state, double* state_dot, bool count) override;
+  /// f_ = B + F at (t, state): the model's Forces, or M a from the free motion's a = M⁻¹ (B + F)
+  /// (its ẋ then in free_dot_).
+  void LoadForces(double t, const double* state);
   /// Refills J's entries of K and factorises it; false when K counts as singular.
   bool FactorizeAugmented(bool count);
   /// The evaluation by dense least squares at rank loss (or the diagnosis when not allowed).
@@ -84,6 +87,9 @@ class AugmentedMechanicalRhs : public SteppedRhs {
   const int nq_, nc_;
   std::vector<std::pair<std::int64_t, std::int64_t>> pattern_J_;
   std::vector<double> J_;              ///< J's values in pattern order
+  std::vector<std::pair<std::int64_t, std::int64_t>> pattern_M_;  ///< M's entries (constant)
+  std::vector<double> M_values_;       ///< M's values in pattern order
+  Vector free_dot_;                    ///< 2n: the free motion (ẋ, M⁻¹ (B + F)), when set
   std::vector<std::int64_t> Kp_, Ki_;  ///< K in CSC, (n + m)×(n + m)
   std::vector<double> Kx_;
   std::vector<std::int64_t> J_in_K_;  ///< 2 per J entry: its positions (lower, upper) in Kx_
