@@ -194,7 +194,11 @@ void AugmentedMechanicalRhs::Compute(double t, const double* state, double* stat
   klu_l_solve(symbolic_, numeric_, rhs_.rows(), columns, first, &common_);
   y_dot = rhs_.col(1).head(nq_);
   lambda_ = -rhs_.col(1).tail(nc_);
-  x_dot = has_free_motion() ? free_dot_.head(nq_) : y;
+  if (has_free_motion()) {
+    x_dot = free_dot_.head(nq_);
+  } else {
+    x_dot = y;
+  }
   if (with_mu) {
     x_dot += rhs_.col(0).head(nq_);
     mu_ = -rhs_.col(0).tail(nc_);
@@ -267,7 +271,11 @@ void AugmentedMechanicalRhs::ComputeDense(double t, const double* state, double*
   lambda_ = -lambda_;
   y_dot = f_;
   y_dot.noalias() += W_ * lambda_;
-  x_dot = has_free_motion() ? free_dot_.head(nq_) : y;
+  if (has_free_motion()) {
+    x_dot = free_dot_.head(nq_);
+  } else {
+    x_dot = y;
+  }
   mu_.setZero();
   if (options_.formulation == Formulation::kDiscrete && nc_ > 0) {
     mu_ = -rhs_.col(0).head(nc_);
