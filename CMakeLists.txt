@@ -98,6 +98,16 @@ add_library(dlm_adapters
   adapters/dlm/c_callback_system.cc
   adapters/dlm/c_api.cc
 )
+# The Eigen serial-vector operations (adapters/dlm/serial_vector_ops.h): defined for that one
+# file only, so that switching it recompiles nothing else. Default from docs/notes/vector_ops.md.
+option(DLM_EIGEN_VECTOR_OPS "Replace six SUNDIALS serial-vector operations by Eigen ones" ON)
+if(DLM_EIGEN_VECTOR_OPS)
+  set(_dlm_eigen_vector_ops 1)
+else()
+  set(_dlm_eigen_vector_ops 0)
+endif()
+set_source_files_properties(adapters/dlm/serial_vector_ops.cc PROPERTIES
+  COMPILE_DEFINITIONS DLM_EIGEN_VECTOR_OPS=${_dlm_eigen_vector_ops})
 target_include_directories(dlm_adapters PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/adapters> $<INSTALL_INTERFACE:include>)
 target_link_libraries(dlm_adapters PUBLIC dlm_core SUNDIALS::arkode SUNDIALS::cvode)
@@ -137,6 +147,10 @@ add_library(dlm_comparisons
   comparisons/drivers/progress.cc
   comparisons/baselines/cvode_projection.cc
   comparisons/baselines/ida_baseline.cc
+  comparisons/baselines/ida_options.cc
+  comparisons/baselines/ida_residual.cc
+  comparisons/baselines/ida_pattern.cc
+  comparisons/baselines/ida_jacobian.cc
 )
 target_include_directories(dlm_comparisons PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/comparisons)
 target_link_libraries(dlm_comparisons PUBLIC dlm::dlm Boost::headers CLI11::CLI11)

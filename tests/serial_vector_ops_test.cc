@@ -1,4 +1,4 @@
-// UseEigenSerialOps: each replaced operation gives what SUNDIALS' own serial operation gives
+// InstallEigenSerialOps: each replaced operation gives what SUNDIALS' own serial operation gives
 // (to round-off: the sums may associate differently), clones inherit the replacements, and
 // linearcombination tolerates z aliasing X[0] and skips only terms whose coefficient is zero.
 #include "dlm/serial_vector_ops.h"
@@ -28,7 +28,7 @@ class SerialVectorOps : public ::testing::Test {
   Handle Random(bool eigen_ops) {
     Handle v(N_VNew_Serial(kN, ctx_));
     for (int i = 0; i < kN; ++i) NV_Ith_S(v.get(), i) = dist_(rng_);
-    if (eigen_ops) internal::UseEigenSerialOps(v.get());
+    if (eigen_ops) internal::InstallEigenSerialOps(v.get());
     return v;
   }
   static double MaxDiff(N_Vector a, N_Vector b) {
@@ -81,6 +81,23 @@ TEST_F(SerialVectorOps, LinearCombinationWithAliasAndZeroCoefficients) {
   EXPECT_LT(separate, 1e-14);
   EXPECT_LT(aliased, 1e-14);
   EXPECT_EQ(N_VLinearCombination(0, coefficients, X, z.get()), -1);
+}
+
+// UseEigenSerialOps, what the drivers call, replaces the table exactly when the build option
+// DLM_EIGEN_VECTOR_OPS is on, and leaves SUNDIALS' operations otherwise.
+TEST_F(SerialVectorOps, UseFollowsTheBuildOption) {
+  Handle v(N_VNew_Serial(kN, ctx_));
+  Handle plain(N_VNew_Serial(kN, ctx_));
+  internal::UseEigenSerialOps(v.get());
+  std::cout << "DLM_EIGEN_VECTOR_OPS " << (internal::EigenSerialOpsEnabled() ? "ON" : "OFF")
+            << "\n";
+  if (internal::EigenSerialOpsEnabled()) {
+    EXPECT_NE(v->ops->nvlinearsum, plain->ops->nvlinearsum);
+    EXPECT_NE(v->ops->nvlinearcombination, plain->ops->nvlinearcombination);
+  } else {
+    EXPECT_EQ(v->ops->nvlinearsum, plain->ops->nvlinearsum);
+    EXPECT_EQ(v->ops->nvlinearcombination, plain->ops->nvlinearcombination);
+  }
 }
 
 }  // namespace

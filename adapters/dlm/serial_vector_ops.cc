@@ -6,6 +6,11 @@
 
 #include <Eigen/Dense>
 
+// Set for this file only by the CMake option DLM_EIGEN_VECTOR_OPS (CMakeLists.txt).
+#ifndef DLM_EIGEN_VECTOR_OPS
+#define DLM_EIGEN_VECTOR_OPS 0
+#endif
+
 namespace dlm {
 namespace internal {
 namespace {
@@ -51,7 +56,13 @@ int LinearCombination(int nvec, realtype* c, N_Vector* X, N_Vector z) {
 
 }  // namespace
 
+bool EigenSerialOpsEnabled() { return DLM_EIGEN_VECTOR_OPS != 0; }
+
 void UseEigenSerialOps(N_Vector v) {
+  if (EigenSerialOpsEnabled()) InstallEigenSerialOps(v);
+}
+
+void InstallEigenSerialOps(N_Vector v) {
   v->ops->nvlinearsum = LinearSum;
   v->ops->nvscale = Scale;
   v->ops->nvconst = Const;

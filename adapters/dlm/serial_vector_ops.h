@@ -24,9 +24,18 @@
 namespace dlm {
 namespace internal {
 
-/// Replaces the operations listed above in v's operation table (clones made afterwards, such
-/// as ERKStep's work vectors, copy the table). v must be a serial vector (N_VNew_Serial).
+/// True when the build replaces the operations (the CMake option DLM_EIGEN_VECTOR_OPS; the
+/// measurement behind its default is in docs/notes/vector_ops.md).
+bool EigenSerialOpsEnabled();
+
+/// What every driver and baseline calls on its state vector: InstallEigenSerialOps(v) when
+/// EigenSerialOpsEnabled(), otherwise nothing (SUNDIALS' own serial operations stay).
 void UseEigenSerialOps(N_Vector v);
+
+/// Replaces the operations listed above in v's operation table (clones made afterwards, such
+/// as ERKStep's work vectors, copy the table), whatever the build option says (tests compare
+/// both). v must be a serial vector (N_VNew_Serial).
+void InstallEigenSerialOps(N_Vector v);
 
 }  // namespace internal
 }  // namespace dlm
