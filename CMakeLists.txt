@@ -99,8 +99,16 @@ add_library(dlm_adapters
   adapters/dlm/c_api.cc
 )
 # The Eigen serial-vector operations (adapters/dlm/serial_vector_ops.h): defined for that one
-# file only, so that switching it recompiles nothing else. Default from docs/notes/vector_ops.md.
-option(DLM_EIGEN_VECTOR_OPS "Replace six SUNDIALS serial-vector operations by Eigen ones" ON)
+# file only, so that switching it recompiles nothing else. Default (docs/notes/vector_ops.md):
+# off on the optimised SUNDIALS (SUNDIALS' own operations are as fast, within 1 %), on for
+# Debian's unoptimised libraries in /usr, where they save ~20 instructions per element.
+if(DLM_SUNDIALS_PREFIX STREQUAL "/usr")
+  set(_dlm_eigen_vector_ops_default ON)
+else()
+  set(_dlm_eigen_vector_ops_default OFF)
+endif()
+option(DLM_EIGEN_VECTOR_OPS "Replace six SUNDIALS serial-vector operations by Eigen ones"
+       ${_dlm_eigen_vector_ops_default})
 if(DLM_EIGEN_VECTOR_OPS)
   set(_dlm_eigen_vector_ops 1)
 else()
@@ -148,6 +156,7 @@ add_library(dlm_comparisons
   comparisons/baselines/cvode_projection.cc
   comparisons/baselines/ida_baseline.cc
   comparisons/baselines/ida_options.cc
+  comparisons/baselines/baseline_setup.cc
   comparisons/baselines/ida_residual.cc
   comparisons/baselines/ida_pattern.cc
   comparisons/baselines/ida_jacobian.cc

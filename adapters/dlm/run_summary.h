@@ -22,6 +22,7 @@ struct RunSummary {
   double max_abs_P = 0.0;  ///< max ‖P(x_n, t_n)‖∞ over all step starts, start and end included
   double max_abs_V = 0.0;  ///< max ‖C y_n − d‖∞ over the same points
   std::string linear_solver;  ///< the back end of C Z Cᵀ and why it was chosen (empty: unknown)
+  double wall_seconds = 0.0;  ///< time of the integration itself (steady clock), outputs excluded
 
   /// True when the run succeeded (status kSuccess).
   bool ok() const { return status == ReturnCode::kSuccess; }

@@ -6,15 +6,18 @@
 #include <cvode/cvode.h>
 #include <cvode/cvode_proj.h>
 #include <sunlinsol/sunlinsol_dense.h>
+#include <sunnonlinsol/sunnonlinsol_fixedpoint.h>
 #include <sunmatrix/sunmatrix_dense.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdlib>
 #include <limits>
 #include <memory>
 #include <sstream>
 
+#include "dlm/constrained_rhs.h"
 #include "dlm/error.h"
 #include "dlm/serial_vector_ops.h"
 #include "dlm/sundials_flags.h"
@@ -32,6 +35,11 @@ struct MatrixDeleter {
 struct LinearSolverDeleter {
   void operator()(SUNLinearSolver LS) const { SUNLinSolFree(LS); }
 };
+struct NonlinearSolverDeleter {
+  void operator()(SUNNonlinearSolver NLS) const { SUNNonlinSolFree(NLS); }
+};
+using NonlinearSolverHandle =
+    std::unique_ptr<std::remove_pointer_t<SUNNonlinearSolver>, NonlinearSolverDeleter>;
 using CvodeHandle = std::unique_ptr<void, CvodeDeleter>;
 using MatrixHandle = std::unique_ptr<std::remove_pointer_t<SUNMatrix>, MatrixDeleter>;
 using LinearSolverHandle =
@@ -60,6 +68,10 @@ const char* ToString(ProjectionMetric metric) {
       return "error-weights";
   }
   return "unknown";
+}
+
+const char* ToString(CvodeIteration iteration) {
+  return iteration == CvodeIteration::kFixedPoint ? "fixed-point" : "newton";
 }
 
 bool CvodeProjectionOptions::IsValid(std::string* why) const {
@@ -111,7 +123,7 @@ CvodeProjection::CvodeProjection(const MechanicalSystem& system,
                                  const CvodeProjectionOptions& options)
     : system_(system),
       options_(Validated(options)),
-      rhs_(system, ClassicalOptions()),
+      rhs_(MakeConstrainedRhs(system, ClassicalOptions())),
       nq_(system.nq()),
       nc_(system.nc()),
       nv_(system.nv()),
@@ -196,53 +208,11 @@ void CvodeProjection::Project(double t, const double* ycur, double* corr, double
     weights_ = ewt.array().square().inverse().matrix();
   }
 
-  // Positions: Gauss–Newton on P(x,t) = 0 in the metric W.
   if (nc_ > 0) {
-    UpdateMetric(t, x_);
-    bool converged = false;
-    int iter = 0;
-    double update_norm = 0.0;
-    while (iter < options_.max_projection_iters) {
-      ++iter;
-      system_.Constraint(t, x_, P_);
-      system_.ConstraintJacobian(t, x_, C_);
-      ApplyMetric(C_, 0, WCt_);
-      Sc_.noalias() = C_ * WCt_;
-      Factorize(chol_c_, Sc_, "C W Cᵀ", t);
-      nu_c_ = P_;
-      chol_c_.SolveInPlace(nu_c_);
-      dx_.noalias() = -WCt_ * nu_c_;
-      x_ += dx_;
-      // WRMS over all 2n components, the velocity slots of the update being zero.
-      update_norm = std::sqrt((dx_.array() * ewt.head(n).array()).square().sum() / (2.0 * n));
-      if (!(update_norm > eps_proj)) {  // also stops on NaN (caught below)
-        converged = true;
-        break;
-      }
-    }
+    const int iter = ProjectPositions(t, ewt.data(), eps_proj);
     stats_.max_gauss_newton_iters = std::max(stats_.max_gauss_newton_iters, iter);
-    if (!converged || !AllFinite(x_.data(), n)) {
-      std::ostringstream os;
-      os << "projection at t = " << t << ": Gauss–Newton on the position constraints did not "
-         << "converge in " << iter << " iterations (last update " << update_norm
-         << " in the WRMS norm, tolerance " << eps_proj << ")";
-      throw Error(ReturnCode::kRecoverable, os.str());
-    }
   }
-
-  // Velocities: one solve at the projected positions.
-  if (nk_ > 0) {
-    UpdateMetric(t, x_);
-    VelocityResidual(t, x_, y_, J_, V_);
-    ApplyMetric(J_, n, WJt_);
-    Sj_.noalias() = J_ * WJt_;
-    Factorize(chol_j_, Sj_, nv_ == 0 ? "C W Cᵀ" : "[C; A] W [C; A]ᵀ", t);
-    nu_j_ = V_;
-    chol_j_.SolveInPlace(nu_j_);
-    dy_.noalias() = -WJt_ * nu_j_;
-    y_ += dy_;
-    V_.noalias() += J_ * dy_;  // V at (x⁺, y⁺): V is linear in y
-  }
+  if (nk_ > 0) ProjectVelocities(t);
 
   Eigen::Map<Vector> correction(corr, 2 * n);
   correction.head(n) = x_ - Eigen::Map<const Vector>(ycur, n);
@@ -290,10 +260,80 @@ void CvodeProjection::Project(double t, const double* ycur, double* corr, double
   }
 }
 
+int CvodeProjection::ProjectPositions(double t, const double* ewt_data, double eps_proj) {
+  const int n = nq_;
+  const Eigen::Map<const Vector> ewt(ewt_data, n);
+  UpdateMetric(t, x_);
+  bool converged = false;
+  int iter = 0;
+  double update_norm = 0.0;
+  while (iter < options_.max_projection_iters) {
+    ++iter;
+    system_.Constraint(t, x_, P_);
+    if (iter == 1 || update_norm > 1.0) {
+      system_.ConstraintJacobian(t, x_, C_);
+      ApplyMetric(C_, 0, WCt_);
+      Sc_.noalias() = C_ * WCt_;
+      Factorize(chol_c_, Sc_, "C W Cᵀ", t);
+    }
+    nu_c_ = P_;
+    chol_c_.SolveInPlace(nu_c_);
+    dx_.noalias() = -WCt_ * nu_c_;
+    x_ += dx_;
+    // WRMS over all 2n components, the velocity slots of the update being zero.
+    update_norm = std::sqrt((dx_.array() * ewt.array()).square().sum() / (2.0 * n));
+    if (!(update_norm > eps_proj)) {  // also stops on NaN (caught below)
+      converged = true;
+      break;
+    }
+  }
+  if (!converged || !AllFinite(x_.data(), n)) {
+    std::ostringstream os;
+    os << "projection at t = " << t << ": Gauss–Newton on the position constraints did not "
+       << "converge in " << iter << " iterations (last update " << update_norm
+       << " in the WRMS norm, tolerance " << eps_proj << ")";
+    throw Error(ReturnCode::kRecoverable, os.str());
+  }
+  return iter;
+}
+
+void CvodeProjection::ProjectVelocities(double t) {
+  // The metric at the unprojected positions (M factorised once per projection): any SPD W
+  // gives V = 0 exactly; W only selects which of the consistent velocities is the nearest.
+  if (nc_ == 0) UpdateMetric(t, x_);
+  VelocityResidual(t, x_, y_, J_, V_);
+  ApplyMetric(J_, nq_, WJt_);
+  Sj_.noalias() = J_ * WJt_;
+  Factorize(chol_j_, Sj_, nv_ == 0 ? "C W Cᵀ" : "[C; A] W [C; A]ᵀ", t);
+  nu_j_ = V_;
+  chol_j_.SolveInPlace(nu_j_);
+  dy_.noalias() = -WJt_ * nu_j_;
+  y_ += dy_;
+  V_.noalias() += J_ * dy_;  // V at (x⁺, y⁺): V is linear in y
+}
+
+void CvodeProjection::ProjectState(double t, VectorRef x, VectorRef y) {
+  CheckState(system_, x, y, "CvodeProjection::ProjectState");
+  const int n = nq_;
+  x_ = x;
+  y_ = y;
+  Vector ewt(2 * n);
+  ewt.head(n) = (options_.rtol * x_.cwiseAbs().array() + options_.atol).inverse().matrix();
+  ewt.tail(n) =
+      (options_.rtol * y_.cwiseAbs().array() + options_.atol_velocity).inverse().matrix();
+  if (options_.metric == ProjectionMetric::kErrorWeights) {
+    weights_ = ewt.array().square().inverse().matrix();
+  }
+  if (nc_ > 0) ProjectPositions(t, ewt.data(), 1e-3);
+  if (nk_ > 0) ProjectVelocities(t);
+  x = x_;
+  y = y_;
+}
+
 int CvodeProjection::RhsFn(double t, N_Vector y, N_Vector ydot, void* user_data) {
   auto* self = static_cast<CvodeProjection*>(user_data);
   return GuardCallback(&self->error_, [&] {
-    self->rhs_.Evaluate(t, N_VGetArrayPointer(y), N_VGetArrayPointer(ydot));
+    self->rhs_->Evaluate(t, N_VGetArrayPointer(y), N_VGetArrayPointer(ydot));
   });
 }
 
@@ -321,7 +361,7 @@ RunSummary CvodeProjection::Run(double t0, ConstVectorRef x0, ConstVectorRef y0,
   stats_ = CvodeProjectionStats();
   error_.Clear();
   first_projection_ = true;
-  rhs_.ResetCounters();
+  rhs_->ResetCounters();
   std::string cvode_message;
 
   // The output times t0 + k·output_every as products, the last one t_end.
@@ -337,6 +377,7 @@ RunSummary CvodeProjection::Run(double t0, ConstVectorRef x0, ConstVectorRef y0,
   internal::NVectorHandle yv, atol, ewt;
   MatrixHandle A;
   LinearSolverHandle LS;
+  NonlinearSolverHandle NLS;
   CvodeHandle mem;
   try {
     ctx = internal::MakeContext();
@@ -355,18 +396,18 @@ RunSummary CvodeProjection::Run(double t0, ConstVectorRef x0, ConstVectorRef y0,
     atol_values.tail(n).setConstant(options_.atol_velocity);
 
     auto measure = [&](double t) {
-      rhs_.Violations(t, y, viol_P_, viol_V_);
+      rhs_->Violations(t, y, viol_P_, viol_V_);
       if (nc_ > 0) summary.max_abs_P = std::max(summary.max_abs_P, viol_P_.cwiseAbs().maxCoeff());
       if (nk_ > 0) summary.max_abs_V = std::max(summary.max_abs_V, viol_V_.cwiseAbs().maxCoeff());
     };
     auto emit = [&](double t) {
       if (!output) return;
-      rhs_.EvaluateForOutput(t, y);
-      output(t, state.head(n), state.tail(n), rhs_.lambda());
+      rhs_->EvaluateForOutput(t, y);
+      output(t, state.head(n), state.tail(n), rhs_->lambda());
     };
 
     // The classical multiplier uses no compensation terms; BeginStep sizes the step start.
-    rhs_.BeginStep(t0, y, 1.0);
+    rhs_->BeginStep(t0, y, 1.0);
     measure(t0);
     emit(t0);
 
@@ -379,11 +420,18 @@ RunSummary CvodeProjection::Run(double t0, ConstVectorRef x0, ConstVectorRef y0,
     Check(CVodeInit(mem.get(), &CvodeProjection::RhsFn, t0, yv.get()), "CVodeInit");
     Check(CVodeSetUserData(mem.get(), this), "CVodeSetUserData");
     Check(CVodeSVtolerances(mem.get(), options_.rtol, atol.get()), "CVodeSVtolerances");
-    A.reset(SUNDenseMatrix(2 * n, 2 * n, ctx.get()));
-    if (!A) throw Error(ReturnCode::kInternal, "SUNDenseMatrix failed");
-    LS.reset(SUNLinSol_Dense(yv.get(), A.get(), ctx.get()));
-    if (!LS) throw Error(ReturnCode::kInternal, "SUNLinSol_Dense failed");
-    Check(CVodeSetLinearSolver(mem.get(), LS.get(), A.get()), "CVodeSetLinearSolver");
+    if (options_.iteration == CvodeIteration::kFixedPoint) {
+      // Plain fixed-point iteration (no Anderson acceleration: m = 0), as CV_FUNCTIONAL was.
+      NLS.reset(SUNNonlinSol_FixedPoint(yv.get(), 0, ctx.get()));
+      if (!NLS) throw Error(ReturnCode::kInternal, "SUNNonlinSol_FixedPoint failed");
+      Check(CVodeSetNonlinearSolver(mem.get(), NLS.get()), "CVodeSetNonlinearSolver");
+    } else {
+      A.reset(SUNDenseMatrix(2 * n, 2 * n, ctx.get()));
+      if (!A) throw Error(ReturnCode::kInternal, "SUNDenseMatrix failed");
+      LS.reset(SUNLinSol_Dense(yv.get(), A.get(), ctx.get()));
+      if (!LS) throw Error(ReturnCode::kInternal, "SUNLinSol_Dense failed");
+      Check(CVodeSetLinearSolver(mem.get(), LS.get(), A.get()), "CVodeSetLinearSolver");
+    }
     Check(CVodeSetMaxOrd(mem.get(), options_.max_order), "CVodeSetMaxOrd");
     Check(CVodeSetMaxNumSteps(mem.get(), options_.max_steps), "CVodeSetMaxNumSteps");
     if (options_.project) {
@@ -405,7 +453,10 @@ RunSummary CvodeProjection::Run(double t0, ConstVectorRef x0, ConstVectorRef y0,
         break;
       }
       double t_ret = summary.t_final;
+      const auto step_start = std::chrono::steady_clock::now();
       const int flag = CVode(mem.get(), t_stop, yv.get(), &t_ret, CV_ONE_STEP);
+      summary.wall_seconds +=
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - step_start).count();
       if (flag < 0) {
         std::ostringstream os;
         os << "CVODE failed after t = " << summary.t_final << " with " << FlagName(flag);
@@ -457,7 +508,7 @@ RunSummary CvodeProjection::Run(double t0, ConstVectorRef x0, ConstVectorRef y0,
     summary.factorizations = nsetups;
     summary.rejected_steps = netf + ncfn + stats_.projection_failures;
   }
-  summary.rhs_evals = rhs_.counters().rhs_evals;
+  summary.rhs_evals = rhs_->counters().rhs_evals;
   cvode_mem_ = nullptr;
   ewt_ = nullptr;
   return summary;

@@ -1,5 +1,6 @@
 // The baseline `cvode-projection` of method.md §6: CVODE's variable-order BDF method (Newton
-// iteration, dense direct linear solver, difference-quotient Jacobian) on the mechanical form
+// iteration with the dense direct linear solver and difference-quotient Jacobian, or fixed-point
+// iteration: CvodeProjectionOptions::iteration) on the mechanical form
 // with the CLASSICAL multiplier (method.md §3, formulation A, Y = M⁻¹),
 //
 //     ẋ = y,   ẏ = M⁻¹ (B + F + Jᵀ λ_A),   λ_A = −(J M⁻¹ Jᵀ)⁻¹ (J M⁻¹ (B + F) + [Ċy − ḋ; Ȧy − ḃ]),
@@ -67,11 +68,12 @@
 #include <nvector/nvector_serial.h>
 
 #include <functional>
+#include <memory>
 #include <string>
 
 #include "dlm/callback_guard.h"
 #include "dlm/dense_cholesky.h"
-#include "dlm/mechanical_rhs.h"
+#include "dlm/stepped_rhs.h"
 #include "dlm/mechanical_system.h"
 #include "dlm/run_summary.h"
 
@@ -86,6 +88,15 @@ enum class ProjectionMetric {
 
 // "inverse-mass", "identity", "error-weights".
 const char* ToString(ProjectionMetric metric);
+
+// CVODE's nonlinear solver for the BDF corrector.
+enum class CvodeIteration {
+  kNewton,      // Newton with SUNDIALS' dense LU and CVODE's difference-quotient Jacobian
+  kFixedPoint,  // fixed-point (functional) iteration: no Jacobian, for non-stiff problems
+};
+
+// "newton", "fixed-point".
+const char* ToString(CvodeIteration iteration);
 
 struct CvodeProjectionOptions {
   // Relative tolerance of CVODE's local error test, > 0.
@@ -111,6 +122,8 @@ struct CvodeProjectionOptions {
   int max_projection_iters = 10;
   // Whether the local error estimate is projected too (CVodeSetProjErrEst).
   bool project_error = true;
+  // The corrector iteration (SUNNonlinSol_Newton with dense LU, or SUNNonlinSol_FixedPoint).
+  CvodeIteration iteration = CvodeIteration::kNewton;
 
   // True when usable; otherwise *why names the field and the valid values.
   bool IsValid(std::string* why) const;
@@ -159,6 +172,13 @@ class CvodeProjection {
   RunSummary Run(double t0, ConstVectorRef x0, ConstVectorRef y0, double t_end, double output_every,
                  const OutputFn& output);
 
+  // Projects (x, y) onto {P = 0, C y − d = 0, A y − b = 0} at t outside a run, with the
+  // positions' and velocities' Gauss–Newton steps of the projection above in the metric of the
+  // options (kErrorWeights: the weights 1/(rtol |u| + atol) of the options' tolerances), the
+  // positions iterated until the update is below 10⁻³ in that norm (round-off is left). Throws
+  // Error(kRecoverable) when Gauss–Newton does not converge in max_projection_iters.
+  void ProjectState(double t, VectorRef x, VectorRef y);
+
   const CvodeProjectionOptions& options() const { return options_; }
   // The figures of the last Run.
   const CvodeProjectionStats& stats() const { return stats_; }
@@ -172,6 +192,15 @@ class CvodeProjection {
  private:
   // corr = Π(ycur) − ycur and, when err is non-null, err ← Π'(err) (see the top of this file).
   void Project(double t, const double* ycur, double* corr, double eps_proj, double* err);
+  // Gauss–Newton on P(x_, t) = 0 in the metric W, updating x_, until the WRMS norm (weights
+  // ewt, 2n components, the velocity slots zero) of an update is ≤ eps_proj. C and the factor
+  // of C W Cᵀ are kept from the first iteration while the updates are below the error test's
+  // scale (WRMS ≤ 1: the chord iteration converges there as fast as the full one); a larger
+  // update (an inconsistent start) refreshes them each iteration. Returns the iterations.
+  int ProjectPositions(double t, const double* ewt, double eps_proj);
+  // y_ ← y_ − W Jᵀ (J W Jᵀ)⁻¹ (J y_ − [d; b]) at x_, leaving J_, WJt_, chol_j_ and V_ for the
+  // error projection.
+  void ProjectVelocities(double t);
   // Factorises M(x,t) for the metric kInverseMass (once per run when M is constant).
   void UpdateMetric(double t, ConstVectorRef x);
   // out = W Rᵀ for rows R (k×n) of a constraint Jacobian; `offset` is 0 for position-level rows
@@ -184,7 +213,7 @@ class CvodeProjection {
 
   const MechanicalSystem& system_;
   const CvodeProjectionOptions options_;
-  MechanicalRhs rhs_;  // classical multiplier, Y = M⁻¹
+  std::unique_ptr<SteppedRhs> rhs_;  // classical multiplier, Y = M⁻¹, the model's structure
   const int nq_, nc_, nv_, nk_;
   CallbackError error_;
   CvodeProjectionStats stats_;

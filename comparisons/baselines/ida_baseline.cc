@@ -13,6 +13,7 @@
 #include <sunmatrix/sunmatrix_sparse.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdint>
 #include <cstdlib>
@@ -21,6 +22,7 @@
 #include <sstream>
 #include <utility>
 
+#include "baselines/cvode_projection.h"
 #include "baselines/ida_baseline_internal.h"
 #include "dlm/error.h"
 #include "dlm/mechanical_rhs.h"
@@ -110,13 +112,13 @@ IdaBaseline::IdaBaseline(const MechanicalSystem& system, const IdaOptions& optio
       options_.multiplier_atol > 0.0 ? options_.multiplier_atol : options_.atol;
   w.atol.assign(nu_, multiplier_atol);
   std::fill(w.atol.begin(), w.atol.begin() + 2 * nq_, options_.atol);
-  w.scale.assign(nu_, 0.0);
+  w.scale.assign(nu_, 0);
   if (options_.scale_by_step) {
     if (options_.formulation == IdaFormulation::kIndex3) {
-      std::fill(w.scale.begin() + nq_, w.scale.begin() + 2 * nq_, 1.0);  // y: index 2
-      std::fill(w.scale.begin() + 2 * nq_, w.scale.end(), 2.0);          // λ: index 3
+      std::fill(w.scale.begin() + nq_, w.scale.begin() + 2 * nq_, 1);  // y: index 2
+      std::fill(w.scale.begin() + 2 * nq_, w.scale.end(), 2);          // λ: index 3
     } else {
-      std::fill(w.scale.begin() + 2 * nq_, w.scale.end(), 1.0);  // λ, μ: index 2
+      std::fill(w.scale.begin() + 2 * nq_, w.scale.end(), 1);  // λ, μ: index 2
     }
   }
 }
@@ -129,10 +131,10 @@ void IdaBaseline::Weights(const double* u, double* weights) {
   if (ida_mem_ != nullptr) IDAGetCurrentStep(ida_mem_, &h);
   // IDA sets the weights of the first step before it has chosen h: use the first-step guess.
   h = h != 0.0 ? std::abs(h) : first_step_guess_;
+  // The factor h^scale_i for scale_i = 0, 1, 2 (no pow per component).
+  const double factor[3] = {1.0, h > 0.0 ? h : 1.0, h > 0.0 ? h * h : 1.0};
   for (int i = 0; i < nu_; ++i) {
-    double weight = 1.0 / (options_.rtol * std::abs(u[i]) + w.atol[i]);
-    if (w.scale[i] > 0.0 && h > 0.0) weight *= std::pow(h, w.scale[i]);
-    weights[i] = weight;
+    weights[i] = factor[w.scale[i]] / (options_.rtol * std::abs(u[i]) + w.atol[i]);
   }
 }
 
@@ -148,6 +150,39 @@ int IdaBaseline::WeightFn(N_Vector u, N_Vector weights, void* user_data) {
   auto* self = static_cast<IdaBaseline*>(user_data);
   return GuardCallback(&self->error_,
                        [&] { self->Weights(N_VGetArrayPointer(u), N_VGetArrayPointer(weights)); });
+}
+
+void IdaBaseline::ConsistentStart(double t0, VectorRef x, VectorRef y) {
+  double max_P = 0.0, max_V = 0.0;
+  Vector u(nu_);
+  u.setZero();
+  u.head(nq_) = x;
+  u.segment(nq_, nq_) = y;
+  Violations(t0, u.data(), &max_P, &max_V);
+  const double scale = std::max(1.0, std::max(x.cwiseAbs().maxCoeff(), y.cwiseAbs().maxCoeff()));
+  stats_.start_violation = std::max(max_P, max_V);
+  if (!options_.project_start || !(stats_.start_violation > kConsistentStart * scale)) return;
+  if (nq_ > kMaxStartProjectionSize) {
+    std::ostringstream os;
+    os << "the start violates the constraints by " << stats_.start_violation
+       << " and its projection (dense, CvodeProjection::ProjectState) is limited to nq <= "
+       << kMaxStartProjectionSize << " positions; the model has " << nq_
+       << ": give a consistent start";
+    throw Error(ReturnCode::kIllInput, os.str());
+  }
+  // The Gauss–Newton projection of CVODE-projection (one function for both baselines), in the
+  // metric of M: after it P = 0 and V = 0 to round-off, and StartValues' λ₀, ẏ₀ are exact.
+  CvodeProjectionOptions o;
+  o.rtol = options_.rtol;
+  o.atol = options_.atol;
+  o.atol_velocity = options_.atol;
+  o.metric = ProjectionMetric::kInverseMass;
+  o.max_projection_iters = 50;
+  CvodeProjection projection(system_, o);
+  const Vector x_before = x, y_before = y;
+  projection.ProjectState(t0, x, y);
+  stats_.start_correction = std::max((x - x_before).cwiseAbs().maxCoeff(),
+                                     (y - y_before).cwiseAbs().maxCoeff());
 }
 
 RunSummary IdaBaseline::Run(double t0, ConstVectorRef x0, ConstVectorRef y0, double t_end,
@@ -214,7 +249,9 @@ RunSummary IdaBaseline::Run(double t0, ConstVectorRef x0, ConstVectorRef y0, dou
     double* u = N_VGetArrayPointer(uu.get());
     double* u_dot = N_VGetArrayPointer(up.get());
     Eigen::Map<Vector> u_map(u, nu_), u_dot_map(u_dot, nu_);
-    StartValues(t0, x0, y0, u_map, u_dot_map);
+    Vector x_start = x0, y_start = y0;
+    ConsistentStart(t0, x_start, y_start);
+    StartValues(t0, x_start, y_start, u_map, u_dot_map);
     {
       std::vector<double> F(nu_);
       Residual(t0, u, u_dot, F.data());
@@ -273,6 +310,7 @@ RunSummary IdaBaseline::Run(double t0, ConstVectorRef x0, ConstVectorRef y0, dou
     LinearSolverHandle LS;
     if (options_.linear_solver == "klu") {
       ProbePattern(t0, u, u_dot);
+      stats_.generated_jacobian = true;
       A.reset(SUNSparseMatrix(nu_, nu_, stats_.jacobian_nonzeros, CSC_MAT, ctx.get()));
       if (!A) throw Error(ReturnCode::kInternal, "SUNSparseMatrix failed");
       LS.reset(SUNLinSol_KLU(uu.get(), A.get(), ctx.get()));
@@ -287,6 +325,13 @@ RunSummary IdaBaseline::Run(double t0, ConstVectorRef x0, ConstVectorRef y0, dou
       LS.reset(SUNLinSol_Dense(uu.get(), A.get(), ctx.get()));
       if (!LS) throw Error(ReturnCode::kInternal, "SUNLinSol_Dense failed");
       Check(IDASetLinearSolver(mem.get(), LS.get(), A.get()), "IDASetLinearSolver");
+      if (options_.generated_jacobian) {
+        // The same Jacobian as KLU's (exact blocks, grouped difference quotients), scattered
+        // into the dense matrix: a few residuals per Jacobian instead of IDA's one per column.
+        ProbePattern(t0, u, u_dot);
+        Check(IDASetJacFn(mem.get(), &IdaBaseline::JacobianFn), "IDASetJacFn");
+        stats_.generated_jacobian = true;
+      }
     }
     Check(IDASetStopTime(mem.get(), t_stop), "IDASetStopTime");
 
@@ -301,7 +346,10 @@ RunSummary IdaBaseline::Run(double t0, ConstVectorRef x0, ConstVectorRef y0, dou
         break;
       }
       double t_ret = t;
+      const auto step_start = std::chrono::steady_clock::now();
       const int flag = IDASolve(mem.get(), t_stop, &t_ret, uu.get(), up.get(), IDA_ONE_STEP);
+      summary.wall_seconds +=
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - step_start).count();
       if (flag < 0) {
         std::ostringstream os;
         os << FlagName(flag) << " at t = " << t;

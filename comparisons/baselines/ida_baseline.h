@@ -22,7 +22,9 @@
 //   ẏ₀ = M⁻¹(f + Jᵀλ₀), ẋ₀ = y₀, μ₀ = 0, and λ̇₀ = μ̇₀ = 0 (the residual does not contain them;
 //   IDA uses them only in its first predictor). IDACalcIC is not called: it fails unless x and
 //   y already satisfy the constraints (sundials-notes.md), and then these values are exact. An
-//   inconsistent start is not repaired; IdaStats::initial_residual reports ‖F(t₀, u₀, u̇₀)‖∞.
+//   inconsistent start (a perturbed ensemble member) is first projected onto P = 0, V = 0 in the
+//   metric of M by CVODE-projection's Gauss–Newton projection (ConsistentStart); IdaStats::
+//   initial_residual reports ‖F(t₀, u₀, u̇₀)‖∞ at the values used.
 // - suppress_alg: the multipliers are algebraic (IDASetId 0) and left out of IDA's local error
 //   test (IDASetSuppressAlg, DASPK's INFO(16); Brenan–Campbell–Petzold §5.4): their BDF error
 //   estimate is that of an index-2 or index-3 variable and does not shrink like h^(k+1).
@@ -182,6 +184,14 @@ struct IdaOptions {
   // "dense" (SUNLinSol_Dense, IDA's difference-quotient Jacobian) or "klu" (SUNLinSol_KLU with
   // the generated sparse Jacobian).
   std::string linear_solver = "dense";
+  // With "dense": the generated Jacobian of "klu" (exact blocks and grouped difference
+  // quotients; see "JACOBIAN" at the top) scattered into the dense matrix; false: IDA's own
+  // difference-quotient Jacobian, one residual per column (for comparison).
+  bool generated_jacobian = true;
+  // Project an inconsistent start onto the constraints before the start values are computed
+  // (CvodeProjection::ProjectState, metric M⁻¹): x₀, y₀ move by the smallest correction in the
+  // mass metric, after which λ₀ and ẏ₀ are exact. false: the start is used as given.
+  bool project_start = true;
   // Use the structure the model declares (MechanicalSystem::HasSparseJacobian and a
   // block-diagonal mass, MassBlockSize() > 0) for the residual, the violations, the start values
   // and the "klu" Jacobian: O(nnz) per evaluation instead of the dense M and J. Models that
@@ -210,6 +220,9 @@ struct IdaStats {
   long jacobian_nonzeros = 0;        // entries of the fixed CSC pattern ("klu" only)
   int jacobian_groups = 0;           // column groups of the x, y difference quotients ("klu")
   long pattern_misses = 0;           // nonzeros of M, C, A found outside the pattern ("klu")
+  bool generated_jacobian = false;   // the generated Jacobian was given to IDA (IDASetJacFn)
+  double start_violation = 0.0;      // max(‖P‖∞, ‖V‖∞) at the given start
+  double start_correction = 0.0;     // ‖Δx, Δy‖∞ of the start projection (0: not projected)
 };
 
 class IdaBaseline {
@@ -226,7 +239,8 @@ class IdaBaseline {
   IdaBaseline(const IdaBaseline&) = delete;
   IdaBaseline& operator=(const IdaBaseline&) = delete;
 
-  // Integrates from (t0, x0, y0), which must satisfy the constraints, to t_end > t0, calling
+  // Integrates from (t0, x0, y0) — projected onto the constraints first when it violates them
+  // (IdaOptions::project_start, ConsistentStart) — to t_end > t0, calling
   // `output` at t0, at t0 + k·output_every (k = 1, 2, …) and at t_end, or after every accepted
   // step when output_every = 0. t_end is a stop time (IDASetStopTime); the output times in
   // between are read from IDA's interpolant (IDAGetDky) or, with interpolate_outputs = false,
@@ -262,6 +276,18 @@ class IdaBaseline {
   // outside the pattern are 0.
   Matrix GeneratedJacobian(double t, double cj, ConstVectorRef u, ConstVectorRef u_dot);
 
+  // A start whose violation max(‖P‖∞, ‖V‖∞) exceeds this times max(1, ‖x₀‖∞, ‖y₀‖∞) is
+  // projected (IdaOptions::project_start).
+  static constexpr double kConsistentStart = 1e-13;
+  // The largest nq whose start is projected (the projection is dense: n² storage).
+  static constexpr int kMaxStartProjectionSize = 4000;
+
+  // Projects an inconsistent (x, y) onto the constraints at t0 when project_start (see
+  // IdaOptions::project_start), recording IdaStats::start_violation and start_correction.
+  // Throws Error(kIllInput) for an inconsistent start of more than kMaxStartProjectionSize
+  // positions. Public for tests.
+  void ConsistentStart(double t0, VectorRef x, VectorRef y);
+
   // IDAResFn, IDALsJacFn and IDAEwtFn trampolines; user_data is the IdaBaseline.
   static int ResidualFn(double t, N_Vector u, N_Vector u_dot, N_Vector F, void* user_data);
   static int JacobianFn(double t, double cj, N_Vector u, N_Vector u_dot, N_Vector F, SUNMatrix J,
@@ -280,6 +306,8 @@ class IdaBaseline {
   void DeclaredPattern(double t0, const double* u0, const double* u_dot0);
   // Greedy column grouping of the x, y difference quotients (Curtis–Powell–Reed).
   void GroupColumns();
+  // The first row of the P rows in the residual (index 3: 2n, GGL: 2n + nk), −1 for index 2.
+  int DensePRow0() const;
   // V ← V − [d; b] (the time terms of C y − d and A y − b), in the workspace.
   void SubtractTimeTerms(double t, ConstVectorRef x);
   // The constraint rows of the residual from the workspace's V: index 3 [P; A y − b], index 2

@@ -36,7 +36,7 @@ struct IdaBaseline::Workspace {
   std::vector<double> inc;          // nu, increments of the difference quotients
   std::vector<double> weights;      // nu, error weights
   std::vector<double> atol;         // nu, absolute tolerances
-  std::vector<double> scale;        // nu, h-power of each weight (0: none, 1: h, 2: h²)
+  std::vector<int> scale;           // nu, h-power of each weight (0: none, 1: h, 2: h²)
   bool mass_ready = false;          // M holds the constant mass matrix
 };
 
@@ -53,6 +53,7 @@ struct IdaBaseline::SparsePattern {
   std::vector<long> mass;    // n×n, column-major: position of (n+i, n+j) for M(i,j), or −1
   std::vector<long> lambda;  // nk×n, column-major: position of (n+j, 2n+i) for −J(i,j), or −1
   std::vector<long> mu;      // m×n, column-major: position of (j, 2n+nk+i) for −C(i,j), or −1
+  std::vector<long> P_dense;  // m×n, column-major: position of (P row i, j) for C(i,j), or −1
   // Declared structure: the positions of the exactly known blocks, entry by entry.
   std::vector<long> mass_entries;    // n·b, like mass_blocks: position of (n+βb+a, n+βb+c)
   std::vector<long> lambda_entries;  // per J entry (r, c): position of (n+c, 2n+r), −J(r,c)

@@ -1,5 +1,6 @@
 // The Newton matrix J = ∂F/∂u + c_j ∂F/∂u̇ given to IDA (ida_baseline.h, "JACOBIAN"): the
 // exactly known blocks and the grouped difference quotients of the x, y columns.
+#include <sunmatrix/sunmatrix_dense.h>
 #include <sunmatrix/sunmatrix_sparse.h>
 
 #include <algorithm>
@@ -101,6 +102,14 @@ void IdaBaseline::Jacobian(double t, double cj, const double* u, const double* u
           ++stats_.pattern_misses;
         }
       }
+      if (i < nc_ && !p.P_dense.empty()) {
+        const long kp = p.P_dense[static_cast<size_t>(j) * nc_ + i];
+        if (kp >= 0) {
+          p.values[kp] += w.J(i, j);
+        } else if (w.J(i, j) != 0.0 && DensePRow0() >= 0) {
+          ++stats_.pattern_misses;
+        }
+      }
     }
   }
 }
@@ -129,8 +138,18 @@ int IdaBaseline::JacobianFn(double t, double cj, N_Vector u, N_Vector u_dot, N_V
   auto* self = static_cast<IdaBaseline*>(user_data);
   return GuardCallback(&self->error_, [&] {
     self->Jacobian(t, cj, N_VGetArrayPointer(u), N_VGetArrayPointer(u_dot), N_VGetArrayPointer(F));
-    // IDA zeroes the matrix (pattern included) before every call: write all of it.
     const SparsePattern& p = *self->pattern_;
+    if (SUNMatGetID(J) == SUNMATRIX_DENSE) {
+      // IDA zeroes the matrix before every call; scatter the pattern's values, column-major.
+      for (int j = 0; j < self->nu_; ++j) {
+        double* column = SUNDenseMatrix_Column(J, j);
+        for (sunindextype k = p.col_ptr[j]; k < p.col_ptr[j + 1]; ++k) {
+          column[p.row_ind[k]] = p.values[k];
+        }
+      }
+      return;
+    }
+    // IDA zeroes the matrix (pattern included) before every call: write all of it.
     std::copy(p.col_ptr.begin(), p.col_ptr.end(), SUNSparseMatrix_IndexPointers(J));
     std::copy(p.row_ind.begin(), p.row_ind.end(), SUNSparseMatrix_IndexValues(J));
     std::copy(p.values.begin(), p.values.end(), SUNSparseMatrix_Data(J));

@@ -66,6 +66,14 @@ void IdaBaseline::ProbePattern(double t0, const double* u0, const double* u_dot0
     }
   }
   w.mass_ready = false;  // M was overwritten at the probe points
+  // The P rows (index 3, GGL) get C exactly (ConstraintJacobian; automatic differentiation for
+  // the models derived from AutoDiffMechanicalSystem), not by a difference quotient.
+  const int P_row0 = DensePRow0();
+  if (P_row0 >= 0) {
+    for (int j = 0; j < n; ++j) {
+      for (int i = 0; i < nc_; ++i) fd[static_cast<size_t>(j) * nu + P_row0 + i] = 0;
+    }
+  }
 
   auto at = [&](int row, int col) -> char& { return dense[static_cast<size_t>(col) * nu + row]; };
   for (int j = 0; j < nxy; ++j) {
@@ -84,6 +92,7 @@ void IdaBaseline::ProbePattern(double t0, const double* u0, const double* u_dot0
       if (options_.formulation == IdaFormulation::kGgl && i < nc_) {
         at(j, 2 * n + nk_ + i) = 1;  // −Cᵀ
       }
+      if (P_row0 >= 0 && i < nc_) at(P_row0 + i, j) = 1;  // C
     }
   }
 
@@ -113,6 +122,7 @@ void IdaBaseline::ProbePattern(double t0, const double* u0, const double* u_dot0
   p.mass.assign(static_cast<size_t>(n) * n, -1);
   p.lambda.assign(static_cast<size_t>(nk_) * n, -1);
   p.mu.assign(static_cast<size_t>(nc_) * n, -1);
+  p.P_dense.assign(static_cast<size_t>(nc_) * n, -1);
   for (int j = 0; j < n; ++j) {
     for (int i = 0; i < n; ++i) p.mass[static_cast<size_t>(j) * n + i] = pos(n + i, n + j);
     for (int i = 0; i < nk_; ++i) {
@@ -120,11 +130,18 @@ void IdaBaseline::ProbePattern(double t0, const double* u0, const double* u_dot0
       if (options_.formulation == IdaFormulation::kGgl && i < nc_) {
         p.mu[static_cast<size_t>(j) * nc_ + i] = pos(j, 2 * n + nk_ + i);
       }
+      if (P_row0 >= 0 && i < nc_) p.P_dense[static_cast<size_t>(j) * nc_ + i] = pos(P_row0 + i, j);
     }
   }
 
   GroupColumns();
   stats_.jacobian_nonzeros = static_cast<long>(p.row_ind.size());
+}
+
+int IdaBaseline::DensePRow0() const {
+  if (options_.formulation == IdaFormulation::kIndex3) return 2 * nq_;
+  if (options_.formulation == IdaFormulation::kGgl) return 2 * nq_ + nk_;
+  return -1;
 }
 
 void IdaBaseline::GroupColumns() {

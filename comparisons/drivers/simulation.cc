@@ -4,6 +4,7 @@
 #include <cmath>
 #include <sstream>
 
+#include "baselines/baseline_setup.h"
 #include "baselines/cvode_projection.h"
 #include "baselines/ida_baseline.h"
 #include "dlm/cvode_adams_driver.h"
@@ -134,28 +135,39 @@ RunSummary SimulateBaseline(const SimulationRequest& request, const ProblemInsta
                                      : t;
     record(OutputRecord{t_row, x, y, P, V, lambda, mu});
   };
+  BaselineLinearSolver linear_solver = BaselineLinearSolver::kAuto;
+  if (!FromString(request.baseline_linear_solver, &linear_solver)) {
+    throw Error(ReturnCode::kIllInput, "--baseline-linear-solver '" +
+                                           request.baseline_linear_solver +
+                                           "': expected auto, dense or klu");
+  }
+  const BaselineTolerances tolerances =
+      StartScaledTolerances(system, request.rtol, request.atol, 0.0, x0, y0);
   if (request.solver == "cvode-projection") {
-    CvodeProjectionOptions o;
-    o.rtol = request.rtol;
-    o.atol = request.atol;
-    o.atol_velocity = request.atol;
-    CvodeProjection solver(system, o);
+    CvodeProjection solver(system,
+                           ExpertCvodeProjectionOptions(system, tolerances, CvodeIteration::kNewton));
     return solver.Run(0.0, x0, y0, request.t_end, request.output_every,
                       [&](double t, ConstVectorRef x, ConstVectorRef y, ConstVectorRef lambda) {
                         output(t, x, y, lambda, no_mu);
                       });
   }
-  IdaOptions o;
-  if (!FromString(request.solver, &o.formulation)) {
+  IdaFormulation formulation = IdaFormulation::kGgl;
+  if (!FromString(request.solver, &formulation)) {
     std::ostringstream os;
     os << "unknown --solver '" << request.solver << "'; valid solvers:";
     for (const std::string& n : SolverNames()) os << ' ' << n;
     throw Error(ReturnCode::kIllInput, os.str());
   }
-  o.rtol = request.rtol;
-  o.atol = request.atol;
+  const IdaOptions o = ExpertIdaOptions(system, formulation, tolerances, linear_solver);
   IdaBaseline solver(system, o);
-  return solver.Run(0.0, x0, y0, request.t_end, request.output_every, output);
+  RunSummary summary = solver.Run(0.0, x0, y0, request.t_end, request.output_every, output);
+  summary.linear_solver =
+      o.linear_solver + " (IDA Newton matrix " + std::to_string(solver.state_size()) + "^2, " +
+      (o.linear_solver == "klu" ? "declared sparsity or --baseline-linear-solver klu"
+                                : "no declared sparsity") +
+      ", generated Jacobian with " + std::to_string(solver.stats().jacobian_groups) +
+      " column groups)";
+  return summary;
 }
 
 }  // namespace

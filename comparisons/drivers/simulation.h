@@ -36,6 +36,7 @@ struct SimulationRequest {
   double t_end = 1.0;                // end time (fixed steps: a whole multiple of h); start 0
   double output_every = 0.0;         // output interval (fixed steps: a whole multiple of h);
                                      // 0: every step
+  std::string baseline_linear_solver = "auto";  // the baselines' Newton solver: auto|dense|klu
 };
 
 // The method name of dlm's CVODE Adams stepping (not an ERK table).

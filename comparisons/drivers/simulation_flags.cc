@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdlib>
 
+#include "baselines/baseline_setup.h"
 #include "dlm/butcher_tables.h"
 #include "dlm/error.h"
 #include "drivers/param_parse.h"
@@ -61,6 +62,11 @@ void AddSimulationFlags(CLI::App* cmd, SimulationFlags* flags) {
                   "dlm (the discrete multiplier, default) or a baseline: ida-index3, ida-index2, "
                   "ida-ggl, cvode-projection (these take --rtol/--atol)")
       ->check(CLI::IsMember(SolverNames()))
+      ->capture_default_str();
+  cmd->add_option("--baseline-linear-solver", flags->baseline_linear_solver,
+                  "Linear solver of a baseline's Newton matrix: auto (KLU when the model declares "
+                  "its sparsity, else dense), dense or klu")
+      ->check(CLI::IsMember(BaselineLinearSolverNames()))
       ->capture_default_str();
 }
 
@@ -125,6 +131,12 @@ SimulationRequest BuildSimulationRequest(const SimulationFlags& flags, const CLI
   request.rtol = flags.rtol;
   request.atol = flags.atol;
   request.t_end = flags.t_end;
+  if (flags.solver == "dlm" && cmd.count("--baseline-linear-solver") > 0) {
+    throw Error(ReturnCode::kIllInput,
+                "--baseline-linear-solver belongs to the baselines (--solver ida-*, "
+                "cvode-projection); dlm's own back end is --linear-solver");
+  }
+  request.baseline_linear_solver = flags.baseline_linear_solver;
   return request;
 }
 

@@ -32,6 +32,7 @@ struct SimulationFlags {
   double rtol = 0.0;                      // --rtol R (0: not given)
   double atol = 0.0;                      // --atol A
   double t_end = 0.0;                     // --t-end T (required, > 0)
+  std::string baseline_linear_solver = "auto";  // --baseline-linear-solver
 };
 
 // Registers the simulation flags on `cmd`, writing into `*flags` (which must outlive `cmd`).

@@ -1,0 +1,124 @@
+// The baselines' expert settings (baseline_setup.h; the reasons in comparisons/README.md).
+#include "baselines/baseline_setup.h"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+#include "dlm/constrained_rhs.h"
+#include "dlm/error.h"
+#include "dlm/multiplier_options.h"
+
+namespace dlm {
+
+const char* ToString(BaselineLinearSolver choice) {
+  switch (choice) {
+    case BaselineLinearSolver::kAuto:
+      return "auto";
+    case BaselineLinearSolver::kDense:
+      return "dense";
+    case BaselineLinearSolver::kKlu:
+      return "klu";
+  }
+  return "unknown";
+}
+
+bool FromString(const std::string& name, BaselineLinearSolver* choice) {
+  for (BaselineLinearSolver c :
+       {BaselineLinearSolver::kAuto, BaselineLinearSolver::kDense, BaselineLinearSolver::kKlu}) {
+    if (name == ToString(c)) {
+      *choice = c;
+      return true;
+    }
+  }
+  return false;
+}
+
+std::vector<std::string> BaselineLinearSolverNames() { return {"auto", "dense", "klu"}; }
+
+BaselineTolerances StartScaledTolerances(const MechanicalSystem& system, double rtol, double atol,
+                                         double t0, ConstVectorRef x0, ConstVectorRef y0) {
+  BaselineTolerances tol;
+  tol.rtol = rtol;
+  tol.atol = atol;
+  tol.velocity_scale = std::max(1.0, y0.size() ? y0.cwiseAbs().maxCoeff() : 0.0);
+  if (system.nc() + system.nv() > 0) {
+    MultiplierOptions classical;
+    classical.formulation = Formulation::kClassical;
+    std::unique_ptr<SteppedRhs> rhs = MakeConstrainedRhs(system, classical);
+    Vector state(2 * system.nq());
+    state << x0, y0;
+    rhs->EvaluateForOutput(t0, state.data());
+    const double lambda = rhs->lambda().cwiseAbs().maxCoeff();
+    if (std::isfinite(lambda)) tol.multiplier_scale = std::max(1.0, lambda);
+  }
+  return tol;
+}
+
+std::string ChooseLinearSolver(const MechanicalSystem& system, long size,
+                               BaselineLinearSolver choice, const std::string& solver_name) {
+  const bool declared = system.HasSparseJacobian() && system.MassBlockSize() > 0;
+  if (choice == BaselineLinearSolver::kKlu) return "klu";
+  if (choice == BaselineLinearSolver::kAuto && declared) return "klu";
+  const double bytes = 8.0 * static_cast<double>(size) * static_cast<double>(size);
+  if (bytes > kMaxDenseNewtonBytes) {
+    std::ostringstream os;
+    os.precision(3);
+    os << solver_name << ": the dense Newton matrix would be " << size << " x " << size << " ("
+       << bytes / 1073741824.0 << " GiB, more than the " << kMaxDenseNewtonBytes / 1073741824.0
+       << " GiB allowed); use --baseline-linear-solver klu";
+    if (!declared) {
+      os << " (the model declares no sparsity, HasSparseJacobian() and MassBlockSize() > 0, so "
+            "its pattern is probed column by column)";
+    }
+    throw Error(ReturnCode::kIllInput, os.str());
+  }
+  return "dense";
+}
+
+IdaOptions ExpertIdaOptions(const MechanicalSystem& system, IdaFormulation formulation,
+                            const BaselineTolerances& tolerances, BaselineLinearSolver choice) {
+  IdaOptions o;
+  o.formulation = formulation;
+  o.rtol = tolerances.rtol;
+  o.atol = tolerances.atol;
+  o.multiplier_atol = tolerances.atol * tolerances.multiplier_scale;
+  o.suppress_alg = true;               // the multipliers are index-2/3 variables
+  o.exclude_index3_velocities = true;  // index 3: so are the velocities
+  o.scale_by_step = true;              // h-scaled Newton weights of the higher-index variables
+  o.max_order = 5;
+  o.interpolate_outputs = true;  // output times never shorten a step
+  o.generated_jacobian = true;
+  o.project_start = true;
+  o.use_declared_sparsity = true;
+  const long size = 2L * system.nq() + system.nc() + system.nv() +
+                    (formulation == IdaFormulation::kGgl ? system.nc() : 0);
+  o.linear_solver = ChooseLinearSolver(system, size, choice, ToString(formulation));
+  return o;
+}
+
+CvodeProjectionOptions ExpertCvodeProjectionOptions(const MechanicalSystem& system,
+                                                    const BaselineTolerances& tolerances,
+                                                    CvodeIteration iteration) {
+  CvodeProjectionOptions o;
+  o.rtol = tolerances.rtol;
+  o.atol = tolerances.atol;
+  o.atol_velocity = tolerances.atol * tolerances.velocity_scale;
+  o.max_order = 5;
+  o.metric = ProjectionMetric::kInverseMass;
+  o.projection_tolerance = 0.1;  // CVODE's default eps_proj
+  o.project_error = true;        // CVODE's default, as in cvPendulum_dns
+  o.iteration = iteration;
+  const double n = 2.0 * system.nq();
+  if (iteration == CvodeIteration::kNewton && 8.0 * n * n > kMaxDenseNewtonBytes) {
+    std::ostringstream os;
+    os.precision(3);
+    os << "cvode-projection with Newton iteration: the dense Newton matrix would be " << n
+       << " x " << n << " (" << 8.0 * n * n / 1073741824.0
+       << " GiB); this baseline has no sparse Newton solver: use its fixed-point iteration";
+    throw Error(ReturnCode::kIllInput, os.str());
+  }
+  return o;
+}
+
+}  // namespace dlm
