@@ -300,6 +300,8 @@ RunSummary IdaBaseline::Run(double t0, ConstVectorRef x0, ConstVectorRef y0, dou
     Check(IDASetSuppressAlg(mem.get(), options_.suppress_alg ? SUNTRUE : SUNFALSE),
           "IDASetSuppressAlg");
     Check(IDASetMaxOrd(mem.get(), options_.max_order), "IDASetMaxOrd");
+    Check(IDASetEtaFixedStepBounds(mem.get(), 1.0, options_.fixed_step_max),
+          "IDASetEtaFixedStepBounds");
     if (options_.initial_step > 0.0) {
       Check(IDASetInitStep(mem.get(), options_.initial_step), "IDASetInitStep");
     }

@@ -177,6 +177,10 @@ struct IdaOptions {
   // Output times between t0 and t_end from IDA's interpolating polynomial (IDAGetDky)
   // instead of stop times (IDASetStopTime, which shortens the step that reaches each one).
   bool interpolate_outputs = true;
+  // IDA keeps h unchanged while its tentative ratio h_new/h lies in [1, fixed_step_max) and
+  // grows it only beyond (IDASetEtaFixedStepBounds(1, fixed_step_max); IDA's default 2, the
+  // DASSL rule), > 1.
+  double fixed_step_max = 2.0;
   // First step size, ≥ 0 (0: IDA's own estimate).
   double initial_step = 0.0;
   // Largest step size, ≥ 0 (0: unlimited).

@@ -54,6 +54,8 @@ bool IdaOptions::IsValid(std::string* why) const {
     os << "max_order = " << max_order << ": expected 1 … 5 (BDF orders of IDA)";
   } else if (max_steps <= 0) {
     os << "max_steps = " << max_steps << ": expected a positive number";
+  } else if (!(fixed_step_max > 1.0) || !std::isfinite(fixed_step_max)) {
+    os << "fixed_step_max = " << fixed_step_max << ": expected a finite number > 1";
   } else if (!non_negative(initial_step)) {
     os << "initial_step = " << initial_step << ": expected 0 (automatic) or a positive number";
   } else if (!non_negative(max_step)) {
