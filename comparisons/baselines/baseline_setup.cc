@@ -113,8 +113,8 @@ CvodeProjectionOptions ExpertCvodeProjectionOptions(const MechanicalSystem& syst
   if (iteration == CvodeIteration::kNewton && 8.0 * n * n > kMaxDenseNewtonBytes) {
     std::ostringstream os;
     os.precision(3);
-    os << "cvode-projection with Newton iteration: the dense Newton matrix would be " << n
-       << " x " << n << " (" << 8.0 * n * n / 1073741824.0
+    os << "cvode-projection with Newton iteration: the dense Newton matrix would be " << n << " x "
+       << n << " (" << 8.0 * n * n / 1073741824.0
        << " GiB); this baseline has no sparse Newton solver: use its fixed-point iteration";
     throw Error(ReturnCode::kIllInput, os.str());
   }

@@ -35,10 +35,10 @@ constexpr double kMaxDenseNewtonBytes = 1073741824.0;
 
 // What a caller knows about the accuracy it wants and the magnitudes of the solution.
 struct BaselineTolerances {
-  double rtol = 1e-8;              // relative tolerance of every component, > 0
-  double atol = 1e-8;              // absolute tolerance of the positions, > 0
-  double velocity_scale = 1.0;     // typical |y|: the velocities' atol is atol · velocity_scale
-  double multiplier_scale = 1.0;   // typical |λ|: the multipliers' atol is atol · this
+  double rtol = 1e-8;             // relative tolerance of every component, > 0
+  double atol = 1e-8;             // absolute tolerance of the positions, > 0
+  double velocity_scale = 1.0;    // typical |y|: the velocities' atol is atol · velocity_scale
+  double multiplier_scale = 1.0;  // typical |λ|: the multipliers' atol is atol · this
 };
 
 // The magnitudes of BaselineTolerances from the start alone (what `dlm run` knows): |y₀|∞ and
