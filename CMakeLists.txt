@@ -116,6 +116,10 @@ else()
 endif()
 set_source_files_properties(adapters/dlm/serial_vector_ops.cc PROPERTIES
   COMPILE_DEFINITIONS DLM_EIGEN_VECTOR_OPS=${_dlm_eigen_vector_ops})
+# The build recorded with every measurement (comparisons/drivers/machine_info.h).
+string(TOUPPER "${CMAKE_BUILD_TYPE}" _dlm_build_type)
+set_source_files_properties(comparisons/drivers/machine_info.cc PROPERTIES COMPILE_DEFINITIONS
+  "DLM_BUILD_FLAGS=\"${CMAKE_BUILD_TYPE}: ${CMAKE_CXX_FLAGS} ${CMAKE_CXX_FLAGS_${_dlm_build_type}}\"")
 target_include_directories(dlm_adapters PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/adapters> $<INSTALL_INTERFACE:include>)
 target_link_libraries(dlm_adapters PUBLIC dlm_core SUNDIALS::arkode SUNDIALS::cvode)
@@ -152,6 +156,10 @@ add_library(dlm_comparisons
   comparisons/drivers/chain_floor.cc
   comparisons/drivers/stable_step.cc
   comparisons/drivers/compare_command.cc
+  comparisons/drivers/compare_setup.cc
+  comparisons/drivers/compare_runs.cc
+  comparisons/drivers/compare_ratios.cc
+  comparisons/drivers/machine_info.cc
   comparisons/drivers/progress.cc
   comparisons/baselines/cvode_projection.cc
   comparisons/baselines/ida_baseline.cc

@@ -1,11 +1,11 @@
 """Plot the work-precision comparison written by `dlm compare`.
 
 Invoked as `/usr/bin/python3 comparisons/plots/plot_compare.py DIR/compare_PROBLEM.csv DIR`.
-Writes DIR/PROBLEM_work_precision.png (error at t_end in the positions against the median wall
-time, log-log, one line per solver/formulation/method), DIR/PROBLEM_drift.png (largest position
-and velocity violation over the run against the wall time) and DIR/PROBLEM_speed_ratios.txt
-(wall-time ratios at matched accuracy, interpolated in log-log between sweep points), and
-prints one line per file written. Columns are looked up by name; extra columns are ignored.
+Writes DIR/PROBLEM_work_precision.png (the positions' error, max over the output grid, against
+the median wall time, log-log, one line per solver/formulation/method) and DIR/PROBLEM_drift.png
+(largest position and velocity violation over the run against the wall time), and prints one
+line per file written. The speed ratios at matched error are computed by `dlm compare` itself
+(DIR/compare_PROBLEM_ratios.csv). Columns are looked up by name; extra columns are ignored.
 """
 
 import csv
@@ -52,6 +52,8 @@ def label_of(row):
         if row["method"] == "cvode-adams":
             mode = "rtol"
         return f"dlm {row['formulation']} {method} ({mode})"
+    if row["solver"] == "cvode-projection":
+        return f"cvode-projection {row['method']} ({row['knob']})"
     return f"{row['solver']} ({row['knob']})"
 
 
@@ -132,71 +134,6 @@ def drift(rows, problem, directory):
     print(f"wrote {path}")
 
 
-def time_at(pts, target):
-    """Wall time at error `target`, interpolated in log-log along the sweep; None outside it.
-
-    pts are (wall, error) points in sweep order; the cheapest crossing of `target` is taken.
-    """
-    best = None
-    for (w0, e0), (w1, e1) in zip(pts, pts[1:]):
-        lo, hi = min(e0, e1), max(e0, e1)
-        if not (lo <= target <= hi) or e0 == e1:
-            continue
-        f = (math.log(target) - math.log(e0)) / (math.log(e1) - math.log(e0))
-        w = math.exp(math.log(w0) + f * (math.log(w1) - math.log(w0)))
-        best = w if best is None else min(best, w)
-    for w, e in pts:  # a point at least as accurate as the target, if cheaper
-        if e <= target and (best is None or w < best) and any(ee >= target for _, ee in pts):
-            best = w if best is None else min(best, w)
-    return best
-
-
-def ratio_table(rows, problem, xkey):
-    gs = groups(rows)
-    curves = {label: ok_points(rs, "error_positions", xkey) for label, rs in gs.items()}
-    lines = [f"{problem}: {xkey} at matched position error (log-log interpolation between "
-             "sweep points); ratio = baseline time / best dlm-discrete time", ""]
-    header = f"{'digits':>6} {'error':>8} {'best dlm discrete':<42} {'t_dlm':>9} " \
-             f"{'t_ida-ggl':>10} {'x_ggl':>7} {'t_cvode-proj':>12} {'x_cvode':>8} " \
-             f"{'t_ida-index2':>12} {'t_ida-index3':>12}"
-    lines.append(header)
-    for digits in (3, 4, 5, 6, 7, 8, 9):
-        target = 10.0 ** (-digits)
-        best_label, best = None, None
-        for label, pts in curves.items():
-            if not label.startswith("dlm discrete"):
-                continue
-            w = time_at(pts, target)
-            if w is not None and (best is None or w < best):
-                best_label, best = label, w
-        def base(name):
-            return time_at(curves.get(f"{name} (rtol)", []), target)
-        ggl, cv = base("ida-ggl"), base("cvode-projection")
-        i2, i3 = base("ida-index2"), base("ida-index3")
-        def fmt(v, width, ratio=False):
-            if v is None:
-                return f"{'-':>{width}}"
-            return f"{v:>{width}.2f}" if ratio else f"{v:>{width}.3g}"
-        r_ggl = ggl / best if (ggl is not None and best) else None
-        r_cv = cv / best if (cv is not None and best) else None
-        lines.append(f"{digits:>6} {target:>8.0e} {str(best_label):<42} {fmt(best, 9)} "
-                     f"{fmt(ggl, 10)} {fmt(r_ggl, 7, True)} {fmt(cv, 12)} {fmt(r_cv, 8, True)} "
-                     f"{fmt(i2, 12)} {fmt(i3, 12)}")
-    lines.append("")
-    return lines
-
-
-def speed_ratios(rows, problem, directory):
-    lines = ratio_table(rows, problem, "wall_seconds")
-    if rows and "wall_min_seconds" in rows[0]:
-        lines += ratio_table(rows, problem, "wall_min_seconds")
-    lines.append("'-': the accuracy is outside that method's sweep (or its runs failed).")
-    path = os.path.join(directory, f"{problem}_speed_ratios.txt")
-    with open(path, "w") as f:
-        f.write("\n".join(lines) + "\n")
-    print(f"wrote {path}")
-
-
 def main():
     if len(sys.argv) != 3:
         sys.exit("usage: plot_compare.py DIR/compare_PROBLEM.csv DIR")
@@ -207,7 +144,6 @@ def main():
     directory = sys.argv[2]
     work_precision(rows, problem, directory)
     drift(rows, problem, directory)
-    speed_ratios(rows, problem, directory)
 
 
 if __name__ == "__main__":

@@ -1,0 +1,121 @@
+// The ratio tables of `dlm compare` (compare_ratios.h).
+#include "drivers/compare_ratios.h"
+
+#include <cmath>
+#include <cstdio>
+#include <iostream>
+#include <map>
+#include <sstream>
+
+#include "drivers/csv_file.h"
+
+namespace dlm {
+namespace {
+
+std::string Label(const MethodSpec& s) {
+  return s.solver + "/" + s.formulation + "/" + s.method + "/" + s.knob;
+}
+
+// The time at which one method's sweep reaches `target` (see the top of the header), or NaN.
+double TimeAt(const std::vector<const Row*>& sweep, double target, MatchOn match) {
+  const Row* before = nullptr;
+  for (const Row* r : sweep) {
+    const double e = match == MatchOn::kPositions ? r->err_x : r->err_xy();
+    if (!r->summary.ok() || !(e >= 0.0) || !(r->wall > 0.0)) continue;
+    if (e <= target) {
+      if (before == nullptr) return r->wall;
+      const double e0 = match == MatchOn::kPositions ? before->err_x : before->err_xy();
+      if (!(e0 > e) || e <= 0.0) return r->wall;
+      const double s = (std::log(target) - std::log(e0)) / (std::log(e) - std::log(e0));
+      return std::exp(std::log(before->wall) + s * (std::log(r->wall) - std::log(before->wall)));
+    }
+    before = r;
+  }
+  return NAN;
+}
+
+void Keep(double t, const std::string& label, double* best, std::string* best_label) {
+  if (std::isfinite(t) && (!std::isfinite(*best) || t < *best)) {
+    *best = t;
+    *best_label = label;
+  }
+}
+
+std::string Num(double v) {
+  if (!std::isfinite(v)) return "nan";
+  char b[64];
+  std::snprintf(b, sizeof b, "%.4g", v);
+  return b;
+}
+
+}  // namespace
+
+std::vector<RatioLine> RatioTables(const std::vector<Row>& rows) {
+  std::map<std::string, std::vector<const Row*>> sweeps;
+  std::vector<std::string> order;
+  for (const Row& r : rows) {
+    const std::string label = Label(r.spec);
+    if (!sweeps.count(label)) order.push_back(label);
+    sweeps[label].push_back(&r);
+  }
+  std::vector<RatioLine> lines;
+  for (MatchOn match : {MatchOn::kPositions, MatchOn::kPositionsAndVelocities}) {
+    for (double target : {1e-4, 1e-5, 1e-6, 1e-7, 1e-8}) {
+      RatioLine line;
+      line.match = match;
+      line.target = target;
+      for (const std::string& label : order) {
+        const std::vector<const Row*>& sweep = sweeps[label];
+        const MethodSpec& spec = sweep.front()->spec;
+        const double t = TimeAt(sweep, target, match);
+        if (spec.solver == "dlm" && spec.formulation == "discrete") {
+          Keep(t, label, &line.best_dlm, &line.best_dlm_config);
+          if (IsToleranceOnlyDlm(spec))
+            Keep(t, label, &line.adaptive_dlm, &line.adaptive_dlm_config);
+        } else if (spec.solver == "cvode-projection") {
+          Keep(t, label, &line.fastest_cvode, &line.fastest_cvode_config);
+        } else if (spec.solver.rfind("ida-", 0) == 0) {
+          Keep(t, label, &line.fastest_ida, &line.fastest_ida_config);
+        }
+      }
+      lines.push_back(line);
+    }
+  }
+  return lines;
+}
+
+void WriteRatios(const std::string& problem, const std::vector<RatioLine>& lines,
+                 const std::string& path) {
+  CsvFile csv(path);
+  csv.WriteLine(
+      "problem,matched_on,target_error,best_dlm_seconds,best_dlm_config,adaptive_dlm_seconds,"
+      "adaptive_dlm_config,fastest_ida_seconds,fastest_ida_config,fastest_cvode_seconds,"
+      "fastest_cvode_config,ida_over_best_dlm,ida_over_adaptive_dlm,cvode_over_best_dlm,"
+      "cvode_over_adaptive_dlm,adaptive_over_best_dlm");
+  std::cout << "speed ratios at matched error (time of the baseline / time of dlm; "
+               "interpolated, compare_ratios.h):\n";
+  MatchOn shown = MatchOn::kPositionsAndVelocities;
+  for (const RatioLine& l : lines) {
+    const char* on = l.match == MatchOn::kPositions ? "positions" : "positions+velocities";
+    if (l.match != shown || &l == &lines.front()) {
+      shown = l.match;
+      std::printf("  matched on %s error:\n  %-8s %12s %12s %12s %12s %12s\n", on, "target",
+                  "IDA/best", "IDA/adapt", "CVODE/best", "CVODE/adapt", "adapt/best");
+    }
+    const double r[5] = {l.fastest_ida / l.best_dlm, l.fastest_ida / l.adaptive_dlm,
+                         l.fastest_cvode / l.best_dlm, l.fastest_cvode / l.adaptive_dlm,
+                         l.adaptive_dlm / l.best_dlm};
+    std::printf("  %-8.0e %12s %12s %12s %12s %12s\n", l.target, Num(r[0]).c_str(),
+                Num(r[1]).c_str(), Num(r[2]).c_str(), Num(r[3]).c_str(), Num(r[4]).c_str());
+    std::ostringstream os;
+    os << problem << ',' << on << ',' << Num(l.target) << ',' << Num(l.best_dlm) << ','
+       << l.best_dlm_config << ',' << Num(l.adaptive_dlm) << ',' << l.adaptive_dlm_config << ','
+       << Num(l.fastest_ida) << ',' << l.fastest_ida_config << ',' << Num(l.fastest_cvode) << ','
+       << l.fastest_cvode_config;
+    for (double v : r) os << ',' << Num(v);
+    csv.WriteLine(os.str());
+  }
+  csv.Commit();
+}
+
+}  // namespace dlm

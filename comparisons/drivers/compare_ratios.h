@@ -1,0 +1,66 @@
+// The speed ratios of `dlm compare`, computed by dlm itself: for each target error (10⁻⁴ … 10⁻⁸,
+// "4–8 digits") the time each method needs to reach it, interpolated in log-log between the two
+// sweep points that bracket it (the first run of the sweep at or below the target and the one
+// before it), and the ratios of
+//
+//   the fastest IDA formulation, the fastest CVODE-projection variant
+//     over  the best dlm configuration (any ERK table, fixed or adaptive, or CVODE Adams;
+//           discrete multiplier)
+//     and   dlm chosen by its tolerance only (adaptive ERK or CVODE Adams: what a user gets
+//           without knowing the answer);
+//
+// once matched on the position error and once on max(position, velocity) error. A method whose
+// loosest run is already below the target is charged that run's time (no extrapolation); one
+// that never reaches it is left out.
+#ifndef DLM_COMPARISONS_DRIVERS_COMPARE_RATIOS_H_
+#define DLM_COMPARISONS_DRIVERS_COMPARE_RATIOS_H_
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+#include <vector>
+
+#include "dlm/run_summary.h"
+#include "drivers/compare_setup.h"
+
+namespace dlm {
+
+// One row of the comparison: a method at one knob value, with its errors and timings.
+struct Row {
+  MethodSpec spec;
+  double knob_value = 0.0;
+  double err_x = NAN, err_y = NAN;  // grid errors of positions and velocities
+  RunSummary summary;
+  double wall = NAN;              // median of the repeats
+  double wall_min = NAN;          // fastest repeat
+  double wall_max = NAN;          // slowest repeat
+  bool integration_only = false;  // wall is RunSummary::wall_seconds (else the whole call)
+  long jac_evals = 0;
+  int repeats = 0;
+  std::string reference;
+
+  // max(err_x, err_y).
+  double err_xy() const { return std::max(err_x, err_y); }
+};
+
+// Which error the ratios are matched on.
+enum class MatchOn { kPositions, kPositionsAndVelocities };
+
+// The ratios at one target error; NaN where a group has no method reaching it.
+struct RatioLine {
+  MatchOn match = MatchOn::kPositions;
+  double target = 0.0;
+  double best_dlm = NAN, adaptive_dlm = NAN, fastest_ida = NAN, fastest_cvode = NAN;
+  std::string best_dlm_config, adaptive_dlm_config, fastest_ida_config, fastest_cvode_config;
+};
+
+// The two tables (positions, then max(positions, velocities)) over the targets 1e-4 … 1e-8.
+std::vector<RatioLine> RatioTables(const std::vector<Row>& rows);
+
+// Writes the tables as CSV to `path` (columns named in the header line) and prints them.
+void WriteRatios(const std::string& problem, const std::vector<RatioLine>& lines,
+                 const std::string& path);
+
+}  // namespace dlm
+
+#endif  // DLM_COMPARISONS_DRIVERS_COMPARE_RATIOS_H_

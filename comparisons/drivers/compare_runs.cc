@@ -1,0 +1,226 @@
+// Runs and references of `dlm compare` (compare_runs.h).
+#include "drivers/compare_runs.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <iostream>
+#include <sstream>
+
+#include "baselines/baseline_setup.h"
+#include "baselines/cvode_projection.h"
+#include "baselines/ida_baseline.h"
+#include "dlm/error.h"
+#include "drivers/simulation.h"
+#include "problems/pendulum_exact.h"
+#include "problems/problem_registry.h"
+
+namespace dlm {
+namespace {
+
+void Track(Scales* s, ConstVectorRef x, ConstVectorRef y, ConstVectorRef lambda) {
+  if (x.size()) s->x = std::max(s->x, x.cwiseAbs().maxCoeff());
+  if (y.size()) s->y = std::max(s->y, y.cwiseAbs().maxCoeff());
+  if (lambda.size()) s->lambda = std::max(s->lambda, lambda.cwiseAbs().maxCoeff());
+}
+
+std::string Num(double v) {
+  char b[64];
+  std::snprintf(b, sizeof b, "%.3g", v);
+  return b;
+}
+
+// The baselines' tolerances at one knob value (baseline_setup.h), from the reference's scales.
+BaselineTolerances TolerancesFor(double rtol, const Scales& sc, double tight_atol) {
+  BaselineTolerances t;
+  t.rtol = rtol;
+  t.atol = tight_atol > 0.0 ? tight_atol : rtol;  // positions O(1) or measured relative
+  t.velocity_scale = tight_atol > 0.0 ? 1.0 : sc.y;
+  t.multiplier_scale = sc.lambda;
+  return t;
+}
+
+// A dlm row through Simulate, as `dlm run` performs it.
+RunSummary RunDlm(const ProblemSetup& setup, const MethodSpec& spec, double knob,
+                  const RecordFn& record) {
+  SimulationRequest q;
+  q.solver = "dlm";
+  q.problem = setup.name;
+  q.parameters = setup.params;
+  FromString(spec.formulation, &q.multipliers.formulation);
+  if (q.multipliers.formulation == Formulation::kBaumgarte) {
+    q.multipliers.alpha = setup.alpha;
+    q.multipliers.beta = setup.beta;
+  }
+  q.stepping.method = spec.method;
+  if (spec.knob == "h") {
+    q.stepping.h = knob;
+  } else {
+    q.stepping.h = 0.0;  // error control
+    q.rtol = knob;
+    q.atol = knob;
+  }
+  q.t_end = setup.t_end;
+  q.output_every = setup.grid();
+  return Simulate(q, record);
+}
+
+}  // namespace
+
+RunResult RunOnce(const ProblemSetup& setup, const MethodSpec& spec, double knob,
+                  const Scales& scales, double tight_atol) {
+  RunResult r;
+  const int n_grid = setup.grid_intervals;
+  r.grid.x.assign(n_grid + 1, Vector());
+  r.grid.y.assign(n_grid + 1, Vector());
+  r.grid.seen.assign(n_grid + 1, 0);
+  auto at_output = [&](double t, ConstVectorRef x, ConstVectorRef y, ConstVectorRef lambda) {
+    Track(&r.seen, x, y, lambda);
+    const double k_real = t / setup.grid();
+    const long k = std::lround(k_real);
+    if (k < 0 || k > n_grid || std::abs(k_real - k) > 1e-9 * std::max(1.0, k_real)) return;
+    r.grid.x[k] = x;
+    r.grid.y[k] = y;
+    r.grid.seen[k] = 1;
+  };
+  const auto start = std::chrono::steady_clock::now();
+  try {
+    if (spec.solver == "dlm") {
+      r.summary = RunDlm(setup, spec, knob, [&](const OutputRecord& rec) {
+        at_output(rec.t, rec.x, rec.y, rec.lambda);
+      });
+      // Explicit stepping forms and factorises C M⁻¹ Cᵀ (with C) in every RHS evaluation: the
+      // factorisations stand in for Jacobian evaluations.
+      r.jac_evals = r.summary.factorizations;
+    } else {
+      const ProblemInstance problem = MakeProblem(FindProblem(setup.name), setup.params);
+      if (!problem.is_mechanical()) {
+        throw Error(ReturnCode::kIllInput, "the baselines take mechanical problems only");
+      }
+      const MechanicalSystem& system = *problem.mechanical;
+      const BaselineTolerances tol = TolerancesFor(knob, scales, tight_atol);
+      if (spec.solver == "cvode-projection") {
+        const CvodeIteration iteration = spec.method == "bdf-fixed-point"
+                                             ? CvodeIteration::kFixedPoint
+                                             : CvodeIteration::kNewton;
+        CvodeProjection solver(system, ExpertCvodeProjectionOptions(system, tol, iteration));
+        r.summary = solver.Run(0.0, problem.x0, problem.y0, setup.t_end, setup.grid(), at_output);
+        r.jac_evals = solver.stats().jacobian_evals;
+      } else {
+        IdaFormulation formulation = IdaFormulation::kGgl;
+        FromString(spec.solver, &formulation);
+        IdaBaseline solver(system,
+                           ExpertIdaOptions(system, formulation, tol, BaselineLinearSolver::kAuto));
+        r.summary =
+            solver.Run(0.0, problem.x0, problem.y0, setup.t_end, setup.grid(),
+                       [&](double t, ConstVectorRef x, ConstVectorRef y, ConstVectorRef lambda,
+                           ConstVectorRef) { at_output(t, x, y, lambda); });
+        r.jac_evals = solver.stats().jacobian_evals;
+      }
+    }
+  } catch (const Error& e) {
+    r.summary = RunSummary();
+    r.summary.status = e.code();
+    r.summary.message = e.what();
+  } catch (const std::exception& e) {
+    r.summary = RunSummary();
+    r.summary.status = ReturnCode::kInternal;
+    r.summary.message = e.what();
+  }
+  const double whole =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  r.integration_only = r.summary.wall_seconds > 0.0;
+  r.wall = r.integration_only ? r.summary.wall_seconds : whole;
+  if (r.summary.ok() && !r.grid.seen[n_grid]) {
+    r.summary.status = ReturnCode::kIntegratorFailure;
+    r.summary.message = "the run ended without an output at t_end";
+  }
+  return r;
+}
+
+double GridError(const std::vector<Vector>& v, const std::vector<Vector>& ref,
+                 const std::vector<char>& seen) {
+  double worst = 0.0;
+  for (size_t k = 0; k < ref.size(); ++k) {
+    if (k >= v.size() || !seen[k] || v[k].size() != ref[k].size() || ref[k].size() == 0) {
+      return NAN;
+    }
+    const double e =
+        (v[k] - ref[k]).cwiseAbs().maxCoeff() / std::max(1.0, ref[k].cwiseAbs().maxCoeff());
+    if (!std::isfinite(e)) return NAN;
+    worst = std::max(worst, e);
+  }
+  return worst;
+}
+
+namespace {
+
+// The pendulum's exact libration on the grid, and the scales from one loose IDA run.
+Reference ExactPendulumReference(const ProblemSetup& setup, const ProblemInstance& problem) {
+  Reference ref;
+  const ParameterValues& p = setup.params;
+  auto get = [&](const char* k, double d) { return p.count(k) ? p.at(k) : d; };
+  const PendulumExact exact(get("g", 9.8), get("l", 1.0), problem.x0, problem.y0);
+  for (int k = 0; k <= setup.grid_intervals; ++k) {
+    const PendulumExactState s = exact.At(k * setup.grid());
+    ref.a.x.push_back(s.x);
+    ref.a.y.push_back(s.y);
+    ref.a.seen.push_back(1);
+  }
+  ref.b = ref.a;
+  std::ostringstream os;
+  os << "exact libration at the " << setup.grid_intervals + 1 << " grid points t = k "
+     << setup.grid() << " (PendulumExact, Jacobi elliptic functions of Boost.Math), for "
+     << "every row";
+  ref.description = os.str();
+  const RunResult probe = RunOnce(setup, {"ida-ggl", "ggl", "bdf", "rtol", {}}, 1e-6, Scales());
+  ref.scales = probe.seen;
+  return ref;
+}
+
+}  // namespace
+
+Reference MakeReference(const ProblemSetup& setup, bool progress) {
+  const ProblemInstance problem = MakeProblem(FindProblem(setup.name), setup.params);
+  if (!problem.is_mechanical()) {
+    throw Error(ReturnCode::kIllInput,
+                "dlm compare: --problem " + setup.name + " is not a mechanical problem");
+  }
+  if (setup.name == "pendulum") return ExactPendulumReference(setup, problem);
+  Reference ref;
+  if (progress) std::cerr << "dlm compare: reference A (cvode-projection, rtol 1e-12)\n";
+  const MethodSpec cvode = {"cvode-projection", "projection", "bdf-newton", "rtol", {}};
+  const RunResult a = RunOnce(setup, cvode, 1e-12, Scales(), 1e-14);
+  if (!a.summary.ok()) {
+    throw Error(a.summary.status,
+                "reference A (cvode-projection, rtol 1e-12) failed: " + a.summary.message);
+  }
+  if (progress) std::cerr << "dlm compare: reference B (ida-ggl, rtol 1e-11)\n";
+  const MethodSpec ggl = {"ida-ggl", "ggl", "bdf", "rtol", {}};
+  RunResult b = RunOnce(setup, ggl, 1e-11, a.seen, 1e-13);
+  std::string b_desc = "ida-ggl at rtol 1e-11, atol 1e-13";
+  if (!b.summary.ok()) {
+    b = RunOnce(setup, ggl, 1e-10, a.seen, 1e-12);
+    b_desc = "ida-ggl at rtol 1e-10, atol 1e-12 (rtol 1e-11 failed)";
+    if (!b.summary.ok()) {
+      throw Error(b.summary.status, "reference B (ida-ggl) failed: " + b.summary.message);
+    }
+  }
+  ref.a = a.grid;
+  ref.b = b.grid;
+  ref.agreement_x = GridError(b.grid.x, a.grid.x, b.grid.seen);
+  ref.agreement_y = GridError(b.grid.y, a.grid.y, b.grid.seen);
+  ref.scales = a.seen;
+  std::ostringstream os;
+  os << "A = cvode-projection (Newton) at rtol 1e-12, atol 1e-14 (" << a.summary.steps
+     << " steps) for the dlm and IDA rows; B = " << b_desc << " (" << b.summary.steps
+     << " steps) for the cvode-projection rows; both on the " << setup.grid_intervals + 1
+     << " grid points t = k " << setup.grid() << "; |A - B| over the grid, relative: positions "
+     << Num(ref.agreement_x) << ", velocities " << Num(ref.agreement_y)
+     << " (the references' own accuracy)";
+  ref.description = os.str();
+  return ref;
+}
+
+}  // namespace dlm

@@ -1,0 +1,96 @@
+// The plan of `dlm compare` for each problem (compare_setup.h).
+#include "drivers/compare_setup.h"
+
+#include <cmath>
+
+#include "drivers/simulation.h"
+
+namespace dlm {
+namespace {
+
+std::vector<double> Geometric(double loose, double tight, int per_decade) {
+  std::vector<double> v;
+  const double decades = std::log10(loose / tight);
+  const int n = static_cast<int>(std::lround(decades * per_decade));
+  for (int i = 0; i <= n; ++i) {
+    v.push_back(loose * std::pow(10.0, -static_cast<double>(i) / per_decade));
+  }
+  return v;
+}
+
+std::vector<double> EveryThird(const std::vector<double>& v) {
+  std::vector<double> r;
+  for (size_t i = 0; i < v.size(); i += 3) r.push_back(v[i]);
+  return r;
+}
+
+}  // namespace
+
+ProblemSetup SetupFor(const std::string& name, const ParameterValues& overrides, bool quick) {
+  ProblemSetup s;
+  s.name = name;
+  s.params = overrides;
+  if (name == "pendulum") {
+    s.t_end = 10.0;
+    s.hs = {0.1, 0.05, 0.02, 0.01, 0.005, 0.002, 0.001};
+    s.rtols = Geometric(1e-3, 1e-11, 1);
+    s.alpha = s.beta = 5.0;  // ω0 = 3.1 rad/s; β h ≤ 0.5 over the sweep
+  } else if (name == "andrews") {
+    s.t_end = 0.03;
+    s.hs = {1e-3, 5e-4, 2e-4, 1e-4, 5e-5, 2e-5, 1e-5};
+    s.rtols = Geometric(1e-3, 1e-11, 1);
+    s.alpha = s.beta = 1000.0;  // the motion's time scale ~1e-3 s; β h ≤ 1 over the sweep
+  } else if (name == "caraxis") {
+    s.t_end = 3.0;
+    s.hs = {0.05, 0.02, 0.01, 5e-3, 2e-3, 1e-3, 5e-4, 2e-4, 1e-4};
+    s.rtols = Geometric(1e-3, 1e-11, 1);
+    s.alpha = s.beta = 20.0;  // springs near 45 rad/s; β h ≤ 1 over the sweep
+  } else if (name == "chain") {
+    if (!s.params.count("links")) s.params["links"] = 100;
+    s.t_end = 2.0;
+    s.hs = {1e-2, 5e-3, 2e-3, 1e-3, 5e-4, 2e-4};
+    s.rtols = Geometric(1e-3, 1e-10, 1);
+    s.base_rtols = Geometric(1e-3, 1e-11, 1);
+    s.alpha = s.beta = 20.0;
+  } else {
+    // Any other mechanical problem: a generic sweep on [0, 1].
+    s.t_end = 1.0;
+    s.hs = {0.01, 5e-3, 2e-3, 1e-3, 5e-4};
+    s.rtols = Geometric(1e-3, 1e-10, 1);
+    s.alpha = s.beta = 10.0;
+  }
+  if (s.base_rtols.empty()) s.base_rtols = Geometric(1e-3, 1e-12, 1);
+  if (quick) {
+    s.hs = EveryThird(s.hs);
+    s.rtols = EveryThird(s.rtols);
+    s.base_rtols = EveryThird(s.base_rtols);
+  }
+  return s;
+}
+
+std::vector<MethodSpec> MethodsFor(const ProblemSetup& s) {
+  std::vector<MethodSpec> m;
+  const std::vector<std::string> fixed = {"rk4", "ARKODE_DORMAND_PRINCE_7_4_5",
+                                          "ARKODE_VERNER_8_5_6"};
+  const std::vector<std::string> adaptive = {"merson", "ARKODE_DORMAND_PRINCE_7_4_5",
+                                             "ARKODE_VERNER_8_5_6"};
+  for (const std::string& t : fixed) m.push_back({"dlm", "discrete", t, "h", s.hs});
+  for (const std::string& t : adaptive) m.push_back({"dlm", "discrete", t, "rtol", s.rtols});
+  m.push_back({"dlm", "discrete", kCvodeAdamsMethod, "rtol", s.rtols});
+  for (const char* f : {"classical", "baumgarte"}) {
+    m.push_back({"dlm", f, "rk4", "h", s.hs});
+    m.push_back({"dlm", f, "ARKODE_DORMAND_PRINCE_7_4_5", "rtol", s.rtols});
+  }
+  m.push_back({"cvode-projection", "projection", "bdf-newton", "rtol", s.base_rtols});
+  m.push_back({"cvode-projection", "projection", "bdf-fixed-point", "rtol", s.base_rtols});
+  m.push_back({"ida-index3", "index3", "bdf", "rtol", s.base_rtols});
+  m.push_back({"ida-index2", "index2", "bdf", "rtol", s.base_rtols});
+  m.push_back({"ida-ggl", "ggl", "bdf", "rtol", s.base_rtols});
+  return m;
+}
+
+bool IsToleranceOnlyDlm(const MethodSpec& spec) {
+  return spec.solver == "dlm" && spec.formulation == "discrete" && spec.knob == "rtol";
+}
+
+}  // namespace dlm

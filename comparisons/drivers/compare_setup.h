@@ -1,0 +1,51 @@
+// `dlm compare`'s plan for one problem: the interval, the output grid on which every method is
+// scored, the knob sweeps, the Baumgarte gains, and the list of methods (dlm's configurations
+// and the baselines' variants) with their sweeps.
+#ifndef DLM_COMPARISONS_DRIVERS_COMPARE_SETUP_H_
+#define DLM_COMPARISONS_DRIVERS_COMPARE_SETUP_H_
+
+#include <string>
+#include <vector>
+
+#include "problems/problem.h"
+
+namespace dlm {
+
+// One method of the comparison and its knob sweep.
+struct MethodSpec {
+  std::string solver;       // dlm, cvode-projection, ida-index3, ida-index2, ida-ggl
+  std::string formulation;  // discrete, classical, baumgarte; index3, index2, ggl; projection
+  std::string method;       // ERK table or cvode-adams; bdf (IDA), bdf-newton, bdf-fixed-point
+  std::string knob;         // "h" (fixed steps) or "rtol"
+  std::vector<double> values;
+};
+
+// Per-problem settings: the interval, the output grid, the sweeps and the Baumgarte gains.
+struct ProblemSetup {
+  std::string name;
+  ParameterValues params;
+  double t_end = 1.0;
+  int grid_intervals = 10;    // errors are the max over t = k t_end / grid_intervals, k = 0 … n
+  std::vector<double> hs;     // fixed steps, loose to tight (t_end / h and grid / h whole)
+  std::vector<double> rtols;  // tolerances of dlm's adaptive modes, loose to tight
+  std::vector<double> base_rtols;  // tolerances of the BDF baselines (their error per tolerance
+                                   // is larger, so the sweep goes further)
+  double alpha = 0.0, beta = 0.0;
+
+  // The spacing of the output grid.
+  double grid() const { return t_end / grid_intervals; }
+};
+
+// The settings of `name` with the user's parameter overrides; `quick` keeps every third knob.
+ProblemSetup SetupFor(const std::string& name, const ParameterValues& overrides, bool quick);
+
+// Every method of the comparison with its sweep.
+std::vector<MethodSpec> MethodsFor(const ProblemSetup& setup);
+
+// True for the dlm rows a user gets by choosing a tolerance only (adaptive ERK, CVODE Adams;
+// discrete multiplier), as opposed to fixed steps chosen knowing the answer.
+bool IsToleranceOnlyDlm(const MethodSpec& spec);
+
+}  // namespace dlm
+
+#endif  // DLM_COMPARISONS_DRIVERS_COMPARE_SETUP_H_
