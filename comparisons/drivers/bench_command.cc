@@ -31,15 +31,18 @@
 //   peak_rss_bytes  VmHWM of the child (it includes the parent's few MB at fork time).
 // Rows backend=tridiagonal-floor (chain only) are the fused chain RHS of chain_floor.h (the
 // lower bound).
-// Rows backend=klu, formulation=ida-ggl (chain only) compare IDA-GGL with KLU (ida_baseline.h) with the
-// discrete rk4 run (auto back end) at equal tip error on [0, t_end] (default 0.2 s): the
-// reference tip is the floor RHS (same formulas, tested equal to round-off) with rk4 at
-// h = h0/64, h0 = t_end / ceil(t_end / (0.27/√N)); dlm halves h from 0.9 × the rk4 stability
-// limit 2√2/ω_max at the start (stable_step.h, ≈ 0.5/√N) and IDA tightens rtol
-// by half decades from 1e-4 (atol = rtol) until the tip error is ≤ the target (1e-6, 1e-8); the
-// wall times (construction + run, the fastest of --ida-repeats runs, default 3) of the first runs
-// that reach it give speedup_vs_discrete. The
-// note of an IDA row holds IDA's counters (steps, error-test and Newton failures, Jacobians…).
+// Rows backend=klu, formulation=ida-ggl (chain only) compare IDA-GGL with KLU, set up by
+// baseline_setup.h, with the discrete rk4 run (auto back end) at equal tip error on [0, t_end]
+// (default 1 s): the reference tip is the CLASSICAL multiplier (formulation A, not dlm's discrete
+// one) in the fused floor RHS with rk4 at h = h0/64, h0 = t_end / ceil(t_end / (0.27/√N)) (the
+// note gives the discrete floor's distance from it at that h); dlm halves h from 0.9 × the rk4
+// stability limit 2√2/ω_max at the start (stable_step.h, ≈ 0.5/√N) and IDA tightens rtol by half
+// decades from 1e-4 (atol = rtol) until the tip error is ≤ 1e-8; each one's time at the targets
+// 1e-6 and 1e-8 is interpolated in log-log along its sweep (compare_ratios.h, InterpolatedTime),
+// not read off the first run under the target. Times: the fastest of --ida-repeats runs
+// (default 3); IDA's the integration itself (RunSummary::wall_seconds), dlm's construction + run
+// (which favours IDA). speedup_vs_discrete = IDA / dlm. The note of an IDA row holds IDA's
+// counters at the first rtol under the target.
 #include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -56,8 +59,10 @@
 #include <string>
 #include <vector>
 
+#include "baselines/baseline_setup.h"
 #include "baselines/ida_baseline.h"
 #include "dlm/erk_adaptive_driver.h"
+#include "drivers/compare_ratios.h"
 #include "dlm/erk_fixed_step_driver.h"
 #include "dlm/error.h"
 #include "dlm/sparse_mechanical_rhs.h"
@@ -81,7 +86,7 @@ struct BenchFlags {
   std::string csv = "-";
   std::string ida_sizes = "1000,10000";
   double min_seconds = 0.2;
-  double t_end = 0.2;
+  double t_end = 1.0;
   int ida_timeout = 600;
   int ida_repeats = 3;
   long dense_max = SpdSolver::DenseLimit();
@@ -410,7 +415,8 @@ double TipError(const Vector& state, const Vector& ref, int nq) {
   return std::hypot(state[nq - 2] - ref[nq - 2], state[nq - 1] - ref[nq - 1]);
 }
 
-// IDA-GGL + KLU against discrete rk4 at equal tip error; runs in the child, emitting rows.
+// IDA-GGL + KLU (baseline_setup.h) against discrete rk4 at equal tip error, each interpolated to
+// the target along its sweep (InterpolatedTime); runs in the child, emitting rows.
 template <typename Emit>
 void MeasureIda(const BenchFlags& flags, long N, Emit&& emit) {
   Chain chain(static_cast<int>(N), 1.0, 1.0, 9.81);
@@ -419,16 +425,18 @@ void MeasureIda(const BenchFlags& flags, long N, Emit&& emit) {
   const double t_end = flags.t_end;
   const long n0 = static_cast<long>(std::ceil(t_end / (0.27 / std::sqrt(double(N)))));
   RunSummary summary;
-  ChainFloorRhs ref_rhs(chain.links(), 1.0, 1.0, 9.81, Formulation::kDiscrete);
+  // The reference is the classical multiplier (formulation A, not dlm's discrete one) with rk4
+  // at h0/64; the discrete one at the same h shows the reference's own accuracy.
+  ChainFloorRhs ref_rhs(chain.links(), 1.0, 1.0, 9.81, Formulation::kClassical);
   const Vector ref = ErkRk4(ref_rhs, start, t_end / double(64 * n0), 64 * n0, &summary);
-  ChainFloorRhs check_rhs(chain.links(), 1.0, 1.0, 9.81, Formulation::kClassical);
+  ChainFloorRhs check_rhs(chain.links(), 1.0, 1.0, 9.81, Formulation::kDiscrete);
   const Vector check = ErkRk4(check_rhs, start, t_end / double(64 * n0), 64 * n0, &summary);
   std::ostringstream ref_note;
-  ref_note << "t_end=" << t_end << "; reference rk4 h=" << t_end / double(64 * n0)
+  ref_note << "t_end=" << t_end << "; reference classical rk4 h=" << t_end / double(64 * n0)
            << " (discrete vs classical tip " << TipError(check, ref, nq) << ")";
   const double targets[2] = {1e-6, 1e-8};
   // dlm: from 0.9 × rk4's stability limit at the start (stable_step.h; the largest step an
-  // expert would try) halve h until each target is met.
+  // expert would try) halve h until the tighter target is passed.
   MultiplierOptions classical;
   classical.formulation = Formulation::kClassical;
   SparseMechanicalRhs estimator(chain, classical);
@@ -436,9 +444,8 @@ void MeasureIda(const BenchFlags& flags, long N, Emit&& emit) {
       0.9 * EstimateRk4StableStep(estimator, 0.0, start, t_end / double(n0)).h_limit;
   const long n_first = static_cast<long>(std::ceil(t_end / h_first));
   ref_note << "; dlm from 0.9 x the rk4 limit " << h_first / 0.9;
-  double dlm_h[2], dlm_err[2], dlm_wall[2];
-  for (int k = 0; k < 2; ++k) dlm_h[k] = dlm_err[k] = dlm_wall[k] = NAN;
-  for (int j = 0; j <= 7 && !(dlm_err[1] <= targets[1]); ++j) {
+  std::vector<ErrorTime> dlm_sweep;
+  for (int j = 0; j <= 7 && !(!dlm_sweep.empty() && dlm_sweep.back().error <= targets[1]); ++j) {
     const long n = n_first << j;
     Vector end;
     double wall = INFINITY;  // the fastest of the repeats (construction + run)
@@ -451,23 +458,72 @@ void MeasureIda(const BenchFlags& flags, long N, Emit&& emit) {
       try {
         end = ErkRk4(rhs, start, t_end / double(n), n, &summary);
       } catch (const Error& e) {  // unstable at this h: halve it
-        if (Progress(flags)) std::cerr << "  dlm rk4 h=" << t_end / double(n) << " failed: " << e.what() << "\n";
+        if (Progress(flags)) {
+          std::cerr << "  dlm rk4 h=" << t_end / double(n) << " failed: " << e.what() << "\n";
+        }
         failed = true;
       }
       wall = std::min(wall, Now() - t0);
     }
     if (failed) continue;
-    const double err = TipError(end, ref, nq);
+    dlm_sweep.push_back({TipError(end, ref, nq), wall});
+    if (Progress(flags)) {
+      std::cerr << "  dlm rk4 h=" << t_end / double(n) << " tip error " << dlm_sweep.back().error
+                << " (" << wall << " s)\n";
+    }
+  }
+  // IDA: rtol in half decades, atol = rtol (in the chain's units, m and m/s: l = 1 m and
+  // velocities of order 1 m/s), until the tighter target is passed; its time is the integration
+  // itself (RunSummary::wall_seconds: the pattern analysis before the first step excluded).
+  std::vector<ErrorTime> ida_sweep;
+  std::string counters_at_target[2];
+  for (int step = 0; step <= 16; ++step) {
+    const double rtol = 1e-4 * std::pow(10.0, -0.5 * step);
+    BaselineTolerances tol;
+    tol.rtol = tol.atol = rtol;
+    const IdaOptions options =
+        ExpertIdaOptions(chain, IdaFormulation::kGgl, tol, BaselineLinearSolver::kKlu);
+    Vector end = start;
+    std::unique_ptr<IdaBaseline> ida;
+    RunSummary s;
+    double wall = INFINITY;  // the fastest of the repeats
+    for (int r = 0; r < flags.ida_repeats && (r == 0 || s.ok()); ++r) {
+      ida = std::make_unique<IdaBaseline>(chain, options);
+      s = ida->Run(0.0, start.head(nq), start.tail(nq), t_end, 0.0,
+                   [&](double t, ConstVectorRef x, ConstVectorRef y, ConstVectorRef,
+                       ConstVectorRef) {
+                     if (t >= t_end) end << x, y;
+                   });
+      wall = std::min(wall, s.wall_seconds);
+    }
+    if (!s.ok()) {
+      if (Progress(flags)) std::cerr << "  IDA rtol=" << rtol << " failed: " << s.message << "\n";
+      continue;
+    }
+    ida_sweep.push_back({TipError(end, ref, nq), wall});
+    const IdaStats& st = ida->stats();
+    std::ostringstream counters;
+    counters << "IDA rtol " << rtol << " steps " << s.steps << " err-test fails "
+             << st.error_test_failures << " Newton iters " << st.newton_iterations
+             << " conv fails " << st.convergence_failures << " Jacobians " << st.jacobian_evals
+             << " setups " << st.linear_setups << " residuals " << s.rhs_evals << " (Jacobian "
+             << st.residual_evals_jacobian << ") groups " << st.jacobian_groups << " nnz "
+             << st.jacobian_nonzeros << " max order " << st.max_order_used << " h "
+             << st.min_step << ".." << st.max_step;
     for (int k = 0; k < 2; ++k) {
-      if (std::isnan(dlm_err[k]) && err <= targets[k]) {
-        dlm_h[k] = t_end / double(n), dlm_err[k] = err, dlm_wall[k] = wall;
+      if (counters_at_target[k].empty() && ida_sweep.back().error <= targets[k]) {
+        counters_at_target[k] = counters.str();
       }
     }
-    if (Progress(flags)) std::cerr << "  dlm rk4 h=" << t_end / double(n) << " tip error " << err
-                              << " (" << wall << " s)\n";
+    if (Progress(flags)) {
+      std::cerr << "  IDA-GGL tip error " << ida_sweep.back().error << " (" << wall << " s) "
+                << counters.str() << "\n";
+    }
+    if (ida_sweep.back().error <= targets[1]) break;
   }
-  bool done[2] = {false, false};
-  auto row_for = [&](int k) {
+  for (int k = 0; k < 2; ++k) {
+    const double dlm_wall = InterpolatedTime(dlm_sweep, targets[k]);
+    const double ida_wall = InterpolatedTime(ida_sweep, targets[k]);
     Row row;
     row.Set("problem", flags.problem)
         .Set("size", double(N))
@@ -475,69 +531,16 @@ void MeasureIda(const BenchFlags& flags, long N, Emit&& emit) {
         .Set("backend", "klu")
         .Set("formulation", "ida-ggl")
         .Set("tip_error_target", targets[k])
-        .Set("dlm_h", dlm_h[k])
-        .Set("dlm_tip_error", dlm_err[k])
-        .Set("dlm_wall_seconds", dlm_wall[k]);
-    return row;
-  };
-  // rtol in half decades; atol = rtol (in the chain's units, m and m/s: l = 1 m and velocities
-  // of order 1 m/s; ida_baseline.h, "THE P ROWS ARE EXACT", has IDA's counters for both).
-  for (int step = 0; step <= 16 && !done[1]; ++step) {
-    const double rtol = 1e-4 * std::pow(10.0, -0.5 * step);
-    IdaOptions options;
-    options.formulation = IdaFormulation::kGgl;
-    options.linear_solver = "klu";
-    options.rtol = rtol;
-    options.atol = rtol;
-    Vector end = start;
-    std::unique_ptr<IdaBaseline> ida;
-    RunSummary s;
-    double wall = INFINITY;  // the fastest of the repeats (construction + run)
-    for (int r = 0; r < flags.ida_repeats && (r == 0 || s.ok()); ++r) {
-      const double t0 = Now();
-      ida = std::make_unique<IdaBaseline>(chain, options);
-      s = ida->Run(0.0, start.head(nq), start.tail(nq), t_end, 0.0,
-                   [&](double t, ConstVectorRef x, ConstVectorRef y, ConstVectorRef,
-                       ConstVectorRef) {
-                     if (t >= t_end) end << x, y;
-                   });
-      wall = std::min(wall, Now() - t0);
-    }
-    if (!s.ok()) {
-      if (Progress(flags)) std::cerr << "  IDA rtol=" << rtol << " failed: " << s.message << "\n";
-      continue;
-    }
-    const double err = TipError(end, ref, nq);
-    const IdaStats& st = ida->stats();
-    std::ostringstream counters;
-    counters << "IDA steps " << s.steps << " err-test fails " << st.error_test_failures
-             << " Newton iters " << st.newton_iterations << " conv fails "
-             << st.convergence_failures << " Jacobians " << st.jacobian_evals << " setups "
-             << st.linear_setups << " residuals " << s.rhs_evals << " (Jacobian "
-             << st.residual_evals_jacobian << ") groups " << st.jacobian_groups << " nnz "
-             << st.jacobian_nonzeros << " max order " << st.max_order_used << " h "
-             << st.min_step << ".." << st.max_step;
-    if (Progress(flags)) std::cerr << "  IDA-GGL rtol=" << rtol << " tip error " << err << " (" << wall
-                              << " s) " << counters.str() << "\n";
-    for (int k = 0; k < 2; ++k) {
-      if (!done[k] && err <= targets[k]) {
-        done[k] = true;
-        Row row = row_for(k);
-        row.Set("tip_error", err)
-            .Set("wall_seconds", wall)
-            .Set("ida_rtol", rtol)
-            .Set("steps", double(s.steps))
-            .Set("step_seconds", wall / double(s.steps))
-            .Set("step_seconds_per_constraint", wall / double(s.steps) / double(chain.nc()))
-            .Set("speedup_vs_discrete", wall / dlm_wall[k])
-            .Set("peak_rss_bytes", PeakRssBytes())
-            .Set("note", counters.str() + "; " + ref_note.str());
-        emit(row.Line());
-      }
-    }
-  }
-  for (int k = 0; k < 2; ++k) {
-    if (!done[k]) emit(row_for(k).Set("note", "IDA did not reach the target; " + ref_note.str()).Line());
+        .Set("tip_error", targets[k])
+        .Set("dlm_tip_error", targets[k])
+        .Set("dlm_wall_seconds", dlm_wall)
+        .Set("wall_seconds", ida_wall)
+        .Set("speedup_vs_discrete", ida_wall / dlm_wall)
+        .Set("peak_rss_bytes", PeakRssBytes())
+        .Set("note", (std::isfinite(ida_wall) ? "times interpolated to the target in log-log; "
+                                              : "IDA did not reach the target; ") +
+                         counters_at_target[k] + "; " + ref_note.str());
+    emit(row.Line());
   }
 }
 

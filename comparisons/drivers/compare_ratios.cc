@@ -18,20 +18,12 @@ std::string Label(const MethodSpec& s) {
 
 // The time at which one method's sweep reaches `target` (see the top of the header), or NaN.
 double TimeAt(const std::vector<const Row*>& sweep, double target, MatchOn match) {
-  const Row* before = nullptr;
+  std::vector<ErrorTime> points;
   for (const Row* r : sweep) {
-    const double e = match == MatchOn::kPositions ? r->err_x : r->err_xy();
-    if (!r->summary.ok() || !(e >= 0.0) || !(r->wall > 0.0)) continue;
-    if (e <= target) {
-      if (before == nullptr) return r->wall;
-      const double e0 = match == MatchOn::kPositions ? before->err_x : before->err_xy();
-      if (!(e0 > e) || e <= 0.0) return r->wall;
-      const double s = (std::log(target) - std::log(e0)) / (std::log(e) - std::log(e0));
-      return std::exp(std::log(before->wall) + s * (std::log(r->wall) - std::log(before->wall)));
-    }
-    before = r;
+    if (!r->summary.ok()) continue;
+    points.push_back({match == MatchOn::kPositions ? r->err_x : r->err_xy(), r->wall});
   }
-  return NAN;
+  return InterpolatedTime(points, target);
 }
 
 void Keep(double t, const std::string& label, double* best, std::string* best_label) {
@@ -49,6 +41,25 @@ std::string Num(double v) {
 }
 
 }  // namespace
+
+double InterpolatedTime(const std::vector<ErrorTime>& sweep, double target) {
+  const ErrorTime* before = nullptr;
+  for (const ErrorTime& p : sweep) {
+    if (!(p.error >= 0.0) || !std::isfinite(p.error) || !(p.seconds > 0.0) ||
+        !std::isfinite(p.seconds)) {
+      continue;
+    }
+    if (p.error <= target) {
+      if (before == nullptr || p.error == 0.0 || !(before->error > p.error)) return p.seconds;
+      const double s = (std::log(target) - std::log(before->error)) /
+                       (std::log(p.error) - std::log(before->error));
+      return std::exp(std::log(before->seconds) +
+                      s * (std::log(p.seconds) - std::log(before->seconds)));
+    }
+    before = &p;
+  }
+  return NAN;
+}
 
 std::vector<RatioLine> RatioTables(const std::vector<Row>& rows) {
   std::map<std::string, std::vector<const Row*>> sweeps;

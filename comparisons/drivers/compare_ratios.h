@@ -43,6 +43,18 @@ struct Row {
   double err_xy() const { return std::max(err_x, err_y); }
 };
 
+// One point of a sweep, in sweep order (loose to tight): its error and its time.
+struct ErrorTime {
+  double error = NAN;
+  double seconds = NAN;
+};
+
+// The time at which a sweep reaches `target`: log-log interpolation between the first point at
+// or below the target and the point before it; the first point's time when it is already below;
+// NaN when no point reaches it. Points with a negative or non-finite error, or a non-positive
+// time, are skipped. (Shared by `dlm compare` and `dlm bench scaling`.)
+double InterpolatedTime(const std::vector<ErrorTime>& sweep, double target);
+
 // Which error the ratios are matched on.
 enum class MatchOn { kPositions, kPositionsAndVelocities };
 
