@@ -82,6 +82,51 @@ TEST(BaselineSetupTest, JacobianGivenToIdaMatchesDifferenceQuotients) {
   }
 }
 
+// The pattern is probed once, at the start of a run; the Jacobian must stay right later on.
+// The car axis's road excitation vanishes at t = 0 (its time factor is sin ω t), so a probe at
+// t0 alone missed entries (IDA-GGL then took 2.8× the steps on caraxis eps = 0.001); the probes
+// are at nearby times too. Checked at t = 0.37 against central differences, ≤ 1e-6.
+TEST(BaselineSetupTest, JacobianStaysRightAwayFromTheProbedStart) {
+  for (const char* name : {"caraxis", "andrews", "pendulum"}) {
+    const ProblemInstance problem = Make(name);
+    const MechanicalSystem& system = *problem.mechanical;
+    for (IdaFormulation f : kFormulations) {
+      BaselineTolerances tol;
+      tol.rtol = tol.atol = 1e-8;
+      IdaBaseline ida(system, ExpertIdaOptions(system, f, tol, BaselineLinearSolver::kAuto));
+      const int nu = ida.state_size();
+      Vector u0(nu), u_dot0(nu);
+      ida.StartValues(0.0, problem.x0, problem.y0, u0, u_dot0);
+      Vector u = u0, u_dot = u_dot0;
+      for (int i = 0; i < nu; ++i) {
+        u[i] += 0.05 * std::sin(3.0 + i);
+        u_dot[i] += 0.05 * std::cos(1.0 + 2 * i);
+      }
+      const double t = 0.37, cj = 1e3;
+      const Matrix J = ida.GeneratedJacobian(0.0, u0, u_dot0, t, cj, u, u_dot);
+      Matrix J_ref(nu, nu);
+      Vector up(nu), um(nu), udp(nu), udm(nu), Fp(nu), Fm(nu);
+      for (int j = 0; j < nu; ++j) {
+        const double delta = 1e-5 * std::max(1.0, std::abs(u[j]));
+        up = um = u;
+        udp = udm = u_dot;
+        up[j] += delta;
+        um[j] -= delta;
+        udp[j] += cj * delta;
+        udm[j] -= cj * delta;
+        ida.Residual(t, up.data(), udp.data(), Fp.data());
+        ida.Residual(t, um.data(), udm.data(), Fm.data());
+        J_ref.col(j) = (Fp - Fm) / (2.0 * delta);
+      }
+      const double scale = J_ref.cwiseAbs().maxCoeff();
+      const double error = (J - J_ref).cwiseAbs().maxCoeff();
+      std::printf("%-9s %-10s at t = %.2f, pattern from t = 0: max |J - J_cd| / max |J| = %.2e\n",
+                  name, ToString(f), t, error / scale);
+      EXPECT_LE(error, 1e-6 * scale) << name << " " << ToString(f);
+    }
+  }
+}
+
 // A start perturbed by 1e-3 in every position and velocity is projected onto P = 0, V = 0 to
 // round-off (≤ 1e-13 relative), and IDA then integrates from it.
 TEST(BaselineSetupTest, ConsistentStartFromPerturbedValues) {

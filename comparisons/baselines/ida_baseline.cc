@@ -181,8 +181,107 @@ void IdaBaseline::ConsistentStart(double t0, VectorRef x, VectorRef y) {
   CvodeProjection projection(system_, o);
   const Vector x_before = x, y_before = y;
   projection.ProjectState(t0, x, y);
-  stats_.start_correction = std::max((x - x_before).cwiseAbs().maxCoeff(),
-                                     (y - y_before).cwiseAbs().maxCoeff());
+  stats_.start_correction =
+      std::max((x - x_before).cwiseAbs().maxCoeff(), (y - y_before).cwiseAbs().maxCoeff());
+}
+
+void IdaBaseline::SetUpIda(void* mem, double t0, double t_stop, N_Vector uu, N_Vector up,
+                           N_Vector id, N_Vector atol, std::string* ida_message) {
+  const double* u = N_VGetArrayPointer(uu);
+  const double* u_dot = N_VGetArrayPointer(up);
+  const double* id_data = N_VGetArrayPointer(id);
+  Check(IDASetErrHandlerFn(mem, &internal::KeepSundialsMessage, ida_message), "IDASetErrHandlerFn");
+  Check(IDAInit(mem, &IdaBaseline::ResidualFn, t0, uu, up), "IDAInit");
+  Check(IDASetUserData(mem, this), "IDASetUserData");
+  if (options_.scale_by_step) {
+    // The weights of the first step are set before IDA has chosen h. So choose it here with
+    // IDA's own rule (ida.c, IDASolve): h₀ = min(0.001 (t_stop − t0), 0.5/‖u̇₀‖), the WRMS
+    // norm over the components in the error test, with the unscaled weights.
+    first_step_guess_ = options_.initial_step;
+    if (first_step_guess_ == 0.0) {
+      first_step_guess_ = 1e-3 * (t_stop - t0);
+      double sum = 0.0;
+      for (int i = 0; i < nu_; ++i) {
+        if (options_.suppress_alg && id_data[i] == 0.0) continue;
+        const double v = u_dot[i] / (options_.rtol * std::abs(u[i]) + work_->atol[i]);
+        sum += v * v;
+      }
+      const double norm = std::sqrt(sum / nu_);  // N_VWrmsNormMask divides by all of N
+      if (norm > 0.5 / first_step_guess_) first_step_guess_ = 0.5 / norm;
+      Check(IDASetInitStep(mem, first_step_guess_), "IDASetInitStep");
+    }
+    Check(IDAWFtolerances(mem, &IdaBaseline::WeightFn), "IDAWFtolerances");
+  } else {
+    Check(IDASVtolerances(mem, options_.rtol, atol), "IDASVtolerances");
+  }
+  Check(IDASetId(mem, id), "IDASetId");
+  Check(IDASetSuppressAlg(mem, options_.suppress_alg ? SUNTRUE : SUNFALSE), "IDASetSuppressAlg");
+  Check(IDASetMaxOrd(mem, options_.max_order), "IDASetMaxOrd");
+  Check(IDASetEtaFixedStepBounds(mem, 1.0, options_.fixed_step_max), "IDASetEtaFixedStepBounds");
+  if (options_.initial_step > 0.0) {
+    Check(IDASetInitStep(mem, options_.initial_step), "IDASetInitStep");
+  }
+  if (options_.max_step > 0.0) Check(IDASetMaxStep(mem, options_.max_step), "IDASetMaxStep");
+}
+
+// The Newton matrix and its linear solver, freed before IDA's memory is (declared after it).
+struct IdaBaseline::LinearSolverParts {
+  MatrixHandle A;
+  LinearSolverHandle LS;
+};
+
+void IdaBaseline::AttachLinearSolver(void* mem, SUNContext ctx, N_Vector uu, N_Vector up, double t0,
+                                     LinearSolverParts* parts) {
+  // The pattern is probed at the start values (uu, up hold u₀, u̇₀ before the first step).
+  const double* u = N_VGetArrayPointer(uu);
+  const double* u_dot = N_VGetArrayPointer(up);
+  MatrixHandle* A = &parts->A;
+  LinearSolverHandle* LS = &parts->LS;
+  if (options_.linear_solver == "klu") {
+    ProbePattern(t0, u, u_dot);
+    stats_.generated_jacobian = true;
+    A->reset(SUNSparseMatrix(nu_, nu_, stats_.jacobian_nonzeros, CSC_MAT, ctx));
+    if (!*A) throw Error(ReturnCode::kInternal, "SUNSparseMatrix failed");
+    LS->reset(SUNLinSol_KLU(uu, A->get(), ctx));
+    if (!*LS) throw Error(ReturnCode::kInternal, "SUNLinSol_KLU failed");
+    // AMD: COLAMD gave 1.8× the fill and 3× the time (sundials-notes.md).
+    Check(SUNLinSol_KLUSetOrdering(LS->get(), 0), "SUNLinSol_KLUSetOrdering");
+    Check(IDASetLinearSolver(mem, LS->get(), A->get()), "IDASetLinearSolver");
+    Check(IDASetJacFn(mem, &IdaBaseline::JacobianFn), "IDASetJacFn");
+  } else {
+    A->reset(SUNDenseMatrix(nu_, nu_, ctx));
+    if (!*A) throw Error(ReturnCode::kInternal, "SUNDenseMatrix failed");
+    LS->reset(SUNLinSol_Dense(uu, A->get(), ctx));
+    if (!*LS) throw Error(ReturnCode::kInternal, "SUNLinSol_Dense failed");
+    Check(IDASetLinearSolver(mem, LS->get(), A->get()), "IDASetLinearSolver");
+    if (options_.generated_jacobian) {
+      // The same Jacobian as KLU's (exact blocks, grouped difference quotients), scattered
+      // into the dense matrix: a few residuals per Jacobian instead of IDA's one per column.
+      ProbePattern(t0, u, u_dot);
+      Check(IDASetJacFn(mem, &IdaBaseline::JacobianFn), "IDASetJacFn");
+      stats_.generated_jacobian = true;
+    }
+  }
+}
+
+void IdaBaseline::ReadCounters(void* mem, RunSummary* summary) {
+  long netf = 0, ncfn = 0, nni = 0, nje = 0, nsetups = 0, nre = 0, nre_ls = 0;
+  IDAGetNumErrTestFails(mem, &netf);
+  IDAGetNumNonlinSolvConvFails(mem, &ncfn);
+  IDAGetNumNonlinSolvIters(mem, &nni);
+  IDAGetNumJacEvals(mem, &nje);
+  IDAGetNumLinSolvSetups(mem, &nsetups);
+  IDAGetNumResEvals(mem, &nre);
+  IDAGetNumLinResEvals(mem, &nre_ls);
+  stats_.error_test_failures = netf;
+  stats_.convergence_failures = ncfn;
+  stats_.newton_iterations = nni;
+  stats_.jacobian_evals = nje;
+  stats_.linear_setups = nsetups;
+  stats_.residual_evals_ida = nre;
+  stats_.residual_evals_jacobian += nre_ls;  // IDA's dense difference quotients
+  summary->rejected_steps = netf + ncfn;
+  summary->factorizations = nsetups;
 }
 
 RunSummary IdaBaseline::Run(double t0, ConstVectorRef x0, ConstVectorRef y0, double t_end,
@@ -242,8 +341,8 @@ RunSummary IdaBaseline::Run(double t0, ConstVectorRef x0, ConstVectorRef y0, dou
     if (!uu || !up || !id || !atol || !u_out) {
       throw Error(ReturnCode::kInternal, "N_VNew_Serial failed");
     }
-    // The same optimised vector operations as dlm's own drivers (Debian's SUNDIALS is built
-    // without optimisation; serial_vector_ops.h), so that the comparison is of the methods.
+    // The same serial-vector operations as dlm's own drivers (serial_vector_ops.h: the build's
+    // choice), so that the comparison is of the methods.
     internal::UseEigenSerialOps(uu.get());  // IDA's work vectors are clones of uu
     internal::UseEigenSerialOps(up.get());
     double* u = N_VGetArrayPointer(uu.get());
@@ -271,70 +370,10 @@ RunSummary IdaBaseline::Run(double t0, ConstVectorRef x0, ConstVectorRef y0, dou
     IdaHandle mem(IDACreate(ctx.get()));
     if (!mem) throw Error(ReturnCode::kInternal, "IDACreate failed");
     ida_mem_ = mem.get();
-    Check(IDASetErrHandlerFn(mem.get(), &internal::KeepSundialsMessage, &ida_message),
-          "IDASetErrHandlerFn");
-    Check(IDAInit(mem.get(), &IdaBaseline::ResidualFn, t0, uu.get(), up.get()), "IDAInit");
-    Check(IDASetUserData(mem.get(), this), "IDASetUserData");
-    if (options_.scale_by_step) {
-      // The weights of the first step are set before IDA has chosen h. So choose it here with
-      // IDA's own rule (ida.c, IDASolve): h₀ = min(0.001 (t_stop − t0), 0.5/‖u̇₀‖), the WRMS
-      // norm over the components in the error test, with the unscaled weights.
-      first_step_guess_ = options_.initial_step;
-      if (first_step_guess_ == 0.0) {
-        first_step_guess_ = 1e-3 * (t_stop - t0);
-        double sum = 0.0;
-        for (int i = 0; i < nu_; ++i) {
-          if (options_.suppress_alg && id_data[i] == 0.0) continue;
-          const double v = u_dot[i] / (options_.rtol * std::abs(u[i]) + work_->atol[i]);
-          sum += v * v;
-        }
-        const double norm = std::sqrt(sum / nu_);  // N_VWrmsNormMask divides by all of N
-        if (norm > 0.5 / first_step_guess_) first_step_guess_ = 0.5 / norm;
-        Check(IDASetInitStep(mem.get(), first_step_guess_), "IDASetInitStep");
-      }
-      Check(IDAWFtolerances(mem.get(), &IdaBaseline::WeightFn), "IDAWFtolerances");
-    } else {
-      Check(IDASVtolerances(mem.get(), options_.rtol, atol.get()), "IDASVtolerances");
-    }
-    Check(IDASetId(mem.get(), id.get()), "IDASetId");
-    Check(IDASetSuppressAlg(mem.get(), options_.suppress_alg ? SUNTRUE : SUNFALSE),
-          "IDASetSuppressAlg");
-    Check(IDASetMaxOrd(mem.get(), options_.max_order), "IDASetMaxOrd");
-    Check(IDASetEtaFixedStepBounds(mem.get(), 1.0, options_.fixed_step_max),
-          "IDASetEtaFixedStepBounds");
-    if (options_.initial_step > 0.0) {
-      Check(IDASetInitStep(mem.get(), options_.initial_step), "IDASetInitStep");
-    }
-    if (options_.max_step > 0.0)
-      Check(IDASetMaxStep(mem.get(), options_.max_step), "IDASetMaxStep");
+    SetUpIda(mem.get(), t0, t_stop, uu.get(), up.get(), id.get(), atol.get(), &ida_message);
 
-    MatrixHandle A;
-    LinearSolverHandle LS;
-    if (options_.linear_solver == "klu") {
-      ProbePattern(t0, u, u_dot);
-      stats_.generated_jacobian = true;
-      A.reset(SUNSparseMatrix(nu_, nu_, stats_.jacobian_nonzeros, CSC_MAT, ctx.get()));
-      if (!A) throw Error(ReturnCode::kInternal, "SUNSparseMatrix failed");
-      LS.reset(SUNLinSol_KLU(uu.get(), A.get(), ctx.get()));
-      if (!LS) throw Error(ReturnCode::kInternal, "SUNLinSol_KLU failed");
-      // AMD: COLAMD gave 1.8× the fill and 3× the time (sundials-notes.md).
-      Check(SUNLinSol_KLUSetOrdering(LS.get(), 0), "SUNLinSol_KLUSetOrdering");
-      Check(IDASetLinearSolver(mem.get(), LS.get(), A.get()), "IDASetLinearSolver");
-      Check(IDASetJacFn(mem.get(), &IdaBaseline::JacobianFn), "IDASetJacFn");
-    } else {
-      A.reset(SUNDenseMatrix(nu_, nu_, ctx.get()));
-      if (!A) throw Error(ReturnCode::kInternal, "SUNDenseMatrix failed");
-      LS.reset(SUNLinSol_Dense(uu.get(), A.get(), ctx.get()));
-      if (!LS) throw Error(ReturnCode::kInternal, "SUNLinSol_Dense failed");
-      Check(IDASetLinearSolver(mem.get(), LS.get(), A.get()), "IDASetLinearSolver");
-      if (options_.generated_jacobian) {
-        // The same Jacobian as KLU's (exact blocks, grouped difference quotients), scattered
-        // into the dense matrix: a few residuals per Jacobian instead of IDA's one per column.
-        ProbePattern(t0, u, u_dot);
-        Check(IDASetJacFn(mem.get(), &IdaBaseline::JacobianFn), "IDASetJacFn");
-        stats_.generated_jacobian = true;
-      }
-    }
+    LinearSolverParts linear_solver;
+    AttachLinearSolver(mem.get(), ctx.get(), uu.get(), up.get(), t0, &linear_solver);
     Check(IDASetStopTime(mem.get(), t_stop), "IDASetStopTime");
 
     double t = t0;
@@ -396,23 +435,7 @@ RunSummary IdaBaseline::Run(double t0, ConstVectorRef x0, ConstVectorRef y0, dou
       }
     }
 
-    long netf = 0, ncfn = 0, nni = 0, nje = 0, nsetups = 0, nre = 0, nre_ls = 0;
-    IDAGetNumErrTestFails(mem.get(), &netf);
-    IDAGetNumNonlinSolvConvFails(mem.get(), &ncfn);
-    IDAGetNumNonlinSolvIters(mem.get(), &nni);
-    IDAGetNumJacEvals(mem.get(), &nje);
-    IDAGetNumLinSolvSetups(mem.get(), &nsetups);
-    IDAGetNumResEvals(mem.get(), &nre);
-    IDAGetNumLinResEvals(mem.get(), &nre_ls);
-    stats_.error_test_failures = netf;
-    stats_.convergence_failures = ncfn;
-    stats_.newton_iterations = nni;
-    stats_.jacobian_evals = nje;
-    stats_.linear_setups = nsetups;
-    stats_.residual_evals_ida = nre;
-    stats_.residual_evals_jacobian += nre_ls;  // IDA's dense difference quotients
-    summary.rejected_steps = netf + ncfn;
-    summary.factorizations = nsetups;
+    ReadCounters(mem.get(), &summary);
     ida_mem_ = nullptr;
   } catch (const Error& e) {
     ida_mem_ = nullptr;

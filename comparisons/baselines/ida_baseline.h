@@ -279,6 +279,11 @@ class IdaBaseline {
   // the pattern probed at that point and the increments of IDA's first step (h = 0). Entries
   // outside the pattern are 0.
   Matrix GeneratedJacobian(double t, double cj, ConstVectorRef u, ConstVectorRef u_dot);
+  // The same with the pattern probed at (t_pattern, u_pattern, u̇_pattern), as a run probes it at
+  // its start, and the values at (t, u, u̇): entries the probe missed are 0.
+  Matrix GeneratedJacobian(double t_pattern, ConstVectorRef u_pattern,
+                           ConstVectorRef u_dot_pattern, double t, double cj, ConstVectorRef u,
+                           ConstVectorRef u_dot);
 
   // A start whose violation max(‖P‖∞, ‖V‖∞) exceeds this times max(1, ‖x₀‖∞, ‖y₀‖∞) is
   // projected (IdaOptions::project_start).
@@ -312,6 +317,20 @@ class IdaBaseline {
   void GroupColumns();
   // The first row of the P rows in the residual (index 3: 2n, GGL: 2n + nk), −1 for index 2.
   int DensePRow0() const;
+  // The Newton matrix and its linear solver (ida_baseline.cc).
+  struct LinearSolverParts;
+  // Everything IDA is told before the first step (see the top of this file): tolerances or the
+  // weight function and IDA's own first step for it, the id mask and suppress_alg, the order,
+  // the step bounds. uu, up hold u₀, u̇₀; id the differential mask; atol the absolute tolerances.
+  void SetUpIda(void* mem, double t0, double t_stop, N_Vector uu, N_Vector up, N_Vector id,
+                N_Vector atol, std::string* ida_message);
+  // Creates the Newton matrix and solver of options.linear_solver ("klu", or "dense" with the
+  // generated Jacobian unless generated_jacobian is false) and attaches them to IDA; probes the
+  // pattern at (t0, uu, up) when the Jacobian is generated.
+  void AttachLinearSolver(void* mem, SUNContext ctx, N_Vector uu, N_Vector up, double t0,
+                          LinearSolverParts* parts);
+  // IDA's counters after a run into stats_ and *summary.
+  void ReadCounters(void* mem, RunSummary* summary);
   // V ← V − [d; b] (the time terms of C y − d and A y − b), in the workspace.
   void SubtractTimeTerms(double t, ConstVectorRef x);
   // The constraint rows of the residual from the workspace's V: index 3 [P; A y − b], index 2

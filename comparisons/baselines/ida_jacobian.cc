@@ -115,11 +115,19 @@ void IdaBaseline::Jacobian(double t, double cj, const double* u, const double* u
 }
 
 Matrix IdaBaseline::GeneratedJacobian(double t, double cj, ConstVectorRef u, ConstVectorRef u_dot) {
-  CheckState(nu_, u, "u", "GeneratedJacobian");
-  CheckState(nu_, u_dot, "u_dot", "GeneratedJacobian");
+  return GeneratedJacobian(t, u, u_dot, t, cj, u, u_dot);
+}
+
+Matrix IdaBaseline::GeneratedJacobian(double t_pattern, ConstVectorRef u_pattern,
+                                      ConstVectorRef u_dot_pattern, double t, double cj,
+                                      ConstVectorRef u, ConstVectorRef u_dot) {
+  for (ConstVectorRef v : {u_pattern, u_dot_pattern, u, u_dot}) {
+    CheckState(nu_, v, "u, u_dot", "GeneratedJacobian");
+  }
+  const Vector u_probe = u_pattern, u_dot_probe = u_dot_pattern;
+  ProbePattern(t_pattern, u_probe.data(), u_dot_probe.data());
   const Vector u_copy = u, u_dot_copy = u_dot;
   Vector F(nu_);
-  ProbePattern(t, u_copy.data(), u_dot_copy.data());
   Residual(t, u_copy.data(), u_dot_copy.data(), F.data());
   Jacobian(t, cj, u_copy.data(), u_dot_copy.data(), F.data());
   const SparsePattern& p = *pattern_;

@@ -9,6 +9,15 @@
 #include "baselines/ida_baseline_internal.h"
 
 namespace dlm {
+namespace {
+
+// The time of pattern probe `probe` (0: the start): a nearby time for the perturbed probes, so
+// that a term whose time factor vanishes at t0 (an excitation sin ω t at t0 = 0) still shows.
+double ProbeTime(double t0, int probe) {
+  return probe == 0 ? t0 : t0 + 1e-3 * probe * std::max(1.0, std::abs(t0));
+}
+
+}  // namespace
 
 using ida_internal::Check;
 using ida_internal::CheckFinite;
@@ -31,31 +40,33 @@ void IdaBaseline::ProbePattern(double t0, const double* u0, const double* u_dot0
   std::vector<double> u(u0, u0 + nu), u_dot(u_dot0, u_dot0 + nu), F(nu), F_pert(nu);
   std::uint64_t seed = 0x9E3779B97F4A7C15ULL;
   for (int probe = 0; probe < 3; ++probe) {
+    const double tp = ProbeTime(t0, probe);
     if (probe > 0) {
       // A nearby generic point, so that entries vanishing at the start (at rest, at x₂ = 0,
-      // with μ = 0) are found; the derivatives are perturbed too (M(x) ẏ).
+      // with μ = 0, or at t0 = 0 for a time-dependent term) are found; the derivatives are
+      // perturbed too (M(x) ẏ).
       for (int j = 0; j < nu; ++j) {
         u[j] = u0[j] + 1e-3 * std::max(1.0, std::abs(u0[j])) * NextUniform(&seed);
         u_dot[j] = u_dot0[j] + 1e-3 * std::max(1.0, std::abs(u_dot0[j])) * NextUniform(&seed);
       }
     }
-    Residual(t0, u.data(), u_dot.data(), F.data());
+    Residual(tp, u.data(), u_dot.data(), F.data());
     for (int j = 0; j < nxy; ++j) {
       const double saved = u[j];
       const double inc = 1e-6 * std::max(1.0, std::abs(saved));
       u[j] = saved + inc;
       // A non-finite value here would be a dependence too; the residual then throws, which
       // fails the run with the model's message.
-      Residual(t0, u.data(), u_dot.data(), F_pert.data());
+      Residual(tp, u.data(), u_dot.data(), F_pert.data());
       u[j] = saved;
       for (int i = 0; i < nu; ++i) {
         if (F_pert[i] != F[i]) fd[static_cast<size_t>(j) * nu + i] = 1;
       }
     }
     Eigen::Map<const Vector> x(u.data(), n);
-    system_.Mass(t0, x, w.M);
-    if (nc_ > 0) system_.ConstraintJacobian(t0, x, w.J.topRows(nc_));
-    if (nv_ > 0) system_.VelocityConstraintMatrix(t0, x, w.J.bottomRows(nv_));
+    system_.Mass(tp, x, w.M);
+    if (nc_ > 0) system_.ConstraintJacobian(tp, x, w.J.topRows(nc_));
+    if (nv_ > 0) system_.VelocityConstraintMatrix(tp, x, w.J.bottomRows(nv_));
     for (int j = 0; j < n; ++j) {
       for (int i = 0; i < n; ++i) {
         if (w.M(i, j) != 0.0) mass[static_cast<size_t>(j) * n + i] = 1;
@@ -217,29 +228,31 @@ void IdaBaseline::DeclaredPattern(double t0, const double* u0, const double* u_d
   Vector f0(n), f1(n);
   bool forces_constant = true;
   for (int probe = 0; probe < 3 && forces_constant; ++probe) {
+    const double tp = ProbeTime(t0, probe);
     perturb(probe);
     Eigen::Map<const Vector> x(u.data(), n), y(u.data() + n, n);
-    system_.Forces(t0, x, y, probe == 0 ? f0 : f1);
+    system_.Forces(tp, x, y, probe == 0 ? f0 : f1);
     if (probe > 0 && f1 != f0) forces_constant = false;
   }
   std::vector<double> blocks0(w.mass_blocks.size()), blocks1(w.mass_blocks.size());
   for (int probe = 0; probe < 3; ++probe) {
     if (forces_constant && system_.HasConstantMass()) break;
+    const double tp = ProbeTime(t0, probe);
     perturb(probe);
     Eigen::Map<Vector> x(u.data(), n), y(u.data() + n, n);
-    system_.Forces(t0, x, y, f0);
-    if (!system_.HasConstantMass()) system_.MassBlocks(t0, x, blocks0.data());
+    system_.Forces(tp, x, y, f0);
+    if (!system_.HasConstantMass()) system_.MassBlocks(tp, x, blocks0.data());
     for (int j = 0; j < nxy; ++j) {
       const double saved = u[j];
       u[j] = saved + 1e-6 * std::max(1.0, std::abs(saved));
       if (!forces_constant) {
-        system_.Forces(t0, x, y, f1);
+        system_.Forces(tp, x, y, f1);
         for (int i = 0; i < n; ++i) {
           if (f1[i] != f0[i]) fd[j].push_back(n + i);
         }
       }
       if (j < n && !system_.HasConstantMass()) {
-        system_.MassBlocks(t0, x, blocks1.data());
+        system_.MassBlocks(tp, x, blocks1.data());
         for (size_t q = 0; q < blocks1.size(); ++q) {
           if (blocks1[q] != blocks0[q]) {
             const int beta = static_cast<int>(q / (b * b));
@@ -268,6 +281,7 @@ void IdaBaseline::DeclaredPattern(double t0, const double* u0, const double* u_d
   for (int j = 0; j < nxy; ++j) keep[j].assign(fd[j].size(), 0);
   std::vector<double> uu(nu_), ud(nu_), F(nu_), F_pert(nu_);
   for (int probe = 0; probe < 3; ++probe) {
+    const double tp = ProbeTime(t0, probe);
     for (int j = 0; j < nu_; ++j) {
       uu[j] = u0[j], ud[j] = u_dot0[j];
       if (probe > 0) {
@@ -275,11 +289,11 @@ void IdaBaseline::DeclaredPattern(double t0, const double* u0, const double* u_d
         ud[j] += 1e-3 * std::max(1.0, std::abs(u_dot0[j])) * NextUniform(&seed);
       }
     }
-    Residual(t0, uu.data(), ud.data(), F.data());
+    Residual(tp, uu.data(), ud.data(), F.data());
     const std::vector<double> saved = uu;
     for (const std::vector<int>& group : p.groups) {
       for (int j : group) uu[j] += 1e-6 * std::max(1.0, std::abs(uu[j]));
-      Residual(t0, uu.data(), ud.data(), F_pert.data());
+      Residual(tp, uu.data(), ud.data(), F_pert.data());
       for (int j : group) {
         uu[j] = saved[j];
         for (size_t q = 0; q < fd[j].size(); ++q) {

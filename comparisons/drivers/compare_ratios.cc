@@ -21,7 +21,7 @@ double TimeAt(const std::vector<const Row*>& sweep, double target, MatchOn match
   std::vector<ErrorTime> points;
   for (const Row* r : sweep) {
     if (!r->summary.ok()) continue;
-    points.push_back({match == MatchOn::kPositions ? r->err_x : r->err_xy(), r->wall});
+    points.push_back({match == MatchOn::kPositions ? r->err_x : r->err_xy(), r->wall_min});
   }
   return InterpolatedTime(points, target);
 }
