@@ -15,6 +15,7 @@
 #include <string>
 
 #include "dlm/constrained_rhs.h"
+#include "support/ida_central_difference.h"
 #include "dlm/error.h"
 #include "problems/problem_registry.h"
 
@@ -51,20 +52,8 @@ TEST(BaselineSetupTest, JacobianGivenToIdaMatchesDifferenceQuotients) {
       }
       const double cj = 1e3;
       const Matrix J = ida.GeneratedJacobian(0.0, cj, u, u_dot);
-      Matrix J_ref(nu, nu);
-      Vector up(nu), um(nu), udp(nu), udm(nu), Fp(nu), Fm(nu);
-      for (int j = 0; j < nu; ++j) {
-        const double delta = 1e-5 * std::max(1.0, std::abs(u[j]));
-        up = um = u;
-        udp = udm = u_dot;
-        up[j] += delta;
-        um[j] -= delta;
-        udp[j] += cj * delta;
-        udm[j] -= cj * delta;
-        ida.Residual(0.0, up.data(), udp.data(), Fp.data());
-        ida.Residual(0.0, um.data(), udm.data(), Fm.data());
-        J_ref.col(j) = (Fp - Fm) / (2.0 * delta);
-      }
+      const Matrix J_ref =
+          testing_support::IdaCentralDifferenceJacobian(ida, 0.0, cj, u, u_dot);
       const double scale = J_ref.cwiseAbs().maxCoeff();
       const double error = (J - J_ref).cwiseAbs().maxCoeff();
       std::printf(
@@ -104,20 +93,8 @@ TEST(BaselineSetupTest, JacobianStaysRightAwayFromTheProbedStart) {
       }
       const double t = 0.37, cj = 1e3;
       const Matrix J = ida.GeneratedJacobian(0.0, u0, u_dot0, t, cj, u, u_dot);
-      Matrix J_ref(nu, nu);
-      Vector up(nu), um(nu), udp(nu), udm(nu), Fp(nu), Fm(nu);
-      for (int j = 0; j < nu; ++j) {
-        const double delta = 1e-5 * std::max(1.0, std::abs(u[j]));
-        up = um = u;
-        udp = udm = u_dot;
-        up[j] += delta;
-        um[j] -= delta;
-        udp[j] += cj * delta;
-        udm[j] -= cj * delta;
-        ida.Residual(t, up.data(), udp.data(), Fp.data());
-        ida.Residual(t, um.data(), udm.data(), Fm.data());
-        J_ref.col(j) = (Fp - Fm) / (2.0 * delta);
-      }
+      const Matrix J_ref =
+          testing_support::IdaCentralDifferenceJacobian(ida, t, cj, u, u_dot);
       const double scale = J_ref.cwiseAbs().maxCoeff();
       const double error = (J - J_ref).cwiseAbs().maxCoeff();
       std::printf("%-9s %-10s at t = %.2f, pattern from t = 0: max |J - J_cd| / max |J| = %.2e\n",

@@ -26,6 +26,7 @@
 #include "problems/chain.h"
 #include "problems/pendulum.h"
 #include "problems/pendulum_exact.h"
+#include "support/ida_central_difference.h"
 
 namespace dlm {
 namespace {
@@ -257,22 +258,7 @@ TEST(IdaBaselineTest, GeneratedJacobianMatchesCentralDifferences) {
       u_dot[i] = -0.4 + 0.11 * i;
     }
     const Matrix J = ida.GeneratedJacobian(0.0, cj, u, u_dot);
-    Matrix J_ref(nu, nu);
-    Vector up(nu), um(nu), udp(nu), udm(nu), Fp(nu), Fm(nu);
-    for (int j = 0; j < nu; ++j) {
-      const double delta = 1e-5 * std::max(1.0, std::abs(u[j]));
-      up = u;
-      um = u;
-      udp = u_dot;
-      udm = u_dot;
-      up[j] += delta;
-      um[j] -= delta;
-      udp[j] += cj * delta;
-      udm[j] -= cj * delta;
-      ida.Residual(0.0, up.data(), udp.data(), Fp.data());
-      ida.Residual(0.0, um.data(), udm.data(), Fm.data());
-      J_ref.col(j) = (Fp - Fm) / (2.0 * delta);
-    }
+    const Matrix J_ref = testing_support::IdaCentralDifferenceJacobian(ida, 0.0, cj, u, u_dot);
     const double scale = J_ref.cwiseAbs().maxCoeff();
     const double error = (J - J_ref).cwiseAbs().maxCoeff();
     const int nonzeros_ref = static_cast<int>((J_ref.array().abs() > 1e-9 * scale).count());

@@ -346,6 +346,9 @@ int CvodeProjection::ProjFn(double t, N_Vector ycur, N_Vector corr, double eps_p
   });
 }
 
+// Longer than ~80 lines: CVODE's handles must be declared in the order of creation in one scope
+// (freed in reverse), and the set-up, the one-step loop with its stop times and the counters
+// read from the same memory share them.
 RunSummary CvodeProjection::Run(double t0, ConstVectorRef x0, ConstVectorRef y0, double t_end,
                                 double output_every, const OutputFn& output) {
   CheckState(system_, x0, y0, "start value");

@@ -284,6 +284,10 @@ void IdaBaseline::ReadCounters(void* mem, RunSummary* summary) {
   summary->factorizations = nsetups;
 }
 
+// Longer than ~80 lines: the handles (context, vectors, IDA memory, linear solver) live in one
+// scope in the order of creation, and the one-step loop with its interpolated outputs, stop
+// times and failure messages uses all of them; the set-up is in SetUpIda and
+// AttachLinearSolver, the counters in ReadCounters.
 RunSummary IdaBaseline::Run(double t0, ConstVectorRef x0, ConstVectorRef y0, double t_end,
                             double output_every, const OutputFn& output) {
   CheckState(system_, x0, y0, "IdaBaseline start value");

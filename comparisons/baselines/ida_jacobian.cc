@@ -17,6 +17,8 @@ using ida_internal::Check;
 using ida_internal::CheckFinite;
 using ida_internal::NextUniform;
 
+// Longer than ~80 lines: the grouped difference quotients and the exactly known blocks of the
+// dense-model and the declared-sparsity paths fill the same values array in one pass each.
 void IdaBaseline::Jacobian(double t, double cj, const double* u, const double* u_dot,
                            const double* F) {
   Workspace& w = *work_;

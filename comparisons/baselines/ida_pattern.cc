@@ -23,6 +23,9 @@ using ida_internal::Check;
 using ida_internal::CheckFinite;
 using ida_internal::NextUniform;
 
+// Longer than ~80 lines because the probe, the structural blocks, the CSC layout and the
+// positions of each block are four passes over the same local dense masks; split, they would
+// pass those masks between functions that have no meaning of their own.
 void IdaBaseline::ProbePattern(double t0, const double* u0, const double* u_dot0) {
   if (sparse_) {
     DeclaredPattern(t0, u0, u_dot0);
@@ -184,6 +187,8 @@ void IdaBaseline::GroupColumns() {
   stats_.jacobian_groups = static_cast<int>(p.groups.size());
 }
 
+// Longer than ~80 lines for the reason of ProbePattern: the structural rules, the probe of the
+// undeclared dependences, the pruning and the CSC positions work on the same column lists.
 void IdaBaseline::DeclaredPattern(double t0, const double* u0, const double* u_dot0) {
   const int n = nq_, nxy = 2 * nq_, b = work_->block;
   Workspace& w = *work_;

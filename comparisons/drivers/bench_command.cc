@@ -417,6 +417,8 @@ double TipError(const Vector& state, const Vector& ref, int nq) {
 
 // IDA-GGL + KLU (baseline_setup.h) against discrete rk4 at equal tip error, each interpolated to
 // the target along its sweep (InterpolatedTime); runs in the child, emitting rows.
+// Longer than ~80 lines: the reference, the dlm sweep, the IDA sweep and the rows at the two
+// targets share the chain, its start and the reference tip; it runs in a forked child.
 template <typename Emit>
 void MeasureIda(const BenchFlags& flags, long N, Emit&& emit) {
   Chain chain(static_cast<int>(N), 1.0, 1.0, 9.81);
@@ -560,6 +562,8 @@ std::vector<long> ParseSizes(const std::string& text, const char* flag) {
   return sizes;
 }
 
+// Longer than ~80 lines: the loop over sizes, back ends and formulations, each point in a forked
+// child with its own timeout, and the CSV and plot at the end (pre-existing; split pending).
 int Scaling(const BenchFlags& flags, const std::string& sizes_text) {
   const bool chain = flags.problem == "chain";
   if (!chain && flags.problem != "chain3d" && flags.problem != "net") {
