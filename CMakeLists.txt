@@ -151,6 +151,8 @@ add_library(dlm_comparisons
   comparisons/drivers/run_command.cc
   comparisons/drivers/paper_command.cc
   comparisons/drivers/bench_command.cc
+  comparisons/drivers/bench_support.cc
+  comparisons/drivers/bench_ida.cc
   comparisons/drivers/soak_command.cc
   comparisons/drivers/param_parse.cc
   comparisons/drivers/chain_floor.cc

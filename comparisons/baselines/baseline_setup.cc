@@ -109,13 +109,17 @@ CvodeProjectionOptions ExpertCvodeProjectionOptions(const MechanicalSystem& syst
   o.projection_tolerance = 0.1;  // CVODE's default eps_proj
   o.project_error = true;        // CVODE's default, as in cvPendulum_dns
   o.iteration = iteration;
-  const double n = 2.0 * system.nq();
-  if (iteration == CvodeIteration::kNewton && 8.0 * n * n > kMaxDenseNewtonBytes) {
+  // The projection works with dense n × n and n × m matrices, Newton with a dense 2n × 2n one.
+  const long n = 2L * system.nq();
+  const double bytes = 8.0 * static_cast<double>(n) * static_cast<double>(n);
+  if (bytes > kMaxDenseNewtonBytes) {
     std::ostringstream os;
     os.precision(3);
-    os << "cvode-projection with Newton iteration: the dense Newton matrix would be " << n << " x "
-       << n << " (" << 8.0 * n * n / 1073741824.0
-       << " GiB); this baseline has no sparse Newton solver: use its fixed-point iteration";
+    os << "cvode-projection is dense (its projection, and Newton's " << n << " x " << n
+       << " matrix): " << bytes / 1073741824.0 << " GiB for " << system.nq()
+       << " positions, more than the " << kMaxDenseNewtonBytes / 1073741824.0
+       << " GiB allowed; use --solver ida-ggl (or ida-index2), which takes "
+          "--baseline-linear-solver klu";
     throw Error(ReturnCode::kIllInput, os.str());
   }
   return o;

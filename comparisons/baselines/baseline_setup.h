@@ -66,6 +66,8 @@ IdaOptions ExpertIdaOptions(const MechanicalSystem& system, IdaFormulation formu
 // `iteration` (fixed point for non-stiff problems, Newton with the dense difference-quotient
 // Jacobian otherwise), the mass-orthogonal projection with its factorisations reused, the error
 // estimate projected, and the classical RHS of the model's own structure (sparse where declared).
+// The projection is dense: a model whose 2n × 2n matrix exceeds kMaxDenseNewtonBytes is refused
+// with Error(kIllInput) naming its size and the IDA baselines with KLU.
 CvodeProjectionOptions ExpertCvodeProjectionOptions(const MechanicalSystem& system,
                                                     const BaselineTolerances& tolerances,
                                                     CvodeIteration iteration);

@@ -31,18 +31,7 @@
 //   peak_rss_bytes  VmHWM of the child (it includes the parent's few MB at fork time).
 // Rows backend=tridiagonal-floor (chain only) are the fused chain RHS of chain_floor.h (the
 // lower bound).
-// Rows backend=klu, formulation=ida-ggl (chain only) compare IDA-GGL with KLU, set up by
-// baseline_setup.h, with the discrete rk4 run (auto back end) at equal tip error on [0, t_end]
-// (default 1 s): the reference tip is the CLASSICAL multiplier (formulation A, not dlm's discrete
-// one) in the fused floor RHS with rk4 at h = h0/64, h0 = t_end / ceil(t_end / (0.27/√N)) (the
-// note gives the discrete floor's distance from it at that h); dlm halves h from 0.9 × the rk4
-// stability limit 2√2/ω_max at the start (stable_step.h, ≈ 0.5/√N) and IDA tightens rtol by half
-// decades from 1e-4 (atol = rtol) until the tip error is ≤ 1e-8; each one's time at the targets
-// 1e-6 and 1e-8 is interpolated in log-log along its sweep (compare_ratios.h, InterpolatedTime),
-// not read off the first run under the target. Times: the fastest of --ida-repeats runs
-// (default 3); IDA's the integration itself (RunSummary::wall_seconds), dlm's construction + run
-// (which favours IDA). speedup_vs_discrete = IDA / dlm. The note of an IDA row holds IDA's
-// counters at the first rtol under the target.
+// Rows backend=klu, formulation=ida-ggl (chain only): the IDA comparison of bench_ida.h.
 #include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -59,13 +48,12 @@
 #include <string>
 #include <vector>
 
-#include "baselines/baseline_setup.h"
-#include "baselines/ida_baseline.h"
 #include "dlm/erk_adaptive_driver.h"
-#include "drivers/compare_ratios.h"
 #include "dlm/erk_fixed_step_driver.h"
 #include "dlm/error.h"
 #include "dlm/sparse_mechanical_rhs.h"
+#include "drivers/bench_ida.h"
+#include "drivers/bench_support.h"
 #include "drivers/chain_floor.h"
 #include "drivers/commands.h"
 #include "drivers/csv_file.h"
@@ -77,75 +65,9 @@
 namespace dlm {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
+using namespace bench;  // NOLINT(build/namespaces): the shared pieces of bench_support.h
+
 constexpr const char* kFloor = "tridiagonal-floor";
-
-struct BenchFlags {
-  std::string problem = "chain";
-  std::vector<long> sizes = {1000, 10000};
-  std::string csv = "-";
-  std::string ida_sizes = "1000,10000";
-  double min_seconds = 0.2;
-  double t_end = 1.0;
-  int ida_timeout = 600;
-  int ida_repeats = 3;
-  long dense_max = SpdSolver::DenseLimit();
-  bool quiet = false;  // no progress on a terminal
-  bool no_plot = false;
-  std::string python = "/usr/bin/python3";
-};
-
-const std::vector<std::string>& Columns() {
-  static const std::vector<std::string> columns = {
-      "problem", "size", "constraints", "backend", "formulation", "rhs_seconds",
-      "step_seconds", "step_seconds_per_constraint", "peak_rss_bytes", "steps", "h",
-      "plain_step_seconds", "erk_overhead_ratio", "tip_error_target", "tip_error",
-      "wall_seconds", "ida_rtol", "dlm_h", "dlm_tip_error", "dlm_wall_seconds",
-      "speedup_vs_discrete", "note"};
-  return columns;
-}
-
-// One CSV row by column name; absent fields stay empty.
-class Row {
- public:
-  Row() : fields_(Columns().size()) {}
-  Row& Set(const std::string& name, const std::string& value) {
-    for (size_t i = 0; i < Columns().size(); ++i) {
-      if (Columns()[i] == name) fields_[i] = value;
-    }
-    return *this;
-  }
-  Row& Set(const std::string& name, double value) {
-    char buffer[64];
-    std::snprintf(buffer, sizeof buffer, "%.6g", value);
-    return Set(name, std::string(std::isfinite(value) ? buffer : ""));
-  }
-  std::string Line() const {
-    std::string line;
-    for (size_t i = 0; i < fields_.size(); ++i) line += (i ? "," : "") + fields_[i];
-    return line;
-  }
-
- private:
-  std::vector<std::string> fields_;
-};
-
-double Now() {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch())
-      .count();
-}
-
-double PeakRssBytes() {
-  std::ifstream in("/proc/self/status");
-  for (std::string line; std::getline(in, line);) {
-    if (line.rfind("VmHWM:", 0) == 0) return 1024.0 * std::atof(line.c_str() + 6);
-  }
-  rusage usage{};
-  getrusage(RUSAGE_SELF, &usage);
-  return 1024.0 * static_cast<double>(usage.ru_maxrss);
-}
-
-bool Progress(const BenchFlags& flags) { return !flags.quiet && isatty(STDERR_FILENO); }
 
 // Runs body(emit) in a forked child; emit(line) sends one CSV line to the parent. Returns the
 // lines, and in *failure a note when the child failed or was killed (timeout).
@@ -196,45 +118,6 @@ std::vector<std::string> InChild(unsigned timeout, Body&& body, std::string* fai
   std::istringstream in(text);
   for (std::string line; std::getline(in, line);) lines.push_back(line);
   return lines;
-}
-
-Vector ChainStart(const Chain& chain) {
-  Vector state = Vector::Zero(2 * chain.nq());
-  state.head(chain.nq()) = chain.StraightStart(kPi / 4);
-  return state;
-}
-
-// A plain RK4 loop through the same SteppedRhs: BeginStep, then the four stages.
-void PlainRk4(SteppedRhs& rhs, Vector& state, double h, long steps) {
-  const Eigen::Index n = state.size();
-  Vector k1(n), k2(n), k3(n), k4(n), tmp(n);
-  double t = 0.0;
-  for (long s = 0; s < steps; ++s) {
-    rhs.BeginStep(t, state.data(), h);
-    rhs.Evaluate(t, state.data(), k1.data());
-    tmp = state + (0.5 * h) * k1;
-    rhs.Evaluate(t + 0.5 * h, tmp.data(), k2.data());
-    tmp = state + (0.5 * h) * k2;
-    rhs.Evaluate(t + 0.5 * h, tmp.data(), k3.data());
-    tmp = state + h * k3;
-    rhs.Evaluate(t + h, tmp.data(), k4.data());
-    state += (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
-    t = static_cast<double>(s + 1) * h;
-  }
-}
-
-// rk4 by ERKStep: the state at t = steps·h.
-Vector ErkRk4(SteppedRhs& rhs, const Vector& start, double h, long steps, RunSummary* summary) {
-  FixedStepOptions options;
-  options.method = "rk4";
-  options.h = h;
-  ErkFixedStepDriver driver(&rhs, options);
-  Vector end = start;
-  *summary = driver.Run(0.0, start, steps, steps, [&](long step, double, const double* state) {
-    if (step == steps) end = Eigen::Map<const Vector>(state, start.size());
-  });
-  if (!summary->ok()) throw Error(summary->status, summary->message);
-  return end;
 }
 
 // The model and start of one problem and size (see the top of this file).
@@ -299,8 +182,7 @@ StepPlan PlanSteps(double rhs_seconds, double h, double min_seconds) {
   StepPlan plan;
   plan.slow = 4.0 * rhs_seconds > 5.0;
   const long steps =
-      plan.slow ? 1
-                : std::max(2L, static_cast<long>(std::ceil(min_seconds / (4.0 * rhs_seconds))));
+      plan.slow ? 1 : std::max(2L, static_cast<long>(std::ceil(min_seconds / (4.0 * rhs_seconds))));
   plan.segment = std::max(1L, std::min(steps, static_cast<long>(0.5 / h)));
   plan.runs = (steps + plan.segment - 1) / plan.segment;
   return plan;
@@ -337,8 +219,7 @@ std::string ChooseStep(const BenchFlags& flags, const BenchInstance& instance, d
   double t = 0.0;
   long pre_steps = 0, checks = 1;
   for (;;) {
-    const double stretch =
-        h_min * double(PlanSteps(rhs_seconds, h_min, flags.min_seconds).segment);
+    const double stretch = h_min * double(PlanSteps(rhs_seconds, h_min, flags.min_seconds).segment);
     if (t >= stretch * (1.0 - 1e-9) || Now() - wall0 > 4.0 * flags.min_seconds) break;
     const double t_next = std::min(stretch, t + std::max(stretch / 16.0, 1e-3 * stretch));
     const RunSummary summary =
@@ -394,10 +275,11 @@ Row MeasurePoint(const BenchFlags& flags, long size, double h, const std::string
   row.Set("problem", flags.problem)
       .Set("size", static_cast<double>(size))
       .Set("constraints", nc)
-      .Set("backend", backend == kFloor ? std::string(kFloor)
-                      : backend == "auto"
-                          ? "auto(" + std::string(static_cast<SparseMechanicalRhs&>(*rhs).solver_name()) + ")"
-                          : backend)
+      .Set("backend",
+           backend == kFloor ? std::string(kFloor)
+           : backend == "auto"
+               ? "auto(" + std::string(static_cast<SparseMechanicalRhs&>(*rhs).solver_name()) + ")"
+               : backend)
       .Set("formulation", ToString(formulation))
       .Set("rhs_seconds", rhs_seconds)
       .Set("step_seconds", step_seconds)
@@ -409,141 +291,6 @@ Row MeasurePoint(const BenchFlags& flags, long size, double h, const std::string
       .Set("erk_overhead_ratio", step_seconds / plain_seconds)
       .Set("note", note.str());
   return row;
-}
-
-double TipError(const Vector& state, const Vector& ref, int nq) {
-  return std::hypot(state[nq - 2] - ref[nq - 2], state[nq - 1] - ref[nq - 1]);
-}
-
-// IDA-GGL + KLU (baseline_setup.h) against discrete rk4 at equal tip error, each interpolated to
-// the target along its sweep (InterpolatedTime); runs in the child, emitting rows.
-// Longer than ~80 lines: the reference, the dlm sweep, the IDA sweep and the rows at the two
-// targets share the chain, its start and the reference tip; it runs in a forked child.
-template <typename Emit>
-void MeasureIda(const BenchFlags& flags, long N, Emit&& emit) {
-  Chain chain(static_cast<int>(N), 1.0, 1.0, 9.81);
-  const int nq = chain.nq();
-  const Vector start = ChainStart(chain);
-  const double t_end = flags.t_end;
-  const long n0 = static_cast<long>(std::ceil(t_end / (0.27 / std::sqrt(double(N)))));
-  RunSummary summary;
-  // The reference is the classical multiplier (formulation A, not dlm's discrete one) with rk4
-  // at h0/64; the discrete one at the same h shows the reference's own accuracy.
-  ChainFloorRhs ref_rhs(chain.links(), 1.0, 1.0, 9.81, Formulation::kClassical);
-  const Vector ref = ErkRk4(ref_rhs, start, t_end / double(64 * n0), 64 * n0, &summary);
-  ChainFloorRhs check_rhs(chain.links(), 1.0, 1.0, 9.81, Formulation::kDiscrete);
-  const Vector check = ErkRk4(check_rhs, start, t_end / double(64 * n0), 64 * n0, &summary);
-  std::ostringstream ref_note;
-  ref_note << "t_end=" << t_end << "; reference classical rk4 h=" << t_end / double(64 * n0)
-           << " (discrete vs classical tip " << TipError(check, ref, nq) << ")";
-  const double targets[2] = {1e-6, 1e-8};
-  // dlm: from 0.9 × rk4's stability limit at the start (stable_step.h; the largest step an
-  // expert would try) halve h until the tighter target is passed.
-  MultiplierOptions classical;
-  classical.formulation = Formulation::kClassical;
-  SparseMechanicalRhs estimator(chain, classical);
-  const double h_first =
-      0.9 * EstimateRk4StableStep(estimator, 0.0, start, t_end / double(n0)).h_limit;
-  const long n_first = static_cast<long>(std::ceil(t_end / h_first));
-  ref_note << "; dlm from 0.9 x the rk4 limit " << h_first / 0.9;
-  std::vector<ErrorTime> dlm_sweep;
-  for (int j = 0; j <= 7 && !(!dlm_sweep.empty() && dlm_sweep.back().error <= targets[1]); ++j) {
-    const long n = n_first << j;
-    Vector end;
-    double wall = INFINITY;  // the fastest of the repeats (construction + run)
-    bool failed = false;
-    for (int r = 0; r < flags.ida_repeats && !failed; ++r) {
-      const double t0 = Now();
-      MultiplierOptions options;
-      options.formulation = Formulation::kDiscrete;
-      SparseMechanicalRhs rhs(chain, options);
-      try {
-        end = ErkRk4(rhs, start, t_end / double(n), n, &summary);
-      } catch (const Error& e) {  // unstable at this h: halve it
-        if (Progress(flags)) {
-          std::cerr << "  dlm rk4 h=" << t_end / double(n) << " failed: " << e.what() << "\n";
-        }
-        failed = true;
-      }
-      wall = std::min(wall, Now() - t0);
-    }
-    if (failed) continue;
-    dlm_sweep.push_back({TipError(end, ref, nq), wall});
-    if (Progress(flags)) {
-      std::cerr << "  dlm rk4 h=" << t_end / double(n) << " tip error " << dlm_sweep.back().error
-                << " (" << wall << " s)\n";
-    }
-  }
-  // IDA: rtol in half decades, atol = rtol (in the chain's units, m and m/s: l = 1 m and
-  // velocities of order 1 m/s), until the tighter target is passed; its time is the integration
-  // itself (RunSummary::wall_seconds: the pattern analysis before the first step excluded).
-  std::vector<ErrorTime> ida_sweep;
-  std::string counters_at_target[2];
-  for (int step = 0; step <= 16; ++step) {
-    const double rtol = 1e-4 * std::pow(10.0, -0.5 * step);
-    BaselineTolerances tol;
-    tol.rtol = tol.atol = rtol;
-    const IdaOptions options =
-        ExpertIdaOptions(chain, IdaFormulation::kGgl, tol, BaselineLinearSolver::kKlu);
-    Vector end = start;
-    std::unique_ptr<IdaBaseline> ida;
-    RunSummary s;
-    double wall = INFINITY;  // the fastest of the repeats
-    for (int r = 0; r < flags.ida_repeats && (r == 0 || s.ok()); ++r) {
-      ida = std::make_unique<IdaBaseline>(chain, options);
-      s = ida->Run(0.0, start.head(nq), start.tail(nq), t_end, 0.0,
-                   [&](double t, ConstVectorRef x, ConstVectorRef y, ConstVectorRef,
-                       ConstVectorRef) {
-                     if (t >= t_end) end << x, y;
-                   });
-      wall = std::min(wall, s.wall_seconds);
-    }
-    if (!s.ok()) {
-      if (Progress(flags)) std::cerr << "  IDA rtol=" << rtol << " failed: " << s.message << "\n";
-      continue;
-    }
-    ida_sweep.push_back({TipError(end, ref, nq), wall});
-    const IdaStats& st = ida->stats();
-    std::ostringstream counters;
-    counters << "IDA rtol " << rtol << " steps " << s.steps << " err-test fails "
-             << st.error_test_failures << " Newton iters " << st.newton_iterations
-             << " conv fails " << st.convergence_failures << " Jacobians " << st.jacobian_evals
-             << " setups " << st.linear_setups << " residuals " << s.rhs_evals << " (Jacobian "
-             << st.residual_evals_jacobian << ") groups " << st.jacobian_groups << " nnz "
-             << st.jacobian_nonzeros << " max order " << st.max_order_used << " h "
-             << st.min_step << ".." << st.max_step;
-    for (int k = 0; k < 2; ++k) {
-      if (counters_at_target[k].empty() && ida_sweep.back().error <= targets[k]) {
-        counters_at_target[k] = counters.str();
-      }
-    }
-    if (Progress(flags)) {
-      std::cerr << "  IDA-GGL tip error " << ida_sweep.back().error << " (" << wall << " s) "
-                << counters.str() << "\n";
-    }
-    if (ida_sweep.back().error <= targets[1]) break;
-  }
-  for (int k = 0; k < 2; ++k) {
-    const double dlm_wall = InterpolatedTime(dlm_sweep, targets[k]);
-    const double ida_wall = InterpolatedTime(ida_sweep, targets[k]);
-    Row row;
-    row.Set("problem", flags.problem)
-        .Set("size", double(N))
-        .Set("constraints", double(chain.nc()))
-        .Set("backend", "klu")
-        .Set("formulation", "ida-ggl")
-        .Set("tip_error_target", targets[k])
-        .Set("tip_error", targets[k])
-        .Set("dlm_tip_error", targets[k])
-        .Set("dlm_wall_seconds", dlm_wall)
-        .Set("wall_seconds", ida_wall)
-        .Set("speedup_vs_discrete", ida_wall / dlm_wall)
-        .Set("peak_rss_bytes", PeakRssBytes())
-        .Set("note", (std::isfinite(ida_wall) ? "times interpolated to the target in log-log; "
-                                              : "IDA did not reach the target; ") +
-                         counters_at_target[k] + "; " + ref_note.str());
-    emit(row.Line());
-  }
 }
 
 std::vector<long> ParseSizes(const std::string& text, const char* flag) {
@@ -573,7 +320,8 @@ int Scaling(const BenchFlags& flags, const std::string& sizes_text) {
   if (!(flags.min_seconds > 0.0) || !(flags.t_end > 0.0)) {
     throw Error(ReturnCode::kIllInput, "--min-seconds and --t-end must be positive");
   }
-  const std::vector<long> sizes = sizes_text.empty() ? flags.sizes : ParseSizes(sizes_text, "--sizes");
+  const std::vector<long> sizes =
+      sizes_text.empty() ? flags.sizes : ParseSizes(sizes_text, "--sizes");
   if (sizes.empty()) throw Error(ReturnCode::kIllInput, "--sizes: give at least one size");
   // The IDA comparison and the floor are the chain's.
   const std::vector<long> ida_sizes =
@@ -636,8 +384,12 @@ int Scaling(const BenchFlags& flags, const std::string& sizes_text) {
         if (!failure.empty()) {
           failed = true;
           Row row;
-          row.Set("problem", flags.problem).Set("size", double(N)).Set("constraints", nc)
-              .Set("backend", backend).Set("formulation", ToString(f)).Set("note", failure);
+          row.Set("problem", flags.problem)
+              .Set("size", double(N))
+              .Set("constraints", nc)
+              .Set("backend", backend)
+              .Set("formulation", ToString(f))
+              .Set("note", failure);
           csv.WriteLine(row.Line());
         }
         reporter.Advance();
@@ -648,14 +400,18 @@ int Scaling(const BenchFlags& flags, const std::string& sizes_text) {
                      " IDA-GGL+KLU vs discrete rk4");
       reporter.Clear();  // the comparison's child process writes its own lines
       std::string failure;
-      const std::vector<std::string> lines =
-          InChild(static_cast<unsigned>(flags.ida_timeout),
-                  [&](auto& emit) { MeasureIda(flags, N, emit); }, &failure);
+      const std::vector<std::string> lines = InChild(
+          static_cast<unsigned>(flags.ida_timeout), [&](auto& emit) { MeasureIda(flags, N, emit); },
+          &failure);
       for (const std::string& line : lines) csv.WriteLine(line);
       if (!failure.empty()) {
         Row row;
-        row.Set("problem", flags.problem).Set("size", double(N)).Set("constraints", double(N))
-            .Set("backend", "klu").Set("formulation", "ida-ggl").Set("note", "IDA comparison " + failure);
+        row.Set("problem", flags.problem)
+            .Set("size", double(N))
+            .Set("constraints", double(N))
+            .Set("backend", "klu")
+            .Set("formulation", "ida-ggl")
+            .Set("note", "IDA comparison " + failure);
         csv.WriteLine(row.Line());
       }
       reporter.Advance();
@@ -693,15 +449,16 @@ CommandFn AddBenchCommand(CLI::App& app) {
   CLI::App* bench = app.add_subcommand("bench", "Benchmarks of dlm itself");
   bench->require_subcommand(1);
   CLI::App* cmd = bench->add_subcommand(
-      "scaling", "Time per RHS evaluation and per rk4 step against the number of constraints, "
-                 "for every SpdSolver back end and formulation, with a fused floor and IDA-GGL");
-  cmd->add_option("--problem", flags->problem, "chain, chain3d or net")
-      ->capture_default_str();
+      "scaling",
+      "Time per RHS evaluation and per rk4 step against the number of constraints, "
+      "for every SpdSolver back end and formulation, with a fused floor and IDA-GGL");
+  cmd->add_option("--problem", flags->problem, "chain, chain3d or net")->capture_default_str();
   cmd->add_option("--sizes", *sizes,
                   "Comma-separated sizes: links of the chain, K of the net (default 1000,10000)");
-  cmd->add_option("--csv", flags->csv, "Result CSV file, or - for standard output; a .png plot "
-                                       "is written next to a file, with a panel for each of "
-                                       "chain.csv, chain3d.csv, net.csv found beside it")
+  cmd->add_option("--csv", flags->csv,
+                  "Result CSV file, or - for standard output; a .png plot "
+                  "is written next to a file, with a panel for each of "
+                  "chain.csv, chain3d.csv, net.csv found beside it")
       ->capture_default_str();
   cmd->add_option("--ida-sizes", flags->ida_sizes,
                   "Sizes (among --sizes) with the IDA-GGL+KLU comparison at equal tip error "
