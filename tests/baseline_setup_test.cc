@@ -10,14 +10,15 @@
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
+#include <memory>
 #include <random>
 #include <sstream>
 #include <string>
 
 #include "dlm/constrained_rhs.h"
-#include "support/ida_central_difference.h"
 #include "dlm/error.h"
 #include "problems/problem_registry.h"
+#include "support/ida_central_difference.h"
 
 namespace dlm {
 namespace {
@@ -27,6 +28,14 @@ const IdaFormulation kFormulations[] = {IdaFormulation::kIndex3, IdaFormulation:
 
 ProblemInstance Make(const std::string& name, ParameterValues params = {}) {
   return MakeProblem(FindProblem(name), params);
+}
+
+// IDA as baseline_setup.h sets it up, at rtol = atol = 1e-8.
+std::unique_ptr<IdaBaseline> ExpertIda(const MechanicalSystem& system, IdaFormulation f) {
+  BaselineTolerances tol;
+  tol.rtol = tol.atol = 1e-8;
+  return std::make_unique<IdaBaseline>(
+      system, ExpertIdaOptions(system, f, tol, BaselineLinearSolver::kAuto));
 }
 
 // The Newton matrix IDA is given (exact blocks, grouped forward differences with IDA's own
@@ -39,9 +48,8 @@ TEST(BaselineSetupTest, JacobianGivenToIdaMatchesDifferenceQuotients) {
         std::string(name) == "chain" ? Make(name, {{"links", 6}}) : Make(name);
     const MechanicalSystem& system = *problem.mechanical;
     for (IdaFormulation f : kFormulations) {
-      BaselineTolerances tol;
-      tol.rtol = tol.atol = 1e-8;
-      IdaBaseline ida(system, ExpertIdaOptions(system, f, tol, BaselineLinearSolver::kAuto));
+      const std::unique_ptr<IdaBaseline> expert = ExpertIda(system, f);
+      IdaBaseline& ida = *expert;
       const int nu = ida.state_size();
       Vector u(nu), u_dot(nu);
       ida.StartValues(0.0, problem.x0, problem.y0, u, u_dot);
@@ -52,8 +60,7 @@ TEST(BaselineSetupTest, JacobianGivenToIdaMatchesDifferenceQuotients) {
       }
       const double cj = 1e3;
       const Matrix J = ida.GeneratedJacobian(0.0, cj, u, u_dot);
-      const Matrix J_ref =
-          testing_support::IdaCentralDifferenceJacobian(ida, 0.0, cj, u, u_dot);
+      const Matrix J_ref = testing_support::IdaCentralDifferenceJacobian(ida, 0.0, cj, u, u_dot);
       const double scale = J_ref.cwiseAbs().maxCoeff();
       const double error = (J - J_ref).cwiseAbs().maxCoeff();
       std::printf(
@@ -80,9 +87,8 @@ TEST(BaselineSetupTest, JacobianStaysRightAwayFromTheProbedStart) {
     const ProblemInstance problem = Make(name);
     const MechanicalSystem& system = *problem.mechanical;
     for (IdaFormulation f : kFormulations) {
-      BaselineTolerances tol;
-      tol.rtol = tol.atol = 1e-8;
-      IdaBaseline ida(system, ExpertIdaOptions(system, f, tol, BaselineLinearSolver::kAuto));
+      const std::unique_ptr<IdaBaseline> expert = ExpertIda(system, f);
+      IdaBaseline& ida = *expert;
       const int nu = ida.state_size();
       Vector u0(nu), u_dot0(nu);
       ida.StartValues(0.0, problem.x0, problem.y0, u0, u_dot0);
@@ -93,8 +99,7 @@ TEST(BaselineSetupTest, JacobianStaysRightAwayFromTheProbedStart) {
       }
       const double t = 0.37, cj = 1e3;
       const Matrix J = ida.GeneratedJacobian(0.0, u0, u_dot0, t, cj, u, u_dot);
-      const Matrix J_ref =
-          testing_support::IdaCentralDifferenceJacobian(ida, t, cj, u, u_dot);
+      const Matrix J_ref = testing_support::IdaCentralDifferenceJacobian(ida, t, cj, u, u_dot);
       const double scale = J_ref.cwiseAbs().maxCoeff();
       const double error = (J - J_ref).cwiseAbs().maxCoeff();
       std::printf("%-9s %-10s at t = %.2f, pattern from t = 0: max |J - J_cd| / max |J| = %.2e\n",
