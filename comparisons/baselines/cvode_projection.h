@@ -1,13 +1,13 @@
-// The baseline `cvode-projection` of method.md §6: CVODE's variable-order BDF method (Newton
+// The baseline `cvode-projection` of docs/method.md §6: CVODE's variable-order BDF method (Newton
 // iteration with the dense direct linear solver and difference-quotient Jacobian, or fixed-point
 // iteration: CvodeProjectionOptions::iteration) on the mechanical form
-// with the CLASSICAL multiplier (method.md §3, formulation A, Y = M⁻¹),
+// with the CLASSICAL multiplier (docs/method.md §3, formulation A, Y = M⁻¹),
 //
 //     ẋ = y,   ẏ = M⁻¹ (B + F + Jᵀ λ_A),   λ_A = −(J M⁻¹ Jᵀ)⁻¹ (J M⁻¹ (B + F) + [Ċy − ḋ; Ȧy − ḃ]),
 //
 // J = [C; A], and CVODE's coordinate projection (CVodeSetProjFn) after every step onto the
 // constraint manifold {P(x,t) = 0, C y − d = 0, A y − b = 0}. The classical ODE alone drifts off
-// the manifold (method.md §3); the projection is what keeps this baseline on it.
+// the manifold (docs/method.md §3); the projection is what keeps this baseline on it.
 //
 // THE PROJECTION (called by CVODE with the corrected, not yet accepted state ỹ = (x̃, ỹ_v) at
 // t_{n+1}; it returns the correction and, optionally, projects the local error estimate):
@@ -32,7 +32,7 @@
 //
 // THE METRIC W. CVODE's theory (Mathematics: "the orthogonal projection", minimising ‖Δ‖) leaves
 // the norm to the user; the norm of its error test is the WRMS norm, i.e. W = diag(1/ewt²). The
-// default here is W = M⁻¹ (kInverseMass), the metric of most mechanical codes and of method.md
+// default here is W = M⁻¹ (kInverseMass), the metric of most mechanical codes and of docs/method.md
 // (Y = M⁻¹): the velocity correction is then an impulse, M Δy = Jᵀ ν, that removes the smallest
 // kinetic energy, and the result does not change when the coordinates are rescaled. It equals
 // the WRMS projection when M ∝ I and the position (velocity) components have equal weights, as
@@ -42,24 +42,22 @@
 // OUTPUT. CVODE runs in CV_ONE_STEP mode with CVodeSetStopTime at every output time, so every
 // reported state is a projected step end (no interpolation: an interpolant of the Nordsieck
 // history between steps is not on the manifold). Stop times also cap the step size at the output
-// spacing. λ is the classical multiplier at the reported state, in method.md §3's sign (the
+// spacing. λ is the classical multiplier at the reported state, in docs/method.md §3's sign (the
 // pendulum hanging at rest: λ = −m g/(2l)).
 //
 // TOLERANCES. rtol for all components; per-component atol: `atol` for the positions, and
 // `atol_velocity` for the velocities, which have other units (CVodeSVtolerances).
 //
-// MEASURED (tests/cvode_projection_test.cc, pendulum, rtol 1e-8, atol 1e-10):
-// - max |x − x_exact| 14 rtol on [0, 2]; 9–150 rtol over rtol 1e-6 … 1e-10, not proportional to
-//   rtol. P and V after every step at round-off (≤ 4.4e-16, 1.3e-15 over 240 s, no growth);
-//   without the projection the same ODE drifts to |P| = 2.2e-3 at t = 240.
+// BEHAVIOUR (figures in docs/notes/cvode_projection.md; tests/cvode_projection_test.cc):
+// - P and V after every step at round-off, without growth; the error of the motion follows
+//   rtol only loosely. Without the projection the same ODE drifts.
 // - The error projection (on by default, as in CVODE) lets the normal part of the unprojected
-//   error grow: at rtol 1e-8 the corrections are 50× larger (|Δy| 1e-6 against 2e-9 without it),
-//   for about the same accuracy and step count. It also keeps BDF at low order longer in the
-//   start phase (CVODE's order selection compares the projected error at order q with
-//   unprojected estimates at q ± 1).
-// - An inconsistent start (pendulum at radius 2) is projected after CVODE's first step
-//   (h ≈ 1e-12, 6 Gauss–Newton iterations); with max_projection_iters < 6 every retry fails
-//   alike (a smaller h does not make the start less inconsistent): CV_REPTD_PROJFUNC_ERR.
+//   error grow (larger corrections for about the same accuracy and step count) and keeps BDF at
+//   low order longer in the start phase (CVODE's order selection compares the projected error
+//   at order q with unprojected estimates at q ± 1).
+// - An inconsistent start is projected after CVODE's first step; when that needs more than
+//   max_projection_iters Gauss–Newton iterations every retry fails alike (a smaller h does not
+//   make the start less inconsistent): CV_REPTD_PROJFUNC_ERR.
 // - Nothing here allocates per step; CVODE's difference-quotient Jacobian does (3 mallocs per
 //   Jacobian evaluation in 6.4.1, cvLsDenseDQJac's N_VCloneEmpty).
 #ifndef DLM_COMPARISONS_BASELINES_CVODE_PROJECTION_H_
@@ -147,7 +145,7 @@ struct CvodeProjectionStats {
 
 class CvodeProjection {
  public:
-  // Receives the state at an output time with the classical λ there (method.md's sign).
+  // Receives the state at an output time with the classical λ there (docs/method.md's sign).
   using OutputFn =
       std::function<void(double t, ConstVectorRef x, ConstVectorRef y, ConstVectorRef lambda)>;
 

@@ -244,7 +244,7 @@ void IdaBaseline::AttachLinearSolver(void* mem, SUNContext ctx, N_Vector uu, N_V
     if (!*A) throw Error(ReturnCode::kInternal, "SUNSparseMatrix failed");
     LS->reset(SUNLinSol_KLU(uu, A->get(), ctx));
     if (!*LS) throw Error(ReturnCode::kInternal, "SUNLinSol_KLU failed");
-    // AMD: COLAMD gave 1.8× the fill and 3× the time (sundials-notes.md).
+    // AMD: COLAMD gave 1.8× the fill and 3× the time (docs/sundials.md "KLU orderings").
     Check(SUNLinSol_KLUSetOrdering(LS->get(), 0), "SUNLinSol_KLUSetOrdering");
     Check(IDASetLinearSolver(mem, LS->get(), A->get()), "IDASetLinearSolver");
     Check(IDASetJacFn(mem, &IdaBaseline::JacobianFn), "IDASetJacFn");
