@@ -125,6 +125,28 @@ add_library(dlm_adapters ${DLM_LIBRARY_TYPE}
   adapters/dlm/c_callback_system.cc
   adapters/dlm/c_api.cc
 )
+# The Eigen serial-vector operations (adapters/dlm/serial_vector_ops.h): defined for that one
+# file only, so that switching it recompiles nothing else. Default (docs/notes/vector_ops.md):
+# off on the optimised SUNDIALS (SUNDIALS' own operations are as fast, within 1 %), on for
+# Debian's unoptimised libraries in /usr, where they save ~20 instructions per element.
+if(DLM_SUNDIALS_PREFIX STREQUAL "/usr")
+  set(_dlm_eigen_vector_ops_default ON)
+else()
+  set(_dlm_eigen_vector_ops_default OFF)
+endif()
+option(DLM_EIGEN_VECTOR_OPS "Replace six SUNDIALS serial-vector operations by Eigen ones"
+       ${_dlm_eigen_vector_ops_default})
+if(DLM_EIGEN_VECTOR_OPS)
+  set(_dlm_eigen_vector_ops 1)
+else()
+  set(_dlm_eigen_vector_ops 0)
+endif()
+set_source_files_properties(adapters/dlm/serial_vector_ops.cc PROPERTIES
+  COMPILE_DEFINITIONS DLM_EIGEN_VECTOR_OPS=${_dlm_eigen_vector_ops})
+# The build recorded with every measurement (comparisons/drivers/machine_info.h).
+string(TOUPPER "${CMAKE_BUILD_TYPE}" _dlm_build_type)
+set_source_files_properties(comparisons/drivers/machine_info.cc PROPERTIES COMPILE_DEFINITIONS
+  "DLM_BUILD_FLAGS=\"${CMAKE_BUILD_TYPE}: ${CMAKE_CXX_FLAGS} ${CMAKE_CXX_FLAGS_${_dlm_build_type}}\"")
 target_include_directories(dlm_adapters PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/adapters> $<INSTALL_INTERFACE:include>)
 target_link_libraries(dlm_adapters PUBLIC dlm_core SUNDIALS::arkode SUNDIALS::cvode)
@@ -166,16 +188,27 @@ add_library(dlm_comparisons
   comparisons/drivers/run_command.cc
   comparisons/drivers/paper_command.cc
   comparisons/drivers/bench_command.cc
+  comparisons/drivers/bench_support.cc
+  comparisons/drivers/bench_ida.cc
   comparisons/drivers/soak_command.cc
   comparisons/drivers/param_parse.cc
   comparisons/drivers/chain_floor.cc
   comparisons/drivers/stable_step.cc
   comparisons/drivers/compare_command.cc
+  comparisons/drivers/compare_setup.cc
+  comparisons/drivers/compare_runs.cc
+  comparisons/drivers/compare_ratios.cc
+  comparisons/drivers/machine_info.cc
   comparisons/drivers/progress.cc
   comparisons/drivers/plot_scripts.cc
   comparisons/baselines/cvode_projection.cc
   comparisons/baselines/ida_baseline.cc
   comparisons/baselines/baseline_stepper.cc
+  comparisons/baselines/ida_options.cc
+  comparisons/baselines/baseline_setup.cc
+  comparisons/baselines/ida_residual.cc
+  comparisons/baselines/ida_pattern.cc
+  comparisons/baselines/ida_jacobian.cc
 )
 target_include_directories(dlm_comparisons PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/comparisons)
 target_link_libraries(dlm_comparisons PUBLIC dlm::dlm Boost::headers CLI11::CLI11)

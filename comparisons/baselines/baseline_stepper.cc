@@ -63,7 +63,8 @@ RunSummary BaselineStepper::Integrate(double t0, ConstVectorRef state0, double t
                          [&](double t, ConstVectorRef x, ConstVectorRef y, ConstVectorRef l) {
                            report(t, x, y, l, Vector::Zero(0));
                          });
-  summary.wall_seconds = clock.Seconds();
+  // The baselines time their integration themselves (set-up and pattern probe excluded).
+  if (!(summary.wall_seconds > 0.0)) summary.wall_seconds = clock.Seconds();
   return summary;
 }
 

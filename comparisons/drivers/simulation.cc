@@ -7,6 +7,7 @@
 #include <algorithm>
 
 #include "baselines/baseline_stepper.h"
+#include "baselines/baseline_setup.h"
 #include "drivers/csv_file.h"
 #include "problems/problem_registry.h"
 
@@ -116,6 +117,42 @@ SteppingPlan ParseStepping(const SimulationRequest& r) {
   return plan;
 }
 
+namespace {
+
+// The expert settings of the baseline (baseline_setup.h: tolerances scaled at the start, the
+// generated Jacobian, the Newton solver chosen from the model or by --baseline-linear-solver).
+void ApplyExpertSettings(const SimulationRequest& request, const MechanicalSystem& system,
+                         const Vector& x0, const Vector& y0, BaselineOptions* options) {
+  BaselineLinearSolver linear_solver = BaselineLinearSolver::kAuto;
+  if (!FromString(request.baseline_linear_solver, &linear_solver)) {
+    throw Error(ReturnCode::kIllInput, "--baseline-linear-solver '" +
+                                           request.baseline_linear_solver +
+                                           "': expected auto, dense or klu");
+  }
+  const BaselineTolerances tolerances =
+      StartScaledTolerances(system, request.rtol, request.atol, 0.0, x0, y0);
+  if (options->solver == "cvode-projection") {
+    options->cvode = ExpertCvodeProjectionOptions(system, tolerances, CvodeIteration::kNewton);
+    return;
+  }
+  IdaFormulation formulation = IdaFormulation::kGgl;
+  if (FromString(options->solver, &formulation)) {
+    options->ida = ExpertIdaOptions(system, formulation, tolerances, linear_solver);
+  }
+}
+
+// --stats' linear-solver line of an IDA baseline: the Newton matrix and its Jacobian.
+std::string IdaLinearSolverDescription(const BaselineOptions& options, const IdaBaseline& ida) {
+  const std::string& kind = options.ida.linear_solver;
+  return kind + " (IDA Newton matrix " + std::to_string(ida.state_size()) + "^2, " +
+         (kind == "klu" ? "declared sparsity or --baseline-linear-solver klu"
+                        : "no declared sparsity") +
+         ", generated Jacobian with " + std::to_string(ida.stats().jacobian_groups) +
+         " column groups)";
+}
+
+}  // namespace
+
 std::unique_ptr<Stepper> SetUpStepper(const SteppingPlan& plan, const ProblemInstance& problem,
                                       SteppedRhs* rhs) {
   if (!plan.is_baseline) return MakeStepper(rhs, plan.dlm);
@@ -131,7 +168,11 @@ RunSummary Simulate(const SimulationRequest& request, const RecordFn& record) {
   const ProblemInstance problem = MakeProblem(spec, request.parameters);
   const Vector state = problem.StartState(request.x0 ? *request.x0 : problem.x0,
                                           request.y0 ? *request.y0 : problem.y0);
-  const SteppingPlan plan = ParseStepping(request);
+  SteppingPlan plan = ParseStepping(request);
+  if (plan.is_baseline && problem.is_mechanical()) {
+    ApplyExpertSettings(request, *problem.mechanical, state.head(problem.x0.size()),
+                        state.tail(problem.y0.size()), &plan.baseline);
+  }
   // dlm's RHS; for a baseline the classical one, which gives the violations at the outputs.
   MultiplierOptions classical;
   classical.formulation = Formulation::kClassical;
@@ -165,7 +206,11 @@ RunSummary Simulate(const SimulationRequest& request, const RecordFn& record) {
   };
   try {
     RunSummary summary = stepper->Run(0.0, state, request.t_end, request.output_every, output);
-    if (!baseline) summary.linear_solver = rhs->LinearSolverDescription();
+    if (!baseline) {
+      summary.linear_solver = rhs->LinearSolverDescription();
+    } else if (baseline->ida() != nullptr) {
+      summary.linear_solver = IdaLinearSolverDescription(plan.baseline, *baseline->ida());
+    }
     return summary;
   } catch (const Error& e) {
     if (e.code() == ReturnCode::kIllInput) throw;
