@@ -51,7 +51,9 @@ TEST(RankLossNoAllocation, LeastSquaresEvaluationsDenseAndSparse) {
     // rebuilds its numeric object (32 allocations per evaluation measured): a known limit of
     // the klu back end on a PERSISTENTLY redundant set (docs/notes/rank_deficient.md); the
     // LDL and LAPACK back ends refuse S in place.
-    if (kind != LinearSolverKind::kKlu) EXPECT_EQ(n, 0);
+    if (kind != LinearSolverKind::kKlu) {
+      EXPECT_EQ(n, 0);
+    }
   }
 }
 
