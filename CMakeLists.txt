@@ -57,6 +57,7 @@ add_library(dlm_core
   lib/dlm/dense_cholesky.cc
   lib/dlm/dense_lu.cc
   lib/dlm/stepped_rhs.cc
+  lib/dlm/dense_multiplier_kernel.cc
   lib/dlm/mechanical_rhs.cc
   lib/dlm/first_order_system.cc
   lib/dlm/first_order_rhs.cc
@@ -130,6 +131,7 @@ add_library(dlm_comparisons
   comparisons/drivers/paper_command.cc
   comparisons/drivers/bench_command.cc
   comparisons/drivers/soak_command.cc
+  comparisons/drivers/bench_rhs_command.cc
   comparisons/drivers/param_parse.cc
   comparisons/drivers/chain_floor.cc
   comparisons/drivers/stable_step.cc

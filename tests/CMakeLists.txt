@@ -13,6 +13,7 @@ endfunction()
 
 dlm_add_test(pendulum_exact_test pendulum_exact_test.cc)
 dlm_add_test(mechanical_rhs_test mechanical_rhs_test.cc)
+dlm_add_test(one_pass_evaluation_test one_pass_evaluation_test.cc)
 dlm_add_test(step_hook_test step_hook_test.cc)
 dlm_add_test(butcher_tables_test butcher_tables_test.cc)
 dlm_add_test(spd_solver_test spd_solver_test.cc)

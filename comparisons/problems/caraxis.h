@@ -35,6 +35,13 @@ class CarAxis : public AutoDiffMechanicalSystem<CarAxis> {
   bool HasConstantMass() const override { return true; }
   // f(p, t) of the file comment (the springs and gravity).
   void Forces(double t, ConstVectorRef x, ConstVectorRef y, VectorRef f) const override;
+  // M, f, Φ, C, d = −Φ_t and Ċṗ − ḋ in one pass sharing yb(t), xb(t) and their derivatives
+  // (ẏb = r ω cos ωt, ÿb = −ω² yb, ẋb = −yb ẏb/xb, ẍb = −(ẏb² + yb ÿb)/xb − (yb ẏb)²/xb³):
+  //   C = [[xb, yb, 0, 0], 2 [dx, dy, −dx, −dy]] (dx = xl − xr, dy = yl − yr)
+  //   d = (−(ẋb xl + ẏb yl), 0)
+  //   Ċṗ − ḋ = (2 (ẋb ẋl + ẏb ẏl) + ẍb xl + ÿb yl, 2 ((ẋl − ẋr)² + (ẏl − ẏr)²))
+  void Evaluate(double t, ConstVectorRef x, ConstVectorRef y,
+                const EvaluationOutputs& out) const override;
   // Φ1 = xb(t) xl + yb(t) yl,  Φ2 = (xl−xr)² + (yl−yr)² − L².
   template <typename T>
   void EvalP(const T* p, const T& t, T* P) const {

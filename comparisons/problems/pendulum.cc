@@ -27,6 +27,23 @@ void Pendulum::Forces(double, ConstVectorRef, ConstVectorRef, VectorRef f) const
   f << 0.0, -m_ * g_;
 }
 
+void Pendulum::Evaluate(double, ConstVectorRef x, ConstVectorRef y,
+                        const EvaluationOutputs& out) const {
+  if (out.M) {
+    out.M[0] = out.M[3] = m_;
+    out.M[1] = out.M[2] = 0.0;
+  }
+  if (out.f) out.f[0] = 0.0, out.f[1] = -m_ * g_;
+  if (out.P) out.P[0] = x[0] * x[0] + x[1] * x[1] - l_ * l_;
+  if (out.C) {
+    const int ld = out.ld_C > 0 ? out.ld_C : 1;
+    out.C[0] = 2.0 * x[0];
+    out.C[ld] = 2.0 * x[1];
+  }
+  if (out.d) out.d[0] = 0.0;
+  if (out.acc) out.acc[0] = 2.0 * (y[0] * y[0] + y[1] * y[1]);
+}
+
 ProblemSpec PendulumProblem() {
   ProblemSpec spec;
   spec.name = "pendulum";

@@ -5,6 +5,8 @@
 #include <cmath>
 #include <sstream>
 
+#include "dlm/compensated_rhs.h"
+#include "dlm/dense_cholesky.h"
 #include "dlm/error.h"
 
 namespace dlm {
@@ -57,17 +59,9 @@ MechanicalRhs::MechanicalRhs(const MechanicalSystem& system, const MultiplierOpt
               : nc_ == 0 ? std::string("A") + weight + "Aᵀ"
                          : std::string("[C; A]") + weight + "[C; A]ᵀ";
   InitStepStart(nc_, nk_);
+  kernel_ = MakeDenseMultiplierKernel(nq_, nk_, nc_, x_shares_y_);
   M_ = Matrix::Zero(nq_, nq_);
-  chol_M_.Resize(nq_);
   J_ = Matrix::Zero(nk_, nq_);
-  W_y_ = Matrix::Zero(nq_, nk_);
-  S_y_ = Matrix::Zero(nk_, nk_);
-  chol_S_y_.Resize(nk_);
-  if (!x_shares_y_) {
-    W_x_ = Matrix::Zero(nq_, nc_);
-    S_x_ = Matrix::Zero(nc_, nc_);
-    chol_S_x_.Resize(nc_);
-  }
   if (options_.x_weight == Weighting::kUser || options_.y_weight == Weighting::kUser) {
     user_weight_ = Matrix::Zero(nq_, nq_);
   }
@@ -82,47 +76,29 @@ MechanicalRhs::MechanicalRhs(const MechanicalSystem& system, const MultiplierOpt
   scratch_dot_ = Vector::Zero(2 * nq_);
   if (system_.HasConstantMass()) {
     // Factorised once here; Compute then only solves with it.
-    FactorizeMass(0.0, Vector::Zero(nq_), /*count=*/false);
+    system_.Mass(0.0, Vector::Zero(nq_), M_);
+    FactorizeMass(0.0, /*count=*/false);
   }
 }
 
-void MechanicalRhs::Factorize(DenseCholesky& chol, const Matrix& A, const char* name, double t,
-                              bool count) {
-  if (count) ++mutable_counters().factorizations;
-  if (chol.Factorize(A)) return;
+void MechanicalRhs::ThrowRefused(const Matrix& refused, const char* name, double t) {
   std::ostringstream os;
-  os << "at t = " << t << ": " << DenseCholesky::Diagnose(A, name)
+  os << "at t = " << t << ": " << DenseCholesky::Diagnose(refused, name)
      << ". Check for redundant constraints, a degenerate configuration or a start value far "
         "from the constraint manifold";
   throw Error(ReturnCode::kSingularMatrix, os.str());
 }
 
-void MechanicalRhs::FactorizeMass(double t, ConstVectorRef x, bool count) {
-  system_.Mass(t, x, M_);
-  Factorize(chol_M_, M_, "the mass matrix M", t, count);
+void MechanicalRhs::FactorizeMass(double t, bool count) {
+  if (count) ++mutable_counters().factorizations;
+  if (!kernel_->FactorizeMass(M_.data())) ThrowRefused(M_, "the mass matrix M", t);
 }
 
-void MechanicalRhs::Jacobian(double t, ConstVectorRef x) {
-  if (nc_ > 0) system_.ConstraintJacobian(t, x, J_.topRows(nc_));
-  if (nv_ > 0) system_.VelocityConstraintMatrix(t, x, J_.bottomRows(nv_));
-}
-
-void MechanicalRhs::ApplyWeight(Weighting weighting, const WeightFn& matrix, double t,
-                                ConstVectorRef x, const Eigen::Ref<const Matrix>& B,
-                                MatrixRef out) {
-  switch (weighting) {
-    case Weighting::kIdentity:
-      out = B.transpose();
-      break;
-    case Weighting::kInverseMass:
-      out = B.transpose();
-      chol_M_.SolveInPlace(out);
-      break;
-    case Weighting::kUser:
-      matrix(t, x, user_weight_);
-      out.noalias() = user_weight_ * B.transpose();
-      break;
-  }
+const double* MechanicalRhs::UserWeight(Weighting weighting, const WeightFn& matrix, double t,
+                                        ConstVectorRef x) {
+  if (weighting != Weighting::kUser) return nullptr;
+  matrix(t, x, user_weight_);
+  return user_weight_.data();
 }
 
 void MechanicalRhs::Violations(double t, const double* state, VectorRef P, VectorRef V) {
@@ -139,8 +115,26 @@ void MechanicalRhs::EvaluateForOutput(double t, const double* state) {
 void MechanicalRhs::Compute(double t, const double* state, double* state_dot, bool count) {
   Eigen::Map<const Vector> x(state, nq_), y(state + nq_, nq_);
   Eigen::Map<Vector> x_dot(state_dot, nq_), y_dot(state_dot + nq_, nq_);
+  const bool discrete = options_.formulation == Formulation::kDiscrete;
+  const bool with_mu = discrete && nc_ > 0;
 
-  if (!system_.HasConstantMass()) FactorizeMass(t, x, count);
+  // One pass over the model for everything this evaluation needs.
+  EvaluationOutputs out;
+  if (!system_.HasConstantMass()) out.M = M_.data();
+  if (!free_motion_) out.f = f_.data();
+  if (nc_ > 0) {
+    out.C = J_.data();
+    out.ld_C = nk_;
+    out.acc = acc_.data();
+    if (with_mu) out.d = d_.data();
+  }
+  system_.Evaluate(t, x, y, out);
+  if (nv_ > 0) {
+    system_.VelocityConstraintMatrix(t, x, J_.bottomRows(nv_));
+    system_.VelocityAccelerationTerm(t, x, y, acc_.tail(nv_));
+  }
+
+  if (out.M) FactorizeMass(t, count);
   if (free_motion_) {
     const int flag = free_motion_(t, state, state_dot);
     if (flag != 0) {
@@ -150,59 +144,44 @@ void MechanicalRhs::Compute(double t, const double* state, double* state_dot, bo
     }
     f_ = y_dot;  // M⁻¹ (B + F)
   } else {
-    system_.Forces(t, x, y, f_);
     for (int i = 0; i < nq_; ++i) {
       if (!std::isfinite(f_[i])) ThrowNonFiniteForce(t, i, f_[i]);
     }
-    chol_M_.SolveInPlace(f_);  // f_ = M⁻¹ (B + F)
+    kernel_->SolveMass(f_.data());  // f_ = M⁻¹ (B + F)
     x_dot = y;
     y_dot = f_;
   }
   if (nk_ > 0) {
-    Jacobian(t, x);
-    if (nc_ > 0) system_.AccelerationTerm(t, x, y, acc_.head(nc_));
-    if (nv_ > 0) system_.VelocityAccelerationTerm(t, x, y, acc_.tail(nv_));
-    ApplyWeight(options_.y_weight, options_.y_matrix, t, x, J_, W_y_);  // Y Jᵀ
-    S_y_.noalias() = J_ * W_y_;
-    Factorize(chol_S_y_, S_y_, s_y_name_.c_str(), t, count);
-
-    lambda_.noalias() = J_ * f_;
-    lambda_ += acc_;
-    mu_.setZero();
-    switch (options_.formulation) {
-      case Formulation::kDiscrete: {
-        const double inv_h = inverse_step();
-        lambda_ += inv_h * step_start().V;
-        if (nc_ == 0) break;
-        system_.ConstraintTimeTerm(t, x, d_);
-        mu_.noalias() = J_.topRows(nc_) * y;
-        mu_ += inv_h * step_start().P - d_;
-        if (x_shares_y_) {
-          // C X Cᵀ is the leading block of J Y Jᵀ: its factor is the leading block of L.
-          chol_S_y_.SolveLeadingInPlace(nc_, mu_);
-          mu_ = -mu_;
-          x_dot.noalias() += W_y_.leftCols(nc_) * mu_;
-        } else {
-          ApplyWeight(options_.x_weight, options_.x_matrix, t, x, J_.topRows(nc_), W_x_);
-          S_x_.noalias() = J_.topRows(nc_) * W_x_;
-          Factorize(chol_S_x_, S_x_, "C X Cᵀ", t, count);
-          chol_S_x_.SolveInPlace(mu_);
-          mu_ = -mu_;
-          x_dot.noalias() += W_x_ * mu_;
-        }
-        break;
-      }
-      case Formulation::kBaumgarte:
-        Violations(t, state, P_, V_);
-        lambda_ += (2.0 * options_.alpha) * V_;
-        lambda_.head(nc_) += (options_.beta * options_.beta) * P_;
-        break;
-      case Formulation::kClassical:
-        break;
+    if (count) ++mutable_counters().factorizations;
+    if (!kernel_->FactorizeVelocitySystem(
+            J_.data(), options_.y_weight,
+            UserWeight(options_.y_weight, options_.y_matrix, t, x))) {
+      ThrowRefused(kernel_->VelocitySystem(), s_y_name_.c_str(), t);
     }
-    chol_S_y_.SolveInPlace(lambda_);
-    lambda_ = -lambda_;
-    y_dot.noalias() += W_y_ * lambda_;
+    // ρ_λ = J M⁻¹ f + acc (+ V_n/h), ρ_μ = C y − d + P_n/h (compensated_rhs.h)
+    const double inv_h = discrete ? inverse_step() : 0.0;
+    kernel_->Products(J_.data(), f_.data(), y.data(), lambda_.data(),
+                      with_mu ? mu_.data() : nullptr);
+    AddVelocityCompensation(nk_, acc_.data(), step_start().V.data(), inv_h, lambda_.data());
+    if (with_mu) {
+      AddPositionCompensation(nc_, d_.data(), step_start().P.data(), inv_h, mu_.data());
+      if (!x_shares_y_) {
+        if (count) ++mutable_counters().factorizations;
+        if (!kernel_->FactorizePositionSystem(
+                J_.data(), options_.x_weight,
+                UserWeight(options_.x_weight, options_.x_matrix, t, x))) {
+          ThrowRefused(kernel_->PositionSystem(), "C X Cᵀ", t);
+        }
+      }
+    } else {
+      mu_.setZero();
+    }
+    if (options_.formulation == Formulation::kBaumgarte) {
+      Violations(t, state, P_, V_);
+      lambda_ += (2.0 * options_.alpha) * V_;
+      lambda_.head(nc_) += (options_.beta * options_.beta) * P_;
+    }
+    kernel_->Solve(with_mu ? mu_.data() : nullptr, lambda_.data(), state_dot, state_dot + nq_);
   }
 
   for (int i = 0; i < 2 * nq_; ++i) {

@@ -7,10 +7,11 @@
 #define DLM_MECHANICAL_RHS_H_
 
 #include <functional>
+#include <memory>
 #include <string>
 #include <utility>
 
-#include "dlm/dense_cholesky.h"
+#include "dlm/dense_multiplier_kernel.h"
 #include "dlm/mechanical_system.h"
 #include "dlm/multiplier_options.h"
 #include "dlm/stepped_rhs.h"
@@ -28,8 +29,10 @@ namespace dlm {
 ///     ẋ = y + X Cᵀ μ,   ẏ = M⁻¹ f + Y Jᵀ λ
 ///
 /// With X = Y (both identity or both M⁻¹) C X Cᵀ is the leading block of J Y Jᵀ and shares its
-/// Cholesky factorisation. All storage is sized in the constructor; evaluations allocate nothing.
-/// The model must outlive this object.
+/// Cholesky factorisation. The model is evaluated by ONE MechanicalSystem::Evaluate pass per
+/// right-hand side (M, B + F, C, d, Ċy − ḋ), and the linear algebra is a DenseMultiplierKernel:
+/// at compile-time sizes for small systems, at run-time sizes otherwise. All storage is sized in
+/// the constructor; evaluations allocate nothing. The model must outlive this object.
 class MechanicalRhs : public SteppedRhs {
  public:
   /// Throws Error(kIllInput) for invalid options or inconsistent model sizes.
@@ -55,6 +58,9 @@ class MechanicalRhs : public SteppedRhs {
   /// Sets the free-motion function; an empty one restores the model's Forces and Mass.
   void set_free_motion(FreeMotionFn free_motion) { free_motion_ = std::move(free_motion); }
 
+  /// True when the linear algebra runs at compile-time sizes (MakeDenseMultiplierKernel).
+  bool fixed_size_kernel() const { return kernel_->fixed_size(); }
+
   /// P = P(x,t) (m) and V = [C y − d; A y − b] (m + nv) at (t, state).
   void Violations(double t, const double* state, VectorRef P, VectorRef V) override;
   void EvaluateForOutput(double t, const double* state) override;
@@ -63,13 +69,13 @@ class MechanicalRhs : public SteppedRhs {
 
  private:
   void Compute(double t, const double* state, double* state_dot, bool count) override;
-  void FactorizeMass(double t, ConstVectorRef x, bool count);
-  void Factorize(DenseCholesky& chol, const Matrix& A, const char* name, double t, bool count);
-  /// out = W Jᵀ-like product: W · Bᵀ for the weighting `weighting` (B is rows × n).
-  void ApplyWeight(Weighting weighting, const WeightFn& matrix, double t, ConstVectorRef x,
-                   const Eigen::Ref<const Matrix>& B, MatrixRef out);
-  /// Fills J_ = [C; A] at (t, x).
-  void Jacobian(double t, ConstVectorRef x);
+  /// Factorises M_ (the model's M at the stage) in the kernel; throws when it is refused.
+  void FactorizeMass(double t, bool count);
+  /// Throws Error(kSingularMatrix) for the refused matrix `refused` called `name`.
+  [[noreturn]] static void ThrowRefused(const Matrix& refused, const char* name, double t);
+  /// The user's X or Y (Weighting::kUser) at (t, x) in user_weight_, or null.
+  const double* UserWeight(Weighting weighting, const WeightFn& matrix, double t,
+                           ConstVectorRef x);
 
   const MechanicalSystem& system_;
   const MultiplierOptions options_;
@@ -79,15 +85,9 @@ class MechanicalRhs : public SteppedRhs {
   FreeMotionFn free_motion_;     ///< empty: ẋ = y, ẏ = M⁻¹ (B + F) from the model
 
   /// Workspace, sized once.
+  std::unique_ptr<DenseMultiplierKernel> kernel_;  ///< factorisations and solves
   Matrix M_;                ///< n×n mass matrix
-  DenseCholesky chol_M_;
   Matrix J_;                ///< nk×n, [C; A]
-  Matrix W_y_;              ///< n×nk, Y Jᵀ
-  Matrix S_y_;              ///< nk×nk, J Y Jᵀ
-  DenseCholesky chol_S_y_;
-  Matrix W_x_;              ///< n×m, X Cᵀ (X ≠ Y only)
-  Matrix S_x_;              ///< m×m, C X Cᵀ (X ≠ Y only)
-  DenseCholesky chol_S_x_;
   Matrix user_weight_;      ///< n×n, a user-supplied X or Y
   Vector f_;                ///< n: B + F, then M⁻¹ (B + F)
   Vector acc_;              ///< nk: [Ċy − ḋ; Ȧy − ḃ]
