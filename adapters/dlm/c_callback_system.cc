@@ -96,5 +96,17 @@ void CCallbackSystem::AccelerationTerm(double t, ConstVectorRef x, ConstVectorRe
                     "the acceleration term Ċy − ḋ (DLMSetAccelerationTermFn)", t);
 }
 
+void CCallbackSystem::Evaluate(double t, ConstVectorRef x, ConstVectorRef y,
+                               const EvaluationOutputs& out) const {
+  if (callbacks_->evaluate == nullptr) {
+    MechanicalSystem::Evaluate(t, x, y, out);
+    return;
+  }
+  const DLMEvaluation c_out{out.M, out.f, out.P, out.C, out.ld_C > 0 ? out.ld_C : nc_,
+                            out.d, out.acc};
+  CheckCallbackFlag(callbacks_->evaluate(t, x.data(), y.data(), &c_out, callbacks_->user_data),
+                    "the one-pass evaluation (DLMSetEvaluateFn)", t);
+}
+
 }  // namespace internal
 }  // namespace dlm

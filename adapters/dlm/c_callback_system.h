@@ -25,6 +25,7 @@ struct CCallbacks {
   DLMJacobianFn jacobian = nullptr;
   DLMConstraintTimeFn time_term = nullptr;  ///< null: d = 0
   DLMAccelerationTermFn acceleration = nullptr;
+  DLMEvaluateFn evaluate = nullptr;  ///< null: one callback per quantity
   void* user_data = nullptr;
 };
 
@@ -48,6 +49,9 @@ class CCallbackSystem : public MechanicalSystem {
   void ConstraintTimeTerm(double t, ConstVectorRef x, VectorRef d) const override;
   void AccelerationTerm(double t, ConstVectorRef x, ConstVectorRef y,
                         VectorRef a) const override;
+  /// The program's DLMEvaluateFn when set, else one callback per quantity.
+  void Evaluate(double t, ConstVectorRef x, ConstVectorRef y,
+                const EvaluationOutputs& out) const override;
 
  private:
   /// Writes the matrix of `fill` (a callback filling rows×cols column-major values) into out.
