@@ -569,8 +569,8 @@ int CEvaluate(sunrealtype, const sunrealtype* x, const sunrealtype* y, const DLM
   return 0;
 }
 
-// With DLMSetEvaluateFn every RHS evaluation makes one callback, and the run is the same as
-// with one callback per quantity, bit for bit.
+// With DLMSetEvaluateFn every RHS evaluation and every step start (P_n, V_n) makes one
+// callback, and the run is the same as with one callback per quantity, bit for bit.
 TEST(CApi, OnePassEvaluationMatchesPerQuantityCallbacksBitForBit) {
   const double h = 0.01;
   const long steps = 100;
@@ -593,10 +593,10 @@ TEST(CApi, OnePassEvaluationMatchesPerQuantityCallbacksBitForBit) {
     runs[one_pass] = program.Steps(steps, &flag);
     ASSERT_GE(flag, 0) << DLMGetLastErrorMessage(mem);
     std::cout << (one_pass ? "one pass" : "per quantity") << ": " << g_evaluate_calls
-              << " one-pass callbacks in " << steps << " rk4 steps\n";
+              << " one-pass callbacks in " << steps << " rk4 steps (expected 5 per step)\n";
     if (one_pass) {
-      EXPECT_GE(g_evaluate_calls, 4 * steps);      // every stage of every step
-      EXPECT_LE(g_evaluate_calls, 4 * steps + 2);  // and the integrator's start-up calls
+      EXPECT_GE(g_evaluate_calls, 5 * steps);      // every stage and every step start
+      EXPECT_LE(g_evaluate_calls, 5 * steps + 2);  // and the integrator's start-up calls
     } else {
       EXPECT_EQ(g_evaluate_calls, 0);
     }

@@ -7,14 +7,15 @@
 //   [z_μ z_λ] = S⁻¹ [C y − d + P_n/h,  C f + Ċy − ḋ + V_n/h]   (one two-column solve),
 //   ẋ = y − W z_μ,  ẏ = f − W z_λ
 //
-// with fixed-size Eigen matrices and nothing else: no dispatch, no virtual calls into a
-// kernel, no pivot or finiteness checks, no counters. What dlm adds over the model's own
-// arithmetic is what `dlm bench rhs` measures against it.
+// with fixed-size Eigen matrices (and SolveColumnsInPlace, as dlm's kernel) and nothing else: no
+// dispatch, no virtual calls into a kernel, no pivot or finiteness checks, no counters. What dlm
+// adds over the model's own arithmetic is what `dlm bench rhs` measures against it.
 #ifndef DLM_COMPARISONS_DRIVERS_SMALL_FLOOR_H_
 #define DLM_COMPARISONS_DRIVERS_SMALL_FLOOR_H_
 
 #include <Eigen/Cholesky>
 
+#include "dlm/dense_multiplier_kernel.h"
 #include "dlm/mechanical_system.h"
 #include "dlm/stepped_rhs.h"
 
@@ -64,7 +65,7 @@ class SmallFloorRhs : public SteppedRhs {
     if (!constant_mass) llt_M_.compute(M_);
     llt_M_.solveInPlace(f_);
     W_ = C_.transpose();
-    llt_M_.solveInPlace(W_);
+    SolveColumnsInPlace(llt_M_, W_);
     S_.noalias() = C_ * W_;
     llt_S_.compute(S_);
     const double ih = inverse_step();
@@ -72,7 +73,7 @@ class SmallFloorRhs : public SteppedRhs {
     R_.col(0) += ih * step_start().P - d_;
     R_.col(1).noalias() = C_ * f_;
     R_.col(1) += acc_ + ih * step_start().V;
-    llt_S_.solveInPlace(R_);
+    SolveColumnsInPlace(llt_S_, R_);
     x_dot = y;
     x_dot.noalias() -= W_ * R_.col(0);
     y_dot = f_;

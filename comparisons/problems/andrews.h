@@ -66,7 +66,9 @@ extern const std::array<double, 7> kAndrewsQ0;
 extern const std::array<double, 7> kAndrewsQddot0;
 extern const std::array<double, 6> kAndrewsLambda0Collection;
 
-class Andrews : public AutoDiffMechanicalSystem<Andrews> {
+// final: Evaluate computes M and B + F itself (sharing the trigonometry), so a derived class
+// that overrode Mass or Forces would not be seen by the one-pass RHS (MechanicalSystem::Evaluate).
+class Andrews final : public AutoDiffMechanicalSystem<Andrews> {
  public:
   // Throws Error(kIllInput) for a non-positive mass, inertia or stiffness, or non-finite mom.
   explicit Andrews(const AndrewsParameters& p = AndrewsParameters());

@@ -25,7 +25,9 @@
 
 namespace dlm {
 
-class CarAxis : public AutoDiffMechanicalSystem<CarAxis> {
+// final: Evaluate computes M and B + F itself (sharing the trigonometry), so a derived class
+// that overrode Mass or Forces would not be seen by the one-pass RHS (MechanicalSystem::Evaluate).
+class CarAxis final : public AutoDiffMechanicalSystem<CarAxis> {
  public:
   // eps > 0, Mc > 0, L > r > 0, L0 > 0, omega, g finite. Throws Error(kIllInput) otherwise.
   CarAxis(double eps, double Mc, double L, double L0, double r, double omega, double g);

@@ -79,7 +79,7 @@ class Kernel final : public DenseMultiplierKernel {
     if (rho_mu && two_columns_) {  // S_x = S_y: one two-column solve
       R_.col(0) = Eigen::Map<const VecK>(rho_mu, k_);
       R_.col(1) = lambda;
-      llt_S_y_.solveInPlace(R_);
+      SolveColumnsInPlace(llt_S_y_, R_);
       R_ = -R_;
       Eigen::Map<VecK>(rho_mu, k_) = R_.col(0);
       lambda = R_.col(1);
@@ -118,7 +118,7 @@ class Kernel final : public DenseMultiplierKernel {
         break;
       case Weighting::kInverseMass:
         w = b.transpose();
-        llt_M_.solveInPlace(w);
+        SolveColumnsInPlace(llt_M_, w);
         break;
       case Weighting::kUser:
         w.noalias() = Eigen::Map<const MatN>(user, n_, n_) * b.transpose();
@@ -132,7 +132,9 @@ class Kernel final : public DenseMultiplierKernel {
     llt.compute(a);
     if (llt.info() != Eigen::Success) return false;
     const double floor = DenseCholesky::kRelativePivot * a.diagonal().cwiseAbs().maxCoeff();
-    return (llt.matrixLLT().diagonal().array().square() > floor).all();
+    // Refused only by a pivot at or below the floor, as DenseCholesky: a NaN passes here and
+    // is reported as a non-finite right-hand side (recoverable), not as a singular matrix.
+    return !(llt.matrixLLT().diagonal().array().square() <= floor).any();
   }
 
   const int n_, k_, m_;

@@ -13,6 +13,24 @@
 
 namespace dlm {
 
+/// B ← A⁻¹ B for the Cholesky factorisation `llt` of A. For at most 8 rows known at compile time
+/// column by column: Eigen unrolls a triangular solve completely for a fixed-size vector of up
+/// to 8 entries, while a matrix right-hand side goes through its blocked, run-time-sized solver
+/// (a packed GEMM per block; about 3 500 instructions per RHS on Andrews, measured in
+/// docs/notes/small_systems.md).
+template <class Llt, class Derived>
+void SolveColumnsInPlace(const Llt& llt, Eigen::MatrixBase<Derived>& b) {
+  constexpr int kRows = Derived::RowsAtCompileTime;
+  if constexpr (kRows != Eigen::Dynamic && kRows <= 8) {
+    for (Eigen::Index j = 0; j < b.cols(); ++j) {
+      auto column = b.col(j);
+      llt.solveInPlace(column);
+    }
+  } else {
+    llt.solveInPlace(b);
+  }
+}
+
 /// With n positions, k = nc + nv rows of J = [C; A] and m = nc holonomic ones:
 ///
 ///     M = L_M L_Mᵀ,   W_y = Y Jᵀ,  S_y = J W_y = L_y L_yᵀ,   W_x = X Cᵀ,  S_x = C W_x = L_x L_xᵀ

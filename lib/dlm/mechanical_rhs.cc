@@ -104,8 +104,17 @@ const double* MechanicalRhs::UserWeight(Weighting weighting, const WeightFn& mat
 void MechanicalRhs::Violations(double t, const double* state, VectorRef P, VectorRef V) {
   Eigen::Map<const Vector> x(state, nq_), y(state + nq_, nq_);
   if (nk_ == 0) return;
-  if (nc_ > 0) system_.Constraint(t, x, P);
-  VelocityResiduals(system_, t, x, y, J_, d_, b_, V);
+  if (nv_ > 0) {
+    if (nc_ > 0) system_.Constraint(t, x, P);
+    VelocityResiduals(system_, t, x, y, J_, d_, b_, V);
+    return;
+  }
+  // Holonomic only (every step start): P, C and d from one pass, V = C y − d.
+  EvaluationOutputs out;
+  out.P = P.data(), out.C = J_.data(), out.ld_C = nk_, out.d = d_.data();
+  system_.Evaluate(t, x, y, out);
+  V.noalias() = J_ * y;
+  V -= d_;
 }
 
 void MechanicalRhs::EvaluateForOutput(double t, const double* state) {

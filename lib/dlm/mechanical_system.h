@@ -87,8 +87,8 @@ class MechanicalSystem {
   /// intermediate quantities (trigonometry, relative positions) between M, B + F, P, C, d and
   /// Ċy − ḋ. The default calls Mass, Forces, Constraint, ConstraintJacobian, ConstraintTimeTerm
   /// and AccelerationTerm for the requested ones; an override must agree with them to
-  /// round-off, write every requested output and allocate nothing. MechanicalRhs calls it once
-  /// per right-hand side.
+  /// round-off, write every requested output, allocate nothing; one call per RHS and step start.
+  /// Computing a quantity here hides a derived class's override of its member: make it final.
   virtual void Evaluate(double t, ConstVectorRef x, ConstVectorRef y,
                         const EvaluationOutputs& out) const;
 
