@@ -440,7 +440,7 @@ int Compare(const CompareFlags& flags) {
   csv.WriteLine(
       "problem,solver,formulation,method,knob,knob_value,error_positions,error_velocities,"
       "max_abs_P,max_abs_V,wall_seconds,steps,rhs_evals,jac_evals,factorizations,status,message,"
-      "rejected_steps,repeats,wall_min_seconds,t_end,reference,alpha,beta");
+      "rejected_steps,repeats,wall_min_seconds,t_end,reference,alpha,beta,ns_per_rhs");
   for (const Row& r : rows) {
     const bool baum = r.spec.formulation == "baumgarte";
     const bool ran = r.repeats > 0;
@@ -454,6 +454,9 @@ int Compare(const CompareFlags& flags) {
       << CsvQuote(r.summary.message) << ',' << r.summary.rejected_steps << ',' << r.repeats << ','
       << Num(r.wall_min) << ',' << Num(setup.t_end) << ',' << r.reference << ',' << (baum ? Num(setup.alpha) : "") << ','
       << (baum ? Num(setup.beta) : "");
+    // ns_per_rhs (dlm rows): wall_seconds over rhs_evals, the whole run's cost per evaluation.
+    const bool per_rhs = r.spec.solver == "dlm" && ran && r.summary.rhs_evals > 0;
+    l << ',' << (per_rhs ? Num(1e9 * r.wall / static_cast<double>(r.summary.rhs_evals)) : "");
     csv.WriteLine(l.str());
   }
   csv.Commit();
