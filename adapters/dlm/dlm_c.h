@@ -104,16 +104,16 @@ typedef int (*DLMConstraintTimeFn)(sunrealtype t, const sunrealtype* x, sunrealt
 typedef int (*DLMAccelerationTermFn)(sunrealtype t, const sunrealtype* x,
                                      const sunrealtype* y, sunrealtype* a, void* user_data);
 
-/* The outputs of one evaluation pass (DLMSetEvaluateFn): each non-NULL pointer asks for its
+/** The outputs of one evaluation pass (DLMSetEvaluateFn): each non-NULL pointer asks for its
  * quantity at (t, x, y), NULL ones are not wanted. Column-major; n = nq, m = nc. */
 typedef struct {
-  sunrealtype* M;   /* M(x,t), n*n values */
-  sunrealtype* f;   /* B + F, n values */
-  sunrealtype* P;   /* P(x,t), m values */
-  sunrealtype* C;   /* C = ∂P/∂x: C[i + j*ld_C] = ∂P_i/∂x_j */
-  int ld_C;         /* leading dimension of C (>= m) */
-  sunrealtype* d;   /* d = −∂P/∂t, m values */
-  sunrealtype* acc; /* Ċ y − ḋ, m values */
+  sunrealtype* M;   /**< M(x,t), n*n values */
+  sunrealtype* f;   /**< B + F, n values */
+  sunrealtype* P;   /**< P(x,t), m values */
+  sunrealtype* C;   /**< C = ∂P/∂x: C[i + j*ld_C] = ∂P_i/∂x_j */
+  int ld_C;         /**< leading dimension of C (>= m) */
+  sunrealtype* d;   /**< d = −∂P/∂t, m values */
+  sunrealtype* acc; /**< Ċ y − ḋ, m values */
 } DLMEvaluation;
 /* One pass that writes every output `out` asks for, sharing work (trigonometry, relative
  * positions) between them; must agree with the per-quantity callbacks. */
