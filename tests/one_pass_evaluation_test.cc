@@ -11,6 +11,7 @@
 #include "dlm/dense_multiplier_kernel.h"
 #include "dlm/mechanical_rhs.h"
 #include "problems/problem_registry.h"
+#include "support/test_models.h"
 
 namespace dlm {
 namespace {
@@ -23,46 +24,6 @@ double RelativeDifference(const Eigen::Ref<const Matrix>& a, const Eigen::Ref<co
   if (a.size() == 0) return 0.0;
   return (a - b).cwiseAbs().maxCoeff() / std::max(1.0, b.cwiseAbs().maxCoeff());
 }
-
-// A model seen through its per-quantity members only: every member forwards to `inner` except
-// Evaluate, which keeps MechanicalSystem's default (one call per quantity).
-class PerQuantity : public MechanicalSystem {
- public:
-  explicit PerQuantity(const MechanicalSystem& inner) : s_(inner) {}
-  int nq() const override { return s_.nq(); }
-  int nc() const override { return s_.nc(); }
-  int nv() const override { return s_.nv(); }
-  void Mass(double t, ConstVectorRef x, MatrixRef M) const override { s_.Mass(t, x, M); }
-  bool HasConstantMass() const override { return s_.HasConstantMass(); }
-  void Forces(double t, ConstVectorRef x, ConstVectorRef y, VectorRef f) const override {
-    s_.Forces(t, x, y, f);
-  }
-  void Constraint(double t, ConstVectorRef x, VectorRef P) const override {
-    s_.Constraint(t, x, P);
-  }
-  void ConstraintJacobian(double t, ConstVectorRef x, MatrixRef C) const override {
-    s_.ConstraintJacobian(t, x, C);
-  }
-  void ConstraintTimeTerm(double t, ConstVectorRef x, VectorRef d) const override {
-    s_.ConstraintTimeTerm(t, x, d);
-  }
-  void AccelerationTerm(double t, ConstVectorRef x, ConstVectorRef y, VectorRef a) const override {
-    s_.AccelerationTerm(t, x, y, a);
-  }
-  void VelocityConstraintMatrix(double t, ConstVectorRef x, MatrixRef A) const override {
-    s_.VelocityConstraintMatrix(t, x, A);
-  }
-  void VelocityConstraintRhs(double t, ConstVectorRef x, VectorRef b) const override {
-    s_.VelocityConstraintRhs(t, x, b);
-  }
-  void VelocityAccelerationTerm(double t, ConstVectorRef x, ConstVectorRef y,
-                                VectorRef a) const override {
-    s_.VelocityAccelerationTerm(t, x, y, a);
-  }
-
- private:
-  const MechanicalSystem& s_;
-};
 
 // A state near the problem's start, off its constraint manifold and with nonzero velocities.
 Vector PerturbedState(const ProblemInstance& p) {
@@ -117,7 +78,7 @@ TEST(OnePassEvaluation, EqualsPerQuantityMembersOnEveryProblem) {
 TEST(OnePassEvaluation, RhsEqualsPerQuantityRhsOnEveryProblem) {
   for (const std::string& name : SmallMechanicalProblems()) {
     const ProblemInstance p = MakeProblem(FindProblem(name), {});
-    const PerQuantity generic(*p.mechanical);
+    const testing::PerQuantity generic(*p.mechanical);
     for (Formulation f : {Formulation::kDiscrete, Formulation::kClassical}) {
       MultiplierOptions options;
       options.formulation = f;
