@@ -185,7 +185,9 @@ class PerQuantity : public MechanicalSystem {
 class DenseAsSparse : public PerQuantity {
  public:
   explicit DenseAsSparse(const MechanicalSystem& inner)
-      : PerQuantity(inner), C_(inner.nc(), inner.nq()), A_(inner.nv(), inner.nq()),
+      : PerQuantity(inner),
+        C_(inner.nc(), inner.nq()),
+        A_(inner.nv(), inner.nq()),
         M_(inner.nq(), inner.nq()) {}
   bool HasSparseJacobian() const override { return true; }
   void JacobianPattern(
