@@ -127,7 +127,7 @@ TEST(Faults, SingularConstraintsNameRankSizeAndTimeOnEveryBackEnd) {
 }
 
 TEST(Faults, RankDeficientFlagSolvesConsistentRedundantSetsAndReportsInconsistentOnes) {
-  // redundant-four-bar: 13 constraints on 10 positions, 9 independent (docs/problems_rank_loss.md).
+  // redundant-four-bar: 13 constraints on 10 positions, 9 independent (docs/problems.md §7).
   ExpectAnswers({
       {"run --step 0.01 --t-end 0.1 --problem redundant-four-bar", 1,
        {"rank 9 of 13", "t = 0", "--rank-deficient least-squares"}},

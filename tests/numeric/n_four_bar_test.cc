@@ -1,4 +1,4 @@
-// IFToMM A02 (the N four-bar mechanism, docs/problems_rank_loss.md) through the dense path and
+// IFToMM A02 (the N four-bar mechanism, docs/problems.md §6) through the dense path and
 // the augmented sparse path (KLU on [M Jᵀ; J 0]), from the vertical start (singular positions
 // passed) and from the flat singular start (least-squares multipliers), against the exact
 // parallelogram motion; the redundant four-bar (consistent: the same motion; inconsistent:
