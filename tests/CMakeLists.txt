@@ -84,12 +84,14 @@ if(NOT DLM_SANITIZE)
                support/allocation_counter.cc)
 endif()
 if(DLM_SANITIZE)
-  dlm_add_test(stepper_conformance_test stepper_conformance_test.cc support/stepper_registry.cc)
+  dlm_add_test(stepper_conformance_test stepper_conformance_test.cc support/stepper_registry.cc
+               support/plugin_programs.cc)
   target_compile_definitions(stepper_conformance_test PRIVATE DLM_NO_ALLOCATION_COUNTER)
   dlm_add_test(constrained_rhs_test constrained_rhs_test.cc)
   target_compile_definitions(constrained_rhs_test PRIVATE DLM_NO_ALLOCATION_COUNTER)
 else()
   dlm_add_test(stepper_conformance_test stepper_conformance_test.cc support/stepper_registry.cc
+               support/plugin_programs.cc
                support/allocation_counter.cc)
   dlm_add_test(constrained_rhs_test constrained_rhs_test.cc support/allocation_counter.cc)
 endif()

@@ -15,6 +15,7 @@
 #include "dlm/run_clock.h"
 #include "dlm/step_hook.h"
 #include "dlm/sundials_handles.h"
+#include "support/plugin_programs.h"
 
 namespace dlm {
 namespace testing {
@@ -143,6 +144,71 @@ StepperFactory ErkPluginProgram(const std::string& method) {
   };
 }
 
+namespace {
+
+// A plugin's user program of plugin_programs.h behind the seam (f = NULL: dlm computes the
+// free motion, so a failing model callback is caught by the plugin), with the promises the
+// plugin's header states; wall_seconds around the program's loop, outputs left out.
+class PluginProgramStepper : public Stepper {
+ public:
+  PluginProgramStepper(std::unique_ptr<PluginProgram> program, const StepperPromises& promises)
+      : program_(std::move(program)), promises_(promises) {}
+  RunSummary Integrate(double t0, ConstVectorRef state0, double t_end, double output_every,
+                       const OutputFn& output) override {
+    RunClock clock;
+    clock.Start();
+    RunSummary summary = program_->Run(t0, state0, t_end, output_every,
+                                       [&](long step, double t, const double* state) {
+                                         if (output) clock.Excluding([&] { output(step, t, state); });
+                                       });
+    summary.wall_seconds = clock.Seconds();
+    return summary;
+  }
+  StepperPromises promises() const override { return promises_; }
+  void set_observer(StageObserver* observer) override { program_->set_observer(observer); }
+
+ private:
+  std::unique_ptr<PluginProgram> program_;
+  const StepperPromises promises_;
+};
+
+}  // namespace
+
+StepperFactory ArkStepPluginProgram(const std::string& method) {
+  return [method](const MechanicalSystem& model, const MultiplierOptions& multipliers, double h) {
+    ProgramOptions o;
+    o.method = method;
+    o.h = h;
+    o.own_rhs = false;
+    o.multiplier = multipliers;
+    StepperPromises p;  // fixed steps: those of the stepping layer (arkstep_plugin.h)
+    p.stages_see_their_step_start = true;
+    p.one_step_exact_for_linear_constraints = true;
+    p.violation_order = MakeButcherTable(method)->q + 1;
+    p.pulls_back_inconsistent_start = true;
+    p.allocation_free_steps = true;
+    StepperSetup setup;
+    setup.stepper = std::make_unique<PluginProgramStepper>(MakeArkStepProgram(model, o), p);
+    return setup;
+  };
+}
+
+StepperFactory CvodePluginProgram() {
+  return [](const MechanicalSystem& model, const MultiplierOptions& multipliers, double) {
+    ProgramOptions o;
+    o.own_rhs = false;
+    o.multiplier = multipliers;
+    // cvode_plugin.h: the step start is recovered from CVODE's history (to round-off, not bit
+    // for bit), the violation contracts per step but is not removed in one; error control.
+    StepperPromises p;
+    p.pulls_back_inconsistent_start = true;
+    p.allocation_free_steps = true;
+    StepperSetup setup;
+    setup.stepper = std::make_unique<PluginProgramStepper>(MakeCvodeProgram(model, o), p);
+    return setup;
+  };
+}
+
 StepperFactory Baseline(const std::string& solver) {
   return [solver](const MechanicalSystem& model, const MultiplierOptions&, double) {
     BaselineOptions o;
@@ -188,6 +254,9 @@ const std::vector<StepperEntry>& RegisteredSteppers() {
       {"cvode_adams", DlmStepper(Tolerances(StepperKind::kCvodeAdams, "merson"))},
       {"erk_plugin_rk4", ErkPluginProgram("rk4")},
       {"erk_plugin_merson", ErkPluginProgram("merson")},
+      {"arkstep_plugin_rk4", ArkStepPluginProgram("rk4")},
+      {"arkstep_plugin_merson", ArkStepPluginProgram("merson")},
+      {"cvode_plugin", CvodePluginProgram()},
       {"ida_ggl", Baseline("ida-ggl")},
       {"ida_index3", Baseline("ida-index3")},
       {"cvode_projection", Baseline("cvode-projection")},

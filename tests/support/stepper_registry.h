@@ -45,6 +45,12 @@ StepperFactory DlmStepper(const StepperOptions& options);
 // steps of h with `method`): an ordinary user program whose RHS is the free motion.
 StepperFactory ErkPluginProgram(const std::string& method);
 
+// The factories of the ARKStep plugin (fixed steps of h with `method`) and of the CVODE plugin
+// (Adams, fixed-point iteration, rtol 1e-8, atol 1e-10), each attached to a user program of
+// plugin_programs.h with f = NULL.
+StepperFactory ArkStepPluginProgram(const std::string& method);
+StepperFactory CvodePluginProgram();
+
 // The factory of a baseline (baseline_stepper.h) by name, with rtol = 1e-8, atol = 1e-10.
 StepperFactory Baseline(const std::string& solver);
 
