@@ -159,7 +159,8 @@ class PluginProgramStepper : public Stepper {
     clock.Start();
     RunSummary summary = program_->Run(t0, state0, t_end, output_every,
                                        [&](long step, double t, const double* state) {
-                                         if (output) clock.Excluding([&] { output(step, t, state); });
+                                         if (output)
+                                           clock.Excluding([&] { output(step, t, state); });
                                        });
     summary.wall_seconds = clock.Seconds();
     return summary;
