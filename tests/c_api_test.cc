@@ -346,6 +346,21 @@ TEST(CApi, CallbackFailuresMapToRecoverableAndFatal) {
   }
 }
 
+// Attaches `mem` to the program's ERKStep with the rod's free fall and takes one step, which
+// must fail with DLM_SINGULAR_MATRIX (ERKStep's flag negative); prints the message.
+void ExpectSingularInTheFirstStep(void* mem, Program& program, Rod* rod) {
+  ASSERT_EQ(DLMAttachERKStep(mem, program.mem.get(), FreeFall, rod, nullptr, 0.0,
+                             program.y.get(), 0.01),
+            DLM_SUCCESS);
+  int erk_flag = 0;
+  program.Steps(1, &erk_flag);
+  int flag = 0;
+  DLMGetLastErrorFlag(mem, &flag);
+  std::cout << DLMGetReturnFlagName(flag) << ": " << DLMGetLastErrorMessage(mem) << "\n";
+  EXPECT_LT(erk_flag, 0);
+  EXPECT_EQ(flag, DLM_SINGULAR_MATRIX);
+}
+
 // DLMSetRankDeficient reaches the multiplier solve: at the origin C = 0 (rank 0) while P = −l²,
 // an inconsistent set that least squares reports with its residual instead of averaging.
 TEST(CApi, RankDeficientLeastSquaresReachesTheMultiplierSolve) {
@@ -355,16 +370,7 @@ TEST(CApi, RankDeficientLeastSquaresReachesTheMultiplierSolve) {
   EXPECT_EQ(DLMSetRankDeficient(mem, 7), DLM_ILL_INPUT);
   EXPECT_TRUE(Contains(DLMGetLastErrorMessage(mem), "DLM_RANK_LEAST_SQUARES"));
   ASSERT_EQ(DLMSetRankDeficient(mem, DLM_RANK_LEAST_SQUARES), DLM_SUCCESS);
-  ASSERT_EQ(DLMAttachERKStep(mem, program.mem.get(), FreeFall, &rod, nullptr, 0.0,
-                             program.y.get(), 0.01),
-            DLM_SUCCESS);
-  int erk_flag = 0;
-  program.Steps(1, &erk_flag);
-  int flag = 0;
-  DLMGetLastErrorFlag(mem, &flag);
-  std::cout << DLMGetReturnFlagName(flag) << ": " << DLMGetLastErrorMessage(mem) << "\n";
-  EXPECT_LT(erk_flag, 0);
-  EXPECT_EQ(flag, DLM_SINGULAR_MATRIX);
+  ExpectSingularInTheFirstStep(mem, program, &rod);
   EXPECT_TRUE(Contains(DLMGetLastErrorMessage(mem), "inconsistent"));
   EXPECT_TRUE(Contains(DLMGetLastErrorMessage(mem), "numerical rank 0"));
   DLMFree(&mem);
@@ -374,16 +380,7 @@ TEST(CApi, SingularConstraintMatrixIsReportedAsSuch) {
   Program program("merson", 0.01, /*x1=*/0.0);  // at the origin C = 0
   Rod rod;
   void* mem = RodMemory(&rod);
-  ASSERT_EQ(DLMAttachERKStep(mem, program.mem.get(), FreeFall, &rod, nullptr, 0.0,
-                             program.y.get(), 0.01),
-            DLM_SUCCESS);
-  int erk_flag = 0;
-  program.Steps(1, &erk_flag);
-  int flag = 0;
-  DLMGetLastErrorFlag(mem, &flag);
-  std::cout << DLMGetReturnFlagName(flag) << ": " << DLMGetLastErrorMessage(mem) << "\n";
-  EXPECT_LT(erk_flag, 0);
-  EXPECT_EQ(flag, DLM_SINGULAR_MATRIX);
+  ExpectSingularInTheFirstStep(mem, program, &rod);
   EXPECT_TRUE(Contains(DLMGetLastErrorMessage(mem), "C M⁻¹ Cᵀ"));
   DLMFree(&mem);
 }

@@ -115,17 +115,22 @@ TEST(NFourBar, MeetsA02AccuracyFromTheFlatSingularStartDenseAndSparse) {
   }
 }
 
+// Ten rk4 steps of h = 0.01 of the problem from its default start with `options`.
+RunSummary TenRk4Steps(const ProblemInstance& p, const MultiplierOptions& options) {
+  std::unique_ptr<SteppedRhs> rhs = p.MakeRhs(options);
+  FixedStepOptions o;
+  o.method = "rk4";
+  o.h = 0.01;
+  ErkFixedStepDriver driver(rhs.get(), o);
+  return driver.Run(0.0, p.StartState(p.x0, p.y0), 10, 1, nullptr);
+}
+
 TEST(NFourBar, FlatStartWithoutLeastSquaresStopsNamingRankAndFlag) {
   const ProblemInstance p = MakeProblem(FindProblem("n-four-bar"), {{"flat", 1.0}});
   for (LinearSolverKind kind : {LinearSolverKind::kDense, LinearSolverKind::kKlu}) {
     MultiplierOptions options;
     options.linear_solver.kind = kind;
-    std::unique_ptr<SteppedRhs> rhs = p.MakeRhs(options);
-    FixedStepOptions o;
-    o.method = "rk4";
-    o.h = 0.01;
-    ErkFixedStepDriver driver(rhs.get(), o);
-    const RunSummary s = driver.Run(0.0, p.StartState(p.x0, p.y0), 10, 1, nullptr);
+    const RunSummary s = TenRk4Steps(p, options);
     std::cout << s.message << "\n";
     EXPECT_EQ(s.status, ReturnCode::kSingularMatrix);
     EXPECT_NE(s.message.find("rank 41 of 81"), std::string::npos) << s.message;
@@ -158,12 +163,7 @@ TEST(RedundantFourBar, InconsistentExtraCranksAreReportedWithTheResidual) {
     MultiplierOptions options;
     options.linear_solver.kind = kind;
     options.rank_deficient = RankDeficient::kLeastSquares;
-    std::unique_ptr<SteppedRhs> rhs = p.MakeRhs(options);
-    FixedStepOptions o;
-    o.method = "rk4";
-    o.h = 0.01;
-    ErkFixedStepDriver driver(rhs.get(), o);
-    const RunSummary s = driver.Run(0.0, p.StartState(p.x0, p.y0), 10, 1, nullptr);
+    const RunSummary s = TenRk4Steps(p, options);
     std::cout << s.message << "\n";
     EXPECT_EQ(s.status, ReturnCode::kSingularMatrix);
     EXPECT_NE(s.message.find("inconsistent"), std::string::npos) << s.message;
