@@ -78,6 +78,7 @@ add_library(dlm_core ${DLM_LIBRARY_TYPE}
   lib/dlm/least_squares_solver.cc
   lib/dlm/dense_lu.cc
   lib/dlm/stepped_rhs.cc
+  lib/dlm/dense_multiplier_kernel.cc
   lib/dlm/mechanical_rhs.cc
   lib/dlm/first_order_system.cc
   lib/dlm/first_order_rhs.cc
@@ -191,6 +192,7 @@ add_library(dlm_comparisons
   comparisons/drivers/bench_support.cc
   comparisons/drivers/bench_ida.cc
   comparisons/drivers/soak_command.cc
+  comparisons/drivers/bench_rhs_command.cc
   comparisons/drivers/param_parse.cc
   comparisons/drivers/chain_floor.cc
   comparisons/drivers/stable_step.cc

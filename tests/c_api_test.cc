@@ -576,5 +576,57 @@ TEST(CApi, ReturnFlagNamesAreDistinct) {
   EXPECT_STREQ(DLMGetReturnFlagName(DLM_SINGULAR_MATRIX), "DLM_SINGULAR_MATRIX");
 }
 
+// The one-pass callback (DLMSetEvaluateFn) of the rod: every output it is asked for; counts its
+// calls in a global.
+long g_evaluate_calls = 0;
+int CEvaluate(sunrealtype, const sunrealtype* x, const sunrealtype* y, const DLMEvaluation* out,
+              void* ud) {
+  const Rod& rod = *static_cast<Rod*>(ud);
+  ++g_evaluate_calls;
+  if (out->M) out->M[0] = rod.m, out->M[1] = 0.0, out->M[2] = 0.0, out->M[3] = rod.m;
+  if (out->f) RodForces(rod, out->f);
+  if (out->P) RodConstraint(rod, x, out->P);
+  if (out->C) out->C[0] = 2.0 * x[0], out->C[out->ld_C] = 2.0 * x[1];
+  if (out->d) out->d[0] = 0.0;
+  if (out->acc) RodAcceleration(y, out->acc);
+  return 0;
+}
+
+// With DLMSetEvaluateFn every RHS evaluation and every step start (P_n, V_n) makes one
+// callback, and the run is the same as with one callback per quantity, bit for bit.
+TEST(CApi, OnePassEvaluationMatchesPerQuantityCallbacksBitForBit) {
+  const double h = 0.01;
+  const long steps = 100;
+  std::vector<std::vector<double>> runs[2];
+  for (int one_pass = 0; one_pass < 2; ++one_pass) {
+    Rod rod;
+    rod.m = 2.0;
+    Program program("rk4", h, 1.1, 0.2);
+    void* mem = RodMemory(&rod);
+    ASSERT_EQ(DLMSetMassFn(mem, CMass, /*constant=*/0), DLM_SUCCESS);
+    ASSERT_EQ(DLMSetForcesFn(mem, CForces), DLM_SUCCESS);
+    if (one_pass) {
+      ASSERT_EQ(DLMSetEvaluateFn(mem, CEvaluate), DLM_SUCCESS);
+    }
+    ASSERT_EQ(DLMAttachERKStep(mem, program.mem.get(), nullptr, nullptr, nullptr, 0.0,
+                               program.y.get(), h),
+              DLM_SUCCESS);
+    g_evaluate_calls = 0;
+    int flag = 0;
+    runs[one_pass] = program.Steps(steps, &flag);
+    ASSERT_GE(flag, 0) << DLMGetLastErrorMessage(mem);
+    std::cout << (one_pass ? "one pass" : "per quantity") << ": " << g_evaluate_calls
+              << " one-pass callbacks in " << steps << " rk4 steps (expected 5 per step)\n";
+    if (one_pass) {
+      EXPECT_GE(g_evaluate_calls, 5 * steps);      // every stage and every step start
+      EXPECT_LE(g_evaluate_calls, 5 * steps + 2);  // and the integrator's start-up calls
+    } else {
+      EXPECT_EQ(g_evaluate_calls, 0);
+    }
+    DLMFree(&mem);
+  }
+  EXPECT_TRUE(runs[0] == runs[1]);
+}
+
 }  // namespace
 }  // namespace dlm

@@ -93,6 +93,17 @@ TEST(CompareCommand, PendulumQuick) {
       EXPECT_GT(std::stol(f[col["steps"]]), 0) << line;
       const double error = std::stod(f[col["error_positions"]]);  // "nan" parses as NaN
       EXPECT_TRUE(error >= 0.0 && error < 10.0) << line;
+      // ns_per_rhs = wall_seconds / rhs_evals on every dlm row, empty for the baselines.
+      if (f[col["solver"]] == "dlm") {
+        // Timed by the run's own RunSummary::wall_seconds (the integration only).
+        EXPECT_EQ(f[col["timing"]], "integration") << line;
+        EXPECT_NEAR(std::stod(f[col["ns_per_rhs"]]),
+                    1e9 * std::stod(f[col["wall_seconds"]]) / std::stod(f[col["rhs_evals"]]),
+                    2e-5 * std::stod(f[col["ns_per_rhs"]]))  // both printed to 6 digits
+            << line;
+      } else {
+        EXPECT_EQ(f[col["ns_per_rhs"]], "") << line;
+      }
     }
     if (label == "dlm/discrete/rk4/h") {
       rk4.emplace_back(std::stod(f[col["knob_value"]]), std::stod(f[col["error_positions"]]));

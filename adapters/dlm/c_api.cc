@@ -427,6 +427,11 @@ int DLMSetRankDeficient(void* dlm_mem, int mode) {
   });
 }
 
+int DLMSetEvaluateFn(void* dlm_mem, DLMEvaluateFn evaluate) {
+  return dlm::internal::SetCallback(dlm_mem, "DLMSetEvaluateFn", "the one-pass evaluation",
+                                    evaluate, &dlm::internal::CCallbacks::evaluate);
+}
+
 int DLMSetFormulation(void* dlm_mem, int formulation) {
   const char* function = "DLMSetFormulation";
   return Call(dlm_mem, function, [&](CMemory& memory) {

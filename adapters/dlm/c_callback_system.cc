@@ -265,5 +265,17 @@ void CCallbackSystem::Weight(DLMWeightFn fn, const char* name, double t, ConstVe
   });
 }
 
+void CCallbackSystem::Evaluate(double t, ConstVectorRef x, ConstVectorRef y,
+                               const EvaluationOutputs& out) const {
+  if (callbacks_->evaluate == nullptr) {
+    MechanicalSystem::Evaluate(t, x, y, out);
+    return;
+  }
+  const DLMEvaluation c_out{out.M, out.f,  out.P, out.C, out.ld_C > 0 ? out.ld_C : nc_,
+                            out.d, out.acc};
+  CheckCallbackFlag(callbacks_->evaluate(t, x.data(), y.data(), &c_out, callbacks_->user_data),
+                    "the one-pass evaluation (DLMSetEvaluateFn)", t);
+}
+
 }  // namespace internal
 }  // namespace dlm

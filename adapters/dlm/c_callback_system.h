@@ -57,6 +57,7 @@ struct CCallbacks {
   DLMJacobianFn jacobian = nullptr;
   DLMConstraintTimeFn time_term = nullptr;  ///< null: d = 0
   DLMAccelerationTermFn acceleration = nullptr;
+  DLMEvaluateFn evaluate = nullptr;  ///< null: one callback per quantity
   void* user_data = nullptr;
 };
 
@@ -94,6 +95,9 @@ class CCallbackSystem : public MechanicalSystem {
   void MassBlocks(double t, ConstVectorRef x, double* blocks) const override;
   /// Calls the user weight function `fn` (DLMSetWeightMatrixFns) for X or Y into W.
   void Weight(DLMWeightFn fn, const char* name, double t, ConstVectorRef x, MatrixRef W) const;
+  /// The program's DLMEvaluateFn when set, else one callback per quantity.
+  void Evaluate(double t, ConstVectorRef x, ConstVectorRef y,
+                const EvaluationOutputs& out) const override;
 
  private:
   /// Writes the matrix of `fill` (a callback filling rows×cols column-major values) into out.

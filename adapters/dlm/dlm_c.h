@@ -147,6 +147,22 @@ typedef int (*DLMVelocityMatrixFn)(sunrealtype t, const sunrealtype* x, sunrealt
  * into W. */
 typedef int (*DLMWeightFn)(sunrealtype t, const sunrealtype* x, sunrealtype* W, void* user_data);
 
+/** The outputs of one evaluation pass (DLMSetEvaluateFn): each non-NULL pointer asks for its
+ * quantity at (t, x, y), NULL ones are not wanted. Column-major; n = nq, m = nc. */
+typedef struct {
+  sunrealtype* M;   /**< M(x,t), n*n values */
+  sunrealtype* f;   /**< B + F, n values */
+  sunrealtype* P;   /**< P(x,t), m values */
+  sunrealtype* C;   /**< C = ∂P/∂x: C[i + j*ld_C] = ∂P_i/∂x_j */
+  int ld_C;         /**< leading dimension of C (>= m) */
+  sunrealtype* d;   /**< d = −∂P/∂t, m values */
+  sunrealtype* acc; /**< Ċ y − ḋ, m values */
+} DLMEvaluation;
+/* One pass that writes every output `out` asks for, sharing work (trigonometry, relative
+ * positions) between them; must agree with the per-quantity callbacks. */
+typedef int (*DLMEvaluateFn)(sunrealtype t, const sunrealtype* x, const sunrealtype* y,
+                             const DLMEvaluation* out, void* user_data);
+
 /* --- Creation and destruction --------------------------------------------------------------- */
 
 /* Creates a dlm memory for nq > 0 positions and 0 <= nc <= nq holonomic constraints into
@@ -196,6 +212,10 @@ int DLMSetVelocityConstraintSparsity(void* dlm_mem, sunindextype nnz, const suni
                                      const sunindextype* col_idx);
 /* A's nnz values in that CSR order. */
 int DLMSetSparseVelocityJacobianFn(void* dlm_mem, DLMSparseJacobianFn Avals);
+
+/* Optional: one pass per RHS evaluation instead of one callback per quantity (M, B + F, C, d,
+ * Ċy − ḋ). The per-quantity callbacks stay required: they serve step starts and diagnostics. */
+int DLMSetEvaluateFn(void* dlm_mem, DLMEvaluateFn evaluate);
 
 /* --- Method options (before DLMAttachERKStep) -------------------------------------------------
  * The integration method itself (Butcher table, fixed step or tolerances) is the ERKStep

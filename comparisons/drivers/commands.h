@@ -26,6 +26,10 @@ CommandFn AddEnsembleCommand(CLI::App& app);
 // app's bench subcommand.
 CommandFn AddSoakCommand(CLI::App& bench);
 
+// dlm bench rhs: one RHS of a small model against its hand-written floor (bench_rhs_command.cc);
+// `bench` is the app's bench subcommand.
+CommandFn AddBenchRhsCommand(CLI::App& bench);
+
 // Exit statuses.
 constexpr int kExitOk = 0;
 constexpr int kExitRunFailed = 1;

@@ -97,7 +97,7 @@ void WriteRowsCsv(const ProblemSetup& setup, const std::vector<Row>& rows,
       "problem,solver,formulation,method,knob,knob_value,error_positions,error_velocities,"
       "max_abs_P,max_abs_V,wall_seconds,steps,rhs_evals,jac_evals,factorizations,status,message,"
       "rejected_steps,repeats,wall_min_seconds,t_end,reference,alpha,beta,wall_max_seconds,"
-      "timing,error_max_positions_velocities,grid_points");
+      "timing,error_max_positions_velocities,grid_points,ns_per_rhs");
   for (const Row& r : rows) {
     const bool baum = r.spec.formulation == "baumgarte";
     const bool ran = r.repeats > 0;
@@ -115,6 +115,9 @@ void WriteRowsCsv(const ProblemSetup& setup, const std::vector<Row>& rows,
       << (baum ? Num(setup.alpha) : "") << ',' << (baum ? Num(setup.beta) : "") << ','
       << Num(r.wall_max) << ',' << (r.integration_only ? "integration" : "whole-run") << ','
       << Num(r.err_xy()) << ',' << setup.grid_intervals + 1;
+    // ns_per_rhs (dlm rows): wall_seconds (the integration only) over rhs_evals.
+    const bool per_rhs = r.spec.solver == "dlm" && ran && r.summary.rhs_evals > 0;
+    l << ',' << (per_rhs ? Num(1e9 * r.wall / static_cast<double>(r.summary.rhs_evals)) : "");
     csv.WriteLine(l.str());
   }
   csv.Commit();

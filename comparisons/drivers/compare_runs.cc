@@ -130,6 +130,13 @@ RunResult RunOnce(const ProblemSetup& setup, const MethodSpec& spec, double knob
   }
   const double whole =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  // Every row is timed by its run's own RunSummary::wall_seconds (RunClock: the integration
+  // only, set-up and outputs excluded) — dlm's steppers and the baselines alike; the whole call
+  // only for a run that failed before its stepper reported.
+  if (spec.solver == "dlm" && r.summary.ok() && !(r.summary.wall_seconds > 0.0)) {
+    r.summary.status = ReturnCode::kInternal;
+    r.summary.message = "the dlm stepper reported no wall_seconds (RunClock)";
+  }
   r.integration_only = r.summary.wall_seconds > 0.0;
   r.wall = r.integration_only ? r.summary.wall_seconds : whole;
   if (r.summary.ok() && !r.grid.seen[n_grid]) {

@@ -1,6 +1,7 @@
 // Andrews' squeezing mechanism: mass matrix, forces, energy and the registry entry.
 #include "problems/andrews.h"
 
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 
@@ -67,6 +68,108 @@ void Andrews::Forces(double, ConstVectorRef q, ConstVectorRef v, VectorRef f) co
   f[4] = -p_.m4 * p_.zt * eea * Pd * (Pd + 2.0 * dd) * cPhi;
   f[5] = -p_.m6 * p_.u * zffa * ed * ed * cOmega;
   f[6] = p_.m6 * p_.u * zffa * Od * (Od + 2.0 * ed) * cOmega;
+}
+
+namespace {
+
+// sin and cos of an angle, and of a sum by the addition formulas.
+struct SinCos {
+  double s, c;
+};
+SinCos Of(double angle) { return {std::sin(angle), std::cos(angle)}; }
+SinCos Sum(const SinCos& a, const SinCos& b) {
+  return {a.s * b.c + a.c * b.s, a.c * b.c - a.s * b.s};
+}
+
+}  // namespace
+
+// Fills every requested output from one set of sines and cosines; the formulas are those of
+// Mass, Forces and EvalP (and its derivatives, in the header), written once per quantity.
+void Andrews::Evaluate(double, ConstVectorRef q, ConstVectorRef v,
+                       const EvaluationOutputs& out) const {
+  const SinCos b = Of(q[0]), T = Of(q[1]), g = Of(q[2]), P = Of(q[3]), dl = Of(q[4]),
+               O = Of(q[5]), ep = Of(q[6]);
+  const SinCos bT = Sum(b, T), Pd = Sum(P, dl), Oe = Sum(O, ep);
+  const double eea = p_.e - p_.ea, zffa = p_.zf - p_.fa;
+  if (out.M) {
+    Eigen::Map<Eigen::Matrix<double, 7, 7>> M(out.M);
+    M.setZero();
+    M(0, 0) = p_.m1 * p_.ra * p_.ra +
+              p_.m2 * (p_.rr * p_.rr - 2.0 * p_.da * p_.rr * T.c + p_.da * p_.da) + p_.I1 + p_.I2;
+    M(0, 1) = M(1, 0) = p_.m2 * (p_.da * p_.da - p_.da * p_.rr * T.c) + p_.I2;
+    M(1, 1) = p_.m2 * p_.da * p_.da + p_.I2;
+    M(2, 2) = p_.m3 * (p_.sa * p_.sa + p_.sb * p_.sb) + p_.I3;
+    M(3, 3) = p_.m4 * eea * eea + p_.I4;
+    M(3, 4) = M(4, 3) = p_.m4 * (eea * eea + p_.zt * eea * P.s) + p_.I4;
+    M(4, 4) = p_.m4 * (p_.zt * p_.zt + 2.0 * p_.zt * eea * P.s + eea * eea) +
+              p_.m5 * (p_.ta * p_.ta + p_.tb * p_.tb) + p_.I4 + p_.I5;
+    M(5, 5) = p_.m6 * zffa * zffa + p_.I6;
+    M(5, 6) = M(6, 5) = p_.m6 * (zffa * zffa - p_.u * zffa * O.s) + p_.I6;
+    M(6, 6) = p_.m6 * (zffa * zffa - 2.0 * p_.u * zffa * O.s + p_.u * p_.u) +
+              p_.m7 * (p_.ua * p_.ua + p_.ub * p_.ub) + p_.I6 + p_.I7;
+  }
+  const double bd = v[0], Td = v[1], gd = v[2], Pdot = v[3], dd = v[4], Od = v[5], ed = v[6];
+  if (out.f) {
+    const double xd = p_.sd * g.c + p_.sc * g.s + p_.xb;
+    const double yd = p_.sd * g.s - p_.sc * g.c + p_.yb;
+    const double Lsp = std::hypot(xd - p_.xc, yd - p_.yc);
+    const double F = -p_.c0 * (Lsp - p_.l0) / Lsp;
+    const double Fx = F * (xd - p_.xc), Fy = F * (yd - p_.yc);
+    double* f = out.f;
+    f[0] = p_.mom - p_.m2 * p_.da * p_.rr * Td * (Td + 2.0 * bd) * T.s;
+    f[1] = p_.m2 * p_.da * p_.rr * bd * bd * T.s;
+    f[2] = Fx * (p_.sc * g.c - p_.sd * g.s) + Fy * (p_.sd * g.c + p_.sc * g.s);
+    f[3] = p_.m4 * p_.zt * eea * dd * dd * P.c;
+    f[4] = -p_.m4 * p_.zt * eea * Pdot * (Pdot + 2.0 * dd) * P.c;
+    f[5] = -p_.m6 * p_.u * zffa * ed * ed * O.c;
+    f[6] = p_.m6 * p_.u * zffa * Od * (Od + 2.0 * ed) * O.c;
+  }
+  const double cx = p_.rr * b.c - p_.d * bT.c, cy = p_.rr * b.s - p_.d * bT.s;
+  if (out.P) {
+    double* g6 = out.P;
+    g6[0] = cx - p_.ss * g.s - p_.xb;
+    g6[1] = cy + p_.ss * g.c - p_.yb;
+    g6[2] = cx - p_.e * Pd.s - p_.zt * dl.c - p_.xa;
+    g6[3] = cy + p_.e * Pd.c - p_.zt * dl.s - p_.ya;
+    g6[4] = cx - p_.zf * Oe.c - p_.u * ep.s - p_.xa;
+    g6[5] = cy - p_.zf * Oe.s + p_.u * ep.c - p_.ya;
+  }
+  if (out.C) {
+    Eigen::Map<Matrix, 0, Eigen::OuterStride<>> C(out.C, 6, 7,
+                                                  Eigen::OuterStride<>(out.ld_C > 0 ? out.ld_C : 6));
+    C.setZero();
+    const double cx_b = -p_.rr * b.s + p_.d * bT.s, cx_T = p_.d * bT.s;
+    const double cy_b = p_.rr * b.c - p_.d * bT.c, cy_T = -p_.d * bT.c;
+    for (int r = 0; r < 6; r += 2) {
+      C(r, 0) = cx_b, C(r, 1) = cx_T;
+      C(r + 1, 0) = cy_b, C(r + 1, 1) = cy_T;
+    }
+    C(0, 2) = -p_.ss * g.c;
+    C(1, 2) = -p_.ss * g.s;
+    C(2, 3) = -p_.e * Pd.c;
+    C(2, 4) = -p_.e * Pd.c + p_.zt * dl.s;
+    C(3, 3) = -p_.e * Pd.s;
+    C(3, 4) = -p_.e * Pd.s - p_.zt * dl.c;
+    C(4, 5) = p_.zf * Oe.s;
+    C(4, 6) = p_.zf * Oe.s - p_.u * ep.c;
+    C(5, 5) = -p_.zf * Oe.c;
+    C(5, 6) = -p_.zf * Oe.c - p_.u * ep.s;
+  }
+  if (out.d) std::fill(out.d, out.d + 6, 0.0);  // scleronomic
+  if (out.acc) {
+    const double wb = bd * bd, wbT = (bd + Td) * (bd + Td), wg = gd * gd;
+    const double wPd = (Pdot + dd) * (Pdot + dd), wd = dd * dd;
+    const double wOe = (Od + ed) * (Od + ed), we = ed * ed;
+    const double ax = -p_.rr * b.c * wb + p_.d * bT.c * wbT;
+    const double ay = -p_.rr * b.s * wb + p_.d * bT.s * wbT;
+    double* a = out.acc;
+    a[0] = ax + p_.ss * g.s * wg;
+    a[1] = ay - p_.ss * g.c * wg;
+    a[2] = ax + p_.e * Pd.s * wPd + p_.zt * dl.c * wd;
+    a[3] = ay - p_.e * Pd.c * wPd + p_.zt * dl.s * wd;
+    a[4] = ax + p_.zf * Oe.c * wOe + p_.u * ep.s * we;
+    a[5] = ay + p_.zf * Oe.s * wOe - p_.u * ep.c * we;
+  }
 }
 
 double Andrews::SpringLength(double gamma) const {

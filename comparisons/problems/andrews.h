@@ -66,7 +66,9 @@ extern const std::array<double, 7> kAndrewsQ0;
 extern const std::array<double, 7> kAndrewsQddot0;
 extern const std::array<double, 6> kAndrewsLambda0Collection;
 
-class Andrews : public AutoDiffMechanicalSystem<Andrews> {
+// final: Evaluate computes M and B + F itself (sharing the trigonometry), so a derived class
+// that overrode Mass or Forces would not be seen by the one-pass RHS (MechanicalSystem::Evaluate).
+class Andrews final : public AutoDiffMechanicalSystem<Andrews> {
  public:
   // Throws Error(kIllInput) for a non-positive mass, inertia or stiffness, or non-finite mom.
   explicit Andrews(const AndrewsParameters& p = AndrewsParameters());
@@ -76,6 +78,17 @@ class Andrews : public AutoDiffMechanicalSystem<Andrews> {
   bool HasConstantMass() const override { return false; }
   // f(q, q̇) as in the file comment.
   void Forces(double t, ConstVectorRef x, ConstVectorRef y, VectorRef f) const override;
+  // M, f, P = g, C = ∂g/∂q, d = 0 and Ċq̇ in one pass over the angles: ten sines and cosines
+  // (β+Θ, Φ+δ, Ω+ε by the addition formulas), shared by all of them. C and Ċq̇ are the
+  // derivatives of EvalP written out (cx = rr cβ − d cβΘ, cy = rr sβ − d sβΘ):
+  //   C rows 1, 2: (∂cx, −ss cγ at γ), (∂cy, −ss sγ at γ)
+  //   C rows 3–6: (∂cx, −e cΦδ at Φ, −e cΦδ + zt sδ at δ), (∂cy, −e sΦδ, −e sΦδ − zt cδ),
+  //               (∂cx, zf sΩε at Ω, zf sΩε − u cε at ε), (∂cy, −zf cΩε, −zf cΩε − u sε)
+  //   Ċq̇: cx'' = −rr cβ β̇² + d cβΘ (β̇+Θ̇)², cy'' = −rr sβ β̇² + d sβΘ (β̇+Θ̇)², plus per row
+  //        ss sγ γ̇², −ss cγ γ̇², e sΦδ (Φ̇+δ̇)² + zt cδ δ̇², −e cΦδ (Φ̇+δ̇)² + zt sδ δ̇²,
+  //        zf cΩε (Ω̇+ε̇)² + u sε ε̇², zf sΩε (Ω̇+ε̇)² − u cε ε̇².
+  void Evaluate(double t, ConstVectorRef x, ConstVectorRef y,
+                const EvaluationOutputs& out) const override;
   // P = (g1, …, g6) of the file comment.
   template <typename T>
   void EvalP(const T* q, const T&, T* P) const {

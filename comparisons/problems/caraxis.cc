@@ -43,6 +43,48 @@ void CarAxis::Forces(double t, ConstVectorRef p, ConstVectorRef, VectorRef f) co
   f[3] = (L0_ - Lr) * (yr - yb) / Lr - k_ * g_;
 }
 
+void CarAxis::Evaluate(double t, ConstVectorRef p, ConstVectorRef v,
+                       const EvaluationOutputs& out) const {
+  const double s = std::sin(omega_ * t), c = std::cos(omega_ * t);
+  const double yb = r_ * s;
+  const double xb = std::sqrt(L_ * L_ - yb * yb);
+  const double xl = p[0], yl = p[1], xr = p[2], yr = p[3];
+  if (out.M) {
+    Eigen::Map<Eigen::Matrix4d> M(out.M);
+    M.setIdentity();
+    M *= k_;
+  }
+  if (out.f) {
+    const double Ll = std::hypot(xl, yl), Lr = std::hypot(xr - xb, yr - yb);
+    out.f[0] = (L0_ - Ll) * xl / Ll;
+    out.f[1] = (L0_ - Ll) * yl / Ll - k_ * g_;
+    out.f[2] = (L0_ - Lr) * (xr - xb) / Lr;
+    out.f[3] = (L0_ - Lr) * (yr - yb) / Lr - k_ * g_;
+  }
+  const double dx = xl - xr, dy = yl - yr;
+  if (out.P) {
+    out.P[0] = xb * xl + yb * yl;
+    out.P[1] = dx * dx + dy * dy - L_ * L_;
+  }
+  if (out.C) {
+    Eigen::Map<Matrix, 0, Eigen::OuterStride<>> C(out.C, 2, 4,
+                                                  Eigen::OuterStride<>(out.ld_C > 0 ? out.ld_C : 2));
+    C << xb, yb, 0.0, 0.0, 2.0 * dx, 2.0 * dy, -2.0 * dx, -2.0 * dy;
+  }
+  const double yb_t = r_ * omega_ * c, xb_t = -yb * yb_t / xb;
+  if (out.d) {
+    out.d[0] = -(xb_t * xl + yb_t * yl);
+    out.d[1] = 0.0;
+  }
+  if (out.acc) {
+    const double yb_tt = -omega_ * omega_ * yb;
+    const double xb_tt = -(yb_t * yb_t + yb * yb_tt) / xb - (yb * yb_t) * (yb * yb_t) / (xb * xb * xb);
+    const double ux = v[0] - v[2], uy = v[1] - v[3];
+    out.acc[0] = 2.0 * (xb_t * v[0] + yb_t * v[1]) + xb_tt * xl + yb_tt * yl;
+    out.acc[1] = 2.0 * (ux * ux + uy * uy);
+  }
+}
+
 ProblemSpec CarAxisProblem() {
   ProblemSpec spec;
   spec.name = "caraxis";

@@ -25,7 +25,9 @@
 
 namespace dlm {
 
-class CarAxis : public AutoDiffMechanicalSystem<CarAxis> {
+// final: Evaluate computes M and B + F itself (sharing the trigonometry), so a derived class
+// that overrode Mass or Forces would not be seen by the one-pass RHS (MechanicalSystem::Evaluate).
+class CarAxis final : public AutoDiffMechanicalSystem<CarAxis> {
  public:
   // eps > 0, Mc > 0, L > r > 0, L0 > 0, omega, g finite. Throws Error(kIllInput) otherwise.
   CarAxis(double eps, double Mc, double L, double L0, double r, double omega, double g);
@@ -35,6 +37,13 @@ class CarAxis : public AutoDiffMechanicalSystem<CarAxis> {
   bool HasConstantMass() const override { return true; }
   // f(p, t) of the file comment (the springs and gravity).
   void Forces(double t, ConstVectorRef x, ConstVectorRef y, VectorRef f) const override;
+  // M, f, Φ, C, d = −Φ_t and Ċṗ − ḋ in one pass sharing yb(t), xb(t) and their derivatives
+  // (ẏb = r ω cos ωt, ÿb = −ω² yb, ẋb = −yb ẏb/xb, ẍb = −(ẏb² + yb ÿb)/xb − (yb ẏb)²/xb³):
+  //   C = [[xb, yb, 0, 0], 2 [dx, dy, −dx, −dy]] (dx = xl − xr, dy = yl − yr)
+  //   d = (−(ẋb xl + ẏb yl), 0)
+  //   Ċṗ − ḋ = (2 (ẋb ẋl + ẏb ẏl) + ẍb xl + ÿb yl, 2 ((ẋl − ẋr)² + (ẏl − ẏr)²))
+  void Evaluate(double t, ConstVectorRef x, ConstVectorRef y,
+                const EvaluationOutputs& out) const override;
   // Φ1 = xb(t) xl + yb(t) yl,  Φ2 = (xl−xr)² + (yl−yr)² − L².
   template <typename T>
   void EvalP(const T* p, const T& t, T* P) const {

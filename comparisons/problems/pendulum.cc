@@ -27,6 +27,22 @@ void Pendulum::Forces(double, ConstVectorRef, ConstVectorRef, VectorRef f) const
   f << 0.0, -m_ * g_;
 }
 
+void Pendulum::Evaluate(double t, ConstVectorRef x, ConstVectorRef y,
+                        const EvaluationOutputs& out) const {
+  // M and B + F through the virtual members: nothing to share with the constraint terms, and a
+  // derived model's Forces (a test's faulty pendulum, say) stays in force.
+  if (out.M) Mass(t, x, Eigen::Map<Eigen::Matrix2d>(out.M));
+  if (out.f) Forces(t, x, y, Eigen::Map<Eigen::Vector2d>(out.f));
+  if (out.P) out.P[0] = x[0] * x[0] + x[1] * x[1] - l_ * l_;
+  if (out.C) {
+    const int ld = out.ld_C > 0 ? out.ld_C : 1;
+    out.C[0] = 2.0 * x[0];
+    out.C[ld] = 2.0 * x[1];
+  }
+  if (out.d) out.d[0] = 0.0;
+  if (out.acc) out.acc[0] = 2.0 * (y[0] * y[0] + y[1] * y[1]);
+}
+
 ProblemSpec PendulumProblem() {
   ProblemSpec spec;
   spec.name = "pendulum";

@@ -23,6 +23,9 @@ class Pendulum : public AutoDiffMechanicalSystem<Pendulum> {
   void Mass(double t, ConstVectorRef x, MatrixRef M) const override;
   bool HasConstantMass() const override { return true; }
   void Forces(double t, ConstVectorRef x, ConstVectorRef y, VectorRef f) const override;
+  // M and f from Mass and Forces; P, C = 2 (x₁, x₂), d = 0, Ċy = 2 (y₁² + y₂²) in one pass.
+  void Evaluate(double t, ConstVectorRef x, ConstVectorRef y,
+                const EvaluationOutputs& out) const override;
   // P = x₁² + x₂² − l².
   template <typename T>
   void EvalP(const T* x, const T&, T* P) const {

@@ -4,14 +4,10 @@
 /// C = P_x, d = −P_t and Ċy − ḋ from it (docs/method.md §1, §3) by forward dual numbers, exactly
 /// to round-off and without finite differences. A velocity-level (nonholonomic) constraint is
 /// written as its residual r(x,y,t) = A(x,t) y − b(x,t), from which A = ∂r/∂y, b = −r(x,0,t) and
-/// Ȧy − ḃ follow. The file defines the dual number type Dual<T, N> (value and N directional
-/// derivatives, nestable for second derivatives), the CRTP bases AutoDiffMechanicalSystem and
-/// AutoDiffFirstOrderSystem, and Eigen::NumTraits for Dual so that fixed-size Eigen matrices of
-/// duals can be used inside a user's constraint. Every derivative evaluation works in scratch
-/// storage that is allocated once, in the constructor: the RHS hot path allocates nothing.
-/// (Eigen's unsupported AutoDiffScalar was the alternative; a plain fixed-size aggregate nests
-/// for the second derivative without Eigen expression types inside the derivative vector, and
-/// keeps user constraints free of Eigen-specific casts.)
+/// Ȧy − ḃ follow. The file defines the CRTP bases AutoDiffMechanicalSystem and
+/// AutoDiffFirstOrderSystem on the dual numbers of dlm/dual.h. Every derivative evaluation
+/// works in scratch storage that is allocated once, in the constructor: the RHS hot path
+/// allocates nothing.
 ///
 /// A user model (the pendulum of docs/method.md §5):
 /// \code
@@ -34,396 +30,18 @@
 #ifndef DLM_AUTODIFF_SYSTEM_H_
 #define DLM_AUTODIFF_SYSTEM_H_
 
-#include <Eigen/Core>
 #include <algorithm>
-#include <cmath>
-#include <limits>
 #include <string>
 #include <type_traits>
 #include <utility>
 #include <vector>
 
+#include "dlm/dual.h"
 #include "dlm/error.h"
 #include "dlm/first_order_system.h"
 #include "dlm/mechanical_system.h"
 
 namespace dlm {
-
-/// A forward-mode dual number: the value v of a function and its N directional derivatives
-/// d[0..N−1], u = v + Σₖ d[k] εₖ with εₖ εₗ = 0. Arithmetic and the elementary functions below
-/// propagate the derivatives by the chain rule. T is double, or itself a Dual: Dual<Dual<double>>
-/// carries a second derivative (forward over forward). A Dual is a trivially copyable aggregate of
-/// 1 + N values of T; it never allocates.
-template <typename T, int N = 1>
-struct Dual {
-  static_assert(N >= 1, "a Dual carries at least one derivative");
-
-  /// The constant 0.
-  Dual() : v(), d() {}
-  /// Uninitialised derivatives (value and derivatives to be written by the caller); for the
-  /// arithmetic below, which overwrites every member.
-  struct Uninitialized {};
-  /// A dual left uninitialised, for the caller to write every member (see Uninitialized).
-  explicit Dual(Uninitialized) {}
-  /// The constant `value` (all derivatives zero); implicit, so that T x = 1.5 and x * 2 work.
-  template <typename S, typename = std::enable_if_t<std::is_arithmetic<S>::value>>
-  Dual(S value) : v(static_cast<double>(value)), d() {}  // NOLINT(runtime/explicit)
-  /// The constant `value` of the inner type (for nested duals).
-  template <typename U = T, typename = std::enable_if_t<!std::is_arithmetic<U>::value>>
-  explicit Dual(const T& value) : v(value), d() {}
-
-  T v;     ///< Value.
-  T d[N];  ///< Directional derivatives.
-};
-
-/// True for Dual<T, N>.
-template <typename T>
-struct IsDual : std::false_type {};
-template <typename T, int N>
-struct IsDual<Dual<T, N>> : std::true_type {};
-
-namespace internal {
-
-/// True for the plain numbers (int, double, ...) that mix with a Dual as constants.
-template <typename S>
-using EnableIfArithmetic = std::enable_if_t<std::is_arithmetic<S>::value, int>;
-
-/// The dual f(a) with f(a.v) = value and f'(a.v) = slope: d[k] = slope · a.d[k].
-template <typename T, int N>
-inline Dual<T, N> Chain(const Dual<T, N>& a, const T& value, const T& slope) {
-  Dual<T, N> r{typename Dual<T, N>::Uninitialized()};
-  r.v = value;
-  for (int k = 0; k < N; ++k) r.d[k] = slope * a.d[k];
-  return r;
-}
-
-}  // namespace internal
-
-/// Unary signs.
-///@{
-template <typename T, int N>
-inline Dual<T, N> operator+(const Dual<T, N>& a) {
-  return a;
-}
-template <typename T, int N>
-inline Dual<T, N> operator-(const Dual<T, N>& a) {
-  Dual<T, N> r{typename Dual<T, N>::Uninitialized()};
-  r.v = -a.v;
-  for (int k = 0; k < N; ++k) r.d[k] = -a.d[k];
-  return r;
-}
-///@}
-
-/// Compound assignment; (a b)' = a' b + a b', (a / b)' = (a' − (a/b) b') / b.
-///@{
-template <typename T, int N>
-inline Dual<T, N>& operator+=(Dual<T, N>& a, const Dual<T, N>& b) {
-  a.v += b.v;
-  for (int k = 0; k < N; ++k) a.d[k] += b.d[k];
-  return a;
-}
-template <typename T, int N>
-inline Dual<T, N>& operator-=(Dual<T, N>& a, const Dual<T, N>& b) {
-  a.v -= b.v;
-  for (int k = 0; k < N; ++k) a.d[k] -= b.d[k];
-  return a;
-}
-template <typename T, int N>
-inline Dual<T, N>& operator*=(Dual<T, N>& a, const Dual<T, N>& b) {
-  for (int k = 0; k < N; ++k) a.d[k] = a.d[k] * b.v + a.v * b.d[k];
-  a.v *= b.v;
-  return a;
-}
-template <typename T, int N>
-inline Dual<T, N>& operator/=(Dual<T, N>& a, const Dual<T, N>& b) {
-  a.v /= b.v;
-  for (int k = 0; k < N; ++k) a.d[k] = (a.d[k] - a.v * b.d[k]) / b.v;
-  return a;
-}
-template <typename T, int N, typename S, internal::EnableIfArithmetic<S> = 0>
-inline Dual<T, N>& operator+=(Dual<T, N>& a, S b) {
-  a.v += b;
-  return a;
-}
-template <typename T, int N, typename S, internal::EnableIfArithmetic<S> = 0>
-inline Dual<T, N>& operator-=(Dual<T, N>& a, S b) {
-  a.v -= b;
-  return a;
-}
-template <typename T, int N, typename S, internal::EnableIfArithmetic<S> = 0>
-inline Dual<T, N>& operator*=(Dual<T, N>& a, S b) {
-  a.v *= b;
-  for (int k = 0; k < N; ++k) a.d[k] *= b;
-  return a;
-}
-template <typename T, int N, typename S, internal::EnableIfArithmetic<S> = 0>
-inline Dual<T, N>& operator/=(Dual<T, N>& a, S b) {
-  a.v /= b;
-  for (int k = 0; k < N; ++k) a.d[k] /= b;
-  return a;
-}
-///@}
-
-/// Binary arithmetic between duals and between a dual and a plain number. Each builds its result
-/// member by member (no zero-initialisation, no copies of the operands).
-///@{
-template <typename T, int N>
-inline Dual<T, N> operator+(const Dual<T, N>& a, const Dual<T, N>& b) {
-  Dual<T, N> r{typename Dual<T, N>::Uninitialized()};
-  r.v = a.v + b.v;
-  for (int k = 0; k < N; ++k) r.d[k] = a.d[k] + b.d[k];
-  return r;
-}
-template <typename T, int N>
-inline Dual<T, N> operator-(const Dual<T, N>& a, const Dual<T, N>& b) {
-  Dual<T, N> r{typename Dual<T, N>::Uninitialized()};
-  r.v = a.v - b.v;
-  for (int k = 0; k < N; ++k) r.d[k] = a.d[k] - b.d[k];
-  return r;
-}
-/// (a b)' = a' b + a b'.
-template <typename T, int N>
-inline Dual<T, N> operator*(const Dual<T, N>& a, const Dual<T, N>& b) {
-  Dual<T, N> r{typename Dual<T, N>::Uninitialized()};
-  r.v = a.v * b.v;
-  for (int k = 0; k < N; ++k) r.d[k] = a.d[k] * b.v + a.v * b.d[k];
-  return r;
-}
-/// (a / b)' = (a' − (a/b) b') / b.
-template <typename T, int N>
-inline Dual<T, N> operator/(const Dual<T, N>& a, const Dual<T, N>& b) {
-  Dual<T, N> r{typename Dual<T, N>::Uninitialized()};
-  r.v = a.v / b.v;
-  const T inverse = 1.0 / b.v;
-  for (int k = 0; k < N; ++k) r.d[k] = (a.d[k] - r.v * b.d[k]) * inverse;
-  return r;
-}
-template <typename T, int N, typename S, internal::EnableIfArithmetic<S> = 0>
-inline Dual<T, N> operator+(const Dual<T, N>& a, S b) {
-  Dual<T, N> r = a;
-  r.v += b;
-  return r;
-}
-template <typename T, int N, typename S, internal::EnableIfArithmetic<S> = 0>
-inline Dual<T, N> operator+(S a, const Dual<T, N>& b) {
-  return b + a;
-}
-template <typename T, int N, typename S, internal::EnableIfArithmetic<S> = 0>
-inline Dual<T, N> operator-(const Dual<T, N>& a, S b) {
-  Dual<T, N> r = a;
-  r.v -= b;
-  return r;
-}
-template <typename T, int N, typename S, internal::EnableIfArithmetic<S> = 0>
-inline Dual<T, N> operator-(S a, const Dual<T, N>& b) {
-  Dual<T, N> r{typename Dual<T, N>::Uninitialized()};
-  r.v = a - b.v;
-  for (int k = 0; k < N; ++k) r.d[k] = -b.d[k];
-  return r;
-}
-template <typename T, int N, typename S, internal::EnableIfArithmetic<S> = 0>
-inline Dual<T, N> operator*(const Dual<T, N>& a, S b) {
-  Dual<T, N> r{typename Dual<T, N>::Uninitialized()};
-  r.v = a.v * b;
-  for (int k = 0; k < N; ++k) r.d[k] = a.d[k] * b;
-  return r;
-}
-template <typename T, int N, typename S, internal::EnableIfArithmetic<S> = 0>
-inline Dual<T, N> operator*(S a, const Dual<T, N>& b) {
-  return b * a;
-}
-template <typename T, int N, typename S, internal::EnableIfArithmetic<S> = 0>
-inline Dual<T, N> operator/(const Dual<T, N>& a, S b) {
-  Dual<T, N> r{typename Dual<T, N>::Uninitialized()};
-  r.v = a.v / b;
-  for (int k = 0; k < N; ++k) r.d[k] = a.d[k] / b;
-  return r;
-}
-/// a / b for a plain a: (a / b)' = −(a / b) b' / b.
-template <typename T, int N, typename S, internal::EnableIfArithmetic<S> = 0>
-inline Dual<T, N> operator/(S a, const Dual<T, N>& b) {
-  Dual<T, N> r{typename Dual<T, N>::Uninitialized()};
-  r.v = a / b.v;
-  const T slope = -r.v / b.v;
-  for (int k = 0; k < N; ++k) r.d[k] = slope * b.d[k];
-  return r;
-}
-///@}
-
-/// Comparisons look at the values only (so that branches in a user's P work as for double).
-#define DLM_DUAL_COMPARISON(op)                                                   \
-  template <typename T, int N>                                                    \
-  inline bool operator op(const Dual<T, N>& a, const Dual<T, N>& b) {             \
-    return a.v op b.v;                                                            \
-  }                                                                               \
-  template <typename T, int N, typename S, internal::EnableIfArithmetic<S> = 0>   \
-  inline bool operator op(const Dual<T, N>& a, S b) {                             \
-    return a.v op b;                                                              \
-  }                                                                               \
-  template <typename T, int N, typename S, internal::EnableIfArithmetic<S> = 0>   \
-  inline bool operator op(S a, const Dual<T, N>& b) {                             \
-    return a op b.v;                                                              \
-  }
-DLM_DUAL_COMPARISON(==)
-DLM_DUAL_COMPARISON(!=)
-DLM_DUAL_COMPARISON(<)
-DLM_DUAL_COMPARISON(<=)
-DLM_DUAL_COMPARISON(>)
-DLM_DUAL_COMPARISON(>=)
-#undef DLM_DUAL_COMPARISON
-
-/// Elementary functions, each f(a) = f(a.v) + f'(a.v) a.d ε. Found by argument-dependent lookup,
-/// so user code calls them unqualified after `using std::sin;` etc.
-///@{
-template <typename T, int N>
-inline Dual<T, N> sin(const Dual<T, N>& a) {
-  using std::cos;
-  using std::sin;
-  return internal::Chain(a, T(sin(a.v)), T(cos(a.v)));
-}
-template <typename T, int N>
-inline Dual<T, N> cos(const Dual<T, N>& a) {
-  using std::cos;
-  using std::sin;
-  return internal::Chain(a, T(cos(a.v)), T(-sin(a.v)));
-}
-/// tan' = 1 + tan².
-template <typename T, int N>
-inline Dual<T, N> tan(const Dual<T, N>& a) {
-  using std::tan;
-  const T value = tan(a.v);
-  return internal::Chain(a, value, T(1.0 + value * value));
-}
-/// asin' = 1/√(1 − a²).
-template <typename T, int N>
-inline Dual<T, N> asin(const Dual<T, N>& a) {
-  using std::asin;
-  using std::sqrt;
-  return internal::Chain(a, T(asin(a.v)), T(1.0 / sqrt(1.0 - a.v * a.v)));
-}
-/// acos' = −1/√(1 − a²).
-template <typename T, int N>
-inline Dual<T, N> acos(const Dual<T, N>& a) {
-  using std::acos;
-  using std::sqrt;
-  return internal::Chain(a, T(acos(a.v)), T(-1.0 / sqrt(1.0 - a.v * a.v)));
-}
-/// atan' = 1/(1 + a²).
-template <typename T, int N>
-inline Dual<T, N> atan(const Dual<T, N>& a) {
-  using std::atan;
-  return internal::Chain(a, T(atan(a.v)), T(1.0 / (1.0 + a.v * a.v)));
-}
-template <typename T, int N>
-inline Dual<T, N> exp(const Dual<T, N>& a) {
-  using std::exp;
-  const T value = exp(a.v);
-  return internal::Chain(a, value, value);
-}
-template <typename T, int N>
-inline Dual<T, N> log(const Dual<T, N>& a) {
-  using std::log;
-  return internal::Chain(a, T(log(a.v)), T(1.0 / a.v));
-}
-/// √a, with (√a)' = 1/(2√a) (infinite at a = 0).
-template <typename T, int N>
-inline Dual<T, N> sqrt(const Dual<T, N>& a) {
-  using std::sqrt;
-  const T value = sqrt(a.v);
-  return internal::Chain(a, value, T(0.5 / value));
-}
-template <typename T, int N>
-inline Dual<T, N> sinh(const Dual<T, N>& a) {
-  using std::cosh;
-  using std::sinh;
-  return internal::Chain(a, T(sinh(a.v)), T(cosh(a.v)));
-}
-template <typename T, int N>
-inline Dual<T, N> cosh(const Dual<T, N>& a) {
-  using std::cosh;
-  using std::sinh;
-  return internal::Chain(a, T(cosh(a.v)), T(sinh(a.v)));
-}
-/// tanh' = 1 − tanh².
-template <typename T, int N>
-inline Dual<T, N> tanh(const Dual<T, N>& a) {
-  using std::tanh;
-  const T value = tanh(a.v);
-  return internal::Chain(a, value, T(1.0 - value * value));
-}
-/// |a|, with derivative sign(a) a' (taken as +a' at a = 0).
-template <typename T, int N>
-inline Dual<T, N> abs(const Dual<T, N>& a) {
-  return a < 0.0 ? -a : a;
-}
-template <typename T, int N>
-inline Dual<T, N> fabs(const Dual<T, N>& a) {
-  return abs(a);
-}
-/// a^p for a constant exponent: (a^p)' = p a^(p−1) a'.
-template <typename T, int N, typename S, internal::EnableIfArithmetic<S> = 0>
-inline Dual<T, N> pow(const Dual<T, N>& a, S p) {
-  using std::pow;
-  const double q = static_cast<double>(p);
-  return internal::Chain(a, T(pow(a.v, q)), T(q * pow(a.v, q - 1.0)));
-}
-/// c^b for a constant base c > 0: (c^b)' = log(c) c^b b'.
-template <typename T, int N, typename S, internal::EnableIfArithmetic<S> = 0>
-inline Dual<T, N> pow(S c, const Dual<T, N>& b) {
-  using std::log;
-  using std::pow;
-  const T value = pow(static_cast<double>(c), b.v);
-  return internal::Chain(b, value, T(std::log(static_cast<double>(c)) * value));
-}
-/// a^b = exp(b log a), for a > 0.
-template <typename T, int N>
-inline Dual<T, N> pow(const Dual<T, N>& a, const Dual<T, N>& b) {
-  return exp(b * log(a));
-}
-/// atan2(a, b), the angle of the point (b, a): derivative (b a' − a b') / (a² + b²).
-template <typename T, int N>
-inline Dual<T, N> atan2(const Dual<T, N>& a, const Dual<T, N>& b) {
-  using std::atan2;
-  Dual<T, N> r;
-  r.v = atan2(a.v, b.v);
-  const T denominator = a.v * a.v + b.v * b.v;
-  for (int k = 0; k < N; ++k) r.d[k] = (b.v * a.d[k] - a.v * b.d[k]) / denominator;
-  return r;
-}
-template <typename T, int N, typename S, internal::EnableIfArithmetic<S> = 0>
-inline Dual<T, N> atan2(const Dual<T, N>& a, S b) {
-  return atan2(a, Dual<T, N>(b));
-}
-template <typename T, int N, typename S, internal::EnableIfArithmetic<S> = 0>
-inline Dual<T, N> atan2(S a, const Dual<T, N>& b) {
-  return atan2(Dual<T, N>(a), b);
-}
-/// √(a² + b²), derivative (a a' + b b') / √(a² + b²).
-template <typename T, int N>
-inline Dual<T, N> hypot(const Dual<T, N>& a, const Dual<T, N>& b) {
-  return sqrt(a * a + b * b);
-}
-///@}
-
-/// Finiteness of the value and of every derivative.
-template <typename T, int N>
-inline bool isfinite(const Dual<T, N>& a) {
-  using std::isfinite;
-  if (!isfinite(a.v)) return false;
-  for (int k = 0; k < N; ++k) {
-    if (!isfinite(a.d[k])) return false;
-  }
-  return true;
-}
-
-/// The innermost double value of a (possibly nested) dual, or the double itself.
-///@{
-inline double ValueOf(double a) { return a; }
-template <typename T, int N>
-inline double ValueOf(const Dual<T, N>& a) {
-  return ValueOf(a.v);
-}
-///@}
 
 namespace internal {
 
@@ -455,14 +73,15 @@ inline void CheckAutoDiffSizes(int n, int nc, int nv, const char* what) {
   }
 }
 
-/// J = ∂f/∂u at u, by ceil(n/K) forward passes that each seed K unit directions; `seed` (n
-/// entries) is the dual copy of u that `eval` differentiates, `out` (rows entries) its output.
-/// eval() evaluates f at `seed` into `out`; other inputs of f are held constant by the caller.
+/// Columns first_column … n−1 of J = ∂f/∂u at u, by forward passes that each seed K unit
+/// directions; `seed` (n entries) is the dual copy of u that `eval` differentiates, `out` (rows
+/// entries) its output. eval() evaluates f at `seed` into `out`; other inputs of f are held
+/// constant by the caller.
 template <int K, class Eval>
 void JacobianByPasses(const double* u, int n, int rows, Dual<double, K>* seed,
-                      Dual<double, K>* out, Eval&& eval, MatrixRef J) {
+                      Dual<double, K>* out, Eval&& eval, MatrixRef J, int first_column = 0) {
   for (int i = 0; i < n; ++i) seed[i] = Dual<double, K>(u[i]);
-  for (int j0 = 0; j0 < n; j0 += K) {
+  for (int j0 = first_column; j0 < n; j0 += K) {
     const int width = std::min(K, n - j0);
     for (int k = 0; k < width; ++k) seed[j0 + k].d[k] = 1.0;
     for (int r = 0; r < rows; ++r) out[r] = Dual<double, K>();
@@ -541,6 +160,8 @@ class AutoDiffMechanicalSystem : public MechanicalSystem {
         out1_(std::max(nc, nv)),
         seed2_x_(nq),
         out2_(nc),
+        seed_pass_(nq),
+        out_pass_(nc),
         zero_y_(nq, 0.0) {
     internal::CheckAutoDiffSizes(nq, nc, nv, "AutoDiffMechanicalSystem");
     if (nc > 0 && !internal::HasEvalP<Derived>::value) {
@@ -603,6 +224,59 @@ class AutoDiffMechanicalSystem : public MechanicalSystem {
     }
   }
 
+  /// One pass for MechanicalRhs: M and B + F from Mass and Forces, and P, C, d = −P_t and
+  /// Ċy − ḋ from ONE sweep over EvalP with Dual<Dual<double>, K + 2>: the inner level and
+  /// outer direction K are seeded along (ẋ, ṫ) = (y, 1) (their mixed derivative is
+  /// φ''(0) = Ċy − ḋ, as in AccelerationTerm), outer direction K + 1 along (0, 1) (−d), and
+  /// outer directions 0 … K−1 along the first K coordinates (columns of C). Columns K … nq−1
+  /// take further Dual<double, K> passes as in ConstraintJacobian; nq ≤ K needs no other pass.
+  void Evaluate(double t, ConstVectorRef x, ConstVectorRef y,
+                const EvaluationOutputs& out) const override {
+    const int n = nq_;
+    if (out.M) this->Mass(t, x, Eigen::Map<Matrix>(out.M, n, n));
+    if (out.f) this->Forces(t, x, y, Eigen::Map<Vector>(out.f, n));
+    if constexpr (internal::HasEvalP<Derived>::value) {
+      if (nc_ == 0) return;
+      if (!out.C) {  // nothing to share: the per-quantity passes
+        if (out.P) Constraint(t, x, Eigen::Map<Vector>(out.P, nc_));
+        if (out.d) ConstraintTimeTerm(t, x, Eigen::Map<Vector>(out.d, nc_));
+        if (out.acc) AccelerationTerm(t, x, y, Eigen::Map<Vector>(out.acc, nc_));
+        return;
+      }
+      const int width = std::min(kDirections, n);
+      for (int i = 0; i < n; ++i) {
+        DualPass& s = seed_pass_[i];
+        s = DualPass();
+        s.v = Dual1(x[i]);
+        s.v.d[0] = y[i];
+        if (i < width) s.d[i] = Dual1(1.0);
+        s.d[kDirections] = Dual1(y[i]);
+      }
+      DualPass t_dual;
+      t_dual.v = Dual1(t);
+      t_dual.v.d[0] = 1.0;
+      t_dual.d[kDirections] = Dual1(1.0);
+      t_dual.d[kDirections + 1] = Dual1(1.0);
+      for (int r = 0; r < nc_; ++r) out_pass_[r] = DualPass();
+      derived().EvalP(seed_pass_.data(), t_dual, out_pass_.data());
+      Eigen::Map<Matrix, 0, Eigen::OuterStride<>> C(
+          out.C, nc_, n, Eigen::OuterStride<>(out.ld_C > 0 ? out.ld_C : nc_));
+      for (int r = 0; r < nc_; ++r) {
+        const DualPass& o = out_pass_[r];
+        for (int k = 0; k < width; ++k) C(r, k) = o.d[k].v;
+        if (out.P) out.P[r] = o.v.v;
+        if (out.acc) out.acc[r] = o.d[kDirections].d[0];
+        if (out.d) out.d[r] = -o.d[kDirections + 1].v;
+      }
+      if (width < n) {
+        const DualK t_k(t);
+        internal::JacobianByPasses(
+            x.data(), n, nc_, seed_.data(), out_.data(),
+            [&] { derived().EvalP(seed_.data(), t_k, out_.data()); }, C, width);
+      }
+    }
+  }
+
   /// A = ∂r/∂y, by ceil(nq/K) passes with K seeded velocity directions each.
   void VelocityConstraintMatrix(double t, ConstVectorRef x, MatrixRef A) const override {
     if constexpr (internal::HasEvalVelocityResidual<Derived>::value) {
@@ -648,6 +322,7 @@ class AutoDiffMechanicalSystem : public MechanicalSystem {
   using DualK = Dual<double, kDirections>;
   using Dual1 = Dual<double, 1>;
   using Dual2 = Dual<Dual1, 1>;
+  using DualPass = Dual<Dual1, kDirections + 2>;  ///< Evaluate's one sweep
 
   /// The nested dual u + w ε₁ + w ε₂ (+ 0 ε₁ε₂): value u, both first derivatives w.
   static Dual2 Seeded2(double u, double w) {
@@ -667,6 +342,7 @@ class AutoDiffMechanicalSystem : public MechanicalSystem {
   mutable std::vector<DualK> out_;     ///< P or r, max(nc, nv)
   mutable std::vector<Dual1> seed1_x_, seed1_y_, out1_;
   mutable std::vector<Dual2> seed2_x_, out2_;
+  mutable std::vector<DualPass> seed_pass_, out_pass_;  ///< Evaluate: nq, nc
   std::vector<double> zero_y_;  ///< y = 0 for b = −r(x, 0, t)
 };
 
@@ -740,33 +416,5 @@ class AutoDiffFirstOrderSystem : public FirstOrderSystem {
 };
 
 }  // namespace dlm
-
-namespace Eigen {
-
-/// Lets fixed-size Eigen matrices and maps of duals be used inside a user's EvalP
-/// (Eigen::Matrix<T, 3, 1>, Eigen::Map<const Eigen::Matrix<T, 3, 1>>(x), products, dot, norm).
-template <typename T, int N>
-struct NumTraits<dlm::Dual<T, N>> : GenericNumTraits<dlm::Dual<T, N>> {
-  using Real = dlm::Dual<T, N>;
-  using NonInteger = dlm::Dual<T, N>;
-  using Nested = dlm::Dual<T, N>;
-  using Literal = dlm::Dual<T, N>;
-  enum {
-    IsComplex = 0,
-    IsInteger = 0,
-    IsSigned = 1,
-    RequireInitialization = 1,
-    ReadCost = (N + 1) * NumTraits<T>::ReadCost,
-    AddCost = (N + 1) * NumTraits<T>::AddCost,
-    MulCost = (2 * N + 1) * NumTraits<T>::MulCost,
-  };
-  static inline Real epsilon() { return Real(std::numeric_limits<double>::epsilon()); }
-  static inline Real dummy_precision() { return Real(1e-12); }
-  static inline Real highest() { return Real(std::numeric_limits<double>::max()); }
-  static inline Real lowest() { return Real(std::numeric_limits<double>::lowest()); }
-  static inline int digits10() { return std::numeric_limits<double>::digits10; }
-};
-
-}  // namespace Eigen
 
 #endif  // DLM_AUTODIFF_SYSTEM_H_

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <sstream>
 
+#include "dlm/compensated_rhs.h"
 #include "dlm/error.h"
 
 namespace dlm {
@@ -88,10 +89,10 @@ void FirstOrderRhs::Compute(double t, const double* state, double* state_dot, bo
     S_.noalias() = C_ * W_;
     Factorize(lu_S_, S_, "C Z Cᵀ", t, count);
     lambda_.noalias() = C_ * f_;
-    lambda_ -= d_;
-    if (options_.formulation == Formulation::kDiscrete) {
-      lambda_ += inverse_step() * step_start().P;
-    } else if (options_.formulation == Formulation::kBaumgarte) {
+    const bool discrete = options_.formulation == Formulation::kDiscrete;
+    AddPositionCompensation(nc_, d_.data(), step_start().P.data(),
+                            discrete ? inverse_step() : 0.0, lambda_.data());
+    if (options_.formulation == Formulation::kBaumgarte) {
       system_.Constraint(t, x, P_);
       lambda_ += options_.alpha * P_;
     }

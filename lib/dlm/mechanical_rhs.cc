@@ -5,6 +5,8 @@
 #include <cmath>
 #include <sstream>
 
+#include "dlm/compensated_rhs.h"
+#include "dlm/dense_cholesky.h"
 #include "dlm/error.h"
 
 // Marks the rank-loss paths out of line and cold.
@@ -55,8 +57,9 @@ MechanicalRhs::MechanicalRhs(const MechanicalSystem& system, const MultiplierOpt
   const bool redundant_allowed = options.rank_deficient == RankDeficient::kLeastSquares;
   if (nq_ <= 0 || nc_ < 0 || nv_ < 0 || (nk_ > nq_ && !redundant_allowed)) {
     std::ostringstream os;
-    os << "the model has nq = " << nq_ << " positions, nc = " << nc_ << " holonomic and nv = "
-       << nv_ << " velocity-level constraints; expected nq > 0 and nc + nv <= nq (more "
+    os << "the model has nq = " << nq_ << " positions, nc = " << nc_
+       << " holonomic and nv = " << nv_
+       << " velocity-level constraints; expected nq > 0 and nc + nv <= nq (more "
        << "constraints than positions are redundant: pass --rank-deficient least-squares)";
     throw Error(ReturnCode::kIllInput, os.str());
   }
@@ -67,24 +70,17 @@ MechanicalRhs::MechanicalRhs(const MechanicalSystem& system, const MultiplierOpt
               : nc_ == 0 ? std::string("A") + weight + "Aᵀ"
                          : std::string("[C; A]") + weight + "[C; A]ᵀ";
   InitStepStart(nc_, nk_);
+  kernel_ = MakeDenseMultiplierKernel(nq_, nk_, nc_, x_shares_y_, /*allow_fixed_sizes=*/true,
+                                      options_.linear_solver.relative_pivot);
   M_ = Matrix::Zero(nq_, nq_);
-  chol_M_.Resize(nq_);
   J_ = Matrix::Zero(nk_, nq_);
-  W_y_ = Matrix::Zero(nq_, nk_);
-  S_y_ = Matrix::Zero(nk_, nk_);
-  chol_S_y_.Resize(nk_);
-  if (!x_shares_y_) {
-    W_x_ = Matrix::Zero(nq_, nc_);
-    S_x_ = Matrix::Zero(nc_, nc_);
-    chol_S_x_.Resize(nc_);
+  if (options_.x_weight == Weighting::kUser || options_.y_weight == Weighting::kUser) {
+    user_weight_ = Matrix::Zero(nq_, nq_);
   }
   if (options_.rank_deficient == RankDeficient::kLeastSquares) {
     least_squares_y_.Resize(nk_);
     least_squares_x_.Resize(nc_);  // C X Cᵀ, or the leading block of J Y Jᵀ when nv > 0
     chol_S_x_.Resize(nc_);
-  }
-  if (options_.x_weight == Weighting::kUser || options_.y_weight == Weighting::kUser) {
-    user_weight_ = Matrix::Zero(nq_, nq_);
   }
   f_ = Vector::Zero(nq_);
   acc_ = Vector::Zero(nk_);
@@ -97,48 +93,72 @@ MechanicalRhs::MechanicalRhs(const MechanicalSystem& system, const MultiplierOpt
   scratch_dot_ = Vector::Zero(2 * nq_);
   if (system_.HasConstantMass()) {
     // Factorised once here; Compute then only solves with it.
-    FactorizeMass(0.0, Vector::Zero(nq_), /*count=*/false);
+    system_.Mass(0.0, Vector::Zero(nq_), M_);
+    FactorizeMass(0.0, /*count=*/false);
   }
 }
 
-bool MechanicalRhs::Factorize(DenseCholesky& chol, LeastSquaresSolver* least_squares,
-                              const Eigen::Ref<const Matrix>& A, const char* name, double t,
-                              bool count) {
-  if (count) ++mutable_counters().factorizations;
-  if (chol.Factorize(A, options_.linear_solver.relative_pivot)) return false;
-  return FactorizeRefused(chol, least_squares, A, name, t, count);
-}
-
-// Out of line and cold: the full-rank evaluation keeps the code size (and the inlining) it had
-// before rank loss was handled (callgrind: docs/notes/rank_deficient.md).
-DLM_COLD bool MechanicalRhs::FactorizeRefused(DenseCholesky& chol,
-                                              LeastSquaresSolver* least_squares,
-                                              const Eigen::Ref<const Matrix>& A,
-                                              const char* name, double t, bool count) {
-  const double relative_pivot = options_.linear_solver.relative_pivot;
-  if (least_squares != nullptr) {
-    const int rank = least_squares->Factorize(A, relative_pivot);
-    if (count) RecordRankDeficiency(t, rank);
-    return true;
-  }
+DLM_COLD void MechanicalRhs::ThrowRefused(const Eigen::Ref<const Matrix>& refused, const char* name,
+                                          double t, bool hint) const {
   std::ostringstream os;
-  os << "at t = " << t << ": " << DenseCholesky::Diagnose(A, name, relative_pivot)
+  os << "at t = " << t << ": "
+     << DenseCholesky::Diagnose(refused, name, options_.linear_solver.relative_pivot)
      << ". Check for redundant constraints, a degenerate configuration or a start value far "
         "from the constraint manifold";
-  if (&chol != &chol_M_) os << kRankDeficientHint;
+  if (hint) os << kRankDeficientHint;
   throw Error(ReturnCode::kSingularMatrix, os.str());
+}
+
+// Out of line and cold, as everything below up to FactorizeMass: the full-rank evaluation keeps
+// the code size (and the inlining) it has without rank loss (callgrind figures:
+// docs/notes/small_systems.md).
+DLM_COLD bool MechanicalRhs::FactorizeRefused(LeastSquaresSolver* least_squares,
+                                              const Eigen::Ref<const Matrix>& refused,
+                                              const char* name, double t, bool count) {
+  if (least_squares == nullptr) ThrowRefused(refused, name, t, /*hint=*/true);
+  const int rank = least_squares->Factorize(refused, options_.linear_solver.relative_pivot);
+  if (count) RecordRankDeficiency(t, rank);
+  return true;
+}
+
+DLM_COLD void MechanicalRhs::SolveAtRankLoss(double t, ConstVectorRef y, bool with_mu,
+                                             bool velocity_deficient, bool position_deficient,
+                                             double* x_dot, double* y_dot) {
+  Eigen::Map<Vector> xd(x_dot, nq_), yd(y_dot, nq_);
+  if (with_mu) {
+    if (x_shares_y_) {  // here J Y Jᵀ was refused, and with it the leading block's factor
+      SharedMuAtRankLoss(t, y);
+      xd.noalias() += kernel_->PositionWeight() * mu_;
+    } else if (position_deficient) {
+      SolveLeastSquares(least_squares_x_, mu_, MuScale(y), "C X Cᵀ", "the multiplier mu", t);
+      mu_ = -mu_;
+      xd.noalias() += kernel_->PositionWeight() * mu_;
+    } else {
+      kernel_->Solve(mu_.data(), nullptr, x_dot, y_dot);
+    }
+  }
+  if (velocity_deficient) {
+    SolveLeastSquares(least_squares_y_, lambda_, LambdaScale(), s_y_name_.c_str(),
+                      "the multiplier lambda", t);
+    lambda_ = -lambda_;
+    yd.noalias() += kernel_->VelocityWeight() * lambda_;
+  } else {
+    kernel_->Solve(nullptr, lambda_.data(), x_dot, y_dot);
+  }
 }
 
 DLM_COLD void MechanicalRhs::SharedMuAtRankLoss(double t, ConstVectorRef y) {
   if (nv_ == 0) {
-    SolveLeastSquares(least_squares_y_, mu_, MuScale(y), s_y_name_.c_str(), "the multiplier mu",
-                      t);
-  } else if (Factorize(chol_S_x_, &least_squares_x_, S_y_.topLeftCorner(nc_, nc_), "C X Cᵀ", t,
-                       false)) {
-    // The leading block C Y Cᵀ of a rank-deficient J Y Jᵀ, on its own (counted with it).
-    SolveLeastSquares(least_squares_x_, mu_, MuScale(y), "C X Cᵀ", "the multiplier mu", t);
+    SolveLeastSquares(least_squares_y_, mu_, MuScale(y), s_y_name_.c_str(), "the multiplier mu", t);
   } else {
-    chol_S_x_.SolveInPlace(mu_);
+    // The leading block C Y Cᵀ of a rank-deficient J Y Jᵀ, on its own (counted with it).
+    const auto S_x = kernel_->VelocitySystem().topLeftCorner(nc_, nc_);
+    if (chol_S_x_.Factorize(S_x, options_.linear_solver.relative_pivot)) {
+      chol_S_x_.SolveInPlace(mu_);
+    } else {
+      FactorizeRefused(&least_squares_x_, S_x, "C X Cᵀ", t, /*count=*/false);
+      SolveLeastSquares(least_squares_x_, mu_, MuScale(y), "C X Cᵀ", "the multiplier mu", t);
+    }
   }
   mu_ = -mu_;
 }
@@ -152,44 +172,36 @@ double MechanicalRhs::LambdaScale() const {
   const bool baumgarte = options_.formulation == Formulation::kBaumgarte;
   return J_.norm() * f_.norm() + acc_.norm() +
          (discrete ? inverse_step() * step_start().V.norm() : 0.0) +
-         (baumgarte ? 2.0 * options_.alpha * V_.norm() +
-                          options_.beta * options_.beta * P_.norm()
+         (baumgarte ? 2.0 * options_.alpha * V_.norm() + options_.beta * options_.beta * P_.norm()
                     : 0.0);
 }
 
-void MechanicalRhs::FactorizeMass(double t, ConstVectorRef x, bool count) {
-  system_.Mass(t, x, M_);
-  Factorize(chol_M_, nullptr, M_, "the mass matrix M", t, count);
+void MechanicalRhs::FactorizeMass(double t, bool count) {
+  if (count) ++mutable_counters().factorizations;
+  if (!kernel_->FactorizeMass(M_.data())) ThrowRefused(M_, "the mass matrix M", t, false);
 }
 
-void MechanicalRhs::Jacobian(double t, ConstVectorRef x) {
-  if (nc_ > 0) system_.ConstraintJacobian(t, x, J_.topRows(nc_));
-  if (nv_ > 0) system_.VelocityConstraintMatrix(t, x, J_.bottomRows(nv_));
-}
-
-void MechanicalRhs::ApplyWeight(Weighting weighting, const WeightFn& matrix, double t,
-                                ConstVectorRef x, const Eigen::Ref<const Matrix>& B,
-                                MatrixRef out) {
-  switch (weighting) {
-    case Weighting::kIdentity:
-      out = B.transpose();
-      break;
-    case Weighting::kInverseMass:
-      out = B.transpose();
-      chol_M_.SolveInPlace(out);
-      break;
-    case Weighting::kUser:
-      matrix(t, x, user_weight_);
-      out.noalias() = user_weight_ * B.transpose();
-      break;
-  }
+const double* MechanicalRhs::UserWeight(Weighting weighting, const WeightFn& matrix, double t,
+                                        ConstVectorRef x) {
+  if (weighting != Weighting::kUser) return nullptr;
+  matrix(t, x, user_weight_);
+  return user_weight_.data();
 }
 
 void MechanicalRhs::Violations(double t, const double* state, VectorRef P, VectorRef V) {
   Eigen::Map<const Vector> x(state, nq_), y(state + nq_, nq_);
   if (nk_ == 0) return;
-  if (nc_ > 0) system_.Constraint(t, x, P);
-  VelocityResiduals(system_, t, x, y, J_, d_, b_, V);
+  if (nv_ > 0) {
+    if (nc_ > 0) system_.Constraint(t, x, P);
+    VelocityResiduals(system_, t, x, y, J_, d_, b_, V);
+    return;
+  }
+  // Holonomic only (every step start): P, C and d from one pass, V = C y − d.
+  EvaluationOutputs out;
+  out.P = P.data(), out.C = J_.data(), out.ld_C = nk_, out.d = d_.data();
+  system_.Evaluate(t, x, y, out);
+  V.noalias() = J_ * y;
+  V -= d_;
 }
 
 void MechanicalRhs::EvaluateForOutput(double t, const double* state) {
@@ -199,82 +211,76 @@ void MechanicalRhs::EvaluateForOutput(double t, const double* state) {
 void MechanicalRhs::Compute(double t, const double* state, double* state_dot, bool count) {
   Eigen::Map<const Vector> x(state, nq_), y(state + nq_, nq_);
   Eigen::Map<Vector> x_dot(state_dot, nq_), y_dot(state_dot + nq_, nq_);
+  const bool discrete = options_.formulation == Formulation::kDiscrete;
+  const bool with_mu = discrete && nc_ > 0;
 
-  if (!system_.HasConstantMass()) FactorizeMass(t, x, count);
+  // One pass over the model for everything this evaluation needs.
+  EvaluationOutputs out;
+  if (!system_.HasConstantMass()) out.M = M_.data();
+  if (!has_free_motion()) out.f = f_.data();
+  if (nc_ > 0) {
+    out.C = J_.data();
+    out.ld_C = nk_;
+    out.acc = acc_.data();
+    if (with_mu) out.d = d_.data();
+  }
+  system_.Evaluate(t, x, y, out);
+  if (nv_ > 0) {
+    system_.VelocityConstraintMatrix(t, x, J_.bottomRows(nv_));
+    system_.VelocityAccelerationTerm(t, x, y, acc_.tail(nv_));
+  }
+
+  if (out.M) FactorizeMass(t, count);
   if (has_free_motion()) {
     EvaluateFreeMotion(t, state, state_dot);  // (ẋ, M⁻¹ (B + F))
     f_ = y_dot;
   } else {
-    system_.Forces(t, x, y, f_);
     for (int i = 0; i < nq_; ++i) {
       if (!std::isfinite(f_[i])) ThrowNonFiniteForce(t, i, f_[i]);
     }
-    chol_M_.SolveInPlace(f_);  // f_ = M⁻¹ (B + F)
+    kernel_->SolveMass(f_.data());  // f_ = M⁻¹ (B + F)
     x_dot = y;
     y_dot = f_;
   }
   if (nk_ > 0) {
-    Jacobian(t, x);
-    if (nc_ > 0) system_.AccelerationTerm(t, x, y, acc_.head(nc_));
-    if (nv_ > 0) system_.VelocityAccelerationTerm(t, x, y, acc_.tail(nv_));
-    ApplyWeight(options_.y_weight, options_.y_matrix, t, x, J_, W_y_);  // Y Jᵀ
-    S_y_.noalias() = J_ * W_y_;
-    LeastSquaresSolver* const allow_least_squares =
-        options_.rank_deficient == RankDeficient::kLeastSquares ? &least_squares_y_ : nullptr;
-    const bool deficient =
-        Factorize(chol_S_y_, allow_least_squares, S_y_, s_y_name_.c_str(), t, count);
-
-    lambda_.noalias() = J_ * f_;
-    lambda_ += acc_;
-    mu_.setZero();
-    switch (options_.formulation) {
-      case Formulation::kDiscrete: {
-        const double inv_h = inverse_step();
-        lambda_ += inv_h * step_start().V;
-        if (nc_ == 0) break;
-        system_.ConstraintTimeTerm(t, x, d_);
-        mu_.noalias() = J_.topRows(nc_) * y;
-        mu_ += inv_h * step_start().P - d_;
-        if (x_shares_y_ && !deficient) {
-          // C X Cᵀ is the leading block of J Y Jᵀ: its factor is the leading block of L.
-          chol_S_y_.SolveLeadingInPlace(nc_, mu_);
-          mu_ = -mu_;
-          x_dot.noalias() += W_y_.leftCols(nc_) * mu_;
-        } else if (x_shares_y_) {
-          SharedMuAtRankLoss(t, y);
-          x_dot.noalias() += W_y_.leftCols(nc_) * mu_;
-        } else {
-          ApplyWeight(options_.x_weight, options_.x_matrix, t, x, J_.topRows(nc_), W_x_);
-          S_x_.noalias() = J_.topRows(nc_) * W_x_;
-          LeastSquaresSolver* const ls =
-              options_.rank_deficient == RankDeficient::kLeastSquares ? &least_squares_x_ : nullptr;
-          if (Factorize(chol_S_x_, ls, S_x_, "C X Cᵀ", t, count)) {
-            SolveLeastSquares(least_squares_x_, mu_, MuScale(y), "C X Cᵀ", "the multiplier mu",
-                              t);
-          } else {
-            chol_S_x_.SolveInPlace(mu_);
-          }
-          mu_ = -mu_;
-          x_dot.noalias() += W_x_ * mu_;
+    const bool least_squares = options_.rank_deficient == RankDeficient::kLeastSquares;
+    if (count) ++mutable_counters().factorizations;
+    bool velocity_deficient = false, position_deficient = false;
+    if (!kernel_->FactorizeVelocitySystem(J_.data(), options_.y_weight,
+                                          UserWeight(options_.y_weight, options_.y_matrix, t, x))) {
+      velocity_deficient = FactorizeRefused(least_squares ? &least_squares_y_ : nullptr,
+                                            kernel_->VelocitySystem(), s_y_name_.c_str(), t, count);
+    }
+    // ρ_λ = J M⁻¹ f + acc (+ V_n/h), ρ_μ = C y − d + P_n/h (compensated_rhs.h)
+    const double inv_h = discrete ? inverse_step() : 0.0;
+    kernel_->Products(J_.data(), f_.data(), y.data(), lambda_.data(),
+                      with_mu ? mu_.data() : nullptr);
+    AddVelocityCompensation(nk_, acc_.data(), step_start().V.data(), inv_h, lambda_.data());
+    if (with_mu) {
+      AddPositionCompensation(nc_, d_.data(), step_start().P.data(), inv_h, mu_.data());
+      if (!x_shares_y_) {
+        if (count) ++mutable_counters().factorizations;
+        if (!kernel_->FactorizePositionSystem(
+                J_.data(), options_.x_weight,
+                UserWeight(options_.x_weight, options_.x_matrix, t, x))) {
+          position_deficient = FactorizeRefused(least_squares ? &least_squares_x_ : nullptr,
+                                                kernel_->PositionSystem(), "C X Cᵀ", t, count);
         }
-        break;
       }
-      case Formulation::kBaumgarte:
-        Violations(t, state, P_, V_);
-        lambda_ += (2.0 * options_.alpha) * V_;
-        lambda_.head(nc_) += (options_.beta * options_.beta) * P_;
-        break;
-      case Formulation::kClassical:
-        break;
-    }
-    if (deficient) {
-      SolveLeastSquares(least_squares_y_, lambda_, LambdaScale(), s_y_name_.c_str(),
-                        "the multiplier lambda", t);
     } else {
-      chol_S_y_.SolveInPlace(lambda_);
+      mu_.setZero();
     }
-    lambda_ = -lambda_;
-    y_dot.noalias() += W_y_ * lambda_;
+    if (options_.formulation == Formulation::kBaumgarte) {
+      Violations(t, state, P_, V_);
+      lambda_ += (2.0 * options_.alpha) * V_;
+      lambda_.head(nc_) += (options_.beta * options_.beta) * P_;
+    }
+    if (velocity_deficient || position_deficient) {
+      SolveAtRankLoss(t, y, with_mu, velocity_deficient, position_deficient, state_dot,
+                      state_dot + nq_);
+    } else {
+      kernel_->Solve(with_mu ? mu_.data() : nullptr, lambda_.data(), state_dot, state_dot + nq_);
+    }
   }
 
   for (int i = 0; i < 2 * nq_; ++i) {

@@ -7,10 +7,12 @@
 #define DLM_MECHANICAL_RHS_H_
 
 #include <functional>
+#include <memory>
 #include <string>
 #include <utility>
 
 #include "dlm/dense_cholesky.h"
+#include "dlm/dense_multiplier_kernel.h"
 #include "dlm/least_squares_solver.h"
 #include "dlm/mechanical_system.h"
 #include "dlm/multiplier_options.h"
@@ -29,13 +31,16 @@ namespace dlm {
 ///     ẋ = y + X Cᵀ μ,   ẏ = M⁻¹ f + Y Jᵀ λ
 ///
 /// With X = Y (both identity or both M⁻¹) C X Cᵀ is the leading block of J Y Jᵀ and shares its
-/// Cholesky factorisation. All storage is sized in the constructor; evaluations allocate nothing.
-/// The model must outlive this object.
+/// Cholesky factorisation. The model is evaluated by ONE MechanicalSystem::Evaluate pass per
+/// right-hand side (M, B + F, C, d, Ċy − ḋ), and the linear algebra is a DenseMultiplierKernel:
+/// at compile-time sizes for small systems, at run-time sizes otherwise. All storage is sized in
+/// the constructor; evaluations allocate nothing. The model must outlive this object.
 ///
-/// Rank loss (options.rank_deficient = kLeastSquares): when the Cholesky factorisation refuses
-/// J Y Jᵀ (or C X Cᵀ), the same formulas are solved for the minimum-norm multipliers
-/// z = S⁺ b (LeastSquaresSolver: pivoted Cholesky and QR, LAPACK); a residual ‖S z − b‖/‖b‖
-/// above options.inconsistency_tolerance stops the evaluation as an inconsistent set.
+/// Rank loss (options.rank_deficient = kLeastSquares): when the kernel refuses J Y Jᵀ (or
+/// C X Cᵀ), the same formulas are solved for the minimum-norm multipliers z = S⁺ b
+/// (LeastSquaresSolver: pivoted Cholesky and QR, LAPACK) on the kernel's refused matrix; a
+/// residual ‖S z − b‖/‖b‖ above options.inconsistency_tolerance stops the evaluation as an
+/// inconsistent set. That path is out of line and cold: the full-rank one does not pay for it.
 class MechanicalRhs : public SteppedRhs {
  public:
   /// Throws Error(kIllInput) for invalid options or inconsistent model sizes.
@@ -53,6 +58,9 @@ class MechanicalRhs : public SteppedRhs {
   int num_velocity_residuals() const override { return nc_ + nv_; }
   int num_lambda() const override { return nc_ + nv_; }
 
+  /// True when the linear algebra runs at compile-time sizes (MakeDenseMultiplierKernel).
+  bool fixed_size_kernel() const { return kernel_->fixed_size(); }
+
   /// P = P(x,t) (m) and V = [C y − d; A y − b] (m + nv) at (t, state).
   void Violations(double t, const double* state, VectorRef P, VectorRef V) override;
   void EvaluateForOutput(double t, const double* state) override;
@@ -61,17 +69,25 @@ class MechanicalRhs : public SteppedRhs {
 
  private:
   void Compute(double t, const double* state, double* state_dot, bool count) override;
-  void FactorizeMass(double t, ConstVectorRef x, bool count);
-  /// Factorises A by Cholesky; when that refuses A and `least_squares` is given (rank loss
-  /// allowed), factorises it with *least_squares instead and returns true. Otherwise throws
-  /// Error(kSingularMatrix) with the diagnosis.
-  bool Factorize(DenseCholesky& chol, LeastSquaresSolver* least_squares,
-                 const Eigen::Ref<const Matrix>& A, const char* name, double t, bool count);
-  /// Factorize after the Cholesky factorisation refused A (the rank-loss part, out of line).
-  bool FactorizeRefused(DenseCholesky& chol, LeastSquaresSolver* least_squares,
-                        const Eigen::Ref<const Matrix>& A, const char* name, double t,
-                        bool count);
-  /// μ ← −(C Y Cᵀ)⁺ μ at rank loss of J Y Jᵀ with X = Y (out of line).
+  /// Factorises M_ (the model's M at the stage) in the kernel; throws when it is refused.
+  void FactorizeMass(double t, bool count);
+  /// Throws Error(kSingularMatrix) for the refused matrix `refused` called `name`, ending with
+  /// kRankDeficientHint when `hint` (a constraint matrix, not M).
+  [[noreturn]] void ThrowRefused(const Eigen::Ref<const Matrix>& refused, const char* name,
+                                 double t, bool hint) const;
+  /// After the kernel refused `refused` (named `name`): with `least_squares` given (rank loss
+  /// allowed) factorises it there, counts the rank when `count` and returns true; otherwise
+  /// throws as ThrowRefused. Out of line and cold.
+  bool FactorizeRefused(LeastSquaresSolver* least_squares, const Eigen::Ref<const Matrix>& refused,
+                        const char* name, double t, bool count);
+  /// The least-squares counterpart of DenseMultiplierKernel::Solve, when J Y Jᵀ
+  /// (`velocity_deficient`) or C X Cᵀ (`position_deficient`) was refused: μ (when `with_mu`)
+  /// and λ from mu_ and lambda_ (holding ρ_μ, ρ_λ), the accepted system through the kernel,
+  /// the refused one as z = −S⁺ ρ; then ẋ += W_x μ, ẏ += W_y λ. Out of line and cold.
+  void SolveAtRankLoss(double t, ConstVectorRef y, bool with_mu, bool velocity_deficient,
+                       bool position_deficient, double* x_dot, double* y_dot);
+  /// μ ← −(C Y Cᵀ)⁺ μ at rank loss of J Y Jᵀ with X = Y (its leading block, on its own when
+  /// nv > 0).
   void SharedMuAtRankLoss(double t, ConstVectorRef y);
   /// b ← S⁺ b with the least-squares factor of S (named `name`) for the multiplier `which`;
   /// throws Error(kSingularMatrix) with the residual when the set is inconsistent.
@@ -82,12 +98,10 @@ class MechanicalRhs : public SteppedRhs {
   /// The sizes of the terms the right-hand sides of μ (‖C‖ ‖y‖ + ‖d‖ + ‖P_n‖/h) and of λ
   /// (‖J‖ ‖M⁻¹f‖ + ‖acc‖ + ‖V_n‖/h + Baumgarte terms) are summed from, at the current stage.
   double MuScale(ConstVectorRef y) const;
+  /// See MuScale.
   double LambdaScale() const;
-  /// out = W Jᵀ-like product: W · Bᵀ for the weighting `weighting` (B is rows × n).
-  void ApplyWeight(Weighting weighting, const WeightFn& matrix, double t, ConstVectorRef x,
-                   const Eigen::Ref<const Matrix>& B, MatrixRef out);
-  /// Fills J_ = [C; A] at (t, x).
-  void Jacobian(double t, ConstVectorRef x);
+  /// The user's X or Y (Weighting::kUser) at (t, x) in user_weight_, or null.
+  const double* UserWeight(Weighting weighting, const WeightFn& matrix, double t, ConstVectorRef x);
 
   const MechanicalSystem& system_;
   const MultiplierOptions options_;
@@ -96,18 +110,13 @@ class MechanicalRhs : public SteppedRhs {
   std::string s_y_name_;         ///< "C M⁻¹ Cᵀ", "[C; A] Y [C; A]ᵀ", … for messages
 
   /// Workspace, sized once.
-  Matrix M_;                ///< n×n mass matrix
-  DenseCholesky chol_M_;
-  Matrix J_;                ///< nk×n, [C; A]
-  Matrix W_y_;              ///< n×nk, Y Jᵀ
-  Matrix S_y_;              ///< nk×nk, J Y Jᵀ
-  DenseCholesky chol_S_y_;
-  Matrix W_x_;              ///< n×m, X Cᵀ (X ≠ Y only)
-  Matrix S_x_;              ///< m×m, C X Cᵀ (X ≠ Y only)
-  DenseCholesky chol_S_x_;
-  LeastSquaresSolver least_squares_y_;  ///< J Y Jᵀ at rank loss (kLeastSquares only)
-  LeastSquaresSolver least_squares_x_;  ///< C X Cᵀ at rank loss (kLeastSquares only)
-  Matrix user_weight_;      ///< n×n, a user-supplied X or Y
+  std::unique_ptr<DenseMultiplierKernel> kernel_;  ///< factorisations and solves
+  Matrix M_;                                       ///< n×n mass matrix
+  Matrix J_;                                       ///< nk×n, [C; A]
+  Matrix user_weight_;                             ///< n×n, a user-supplied X or Y
+  LeastSquaresSolver least_squares_y_;             ///< J Y Jᵀ at rank loss (kLeastSquares only)
+  LeastSquaresSolver least_squares_x_;             ///< C X Cᵀ at rank loss (kLeastSquares only)
+  DenseCholesky chol_S_x_;  ///< C Y Cᵀ, the leading block of a refused J Y Jᵀ (nv > 0)
   Vector f_;                ///< n: B + F, then M⁻¹ (B + F)
   Vector acc_;              ///< nk: [Ċy − ḋ; Ȧy − ḃ]
   Vector d_;                ///< m: d = −P_t

@@ -12,6 +12,21 @@ void MechanicalSystem::ConstraintTimeTerm(double, ConstVectorRef, VectorRef d) c
   d.setZero();
 }
 
+void MechanicalSystem::Evaluate(double t, ConstVectorRef x, ConstVectorRef y,
+                                const EvaluationOutputs& out) const {
+  const int n = nq(), m = nc();
+  using Strided = Eigen::Map<Matrix, 0, Eigen::OuterStride<>>;
+  if (out.M) Mass(t, x, Eigen::Map<Matrix>(out.M, n, n));
+  if (out.f) Forces(t, x, y, Eigen::Map<Vector>(out.f, n));
+  if (m == 0) return;
+  if (out.P) Constraint(t, x, Eigen::Map<Vector>(out.P, m));
+  if (out.C) {
+    ConstraintJacobian(t, x, Strided(out.C, m, n, Eigen::OuterStride<>(out.ld_C > 0 ? out.ld_C : m)));
+  }
+  if (out.d) ConstraintTimeTerm(t, x, Eigen::Map<Vector>(out.d, m));
+  if (out.acc) AccelerationTerm(t, x, y, Eigen::Map<Vector>(out.acc, m));
+}
+
 // A model without velocity-level constraints (nv() == 0) is never asked for these.
 void MechanicalSystem::VelocityConstraintMatrix(double, ConstVectorRef, MatrixRef) const {}
 void MechanicalSystem::VelocityConstraintRhs(double, ConstVectorRef, VectorRef) const {}

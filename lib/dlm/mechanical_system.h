@@ -45,6 +45,20 @@ using MatrixRef = Eigen::Ref<Matrix>;
 /// A read-only view of a vector (an input argument of the model's functions).
 using ConstVectorRef = const Eigen::Ref<const Vector>&;
 
+/// Where one evaluation pass MechanicalSystem::Evaluate writes, and what it is asked for: every
+/// non-null pointer requests its quantity at (t, x, y), null ones are not computed. The storage
+/// is the caller's (owned by the right-hand side, allocated once), column-major, n = nq(),
+/// m = nc(). Velocity-level constraints (A, b, Ȧy − ḃ) keep their per-quantity members.
+struct EvaluationOutputs {
+  double* M = nullptr;    ///< M(x,t), n×n
+  double* f = nullptr;    ///< B(x,y,t) + F(t), n
+  double* P = nullptr;    ///< P(x,t), m
+  double* C = nullptr;    ///< C = P_x, m×n with leading dimension ld_C
+  int ld_C = 0;           ///< leading dimension of C (≥ m; 0 means m)
+  double* d = nullptr;    ///< d = −P_t, m
+  double* acc = nullptr;  ///< Ċy − ḋ, m
+};
+
 /// A holonomically constrained mechanical system with a dense constraint Jacobian. Every
 /// evaluation writes into caller-owned, correctly sized storage and must not allocate.
 class MechanicalSystem {
@@ -71,6 +85,15 @@ class MechanicalSystem {
   /// Ċ y − ḋ along ẋ = y: the part of P̈ that does not contain ẏ, P̈ = C ẏ + (Ċ y − ḋ), m.
   virtual void AccelerationTerm(double t, ConstVectorRef x, ConstVectorRef y,
                                 VectorRef a) const = 0;
+
+  /// One pass at (t, x, y) that writes everything `out` requests (EvaluationOutputs), sharing
+  /// intermediate quantities (trigonometry, relative positions) between M, B + F, P, C, d and
+  /// Ċy − ḋ. The default calls Mass, Forces, Constraint, ConstraintJacobian, ConstraintTimeTerm
+  /// and AccelerationTerm for the requested ones; an override must agree with them to
+  /// round-off, write every requested output, allocate nothing; one call per RHS and step start.
+  /// Computing a quantity here hides a derived class's override of its member: make it final.
+  virtual void Evaluate(double t, ConstVectorRef x, ConstVectorRef y,
+                        const EvaluationOutputs& out) const;
 
   /// nv: number of velocity-level (nonholonomic) constraints A(x,t) y = b(x,t); 0 by default.
   virtual int nv() const { return 0; }

@@ -7,6 +7,7 @@
 #include <numeric>
 #include <sstream>
 
+#include "dlm/compensated_rhs.h"
 #include "dlm/error.h"
 
 // The loops over the few nonzeros of one row or column of J are too short for vector code: GCC's
@@ -245,8 +246,8 @@ DLM_SHORT_LOOPS void RowPass(std::int64_t begin, std::int64_t end, const std::in
       jf += j * f[col[p]];
       if (kMu) jy += j * y[col[p]];
     }
-    rhs_lambda[r] = jf + acc[r] + (kCompensate ? inverse_h * Vn[r] : 0.0);
-    if (kMu) rhs_mu[r] = jy - d[r] + inverse_h * Pn[r];
+    rhs_lambda[r] = jf + VelocityCompensation<kCompensate>(acc[r], Vn[r], inverse_h);
+    if (kMu) rhs_mu[r] = jy + PositionCompensation(d[r], Pn[r], inverse_h);
   }
 }
 

@@ -7,6 +7,7 @@
 #include <numeric>
 #include <sstream>
 
+#include "dlm/compensated_rhs.h"
 #include "dlm/spd_solver_backends.h"
 
 // The loops over the few nonzeros of one row or column are too short for vector code (see
@@ -178,8 +179,9 @@ DLM_SHORT_LOOPS TridiagonalSweeps::Status TridiagonalSweeps::Sweep(const Inputs&
       r_l -= u * f[c];  // J M⁻¹ (B + F): f is B + F with W = M⁻¹, M⁻¹ (B + F) with W = I
       if (kMu) r_m -= j * y[c];
     }
-    r_l -= kMu ? in.acc[r] + ih * in.Vn[r] : in.acc[r];  // classical: no compensation
-    if (kMu) r_m -= ih * in.Pn[r] - in.d[r];
+    // classical (no μ): no compensation
+    r_l -= VelocityCompensation<kMu>(in.acc[r], kMu ? in.Vn[r] : 0.0, ih);
+    if (kMu) r_m -= PositionCompensation(in.d[r], in.Pn[r], ih);
     const double l = off * prev_dinv;
     const double pivot = diag - l * off;
     r_l -= l * prev_rl;

@@ -139,14 +139,11 @@ class CircleFlow : public FirstOrderSystem {
   bool constant_g_;
 };
 
-// Any model with a diagonal mass seen through the structure API: a full (dense) Jacobian
-// pattern, row by row, and diagonal mass blocks read off Mass(). For testing the sparse path
-// against the dense one on the same equations.
-class DenseAsSparse : public MechanicalSystem {
+// A model seen through its per-quantity members only: every member forwards to `inner` except
+// Evaluate, which keeps MechanicalSystem's default (one call per quantity).
+class PerQuantity : public MechanicalSystem {
  public:
-  explicit DenseAsSparse(const MechanicalSystem& inner)
-      : inner_(inner), C_(inner.nc(), inner.nq()), A_(inner.nv(), inner.nq()),
-        M_(inner.nq(), inner.nq()) {}
+  explicit PerQuantity(const MechanicalSystem& inner) : inner_(inner) {}
   int nq() const override { return inner_.nq(); }
   int nc() const override { return inner_.nc(); }
   int nv() const override { return inner_.nv(); }
@@ -177,6 +174,21 @@ class DenseAsSparse : public MechanicalSystem {
                                 VectorRef a) const override {
     inner_.VelocityAccelerationTerm(t, x, y, a);
   }
+
+ protected:
+  const MechanicalSystem& inner_;
+};
+
+// Any model with a diagonal mass seen through the structure API: a full (dense) Jacobian
+// pattern, row by row, and diagonal mass blocks read off Mass(). For testing the sparse path
+// against the dense one on the same equations.
+class DenseAsSparse : public PerQuantity {
+ public:
+  explicit DenseAsSparse(const MechanicalSystem& inner)
+      : PerQuantity(inner),
+        C_(inner.nc(), inner.nq()),
+        A_(inner.nv(), inner.nq()),
+        M_(inner.nq(), inner.nq()) {}
   bool HasSparseJacobian() const override { return true; }
   void JacobianPattern(
       std::vector<std::pair<std::int64_t, std::int64_t>>* entries) const override {
@@ -199,7 +211,6 @@ class DenseAsSparse : public MechanicalSystem {
   }
 
  private:
-  const MechanicalSystem& inner_;
   mutable Matrix C_, A_, M_;  // scratch, sized once
 };
 
