@@ -165,7 +165,12 @@ set_target_properties(dlm_core dlm_adapters PROPERTIES
 
 if(DLM_BUILD_COMPARISONS)
 
-# Benchmark problems, references and the drivers behind the dlm program.
+# What the command lines of dlm and of comparisons' commands share (apps/cli/): CSV files, the
+# progress line, the plot scripts' directory, --param parsing. On the core only.
+add_subdirectory(apps/cli)
+
+# Benchmark problems, references, the run logic (drivers/simulation.h) and the commands that
+# compare and measure (paper, compare, bench, soak).
 add_library(dlm_comparisons
   comparisons/problems/problem.cc
   comparisons/problems/pendulum.cc
@@ -183,15 +188,12 @@ add_library(dlm_comparisons
   comparisons/problems/chain3d.cc
   comparisons/problems/net.cc
   comparisons/problems/problem_registry.cc
-  comparisons/drivers/csv_file.cc
   comparisons/drivers/simulation.cc
-  comparisons/drivers/run_command.cc
   comparisons/drivers/paper_command.cc
   comparisons/drivers/bench_command.cc
   comparisons/drivers/bench_support.cc
   comparisons/drivers/bench_ida.cc
   comparisons/drivers/soak_command.cc
-  comparisons/drivers/param_parse.cc
   comparisons/drivers/chain_floor.cc
   comparisons/drivers/stable_step.cc
   comparisons/drivers/compare_command.cc
@@ -199,8 +201,6 @@ add_library(dlm_comparisons
   comparisons/drivers/compare_runs.cc
   comparisons/drivers/compare_ratios.cc
   comparisons/drivers/machine_info.cc
-  comparisons/drivers/progress.cc
-  comparisons/drivers/plot_scripts.cc
   comparisons/baselines/cvode_projection.cc
   comparisons/baselines/ida_baseline.cc
   comparisons/baselines/baseline_stepper.cc
@@ -212,43 +212,14 @@ add_library(dlm_comparisons
 )
 target_include_directories(dlm_comparisons PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/comparisons)
 target_link_libraries(dlm_comparisons PUBLIC dlm::dlm Boost::headers CLI11::CLI11)
+target_link_libraries(dlm_comparisons PRIVATE dlm_cli_support)
 target_link_libraries(dlm_comparisons PUBLIC SUNDIALS::cvode)
 target_link_libraries(dlm_comparisons PUBLIC SUNDIALS::ida SUNDIALS::sunlinsolklu KLU::KLU)
 target_compile_definitions(dlm_comparisons PRIVATE DLM_VERSION="${PROJECT_VERSION}")
 target_compile_options(dlm_comparisons PRIVATE ${DLM_WARNINGS})
 
-# dlm ensemble and the flags it shares with dlm run. Across processes with MPI (Debian's
-# libopenmpi-dev) when found; without it (or with -DDLM_WITH_MPI=OFF) on threads only.
-find_package(Threads REQUIRED)
-find_package(MPI COMPONENTS CXX)
-option(DLM_WITH_MPI "Run dlm ensemble across MPI ranks when started by mpirun" ${MPI_CXX_FOUND})
-target_sources(dlm_comparisons PRIVATE
-  comparisons/drivers/simulation_flags.cc
-  comparisons/drivers/text_escape.cc
-  comparisons/drivers/ensemble.cc
-  comparisons/drivers/ensemble_report.cc
-  comparisons/drivers/ensemble_command.cc)
-target_link_libraries(dlm_comparisons PUBLIC Threads::Threads)
-if(DLM_WITH_MPI)
-  if(NOT MPI_CXX_FOUND)
-    message(FATAL_ERROR "DLM_WITH_MPI is ON but no MPI was found: install libopenmpi-dev and "
-                        "openmpi-bin, or configure with -DDLM_WITH_MPI=OFF (threads only)")
-  endif()
-  target_sources(dlm_comparisons PRIVATE comparisons/drivers/ensemble_mpi.cc)
-  target_link_libraries(dlm_comparisons PRIVATE MPI::MPI_CXX)
-else()
-  target_sources(dlm_comparisons PRIVATE comparisons/drivers/ensemble_mpi_off.cc)
-endif()
-
-add_executable(dlm_cli comparisons/drivers/dlm_main.cc)
-set_target_properties(dlm_cli PROPERTIES OUTPUT_NAME dlm)
-target_link_libraries(dlm_cli PRIVATE dlm_comparisons)
-# The plot scripts beside the program, where it looks for them (drivers/plot_scripts.h):
-# <dir of dlm>/share/dlm/plots in the build tree, <prefix>/share/dlm/plots when installed.
-add_custom_command(TARGET dlm_cli POST_BUILD
-  COMMAND ${CMAKE_COMMAND} -E copy_directory ${CMAKE_CURRENT_SOURCE_DIR}/comparisons/plots
-          $<TARGET_FILE_DIR:dlm_cli>/share/dlm/plots
-  COMMENT "Copying the plot scripts beside dlm")
+# The dlm program (apps/dlm/): main, run, ensemble and the flags they share, above comparisons/.
+add_subdirectory(apps/dlm)
 endif()  # DLM_BUILD_COMPARISONS
 
 if(DLM_BUILD_TESTS)

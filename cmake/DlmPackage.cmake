@@ -18,7 +18,7 @@ install(TARGETS dlm_core dlm_adapters dlm EXPORT dlmTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
   RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
-# The program and its plot scripts, which it finds relative to itself (plot_scripts.h).
+# The program and its plot scripts, which it finds relative to itself (apps/cli/plot_scripts.h).
 if(TARGET dlm_cli)
   install(TARGETS dlm_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
   install(DIRECTORY ${PROJECT_SOURCE_DIR}/comparisons/plots/

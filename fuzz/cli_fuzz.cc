@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "apps/dlm/commands.h"
 #include "dlm/error.h"
 #include "drivers/commands.h"
 

@@ -8,8 +8,8 @@
 #include <cstdlib>
 #include <string>
 
+#include "apps/cli/param_parse.h"
 #include "dlm/error.h"
-#include "drivers/param_parse.h"
 #include "problems/problem_registry.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {

@@ -103,6 +103,7 @@ dlm_add_test(c_api_plugins_test c_api_plugins_test.cc)
 dlm_add_test(progress_test progress_test.cc)
 target_compile_definitions(progress_test PRIVATE DLM_EXECUTABLE="$<TARGET_FILE:dlm_cli>")
 target_link_libraries(progress_test PRIVATE util)  # forkpty (in libc since glibc 2.34)
+target_link_libraries(progress_test PRIVATE dlm_cli_support)
 add_dependencies(progress_test dlm_cli)
 dlm_add_test(version_test version_test.cc)
 target_compile_definitions(version_test PRIVATE DLM_EXECUTABLE="$<TARGET_FILE:dlm_cli>"
@@ -111,6 +112,7 @@ target_compile_definitions(version_test PRIVATE DLM_EXECUTABLE="$<TARGET_FILE:dl
 add_dependencies(version_test dlm_cli)
 # dlm ensemble; the mpirun test runs when MPI is built in (DLM_WITH_MPI).
 dlm_add_test(ensemble_test ensemble_test.cc)
+target_link_libraries(ensemble_test PRIVATE dlm_app)
 target_compile_definitions(ensemble_test PRIVATE DLM_EXECUTABLE="$<TARGET_FILE:dlm_cli>")
 if(DLM_WITH_MPI)
   target_compile_definitions(ensemble_test PRIVATE DLM_MPIEXEC="${MPIEXEC_EXECUTABLE}")

@@ -2,7 +2,7 @@
 // starts at the centre plus its noise and gives what Simulate gives from there; failing members
 // are reported while the others go on; the CSV has the exact columns; and the output is byte
 // for byte the same with 1 or 2 threads, with more or fewer members, and under `mpirun -np 2`.
-#include "drivers/ensemble.h"
+#include "apps/dlm/ensemble.h"
 
 #include <gtest/gtest.h>
 #include <sys/wait.h>
@@ -15,8 +15,8 @@
 #include <string>
 #include <vector>
 
-#include "drivers/ensemble_mpi.h"
-#include "drivers/ensemble_report.h"
+#include "apps/dlm/ensemble_mpi.h"
+#include "apps/dlm/ensemble_report.h"
 
 namespace dlm {
 namespace {

@@ -16,7 +16,7 @@
 #include <string>
 #include <vector>
 
-#include "drivers/progress.h"
+#include "apps/cli/progress.h"
 
 namespace {
 

@@ -1,5 +1,5 @@
 // Atomic CSV result files.
-#include "drivers/csv_file.h"
+#include "apps/cli/csv_file.h"
 
 #include <unistd.h>
 

@@ -1,8 +1,8 @@
 // A CSV result file written whole or not at all: rows go to a temporary file beside the target,
 // which is renamed onto the target by Commit(); a file that is never committed (a failed run)
 // is removed. The target "-" means standard output, copied there on Commit().
-#ifndef DLM_COMPARISONS_DRIVERS_CSV_FILE_H_
-#define DLM_COMPARISONS_DRIVERS_CSV_FILE_H_
+#ifndef DLM_APPS_CLI_CSV_FILE_H_
+#define DLM_APPS_CLI_CSV_FILE_H_
 
 #include <cstdio>
 #include <string>
@@ -48,4 +48,4 @@ class CsvFile {
 
 }  // namespace dlm
 
-#endif  // DLM_COMPARISONS_DRIVERS_CSV_FILE_H_
+#endif  // DLM_APPS_CLI_CSV_FILE_H_

@@ -1,5 +1,5 @@
 // Parsing of --param NAME=VALUE.
-#include "drivers/param_parse.h"
+#include "apps/cli/param_parse.h"
 
 #include <cmath>
 #include <cstdlib>

@@ -1,6 +1,6 @@
 // The value of a --param flag, shared by every subcommand that takes one.
-#ifndef DLM_COMPARISONS_DRIVERS_PARAM_PARSE_H_
-#define DLM_COMPARISONS_DRIVERS_PARAM_PARSE_H_
+#ifndef DLM_APPS_CLI_PARAM_PARSE_H_
+#define DLM_APPS_CLI_PARAM_PARSE_H_
 
 #include <string>
 #include <utility>
@@ -13,4 +13,4 @@ std::pair<std::string, double> ParseParam(const std::string& text);
 
 }  // namespace dlm
 
-#endif  // DLM_COMPARISONS_DRIVERS_PARAM_PARSE_H_
+#endif  // DLM_APPS_CLI_PARAM_PARSE_H_

@@ -1,5 +1,5 @@
 // The plot scripts, relative to the running program.
-#include "drivers/plot_scripts.h"
+#include "apps/cli/plot_scripts.h"
 
 #include <cstdlib>
 #include <filesystem>

@@ -3,8 +3,8 @@
 // <prefix>/share/dlm/plots, and the build tree, where the build copies comparisons/plots to
 // <build>/share/dlm/plots beside the program. The environment variable DLM_PLOT_DIR, when set,
 // overrides both.
-#ifndef DLM_COMPARISONS_DRIVERS_PLOT_SCRIPTS_H_
-#define DLM_COMPARISONS_DRIVERS_PLOT_SCRIPTS_H_
+#ifndef DLM_APPS_CLI_PLOT_SCRIPTS_H_
+#define DLM_APPS_CLI_PLOT_SCRIPTS_H_
 
 #include <string>
 
@@ -16,4 +16,4 @@ std::string PlotScriptDir();
 
 }  // namespace dlm
 
-#endif  // DLM_COMPARISONS_DRIVERS_PLOT_SCRIPTS_H_
+#endif  // DLM_APPS_CLI_PLOT_SCRIPTS_H_

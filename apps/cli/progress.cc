@@ -1,5 +1,5 @@
 // The progress line of the long dlm commands.
-#include "drivers/progress.h"
+#include "apps/cli/progress.h"
 
 #include <unistd.h>
 

@@ -7,8 +7,8 @@
 // draws the line, later ones redraw it at most 1/kInterval times a second, and the line is erased
 // when the command ends. The ETA is the elapsed time scaled by the work left: (total − done) / done ·
 // elapsed. Called from a command's loop (per output, per row, per run), never from an RHS.
-#ifndef DLM_COMPARISONS_DRIVERS_PROGRESS_H_
-#define DLM_COMPARISONS_DRIVERS_PROGRESS_H_
+#ifndef DLM_APPS_CLI_PROGRESS_H_
+#define DLM_APPS_CLI_PROGRESS_H_
 
 #include <functional>
 #include <ostream>
@@ -75,4 +75,4 @@ class ProgressReporter {
 
 }  // namespace dlm
 
-#endif  // DLM_COMPARISONS_DRIVERS_PROGRESS_H_
+#endif  // DLM_APPS_CLI_PROGRESS_H_

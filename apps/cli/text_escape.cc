@@ -1,5 +1,5 @@
 // Escaping of free text for CSV cells and JSON strings.
-#include "drivers/text_escape.h"
+#include "apps/cli/text_escape.h"
 
 #include <cstdio>
 

@@ -1,6 +1,6 @@
 // Escaping of free text for the result files: a CSV cell (RFC 4180 quoting) and a JSON string.
-#ifndef DLM_COMPARISONS_DRIVERS_TEXT_ESCAPE_H_
-#define DLM_COMPARISONS_DRIVERS_TEXT_ESCAPE_H_
+#ifndef DLM_APPS_CLI_TEXT_ESCAPE_H_
+#define DLM_APPS_CLI_TEXT_ESCAPE_H_
 
 #include <string>
 
@@ -15,4 +15,4 @@ std::string JsonString(const std::string& text);
 
 }  // namespace dlm
 
-#endif  // DLM_COMPARISONS_DRIVERS_TEXT_ESCAPE_H_
+#endif  // DLM_APPS_CLI_TEXT_ESCAPE_H_

@@ -1,6 +1,7 @@
 // The dlm program: one entry point for everything a user runs (`dlm run`, `dlm paper`, …).
 #include <iostream>
 
+#include "apps/dlm/commands.h"
 #include "dlm/error.h"
 #include "dlm/sundials_build_info.h"
 #include "dlm/version.h"

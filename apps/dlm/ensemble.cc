@@ -1,5 +1,5 @@
 // Ensembles of perturbed starts: the noise of each member, one member's run, members on threads.
-#include "drivers/ensemble.h"
+#include "apps/dlm/ensemble.h"
 
 #include <algorithm>
 #include <atomic>

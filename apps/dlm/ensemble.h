@@ -8,8 +8,8 @@
 // Each member is one Simulate() call, with its own model instance, RHS workspace and SUNDIALS
 // context; a member that fails (a non-finite value, singular constraints, an integrator
 // failure, a throw) is reported in its result and the others go on.
-#ifndef DLM_COMPARISONS_DRIVERS_ENSEMBLE_H_
-#define DLM_COMPARISONS_DRIVERS_ENSEMBLE_H_
+#ifndef DLM_APPS_DLM_ENSEMBLE_H_
+#define DLM_APPS_DLM_ENSEMBLE_H_
 
 #include <cstdint>
 #include <functional>
@@ -98,4 +98,4 @@ class Ensemble {
 
 }  // namespace dlm
 
-#endif  // DLM_COMPARISONS_DRIVERS_ENSEMBLE_H_
+#endif  // DLM_APPS_DLM_ENSEMBLE_H_

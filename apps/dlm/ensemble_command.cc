@@ -12,15 +12,15 @@
 #include <optional>
 #include <thread>
 
+#include "apps/cli/csv_file.h"
+#include "apps/cli/plot_scripts.h"
+#include "apps/cli/progress.h"
+#include "apps/dlm/commands.h"
+#include "apps/dlm/ensemble.h"
+#include "apps/dlm/ensemble_mpi.h"
+#include "apps/dlm/ensemble_report.h"
+#include "apps/dlm/simulation_flags.h"
 #include "dlm/error.h"
-#include "drivers/commands.h"
-#include "drivers/csv_file.h"
-#include "drivers/ensemble.h"
-#include "drivers/ensemble_mpi.h"
-#include "drivers/ensemble_report.h"
-#include "drivers/progress.h"
-#include "drivers/simulation_flags.h"
-#include "drivers/plot_scripts.h"
 
 namespace dlm {
 namespace {

@@ -1,6 +1,6 @@
 // MpiJob on OpenMPI (or any MPI): initialisation, and the gather of member results to rank 0 as
 // two MPI_Gatherv calls — one of numbers, one of the messages' characters.
-#include "drivers/ensemble_mpi.h"
+#include "apps/dlm/ensemble_mpi.h"
 
 #include <mpi.h>
 

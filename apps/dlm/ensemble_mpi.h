@@ -2,12 +2,12 @@
 // members' results on rank 0. Only ensemble_mpi.cc sees MPI; a build without MPI (CMake option
 // DLM_WITH_MPI off) links ensemble_mpi_off.cc instead, where MpiBuiltIn() is false and MpiJob
 // cannot be created, so the rest of dlm compiles and runs the same either way.
-#ifndef DLM_COMPARISONS_DRIVERS_ENSEMBLE_MPI_H_
-#define DLM_COMPARISONS_DRIVERS_ENSEMBLE_MPI_H_
+#ifndef DLM_APPS_DLM_ENSEMBLE_MPI_H_
+#define DLM_APPS_DLM_ENSEMBLE_MPI_H_
 
 #include <vector>
 
-#include "drivers/ensemble.h"
+#include "apps/dlm/ensemble.h"
 
 namespace dlm {
 
@@ -44,4 +44,4 @@ class MpiJob {
 
 }  // namespace dlm
 
-#endif  // DLM_COMPARISONS_DRIVERS_ENSEMBLE_MPI_H_
+#endif  // DLM_APPS_DLM_ENSEMBLE_MPI_H_

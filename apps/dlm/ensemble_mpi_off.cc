@@ -1,6 +1,6 @@
 // MpiJob in a build without MPI (DLM_WITH_MPI off): no job can be created, so `dlm ensemble`
 // runs on threads only and refuses to run under mpirun.
-#include "drivers/ensemble_mpi.h"
+#include "apps/dlm/ensemble_mpi.h"
 
 namespace dlm {
 

@@ -1,5 +1,5 @@
 // The CSV rows and the JSON summary of an ensemble.
-#include "drivers/ensemble_report.h"
+#include "apps/dlm/ensemble_report.h"
 
 #include <algorithm>
 #include <cmath>
@@ -7,8 +7,8 @@
 #include <sstream>
 #include <utility>
 
+#include "apps/cli/text_escape.h"
 #include "dlm/formulation.h"
-#include "drivers/text_escape.h"
 
 namespace dlm {
 namespace {

@@ -6,13 +6,13 @@
 // first-order problem; message empty when ok, a quoted CSV cell otherwise; numbers printed with
 // %.17g, round-trip exact), and the summary: percentiles of the largest violations and of the
 // spread of the final states over the members that succeeded, and the counts.
-#ifndef DLM_COMPARISONS_DRIVERS_ENSEMBLE_REPORT_H_
-#define DLM_COMPARISONS_DRIVERS_ENSEMBLE_REPORT_H_
+#ifndef DLM_APPS_DLM_ENSEMBLE_REPORT_H_
+#define DLM_APPS_DLM_ENSEMBLE_REPORT_H_
 
 #include <string>
 #include <vector>
 
-#include "drivers/ensemble.h"
+#include "apps/dlm/ensemble.h"
 
 namespace dlm {
 
@@ -55,4 +55,4 @@ std::string EnsembleSummaryJson(const EnsembleSummary& summary, const EnsembleOp
 
 }  // namespace dlm
 
-#endif  // DLM_COMPARISONS_DRIVERS_ENSEMBLE_REPORT_H_
+#endif  // DLM_APPS_DLM_ENSEMBLE_REPORT_H_

@@ -6,12 +6,12 @@
 #include <memory>
 #include <sstream>
 
+#include "apps/cli/csv_file.h"
+#include "apps/cli/progress.h"
+#include "apps/dlm/commands.h"
+#include "apps/dlm/simulation_flags.h"
 #include "dlm/error.h"
-#include "drivers/commands.h"
-#include "drivers/csv_file.h"
-#include "drivers/progress.h"
 #include "drivers/simulation.h"
-#include "drivers/simulation_flags.h"
 #include "problems/problem_registry.h"
 
 namespace dlm {

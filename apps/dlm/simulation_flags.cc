@@ -1,13 +1,13 @@
 // The simulation flags shared by `dlm run` and `dlm ensemble`.
-#include "drivers/simulation_flags.h"
+#include "apps/dlm/simulation_flags.h"
 
 #include <cmath>
 #include <cstdlib>
 
+#include "apps/cli/param_parse.h"
 #include "baselines/baseline_setup.h"
 #include "dlm/butcher_tables.h"
 #include "dlm/error.h"
-#include "drivers/param_parse.h"
 #include "problems/problem_registry.h"
 
 namespace dlm {

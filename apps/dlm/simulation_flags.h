@@ -2,8 +2,8 @@
 // multiplier formulation and weightings, method, step or tolerances, end time — registered on a
 // CLI11 subcommand and turned into a SimulationRequest. `dlm run` and `dlm ensemble` both use
 // them, so the two commands accept the same flags with the same checks and messages.
-#ifndef DLM_COMPARISONS_DRIVERS_SIMULATION_FLAGS_H_
-#define DLM_COMPARISONS_DRIVERS_SIMULATION_FLAGS_H_
+#ifndef DLM_APPS_DLM_SIMULATION_FLAGS_H_
+#define DLM_APPS_DLM_SIMULATION_FLAGS_H_
 
 #include <CLI/CLI.hpp>
 #include <optional>
@@ -47,4 +47,4 @@ SimulationRequest BuildSimulationRequest(const SimulationFlags& flags, const CLI
 
 }  // namespace dlm
 
-#endif  // DLM_COMPARISONS_DRIVERS_SIMULATION_FLAGS_H_
+#endif  // DLM_APPS_DLM_SIMULATION_FLAGS_H_

@@ -46,6 +46,9 @@
 #include <string>
 #include <vector>
 
+#include "apps/cli/csv_file.h"
+#include "apps/cli/plot_scripts.h"
+#include "apps/cli/progress.h"
 #include "dlm/erk_adaptive_driver.h"
 #include "dlm/erk_fixed_step_driver.h"
 #include "dlm/error.h"
@@ -54,10 +57,7 @@
 #include "drivers/bench_support.h"
 #include "drivers/chain_floor.h"
 #include "drivers/commands.h"
-#include "drivers/csv_file.h"
-#include "drivers/progress.h"
 #include "drivers/stable_step.h"
-#include "drivers/plot_scripts.h"
 #include "problems/chain.h"
 #include "problems/problem_registry.h"
 

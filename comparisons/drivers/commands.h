@@ -1,6 +1,7 @@
-// The subcommands of the `dlm` program. Each registers its flags on a CLI11 app and returns the
-// function that runs it; the function returns the process exit status (0 success, 1 a failed
-// run, 2 bad input).
+// The subcommands of the `dlm` program that comparisons/ contributes (paper, compare, bench,
+// soak; the program's own run and ensemble are in apps/dlm/commands.h), and the convention all
+// subcommands follow. Each registers its flags on a CLI11 app and returns the function that runs
+// it; the function returns the process exit status (0 success, 1 a failed run, 2 bad input).
 #ifndef DLM_COMPARISONS_DRIVERS_COMMANDS_H_
 #define DLM_COMPARISONS_DRIVERS_COMMANDS_H_
 
@@ -12,16 +13,12 @@ namespace dlm {
 
 using CommandFn = std::function<int()>;
 
-// dlm run: one simulation, CSV or a summary (run_command.cc).
-CommandFn AddRunCommand(CLI::App& app);
 // dlm paper: the experiments (a)–(e) of ten Dam 1991 (paper_command.cc).
 CommandFn AddPaperCommand(CLI::App& app);
 // dlm compare: work-precision comparison with the baselines (compare_command.cc).
 CommandFn AddCompareCommand(CLI::App& app);
 // dlm bench scaling: cost against the number of constraints (bench_command.cc).
 CommandFn AddBenchCommand(CLI::App& app);
-// dlm ensemble: perturbed starts on threads or MPI ranks (ensemble_command.cc).
-CommandFn AddEnsembleCommand(CLI::App& app);
 // dlm bench soak: long runs, memory and violations sampled (soak_command.cc); `bench` is the
 // app's bench subcommand.
 CommandFn AddSoakCommand(CLI::App& bench);

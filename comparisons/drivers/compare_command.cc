@@ -18,17 +18,17 @@
 #include <memory>
 #include <sstream>
 
+#include "apps/cli/csv_file.h"
+#include "apps/cli/param_parse.h"
+#include "apps/cli/plot_scripts.h"
+#include "apps/cli/progress.h"
+#include "apps/cli/text_escape.h"
 #include "dlm/error.h"
 #include "drivers/commands.h"
 #include "drivers/compare_ratios.h"
 #include "drivers/compare_runs.h"
 #include "drivers/compare_setup.h"
-#include "drivers/csv_file.h"
 #include "drivers/machine_info.h"
-#include "drivers/param_parse.h"
-#include "drivers/progress.h"
-#include "drivers/text_escape.h"
-#include "drivers/plot_scripts.h"
 #include "problems/problem_registry.h"
 
 namespace dlm {

@@ -7,7 +7,7 @@
 #include <map>
 #include <sstream>
 
-#include "drivers/csv_file.h"
+#include "apps/cli/csv_file.h"
 
 namespace dlm {
 namespace {

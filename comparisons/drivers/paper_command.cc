@@ -9,12 +9,12 @@
 #include <memory>
 #include <sstream>
 
+#include "apps/cli/csv_file.h"
+#include "apps/cli/plot_scripts.h"
+#include "apps/cli/progress.h"
 #include "dlm/error.h"
 #include "drivers/commands.h"
-#include "drivers/csv_file.h"
-#include "drivers/progress.h"
 #include "drivers/simulation.h"
-#include "drivers/plot_scripts.h"
 
 namespace dlm {
 namespace {

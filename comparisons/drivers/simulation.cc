@@ -6,9 +6,9 @@
 
 #include <algorithm>
 
+#include "apps/cli/csv_file.h"
 #include "baselines/baseline_stepper.h"
 #include "baselines/baseline_setup.h"
-#include "drivers/csv_file.h"
 #include "problems/problem_registry.h"
 
 namespace dlm {

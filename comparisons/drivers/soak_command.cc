@@ -19,10 +19,10 @@
 #include <sstream>
 #include <string>
 
+#include "apps/cli/csv_file.h"
 #include "dlm/erk_fixed_step_driver.h"
 #include "dlm/error.h"
 #include "drivers/commands.h"
-#include "drivers/csv_file.h"
 #include "problems/problem_registry.h"
 
 namespace dlm {
