@@ -32,6 +32,13 @@ if(NOT DLM_SANITIZE)
                     support/allocation_counter.cc)
 endif()
 
+# The layers' includes run one way: lib <- adapters <- comparisons <- apps/dlm, with apps/cli on
+# lib only (scripts/check_layers.py, docs/architecture.md "Layers"). Reads the sources only.
+find_package(Python3 COMPONENTS Interpreter REQUIRED)
+add_test(NAME layers.includes_run_one_way
+         COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/scripts/check_layers.py
+                 ${PROJECT_SOURCE_DIR})
+
 # Everything below uses the benchmark problems, the baselines or the dlm program.
 if(NOT DLM_BUILD_COMPARISONS)
   return()
