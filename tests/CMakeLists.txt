@@ -32,6 +32,13 @@ if(NOT DLM_SANITIZE)
                     support/allocation_counter.cc)
 endif()
 
+# The layers' includes run one way: lib <- adapters <- comparisons <- apps/dlm, with apps/cli on
+# lib only (scripts/check_layers.py, docs/architecture.md "Layers"). Reads the sources only.
+find_package(Python3 COMPONENTS Interpreter REQUIRED)
+add_test(NAME layers.includes_run_one_way
+         COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/scripts/check_layers.py
+                 ${PROJECT_SOURCE_DIR})
+
 # Everything below uses the benchmark problems, the baselines or the dlm program.
 if(NOT DLM_BUILD_COMPARISONS)
   return()
@@ -107,6 +114,7 @@ dlm_add_test(c_api_plugins_test c_api_plugins_test.cc)
 dlm_add_test(progress_test progress_test.cc)
 target_compile_definitions(progress_test PRIVATE DLM_EXECUTABLE="$<TARGET_FILE:dlm_cli>")
 target_link_libraries(progress_test PRIVATE util)  # forkpty (in libc since glibc 2.34)
+target_link_libraries(progress_test PRIVATE dlm_cli_support)
 add_dependencies(progress_test dlm_cli)
 dlm_add_test(version_test version_test.cc)
 target_compile_definitions(version_test PRIVATE DLM_EXECUTABLE="$<TARGET_FILE:dlm_cli>"
@@ -115,6 +123,7 @@ target_compile_definitions(version_test PRIVATE DLM_EXECUTABLE="$<TARGET_FILE:dl
 add_dependencies(version_test dlm_cli)
 # dlm ensemble; the mpirun test runs when MPI is built in (DLM_WITH_MPI).
 dlm_add_test(ensemble_test ensemble_test.cc)
+target_link_libraries(ensemble_test PRIVATE dlm_app)
 target_compile_definitions(ensemble_test PRIVATE DLM_EXECUTABLE="$<TARGET_FILE:dlm_cli>")
 if(DLM_WITH_MPI)
   target_compile_definitions(ensemble_test PRIVATE DLM_MPIEXEC="${MPIEXEC_EXECUTABLE}")
