@@ -128,7 +128,9 @@ TEST(DenseMultiplierKernel, FixedSizesEqualRunTimeSizes) {
             ASSERT_TRUE(kernel->FactorizePositionSystem(J.data(), w, user.data()));
           }
           Vector lambda(k), mu(k), x_dot = y, y_dot = g;
-          kernel->Products(J.data(), g.data(), y.data(), lambda.data(), mu.data());
+          const Vector zero = Vector::Zero(k);  // no acc, d, P_n, V_n: ρ_λ = J g, ρ_μ = C y
+          kernel->RightHandSides(J.data(), g.data(), y.data(), zero.data(), zero.data(),
+                                 zero.data(), zero.data(), 0.0, lambda.data(), mu.data());
           kernel->Solve(mu.data(), lambda.data(), x_dot.data(), y_dot.data());
           out[fixed] = Vector(2 * n + 2 * k);
           out[fixed] << x_dot, y_dot, lambda, mu;

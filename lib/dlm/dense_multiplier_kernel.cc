@@ -3,6 +3,8 @@
 
 #include <Eigen/Cholesky>
 
+#include "dlm/compensated_rhs.h"
+
 namespace dlm {
 namespace {
 
@@ -64,16 +66,30 @@ class Kernel final : public DenseMultiplierKernel {
     return Factorize(llt_S_x_, S_x_);
   }
 
-  void Products(const double* J, const double* f, const double* y, double* jf,
-                double* cy) const override {
+  void FreeMotion(const double* y, double* f, double* x_dot, double* y_dot) const override {
+    Eigen::Map<VecN> g(f, n_);
+    llt_M_.solveInPlace(g);
+    Eigen::Map<VecN>(x_dot, n_) = Eigen::Map<const VecN>(y, n_);
+    Eigen::Map<VecN>(y_dot, n_) = g;
+  }
+
+  void RightHandSides(const double* J, const double* f, const double* y, const double* acc,
+                      const double* V_n, const double* d, const double* P_n, double inverse_h,
+                      double* rho_lambda, double* rho_mu) const override {
+    // Row counts known at compile time for the fixed sizes (m = k there), so that the
+    // compensation loops unroll.
+    const int k = K == Eigen::Dynamic ? k_ : K;
+    const int m = K == Eigen::Dynamic ? m_ : K;
     const Eigen::Map<const MatKN> Jm(J, k_, n_);
-    Eigen::Map<VecK>(jf, k_).noalias() = Jm * Eigen::Map<const VecN>(f, n_);
-    if (!cy) return;
+    Eigen::Map<VecK>(rho_lambda, k_).noalias() = Jm * Eigen::Map<const VecN>(f, n_);
+    AddVelocityCompensation(k, acc, V_n, inverse_h, rho_lambda);
+    if (!rho_mu) return;
     if (m_ == k_) {
-      Eigen::Map<VecK>(cy, k_).noalias() = Jm * Eigen::Map<const VecN>(y, n_);
+      Eigen::Map<VecK>(rho_mu, k_).noalias() = Jm * Eigen::Map<const VecN>(y, n_);
     } else {
-      Eigen::Map<Vector>(cy, m_).noalias() = Jm.topRows(m_) * Eigen::Map<const VecN>(y, n_);
+      Eigen::Map<Vector>(rho_mu, m_).noalias() = Jm.topRows(m_) * Eigen::Map<const VecN>(y, n_);
     }
+    AddPositionCompensation(m, d, P_n, inverse_h, rho_mu);
   }
 
   void Solve(double* rho_mu, double* rho_lambda, double* x_dot, double* y_dot) override {

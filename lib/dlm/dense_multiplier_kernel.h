@@ -54,14 +54,20 @@ class DenseMultiplierKernel {
   virtual bool FactorizeMass(const double* M) = 0;
   /// v ← M⁻¹ v (n), with the last accepted factor of M.
   virtual void SolveMass(double* v) const = 0;
+  /// The free motion: f ← M⁻¹ f (n), then x_dot = y and y_dot = f (before the multipliers add
+  /// their corrections).
+  virtual void FreeMotion(const double* y, double* f, double* x_dot, double* y_dot) const = 0;
   /// W_y = Y Jᵀ and S_y = J W_y, factorised; `user` is Y (n×n) for Weighting::kUser. False
   /// when S_y is refused.
   virtual bool FactorizeVelocitySystem(const double* J, Weighting y, const double* user) = 0;
   /// W_x = X Cᵀ and S_x = C W_x (C: the first m rows of J), factorised; for X ≠ Y only.
   virtual bool FactorizePositionSystem(const double* J, Weighting x, const double* user) = 0;
-  /// jf = J f (k) and, when cy is not null, cy = C y (m).
-  virtual void Products(const double* J, const double* f, const double* y, double* jf,
-                        double* cy) const = 0;
+  /// The compensated right-hand sides (compensated_rhs.h): rho_lambda = J f + acc + h⁻¹ V_n (k)
+  /// and, when rho_mu is not null, rho_mu = C y − d + h⁻¹ P_n (m); h⁻¹ = 0 leaves J f + acc and
+  /// C y − d.
+  virtual void RightHandSides(const double* J, const double* f, const double* y, const double* acc,
+                              const double* V_n, const double* d, const double* P_n,
+                              double inverse_h, double* rho_lambda, double* rho_mu) const = 0;
   /// In place: when rho_lambda is not null, rho_lambda ← λ = −S_y⁻¹ ρ_λ and y_dot += W_y λ;
   /// when rho_mu is not null, rho_mu ← μ = −S_x⁻¹ ρ_μ and x_dot += W_x μ. Each solve needs its
   /// system accepted (with X = Y, μ needs S_y).

@@ -5,7 +5,6 @@
 #include <cmath>
 #include <sstream>
 
-#include "dlm/compensated_rhs.h"
 #include "dlm/dense_cholesky.h"
 #include "dlm/error.h"
 
@@ -25,7 +24,17 @@ bool SharesFactorization(const MultiplierOptions& o) {
   return o.x_weight == o.y_weight && o.x_weight != Weighting::kUser;
 }
 
-[[noreturn]] void ThrowNonFinite(double t, int i, int nq, double value) {
+// True when the n values are all finite: 0·v is ±0 for a finite v and NaN for ±∞ or NaN, so
+// the sum is NaN exactly when one is not (one vectorised pass instead of a branch per entry).
+bool AllFinite(const double* v, int n) {
+  return !std::isnan((Eigen::Map<const Vector>(v, n).array() * 0.0).sum());
+}
+
+// Names the first non-finite component i of state_dot (2 nq values, AllFinite refused them).
+[[noreturn]] DLM_COLD void ThrowNonFinite(double t, const double* state_dot, int nq) {
+  int i = 0;
+  while (i + 1 < 2 * nq && std::isfinite(state_dot[i])) ++i;
+  const double value = state_dot[i];
   std::ostringstream os;
   os << "at t = " << t << ": the right-hand side component " << i << " ("
      << (i < nq ? "x_dot[" : "y_dot[") << (i < nq ? i : i - nq) << "]) is " << value
@@ -33,8 +42,12 @@ bool SharesFactorization(const MultiplierOptions& o) {
   throw Error(ReturnCode::kNonFinite, os.str());
 }
 
-// The model's own output, named before the multiplier solve spreads it over every component.
-[[noreturn]] void ThrowNonFiniteForce(double t, int i, double value) {
+// The model's own output, named before the multiplier solve spreads it over every component:
+// the first non-finite entry of f (nq values, AllFinite refused them).
+[[noreturn]] DLM_COLD void ThrowNonFiniteForce(double t, const double* f, int nq) {
+  int i = 0;
+  while (i + 1 < nq && std::isfinite(f[i])) ++i;
+  const double value = f[i];
   std::ostringstream os;
   os << "at t = " << t << ": the model's force component " << i << " (Forces f[" << i
      << "], B + F) is " << value << "; the model produced a non-finite value";
@@ -181,9 +194,7 @@ void MechanicalRhs::FactorizeMass(double t, bool count) {
   if (!kernel_->FactorizeMass(M_.data())) ThrowRefused(M_, "the mass matrix M", t, false);
 }
 
-const double* MechanicalRhs::UserWeight(Weighting weighting, const WeightFn& matrix, double t,
-                                        ConstVectorRef x) {
-  if (weighting != Weighting::kUser) return nullptr;
+const double* MechanicalRhs::UserWeight(const WeightFn& matrix, double t, ConstVectorRef x) {
   matrix(t, x, user_weight_);
   return user_weight_.data();
 }
@@ -235,34 +246,30 @@ void MechanicalRhs::Compute(double t, const double* state, double* state_dot, bo
     EvaluateFreeMotion(t, state, state_dot);  // (ẋ, M⁻¹ (B + F))
     f_ = y_dot;
   } else {
-    for (int i = 0; i < nq_; ++i) {
-      if (!std::isfinite(f_[i])) ThrowNonFiniteForce(t, i, f_[i]);
-    }
-    kernel_->SolveMass(f_.data());  // f_ = M⁻¹ (B + F)
-    x_dot = y;
-    y_dot = f_;
+    if (!AllFinite(f_.data(), nq_)) ThrowNonFiniteForce(t, f_.data(), nq_);
+    kernel_->FreeMotion(y.data(), f_.data(), state_dot, state_dot + nq_);  // f_ = M⁻¹ (B + F)
   }
   if (nk_ > 0) {
     const bool least_squares = options_.rank_deficient == RankDeficient::kLeastSquares;
     if (count) ++mutable_counters().factorizations;
     bool velocity_deficient = false, position_deficient = false;
-    if (!kernel_->FactorizeVelocitySystem(J_.data(), options_.y_weight,
-                                          UserWeight(options_.y_weight, options_.y_matrix, t, x))) {
+    const double* const y_user =
+        options_.y_weight == Weighting::kUser ? UserWeight(options_.y_matrix, t, x) : nullptr;
+    if (!kernel_->FactorizeVelocitySystem(J_.data(), options_.y_weight, y_user)) {
       velocity_deficient = FactorizeRefused(least_squares ? &least_squares_y_ : nullptr,
                                             kernel_->VelocitySystem(), s_y_name_.c_str(), t, count);
     }
     // ρ_λ = J M⁻¹ f + acc (+ V_n/h), ρ_μ = C y − d + P_n/h (compensated_rhs.h)
     const double inv_h = discrete ? inverse_step() : 0.0;
-    kernel_->Products(J_.data(), f_.data(), y.data(), lambda_.data(),
-                      with_mu ? mu_.data() : nullptr);
-    AddVelocityCompensation(nk_, acc_.data(), step_start().V.data(), inv_h, lambda_.data());
+    kernel_->RightHandSides(J_.data(), f_.data(), y.data(), acc_.data(), step_start().V.data(),
+                            d_.data(), step_start().P.data(), inv_h, lambda_.data(),
+                            with_mu ? mu_.data() : nullptr);
     if (with_mu) {
-      AddPositionCompensation(nc_, d_.data(), step_start().P.data(), inv_h, mu_.data());
       if (!x_shares_y_) {
         if (count) ++mutable_counters().factorizations;
-        if (!kernel_->FactorizePositionSystem(
-                J_.data(), options_.x_weight,
-                UserWeight(options_.x_weight, options_.x_matrix, t, x))) {
+        const double* const x_user =
+            options_.x_weight == Weighting::kUser ? UserWeight(options_.x_matrix, t, x) : nullptr;
+        if (!kernel_->FactorizePositionSystem(J_.data(), options_.x_weight, x_user)) {
           position_deficient = FactorizeRefused(least_squares ? &least_squares_x_ : nullptr,
                                                 kernel_->PositionSystem(), "C X Cᵀ", t, count);
         }
@@ -283,9 +290,7 @@ void MechanicalRhs::Compute(double t, const double* state, double* state_dot, bo
     }
   }
 
-  for (int i = 0; i < 2 * nq_; ++i) {
-    if (!std::isfinite(state_dot[i])) ThrowNonFinite(t, i, nq_, state_dot[i]);
-  }
+  if (!AllFinite(state_dot, 2 * nq_)) ThrowNonFinite(t, state_dot, nq_);
 }
 
 }  // namespace dlm

@@ -100,8 +100,9 @@ class MechanicalRhs : public SteppedRhs {
   double MuScale(ConstVectorRef y) const;
   /// See MuScale.
   double LambdaScale() const;
-  /// The user's X or Y (Weighting::kUser) at (t, x) in user_weight_, or null.
-  const double* UserWeight(Weighting weighting, const WeightFn& matrix, double t, ConstVectorRef x);
+  /// The user's X or Y (Weighting::kUser; `matrix` is options_.x_matrix or y_matrix) at (t, x),
+  /// written into user_weight_; returns its values.
+  const double* UserWeight(const WeightFn& matrix, double t, ConstVectorRef x);
 
   const MechanicalSystem& system_;
   const MultiplierOptions options_;
