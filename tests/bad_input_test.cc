@@ -5,7 +5,6 @@
 #include <gtest/gtest.h>
 
 #include <sys/wait.h>
-#include <unistd.h>
 
 #include <algorithm>
 #include <cstdio>
@@ -16,35 +15,14 @@
 #include <string>
 #include <vector>
 
+#include "support/dlm_program.h"
+
 namespace {
 
-struct Result {
-  int status;
-  std::string out;
-  std::string err;
-};
-
-std::string ReadFile(const std::string& path) {
-  std::ifstream in(path);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-std::string TempDir() {
-  char name[] = "/tmp/dlm-bad-input-test-XXXXXX";
-  return mkdtemp(name);
-}
-
-// Runs `dlm ARGS` with stdout and stderr captured.
-Result Dlm(const std::string& args) {
-  static const std::string dir = TempDir();
-  const std::string out = dir + "/stdout", err = dir + "/stderr";
-  const std::string command =
-      std::string(DLM_EXECUTABLE) + " " + args + " >" + out + " 2>" + err + " </dev/null";
-  const int raw = std::system(command.c_str());
-  return {WIFEXITED(raw) ? WEXITSTATUS(raw) : -1, ReadFile(out), ReadFile(err)};
-}
+using Result = dlm::testing::ProgramResult;
+using dlm::testing::Dlm;
+using dlm::testing::ReadFile;
+using dlm::testing::TempDir;
 
 struct Case {
   const char* args;

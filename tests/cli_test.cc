@@ -4,8 +4,6 @@
 #include <gtest/gtest.h>
 
 #include <sys/stat.h>
-#include <sys/wait.h>
-#include <unistd.h>
 
 #include <cmath>
 #include <cstdio>
@@ -15,44 +13,16 @@
 #include <string>
 #include <vector>
 
+#include "support/dlm_program.h"
+
 namespace {
 
-struct Result {
-  int status;
-  std::string out;
-  std::string err;
-};
-
-std::string ReadFile(const std::string& path) {
-  std::ifstream in(path);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-bool Exists(const std::string& path) { return access(path.c_str(), F_OK) == 0; }
-
-std::string TempDir() {
-  char name[] = "/tmp/dlm-cli-test-XXXXXX";
-  return mkdtemp(name);
-}
-
-// Runs `dlm ARGS` with stdout and stderr captured.
-Result Dlm(const std::string& args) {
-  static const std::string dir = TempDir();
-  const std::string out = dir + "/stdout", err = dir + "/stderr";
-  const std::string command =
-      std::string(DLM_EXECUTABLE) + " " + args + " >" + out + " 2>" + err + " </dev/null";
-  const int raw = std::system(command.c_str());
-  return {WIFEXITED(raw) ? WEXITSTATUS(raw) : -1, ReadFile(out), ReadFile(err)};
-}
-
-std::vector<std::string> Lines(const std::string& text) {
-  std::vector<std::string> lines;
-  std::istringstream in(text);
-  for (std::string line; std::getline(in, line);) lines.push_back(line);
-  return lines;
-}
+using Result = dlm::testing::ProgramResult;
+using dlm::testing::Dlm;
+using dlm::testing::Exists;
+using dlm::testing::Lines;
+using dlm::testing::ReadFile;
+using dlm::testing::TempDir;
 
 std::string Format17g(double v) {
   char buffer[64];

@@ -5,8 +5,6 @@
 #include "drivers/ensemble.h"
 
 #include <gtest/gtest.h>
-#include <sys/wait.h>
-#include <unistd.h>
 
 #include <cmath>
 #include <cstdio>
@@ -17,48 +15,18 @@
 
 #include "drivers/ensemble_mpi.h"
 #include "drivers/ensemble_report.h"
+#include "support/dlm_program.h"
 
 namespace dlm {
 namespace {
 
-struct Result {
-  int status;
-  std::string out;
-  std::string err;
-};
-
-std::string ReadFile(const std::string& path) {
-  std::ifstream in(path);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-bool Exists(const std::string& path) { return access(path.c_str(), F_OK) == 0; }
-
-std::string TempDir() {
-  char name[] = "/tmp/dlm-ensemble-test-XXXXXX";
-  return mkdtemp(name);
-}
-
-// Runs `PREFIX dlm ARGS` (PREFIX e.g. an mpirun command) with stdout and stderr captured.
-Result RunDlm(const std::string& prefix, const std::string& args) {
-  static const std::string dir = TempDir();
-  const std::string out = dir + "/stdout", err = dir + "/stderr";
-  const std::string command =
-      prefix + std::string(DLM_EXECUTABLE) + " " + args + " >" + out + " 2>" + err + " </dev/null";
-  const int raw = std::system(command.c_str());
-  return {WIFEXITED(raw) ? WEXITSTATUS(raw) : -1, ReadFile(out), ReadFile(err)};
-}
-
-Result Dlm(const std::string& args) { return RunDlm("", args); }
-
-std::vector<std::string> Lines(const std::string& text) {
-  std::vector<std::string> lines;
-  std::istringstream in(text);
-  for (std::string line; std::getline(in, line);) lines.push_back(line);
-  return lines;
-}
+using Result = testing::ProgramResult;
+using testing::Dlm;
+using testing::Exists;
+using testing::Lines;
+using testing::ReadFile;
+using testing::RunDlm;
+using testing::TempDir;
 
 // An ensemble of the pendulum with rk4 at h = 0.1 and large velocity noise: members whose
 // speed is above about 25 rad/s are beyond rk4's stability at that step and blow up (the

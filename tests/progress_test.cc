@@ -11,16 +11,17 @@
 #include <algorithm>
 #include <cerrno>
 #include <cstdlib>
-#include <fstream>
 #include <sstream>
 #include <string>
 #include <vector>
 
 #include "drivers/progress.h"
+#include "support/dlm_program.h"
 
 namespace {
 
 using dlm::ProgressReporter;
+using dlm::testing::TempDir;
 
 TEST(ProgressReporter, FormatsFractionAndEta) {
   // 3.2 of 10 after 2 s: ETA = (10 − 3.2) / 3.2 · 2 = 4.25 s.
@@ -137,9 +138,23 @@ bool HasBareCarriageReturn(const std::string& text) {
   return false;
 }
 
-std::string TempDir() {
-  char name[] = "/tmp/dlm-progress-test-XXXXXX";
-  return mkdtemp(name);
+// Runs `dlm ARGS` on a terminal and expects a clean exit with its progress line ("\r<label>: "
+// and an ETA).
+void ExpectProgressOnTerminal(const std::vector<std::string>& args, const std::string& label) {
+  const Output r = DlmOnTerminal(args);
+  EXPECT_EQ(r.status, 0) << r.text;
+  EXPECT_TRUE(HasProgress(r.text, label)) << r.text;
+}
+
+// Runs `dlm ARGS --quiet` on a terminal and expects a clean exit without a progress line (no
+// carriage return that does not end a line, no ETA); returns what it wrote there.
+Output ExpectQuietOnTerminal(std::vector<std::string> args) {
+  args.push_back("--quiet");
+  const Output r = DlmOnTerminal(args);
+  EXPECT_EQ(r.status, 0) << r.text;
+  EXPECT_FALSE(HasBareCarriageReturn(r.text)) << r.text;
+  EXPECT_EQ(r.text.find("ETA"), std::string::npos) << r.text;
+  return r;
 }
 
 // 10⁴ steps with 100 outputs; the first output draws the line.
@@ -155,43 +170,25 @@ TEST(DlmProgress, RunShowsProgressOnATerminal) {
 }
 
 TEST(DlmProgress, QuietSilencesRunOnATerminal) {
-  std::vector<std::string> args = kLongRun;
-  args.push_back("--quiet");
-  const Output r = DlmOnTerminal(args);
-  ASSERT_EQ(r.status, 0) << r.text;
-  EXPECT_FALSE(HasBareCarriageReturn(r.text)) << r.text;
-  EXPECT_EQ(r.text.find("ETA"), std::string::npos) << r.text;
+  const Output r = ExpectQuietOnTerminal(kLongRun);
   EXPECT_NE(r.text.find("final x"), std::string::npos) << r.text;
 }
 
 TEST(DlmProgress, NothingOnStandardErrorWhenItIsNotATerminal) {
-  const std::string dir = TempDir();
-  std::string command = DLM_EXECUTABLE;
-  for (const std::string& a : kLongRun) command += " " + a;
-  command += " >" + dir + "/out 2>" + dir + "/err </dev/null";
-  const int raw = std::system(command.c_str());
-  ASSERT_TRUE(WIFEXITED(raw) && WEXITSTATUS(raw) == 0);
-  std::ifstream err(dir + "/err"), out(dir + "/out");
-  std::stringstream e, o;
-  e << err.rdbuf();
-  o << out.rdbuf();
-  EXPECT_EQ(e.str(), "");
-  EXPECT_NE(o.str().find("final x"), std::string::npos) << o.str();
+  std::string args;
+  for (const std::string& a : kLongRun) args += " " + a;
+  const dlm::testing::ProgramResult r = dlm::testing::Dlm(args);
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_EQ(r.err, "");
+  EXPECT_NE(r.out.find("final x"), std::string::npos) << r.out;
 }
 
 TEST(DlmProgress, CompareShowsProgressOnATerminalAndQuietSilencesIt) {
   const std::string dir = TempDir();
   const std::vector<std::string> args = {"compare", "--problem", "pendulum", "--quick",
                                          "--no-plots", "--repeats", "1", "--out", dir};
-  const Output shown = DlmOnTerminal(args);
-  ASSERT_EQ(shown.status, 0) << shown.text;
-  EXPECT_TRUE(HasProgress(shown.text, "dlm compare")) << shown.text;
-  std::vector<std::string> quiet_args = args;
-  quiet_args.push_back("--quiet");
-  const Output quiet = DlmOnTerminal(quiet_args);
-  ASSERT_EQ(quiet.status, 0) << quiet.text;
-  EXPECT_FALSE(HasBareCarriageReturn(quiet.text)) << quiet.text;
-  EXPECT_EQ(quiet.text.find("ETA"), std::string::npos) << quiet.text;
+  ExpectProgressOnTerminal(args, "dlm compare");
+  ExpectQuietOnTerminal(args);
 }
 
 TEST(DlmProgress, EnsembleShowsProgressOnATerminalAndQuietSilencesIt) {
@@ -200,15 +197,8 @@ TEST(DlmProgress, EnsembleShowsProgressOnATerminalAndQuietSilencesIt) {
                                          "--seed",   "3",         "--step",    "0.01",
                                          "--t-end",  "1",         "--no-plot", "--csv",
                                          dir + "/ensemble.csv"};
-  const Output shown = DlmOnTerminal(args);
-  ASSERT_EQ(shown.status, 0) << shown.text;
-  EXPECT_TRUE(HasProgress(shown.text, "dlm ensemble")) << shown.text;
-  std::vector<std::string> quiet_args = args;
-  quiet_args.push_back("--quiet");
-  const Output quiet = DlmOnTerminal(quiet_args);
-  ASSERT_EQ(quiet.status, 0) << quiet.text;
-  EXPECT_FALSE(HasBareCarriageReturn(quiet.text)) << quiet.text;
-  EXPECT_EQ(quiet.text.find("ETA"), std::string::npos) << quiet.text;
+  ExpectProgressOnTerminal(args, "dlm ensemble");
+  ExpectQuietOnTerminal(args);
 }
 
 TEST(DlmProgress, QuietSilencesBenchAndPaperOnATerminal) {
@@ -218,10 +208,7 @@ TEST(DlmProgress, QuietSilencesBenchAndPaperOnATerminal) {
                                       dir + "/scaling.csv", "--no-plot", "--quiet"});
   ASSERT_EQ(bench.status, 0) << bench.text;
   EXPECT_EQ(bench.text, "") << "bench writes its results to the CSV only";
-  const Output paper = DlmOnTerminal({"paper", "--no-plots", "--out", dir + "/paper", "--quiet"});
-  ASSERT_EQ(paper.status, 0) << paper.text;
-  EXPECT_FALSE(HasBareCarriageReturn(paper.text)) << paper.text;
-  EXPECT_EQ(paper.text.find("ETA"), std::string::npos) << paper.text;
+  const Output paper = ExpectQuietOnTerminal({"paper", "--no-plots", "--out", dir + "/paper"});
   EXPECT_NE(paper.text.find("wrote"), std::string::npos) << paper.text;
 }
 
