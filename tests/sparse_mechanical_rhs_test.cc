@@ -10,6 +10,7 @@
 
 #include "dlm/mechanical_rhs.h"
 #include "problems/double_pendulum.h"
+#include "support/sparse_against_dense.h"
 #include "support/test_models.h"
 
 namespace dlm {
@@ -18,16 +19,8 @@ namespace {
 class SparseAgainstDense : public ::testing::TestWithParam<LinearSolverKind> {};
 
 TEST_P(SparseAgainstDense, SameDerivativeAndMultipliers) {
-  DoublePendulum double_pendulum(1.0, 2.0, 1.0, 0.7, 9.81);
-  testing::TiedKnifeEdge knife_edge;  // variable mass is fine: it stays diagonal
-  Vector dp_state(8), ke_state(8);
-  dp_state << 0.9, -0.3, 1.4, -0.9, 0.2, 0.5, -0.4, 1.1;  // off the manifold
-  ke_state << 0.1, 0.2, 0.3, 0.05, 1.0, 0.5, 0.4, -0.2;
-  const struct {
-    const MechanicalSystem* model;
-    const Vector* state;
-  } cases[] = {{&double_pendulum, &dp_state}, {&knife_edge, &ke_state}};
-  for (const auto& c : cases) {
+  const testing::OffManifoldModels models;  // the knife edge's variable mass stays diagonal
+  for (const auto& c : models.cases()) {
     testing::DenseAsSparse sparse_model(*c.model);
     for (Formulation f : {Formulation::kDiscrete, Formulation::kClassical,
                           Formulation::kBaumgarte}) {
@@ -40,17 +33,7 @@ TEST_P(SparseAgainstDense, SameDerivativeAndMultipliers) {
         o.linear_solver.kind = GetParam();
         MechanicalRhs dense(*c.model, o);
         SparseMechanicalRhs sparse(sparse_model, o);
-        const int n = static_cast<int>(c.state->size());
-        Vector dense_dot(n), sparse_dot(n);
-        Vector start = *c.state * 1.01;
-        dense.BeginStep(0.1, start.data(), 0.02);
-        sparse.BeginStep(0.1, start.data(), 0.02);
-        dense.Evaluate(0.11, c.state->data(), dense_dot.data());
-        sparse.Evaluate(0.11, c.state->data(), sparse_dot.data());
-        const double diff = (dense_dot - sparse_dot).cwiseAbs().maxCoeff() /
-                            std::max(1.0, dense_dot.cwiseAbs().maxCoeff());
-        const double dl = (dense.lambda() - sparse.lambda()).cwiseAbs().maxCoeff();
-        const double dm = c.model->nc() ? (dense.mu() - sparse.mu()).cwiseAbs().maxCoeff() : 0;
+        const auto [diff, dl, dm] = testing::EvaluateBoth(dense, sparse, *c.state);
         std::cout << ToString(GetParam()) << " (" << sparse.solver_name() << "), nv = "
                   << c.model->nv() << ", " << ToString(f) << ", X = " << ToString(w)
                   << ": |Δẋ,ẏ| " << diff << ", |Δλ| " << dl << ", |Δμ| " << dm << "\n";

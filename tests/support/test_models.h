@@ -139,14 +139,11 @@ class CircleFlow : public FirstOrderSystem {
   bool constant_g_;
 };
 
-// Any model with a diagonal mass seen through the structure API: a full (dense) Jacobian
-// pattern, row by row, and diagonal mass blocks read off Mass(). For testing the sparse path
-// against the dense one on the same equations.
-class DenseAsSparse : public MechanicalSystem {
+// A model that passes every equation on to `inner` unchanged: the base of the wrappers below,
+// each of which overrides only the property it changes.
+class ForwardingSystem : public MechanicalSystem {
  public:
-  explicit DenseAsSparse(const MechanicalSystem& inner)
-      : inner_(inner), C_(inner.nc(), inner.nq()), A_(inner.nv(), inner.nq()),
-        M_(inner.nq(), inner.nq()) {}
+  explicit ForwardingSystem(const MechanicalSystem& inner) : inner_(inner) {}
   int nq() const override { return inner_.nq(); }
   int nc() const override { return inner_.nc(); }
   int nv() const override { return inner_.nv(); }
@@ -177,20 +174,34 @@ class DenseAsSparse : public MechanicalSystem {
                                 VectorRef a) const override {
     inner_.VelocityAccelerationTerm(t, x, y, a);
   }
+
+ protected:
+  const MechanicalSystem& inner_;
+};
+
+// Any model with a diagonal mass seen through the structure API: a full (dense) Jacobian
+// pattern, row by row (or, with kColumns, column by column, so that the sparse row pass gathers
+// J's values), and diagonal mass blocks read off Mass(). For testing the sparse path against the
+// dense one on the same equations.
+class DenseAsSparse : public ForwardingSystem {
+ public:
+  enum class Order { kRows, kColumns };
+  explicit DenseAsSparse(const MechanicalSystem& inner, Order order = Order::kRows)
+      : ForwardingSystem(inner),
+        M_(inner.nq(), inner.nq()),
+        order_(order),
+        C_(inner.nc(), inner.nq()),
+        A_(inner.nv(), inner.nq()) {}
   bool HasSparseJacobian() const override { return true; }
   void JacobianPattern(
       std::vector<std::pair<std::int64_t, std::int64_t>>* entries) const override {
     entries->clear();
-    for (int r = 0; r < nc() + nv(); ++r) {
-      for (int c = 0; c < nq(); ++c) entries->emplace_back(r, c);
-    }
+    ForEachEntry([&](int r, int c) { entries->emplace_back(r, c); });
   }
   void JacobianValues(double t, ConstVectorRef x, double* values) const override {
     if (nc() > 0) inner_.ConstraintJacobian(t, x, C_);
     if (nv() > 0) inner_.VelocityConstraintMatrix(t, x, A_);
-    for (int r = 0; r < nc() + nv(); ++r) {
-      for (int c = 0; c < nq(); ++c) *values++ = r < nc() ? C_(r, c) : A_(r - nc(), c);
-    }
+    ForEachEntry([&](int r, int c) { *values++ = r < nc() ? C_(r, c) : A_(r - nc(), c); });
   }
   int MassBlockSize() const override { return 1; }
   void MassBlocks(double t, ConstVectorRef x, double* blocks) const override {
@@ -198,9 +209,26 @@ class DenseAsSparse : public MechanicalSystem {
     for (int i = 0; i < nq(); ++i) blocks[i] = M_(i, i);
   }
 
+ protected:
+  mutable Matrix M_;  // scratch for Mass(), sized once
+
  private:
-  const MechanicalSystem& inner_;
-  mutable Matrix C_, A_, M_;  // scratch, sized once
+  // Calls visit(r, c) for every entry of the (nc + nv) × nq Jacobian in the declared order.
+  template <typename Visit>
+  void ForEachEntry(Visit visit) const {
+    const int rows = nc() + nv();
+    if (order_ == Order::kRows) {
+      for (int r = 0; r < rows; ++r) {
+        for (int c = 0; c < nq(); ++c) visit(r, c);
+      }
+    } else {
+      for (int c = 0; c < nq(); ++c) {
+        for (int r = 0; r < rows; ++r) visit(r, c);
+      }
+    }
+  }
+  const Order order_;
+  mutable Matrix C_, A_;  // scratch, sized once
 };
 
 }  // namespace testing
