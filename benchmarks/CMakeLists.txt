@@ -9,6 +9,8 @@ target_compile_options(step_cost_benchmark PRIVATE ${DLM_WARNINGS})
 add_executable(spd_solver_benchmark spd_solver_benchmark.cc)
 target_link_libraries(spd_solver_benchmark PRIVATE dlm_comparisons benchmark::benchmark)
 target_compile_options(spd_solver_benchmark PRIVATE ${DLM_WARNINGS})
+# support/rod_matrices.h: the rod matrices tests/spd_solver_no_allocation_test.cc uses too.
+target_include_directories(spd_solver_benchmark PRIVATE ${PROJECT_SOURCE_DIR}/tests)
 
 add_executable(chain_rhs_cost chain_rhs_cost.cc)
 target_link_libraries(chain_rhs_cost PRIVATE dlm_comparisons)

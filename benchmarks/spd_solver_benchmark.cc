@@ -17,6 +17,8 @@
 //   cmake -S . -B build -DCMAKE_BUILD_TYPE=Release
 //   cmake --build build --target spd_solver_benchmark
 //   build/benchmarks/spd_solver_benchmark [--benchmark_filter=Chain] [--benchmark_min_time=1]
+#include <benchmark/benchmark.h>
+
 #include <cmath>
 #include <cstdio>
 #include <map>
@@ -26,18 +28,16 @@
 #include <utility>
 #include <vector>
 
-#include <benchmark/benchmark.h>
-
 #include "dlm/error.h"
 #include "dlm/spd_solver.h"
 #include "ratio_reporter.h"
+#include "support/rod_matrices.h"
 
 namespace {
 
 using dlm::LinearSolverKind;
 using dlm::SparseMatrix;
 using Index = std::int64_t;
-using Triplet = Eigen::Triplet<double, Index>;
 
 const LinearSolverKind kKinds[] = {LinearSolverKind::kDense, LinearSolverKind::kBanded,
                                    LinearSolverKind::kCholesky, LinearSolverKind::kKlu,
@@ -47,55 +47,6 @@ const Index kNetSizes[] = {10, 30, 100, 200};
 constexpr Index kDenseMaxRows = 2000;
 constexpr Index kBandedMaxNet = 100;
 
-// S = C M⁻¹ Cᵀ for rods (a, b) between unit masses at x: S_rs = Σ_p g_rp · g_sp.
-SparseMatrix RodMatrix(const std::vector<Eigen::Vector2d>& x,
-                       const std::vector<std::pair<Index, Index>>& rods) {
-  std::vector<std::vector<std::pair<Index, Eigen::Vector2d>>> incident(x.size());
-  for (Index r = 0; r < static_cast<Index>(rods.size()); ++r) {
-    const Eigen::Vector2d g = (x[rods[r].second] - x[rods[r].first]).normalized();
-    incident[rods[r].first].emplace_back(r, -g);
-    incident[rods[r].second].emplace_back(r, g);
-  }
-  std::vector<Triplet> triplets;
-  for (const auto& list : incident) {
-    for (const auto& [r, gr] : list) {
-      for (const auto& [s, gs] : list) triplets.emplace_back(r, s, gr.dot(gs));
-    }
-  }
-  SparseMatrix S(static_cast<Index>(rods.size()), static_cast<Index>(rods.size()));
-  S.setFromTriplets(triplets.begin(), triplets.end());
-  S.makeCompressed();
-  return S;
-}
-
-SparseMatrix ChainMatrix(Index n, std::mt19937_64& rng) {
-  std::uniform_real_distribution<double> angle(0.0, 2.0 * M_PI);
-  std::vector<Eigen::Vector2d> x(1, Eigen::Vector2d::Zero());
-  std::vector<std::pair<Index, Index>> rods;
-  for (Index i = 0; i < n; ++i) {
-    const double t = angle(rng);
-    x.push_back(x.back() + Eigen::Vector2d(std::cos(t), std::sin(t)));
-    rods.emplace_back(i, i + 1);
-  }
-  return RodMatrix(x, rods);
-}
-
-SparseMatrix NetMatrix(Index K, std::mt19937_64& rng) {
-  std::uniform_real_distribution<double> jitter(-0.25, 0.25);
-  std::vector<Eigen::Vector2d> x;
-  for (Index i = 0; i < K; ++i) {
-    for (Index j = 0; j < K; ++j) x.emplace_back(i + jitter(rng), j + jitter(rng));
-  }
-  std::vector<std::pair<Index, Index>> rods;
-  for (Index i = 0; i < K; ++i) {
-    for (Index j = 0; j + 1 < K; ++j) {
-      rods.emplace_back(i * K + j, i * K + j + 1);
-      rods.emplace_back(j * K + i, (j + 1) * K + i);
-    }
-  }
-  return RodMatrix(x, rods);
-}
-
 // Two value sets of one shape and size, built on first use and kept for the run.
 const std::vector<SparseMatrix>& Values(const std::string& shape, Index size) {
   static std::map<std::pair<std::string, Index>, std::vector<SparseMatrix>> cache;
@@ -103,7 +54,8 @@ const std::vector<SparseMatrix>& Values(const std::string& shape, Index size) {
   if (values.empty()) {
     std::mt19937_64 rng(static_cast<std::uint64_t>(size));
     for (int s = 0; s < 2; ++s) {
-      values.push_back(shape == "Chain" ? ChainMatrix(size, rng) : NetMatrix(size, rng));
+      values.push_back(shape == "Chain" ? dlm::testing::ChainRodMatrix(size, rng)
+                                        : dlm::testing::NetRodMatrix(size, rng));
     }
   }
   return values;

@@ -3,60 +3,29 @@
 // and counted (support/allocation_counter.h); each back end is analysed once, then factorises
 // many value sets in the same pattern and solves one- and two-column right-hand sides. A
 // control shows the counter works. Not built with sanitizers, which interpose malloc themselves.
+#include <gtest/gtest.h>
+
 #include <cmath>
 #include <iostream>
 #include <random>
 #include <vector>
 
-#include <gtest/gtest.h>
-
 #include "dlm/spd_solver.h"
 #include "support/allocation_counter.h"
+#include "support/rod_matrices.h"
 
 namespace dlm {
 namespace {
 
 using Index = std::int64_t;
-using Triplet = Eigen::Triplet<double, Index>;
 
 using testing::CountAllocations;
-
-// S = C M⁻¹ Cᵀ for rods (a, b) between particles at x with unit masses.
-SparseMatrix RodMatrix(const std::vector<Eigen::Vector2d>& x,
-                       const std::vector<std::pair<Index, Index>>& rods) {
-  std::vector<std::vector<std::pair<Index, Eigen::Vector2d>>> incident(x.size());
-  for (Index r = 0; r < static_cast<Index>(rods.size()); ++r) {
-    const Eigen::Vector2d g = (x[rods[r].second] - x[rods[r].first]).normalized();
-    incident[rods[r].first].emplace_back(r, -g);
-    incident[rods[r].second].emplace_back(r, g);
-  }
-  std::vector<Triplet> triplets;
-  for (const auto& list : incident) {
-    for (const auto& [r, gr] : list) {
-      for (const auto& [s, gs] : list) triplets.emplace_back(r, s, gr.dot(gs));
-    }
-  }
-  SparseMatrix S(static_cast<Index>(rods.size()), static_cast<Index>(rods.size()));
-  S.setFromTriplets(triplets.begin(), triplets.end());
-  S.makeCompressed();
-  return S;
-}
 
 // Value sets of the chain's tridiagonal S (n rods at random angles).
 std::vector<SparseMatrix> ChainValues(Index n, int sets) {
   std::vector<SparseMatrix> values;
   std::mt19937_64 rng(11);
-  std::uniform_real_distribution<double> angle(0.0, 2.0 * M_PI);
-  std::vector<std::pair<Index, Index>> rods;
-  for (Index i = 0; i < n; ++i) rods.emplace_back(i, i + 1);
-  for (int s = 0; s < sets; ++s) {
-    std::vector<Eigen::Vector2d> x(1, Eigen::Vector2d::Zero());
-    for (Index i = 0; i < n; ++i) {
-      const double t = angle(rng);
-      x.push_back(x.back() + Eigen::Vector2d(std::cos(t), std::sin(t)));
-    }
-    values.push_back(RodMatrix(x, rods));
-  }
+  for (int s = 0; s < sets; ++s) values.push_back(testing::ChainRodMatrix(n, rng));
   return values;
 }
 
@@ -64,21 +33,7 @@ std::vector<SparseMatrix> ChainValues(Index n, int sets) {
 std::vector<SparseMatrix> NetValues(Index K, int sets) {
   std::vector<SparseMatrix> values;
   std::mt19937_64 rng(12);
-  std::uniform_real_distribution<double> jitter(-0.25, 0.25);
-  std::vector<std::pair<Index, Index>> rods;
-  for (Index i = 0; i < K; ++i) {
-    for (Index j = 0; j + 1 < K; ++j) {
-      rods.emplace_back(i * K + j, i * K + j + 1);
-      rods.emplace_back(j * K + i, (j + 1) * K + i);
-    }
-  }
-  for (int s = 0; s < sets; ++s) {
-    std::vector<Eigen::Vector2d> x;
-    for (Index i = 0; i < K; ++i) {
-      for (Index j = 0; j < K; ++j) x.emplace_back(i + jitter(rng), j + jitter(rng));
-    }
-    values.push_back(RodMatrix(x, rods));
-  }
+  for (int s = 0; s < sets; ++s) values.push_back(testing::NetRodMatrix(K, rng));
   return values;
 }
 
