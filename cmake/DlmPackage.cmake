@@ -51,6 +51,7 @@ write_basic_package_version_file(${PROJECT_BINARY_DIR}/dlmConfigVersion.cmake
   COMPATIBILITY SameMinorVersion)
 install(FILES ${PROJECT_BINARY_DIR}/dlmConfig.cmake ${PROJECT_BINARY_DIR}/dlmConfigVersion.cmake
               ${PROJECT_SOURCE_DIR}/cmake/FindKLU.cmake ${PROJECT_SOURCE_DIR}/cmake/FindLDL.cmake
+              ${PROJECT_SOURCE_DIR}/cmake/DlmFindSuiteSparse.cmake
         DESTINATION ${DLM_INSTALL_CMAKEDIR})
 
 # pkg-config, beside the CMake package: `pkg-config --cflags --libs dlm`. The prefix is found
