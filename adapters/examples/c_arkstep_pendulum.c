@@ -40,11 +40,7 @@ int main(void) {
   ARKStepSetPostprocessStepFn(arkode_mem, CountSteps);
 
   /* dlm: the constraint, then the attachment (h = 0: ARKStep's adaptive steps). */
-  flag = DLMCreate(2, 1, &dlm_mem);
-  if (flag == DLM_SUCCESS) flag = DLMSetUserData(dlm_mem, &l);
-  if (flag == DLM_SUCCESS) flag = DLMSetConstraintFn(dlm_mem, RodP);
-  if (flag == DLM_SUCCESS) flag = DLMSetJacobianFn(dlm_mem, RodC);
-  if (flag == DLM_SUCCESS) flag = DLMSetAccelerationTermFn(dlm_mem, RodCdotY);
+  flag = RodCreate(&l, &dlm_mem); /* DLMCreate and the rod's P, C, Ċ y − ḋ (c_rod_model.h) */
   if (flag == DLM_SUCCESS) {
     flag = DLMAttachARKStep(dlm_mem, arkode_mem, FreeFallRhs, &user, CountSteps, 0.0, y, 0.0);
   }

@@ -37,11 +37,7 @@ int main(void) {
   cvode_mem = CVodeCreate(CV_ADAMS, ctx);
 
   /* dlm: the constraint, then DLMCVodeInit instead of CVodeInit(cvode_mem, FreeFallRhs, 0, y). */
-  flag = DLMCreate(2, 1, &dlm_mem);
-  if (flag == DLM_SUCCESS) flag = DLMSetUserData(dlm_mem, &l);
-  if (flag == DLM_SUCCESS) flag = DLMSetConstraintFn(dlm_mem, RodP);
-  if (flag == DLM_SUCCESS) flag = DLMSetJacobianFn(dlm_mem, RodC);
-  if (flag == DLM_SUCCESS) flag = DLMSetAccelerationTermFn(dlm_mem, RodCdotY);
+  flag = RodCreate(&l, &dlm_mem); /* DLMCreate and the rod's P, C, Ċ y − ḋ (c_rod_model.h) */
   if (flag == DLM_SUCCESS) flag = DLMCVodeInit(dlm_mem, cvode_mem, FreeFallRhs, &user, 0.0, y);
   if (flag != DLM_SUCCESS) {
     fprintf(stderr, "dlm: %s: %s\n", DLMGetReturnFlagName(flag), DLMGetLastErrorMessage(dlm_mem));

@@ -43,11 +43,7 @@ int main(void) {
   ERKStepSetPostprocessStepFn(arkode_mem, CountSteps);
 
   /* dlm: the constraint, then the attachment (ERKStep keeps its options). */
-  flag = DLMCreate(2, 1, &dlm_mem);
-  if (flag == DLM_SUCCESS) flag = DLMSetUserData(dlm_mem, &l);
-  if (flag == DLM_SUCCESS) flag = DLMSetConstraintFn(dlm_mem, RodP);
-  if (flag == DLM_SUCCESS) flag = DLMSetJacobianFn(dlm_mem, RodC);
-  if (flag == DLM_SUCCESS) flag = DLMSetAccelerationTermFn(dlm_mem, RodCdotY);
+  flag = RodCreate(&l, &dlm_mem); /* DLMCreate and the rod's P, C, Ċ y − ḋ (c_rod_model.h) */
   if (flag == DLM_SUCCESS)
     flag = DLMSetWeighting(dlm_mem, DLM_WEIGHT_IDENTITY, DLM_WEIGHT_INVERSE_MASS);
   if (flag == DLM_SUCCESS) flag = DLMComputeViolations(dlm_mem, 0.0, y, &P_start, NULL);

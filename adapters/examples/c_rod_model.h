@@ -60,6 +60,18 @@ static inline int RodCdotY(sunrealtype t, const sunrealtype* x, const sunrealtyp
   return 0;
 }
 
+/* dlm: a new dlm memory (*dlm_mem) for the rod of length *l: 2 coordinates, 1 constraint, its
+ * P, C and Ċ y − ḋ above, l as dlm's user data. Returns DLM_SUCCESS or the first failing call's
+ * flag (DLMGetLastErrorMessage(*dlm_mem) says why). */
+static inline int RodCreate(sunrealtype* l, void** dlm_mem) {
+  int flag = DLMCreate(2, 1, dlm_mem);
+  if (flag == DLM_SUCCESS) flag = DLMSetUserData(*dlm_mem, l);
+  if (flag == DLM_SUCCESS) flag = DLMSetConstraintFn(*dlm_mem, RodP);
+  if (flag == DLM_SUCCESS) flag = DLMSetJacobianFn(*dlm_mem, RodC);
+  if (flag == DLM_SUCCESS) flag = DLMSetAccelerationTermFn(*dlm_mem, RodCdotY);
+  return flag;
+}
+
 /* dlm: |P| and |C y| at output k (time t, state y), printed for the first two outputs and the
  * last one (k == last); the largest |P| so far is kept in *max_abs_P. */
 static inline void RodOutput(void* dlm_mem, int k, int last, sunrealtype t, N_Vector y,
