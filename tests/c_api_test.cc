@@ -4,10 +4,7 @@
 // one of dlm::ErkPlugin with the same model in C++ (fixed and adaptive steps), and with the
 // forces path (no free-motion RHS) bit for bit the stepping layer ErkFixedStepDriver. That the
 // header compiles as C99 is shown by adapters/examples/c_pendulum.c (example.c_pendulum).
-#include "dlm/dlm_c.h"
-
 #include <gtest/gtest.h>
-
 #include <nvector/nvector_serial.h>
 
 #include <cmath>
@@ -17,10 +14,12 @@
 #include <vector>
 
 #include "dlm/butcher_tables.h"
+#include "dlm/dlm_c.h"
 #include "dlm/erk_fixed_step_driver.h"
 #include "dlm/erk_plugin.h"
 #include "dlm/mechanical_rhs.h"
 #include "dlm/sundials_handles.h"
+#include "support/erk_program.h"
 
 namespace dlm {
 namespace {
@@ -101,36 +100,12 @@ class CxxRod : public MechanicalSystem {
 };
 
 // The program's free-motion RHS (unit mass free fall), user data a Rod.
-int FreeFall(double, N_Vector y, N_Vector ydot, void* user_data) {
-  const double* s = N_VGetArrayPointer(y);
-  double* d = N_VGetArrayPointer(ydot);
-  d[0] = s[2];
-  d[1] = s[3];
-  d[2] = 0.0;
-  d[3] = -static_cast<Rod*>(user_data)->g;
-  return 0;
-}
+constexpr ARKRhsFn FreeFall = testing::FreeFall<Rod>;
 
 // A program's ERKStep memory at the start x = (x1, 0), y = (0, y2); h = 0: adaptive, rtol 1e-8.
-struct Program {
-  internal::ContextHandle ctx = internal::MakeContext();
-  internal::NVectorHandle y;
-  internal::ErkStepHandle mem;
-
-  Program(const std::string& method, double h, double x1 = 1.0, double y2 = 0.0) {
-    y.reset(N_VNew_Serial(4, ctx.get()));
-    double* s = N_VGetArrayPointer(y.get());
-    s[0] = x1, s[1] = 0.0, s[2] = 0.0, s[3] = y2;
-    mem.reset(ERKStepCreate(FreeFall, 0.0, y.get(), ctx.get()));
-    internal::ButcherTableHandle table = MakeButcherTable(method);
-    ERKStepSetTable(mem.get(), table.get());
-    if (h > 0.0) {
-      ERKStepSetFixedStep(mem.get(), h);
-    } else {
-      ERKStepSStolerances(mem.get(), 1e-8, 1e-8);
-    }
-  }
-  const double* state() { return N_VGetArrayPointer(y.get()); }
+struct Program : testing::ErkProgram {
+  Program(const std::string& method, double h, double x1 = 1.0, double y2 = 0.0)
+      : ErkProgram(FreeFall, method, h, 1e-8, x1, y2) {}
   // Takes `steps` ERKStep steps; returns the states after each, stopping at a failure (*flag).
   std::vector<std::vector<double>> Steps(long steps, int* flag) {
     std::vector<std::vector<double>> states;

@@ -4,7 +4,6 @@
 #include "dlm/erk_plugin.h"
 
 #include <gtest/gtest.h>
-
 #include <nvector/nvector_serial.h>
 
 #include <cmath>
@@ -16,6 +15,7 @@
 #include "dlm/mechanical_rhs.h"
 #include "dlm/sundials_handles.h"
 #include "problems/pendulum.h"
+#include "support/erk_program.h"
 
 namespace dlm {
 namespace {
@@ -25,15 +25,7 @@ struct UserData {
   long postprocess_calls = 0;
 };
 
-int FreeFall(double, N_Vector y, N_Vector ydot, void* user_data) {
-  const double* s = N_VGetArrayPointer(y);
-  double* d = N_VGetArrayPointer(ydot);
-  d[0] = s[2];
-  d[1] = s[3];
-  d[2] = 0.0;
-  d[3] = -static_cast<UserData*>(user_data)->g;
-  return 0;
-}
+constexpr ARKRhsFn FreeFall = testing::FreeFall<UserData>;
 
 int CountCalls(double, N_Vector, void* user_data) {
   ++static_cast<UserData*>(user_data)->postprocess_calls;
@@ -41,29 +33,15 @@ int CountCalls(double, N_Vector, void* user_data) {
 }
 
 // A user's ERKStep set-up: table `method`, fixed step h (0: adaptive with tolerances).
-struct UserProgram {
-  internal::ContextHandle ctx = internal::MakeContext();
-  internal::NVectorHandle y;
-  internal::ErkStepHandle mem;
+struct UserProgram : testing::ErkProgram {
   UserData data;
 
-  UserProgram(const std::string& method, double h, double rtol) {
-    y.reset(N_VNew_Serial(4, ctx.get()));
-    double* s = N_VGetArrayPointer(y.get());
-    s[0] = 1.0, s[1] = 0.0, s[2] = 0.0, s[3] = 0.0;
-    mem.reset(ERKStepCreate(FreeFall, 0.0, y.get(), ctx.get()));
-    internal::ButcherTableHandle table = MakeButcherTable(method);
-    ERKStepSetTable(mem.get(), table.get());
-    if (h > 0.0) {
-      ERKStepSetFixedStep(mem.get(), h);
-    } else {
-      ERKStepSStolerances(mem.get(), rtol, rtol);
-      ERKStepSetMaxNumSteps(mem.get(), 1000000);
-    }
+  UserProgram(const std::string& method, double h, double rtol)
+      : ErkProgram(FreeFall, method, h, rtol) {
+    if (h <= 0.0) ERKStepSetMaxNumSteps(mem.get(), 1000000);
     ERKStepSetUserData(mem.get(), &data);
     ERKStepSetPostprocessStepFn(mem.get(), CountCalls);
   }
-  const double* state() { return N_VGetArrayPointer(y.get()); }
 };
 
 TEST(ErkPlugin, FixedStepsReproduceTheSteppingLayerBitForBit) {
