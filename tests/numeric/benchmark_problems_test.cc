@@ -22,41 +22,20 @@
 #include "problems/chain.h"
 #include "problems/problem_registry.h"
 #include "problems/slider_crank.h"
+#include "support/recorded_run.h"
 
 namespace dlm {
 namespace {
 
-// The outputs of one run, and the largest residuals over them.
-struct Trajectory {
-  std::vector<double> t;
-  std::vector<Vector> x, y, lambda;
-  double max_P = 0.0;
-  double max_V = 0.0;
-};
+using testing::Trajectory;
 
 // Runs `problem` with rk4 at step h on [0, t_end], output every `output_every` (0: every step).
 Trajectory RunRk4(const std::string& problem, const ParameterValues& parameters, double h,
                   double t_end, double output_every = 0.0,
                   Formulation formulation = Formulation::kDiscrete) {
-  SimulationRequest request;
-  request.problem = problem;
-  request.parameters = parameters;
-  request.stepping.method = "rk4";
-  request.stepping.h = h;
-  request.t_end = t_end;
-  request.output_every = output_every;
+  SimulationRequest request = testing::Rk4Request(problem, parameters, h, t_end, output_every);
   request.multipliers.formulation = formulation;
-  Trajectory out;
-  const RunSummary summary = Simulate(request, [&](const OutputRecord& r) {
-    out.t.push_back(r.t);
-    out.x.push_back(r.x);
-    out.y.push_back(r.y);
-    out.lambda.push_back(r.lambda);
-    if (r.P.size() > 0) out.max_P = std::max(out.max_P, r.P.cwiseAbs().maxCoeff());
-    if (r.V.size() > 0) out.max_V = std::max(out.max_V, r.V.cwiseAbs().maxCoeff());
-  });
-  EXPECT_TRUE(summary.ok()) << problem << " h = " << h << ": " << summary.message;
-  return out;
+  return testing::Record(request);
 }
 
 // max over the common outputs of ‖a.x − b.x‖∞ (both runs must have the same output times).

@@ -8,8 +8,8 @@
 
 #include <algorithm>
 #include <chrono>
-#include <ctime>
 #include <cmath>
+#include <ctime>
 #include <iostream>
 #include <string>
 #include <vector>
@@ -22,42 +22,21 @@
 #include "problems/chain3d.h"
 #include "problems/net.h"
 #include "problems/problem_registry.h"
+#include "support/recorded_run.h"
 
 namespace dlm {
 namespace {
 
-// The outputs of one run, and the largest residuals over them.
-struct Trajectory {
-  std::vector<double> t;
-  std::vector<Vector> x, y;
-  double max_P = 0.0;
-  double max_V = 0.0;
-  RunSummary summary;
-};
+using testing::Trajectory;
 
 // Runs `problem` with rk4 at step h on [0, t_end], output every `output_every` (0: every step),
 // discrete multiplier, sparse back end `kind`.
 Trajectory RunRk4(const std::string& problem, const ParameterValues& parameters, double h,
                   double t_end, double output_every = 0.0,
                   LinearSolverKind kind = LinearSolverKind::kAuto) {
-  SimulationRequest request;
-  request.problem = problem;
-  request.parameters = parameters;
-  request.stepping.method = "rk4";
-  request.stepping.h = h;
-  request.t_end = t_end;
-  request.output_every = output_every;
+  SimulationRequest request = testing::Rk4Request(problem, parameters, h, t_end, output_every);
   request.multipliers.linear_solver.kind = kind;
-  Trajectory out;
-  out.summary = Simulate(request, [&](const OutputRecord& r) {
-    out.t.push_back(r.t);
-    out.x.push_back(r.x);
-    out.y.push_back(r.y);
-    if (r.P.size() > 0) out.max_P = std::max(out.max_P, r.P.cwiseAbs().maxCoeff());
-    if (r.V.size() > 0) out.max_V = std::max(out.max_V, r.V.cwiseAbs().maxCoeff());
-  });
-  EXPECT_TRUE(out.summary.ok()) << problem << " h = " << h << ": " << out.summary.message;
-  return out;
+  return testing::Record(request);
 }
 
 // max_t |E(t) − E(0)| along a run, for a model with Energy(x, y).
