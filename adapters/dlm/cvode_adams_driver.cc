@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "dlm/butcher_tables.h"
+#include "dlm/option_checks.h"
 #include "dlm/run_clock.h"
 #include "dlm/serial_vector_ops.h"
 #include "dlm/sundials_flags.h"
@@ -27,12 +28,9 @@ namespace dlm {
 
 bool CvodeAdamsOptions::IsValid(std::string* why) const {
   std::ostringstream os;
-  auto positive = [](double v) { return v > 0.0 && std::isfinite(v); };
-  auto non_negative = [](double v) { return v >= 0.0 && std::isfinite(v); };
-  if (!positive(rtol)) {
-    os << "rtol = " << rtol << ": expected a positive finite number";
-  } else if (!positive(atol)) {
-    os << "atol = " << atol << ": expected a positive finite number";
+  auto non_negative = internal::NonNegativeFinite;
+  if (const std::string tolerances = internal::ToleranceProblem(rtol, atol); !tolerances.empty()) {
+    os << tolerances;
   } else if (max_order < 1 || max_order > 12) {
     os << "max_order = " << max_order << ": expected 1 … 12 (the Adams orders of CVODE)";
   } else if (max_steps <= 0) {
@@ -45,12 +43,10 @@ bool CvodeAdamsOptions::IsValid(std::string* why) const {
     os << "initial_step = " << initial_step << ": expected 0 (automatic) or a positive number";
   } else if (!non_negative(max_step)) {
     os << "max_step = " << max_step << ": expected 0 (unlimited) or a positive number";
-  } else if (!positive(start_threshold)) {
-    os << "start_threshold = " << start_threshold << ": expected a positive finite number";
-  } else if (!non_negative(start_step)) {
-    os << "start_step = " << start_step << ": expected 0 (automatic) or a positive number";
-  } else if (max_start_steps < 1) {
-    os << "max_start_steps = " << max_start_steps << ": expected at least 1";
+  } else if (const std::string start = internal::StartPhaseProblem(
+                 "start_threshold", start_threshold, start_step, max_start_steps);
+             !start.empty()) {
+    os << start;
   } else {
     return true;
   }

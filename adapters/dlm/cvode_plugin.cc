@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "dlm/erk_fixed_step_driver.h"
+#include "dlm/option_checks.h"
 
 namespace dlm {
 
@@ -18,12 +19,10 @@ bool CvodePluginOptions::IsValid(std::string* why) const {
   std::ostringstream os;
   if (max_order < 1 || max_order > 8) {
     os << "max_order = " << max_order << ": expected 1 … 8 (above 8 the violation grows)";
-  } else if (!(start_tolerance > 0.0) || !std::isfinite(start_tolerance)) {
-    os << "start_tolerance = " << start_tolerance << ": expected a positive finite number";
-  } else if (!(start_step >= 0.0) || !std::isfinite(start_step)) {
-    os << "start_step = " << start_step << ": expected 0 (automatic) or a positive number";
-  } else if (max_start_steps < 1) {
-    os << "max_start_steps = " << max_start_steps << ": expected at least 1";
+  } else if (const std::string start = internal::StartPhaseProblem(
+                 "start_tolerance", start_tolerance, start_step, max_start_steps);
+             !start.empty()) {
+    os << start;
   } else {
     return true;
   }

@@ -9,12 +9,11 @@
 
 #include "dlm/butcher_tables.h"
 #include "dlm/erk_setup.h"
+#include "dlm/option_checks.h"
 #include "dlm/run_clock.h"
 
 namespace dlm {
 namespace {
-
-bool PositiveFinite(double v) { return v > 0.0 && std::isfinite(v); }
 
 std::string Joined(const std::vector<std::string>& names) {
   std::string s;
@@ -46,10 +45,9 @@ bool AdaptiveStepOptions::IsValid(std::string* why) const {
   } else if (std::find(embedded.begin(), embedded.end(), method) == embedded.end()) {
     os << "method '" << method << "' has no embedded error estimate, which adaptive steps "
        << "need; methods with one:" << Joined(embedded);
-  } else if (!PositiveFinite(rtol)) {
-    os << "rtol = " << rtol << ": expected a positive finite number";
-  } else if (!PositiveFinite(atol)) {
-    os << "atol = " << atol << ": expected a positive finite number";
+  } else if (const std::string tolerances = internal::ToleranceProblem(rtol, atol);
+             !tolerances.empty()) {
+    os << tolerances;
   } else if (!(initial_step >= 0.0) || !std::isfinite(initial_step)) {
     os << "initial_step = " << initial_step << ": expected 0 (estimate) or a positive number";
   } else if (!(min_step >= 0.0) || !std::isfinite(min_step)) {
@@ -361,16 +359,10 @@ RunSummary ErkAdaptiveDriver::Integrate(double t0, ConstVectorRef state0, double
     double t = t_n_;
     const int flag = ERKStepEvolve(erk.mem.get(), t_end, erk.y.get(), &t, ARK_ONE_STEP);
     if (flag < 0) {
-      const CallbackError& error = error_.failed() ? error_ : hook_.error();
-      summary.status = error.failed() ? error.code() : ReturnCode::kIntegratorFailure;
-      std::ostringstream os;
-      os << "the step from t = " << t_n_ << " with h = " << h_ << " failed";
-      if (error.failed()) {
-        os << ": " << error.message();
-      } else {
-        os << ": ERKStepEvolve returned " << internal::ArkFlagName(flag);
-      }
-      summary.message = os.str();
+      std::ostringstream what;
+      what << "the step from t = " << t_n_ << " with h = " << h_;
+      internal::ReportFailedStep(what.str(), error_.failed() ? error_ : hook_.error(), flag,
+                                 &summary);
       break;
     }
     try {

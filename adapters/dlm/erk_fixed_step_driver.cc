@@ -77,16 +77,9 @@ RunSummary ErkFixedStepDriver::Run(double t0, ConstVectorRef state0, long num_st
     double t = 0.0;
     const int flag = ERKStepEvolve(mem, t_stop, y, &t, ARK_ONE_STEP);
     if (flag < 0) {
-      const CallbackError& error = hook_.error();
-      summary.status = error.failed() ? error.code() : ReturnCode::kIntegratorFailure;
-      std::ostringstream os;
-      os << "step " << step << " from t = " << summary.t_final << " failed";
-      if (error.failed()) {
-        os << ": " << error.message();
-      } else {
-        os << ": ERKStepEvolve returned " << internal::ArkFlagName(flag);
-      }
-      summary.message = os.str();
+      std::ostringstream what;
+      what << "step " << step << " from t = " << summary.t_final;
+      internal::ReportFailedStep(what.str(), hook_.error(), flag, &summary);
       break;
     }
     summary.steps = step;

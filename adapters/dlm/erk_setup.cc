@@ -15,6 +15,14 @@ namespace internal {
 
 std::string ArkFlagName(int flag) { return FlagName(&ERKStepGetReturnFlagName, flag); }
 
+void ReportFailedStep(const std::string& what, const CallbackError& error, int flag,
+                      RunSummary* summary) {
+  summary->status = error.failed() ? error.code() : ReturnCode::kIntegratorFailure;
+  summary->message =
+      what + " failed: " +
+      (error.failed() ? error.message() : "ERKStepEvolve returned " + ArkFlagName(flag));
+}
+
 void CheckArk(int flag, const char* call) {
   if (flag != ARK_SUCCESS) {
     std::ostringstream os;

@@ -12,7 +12,9 @@
 #include <memory>
 #include <string>
 
+#include "dlm/callback_guard.h"
 #include "dlm/mechanical_system.h"
+#include "dlm/run_summary.h"
 #include "dlm/sundials_handles.h"
 
 namespace dlm {
@@ -43,6 +45,12 @@ std::string ArkFlagName(int flag);
 
 /// Throws Error(kInternal) naming the SUNDIALS call `call` and the flag when flag != ARK_SUCCESS.
 void CheckArk(int flag, const char* call);
+
+/// Records in *summary that ERKStepEvolve returned `flag` < 0 on the step `what` (e.g. "step 3
+/// from t = 0.02"): status and message of the callback's `error` when it failed, otherwise
+/// kIntegratorFailure and ARKODE's name of the flag; the message reads "<what> failed: <why>".
+void ReportFailedStep(const std::string& what, const CallbackError& error, int flag,
+                      RunSummary* summary);
 
 }  // namespace internal
 }  // namespace dlm

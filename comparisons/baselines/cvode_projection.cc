@@ -6,8 +6,8 @@
 #include <cvode/cvode.h>
 #include <cvode/cvode_proj.h>
 #include <sunlinsol/sunlinsol_dense.h>
-#include <sunnonlinsol/sunnonlinsol_fixedpoint.h>
 #include <sunmatrix/sunmatrix_dense.h>
+#include <sunnonlinsol/sunnonlinsol_fixedpoint.h>
 
 #include <algorithm>
 #include <chrono>
@@ -19,6 +19,7 @@
 
 #include "dlm/constrained_rhs.h"
 #include "dlm/error.h"
+#include "dlm/option_checks.h"
 #include "dlm/serial_vector_ops.h"
 #include "dlm/sundials_flags.h"
 #include "dlm/sundials_handles.h"
@@ -62,11 +63,9 @@ const char* ToString(CvodeIteration iteration) {
 
 bool CvodeProjectionOptions::IsValid(std::string* why) const {
   std::ostringstream os;
-  auto positive = [](double v) { return v > 0.0 && std::isfinite(v); };
-  if (!positive(rtol)) {
-    os << "rtol = " << rtol << ": expected a positive finite number";
-  } else if (!positive(atol)) {
-    os << "atol = " << atol << ": expected a positive finite number";
+  auto positive = internal::PositiveFinite;
+  if (const std::string tolerances = internal::ToleranceProblem(rtol, atol); !tolerances.empty()) {
+    os << tolerances;
   } else if (!positive(atol_velocity)) {
     os << "atol_velocity = " << atol_velocity << ": expected a positive finite number";
   } else if (max_order < 1 || max_order > 5) {

@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "baselines/ida_baseline.h"
+#include "dlm/option_checks.h"
 
 namespace dlm {
 
@@ -38,12 +39,9 @@ std::vector<std::string> IdaFormulationNames() {
 
 bool IdaOptions::IsValid(std::string* why) const {
   std::ostringstream os;
-  auto positive = [](double v) { return v > 0.0 && std::isfinite(v); };
-  auto non_negative = [](double v) { return v >= 0.0 && std::isfinite(v); };
-  if (!positive(rtol)) {
-    os << "rtol = " << rtol << ": expected a positive finite number";
-  } else if (!positive(atol)) {
-    os << "atol = " << atol << ": expected a positive finite number";
+  auto non_negative = internal::NonNegativeFinite;
+  if (const std::string tolerances = internal::ToleranceProblem(rtol, atol); !tolerances.empty()) {
+    os << tolerances;
   } else if (!non_negative(multiplier_atol)) {
     os << "multiplier_atol = " << multiplier_atol
        << ": expected 0 (same as atol) or a positive finite number";
