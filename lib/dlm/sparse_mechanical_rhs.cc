@@ -8,14 +8,7 @@
 #include <sstream>
 
 #include "dlm/error.h"
-
-// The loops over the few nonzeros of one row or column of J are too short for vector code: GCC's
-// vectorised versions (with their set-up and remainder) cost more instructions than they save.
-#if defined(__GNUC__) && !defined(__clang__)
-#define DLM_SHORT_LOOPS __attribute__((optimize("no-tree-vectorize")))
-#else
-#define DLM_SHORT_LOOPS
-#endif
+#include "dlm/short_loops.h"
 
 namespace dlm {
 namespace {

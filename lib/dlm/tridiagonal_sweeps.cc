@@ -7,15 +7,8 @@
 #include <numeric>
 #include <sstream>
 
+#include "dlm/short_loops.h"
 #include "dlm/spd_solver_backends.h"
-
-// The loops over the few nonzeros of one row or column are too short for vector code (see
-// sparse_mechanical_rhs.cc).
-#if defined(__GNUC__) && !defined(__clang__)
-#define DLM_SHORT_LOOPS __attribute__((optimize("no-tree-vectorize")))
-#else
-#define DLM_SHORT_LOOPS
-#endif
 
 namespace dlm {
 
