@@ -8,18 +8,22 @@
 #include "dlm/error.h"
 
 namespace dlm {
+namespace {
 
-ProductPlan::ProductPlan(std::int64_t rows, std::int64_t cols,
-                         const std::vector<std::pair<std::int64_t, std::int64_t>>& pattern,
-                         int b, bool identity_weight, std::int64_t product_rows)
-    : identity_weight_(identity_weight) {
-  const std::int64_t limit = std::numeric_limits<std::int32_t>::max();
-  if (static_cast<std::int64_t>(pattern.size()) >= limit || cols * b >= limit) {
-    throw Error(ReturnCode::kIllInput, "the constraint Jacobian has more than 2^31 nonzeros");
-  }
-  if (b < 1 || cols % b != 0 || product_rows > rows) {
-    throw Error(ReturnCode::kIllInput, "ProductPlan: inconsistent sizes");
-  }
+// One product J_ia W_ac J_jc that contributes to S_ij: the nonzeros a, c of J (indices into the
+// pattern) in rows i, j and one block of columns, and the index w of W_ac in the blocks (−1 for
+// W = I).
+struct BlockPair {
+  std::int64_t i, j;
+  std::int32_t a, c, w;
+};
+
+// Every pair of nonzeros of J in rows < product_rows and in one block of b columns (W = I: in one
+// column), after checking that each entry of the pattern lies in the rows × cols matrix.
+std::vector<BlockPair> PairsInColumnBlocks(
+    std::int64_t rows, std::int64_t cols,
+    const std::vector<std::pair<std::int64_t, std::int64_t>>& pattern, int b, bool identity_weight,
+    std::int64_t product_rows) {
   // The nonzeros of each block of columns.
   const std::int64_t blocks = cols / b;
   std::vector<std::vector<std::int32_t>> in_block(blocks);
@@ -33,12 +37,7 @@ ProductPlan::ProductPlan(std::int64_t rows, std::int64_t cols,
     }
     if (r < product_rows) in_block[c / b].push_back(static_cast<std::int32_t>(e));
   }
-  // Every pair of nonzeros in one block of columns contributes to S.
-  struct Raw {
-    std::int64_t i, j;
-    std::int32_t a, c, w;
-  };
-  std::vector<Raw> raw;
+  std::vector<BlockPair> pairs;
   for (std::int64_t k = 0; k < blocks; ++k) {
     for (std::int32_t a : in_block[k]) {
       for (std::int32_t c : in_block[k]) {
@@ -49,13 +48,32 @@ ProductPlan::ProductPlan(std::int64_t rows, std::int64_t cols,
         } else if (ca != cc) {
           continue;  // W = I couples a column with itself only
         }
-        raw.push_back({pattern[a].first, pattern[c].first, a, c, w});
+        pairs.push_back({pattern[a].first, pattern[c].first, a, c, w});
       }
     }
   }
+  return pairs;
+}
+
+}  // namespace
+
+ProductPlan::ProductPlan(std::int64_t rows, std::int64_t cols,
+                         const std::vector<std::pair<std::int64_t, std::int64_t>>& pattern, int b,
+                         bool identity_weight, std::int64_t product_rows)
+    : identity_weight_(identity_weight) {
+  const std::int64_t limit = std::numeric_limits<std::int32_t>::max();
+  if (static_cast<std::int64_t>(pattern.size()) >= limit || cols * b >= limit) {
+    throw Error(ReturnCode::kIllInput, "the constraint Jacobian has more than 2^31 nonzeros");
+  }
+  if (b < 1 || cols % b != 0 || product_rows > rows) {
+    throw Error(ReturnCode::kIllInput, "ProductPlan: inconsistent sizes");
+  }
+  // Every pair of nonzeros in one block of columns contributes to S.
+  const std::vector<BlockPair> raw =
+      PairsInColumnBlocks(rows, cols, pattern, b, identity_weight, product_rows);
   std::vector<Eigen::Triplet<double, std::int64_t>> entries;
   entries.reserve(raw.size() + product_rows);
-  for (const Raw& t : raw) entries.emplace_back(t.i, t.j, 0.0);
+  for (const BlockPair& t : raw) entries.emplace_back(t.i, t.j, 0.0);
   for (std::int64_t i = 0; i < product_rows; ++i) entries.emplace_back(i, i, 0.0);  // diagonal
   S_.resize(product_rows, product_rows);
   S_.setFromTriplets(entries.begin(), entries.end());
@@ -73,7 +91,7 @@ ProductPlan::ProductPlan(std::int64_t rows, std::int64_t cols,
   };
   std::vector<Placed> placed;
   placed.reserve(raw.size());
-  for (const Raw& t : raw) {
+  for (const BlockPair& t : raw) {
     if (t.i >= t.j) placed.push_back({position(t.i, t.j), {t.a, t.c, t.w}});
   }
   std::sort(placed.begin(), placed.end(), [](const Placed& x, const Placed& y) {
