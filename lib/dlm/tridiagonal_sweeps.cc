@@ -11,7 +11,62 @@
 #include "dlm/spd_solver_backends.h"
 
 namespace dlm {
+namespace {
 
+// The elimination order of the rows of S (row r is eliminated at step perm[r]): the rows' own
+// when S is already tridiagonal (*natural), else reverse Cuthill–McKee, which makes the graph of
+// S banded with bandwidth 1 exactly when it is a union of paths. Returns "" or why there is none.
+std::string EliminationOrder(const SparseMatrix& S, std::vector<std::int64_t>* perm,
+                             bool* natural) {
+  const std::int64_t rows = S.rows();
+  const std::int64_t* outer = S.outerIndexPtr();
+  const std::int64_t* inner = S.innerIndexPtr();
+  std::int64_t bandwidth = 0;
+  for (std::int64_t j = 0; j < rows; ++j) {
+    for (std::int64_t p = outer[j]; p < outer[j + 1]; ++p) {
+      bandwidth = std::max(bandwidth, std::abs(inner[p] - j));
+    }
+  }
+  perm->resize(rows);
+  std::iota(perm->begin(), perm->end(), 0);
+  *natural = bandwidth <= 1;
+  if (!*natural) {
+    const std::int64_t kd = internal::ReverseCuthillMcKee(rows, outer, inner, perm);
+    if (kd > 1) {
+      std::ostringstream os;
+      os << "the constraint graph is not a path: bandwidth " << kd
+         << " after reverse Cuthill–McKee";
+      return os.str();
+    }
+  }
+  return "";
+}
+
+// For each entry e of J by rows in elimination order (row k: entries first[k] … first[k+1] − 1,
+// columns col), the entry of the previous row in the same column, or the zero slot nnz, into
+// *prev. False when a row repeats a column.
+bool PreviousInColumn(std::int64_t rows, std::int64_t cols, const std::vector<std::int32_t>& first,
+                      const std::vector<std::int32_t>& col, std::vector<std::int32_t>* prev) {
+  std::vector<std::int32_t> owner(cols, -1), owner_entry(cols, -1);
+  prev->assign(col.size(), static_cast<std::int32_t>(col.size()));
+  for (std::int64_t k = 0; k < rows; ++k) {
+    for (std::int32_t e = first[k]; e < first[k + 1]; ++e) {
+      const std::int32_t c = col[e];
+      if (owner[c] == k) return false;
+      if (k > 0 && owner[c] == k - 1) (*prev)[e] = owner_entry[c];
+    }
+    for (std::int32_t e = first[k]; e < first[k + 1]; ++e) {
+      owner[col[e]] = static_cast<std::int32_t>(k);
+      owner_entry[col[e]] = e;
+    }
+  }
+  return true;
+}
+
+}  // namespace
+
+// Long (~90 lines): one pass per index list the kernels read (order, rows, previous entries,
+// columns), each filling members of the plan; the two self-contained passes are functions above.
 std::unique_ptr<TridiagonalSweeps> TridiagonalSweeps::Plan(
     std::int64_t rows, std::int64_t cols,
     const std::vector<std::pair<std::int64_t, std::int64_t>>& pattern, const SparseMatrix& S,
@@ -29,34 +84,17 @@ std::unique_ptr<TridiagonalSweeps> TridiagonalSweeps::Plan(
       cols >= std::numeric_limits<std::int32_t>::max()) {
     return refuse("more than 2^31 rows, columns or nonzeros");
   }
-  // The elimination order: the rows' own when S is already tridiagonal, else reverse
-  // Cuthill–McKee, which makes the graph of S banded with bandwidth 1 exactly when it is a union
-  // of paths.
-  const std::int64_t* outer = S.outerIndexPtr();
-  const std::int64_t* inner = S.innerIndexPtr();
-  std::int64_t natural = 0;
-  for (std::int64_t j = 0; j < rows; ++j) {
-    for (std::int64_t p = outer[j]; p < outer[j + 1]; ++p) {
-      natural = std::max(natural, std::abs(inner[p] - j));
-    }
-  }
-  std::vector<std::int64_t> perm(rows);
-  std::iota(perm.begin(), perm.end(), 0);
-  if (natural > 1) {
-    const std::int64_t kd = internal::ReverseCuthillMcKee(rows, outer, inner, &perm);
-    if (kd > 1) {
-      std::ostringstream os;
-      os << "the constraint graph is not a path: bandwidth " << kd
-         << " after reverse Cuthill–McKee";
-      return refuse(os.str());
-    }
+  std::vector<std::int64_t> perm;
+  bool natural = false;
+  if (const std::string why = EliminationOrder(S, &perm, &natural); !why.empty()) {
+    return refuse(why);
   }
   auto sweeps = std::unique_ptr<TridiagonalSweeps>(new TridiagonalSweeps());
   TridiagonalSweeps& s = *sweeps;
   s.m_ = rows;
   s.n_ = cols;
   s.y_mass_ = weight_is_inverse_mass;
-  s.natural_ = natural <= 1;
+  s.natural_ = natural;
   s.relative_pivot_ = relative_pivot;
   s.order_.assign(rows, 0);
   for (std::int64_t r = 0; r < rows; ++r) s.order_[perm[r]] = static_cast<std::int32_t>(r);
@@ -76,20 +114,8 @@ std::unique_ptr<TridiagonalSweeps> TridiagonalSweeps::Plan(
     s.col_[e] = static_cast<std::int32_t>(c);
   }
   for (std::int64_t k = 0; k < rows; ++k) s.first_[k + 1] += s.first_[k];
-  // For each entry, the entry of the previous row in the same column (or the zero slot nnz);
-  // a repeated column refuses the plan.
-  std::vector<std::int32_t> owner(cols, -1), owner_entry(cols, -1);
-  s.prev_.assign(nnz, static_cast<std::int32_t>(nnz));
-  for (std::int64_t k = 0; k < rows; ++k) {
-    for (std::int32_t e = s.first_[k]; e < s.first_[k + 1]; ++e) {
-      const std::int32_t c = s.col_[e];
-      if (owner[c] == k) return refuse("a row of J repeats a column");
-      if (k > 0 && owner[c] == k - 1) s.prev_[e] = owner_entry[c];
-    }
-    for (std::int32_t e = s.first_[k]; e < s.first_[k + 1]; ++e) {
-      owner[s.col_[e]] = static_cast<std::int32_t>(k);
-      owner_entry[s.col_[e]] = e;
-    }
+  if (!PreviousInColumn(rows, cols, s.first_, s.col_, &s.prev_)) {
+    return refuse("a row of J repeats a column");
   }
   // Columns: the entries in each, at most two (rows sharing a column are adjacent in S's
   // graph, which is a path), at consecutive steps; finished at the smaller step.
@@ -134,6 +160,8 @@ std::unique_ptr<TridiagonalSweeps> TridiagonalSweeps::Plan(
   return sweeps;
 }
 
+// Long (~100 lines) on purpose: the fused hot path of one evaluation, forward and backward sweep
+// in one function so that the step's running values stay in registers between them.
 template <bool kMu, bool kYMass, bool kInOrder>
 DLM_SHORT_LOOPS TridiagonalSweeps::Status TridiagonalSweeps::Sweep(const Inputs& in,
                                                                   const Outputs& out) {
