@@ -74,6 +74,31 @@ double WeightedRms(const std::vector<double>& v, const std::vector<double>& y, d
   return v.empty() ? 0.0 : std::sqrt(sum / static_cast<double>(v.size()));
 }
 
+// The options of `o` that CVODE takes after CVodeInit: tolerances, corrector iterations, order
+// cap and step-size bounds (the nonlinear solver is set by the caller, who owns it).
+void SetCvodeOptions(void* mem, const CvodeAdamsOptions& o) {
+  Check(CVodeSStolerances(mem, o.rtol, o.atol), "CVodeSStolerances");
+  Check(CVodeSetMaxNonlinIters(mem, o.max_corrector_iters), "CVodeSetMaxNonlinIters");
+  Check(CVodeSetMaxOrd(mem, o.max_order), "CVodeSetMaxOrd");
+  if (o.initial_step > 0.0) Check(CVodeSetInitStep(mem, o.initial_step), "CVodeSetInitStep");
+  if (o.max_step > 0.0) Check(CVodeSetMaxStep(mem, o.max_step), "CVodeSetMaxStep");
+}
+
+// Why the CVODE step from t failed with `flag`: the right-hand side's error when it failed,
+// otherwise CVODE's flag name and its own message (if any).
+std::string CvodeStepFailure(double t, int flag, const CallbackError& error,
+                             const std::string& cvode_message) {
+  std::ostringstream os;
+  os << "CVODE step from t = " << t << " failed: ";
+  if (error.failed()) {
+    os << error.message();
+  } else {
+    os << FlagName(flag);
+    if (!cvode_message.empty()) os << " (" << cvode_message << ")";
+  }
+  return os.str();
+}
+
 }  // namespace
 
 // Where a Run stands between its phases.
@@ -231,19 +256,11 @@ void CvodeAdamsDriver::CvodePhase(Progress* p) {
         "CVodeSetErrHandlerFn");
   Check(CVodeInit(mem.get(), &CvodeAdamsDriver::Rhs, p->t, yv.get()), "CVodeInit");
   Check(CVodeSetUserData(mem.get(), this), "CVodeSetUserData");
-  Check(CVodeSStolerances(mem.get(), options_.rtol, options_.atol), "CVodeSStolerances");
   NonlinearSolverHandle nls(
       SUNNonlinSol_FixedPoint(yv.get(), options_.anderson_vectors, ctx.get()));
   if (!nls) throw Error(ReturnCode::kInternal, "SUNNonlinSol_FixedPoint failed");
   Check(CVodeSetNonlinearSolver(mem.get(), nls.get()), "CVodeSetNonlinearSolver");
-  Check(CVodeSetMaxNonlinIters(mem.get(), options_.max_corrector_iters), "CVodeSetMaxNonlinIters");
-  Check(CVodeSetMaxOrd(mem.get(), options_.max_order), "CVodeSetMaxOrd");
-  if (options_.initial_step > 0.0) {
-    Check(CVodeSetInitStep(mem.get(), options_.initial_step), "CVodeSetInitStep");
-  }
-  if (options_.max_step > 0.0) {
-    Check(CVodeSetMaxStep(mem.get(), options_.max_step), "CVodeSetMaxStep");
-  }
+  SetCvodeOptions(mem.get(), options_);
   cvode_mem_ = mem.get();
 
   // The start of CVODE's first step; the first corrector call sets its h.
@@ -270,15 +287,8 @@ void CvodeAdamsDriver::CvodePhase(Progress* p) {
     double t_ret = p->t;
     const int flag = CVode(mem.get(), stop, yv.get(), &t_ret, CV_ONE_STEP);
     if (flag < 0) {
-      std::ostringstream os;
-      os << "CVODE step from t = " << p->t << " failed: ";
-      if (error_.failed()) {
-        os << error_.message();
-      } else {
-        os << FlagName(flag);
-        if (!cvode_message.empty()) os << " (" << cvode_message << ")";
-      }
-      p->Fail(error_.failed() ? error_.code() : ReturnCode::kIntegratorFailure, os.str());
+      p->Fail(error_.failed() ? error_.code() : ReturnCode::kIntegratorFailure,
+              CvodeStepFailure(p->t, flag, error_, cvode_message));
       break;
     }
     p->Accept(t_ret);
