@@ -260,12 +260,40 @@ void ErkAdaptiveDriver::JudgeAttempt(double t, N_Vector y) {
   next_stage_ = 0;
 }
 
-RunSummary ErkAdaptiveDriver::Integrate(double t0, ConstVectorRef state0, double t_end,
-                                        double output_every, const OutputFn& output) {
-  if (state0.size() != rhs_->state_size()) {
+void ErkAdaptiveDriver::SetErrorWeights() {
+  for (int i = 0; i < n_; ++i) {
+    weights_[i] = 1.0 / (options_.rtol * std::abs(y_n_[i]) + options_.atol);
+  }
+}
+
+void ErkAdaptiveDriver::ReportStepTooSmall(RunSummary* summary) const {
+  std::ostringstream os;
+  os << "at t = " << t_n_ << " the error test needs a step size h = " << h_next_
+     << " (error estimate " << err_ << " with h = " << h_ << "), below the minimum step "
+     << MinimumStep(t_n_) << " (min_step = " << options_.min_step << ")";
+  if (hook_.error().failed()) {
+    // Cut to the minimum because a stage kept failing: report that failure.
+    summary->status = hook_.error().code();
+    os << "; the last attempt failed: " << hook_.error().message();
+  } else {
+    summary->status = ReturnCode::kIntegratorFailure;
+  }
+  if (correction_ > 0.0) {
+    os << "; the part of the estimate that does not shrink with h is " << uncontrolled_
+       << ", the correction of the inconsistent step start ‖D_n‖_w = " << correction_;
+  }
+  summary->message = os.str();
+}
+
+namespace {
+
+// Throws Error(kIllInput) unless state0 has the model's `size`, [t0, t_end] is a finite forward
+// interval and output_every is 0 or positive finite.
+void CheckRunArguments(double t0, ConstVectorRef state0, long size, double t_end,
+                       double output_every) {
+  if (state0.size() != size) {
     std::ostringstream os;
-    os << "the start state has " << state0.size() << " components, the model expects "
-       << rhs_->state_size();
+    os << "the start state has " << state0.size() << " components, the model expects " << size;
     throw Error(ReturnCode::kIllInput, os.str());
   }
   if (!std::isfinite(t0) || !std::isfinite(t_end) || !(t_end >= t0)) {
@@ -279,6 +307,16 @@ RunSummary ErkAdaptiveDriver::Integrate(double t0, ConstVectorRef state0, double
     os << "output_every = " << output_every << ": expected 0 (every step) or a positive number";
     throw Error(ReturnCode::kIllInput, os.str());
   }
+}
+
+}  // namespace
+
+// Long (~130 lines): the set-up of one run and the loop over ERKStep attempts with the three
+// verdicts of EndOfAttempt (accepted, rejected, step too small) acting on the same ERKStep
+// memory, start copy and clock; the self-contained parts are the functions above.
+RunSummary ErkAdaptiveDriver::Integrate(double t0, ConstVectorRef state0, double t_end,
+                                        double output_every, const OutputFn& output) {
+  CheckRunArguments(t0, state0, rhs_->state_size(), t_end, output_every);
   RunSummary summary;
   summary.t_final = t0;
   rhs_->ResetCounters();
@@ -317,9 +355,7 @@ RunSummary ErkAdaptiveDriver::Integrate(double t0, ConstVectorRef state0, double
     weights_.assign(n_, 0.0);
     k0_ref_.assign(n_, 0.0);
     scratch_.assign(n_, 0.0);
-    for (int i = 0; i < n_; ++i) {
-      weights_[i] = 1.0 / (options_.rtol * std::abs(y_n_[i]) + options_.atol);
-    }
+    SetErrorWeights();
 
     restoration_steps_ = 0;
     err_previous_ = 1.0;
@@ -372,9 +408,7 @@ RunSummary ErkAdaptiveDriver::Integrate(double t0, ConstVectorRef state0, double
         summary.t_final = t;
         t_n_ = t;
         std::copy(y_data, y_data + n_, y_n_);
-        for (int i = 0; i < n_; ++i) {
-          weights_[i] = 1.0 / (options_.rtol * std::abs(y_n_[i]) + options_.atol);
-        }
+        SetErrorWeights();
         h_ = h_next_;
         h_proposed_ = h_proposed_next_;
         lands_ = lands_next_;
@@ -395,22 +429,7 @@ RunSummary ErkAdaptiveDriver::Integrate(double t0, ConstVectorRef state0, double
         hook_.Start(t_n_, y_n_, h_);
       } else if (verdict_ == Verdict::kStepTooSmall) {
         ++summary.rejected_steps;
-        std::ostringstream os;
-        os << "at t = " << t_n_ << " the error test needs a step size h = " << h_next_
-           << " (error estimate " << err_ << " with h = " << h_ << "), below the minimum step "
-           << MinimumStep(t_n_) << " (min_step = " << options_.min_step << ")";
-        if (hook_.error().failed()) {
-          // Cut to the minimum because a stage kept failing: report that failure.
-          summary.status = hook_.error().code();
-          os << "; the last attempt failed: " << hook_.error().message();
-        } else {
-          summary.status = ReturnCode::kIntegratorFailure;
-        }
-        if (correction_ > 0.0) {
-          os << "; the part of the estimate that does not shrink with h is " << uncontrolled_
-             << ", the correction of the inconsistent step start ‖D_n‖_w = " << correction_;
-        }
-        summary.message = os.str();
+        ReportStepTooSmall(&summary);
         break;
       } else {
         throw Error(ReturnCode::kInternal,

@@ -192,6 +192,12 @@ class ErkAdaptiveDriver : public Stepper {
   double ClipStep(double t, double h, bool* lands) const;
   /// The step size below which a rejected attempt from t fails the run.
   double MinimumStep(double t) const;
+  /// The error weights at the step start y_n: w_i = 1 / (rtol |y_n,i| + atol).
+  void SetErrorWeights();
+  /// Records in *summary that the error test asked for a step below MinimumStep(t_n): the sizes,
+  /// the failing stage's message if a stage kept failing, and the uncontrolled part of the
+  /// estimate after an inconsistent start.
+  void ReportStepTooSmall(RunSummary* summary) const;
 
   SteppedRhs* rhs_;
   AdaptiveStepOptions options_;
