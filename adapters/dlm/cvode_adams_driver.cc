@@ -240,6 +240,8 @@ void CvodeAdamsDriver::StartPhase(Progress* p) {
   stats_.cvode_pull_back = pull_back;
 }
 
+// Long (~80 lines): CVODE's handles live in this scope in the order of creation, and the one-step
+// loop with its stop times, outputs and step statistics uses all of them.
 void CvodeAdamsDriver::CvodePhase(Progress* p) {
   const int n = static_cast<int>(p->y.size());
   std::string cvode_message;
