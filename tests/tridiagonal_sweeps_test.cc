@@ -79,11 +79,10 @@ struct Result {
   std::string description;
 };
 
-// One evaluation of the sparse path at a state off the manifold, compensation terms from a
-// perturbed step start.
-Result EvaluateSparse(const MechanicalSystem& model, const MultiplierOptions& o,
-                      const Vector& state) {
-  SparseMechanicalRhs rhs(model, o);
+// One evaluation of `rhs` (dense or sparse) at a state off the manifold, compensation terms from
+// a perturbed step start.
+template <typename Rhs>
+Result Evaluate(Rhs& rhs, const Vector& state) {
   Result r;
   r.dot = Vector::Zero(state.size());
   const Vector start = state * 1.001;
@@ -91,6 +90,14 @@ Result EvaluateSparse(const MechanicalSystem& model, const MultiplierOptions& o,
   rhs.Evaluate(0.11, state.data(), r.dot.data());
   r.lambda = rhs.lambda();
   r.mu = rhs.mu();
+  return r;
+}
+
+// The same through the sparse path, with the back end it chose.
+Result EvaluateSparse(const MechanicalSystem& model, const MultiplierOptions& o,
+                      const Vector& state) {
+  SparseMechanicalRhs rhs(model, o);
+  Result r = Evaluate(rhs, state);
   r.description = rhs.LinearSolverDescription();
   return r;
 }
@@ -158,14 +165,7 @@ void ExpectAgreement(const MechanicalSystem& model, const Vector& state, const c
       double dense_difference = 0.0;
       if (model.nq() <= 200) {
         MechanicalRhs dense(model, Options(v, LinearSolverKind::kDense, true));
-        Result d;
-        d.dot = Vector::Zero(state.size());
-        const Vector start = state * 1.001;
-        dense.BeginStep(0.1, start.data(), 0.02);
-        dense.Evaluate(0.11, state.data(), d.dot.data());
-        d.lambda = dense.lambda();
-        d.mu = dense.mu();
-        dense_difference = Difference(d, fused);
+        dense_difference = Difference(Evaluate(dense, state), fused);
       }
       const double db = Difference(banded, fused), dk = Difference(klu, fused);
       std::cout << name << ", " << ToString(v.formulation) << ", X = " << ToString(v.x)
