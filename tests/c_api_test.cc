@@ -120,6 +120,17 @@ struct Program : testing::ErkProgram {
   }
 };
 
+// Attaches `mem` to the program (FreeFall with `rod` as user data, fixed step h) and takes
+// `steps` steps; fails the test when either fails.
+void AttachAndStep(void* mem, Program* program, Rod* rod, double h, long steps) {
+  ASSERT_EQ(
+      DLMAttachERKStep(mem, program->mem.get(), FreeFall, rod, nullptr, 0.0, program->y.get(), h),
+      DLM_SUCCESS);
+  int flag = 0;
+  program->Steps(steps, &flag);
+  ASSERT_GE(flag, 0) << DLMGetLastErrorMessage(mem);
+}
+
 // A C memory with the rod's constraint callbacks set.
 void* RodMemory(Rod* rod) {
   void* mem = nullptr;
@@ -465,12 +476,7 @@ TEST(CApi, FormulationSetterSelectsTheMultiplier) {
     void* mem = RodMemory(&rod);
     ASSERT_EQ(DLMSetFormulation(mem, formulation), DLM_SUCCESS);
     ASSERT_EQ(DLMSetBaumgarteGains(mem, 5.0, 5.0), DLM_SUCCESS);
-    ASSERT_EQ(DLMAttachERKStep(mem, program.mem.get(), FreeFall, &rod, nullptr, 0.0,
-                               program.y.get(), h),
-              DLM_SUCCESS);
-    int flag = 0;
-    program.Steps(200, &flag);
-    ASSERT_GE(flag, 0) << DLMGetLastErrorMessage(mem);
+    ASSERT_NO_FATAL_FAILURE(AttachAndStep(mem, &program, &rod, h, 200));
     double abs_P = 0.0;
     ASSERT_EQ(DLMComputeViolations(mem, 2.0, program.y.get(), &abs_P, nullptr), DLM_SUCCESS);
     final_P.push_back(abs_P);
@@ -520,12 +526,7 @@ TEST(CApi, ConstraintTimeTermHoldsAMovingConstraint) {
     if (with_time_term) {
       ASSERT_EQ(DLMSetConstraintTimeFn(mem, CMovingTimeTerm), DLM_SUCCESS);
     }
-    ASSERT_EQ(DLMAttachERKStep(mem, program.mem.get(), FreeFall, &rod, nullptr, 0.0,
-                               program.y.get(), h),
-              DLM_SUCCESS);
-    int flag = 0;
-    program.Steps(200, &flag);
-    ASSERT_GE(flag, 0) << DLMGetLastErrorMessage(mem);
+    ASSERT_NO_FATAL_FAILURE(AttachAndStep(mem, &program, &rod, h, 200));
     max_P.push_back(0.0);
     DLMGetMaxViolations(mem, &max_P.back(), nullptr);
     DLMFree(&mem);
