@@ -25,6 +25,7 @@
 #include "problems/inclined_line.h"
 #include "problems/pendulum.h"
 #include "problems/pendulum_exact.h"
+#include "support/violation_peak.h"
 
 namespace dlm {
 namespace {
@@ -94,20 +95,13 @@ Trajectory IntegratePendulum(const RunSpec& spec, StageObserver* observer = null
   return Integrate(pendulum, spec, observer);
 }
 
-// Largest ‖P‖∞ and ‖V‖∞ at outputs with t in [t_from, t_to].
-struct Peak {
-  double P = 0.0;
-  double V = 0.0;
-};
+using testing::Peak;
 
+// Largest ‖P‖∞ and ‖V‖∞ at outputs with t in [t_from, t_to].
 Peak MaxOver(const Trajectory& tr, double t_from, double t_to) {
-  Peak peak;
-  for (size_t i = 0; i < tr.t.size(); ++i) {
-    if (tr.t[i] < t_from || tr.t[i] > t_to) continue;
-    peak.P = std::max(peak.P, tr.P[i]);
-    peak.V = std::max(peak.V, tr.V[i]);
-  }
-  return peak;
+  return testing::MaxOver(
+      tr.t.size(), [&](size_t i) { return tr.t[i]; }, [&](size_t i) { return tr.P[i]; },
+      [&](size_t i) { return tr.V[i]; }, t_from, t_to);
 }
 
 void PrintSummary(const std::string& what, const Trajectory& tr) {

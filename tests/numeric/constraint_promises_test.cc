@@ -21,6 +21,7 @@
 #include "dlm/butcher_tables.h"
 #include "dlm/formulation.h"
 #include "drivers/simulation.h"
+#include "support/violation_peak.h"
 
 namespace dlm {
 namespace {
@@ -75,21 +76,13 @@ History Simulated(const RunSpec& spec) {
   return history;
 }
 
-// Largest ‖P‖∞ and ‖C y − d‖∞ at step ends with t in [t_from, t_to].
-struct Peak {
-  double P = 0.0;
-  double V = 0.0;
-};
+using testing::Peak;
 
-Peak MaxOver(const History& history, double t_from, double t_to) {
-  Peak peak;
-  const double slack = 1e-9 * std::max(1.0, std::abs(t_to));
-  for (size_t n = 0; n < history.t.size(); ++n) {
-    if (history.t[n] < t_from - slack || history.t[n] > t_to + slack) continue;
-    peak.P = std::max(peak.P, history.P[n]);
-    peak.V = std::max(peak.V, history.V[n]);
-  }
-  return peak;
+// Largest ‖P‖∞ and ‖C y − d‖∞ at step ends with t in [t_from, t_to].
+Peak MaxOver(const History& h, double t_from, double t_to) {
+  return testing::MaxOver(
+      h.t.size(), [&](size_t n) { return h.t[n]; }, [&](size_t n) { return h.P[n]; },
+      [&](size_t n) { return h.V[n]; }, t_from, t_to, 1e-9 * std::max(1.0, std::abs(t_to)));
 }
 
 Peak MaxViolation(const std::string& method, double h, double t_end, const Vector& x0,
@@ -126,11 +119,11 @@ struct MethodCase {
 // Names the case in test listings (instead of a byte dump).
 void PrintTo(const MethodCase& c, std::ostream* os) { *os << c.method; }
 
-std::string CaseName(const testing::TestParamInfo<MethodCase>& info) { return info.param.method; }
+std::string CaseName(const ::testing::TestParamInfo<MethodCase>& info) { return info.param.method; }
 
-std::string MethodName(const testing::TestParamInfo<std::string>& info) { return info.param; }
+std::string MethodName(const ::testing::TestParamInfo<std::string>& info) { return info.param; }
 
-class ConstraintPromisesTest : public testing::TestWithParam<MethodCase> {};
+class ConstraintPromisesTest : public ::testing::TestWithParam<MethodCase> {};
 
 // Promise 1: bounded, no accumulation. Early = first tenth of the run, late = last tenth.
 TEST_P(ConstraintPromisesTest, ViolationDoesNotAccumulateOverLongRun) {
@@ -264,17 +257,17 @@ TEST_P(ConstraintPromisesTest, InconsistentStartIsPulledBack) {
 }
 
 INSTANTIATE_TEST_SUITE_P(FixedStepMethods, ConstraintPromisesTest,
-                         testing::Values(MethodCase{"euler", 1, 7, 11, 1e-4, 24.0},
-                                         MethodCase{"heun", 2, 5, 10, 1e-2, 240.0},
-                                         MethodCase{"rk4", 4, 4, 8, 1e-2, 240.0},
-                                         MethodCase{"merson", 4, 4, 8, 1e-2, 240.0}),
+                         ::testing::Values(MethodCase{"euler", 1, 7, 11, 1e-4, 24.0},
+                                           MethodCase{"heun", 2, 5, 10, 1e-2, 240.0},
+                                           MethodCase{"rk4", 4, 4, 8, 1e-2, 240.0},
+                                           MethodCase{"merson", 4, 4, 8, 1e-2, 240.0}),
                          CaseName);
 
 // Promise 4: on the inclined line (α = 0.5, P = −sin α x₁ + cos α x₂), a start 0.3 off the line
 // with a velocity component −0.4 across it is on the line, to round-off, after one step and at
 // every later step, for every explicit method (FSAL tables such as Dormand–Prince and
 // Bogacki–Shampine included: a reused last stage would carry the previous step's P_n/h).
-class LinearConstraintTest : public testing::TestWithParam<std::string> {};
+class LinearConstraintTest : public ::testing::TestWithParam<std::string> {};
 
 TEST_P(LinearConstraintTest, MetToRoundOffAfterOneStep) {
   const double alpha = 0.5;
@@ -300,8 +293,8 @@ TEST_P(LinearConstraintTest, MetToRoundOffAfterOneStep) {
   EXPECT_LE(after.V, 1e-14);
 }
 
-INSTANTIATE_TEST_SUITE_P(AllExplicitMethods, LinearConstraintTest, testing::ValuesIn(MethodNames()),
-                         MethodName);
+INSTANTIATE_TEST_SUITE_P(AllExplicitMethods, LinearConstraintTest,
+                         ::testing::ValuesIn(MethodNames()), MethodName);
 
 }  // namespace
 }  // namespace dlm

@@ -22,6 +22,7 @@
 #include "dlm/mechanical_rhs.h"
 #include "problems/pendulum.h"
 #include "problems/pendulum_exact.h"
+#include "support/violation_peak.h"
 
 namespace dlm {
 namespace {
@@ -79,19 +80,14 @@ Trace Simulated(const CvodeAdamsOptions& options, const Vector& start, double t_
   return trace;
 }
 
-struct Peak {
-  double P = 0.0;
-  double V = 0.0;
-};
+using testing::Peak;
 
+// Largest |P| and |C y| at the samples with t in [t_from, t_to].
 Peak MaxOver(const Trace& trace, double t_from, double t_to) {
-  Peak peak;
-  for (const Sample& s : trace.samples) {
-    if (s.t < t_from || s.t > t_to) continue;
-    peak.P = std::max(peak.P, s.P);
-    peak.V = std::max(peak.V, s.V);
-  }
-  return peak;
+  const std::vector<Sample>& s = trace.samples;
+  return testing::MaxOver(
+      s.size(), [&](size_t i) { return s[i].t; }, [&](size_t i) { return s[i].P; },
+      [&](size_t i) { return s[i].V; }, t_from, t_to);
 }
 
 // Promise 1. Early window: (2.4 s, 24 s] (the first tenth, without CVODE's start-up ramp);
