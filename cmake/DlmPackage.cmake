@@ -27,7 +27,7 @@ endif()
 # Public headers are what a user includes; these implementation details are not installed (no
 # installed header includes one: scripts/check_package.sh checks it). sundials_handles.h is
 # installed: the plugins' headers (plugin_link.h, cvode_plugin.h) hold its handles as members.
-set(DLM_INTERNAL_HEADERS spd_solver_backends.h erk_setup.h
+set(DLM_INTERNAL_HEADERS spd_solver_backends.h erk_setup.h option_checks.h short_loops.h
     serial_vector_ops.h sundials_flags.h sundials_build_info.h c_callback_system.h)
 set(_dlm_header_excludes)
 foreach(header IN LISTS DLM_INTERNAL_HEADERS)
@@ -51,6 +51,7 @@ write_basic_package_version_file(${PROJECT_BINARY_DIR}/dlmConfigVersion.cmake
   COMPATIBILITY SameMinorVersion)
 install(FILES ${PROJECT_BINARY_DIR}/dlmConfig.cmake ${PROJECT_BINARY_DIR}/dlmConfigVersion.cmake
               ${PROJECT_SOURCE_DIR}/cmake/FindKLU.cmake ${PROJECT_SOURCE_DIR}/cmake/FindLDL.cmake
+              ${PROJECT_SOURCE_DIR}/cmake/DlmFindSuiteSparse.cmake
         DESTINATION ${DLM_INSTALL_CMAKEDIR})
 
 # pkg-config, beside the CMake package: `pkg-config --cflags --libs dlm`. The prefix is found

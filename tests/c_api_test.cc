@@ -4,10 +4,7 @@
 // one of dlm::ErkPlugin with the same model in C++ (fixed and adaptive steps), and with the
 // forces path (no free-motion RHS) bit for bit the stepping layer ErkFixedStepDriver. That the
 // header compiles as C99 is shown by adapters/examples/c_pendulum.c (example.c_pendulum).
-#include "dlm/dlm_c.h"
-
 #include <gtest/gtest.h>
-
 #include <nvector/nvector_serial.h>
 
 #include <cmath>
@@ -17,10 +14,12 @@
 #include <vector>
 
 #include "dlm/butcher_tables.h"
+#include "dlm/dlm_c.h"
 #include "dlm/erk_fixed_step_driver.h"
 #include "dlm/erk_plugin.h"
 #include "dlm/mechanical_rhs.h"
 #include "dlm/sundials_handles.h"
+#include "support/erk_program.h"
 
 namespace dlm {
 namespace {
@@ -101,36 +100,12 @@ class CxxRod : public MechanicalSystem {
 };
 
 // The program's free-motion RHS (unit mass free fall), user data a Rod.
-int FreeFall(double, N_Vector y, N_Vector ydot, void* user_data) {
-  const double* s = N_VGetArrayPointer(y);
-  double* d = N_VGetArrayPointer(ydot);
-  d[0] = s[2];
-  d[1] = s[3];
-  d[2] = 0.0;
-  d[3] = -static_cast<Rod*>(user_data)->g;
-  return 0;
-}
+constexpr ARKRhsFn FreeFall = testing::FreeFall<Rod>;
 
 // A program's ERKStep memory at the start x = (x1, 0), y = (0, y2); h = 0: adaptive, rtol 1e-8.
-struct Program {
-  internal::ContextHandle ctx = internal::MakeContext();
-  internal::NVectorHandle y;
-  internal::ErkStepHandle mem;
-
-  Program(const std::string& method, double h, double x1 = 1.0, double y2 = 0.0) {
-    y.reset(N_VNew_Serial(4, ctx.get()));
-    double* s = N_VGetArrayPointer(y.get());
-    s[0] = x1, s[1] = 0.0, s[2] = 0.0, s[3] = y2;
-    mem.reset(ERKStepCreate(FreeFall, 0.0, y.get(), ctx.get()));
-    internal::ButcherTableHandle table = MakeButcherTable(method);
-    ERKStepSetTable(mem.get(), table.get());
-    if (h > 0.0) {
-      ERKStepSetFixedStep(mem.get(), h);
-    } else {
-      ERKStepSStolerances(mem.get(), 1e-8, 1e-8);
-    }
-  }
-  const double* state() { return N_VGetArrayPointer(y.get()); }
+struct Program : testing::ErkProgram {
+  Program(const std::string& method, double h, double x1 = 1.0, double y2 = 0.0)
+      : ErkProgram(FreeFall, method, h, 1e-8, x1, y2) {}
   // Takes `steps` ERKStep steps; returns the states after each, stopping at a failure (*flag).
   std::vector<std::vector<double>> Steps(long steps, int* flag) {
     std::vector<std::vector<double>> states;
@@ -144,6 +119,17 @@ struct Program {
     return states;
   }
 };
+
+// Attaches `mem` to the program (FreeFall with `rod` as user data, fixed step h) and takes
+// `steps` steps; fails the test when either fails.
+void AttachAndStep(void* mem, Program* program, Rod* rod, double h, long steps) {
+  ASSERT_EQ(
+      DLMAttachERKStep(mem, program->mem.get(), FreeFall, rod, nullptr, 0.0, program->y.get(), h),
+      DLM_SUCCESS);
+  int flag = 0;
+  program->Steps(steps, &flag);
+  ASSERT_GE(flag, 0) << DLMGetLastErrorMessage(mem);
+}
 
 // A C memory with the rod's constraint callbacks set.
 void* RodMemory(Rod* rod) {
@@ -490,12 +476,7 @@ TEST(CApi, FormulationSetterSelectsTheMultiplier) {
     void* mem = RodMemory(&rod);
     ASSERT_EQ(DLMSetFormulation(mem, formulation), DLM_SUCCESS);
     ASSERT_EQ(DLMSetBaumgarteGains(mem, 5.0, 5.0), DLM_SUCCESS);
-    ASSERT_EQ(DLMAttachERKStep(mem, program.mem.get(), FreeFall, &rod, nullptr, 0.0,
-                               program.y.get(), h),
-              DLM_SUCCESS);
-    int flag = 0;
-    program.Steps(200, &flag);
-    ASSERT_GE(flag, 0) << DLMGetLastErrorMessage(mem);
+    ASSERT_NO_FATAL_FAILURE(AttachAndStep(mem, &program, &rod, h, 200));
     double abs_P = 0.0;
     ASSERT_EQ(DLMComputeViolations(mem, 2.0, program.y.get(), &abs_P, nullptr), DLM_SUCCESS);
     final_P.push_back(abs_P);
@@ -545,12 +526,7 @@ TEST(CApi, ConstraintTimeTermHoldsAMovingConstraint) {
     if (with_time_term) {
       ASSERT_EQ(DLMSetConstraintTimeFn(mem, CMovingTimeTerm), DLM_SUCCESS);
     }
-    ASSERT_EQ(DLMAttachERKStep(mem, program.mem.get(), FreeFall, &rod, nullptr, 0.0,
-                               program.y.get(), h),
-              DLM_SUCCESS);
-    int flag = 0;
-    program.Steps(200, &flag);
-    ASSERT_GE(flag, 0) << DLMGetLastErrorMessage(mem);
+    ASSERT_NO_FATAL_FAILURE(AttachAndStep(mem, &program, &rod, h, 200));
     max_P.push_back(0.0);
     DLMGetMaxViolations(mem, &max_P.back(), nullptr);
     DLMFree(&mem);

@@ -78,7 +78,7 @@ TEST(OnePassEvaluation, EqualsPerQuantityMembersOnEveryProblem) {
 TEST(OnePassEvaluation, RhsEqualsPerQuantityRhsOnEveryProblem) {
   for (const std::string& name : SmallMechanicalProblems()) {
     const ProblemInstance p = MakeProblem(FindProblem(name), {});
-    const testing::PerQuantity generic(*p.mechanical);
+    const testing::ForwardingSystem generic(*p.mechanical);  // per-quantity members only
     for (Formulation f : {Formulation::kDiscrete, Formulation::kClassical}) {
       MultiplierOptions options;
       options.formulation = f;
