@@ -3,6 +3,7 @@
 
 #include <cmath>
 #include <sstream>
+#include <typeinfo>
 
 #include "dlm/error.h"
 
@@ -29,8 +30,13 @@ void Pendulum::Forces(double, ConstVectorRef, ConstVectorRef, VectorRef f) const
 
 void Pendulum::Evaluate(double t, ConstVectorRef x, ConstVectorRef y,
                         const EvaluationOutputs& out) const {
-  // M and B + F through the virtual members: nothing to share with the constraint terms, and a
-  // derived model's Forces (a test's faulty pendulum, say) stays in force.
+  // A class derived from Pendulum may override any member (a test's failing Jacobian, say):
+  // it gets MechanicalSystem's per-quantity default, which calls them; this pass is Pendulum's.
+  if (typeid(*this) != typeid(Pendulum)) {
+    MechanicalSystem::Evaluate(t, x, y, out);
+    return;
+  }
+  // M and B + F through the members: nothing to share with the constraint terms.
   if (out.M) Mass(t, x, Eigen::Map<Eigen::Matrix2d>(out.M));
   if (out.f) Forces(t, x, y, Eigen::Map<Eigen::Vector2d>(out.f));
   if (out.P) out.P[0] = x[0] * x[0] + x[1] * x[1] - l_ * l_;
