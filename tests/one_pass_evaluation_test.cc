@@ -10,6 +10,8 @@
 
 #include "dlm/dense_multiplier_kernel.h"
 #include "dlm/mechanical_rhs.h"
+#include "problems/double_pendulum.h"
+#include "problems/pendulum.h"
 #include "problems/problem_registry.h"
 #include "support/test_models.h"
 
@@ -100,6 +102,39 @@ TEST(OnePassEvaluation, RhsEqualsPerQuantityRhsOnEveryProblem) {
       EXPECT_LT(RelativeDifference(one_pass.lambda(), per_quantity.lambda()), kRoundOff) << name;
     }
   }
+}
+
+// `Model` with its constraint Jacobian doubled by an override: a derived class.
+template <class Model>
+class DoubledJacobian : public Model {
+ public:
+  using Model::Model;
+  void ConstraintJacobian(double t, ConstVectorRef x, MatrixRef C) const override {
+    Model::ConstraintJacobian(t, x, C);
+    C *= 2.0;
+  }
+};
+
+// A one pass serves its own class: a derived class's override counts in Evaluate (it gets the
+// per-quantity default), for an automatic-differentiation model and for the pendulum's own pass.
+template <class Derived>
+void ExpectOverrideCounts(const Derived& model, const char* name) {
+  const int n = model.nq(), m = model.nc();
+  Vector x = Vector::Constant(n, 0.3), y = Vector::Constant(n, 0.2);
+  Matrix C_member(m, n), C_pass(m, n);
+  model.ConstraintJacobian(0.1, x, C_member);
+  EvaluationOutputs out;
+  out.C = C_pass.data();
+  model.Evaluate(0.1, x, y, out);
+  std::cout << name << ": derived override in Evaluate, difference "
+            << RelativeDifference(C_pass, C_member) << "\n";
+  EXPECT_LT(RelativeDifference(C_pass, C_member), kRoundOff) << name;
+}
+
+TEST(OnePassEvaluation, DerivedClassOverridesCount) {
+  ExpectOverrideCounts(DoubledJacobian<Pendulum>(1.0, 1.0, 9.8), "pendulum");
+  ExpectOverrideCounts(DoubledJacobian<DoublePendulum>(1.0, 1.0, 1.0, 1.0, 9.8),
+                       "double pendulum (automatic differentiation)");
 }
 
 // Random SPD M and a full-rank J of the kernel's sizes; every weighting, with and without μ.

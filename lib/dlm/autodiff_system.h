@@ -33,6 +33,7 @@
 #include <algorithm>
 #include <string>
 #include <type_traits>
+#include <typeinfo>
 #include <utility>
 #include <vector>
 
@@ -230,8 +231,14 @@ class AutoDiffMechanicalSystem : public MechanicalSystem {
   /// φ''(0) = Ċy − ḋ, as in AccelerationTerm), outer direction K + 1 along (0, 1) (−d), and
   /// outer directions 0 … K−1 along the first K coordinates (columns of C). Columns K … nq−1
   /// take further Dual<double, K> passes as in ConstraintJacobian; nq ≤ K needs no other pass.
+  /// The sweep serves Derived itself: a class derived from Derived may override any member, and
+  /// gets MechanicalSystem's per-quantity default, which calls them.
   void Evaluate(double t, ConstVectorRef x, ConstVectorRef y,
                 const EvaluationOutputs& out) const override {
+    if (typeid(*this) != typeid(Derived)) {
+      MechanicalSystem::Evaluate(t, x, y, out);
+      return;
+    }
     const int n = nq_;
     if (out.M) this->Mass(t, x, Eigen::Map<Matrix>(out.M, n, n));
     if (out.f) this->Forces(t, x, y, Eigen::Map<Vector>(out.f, n));
