@@ -1,10 +1,11 @@
 // Tests of `dlm compare` through the program: the CSV header, every solver with ok status on the
-// pendulum (--quick), errors that fall with h for dlm's fixed-step rk4, the JSON and the PNGs.
+// pendulum (--quick), errors that fall with h for dlm's fixed-step rk4, the JSON and the PNGs;
+// IFToMM A02 (n-four-bar) scored by B0's worst error over its 400 outputs from both starts.
 #include <gtest/gtest.h>
-
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <cmath>
 #include <cstdlib>
 #include <fstream>
 #include <map>
@@ -12,6 +13,8 @@
 #include <sstream>
 #include <string>
 #include <vector>
+
+#include "problems/n_four_bar.h"
 
 namespace {
 
@@ -121,6 +124,121 @@ TEST(CompareCommand, PendulumQuick) {
   for (const char* png : {"/pendulum_work_precision.png", "/pendulum_drift.png"}) {
     EXPECT_TRUE(Exists(dir + png)) << png;
   }
+}
+
+// Runs `dlm ARGS` with stdout and stderr into DIR/stdout, DIR/stderr; the exit status.
+int RunDlm(const std::string& args, const std::string& dir) {
+  const std::string command = std::string(DLM_EXECUTABLE) + " " + args + " >" + dir + "/stdout 2>" +
+                              dir + "/stderr </dev/null";
+  const int raw = std::system(command.c_str());
+  return WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
+}
+
+// The rows of a CSV file as maps column name -> field.
+std::vector<std::map<std::string, std::string>> ReadCsv(const std::string& path) {
+  std::istringstream csv(ReadFile(path));
+  std::string line;
+  std::vector<std::map<std::string, std::string>> rows;
+  if (!std::getline(csv, line)) return rows;
+  const std::vector<std::string> header = SplitCsv(line);
+  while (std::getline(csv, line)) {
+    if (line.empty()) continue;
+    const std::vector<std::string> f = SplitCsv(line);
+    EXPECT_EQ(f.size(), header.size()) << line;
+    std::map<std::string, std::string> row;
+    for (size_t i = 0; i < header.size() && i < f.size(); ++i) row[header[i]] = f[i];
+    rows.push_back(row);
+  }
+  return rows;
+}
+
+// A02 with N = 2 (--quick): every row scored on the 401 grid points of [0, 20] against the
+// exact parallelogram motion; dlm's rk4 row at h = 0.0125 carries exactly B0's worst Euclidean
+// error over the outputs of the same `dlm run` (positions; velocities relative to
+// max(1, |Ḃ0|)); the requirement file names the loosest rk4 step meeting 1e-3; the flat start
+// runs dlm's rows with least squares.
+TEST(CompareCommand, NFourBarScoresB0OverTheA02OutputsFromBothStarts) {
+  char name[] = "/tmp/dlm-compare-a02-XXXXXX";
+  const std::string dir = mkdtemp(name);
+  ASSERT_EQ(RunDlm("compare --problem n-four-bar --param N=2 --quick --no-plots --repeats 1 "
+                   "--out " +
+                       dir,
+                   dir),
+            0)
+      << ReadFile(dir + "/stderr");
+  const auto rows = ReadCsv(dir + "/compare_n-four-bar.csv");
+  // 16 methods (7 dlm discrete, 4 classical/Baumgarte, 5 baselines) × 3 knob values.
+  EXPECT_EQ(rows.size(), 48u);
+  double rk4_error_x = NAN, rk4_error_y = NAN;
+  for (const auto& r : rows) {
+    EXPECT_EQ(r.at("problem"), "n-four-bar");
+    EXPECT_EQ(r.at("t_end"), "20");
+    EXPECT_EQ(r.at("grid_points"), "401");
+    EXPECT_EQ(r.at("reference"), "exact");
+    if (r.at("solver") == "dlm" && r.at("formulation") == "discrete" && r.at("method") == "rk4" &&
+        r.at("knob_value") == "0.0125") {
+      EXPECT_EQ(r.at("status"), "ok");
+      rk4_error_x = std::stod(r.at("error_positions"));
+      rk4_error_y = std::stod(r.at("error_velocities"));
+    }
+  }
+  // The same run through `dlm run`, scored here.
+  ASSERT_EQ(RunDlm("run --problem n-four-bar --param N=2 --method rk4 --step 0.0125 --t-end 20 "
+                   "--output-every 0.05 --csv " +
+                       dir + "/run.csv",
+                   dir),
+            0)
+      << ReadFile(dir + "/stderr");
+  const auto outputs = ReadCsv(dir + "/run.csv");
+  EXPECT_EQ(outputs.size(), 401u);
+  const dlm::ParallelogramMotion exact(2, 9.81, M_PI / 2.0, -1.0);
+  double worst_x = 0.0, worst_y = 0.0;
+  for (const auto& o : outputs) {
+    double theta = 0.0, rate = 0.0;
+    exact.Angle(std::stod(o.at("t")), &theta, &rate);
+    worst_x = std::max(worst_x, std::hypot(std::stod(o.at("x0")) - std::cos(theta),
+                                           std::stod(o.at("x1")) - std::sin(theta)));
+    worst_y = std::max(worst_y, std::hypot(std::stod(o.at("y0")) + rate * std::sin(theta),
+                                           std::stod(o.at("y1")) - rate * std::cos(theta)) /
+                                    std::max(1.0, std::abs(rate)));
+  }
+  std::cout << "A02 N = 2, rk4 h = 0.0125: compare's B0 error " << rk4_error_x << " (velocities "
+            << rk4_error_y << "), from dlm run's outputs " << worst_x << " (" << worst_y << ")\n";
+  EXPECT_NEAR(rk4_error_x, worst_x, 1e-5 * worst_x);  // the CSV holds 6 digits
+  EXPECT_NEAR(rk4_error_y, worst_y, 1e-5 * worst_y);
+
+  bool rk4_listed = false;
+  for (const auto& r : ReadCsv(dir + "/compare_n-four-bar_requirement.csv")) {
+    EXPECT_EQ(r.at("requirement"), "0.001");
+    if (r.at("solver") == "dlm" && r.at("formulation") == "discrete" && r.at("method") == "rk4") {
+      rk4_listed = true;
+      EXPECT_EQ(r.at("loosest_knob_meeting"), "0.0125");  // 0.05 misses, 0.0125 meets
+    }
+  }
+  EXPECT_TRUE(rk4_listed);
+  EXPECT_NE(ReadFile(dir + "/compare_n-four-bar.json").find("\"scored_coordinates\": \"x0 x1\""),
+            std::string::npos);
+
+  ASSERT_EQ(RunDlm("compare --problem n-four-bar --param N=2 --param flat=1 --quick --no-plots "
+                   "--repeats 1 --out " +
+                       dir,
+                   dir),
+            0)
+      << ReadFile(dir + "/stderr");
+  EXPECT_NE(
+      ReadFile(dir + "/compare_n-four-bar.json").find("\"dlm_rank_deficient\": \"least-squares\""),
+      std::string::npos);
+  int discrete_ok = 0;
+  for (const auto& r : ReadCsv(dir + "/compare_n-four-bar.csv")) {
+    // From the singular start the h = 0.05 steps of the 5th- and 8th-order tables leave the
+    // velocity manifold in the first step (reported, "unstable"); every smaller step runs.
+    if (r.at("solver") == "dlm" && r.at("formulation") == "discrete" && r.at("knob") == "h" &&
+        std::stod(r.at("knob_value")) < 0.05) {
+      EXPECT_EQ(r.at("status"), "ok") << r.at("method") << " " << r.at("message");
+      discrete_ok += r.at("status") == "ok";
+    }
+  }
+  EXPECT_EQ(discrete_ok, 6);  // three tables × two steps from the singular start
 }
 
 }  // namespace

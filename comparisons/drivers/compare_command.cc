@@ -26,9 +26,9 @@
 #include "drivers/csv_file.h"
 #include "drivers/machine_info.h"
 #include "drivers/param_parse.h"
+#include "drivers/plot_scripts.h"
 #include "drivers/progress.h"
 #include "drivers/text_escape.h"
-#include "drivers/plot_scripts.h"
 #include "problems/problem_registry.h"
 
 namespace dlm {
@@ -42,8 +42,9 @@ struct CompareFlags {
   bool no_plots = false;
   std::vector<std::string> params;
   std::string python = "/usr/bin/python3";
-  double budget = 20.0;  // seconds: a run slower than this ends its method's sweep
-  bool quiet = false;    // no progress on a terminal
+  double budget = 20.0;        // seconds: a run slower than this ends its method's sweep
+  bool quiet = false;          // no progress on a terminal
+  std::string rank_deficient;  // the dlm rows' rank-loss mode; empty: the problem's (SetupFor)
 };
 
 std::string Num(double v) {
@@ -55,6 +56,14 @@ std::string Num(double v) {
 
 std::string JsonNum(double v) { return std::isfinite(v) ? Num(v) : "null"; }
 
+// "all" or the scored point's coordinates of x and y, e.g. "x0 x1" (A02's B0).
+std::string ScoredCoordinates(const ProblemSetup& setup) {
+  if (setup.point.empty()) return "all";
+  std::string s;
+  for (int i : setup.point) s += (s.empty() ? "x" : " x") + std::to_string(i);
+  return s;
+}
+
 // One row: `repeats` timed runs (fewer when a run fails or takes a quarter of the budget), the
 // median, fastest and slowest time, and the grid errors against the row's reference.
 Row MeasureRow(const ProblemSetup& setup, const MethodSpec& spec, double knob, const Reference& ref,
@@ -63,9 +72,7 @@ Row MeasureRow(const ProblemSetup& setup, const MethodSpec& spec, double knob, c
   row.spec = spec;
   row.knob_value = knob;
   const bool cvode_row = spec.solver == "cvode-projection";
-  row.reference = setup.name == "pendulum" ? "exact"
-                  : cvode_row              ? "B:ida-ggl"
-                                           : "A:cvode-projection";
+  row.reference = ref.exact ? "exact" : cvode_row ? "B:ida-ggl" : "A:cvode-projection";
   std::vector<double> walls;
   RunResult r;
   for (int k = 0; k < flags.repeats; ++k) {
@@ -84,8 +91,8 @@ Row MeasureRow(const ProblemSetup& setup, const MethodSpec& spec, double knob, c
   row.jac_evals = r.jac_evals;
   if (r.summary.ok()) {
     const GridStates& g = cvode_row ? ref.b : ref.a;
-    row.err_x = GridError(r.grid.x, g.x, r.grid.seen);
-    row.err_y = GridError(r.grid.y, g.y, r.grid.seen);
+    row.err_x = GridError(r.grid.x, g.x, r.grid.seen, !setup.point.empty());
+    row.err_y = GridError(r.grid.y, g.y, r.grid.seen, !setup.point.empty());
   }
   return row;
 }
@@ -136,7 +143,10 @@ void WriteJson(const ProblemSetup& setup, const Reference& ref, const MachineInf
     << ",\n  \"reference_agreement_positions\": " << JsonNum(ref.agreement_x)
     << ",\n  \"reference_agreement_velocities\": " << JsonNum(ref.agreement_y)
     << ",\n  \"baumgarte\": {\"alpha\": " << JsonNum(setup.alpha)
-    << ", \"beta\": " << JsonNum(setup.beta) << "},\n  \"repeats\": " << flags.repeats
+    << ", \"beta\": " << JsonNum(setup.beta) << "}"
+    << ",\n  \"dlm_rank_deficient\": " << JsonString(ToString(setup.rank_deficient))
+    << ",\n  \"scored_coordinates\": " << JsonString(ScoredCoordinates(setup))
+    << ",\n  \"repeats\": " << flags.repeats
     << ",\n  \"quick\": " << (flags.quick ? "true" : "false")
     << ",\n  \"machine\": {\"cpu\": " << JsonString(machine.cpu) << ", \"cpus\": " << machine.cpus
     << ", \"load_average_at_start\": " << JsonString(machine.load)
@@ -190,7 +200,8 @@ int Compare(const CompareFlags& flags) {
   FindProblem(flags.problem);  // throws, listing the problems, for an unknown name
   ParameterValues overrides;
   for (const std::string& p : flags.params) overrides.insert(ParseParam(p));
-  const ProblemSetup setup = SetupFor(flags.problem, overrides, flags.quick);
+  ProblemSetup setup = SetupFor(flags.problem, overrides, flags.quick);
+  if (!flags.rank_deficient.empty()) FromString(flags.rank_deficient, &setup.rank_deficient);
   MakeOutputDirectory(flags.out);
   const MachineInfo machine = GetMachineInfo();
 
@@ -240,6 +251,9 @@ int Compare(const CompareFlags& flags) {
             << "\n"
             << machine.sundials << "\n";
   WriteRatios(setup.name, RatioTables(rows), base + "_ratios.csv");
+  if (setup.requirement > 0.0) {
+    WriteRequirement(setup.name, rows, setup.requirement, base + "_requirement.csv");
+  }
   std::cout << "wrote " << base << ".csv, " << base << "_ratios.csv and " << base << ".json\n";
 
   if (flags.no_plots) return kExitOk;
@@ -262,7 +276,8 @@ CommandFn AddCompareCommand(CLI::App& app) {
       "compare",
       "Work-precision comparison of dlm with the classical and Baumgarte multipliers, CVODE "
       "with projection and IDA (index 3, index 2, GGL) on one problem: CSV, JSON and PNG");
-  cmd->add_option("--problem", flags->problem, "Problem name (pendulum, andrews, caraxis, chain)")
+  cmd->add_option("--problem", flags->problem,
+                  "Problem name (pendulum, andrews, caraxis, chain, n-four-bar)")
       ->required();
   cmd->add_option("--out", flags->out, "Directory for the CSV, JSON and PNG files")
       ->capture_default_str();
@@ -275,6 +290,10 @@ CommandFn AddCompareCommand(CLI::App& app) {
                   "Seconds: a run slower than this skips its method's tighter knob values")
       ->capture_default_str();
   cmd->add_flag("--no-plots", flags->no_plots, "Write the CSV and JSON files only");
+  cmd->add_option("--rank-deficient", flags->rank_deficient,
+                  "The dlm rows' multipliers at rank loss (as dlm run; default error, "
+                  "least-squares for n-four-bar with flat=1)")
+      ->check(CLI::IsMember(RankDeficientNames()));
   cmd->add_flag("--quiet", flags->quiet, "No progress on a terminal");
   cmd->add_option("--python", flags->python, "Python with matplotlib, for the figures")
       ->capture_default_str();

@@ -129,4 +129,42 @@ void WriteRatios(const std::string& problem, const std::vector<RatioLine>& lines
   csv.Commit();
 }
 
+void WriteRequirement(const std::string& problem, const std::vector<Row>& rows, double requirement,
+                      const std::string& path) {
+  std::map<std::string, const Row*> loosest;
+  std::vector<std::string> order;
+  for (const Row& r : rows) {
+    const std::string label = Label(r.spec);
+    if (!loosest.count(label)) {
+      order.push_back(label);
+      loosest[label] = nullptr;
+    }
+    const bool meets = r.summary.ok() && r.err_x <= requirement;
+    if (meets && (loosest[label] == nullptr || r.knob_value > loosest[label]->knob_value)) {
+      loosest[label] = &r;
+    }
+  }
+  CsvFile csv(path);
+  csv.WriteLine(
+      "problem,requirement,solver,formulation,method,knob,loosest_knob_meeting,error_positions,"
+      "error_velocities,steps,wall_min_seconds");
+  std::cout << "loosest knob value meeting the requirement " << Num(requirement)
+            << " on the position error (step h or rtol):\n";
+  for (const std::string& label : order) {
+    const Row* r = loosest[label];
+    std::printf("  %-58s %10s  error %-10s\n", label.c_str(),
+                r ? Num(r->knob_value).c_str() : "none", r ? Num(r->err_x).c_str() : "-");
+    const Row& any = *std::find_if(rows.begin(), rows.end(),
+                                   [&](const Row& x) { return Label(x.spec) == label; });
+    std::ostringstream os;
+    os << problem << ',' << Num(requirement) << ',' << any.spec.solver << ','
+       << any.spec.formulation << ',' << any.spec.method << ',' << any.spec.knob << ','
+       << (r ? Num(r->knob_value) : "nan") << ',' << (r ? Num(r->err_x) : "nan") << ','
+       << (r ? Num(r->err_y) : "nan") << ',' << (r ? std::to_string(r->summary.steps) : "nan")
+       << ',' << (r ? Num(r->wall_min) : "nan");
+    csv.WriteLine(os.str());
+  }
+  csv.Commit();
+}
+
 }  // namespace dlm

@@ -75,6 +75,14 @@ std::vector<RatioLine> RatioTables(const std::vector<Row>& rows);
 void WriteRatios(const std::string& problem, const std::vector<RatioLine>& lines,
                  const std::string& path);
 
+// For a benchmark with an accuracy requirement (ProblemSetup::requirement, A02's 1e-3 on B0):
+// per method, the loosest knob value of its sweep (the largest step h, or the largest rtol)
+// whose run succeeded with a position error at or below the requirement, with that error, its
+// steps and its time; written as CSV to `path` (a line per method; nan where no run meets it)
+// and printed.
+void WriteRequirement(const std::string& problem, const std::vector<Row>& rows, double requirement,
+                      const std::string& path);
+
 }  // namespace dlm
 
 #endif  // DLM_COMPARISONS_DRIVERS_COMPARE_RATIOS_H_

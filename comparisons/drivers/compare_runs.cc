@@ -5,6 +5,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <functional>
 #include <iostream>
 #include <sstream>
 
@@ -13,6 +14,7 @@
 #include "baselines/ida_baseline.h"
 #include "dlm/error.h"
 #include "drivers/simulation.h"
+#include "problems/n_four_bar.h"
 #include "problems/pendulum_exact.h"
 #include "problems/problem_registry.h"
 
@@ -49,6 +51,7 @@ RunSummary RunDlm(const ProblemSetup& setup, const MethodSpec& spec, double knob
   q.problem = setup.name;
   q.parameters = setup.params;
   FromString(spec.formulation, &q.multipliers.formulation);
+  q.multipliers.rank_deficient = setup.rank_deficient;
   if (q.multipliers.formulation == Formulation::kBaumgarte) {
     q.multipliers.alpha = setup.alpha;
     q.multipliers.beta = setup.beta;
@@ -80,8 +83,8 @@ RunResult RunOnce(const ProblemSetup& setup, const MethodSpec& spec, double knob
     const double k_real = t / setup.grid();
     const long k = std::lround(k_real);
     if (k < 0 || k > n_grid || std::abs(k_real - k) > 1e-9 * std::max(1.0, k_real)) return;
-    r.grid.x[k] = x;
-    r.grid.y[k] = y;
+    r.grid.x[k] = setup.Scored(x);
+    r.grid.y[k] = setup.Scored(y);
     r.grid.seen[k] = 1;
   };
   const auto start = std::chrono::steady_clock::now();
@@ -140,14 +143,15 @@ RunResult RunOnce(const ProblemSetup& setup, const MethodSpec& spec, double knob
 }
 
 double GridError(const std::vector<Vector>& v, const std::vector<Vector>& ref,
-                 const std::vector<char>& seen) {
+                 const std::vector<char>& seen, bool euclidean) {
   double worst = 0.0;
   for (size_t k = 0; k < ref.size(); ++k) {
     if (k >= v.size() || !seen[k] || v[k].size() != ref[k].size() || ref[k].size() == 0) {
       return NAN;
     }
-    const double e =
-        (v[k] - ref[k]).cwiseAbs().maxCoeff() / std::max(1.0, ref[k].cwiseAbs().maxCoeff());
+    const double e = euclidean ? (v[k] - ref[k]).norm() / std::max(1.0, ref[k].norm())
+                               : (v[k] - ref[k]).cwiseAbs().maxCoeff() /
+                                     std::max(1.0, ref[k].cwiseAbs().maxCoeff());
     if (!std::isfinite(e)) return NAN;
     worst = std::max(worst, e);
   }
@@ -156,27 +160,63 @@ double GridError(const std::vector<Vector>& v, const std::vector<Vector>& ref,
 
 namespace {
 
-// The pendulum's exact libration on the grid, and the scales from one loose IDA run.
-Reference ExactPendulumReference(const ProblemSetup& setup, const ProblemInstance& problem) {
+// An exact solution `state(t, x, y)` (full x, y) on the grid for every row, described by
+// `what`; the scales from one loose IDA run, or a dlm rk4 run where IDA fails (A02's flat start).
+Reference ExactReference(const ProblemSetup& setup, const std::string& what,
+                         const std::function<void(double, Vector*, Vector*)>& state) {
   Reference ref;
-  const ParameterValues& p = setup.params;
-  auto get = [&](const char* k, double d) { return p.count(k) ? p.at(k) : d; };
-  const PendulumExact exact(get("g", 9.8), get("l", 1.0), problem.x0, problem.y0);
+  ref.exact = true;
+  Vector x, y;
   for (int k = 0; k <= setup.grid_intervals; ++k) {
-    const PendulumExactState s = exact.At(k * setup.grid());
-    ref.a.x.push_back(s.x);
-    ref.a.y.push_back(s.y);
+    state(k * setup.grid(), &x, &y);
+    ref.a.x.push_back(setup.Scored(x));
+    ref.a.y.push_back(setup.Scored(y));
     ref.a.seen.push_back(1);
   }
   ref.b = ref.a;
   std::ostringstream os;
-  os << "exact libration at the " << setup.grid_intervals + 1 << " grid points t = k "
-     << setup.grid() << " (PendulumExact, Jacobi elliptic functions of Boost.Math), for "
-     << "every row";
+  os << what << " at the " << setup.grid_intervals + 1 << " grid points t = k " << setup.grid()
+     << ", for every row";
+  if (!setup.point.empty()) os << "; errors of the scored point's coordinates, Euclidean";
   ref.description = os.str();
-  const RunResult probe = RunOnce(setup, {"ida-ggl", "ggl", "bdf", "rtol", {}}, 1e-6, Scales());
+  RunResult probe = RunOnce(setup, {"ida-ggl", "ggl", "bdf", "rtol", {}}, 1e-6, Scales());
+  if (!probe.summary.ok()) {
+    probe = RunOnce(setup, {"dlm", "discrete", "rk4", "h", {}}, setup.grid() / 10.0, Scales());
+  }
   ref.scales = probe.seen;
   return ref;
+}
+
+// The pendulum's exact libration (PendulumExact).
+Reference ExactPendulumReference(const ProblemSetup& setup, const ProblemInstance& problem) {
+  const ParameterValues& p = setup.params;
+  auto get = [&](const char* k, double d) { return p.count(k) ? p.at(k) : d; };
+  const PendulumExact exact(get("g", 9.8), get("l", 1.0), problem.x0, problem.y0);
+  return ExactReference(setup,
+                        "exact libration (PendulumExact, Jacobi elliptic functions of Boost.Math)",
+                        [&](double t, Vector* x, Vector* y) {
+                          const PendulumExactState s = exact.At(t);
+                          *x = s.x;
+                          *y = s.y;
+                        });
+}
+
+// A02's exact parallelogram motion (ParallelogramMotion) through the start's crank angle θ₀ and
+// rate θ̇₀ (B0 = (cos θ₀, sin θ₀), Ḃ0 = θ̇₀ (−sin θ₀, cos θ₀)).
+Reference ExactFourBarReference(const ProblemSetup& setup, const ProblemInstance& problem) {
+  const auto& model = dynamic_cast<const NFourBar&>(*problem.mechanical);
+  const double theta0 = std::atan2(problem.x0[1], problem.x0[0]);
+  const double rate0 = -problem.y0[0] * std::sin(theta0) + problem.y0[1] * std::cos(theta0);
+  const ParallelogramMotion exact(model.links(), model.g(), theta0, rate0);
+  return ExactReference(
+      setup, "exact parallelogram motion (ParallelogramMotion, Jacobi elliptic functions)",
+      [&](double t, Vector* x, Vector* y) {
+        double theta = 0.0, rate = 0.0;
+        exact.Angle(t, &theta, &rate);
+        x->resize(model.nq());
+        y->resize(model.nq());
+        model.ParallelogramState(theta, rate, *x, *y);
+      });
 }
 
 }  // namespace
@@ -188,6 +228,7 @@ Reference MakeReference(const ProblemSetup& setup, bool progress) {
                 "dlm compare: --problem " + setup.name + " is not a mechanical problem");
   }
   if (setup.name == "pendulum") return ExactPendulumReference(setup, problem);
+  if (setup.name == "n-four-bar") return ExactFourBarReference(setup, problem);
   Reference ref;
   if (progress) std::cerr << "dlm compare: reference A (cvode-projection, rtol 1e-12)\n";
   const MethodSpec cvode = {"cvode-projection", "projection", "bdf-newton", "rtol", {}};
@@ -209,8 +250,8 @@ Reference MakeReference(const ProblemSetup& setup, bool progress) {
   }
   ref.a = a.grid;
   ref.b = b.grid;
-  ref.agreement_x = GridError(b.grid.x, a.grid.x, b.grid.seen);
-  ref.agreement_y = GridError(b.grid.y, a.grid.y, b.grid.seen);
+  ref.agreement_x = GridError(b.grid.x, a.grid.x, b.grid.seen, !setup.point.empty());
+  ref.agreement_y = GridError(b.grid.y, a.grid.y, b.grid.seen, !setup.point.empty());
   ref.scales = a.seen;
   std::ostringstream os;
   os << "A = cvode-projection (Newton) at rtol 1e-12, atol 1e-14 (" << a.summary.steps

@@ -4,9 +4,12 @@
 //   error = max over the grid points t_k of  max_i |x_i(t_k) − x_ref,i(t_k)| / max(1, max_i
 //   |x_ref,i(t_k)|)
 //
-// (positions; likewise velocities). The references are never the method under test: the
-// pendulum's exact libration (PendulumExact) for every row; otherwise A = cvode-projection at
-// rtol 1e-12 for the dlm and IDA rows and B = ida-ggl at rtol 1e-11 for the cvode-projection rows.
+// (positions; likewise velocities), or for a problem that scores one point (ProblemSetup::point,
+// A02's B0) |p(t_k) − p_ref(t_k)|₂ / max(1, |p_ref(t_k)|₂) over that point's coordinates. The
+// references are never the method under test: the pendulum's exact libration (PendulumExact)
+// and A02's exact parallelogram motion (ParallelogramMotion) for every row; otherwise
+// A = cvode-projection at rtol 1e-12 for the dlm and IDA rows and B = ida-ggl at rtol 1e-11 for
+// the cvode-projection rows.
 #ifndef DLM_COMPARISONS_DRIVERS_COMPARE_RUNS_H_
 #define DLM_COMPARISONS_DRIVERS_COMPARE_RUNS_H_
 
@@ -35,6 +38,7 @@ struct Reference {
   GridStates b;                                 // reference for cvode-projection rows
   double agreement_x = 0.0, agreement_y = 0.0;  // grid error of B against A
   Scales scales;
+  bool exact = false;  // an exact solution for every row (a = b)
 };
 
 struct RunResult {
@@ -54,9 +58,10 @@ RunResult RunOnce(const ProblemSetup& setup, const MethodSpec& spec, double knob
 // The references of the top of this file; `progress` prints what is being computed.
 Reference MakeReference(const ProblemSetup& setup, bool progress);
 
-// The grid error of the top of this file (NaN when a grid point is missing).
+// The grid error of the top of this file (NaN when a grid point is missing): the max norm, or
+// the Euclidean norm when `euclidean` (a scored point, ProblemSetup::point).
 double GridError(const std::vector<Vector>& v, const std::vector<Vector>& ref,
-                 const std::vector<char>& seen);
+                 const std::vector<char>& seen, bool euclidean = false);
 
 }  // namespace dlm
 

@@ -52,6 +52,19 @@ ProblemSetup SetupFor(const std::string& name, const ParameterValues& overrides,
     s.rtols = Geometric(1e-3, 1e-10, 1);
     s.base_rtols = Geometric(1e-3, 1e-11, 1);
     s.alpha = s.beta = 20.0;
+  } else if (name == "n-four-bar") {
+    // IFToMM A02: 400 outputs on [0, 20], B0 within 1e-3 at each; the flat start is singular.
+    s.t_end = 20.0;
+    s.grid_intervals = 400;
+    s.hs = {0.05, 0.025, 0.05 / 3.0, 0.0125, 0.01, 5e-3, 2.5e-3, 1e-3};
+    s.rtols = Geometric(1e-3, 1e-10, 1);
+    s.base_rtols = Geometric(1e-3, 1e-10, 1);
+    s.alpha = s.beta = 10.0;  // ω₀ = 3.3 rad/s, peak crank rate 6.7 rad/s; β h ≤ 0.5
+    s.point = {0, 1};
+    s.requirement = 1e-3;
+    if (s.params.count("flat") && s.params.at("flat") != 0.0) {
+      s.rank_deficient = RankDeficient::kLeastSquares;
+    }
   } else {
     // Any other mechanical problem: a generic sweep on [0, 1].
     s.t_end = 1.0;
@@ -65,6 +78,13 @@ ProblemSetup SetupFor(const std::string& name, const ParameterValues& overrides,
     s.rtols = EveryThird(s.rtols);
     s.base_rtols = EveryThird(s.base_rtols);
   }
+  return s;
+}
+
+Vector ProblemSetup::Scored(ConstVectorRef v) const {
+  if (point.empty()) return v;
+  Vector s(point.size());
+  for (size_t i = 0; i < point.size(); ++i) s[i] = v[point[i]];
   return s;
 }
 

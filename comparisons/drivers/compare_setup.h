@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "dlm/multiplier_options.h"
 #include "problems/problem.h"
 
 namespace dlm {
@@ -31,9 +32,20 @@ struct ProblemSetup {
   std::vector<double> base_rtols;  // tolerances of the BDF baselines (their error per tolerance
                                    // is larger, so the sweep goes further)
   double alpha = 0.0, beta = 0.0;
+  // The coordinates of the one point a benchmark scores (IFToMM A02: B0 = x0, x1): when set,
+  // the grid keeps these coordinates of x and y only and the errors are Euclidean,
+  // |v − v_ref|₂ / max(1, |v_ref|₂) at each grid point (compare_runs.h); empty: all of x, y and
+  // the max norm.
+  std::vector<int> point;
+  // The benchmark's accuracy requirement on the position error (A02: 1e-3); 0 when it has none.
+  double requirement = 0.0;
+  // The dlm rows' multipliers at rank loss (least squares from A02's singular flat start).
+  RankDeficient rank_deficient = RankDeficient::kError;
 
   // The spacing of the output grid.
   double grid() const { return t_end / grid_intervals; }
+  // The scored part of a state vector: v at the coordinates `point`, or all of v.
+  Vector Scored(ConstVectorRef v) const;
 };
 
 // The settings of `name` with the user's parameter overrides; `quick` keeps every third knob.

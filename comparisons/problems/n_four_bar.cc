@@ -2,6 +2,7 @@
 // consistent mass, the exact parallelogram motion and the registry entries.
 #include "problems/n_four_bar.h"
 
+#include <algorithm>
 #include <boost/math/special_functions/ellint_1.hpp>
 #include <boost/math/special_functions/jacobi_elliptic.hpp>
 #include <cmath>
@@ -47,7 +48,9 @@ void ParallelogramMotion::Angle(double t, double* theta, double* theta_dot) cons
     const double sn = boost::math::jacobi_elliptic(k_, r, &cn, &dn);
     const double psi = 2.0 * (std::atan2(sn, cn) + j * M_PI);
     *theta = psi - M_PI / 2.0;
-    *theta_dot = sign_ * speed_ * dn;  // ψ̇ = s Ω dn
+    // ψ̇ = s Ω dn with dn = √(1 − k² sn²) ≥ √(1 − k²): Boost's dn is off by 1e-4 relative where
+    // cn = 0 (u = ±K, the top of a turn; Boost 1.74, k = 0.99), the square root is exact there.
+    *theta_dot = sign_ * speed_ * std::sqrt(std::max(0.0, 1.0 - k_ * k_ * sn * sn));
   } else {
     const double sn = boost::math::jacobi_elliptic(k_, w_ * t + u0_, &cn, &dn);
     *theta = 2.0 * std::asin(k_ * sn) - M_PI / 2.0;

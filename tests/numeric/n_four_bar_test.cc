@@ -21,6 +21,15 @@ namespace {
 TEST(ParallelogramMotion, EllipticSolutionMatchesANumericalIntegrationFromBothStarts) {
   for (double theta0 : {M_PI / 2.0, 0.0}) {
     const ParallelogramMotion exact(40, 9.81, theta0, -1.0);
+    // At t = 0 the start itself (from the vertical start the top of a turn, cn = 0, where
+    // Boost's dn was off by 1e-4).
+    double theta_start = 0.0, rate_start = 0.0;
+    exact.Angle(0.0, &theta_start, &rate_start);
+    std::cout << "theta0 = " << theta0
+              << ": |theta(0) - theta0| = " << std::abs(theta_start - theta0)
+              << ", |theta'(0) + 1| = " << std::abs(rate_start + 1.0) << "\n";
+    EXPECT_LT(std::abs(theta_start - theta0), 1e-12);
+    EXPECT_LT(std::abs(rate_start + 1.0), 1e-12);
     // rk4 with h = 1e-4 on θ̈ = −ω₀² cos θ (error ~1e-13 over 20 s).
     const double w2 = exact.omega0_squared(), h = 1e-4;
     double th = theta0, om = -1.0, worst = 0.0;
