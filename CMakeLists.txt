@@ -76,6 +76,7 @@ add_library(dlm_core ${DLM_LIBRARY_TYPE}
   lib/dlm/multiplier_options.cc
   lib/dlm/dense_cholesky.cc
   lib/dlm/least_squares_solver.cc
+  lib/dlm/complete_orthogonal_solver.cc
   lib/dlm/dense_lu.cc
   lib/dlm/stepped_rhs.cc
   lib/dlm/mechanical_rhs.cc

@@ -118,6 +118,7 @@ endif()
 add_dependencies(ensemble_test dlm_cli)
 dlm_add_test(fault_test fault_test.cc)
 dlm_add_test(rank_deficient_test rank_deficient_test.cc)
+dlm_add_test(first_order_rank_deficient_test first_order_rank_deficient_test.cc)
 dlm_add_test(n_four_bar_test numeric/n_four_bar_test.cc)
 dlm_add_test(bad_input_test bad_input_test.cc)
 target_compile_definitions(bad_input_test PRIVATE DLM_EXECUTABLE="$<TARGET_FILE:dlm_cli>"

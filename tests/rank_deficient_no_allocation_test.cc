@@ -1,12 +1,14 @@
 // The evaluations of the rank-loss paths allocate nothing once sized: least-squares multipliers
 // of a redundant set on the dense path and on the sparse path (after the first rank-deficient
 // evaluation, which sizes the sparse path's dense storage), and the augmented system
-// [M Jᵀ; J 0] of A02 (after the first evaluation, which creates KLU's numeric object).
+// [M Jᵀ; J 0] of A02 (after the first evaluation, which creates KLU's numeric object); the
+// first-order class's least squares (pivoted Cholesky and complete orthogonal decomposition).
 #include <gtest/gtest.h>
 
 #include <iostream>
 #include <memory>
 
+#include "dlm/first_order_rhs.h"
 #include "dlm/mechanical_rhs.h"
 #include "dlm/sparse_mechanical_rhs.h"
 #include "problems/problem_registry.h"
@@ -68,6 +70,23 @@ TEST(RankLossNoAllocation, AugmentedSystemOfA02) {
     std::cout << rhs->LinearSolverDescription() << ", " << ToString(mode) << ": " << n
               << " allocations in 1000 steps\n";
     EXPECT_EQ(n, 0);
+  }
+}
+
+TEST(RankLossNoAllocation, FirstOrderLeastSquaresSymmetricAndUnsymmetric) {
+  const testing::RedundantCircleFlow model;
+  Vector state(2);
+  state << 0.6, -0.8;
+  for (Weighting z : {Weighting::kIdentity, Weighting::kInverseMass}) {
+    MultiplierOptions options;
+    options.z_weight = z;
+    options.rank_deficient = RankDeficient::kLeastSquares;
+    FirstOrderRhs rhs(model, options);
+    const long n = AllocationsIn1000Steps(&rhs, state);
+    std::cout << ToString(z) << ": " << n << " allocations in 1000 least-squares steps, "
+              << rhs.counters().rank_deficient_evals << " rank-deficient evaluations\n";
+    EXPECT_EQ(n, 0);
+    EXPECT_GT(rhs.counters().rank_deficient_evals, 1000);
   }
 }
 

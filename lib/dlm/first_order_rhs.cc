@@ -9,13 +9,20 @@
 namespace dlm {
 
 FirstOrderRhs::FirstOrderRhs(const FirstOrderSystem& system, const MultiplierOptions& options)
-    : system_(system), options_(options), nx_(system.nx()), nc_(system.nc()) {
+    : system_(system),
+      options_(options),
+      nx_(system.nx()),
+      nc_(system.nc()),
+      symmetric_S_(options.z_weight != Weighting::kInverseMass) {
   std::string why;
   if (!options.IsValid(&why)) throw Error(ReturnCode::kIllInput, why);
-  if (nx_ <= 0 || nc_ < 0 || nc_ > nx_) {
+  const bool least_squares = options_.rank_deficient == RankDeficient::kLeastSquares;
+  // More constraints than states can only be redundant: accepted with least squares.
+  if (nx_ <= 0 || nc_ < 0 || (nc_ > nx_ && !least_squares)) {
     std::ostringstream os;
     os << "the first-order model has nx = " << nx_ << " states and nc = " << nc_
-       << " constraints; expected nx > 0 and 0 <= nc <= nx";
+       << " constraints; expected nx > 0 and 0 <= nc <= nx"
+       << (nc_ > nx_ ? kRankDeficientHint : "");
     throw Error(ReturnCode::kIllInput, os.str());
   }
   InitStepStart(nc_, 0);
@@ -25,6 +32,13 @@ FirstOrderRhs::FirstOrderRhs(const FirstOrderSystem& system, const MultiplierOpt
   W_ = Matrix::Zero(nx_, nc_);
   S_ = Matrix::Zero(nc_, nc_);
   lu_S_.Resize(nc_);
+  if (least_squares) {
+    if (symmetric_S_) {
+      least_squares_.Resize(nc_);
+    } else {
+      orthogonal_.Resize(nc_);
+    }
+  }
   if (options_.z_weight == Weighting::kUser) user_weight_ = Matrix::Zero(nx_, nx_);
   f_ = Vector::Zero(nx_);
   d_ = Vector::Zero(nc_);
@@ -42,6 +56,42 @@ void FirstOrderRhs::Factorize(DenseLu& lu, const Matrix& A, const char* name, do
   os << "at t = " << t << ": " << DenseLu::Diagnose(A, name)
      << ". Check for redundant constraints or a degenerate configuration";
   throw Error(ReturnCode::kSingularMatrix, os.str());
+}
+
+bool FirstOrderRhs::FactorizeS(double t, bool count) {
+  if (count) ++mutable_counters().factorizations;
+  if (lu_S_.Factorize(S_)) return false;
+  return FactorizeSRefused(t, count);
+}
+
+bool FirstOrderRhs::FactorizeSRefused(double t, bool count) {
+  const double relative_pivot = options_.linear_solver.relative_pivot;
+  if (options_.rank_deficient == RankDeficient::kLeastSquares) {
+    const int rank = symmetric_S_ ? least_squares_.Factorize(S_, relative_pivot)
+                                  : orthogonal_.Factorize(S_, relative_pivot);
+    if (count) RecordRankDeficiency(t, rank);
+    return true;
+  }
+  std::ostringstream os;
+  os << "at t = " << t << ": " << DenseLu::Diagnose(S_, "C Z Cᵀ")
+     << ". Check for redundant constraints or a degenerate configuration" << kRankDeficientHint;
+  throw Error(ReturnCode::kSingularMatrix, os.str());
+}
+
+void FirstOrderRhs::LambdaAtRankLoss(double t) {
+  double beta = C_.norm() * f_.norm() + d_.norm();
+  if (options_.formulation == Formulation::kDiscrete) {
+    beta += inverse_step() * step_start().P.norm();
+  } else if (options_.formulation == Formulation::kBaumgarte) {
+    beta += options_.alpha * P_.norm();
+  }
+  const double tolerance = options_.inconsistency_tolerance;
+  const char* which = "the multiplier lambda";
+  if (symmetric_S_) {
+    SolveMinimumNorm(least_squares_, lambda_, &beta, tolerance, "C Z Cᵀ", which, t);
+  } else {
+    SolveMinimumNorm(orthogonal_, lambda_, &beta, tolerance, "C Z Cᵀ", which, t);
+  }
 }
 
 void FirstOrderRhs::FactorizeG(double t, ConstVectorRef x, bool count) {
@@ -86,7 +136,7 @@ void FirstOrderRhs::Compute(double t, const double* state, double* state_dot, bo
         break;
     }
     S_.noalias() = C_ * W_;
-    Factorize(lu_S_, S_, "C Z Cᵀ", t, count);
+    const bool rank_loss = FactorizeS(t, count);
     lambda_.noalias() = C_ * f_;
     lambda_ -= d_;
     if (options_.formulation == Formulation::kDiscrete) {
@@ -95,7 +145,11 @@ void FirstOrderRhs::Compute(double t, const double* state, double* state_dot, bo
       system_.Constraint(t, x, P_);
       lambda_ += options_.alpha * P_;
     }
-    lu_S_.SolveInPlace(lambda_);
+    if (rank_loss) {
+      LambdaAtRankLoss(t);
+    } else {
+      lu_S_.SolveInPlace(lambda_);
+    }
     lambda_ = -lambda_;
     x_dot.noalias() += W_ * lambda_;
   }

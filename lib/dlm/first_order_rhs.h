@@ -8,13 +8,22 @@
 ///
 ///     ẋ = G⁻¹ (B + F) + Z Cᵀ λ
 ///
-/// Z ∈ {I, G⁻¹, user SPD}. G and C Z Cᵀ are factorised by LU (G need not be symmetric). All
-/// storage is sized in the constructor; evaluations allocate nothing.
+/// Z ∈ {I, G⁻¹, user SPD}. G and C Z Cᵀ are factorised by LU (G need not be symmetric). When the
+/// LU refuses C Z Cᵀ (redundant constraints, a singular configuration) and
+/// MultiplierOptions::rank_deficient is kLeastSquares, λ is the minimum-norm least-squares
+/// solution λ = −(C Z Cᵀ)⁺ b instead: by LeastSquaresSolver (pivoted Cholesky) where C Z Cᵀ is
+/// symmetric (Z = I or user SPD), by CompleteOrthogonalSolver (QR with column pivoting) where it
+/// need not be (Z = G⁻¹); an inconsistent set (‖S λ + b‖ / max(‖b‖, β) above
+/// inconsistency_tolerance, β = ‖C‖ ‖G⁻¹(B + F)‖ + ‖d‖ + ‖P_n‖/h or α ‖P‖) is reported, never
+/// averaged (docs/notes/rank_deficient.md). All storage is sized in the constructor (the
+/// least-squares solvers when least squares is asked for); evaluations allocate nothing.
 #ifndef DLM_FIRST_ORDER_RHS_H_
 #define DLM_FIRST_ORDER_RHS_H_
 
+#include "dlm/complete_orthogonal_solver.h"
 #include "dlm/dense_lu.h"
 #include "dlm/first_order_system.h"
+#include "dlm/least_squares_solver.h"
 #include "dlm/multiplier_options.h"
 #include "dlm/stepped_rhs.h"
 
@@ -45,23 +54,32 @@ class FirstOrderRhs : public SteppedRhs {
   void Compute(double t, const double* state, double* state_dot, bool count) override;
   void Factorize(DenseLu& lu, const Matrix& A, const char* name, double t, bool count);
   void FactorizeG(double t, ConstVectorRef x, bool count);
+  /// Factorises S = C Z Cᵀ; true when the LU refused it and the least-squares solver took over.
+  bool FactorizeS(double t, bool count);
+  /// The rank-loss branch of FactorizeS: the rank-revealing factorisation, or the error.
+  bool FactorizeSRefused(double t, bool count);
+  /// λ ← S⁺ λ (λ holding the right-hand side b), reporting an inconsistent set.
+  void LambdaAtRankLoss(double t);
 
   const FirstOrderSystem& system_;
   const MultiplierOptions options_;
   const int nx_, nc_;
 
-  Matrix G_;        ///< n×n
+  Matrix G_;  ///< n×n
   DenseLu lu_G_;
-  Matrix C_;        ///< m×n
-  Matrix W_;        ///< n×m, Z Cᵀ
-  Matrix S_;        ///< m×m, C Z Cᵀ
+  Matrix C_;  ///< m×n
+  Matrix W_;  ///< n×m, Z Cᵀ
+  Matrix S_;  ///< m×m, C Z Cᵀ
   DenseLu lu_S_;
+  bool symmetric_S_;                     ///< Z = I or user SPD: C Z Cᵀ symmetric semidefinite
+  LeastSquaresSolver least_squares_;     ///< symmetric S at rank loss
+  CompleteOrthogonalSolver orthogonal_;  ///< unsymmetric S (Z = G⁻¹) at rank loss
   Matrix user_weight_;
-  Vector f_;        ///< n: B + F, then G⁻¹ (B + F)
-  Vector d_;        ///< m
-  Vector P_;        ///< m (Baumgarte)
-  Vector lambda_;   ///< m
-  Vector mu_;       ///< empty
+  Vector f_;       ///< n: B + F, then G⁻¹ (B + F)
+  Vector d_;       ///< m
+  Vector P_;       ///< m (Baumgarte)
+  Vector lambda_;  ///< m
+  Vector mu_;      ///< empty
   Vector scratch_dot_;
 };
 

@@ -90,12 +90,7 @@ double LeastSquaresSolver::SolveInPlace(MatrixRef B, const double* scales) {
               &lwork, &info, 1, 1);                        // Q [·; 0]
       for (int k = 0; k < n; ++k) z[piv_[k] - 1] = c_[k];  // z = P c
     }
-    // ‖S z − b‖ / ‖b‖ in c_ as scratch.
-    c_.noalias() = S_ * z;
-    c_ -= b_;
-    const double norm_b = std::max(b_.norm(), scales != nullptr ? scales[col] : 0.0);
-    const double residual = c_.norm();
-    if (residual > 0.0) worst = std::max(worst, norm_b > 0.0 ? residual / norm_b : HUGE_VAL);
+    worst = std::max(worst, RelativeResidual(S_, z, b_, scales != nullptr ? scales[col] : 0.0, c_));
   }
   return worst;
 }
@@ -108,10 +103,25 @@ void SolveMinimumNorm(LeastSquaresSolver& least_squares, MatrixRef B, const doub
                       double tolerance, const char* name, const char* which, double t) {
   const double residual = least_squares.SolveInPlace(B, scales);
   if (residual <= tolerance) return;
+  ThrowInconsistent(residual, tolerance, least_squares.size(), least_squares.rank(), name, which,
+                    t);
+}
+
+double RelativeResidual(const Matrix& S, ConstVectorRef z, ConstVectorRef b, double beta,
+                        VectorRef scratch) {
+  scratch.noalias() = S * z;
+  scratch -= b;
+  const double norm_b = std::max(b.norm(), beta);
+  const double residual = scratch.norm();
+  if (!(residual > 0.0)) return 0.0;
+  return norm_b > 0.0 ? residual / norm_b : HUGE_VAL;
+}
+
+void ThrowInconsistent(double residual, double tolerance, int n, int rank, const char* name,
+                       const char* which, double t) {
   std::ostringstream os;
-  os << "at t = " << t << ": the constraints are inconsistent: " << name << " ("
-     << least_squares.size() << "×" << least_squares.size() << ") has numerical rank "
-     << least_squares.rank() << " and the least-squares residual of " << which
+  os << "at t = " << t << ": the constraints are inconsistent: " << name << " (" << n << "×" << n
+     << ") has numerical rank " << rank << " and the least-squares residual of " << which
      << " is |S z - b|/|b| = " << residual << ", above the tolerance " << tolerance
      << " (MultiplierOptions::inconsistency_tolerance): redundant constraints that contradict "
         "each other (no motion satisfies all of them); correct or remove the dependent ones";

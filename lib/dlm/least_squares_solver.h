@@ -74,6 +74,18 @@ extern const char* const kRankDeficientHint;
 void SolveMinimumNorm(LeastSquaresSolver& least_squares, MatrixRef B, const double* scales,
                       double tolerance, const char* name, const char* which, double t);
 
+/// ‖S z − b‖₂ / max(‖b‖₂, β), with S z − b formed in `scratch` (n entries): the relative
+/// residual of a least-squares solve (HUGE_VAL for a nonzero residual over a zero denominator,
+/// 0 for a zero residual). Allocates nothing.
+double RelativeResidual(const Matrix& S, ConstVectorRef z, ConstVectorRef b, double beta,
+                        VectorRef scratch);
+
+/// Throws Error(kSingularMatrix): the constraints are inconsistent, S (named `name`, n×n) has
+/// numerical rank `rank` and the least-squares residual of `which` at time t is `residual`,
+/// above `tolerance` (MultiplierOptions::inconsistency_tolerance).
+[[noreturn]] void ThrowInconsistent(double residual, double tolerance, int n, int rank,
+                                    const char* name, const char* which, double t);
+
 }  // namespace dlm
 
 #endif  // DLM_LEAST_SQUARES_SOLVER_H_

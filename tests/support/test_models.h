@@ -139,13 +139,33 @@ class CircleFlow : public FirstOrderSystem {
   bool constant_g_;
 };
 
+// CircleFlow with its constraint stated twice, P = (|x|² − 1, 3 (|x|² − r²)): C Z Cᵀ is 2×2 of
+// rank 1 everywhere. r = 1: redundant and consistent (the motion of CircleFlow); r ≠ 1: the
+// second row contradicts the first (inconsistent).
+class RedundantCircleFlow : public CircleFlow {
+ public:
+  explicit RedundantCircleFlow(double r = 1.0) : r_(r) {}
+  int nc() const override { return 2; }
+  void Constraint(double, ConstVectorRef x, VectorRef P) const override {
+    P << x.squaredNorm() - 1.0, 3.0 * (x.squaredNorm() - r_ * r_);
+  }
+  void ConstraintJacobian(double, ConstVectorRef x, MatrixRef C) const override {
+    C << 2.0 * x[0], 2.0 * x[1], 6.0 * x[0], 6.0 * x[1];
+  }
+
+ private:
+  double r_;
+};
+
 // Any model with a diagonal mass seen through the structure API: a full (dense) Jacobian
 // pattern, row by row, and diagonal mass blocks read off Mass(). For testing the sparse path
 // against the dense one on the same equations.
 class DenseAsSparse : public MechanicalSystem {
  public:
   explicit DenseAsSparse(const MechanicalSystem& inner)
-      : inner_(inner), C_(inner.nc(), inner.nq()), A_(inner.nv(), inner.nq()),
+      : inner_(inner),
+        C_(inner.nc(), inner.nq()),
+        A_(inner.nv(), inner.nq()),
         M_(inner.nq(), inner.nq()) {}
   int nq() const override { return inner_.nq(); }
   int nc() const override { return inner_.nc(); }
@@ -178,8 +198,7 @@ class DenseAsSparse : public MechanicalSystem {
     inner_.VelocityAccelerationTerm(t, x, y, a);
   }
   bool HasSparseJacobian() const override { return true; }
-  void JacobianPattern(
-      std::vector<std::pair<std::int64_t, std::int64_t>>* entries) const override {
+  void JacobianPattern(std::vector<std::pair<std::int64_t, std::int64_t>>* entries) const override {
     entries->clear();
     for (int r = 0; r < nc() + nv(); ++r) {
       for (int c = 0; c < nq(); ++c) entries->emplace_back(r, c);

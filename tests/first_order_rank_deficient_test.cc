@@ -1,0 +1,146 @@
+// Rank loss of C Z Cᵀ in the first-order class (FirstOrderRhs, docs/notes/rank_deficient.md):
+// the complete orthogonal decomposition for an unsymmetric S against Eigen's, a redundant
+// consistent first-order set moving as its independent subset with its violations at round-off
+// (Z = I: symmetric S, pivoted Cholesky; Z = G⁻¹ with an unsymmetric G: unsymmetric S, QR with
+// column pivoting), the smallest rank counted, an inconsistent set reported with its size, and
+// the default `error` naming the flag.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <iostream>
+#include <string>
+
+#include "dlm/complete_orthogonal_solver.h"
+#include "dlm/erk_fixed_step_driver.h"
+#include "dlm/error.h"
+#include "dlm/first_order_rhs.h"
+#include "support/test_models.h"
+
+namespace dlm {
+namespace {
+
+bool Contains(const std::string& text, const std::string& part) {
+  return text.find(part) != std::string::npos;
+}
+
+// An unsymmetric n×n matrix of rank r, A Bᵀ with A, B n×r, entries in [−1, 1].
+Matrix UnsymmetricOfRank(int n, int r, unsigned seed) {
+  std::srand(seed);
+  const Matrix A = Matrix::Random(n, r), B = Matrix::Random(n, r);
+  return A * B.transpose();
+}
+
+TEST(CompleteOrthogonalSolver, MinimumNormSolutionEqualsEigensAndInconsistencyIsOrderOne) {
+  for (const auto& [n, r] : {std::pair<int, int>{6, 3}, {20, 19}, {40, 1}, {12, 12}}) {
+    const Matrix S = UnsymmetricOfRank(n, r, 11u + n);
+    const Vector b = S * Vector::Random(n);  // consistent: in the range of S
+    CompleteOrthogonalSolver solver(n);
+    EXPECT_EQ(solver.Factorize(S, kDefaultRelativePivot), r);
+    Vector z = b;
+    const double residual = solver.SolveInPlace(z);
+    Eigen::CompleteOrthogonalDecomposition<Matrix> cod(S);
+    cod.setThreshold(1e-10);
+    const Vector reference = cod.solve(b);
+    const double difference = (z - reference).norm() / reference.norm();
+    std::cout << "n = " << n << ", r = " << r << ": |z - z_cod|/|z_cod| = " << difference
+              << ", relative residual " << residual << "\n";
+    EXPECT_EQ(cod.rank(), r);
+    EXPECT_LT(difference, 1e-9);
+    EXPECT_LT(residual, 1e-12);
+    if (r < n) {
+      Vector generic = Vector::Random(n);  // not in the range of S
+      const double inconsistent = solver.SolveInPlace(generic);
+      std::cout << "  generic b: relative residual " << inconsistent << "\n";
+      EXPECT_GT(inconsistent, 0.05);
+    }
+  }
+  CompleteOrthogonalSolver zero(5);
+  EXPECT_EQ(zero.Factorize(Matrix::Zero(5, 5), kDefaultRelativePivot), 0);
+}
+
+struct Trajectory {
+  Vector x;                // the state at the end
+  double max_abs_P = 0.0;  // over the steps
+  RhsCounters counters;
+};
+
+// rk4, h = 0.01, 200 steps from (1, 0).
+Trajectory RunRk4(const FirstOrderSystem& model, const MultiplierOptions& options) {
+  FirstOrderRhs rhs(model, options);
+  FixedStepOptions o;
+  o.method = "rk4";
+  o.h = 0.01;
+  ErkFixedStepDriver driver(&rhs, o);
+  Trajectory out;
+  Vector P(model.nc());
+  const RunSummary s =
+      driver.Run(0.0, Eigen::Vector2d(1.0, 0.0), 200, 1, [&](long, double t, const double* x) {
+        model.Constraint(t, Eigen::Map<const Vector>(x, 2), P);
+        out.max_abs_P = std::max(out.max_abs_P, P.cwiseAbs().maxCoeff());
+        out.x = Eigen::Map<const Vector>(x, 2);
+      });
+  EXPECT_TRUE(s.ok()) << s.message;
+  out.counters = rhs.counters();
+  return out;
+}
+
+TEST(FirstOrderRankLoss, RedundantConsistentSetMovesAsItsIndependentSubset) {
+  const testing::CircleFlow independent;
+  const testing::RedundantCircleFlow redundant;
+  for (Weighting z : {Weighting::kIdentity, Weighting::kInverseMass}) {
+    MultiplierOptions options;
+    options.z_weight = z;
+    const Trajectory reference = RunRk4(independent, options);
+    options.rank_deficient = RankDeficient::kLeastSquares;
+    const Trajectory r = RunRk4(redundant, options);
+    const double difference = (r.x - reference.x).cwiseAbs().maxCoeff();
+    std::cout << ToString(z) << ": |x - x_independent| = " << difference << ", max |P| "
+              << r.max_abs_P << " (independent " << reference.max_abs_P << "), min rank "
+              << r.counters.min_rank << " at t = " << r.counters.min_rank_t << ", "
+              << r.counters.rank_deficient_evals << " rank-deficient evaluations\n";
+    EXPECT_LT(difference, 1e-12);
+    // The violations of the independent set (round-off of rk4's stages), the second row three
+    // times the first.
+    EXPECT_LE(r.max_abs_P, 3.0 * reference.max_abs_P + 1e-15);
+    EXPECT_LT(r.max_abs_P, 1e-11);
+    EXPECT_EQ(r.counters.min_rank, 1);
+    EXPECT_EQ(r.counters.min_rank_t, 0.0);
+    EXPECT_GE(r.counters.rank_deficient_evals, 800);  // every evaluation of the 200 steps
+  }
+}
+
+TEST(FirstOrderRankLoss, InconsistentSetIsReportedWithItsSizeAndDefaultNamesTheFlag) {
+  const testing::RedundantCircleFlow inconsistent(1.1);
+  const testing::RedundantCircleFlow redundant;
+  const Eigen::Vector2d x(1.0, 0.0);
+  Vector x_dot(2);
+  for (Weighting z : {Weighting::kIdentity, Weighting::kInverseMass}) {
+    MultiplierOptions options;
+    options.z_weight = z;
+    options.rank_deficient = RankDeficient::kLeastSquares;
+    FirstOrderRhs rhs(inconsistent, options);
+    rhs.BeginStep(0.0, x.data(), 0.01);
+    try {
+      rhs.Evaluate(0.0, x.data(), x_dot.data());
+      ADD_FAILURE() << ToString(z) << ": the inconsistent set was not reported";
+    } catch (const Error& e) {
+      std::cout << ToString(z) << ": " << e.what() << "\n";
+      EXPECT_EQ(e.code(), ReturnCode::kSingularMatrix);
+      EXPECT_TRUE(Contains(e.what(), "inconsistent")) << e.what();
+      EXPECT_TRUE(Contains(e.what(), "(2×2) has numerical rank 1")) << e.what();
+    }
+    options.rank_deficient = RankDeficient::kError;
+    FirstOrderRhs strict(redundant, options);
+    strict.BeginStep(0.0, x.data(), 0.01);
+    try {
+      strict.Evaluate(0.0, x.data(), x_dot.data());
+      ADD_FAILURE() << ToString(z) << ": the rank-deficient C Z Cᵀ was accepted by default";
+    } catch (const Error& e) {
+      EXPECT_EQ(e.code(), ReturnCode::kSingularMatrix);
+      EXPECT_TRUE(Contains(e.what(), "--rank-deficient least-squares")) << e.what();
+    }
+  }
+}
+
+}  // namespace
+}  // namespace dlm
