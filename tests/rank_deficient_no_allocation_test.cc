@@ -49,13 +49,10 @@ TEST(RankLossNoAllocation, LeastSquaresEvaluationsDenseAndSparse) {
     SparseMechanicalRhs rhs(sparse, options);
     const long n = AllocationsIn1000Steps(&rhs, state);
     std::cout << ToString(kind) << ": " << n << " allocations in 1000 least-squares steps\n";
-    // KLU refuses a singular S only after a full factorisation with pivoting, which frees and
-    // rebuilds its numeric object (32 allocations per evaluation measured): a known limit of
-    // the klu back end on a PERSISTENTLY redundant set (docs/notes/rank_deficient.md); the
-    // LDL and LAPACK back ends refuse S in place.
-    if (kind != LinearSolverKind::kKlu) {
-      EXPECT_EQ(n, 0);
-    }
+    // Every back end refuses S in place: KLU from the diagonal pivots of its refactorisation,
+    // without the full factorisation that rebuilt its numeric object (32 allocations per
+    // evaluation before; docs/notes/rank_deficient.md).
+    EXPECT_EQ(n, 0);
   }
 }
 

@@ -17,14 +17,16 @@
 // values in the pattern (counted in factorizations and full_factorizations), so that the
 // numeric object exists and every later Factorize that keeps the diagonal pivot sequence is an
 // allocation-free klu_l_refactor. The rcond fallback allocates (KLU frees and rebuilds its
-// numeric object); for SPD input it only happens on the way to refusing S.
+// numeric object); for SPD input it only happens on the way to refusing S, and after a refusal
+// a refactor whose diagonal pivots refuse S again skips it (a persistently redundant set
+// evaluated with least squares allocates nothing per evaluation).
+#include <klu.h>
+
 #include <algorithm>
 #include <cmath>
 #include <memory>
 #include <type_traits>
 #include <vector>
-
-#include <klu.h>
 
 #include "dlm/error.h"
 #include "dlm/spd_solver_backends.h"
@@ -77,6 +79,19 @@ class KluSpdSolver final : public SpdSolverBackend {
   }
 
   bool FactorizeValues(const double* values, double floor, Refusal* refusal) override {
+    refused_last_ = !Factor(values, floor, refusal);
+    return !refused_last_;
+  }
+
+  void SolveInPlace(MatrixRef B) override {
+    // In place, all columns at once (KLU works through them four at a time in its own
+    // workspace); B's leading dimension is its outer stride.
+    klu_l_solve(symbolic_, numeric_, B.outerStride(), B.cols(), B.data(), &common_);
+  }
+
+ private:
+  // FactorizeValues without the bookkeeping of refused_last_.
+  bool Factor(const double* values, double floor, Refusal* refusal) {
     // KLU reads Ax only; its interface is not const-correct.
     double* Ax = const_cast<double*>(values);
     bool full = numeric_ == nullptr || !diagonal_pivots_;
@@ -85,6 +100,12 @@ class KluSpdSolver final : public SpdSolverBackend {
       const bool ok =
           klu_l_refactor(outer().data(), inner().data(), Ax, symbolic_, numeric_, &common_) != 0 &&
           klu_l_rcond(symbolic_, numeric_, &common_) != 0;
+      // Persistent rank loss (S refused last time too, e.g. a redundant set evaluated with
+      // least squares): a diagonal pivot at or below the floor refuses S by the rule of every
+      // back end (the pivots of S = L D Lᵀ in the AMD order), so it is refused here with the
+      // numeric object kept, without the full factorisation that would rebuild it (allocating)
+      // only to refuse S as well. After an accepted S the rcond fallback runs as before.
+      if (ok && refused_last_ && RefusePivot(floor, refusal)) return false;
       full = !ok || !(common_.rcond >= options_.klu_rcond_threshold);
     }
     if (full) {
@@ -107,26 +128,24 @@ class KluSpdSolver final : public SpdSolverBackend {
         }
       }
     }
+    return !RefusePivot(floor, refusal);
+  }
+
+  // True (and `refusal` filled) when a pivot U_kk of the numeric object is at or below `floor`.
+  bool RefusePivot(double floor, Refusal* refusal) const {
     const double* Udiag = static_cast<const double*>(numeric_->Udiag);
     for (std::int64_t k = 0; k < n(); ++k) {
       if (!(Udiag[k] > floor)) {
         refusal->kind = Refusal::Kind::kPivot;
         refusal->step = k;
-        refusal->row = Q[k];
+        refusal->row = symbolic_->Q[k];
         refusal->pivot = Udiag[k];
-        return false;
+        return true;
       }
     }
-    return true;
+    return false;
   }
 
-  void SolveInPlace(MatrixRef B) override {
-    // In place, all columns at once (KLU works through them four at a time in its own
-    // workspace); B's leading dimension is its outer stride.
-    klu_l_solve(symbolic_, numeric_, B.outerStride(), B.cols(), B.data(), &common_);
-  }
-
- private:
   // Frees the previous numeric object, factorises with pivoting and records whether every
   // pivot was taken on the diagonal.
   void FullFactorization(double* Ax) {
@@ -153,6 +172,8 @@ class KluSpdSolver final : public SpdSolverBackend {
   klu_l_numeric* numeric_ = nullptr;
   // Whether the pivot sequence in numeric_ is the diagonal of the AMD order.
   bool diagonal_pivots_ = false;
+  // Whether the last FactorizeValues refused S.
+  bool refused_last_ = false;
 };
 
 }  // namespace
