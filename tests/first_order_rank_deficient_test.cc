@@ -14,6 +14,7 @@
 #include "dlm/erk_fixed_step_driver.h"
 #include "dlm/error.h"
 #include "dlm/first_order_rhs.h"
+#include "support/minimum_norm_check.h"
 #include "support/test_models.h"
 
 namespace dlm {
@@ -32,21 +33,8 @@ Matrix UnsymmetricOfRank(int n, int r, unsigned seed) {
 
 TEST(CompleteOrthogonalSolver, MinimumNormSolutionEqualsEigensAndInconsistencyIsOrderOne) {
   for (const auto& [n, r] : {std::pair<int, int>{6, 3}, {20, 19}, {40, 1}, {12, 12}}) {
-    const Matrix S = UnsymmetricOfRank(n, r, 11u + n);
-    const Vector b = S * Vector::Random(n);  // consistent: in the range of S
-    CompleteOrthogonalSolver solver(n);
-    EXPECT_EQ(solver.Factorize(S, kDefaultRelativePivot), r);
-    Vector z = b;
-    const double residual = solver.SolveInPlace(z);
-    Eigen::CompleteOrthogonalDecomposition<Matrix> cod(S);
-    cod.setThreshold(1e-10);
-    const Vector reference = cod.solve(b);
-    const double difference = (z - reference).norm() / reference.norm();
-    std::cout << "n = " << n << ", r = " << r << ": |z - z_cod|/|z_cod| = " << difference
-              << ", relative residual " << residual << "\n";
-    EXPECT_EQ(cod.rank(), r);
-    EXPECT_LT(difference, 1e-9);
-    EXPECT_LT(residual, 1e-12);
+    CompleteOrthogonalSolver solver = testing::ExpectMinimumNormSolution<CompleteOrthogonalSolver>(
+        UnsymmetricOfRank(n, r, 11u + n), r);
     if (r < n) {
       Vector generic = Vector::Random(n);  // not in the range of S
       const double inconsistent = solver.SolveInPlace(generic);
@@ -109,36 +97,38 @@ TEST(FirstOrderRankLoss, RedundantConsistentSetMovesAsItsIndependentSubset) {
   }
 }
 
+// The message of the kSingularMatrix error the first evaluation at (1, 0) throws, or "" (a
+// test failure) when it throws none.
+std::string SingularMatrixError(const FirstOrderSystem& model, const MultiplierOptions& options) {
+  FirstOrderRhs rhs(model, options);
+  const Eigen::Vector2d x(1.0, 0.0);
+  Vector x_dot(2);
+  rhs.BeginStep(0.0, x.data(), 0.01);
+  try {
+    rhs.Evaluate(0.0, x.data(), x_dot.data());
+  } catch (const Error& e) {
+    EXPECT_EQ(e.code(), ReturnCode::kSingularMatrix);
+    return e.what();
+  }
+  ADD_FAILURE() << ToString(options.z_weight) << ", " << ToString(options.rank_deficient)
+                << ": the evaluation was accepted";
+  return "";
+}
+
 TEST(FirstOrderRankLoss, InconsistentSetIsReportedWithItsSizeAndDefaultNamesTheFlag) {
   const testing::RedundantCircleFlow inconsistent(1.1);
   const testing::RedundantCircleFlow redundant;
-  const Eigen::Vector2d x(1.0, 0.0);
-  Vector x_dot(2);
   for (Weighting z : {Weighting::kIdentity, Weighting::kInverseMass}) {
     MultiplierOptions options;
     options.z_weight = z;
     options.rank_deficient = RankDeficient::kLeastSquares;
-    FirstOrderRhs rhs(inconsistent, options);
-    rhs.BeginStep(0.0, x.data(), 0.01);
-    try {
-      rhs.Evaluate(0.0, x.data(), x_dot.data());
-      ADD_FAILURE() << ToString(z) << ": the inconsistent set was not reported";
-    } catch (const Error& e) {
-      std::cout << ToString(z) << ": " << e.what() << "\n";
-      EXPECT_EQ(e.code(), ReturnCode::kSingularMatrix);
-      EXPECT_TRUE(Contains(e.what(), "inconsistent")) << e.what();
-      EXPECT_TRUE(Contains(e.what(), "(2×2) has numerical rank 1")) << e.what();
-    }
-    options.rank_deficient = RankDeficient::kError;
-    FirstOrderRhs strict(redundant, options);
-    strict.BeginStep(0.0, x.data(), 0.01);
-    try {
-      strict.Evaluate(0.0, x.data(), x_dot.data());
-      ADD_FAILURE() << ToString(z) << ": the rank-deficient C Z Cᵀ was accepted by default";
-    } catch (const Error& e) {
-      EXPECT_EQ(e.code(), ReturnCode::kSingularMatrix);
-      EXPECT_TRUE(Contains(e.what(), "--rank-deficient least-squares")) << e.what();
-    }
+    const std::string reported = SingularMatrixError(inconsistent, options);
+    std::cout << ToString(z) << ": " << reported << "\n";
+    EXPECT_TRUE(Contains(reported, "inconsistent")) << reported;
+    EXPECT_TRUE(Contains(reported, "(2×2) has numerical rank 1")) << reported;
+    options.rank_deficient = RankDeficient::kError;  // the default refuses the redundant set
+    const std::string refused = SingularMatrixError(redundant, options);
+    EXPECT_TRUE(Contains(refused, "--rank-deficient least-squares")) << refused;
   }
 }
 

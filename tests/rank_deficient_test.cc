@@ -16,6 +16,7 @@
 #include "dlm/sparse_mechanical_rhs.h"
 #include "problems/pendulum.h"
 #include "problems/problem_registry.h"
+#include "support/minimum_norm_check.h"
 #include "support/test_models.h"
 
 namespace dlm {
@@ -42,21 +43,7 @@ Matrix SemidefiniteOfRank(int n, int r, unsigned seed) {
 
 TEST(LeastSquaresSolver, MinimumNormSolutionEqualsEigensCompleteOrthogonalDecomposition) {
   for (const auto& [n, r] : {std::pair<int, int>{6, 3}, {20, 19}, {40, 1}, {12, 12}}) {
-    const Matrix S = SemidefiniteOfRank(n, r, 7u + n);
-    const Vector b = S * Vector::Random(n);  // consistent: in the range of S
-    LeastSquaresSolver solver(n);
-    EXPECT_EQ(solver.Factorize(S, kDefaultRelativePivot), r);
-    Vector z = b;
-    const double residual = solver.SolveInPlace(z);
-    Eigen::CompleteOrthogonalDecomposition<Matrix> cod(S);
-    cod.setThreshold(1e-10);
-    const Vector reference = cod.solve(b);
-    const double difference = (z - reference).norm() / reference.norm();
-    std::cout << "n = " << n << ", r = " << r << ": |z - z_cod|/|z_cod| = " << difference
-              << ", relative residual " << residual << "\n";
-    EXPECT_EQ(cod.rank(), r);
-    EXPECT_LT(difference, 1e-9);
-    EXPECT_LT(residual, 1e-12);
+    testing::ExpectMinimumNormSolution<LeastSquaresSolver>(SemidefiniteOfRank(n, r, 7u + n), r);
   }
 }
 

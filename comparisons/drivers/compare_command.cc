@@ -45,6 +45,7 @@ struct CompareFlags {
   double budget = 20.0;        // seconds: a run slower than this ends its method's sweep
   bool quiet = false;          // no progress on a terminal
   std::string rank_deficient;  // the dlm rows' rank-loss mode; empty: the problem's (SetupFor)
+  std::vector<std::string> exclude;  // solver/formulation/method/knob labels not run
 };
 
 std::string Num(double v) {
@@ -214,9 +215,18 @@ int Compare(const CompareFlags& flags) {
   std::vector<Row> rows;
   for (const MethodSpec& spec : methods) {
     bool skip_rest = false;
+    const std::string label =
+        spec.solver + "/" + spec.formulation + "/" + spec.method + "/" + spec.knob;
+    const bool excluded =
+        std::find(flags.exclude.begin(), flags.exclude.end(), label) != flags.exclude.end();
     for (double knob : spec.values) {
       Row row;
-      if (skip_rest) {
+      if (excluded) {
+        row.spec = spec;
+        row.knob_value = knob;
+        row.summary.status = ReturnCode::kRecoverable;
+        row.summary.message = "skipped: excluded by --exclude " + label;
+      } else if (skip_rest) {
         row.spec = spec;
         row.knob_value = knob;
         row.summary.status = ReturnCode::kRecoverable;
@@ -294,6 +304,9 @@ CommandFn AddCompareCommand(CLI::App& app) {
                   "The dlm rows' multipliers at rank loss (as dlm run; default error, "
                   "least-squares for n-four-bar with flat=1)")
       ->check(CLI::IsMember(RankDeficientNames()));
+  cmd->add_option("--exclude", flags->exclude,
+                  "A method not to run, SOLVER/FORMULATION/METHOD/KNOB as in the ratio tables "
+                  "(e.g. dlm/discrete/cvode-adams/rtol; repeatable): its rows say skipped");
   cmd->add_flag("--quiet", flags->quiet, "No progress on a terminal");
   cmd->add_option("--python", flags->python, "Python with matplotlib, for the figures")
       ->capture_default_str();

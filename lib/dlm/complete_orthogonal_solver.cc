@@ -5,23 +5,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "dlm/lapack_routines.h"
 #include "dlm/least_squares_solver.h"
-
-extern "C" {
-// LAPACK: QR with column pivoting; RZ of an upper trapezoid; products with Q and with Z.
-void dgeqp3_(const int* m, const int* n, double* a, const int* lda, int* jpvt, double* tau,
-             double* work, const int* lwork, int* info);
-void dtzrzf_(const int* m, const int* n, double* a, const int* lda, double* tau, double* work,
-             const int* lwork, int* info);
-void dormqr_(const char* side, const char* trans, const int* m, const int* n, const int* k,
-             const double* a, const int* lda, const double* tau, double* c, const int* ldc,
-             double* work, const int* lwork, int* info, std::size_t side_length,
-             std::size_t trans_length);
-void dormrz_(const char* side, const char* trans, const int* m, const int* n, const int* k,
-             const int* l, const double* a, const int* lda, const double* tau, double* c,
-             const int* ldc, double* work, const int* lwork, int* info, std::size_t side_length,
-             std::size_t trans_length);
-}
 
 namespace dlm {
 

@@ -7,19 +7,7 @@
 #include <sstream>
 
 #include "dlm/error.h"
-
-extern "C" {
-// LAPACK: Cholesky with complete pivoting of a positive semidefinite matrix (rank-revealing);
-// QR of a general matrix and the product with its Q.
-void dpstrf_(const char* uplo, const int* n, double* a, const int* lda, int* piv, int* rank,
-             const double* tol, double* work, int* info, std::size_t uplo_length);
-void dgeqrf_(const int* m, const int* n, double* a, const int* lda, double* tau, double* work,
-             const int* lwork, int* info);
-void dormqr_(const char* side, const char* trans, const int* m, const int* n, const int* k,
-             const double* a, const int* lda, const double* tau, double* c, const int* ldc,
-             double* work, const int* lwork, int* info, std::size_t side_length,
-             std::size_t trans_length);
-}
+#include "dlm/lapack_routines.h"
 
 namespace dlm {
 
