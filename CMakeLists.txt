@@ -75,6 +75,7 @@ add_library(dlm_core ${DLM_LIBRARY_TYPE}
   lib/dlm/mechanical_system.cc
   lib/dlm/multiplier_options.cc
   lib/dlm/dense_cholesky.cc
+  lib/dlm/minimum_norm_solver.cc
   lib/dlm/least_squares_solver.cc
   lib/dlm/complete_orthogonal_solver.cc
   lib/dlm/dense_lu.cc

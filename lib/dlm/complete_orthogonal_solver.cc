@@ -6,20 +6,14 @@
 #include <cmath>
 
 #include "dlm/lapack_routines.h"
-#include "dlm/least_squares_solver.h"
 
 namespace dlm {
 
 void CompleteOrthogonalSolver::Resize(int n) {
-  n_ = n;
-  rank_ = 0;
-  S_ = Matrix::Zero(n, n);
-  A_ = Matrix::Zero(n, n);
+  ResizeCommon(n);
   jpvt_.assign(n, 0);
   tau_q_.assign(n, 0.0);
   tau_z_.assign(n, 0.0);
-  c_ = Vector::Zero(n);
-  b_ = Vector::Zero(n);
   // Workspace: the largest of the optimal sizes LAPACK reports for the four calls on n×n (the
   // RZ for its largest case, n − 1 rows) and one column.
   int lwork = std::max(1, 3 * n + 1);
@@ -60,39 +54,20 @@ int CompleteOrthogonalSolver::Factorize(const Eigen::Ref<const Matrix>& S, doubl
   return rank_;
 }
 
-double CompleteOrthogonalSolver::SolveInPlace(MatrixRef B, const double* scales) {
+void CompleteOrthogonalSolver::SolveColumn(VectorRef z) {
   const int n = n_, r = rank_, one = 1, rest = n - rank_;
   const int lwork = static_cast<int>(work_.size());
-  double worst = 0.0;
-  for (Eigen::Index col = 0; col < B.cols(); ++col) {
-    auto z = B.col(col);
-    b_ = z;
-    if (r == 0) {
-      z.setZero();
-    } else {
-      c_ = b_;
-      int info = 0;
-      dormqr_("L", "T", &n, &one, &n, A_.data(), &n, tau_q_.data(), c_.data(), &n, work_.data(),
-              &lwork, &info, 1, 1);                                                    // c = Qᵀ b
-      A_.topLeftCorner(r, r).triangularView<Eigen::Upper>().solveInPlace(c_.head(r));  // T⁻¹
-      c_.tail(rest).setZero();
-      if (rest > 0) {
-        dormrz_("L", "T", &n, &one, &r, &rest, A_.data(), &n, tau_z_.data(), c_.data(), &n,
-                work_.data(), &lwork, &info, 1, 1);  // Zᵀ [T⁻¹ (Qᵀ b)(1:r); 0]
-      }
-      for (int k = 0; k < n; ++k) z[jpvt_[k] - 1] = c_[k];  // z = P c
-    }
-    worst = std::max(worst, RelativeResidual(S_, z, b_, scales != nullptr ? scales[col] : 0.0, c_));
+  c_ = b_;
+  int info = 0;
+  dormqr_("L", "T", &n, &one, &n, A_.data(), &n, tau_q_.data(), c_.data(), &n, work_.data(), &lwork,
+          &info, 1, 1);                                                            // c = Qᵀ b
+  A_.topLeftCorner(r, r).triangularView<Eigen::Upper>().solveInPlace(c_.head(r));  // T⁻¹
+  c_.tail(rest).setZero();
+  if (rest > 0) {
+    dormrz_("L", "T", &n, &one, &r, &rest, A_.data(), &n, tau_z_.data(), c_.data(), &n,
+            work_.data(), &lwork, &info, 1, 1);  // Zᵀ [T⁻¹ (Qᵀ b)(1:r); 0]
   }
-  return worst;
-}
-
-void SolveMinimumNorm(CompleteOrthogonalSolver& solver, MatrixRef B, const double* scales,
-                      double tolerance, const char* name, const char* which, double t) {
-  const double residual = solver.SolveInPlace(B, scales);
-  if (residual > tolerance) {
-    ThrowInconsistent(residual, tolerance, solver.size(), solver.rank(), name, which, t);
-  }
+  for (int k = 0; k < n; ++k) z[jpvt_[k] - 1] = c_[k];  // z = P c
 }
 
 }  // namespace dlm

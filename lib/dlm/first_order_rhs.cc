@@ -67,8 +67,7 @@ bool FirstOrderRhs::FactorizeS(double t, bool count) {
 bool FirstOrderRhs::FactorizeSRefused(double t, bool count) {
   const double relative_pivot = options_.linear_solver.relative_pivot;
   if (options_.rank_deficient == RankDeficient::kLeastSquares) {
-    const int rank = symmetric_S_ ? least_squares_.Factorize(S_, relative_pivot)
-                                  : orthogonal_.Factorize(S_, relative_pivot);
+    const int rank = LeastSquares().Factorize(S_, relative_pivot);
     if (count) RecordRankDeficiency(t, rank);
     return true;
   }
@@ -85,13 +84,8 @@ void FirstOrderRhs::LambdaAtRankLoss(double t) {
   } else if (options_.formulation == Formulation::kBaumgarte) {
     beta += options_.alpha * P_.norm();
   }
-  const double tolerance = options_.inconsistency_tolerance;
-  const char* which = "the multiplier lambda";
-  if (symmetric_S_) {
-    SolveMinimumNorm(least_squares_, lambda_, &beta, tolerance, "C Z Cᵀ", which, t);
-  } else {
-    SolveMinimumNorm(orthogonal_, lambda_, &beta, tolerance, "C Z Cᵀ", which, t);
-  }
+  SolveMinimumNorm(LeastSquares(), lambda_, &beta, options_.inconsistency_tolerance, "C Z Cᵀ",
+                   "the multiplier lambda", t);
 }
 
 void FirstOrderRhs::FactorizeG(double t, ConstVectorRef x, bool count) {

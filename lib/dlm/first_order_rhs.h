@@ -60,6 +60,11 @@ class FirstOrderRhs : public SteppedRhs {
   bool FactorizeSRefused(double t, bool count);
   /// λ ← S⁺ λ (λ holding the right-hand side b), reporting an inconsistent set.
   void LambdaAtRankLoss(double t);
+  /// The least-squares solver for this S: least_squares_ (symmetric) or orthogonal_.
+  MinimumNormSolver& LeastSquares() {
+    if (symmetric_S_) return least_squares_;
+    return orthogonal_;
+  }
 
   const FirstOrderSystem& system_;
   const MultiplierOptions options_;
