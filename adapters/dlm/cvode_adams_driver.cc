@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "dlm/butcher_tables.h"
+#include "dlm/option_checks.h"
 #include "dlm/run_clock.h"
 #include "dlm/serial_vector_ops.h"
 #include "dlm/sundials_flags.h"
@@ -27,12 +28,9 @@ namespace dlm {
 
 bool CvodeAdamsOptions::IsValid(std::string* why) const {
   std::ostringstream os;
-  auto positive = [](double v) { return v > 0.0 && std::isfinite(v); };
-  auto non_negative = [](double v) { return v >= 0.0 && std::isfinite(v); };
-  if (!positive(rtol)) {
-    os << "rtol = " << rtol << ": expected a positive finite number";
-  } else if (!positive(atol)) {
-    os << "atol = " << atol << ": expected a positive finite number";
+  auto non_negative = internal::NonNegativeFinite;
+  if (const std::string tolerances = internal::ToleranceProblem(rtol, atol); !tolerances.empty()) {
+    os << tolerances;
   } else if (max_order < 1 || max_order > 12) {
     os << "max_order = " << max_order << ": expected 1 … 12 (the Adams orders of CVODE)";
   } else if (max_steps <= 0) {
@@ -45,12 +43,10 @@ bool CvodeAdamsOptions::IsValid(std::string* why) const {
     os << "initial_step = " << initial_step << ": expected 0 (automatic) or a positive number";
   } else if (!non_negative(max_step)) {
     os << "max_step = " << max_step << ": expected 0 (unlimited) or a positive number";
-  } else if (!positive(start_threshold)) {
-    os << "start_threshold = " << start_threshold << ": expected a positive finite number";
-  } else if (!non_negative(start_step)) {
-    os << "start_step = " << start_step << ": expected 0 (automatic) or a positive number";
-  } else if (max_start_steps < 1) {
-    os << "max_start_steps = " << max_start_steps << ": expected at least 1";
+  } else if (const std::string start = internal::StartPhaseProblem(
+                 "start_threshold", start_threshold, start_step, max_start_steps);
+             !start.empty()) {
+    os << start;
   } else {
     return true;
   }
@@ -76,6 +72,31 @@ double WeightedRms(const std::vector<double>& v, const std::vector<double>& y, d
     sum += w * w;
   }
   return v.empty() ? 0.0 : std::sqrt(sum / static_cast<double>(v.size()));
+}
+
+// The options of `o` that CVODE takes after CVodeInit: tolerances, corrector iterations, order
+// cap and step-size bounds (the nonlinear solver is set by the caller, who owns it).
+void SetCvodeOptions(void* mem, const CvodeAdamsOptions& o) {
+  Check(CVodeSStolerances(mem, o.rtol, o.atol), "CVodeSStolerances");
+  Check(CVodeSetMaxNonlinIters(mem, o.max_corrector_iters), "CVodeSetMaxNonlinIters");
+  Check(CVodeSetMaxOrd(mem, o.max_order), "CVodeSetMaxOrd");
+  if (o.initial_step > 0.0) Check(CVodeSetInitStep(mem, o.initial_step), "CVodeSetInitStep");
+  if (o.max_step > 0.0) Check(CVodeSetMaxStep(mem, o.max_step), "CVodeSetMaxStep");
+}
+
+// Why the CVODE step from t failed with `flag`: the right-hand side's error when it failed,
+// otherwise CVODE's flag name and its own message (if any).
+std::string CvodeStepFailure(double t, int flag, const CallbackError& error,
+                             const std::string& cvode_message) {
+  std::ostringstream os;
+  os << "CVODE step from t = " << t << " failed: ";
+  if (error.failed()) {
+    os << error.message();
+  } else {
+    os << FlagName(flag);
+    if (!cvode_message.empty()) os << " (" << cvode_message << ")";
+  }
+  return os.str();
 }
 
 }  // namespace
@@ -219,6 +240,8 @@ void CvodeAdamsDriver::StartPhase(Progress* p) {
   stats_.cvode_pull_back = pull_back;
 }
 
+// Long (~80 lines): CVODE's handles live in this scope in the order of creation, and the one-step
+// loop with its stop times, outputs and step statistics uses all of them.
 void CvodeAdamsDriver::CvodePhase(Progress* p) {
   const int n = static_cast<int>(p->y.size());
   std::string cvode_message;
@@ -235,19 +258,11 @@ void CvodeAdamsDriver::CvodePhase(Progress* p) {
         "CVodeSetErrHandlerFn");
   Check(CVodeInit(mem.get(), &CvodeAdamsDriver::Rhs, p->t, yv.get()), "CVodeInit");
   Check(CVodeSetUserData(mem.get(), this), "CVodeSetUserData");
-  Check(CVodeSStolerances(mem.get(), options_.rtol, options_.atol), "CVodeSStolerances");
   NonlinearSolverHandle nls(
       SUNNonlinSol_FixedPoint(yv.get(), options_.anderson_vectors, ctx.get()));
   if (!nls) throw Error(ReturnCode::kInternal, "SUNNonlinSol_FixedPoint failed");
   Check(CVodeSetNonlinearSolver(mem.get(), nls.get()), "CVodeSetNonlinearSolver");
-  Check(CVodeSetMaxNonlinIters(mem.get(), options_.max_corrector_iters), "CVodeSetMaxNonlinIters");
-  Check(CVodeSetMaxOrd(mem.get(), options_.max_order), "CVodeSetMaxOrd");
-  if (options_.initial_step > 0.0) {
-    Check(CVodeSetInitStep(mem.get(), options_.initial_step), "CVodeSetInitStep");
-  }
-  if (options_.max_step > 0.0) {
-    Check(CVodeSetMaxStep(mem.get(), options_.max_step), "CVodeSetMaxStep");
-  }
+  SetCvodeOptions(mem.get(), options_);
   cvode_mem_ = mem.get();
 
   // The start of CVODE's first step; the first corrector call sets its h.
@@ -274,15 +289,8 @@ void CvodeAdamsDriver::CvodePhase(Progress* p) {
     double t_ret = p->t;
     const int flag = CVode(mem.get(), stop, yv.get(), &t_ret, CV_ONE_STEP);
     if (flag < 0) {
-      std::ostringstream os;
-      os << "CVODE step from t = " << p->t << " failed: ";
-      if (error_.failed()) {
-        os << error_.message();
-      } else {
-        os << FlagName(flag);
-        if (!cvode_message.empty()) os << " (" << cvode_message << ")";
-      }
-      p->Fail(error_.failed() ? error_.code() : ReturnCode::kIntegratorFailure, os.str());
+      p->Fail(error_.failed() ? error_.code() : ReturnCode::kIntegratorFailure,
+              CvodeStepFailure(p->t, flag, error_, cvode_message));
       break;
     }
     p->Accept(t_ret);
