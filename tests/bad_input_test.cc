@@ -115,6 +115,13 @@ TEST(Faults, RankDeficientFlagSolvesConsistentRedundantSetsAndReportsInconsisten
        {"rank 41 of 81", "t = 0", "--rank-deficient least-squares"}},
       {"run --step 0.01 --t-end 0.1 --problem redundant-four-bar --param length=1.1 "
        "--rank-deficient least-squares", 1, {"inconsistent", "|S z - b|/|b| = ", "t = 0"}},
+      // --inconsistency-tolerance reaches the multipliers: above the residual (0.52) the same
+      // contradicting set is solved in the least-squares sense, which cannot meet it — the
+      // violation grows until the growth monitor stops the run (why the report exists).
+      {"run --step 0.01 --t-end 0.1 --problem redundant-four-bar --param length=1.1 "
+       "--rank-deficient least-squares --inconsistency-tolerance 0.9", 1, {"unstable", "|P|"}},
+      {"run --step 0.01 --t-end 0.1 --problem redundant-four-bar --rank-deficient least-squares "
+       "--inconsistency-tolerance -1", 2, {"--inconsistency-tolerance"}},
       {"run --step 0.01 --t-end 0.1 --rank-deficient average", 2, {"--rank-deficient"}},
   });
 }

@@ -51,6 +51,11 @@ void AddSimulationFlags(CLI::App* cmd, SimulationFlags* flags) {
                   "multipliers; an inconsistent set is still reported)")
       ->check(CLI::IsMember(RankDeficientNames()))
       ->capture_default_str();
+  cmd->add_option("--inconsistency-tolerance", flags->inconsistency_tolerance,
+                  "With --rank-deficient least-squares: a redundant set is reported as "
+                  "inconsistent when its least-squares residual, relative to the size of the "
+                  "right-hand side, exceeds this (default 1e-3; docs/notes/rank_deficient.md)")
+      ->check(CLI::PositiveNumber);
   cmd->add_option("--alpha", flags->alpha, "Baumgarte damping A >= 0 (--formulation baumgarte)");
   cmd->add_option("--beta", flags->beta, "Baumgarte stiffness B >= 0 (--formulation baumgarte)");
   cmd->add_option("--method", flags->method,
@@ -104,6 +109,7 @@ SimulationRequest BuildSimulationRequest(const SimulationFlags& flags, const CLI
   FromString(flags.z_weight, &m.z_weight);
   FromString(flags.linear_solver, &m.linear_solver.kind);
   FromString(flags.rank_deficient, &m.rank_deficient);
+  if (flags.inconsistency_tolerance) m.inconsistency_tolerance = *flags.inconsistency_tolerance;
   for (const auto& [flag, weight] : {std::pair<const char*, Weighting>{"--x-weight", m.x_weight},
                                      {"--y-weight", m.y_weight},
                                      {"--z-weight", m.z_weight}}) {

@@ -27,6 +27,7 @@ struct SimulationFlags {
   std::string z_weight = "inverse-mass";  // --z-weight
   std::string linear_solver = "auto";     // --linear-solver
   std::string rank_deficient = "error";   // --rank-deficient
+  std::optional<double> inconsistency_tolerance;  // --inconsistency-tolerance (unset: the default)
   std::optional<double> alpha, beta;      // --alpha, --beta (Baumgarte gains)
   std::string method = "merson";          // --method
   double step = 0.0;                      // --step H (0: not given)
