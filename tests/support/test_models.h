@@ -139,6 +139,24 @@ class CircleFlow : public FirstOrderSystem {
   bool constant_g_;
 };
 
+// CircleFlow with its constraint stated twice, P = (|x|² − 1, 3 (|x|² − r²)): C Z Cᵀ is 2×2 of
+// rank 1 everywhere. r = 1: redundant and consistent (the motion of CircleFlow); r ≠ 1: the
+// second row contradicts the first (inconsistent).
+class RedundantCircleFlow : public CircleFlow {
+ public:
+  explicit RedundantCircleFlow(double r = 1.0) : r_(r) {}
+  int nc() const override { return 2; }
+  void Constraint(double, ConstVectorRef x, VectorRef P) const override {
+    P << x.squaredNorm() - 1.0, 3.0 * (x.squaredNorm() - r_ * r_);
+  }
+  void ConstraintJacobian(double, ConstVectorRef x, MatrixRef C) const override {
+    C << 2.0 * x[0], 2.0 * x[1], 6.0 * x[0], 6.0 * x[1];
+  }
+
+ private:
+  double r_;
+};
+
 // A model that passes every equation on to `inner` unchanged: the base of the wrappers below,
 // each of which overrides only the property it changes. Evaluate is not forwarded: it keeps
 // MechanicalSystem's default (one call per quantity), so the model is seen through its
