@@ -2,25 +2,21 @@
 // variant with a positive time, and a clear refusal of an unknown problem.
 #include <gtest/gtest.h>
 
-#include <cstdio>
-#include <cstdlib>
-#include <fstream>
 #include <iostream>
 #include <sstream>
 #include <string>
 #include <vector>
 
+#include "support/dlm_program.h"
+
 namespace {
 
+// `dlm bench rhs ARGS`: its exit status, standard output and standard error together (the
+// refusal is on stderr), in a directory of this process's own (ctest runs tests in parallel).
 std::string RunBenchRhs(const std::string& args, int* status) {
-  const std::string out = ::testing::TempDir() + "/bench_rhs_out.txt";
-  const std::string command =
-      std::string(DLM_EXECUTABLE) + " bench rhs " + args + " > " + out + " 2>&1";
-  *status = std::system(command.c_str());
-  std::ifstream in(out);
-  std::stringstream text;
-  text << in.rdbuf();
-  return text.str();
+  const dlm::testing::ProgramResult r = dlm::testing::RunDlm("", "bench rhs " + args);
+  *status = r.status;
+  return r.out + r.err;
 }
 
 TEST(BenchRhs, CsvHasTheContractColumnsAndEveryVariant) {
