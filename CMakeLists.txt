@@ -129,14 +129,9 @@ add_library(dlm_adapters ${DLM_LIBRARY_TYPE}
   adapters/dlm/c_api.cc
 )
 # The Eigen serial-vector operations (adapters/dlm/serial_vector_ops.h): defined for that one
-# file only, so that switching it recompiles nothing else. Default (docs/notes/vector_ops.md):
-# off on the optimised SUNDIALS (SUNDIALS' own operations are as fast, within 1 %), on for
-# Debian's unoptimised libraries in /usr, where they save ~20 instructions per element.
-if(DLM_SUNDIALS_PREFIX STREQUAL "/usr")
-  set(_dlm_eigen_vector_ops_default ON)
-else()
-  set(_dlm_eigen_vector_ops_default OFF)
-endif()
+# file only, so that switching them recompiles nothing else. On by default, on Debian's
+# unoptimised SUNDIALS and on the optimised one alike: faster on both (docs/notes/vector_ops.md).
+set(_dlm_eigen_vector_ops_default ON)
 option(DLM_EIGEN_VECTOR_OPS "Replace six SUNDIALS serial-vector operations by Eigen ones"
        ${_dlm_eigen_vector_ops_default})
 if(DLM_EIGEN_VECTOR_OPS)
