@@ -23,15 +23,11 @@
 #include "drivers/chain_floor.h"
 #include "drivers/stable_step.h"
 #include "problems/chain.h"
+#include "support/dlm_program.h"
 
 namespace {
 
-std::string ReadFile(const std::string& path) {
-  std::ifstream in(path);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+using dlm::testing::ReadFile;
 
 std::vector<std::string> Split(const std::string& text, char sep) {
   std::vector<std::string> parts;

@@ -15,17 +15,12 @@
 #include <vector>
 
 #include "problems/n_four_bar.h"
+#include "support/dlm_program.h"
 
 namespace {
 
-std::string ReadFile(const std::string& path) {
-  std::ifstream in(path);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-bool Exists(const std::string& path) { return access(path.c_str(), F_OK) == 0; }
+using dlm::testing::ReadFile;
+using dlm::testing::Exists;
 
 // Splits one CSV line, honouring double-quoted fields ("" inside quotes is a quote).
 std::vector<std::string> SplitCsv(const std::string& line) {

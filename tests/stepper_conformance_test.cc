@@ -480,6 +480,8 @@ class AdaptiveStepStages : public ::testing::TestWithParam<const char*> {};
 // (t_n, h) of that attempt, stage 0 at exactly y_n — or serves no step (compensation suspended:
 // one at the end of each rejected attempt). The attempts from each t_n are the rejected ones,
 // then the accepted one, whose h is the step ERKStep took (t_{n+1} = t_n + h).
+// Longer than ~80 lines: it reconstructs every attempt (rejected and accepted) from the recorded
+// samples and checks each stage against it; the reconstruction and the checks read together.
 TEST_P(AdaptiveStepStages, EveryStageSeesTheStepItServesAlsoAfterRejections) {
   const std::string method = GetParam();
   internal::ButcherTableHandle table = MakeButcherTable(method);
@@ -609,6 +611,8 @@ class CallRecorder : public StageObserver {
 
 // Promise 4, from a consistent start (no start phase), outputs after every step, then at stop
 // times every 0.25 s.
+// Longer than ~80 lines: CVODE's own history (steps, orders, step starts) is recorded and each
+// RHS call checked against the step start it must serve, in one pass over the run.
 TEST(CvodeAdamsStages, EveryCallServesTheRecordedStepStart) {
   const double rtol = 1e-8, t_end = 20.0;
   const Vector start = State(1.0, 0.0, 0.0, 0.0);

@@ -308,8 +308,67 @@ std::vector<long> ParseSizes(const std::string& text, const char* flag) {
   return sizes;
 }
 
-// Longer than ~80 lines: the loop over sizes, back ends and formulations, each point in a forked
-// child with its own timeout, and the CSV and plot at the end (pre-existing; split pending).
+// The stable rk4 step of size N (ChooseStep), found in a child process so that its memory is not
+// counted in the points measured after it; *note says how it was found.
+double StepForSize(const BenchFlags& flags, long N, std::string* note) {
+  std::string failure;
+  const std::vector<std::string> lines = InChild(
+      0,
+      [&](auto& emit) {
+        double h = 0.0;
+        const std::string why = ChooseStep(flags, MakeInstance(flags.problem, N), &h);
+        char text[32];
+        std::snprintf(text, sizeof text, "%.17g", h);
+        emit(text);
+        emit(why);
+      },
+      &failure);
+  if (!failure.empty() || lines.size() != 2) {
+    throw Error(ReturnCode::kInternal, "--problem " + flags.problem + " size " + std::to_string(N) +
+                                           ": the stability estimate failed (" + failure + ")");
+  }
+  *note = lines[1];
+  return std::strtod(lines[0].c_str(), nullptr);
+}
+
+// The CSV row of a point that failed: what was measured, and why it failed in the note column.
+std::string FailedPointLine(const std::string& problem, long N, double constraints,
+                            const std::string& backend, const std::string& formulation,
+                            const std::string& note) {
+  Row row;
+  row.Set("problem", problem)
+      .Set("size", double(N))
+      .Set("constraints", constraints)
+      .Set("backend", backend)
+      .Set("formulation", formulation)
+      .Set("note", note);
+  return row.Line();
+}
+
+// The PNG beside the CSV, with a panel for each of chain.csv, chain3d.csv, net.csv found in the
+// same directory (this file's rows last, so that they win). kExitRunFailed when the script fails.
+int DrawScaling(const BenchFlags& flags) {
+  const std::string png = PngBeside(flags.csv);
+  const size_t slash = png.rfind('/');
+  const std::string dir = slash == std::string::npos ? std::string() : png.substr(0, slash + 1);
+  std::string inputs;
+  for (const char* name : {"chain", "chain3d", "net"}) {
+    const std::string sibling = dir + name + ".csv";
+    if (sibling != flags.csv && std::ifstream(sibling).good()) inputs += "'" + sibling + "' ";
+  }
+  const std::string command = "'" + flags.python + "' '" + PlotScriptDir() + "/plot_scaling.py' " +
+                              inputs + "'" + flags.csv + "' '" + png + "'";
+  if (std::system(command.c_str()) != 0) {
+    std::cerr << "dlm bench scaling: the plot script failed (" << command
+              << "); the CSV is complete. Is python3-matplotlib installed?\n";
+    return kExitRunFailed;
+  }
+  return kExitOk;
+}
+
+// dlm bench scaling: the checks of the flags, then the loop over sizes, back ends and
+// formulations (each point in a forked child: StepForSize, MeasurePoint, MeasureIda) with its
+// progress line, in one place so that the order of the CSV rows is visible.
 int Scaling(const BenchFlags& flags, const std::string& sizes_text) {
   const bool chain = flags.problem == "chain";
   if (!chain && flags.problem != "chain3d" && flags.problem != "net") {
@@ -348,26 +407,8 @@ int Scaling(const BenchFlags& flags, const std::string& sizes_text) {
   ProgressReporter reporter("dlm bench scaling", "points", points, flags.quiet);
   for (long N : sizes) {
     const double nc = static_cast<double>(MakeInstance(flags.problem, N).system().nc());
-    // The step of this size, found in a child (its memory is not the points').
-    std::string step_failure;
-    const std::vector<std::string> step_lines = InChild(
-        0,
-        [&](auto& emit) {
-          double h = 0.0;
-          const std::string note = ChooseStep(flags, MakeInstance(flags.problem, N), &h);
-          char text[32];
-          std::snprintf(text, sizeof text, "%.17g", h);
-          emit(text);
-          emit(note);
-        },
-        &step_failure);
-    if (!step_failure.empty() || step_lines.size() != 2) {
-      throw Error(ReturnCode::kInternal,
-                  "--problem " + flags.problem + " size " + std::to_string(N) +
-                      ": the stability estimate failed (" + step_failure + ")");
-    }
-    const double h = std::strtod(step_lines[0].c_str(), nullptr);
-    const std::string& h_note = step_lines[1];
+    std::string h_note;
+    const double h = StepForSize(flags, N, &h_note);
     reporter.Print("dlm bench scaling: " + flags.problem + " size " + std::to_string(N) + ": " +
                    h_note + "; h = " + std::to_string(h));
     for (const std::string& backend : backends) {
@@ -382,14 +423,7 @@ int Scaling(const BenchFlags& flags, const std::string& sizes_text) {
         for (const std::string& line : lines) csv.WriteLine(line);
         if (!failure.empty()) {
           failed = true;
-          Row row;
-          row.Set("problem", flags.problem)
-              .Set("size", double(N))
-              .Set("constraints", nc)
-              .Set("backend", backend)
-              .Set("formulation", ToString(f))
-              .Set("note", failure);
-          csv.WriteLine(row.Line());
+          csv.WriteLine(FailedPointLine(flags.problem, N, nc, backend, ToString(f), failure));
         }
         reporter.Advance();
       }
@@ -404,39 +438,15 @@ int Scaling(const BenchFlags& flags, const std::string& sizes_text) {
           &failure);
       for (const std::string& line : lines) csv.WriteLine(line);
       if (!failure.empty()) {
-        Row row;
-        row.Set("problem", flags.problem)
-            .Set("size", double(N))
-            .Set("constraints", double(N))
-            .Set("backend", "klu")
-            .Set("formulation", "ida-ggl")
-            .Set("note", "IDA comparison " + failure);
-        csv.WriteLine(row.Line());
+        csv.WriteLine(FailedPointLine(flags.problem, N, double(N), "klu", "ida-ggl",
+                                      "IDA comparison " + failure));
       }
       reporter.Advance();
     }
   }
   reporter.Finish();
   csv.Commit();
-  if (flags.csv != "-" && !flags.no_plot) {
-    const std::string png = PngBeside(flags.csv);
-    const size_t slash = png.rfind('/');
-    // The other problems' results in the same directory (chain.csv, chain3d.csv, net.csv) are
-    // drawn too, each in its own panel; this file's rows come last and win.
-    const std::string dir = slash == std::string::npos ? std::string() : png.substr(0, slash + 1);
-    std::string inputs;
-    for (const char* name : {"chain", "chain3d", "net"}) {
-      const std::string sibling = dir + name + ".csv";
-      if (sibling != flags.csv && std::ifstream(sibling).good()) inputs += "'" + sibling + "' ";
-    }
-    const std::string command = "'" + flags.python + "' '" + PlotScriptDir() + "/plot_scaling.py' " +
-                                inputs + "'" + flags.csv + "' '" + png + "'";
-    if (std::system(command.c_str()) != 0) {
-      std::cerr << "dlm bench scaling: the plot script failed (" << command
-                << "); the CSV is complete. Is python3-matplotlib installed?\n";
-      return kExitRunFailed;
-    }
-  }
+  if (flags.csv != "-" && !flags.no_plot && DrawScaling(flags) != kExitOk) return kExitRunFailed;
   return failed ? kExitRunFailed : kExitOk;
 }
 

@@ -15,6 +15,9 @@ namespace dlm {
 static_assert(std::is_same<SuiteSparse_long, std::int64_t>::value,
               "K's indices must be SuiteSparse_long for klu_l_*");
 
+// Longer than ~80 lines: the checks of the model, then the one-time assembly of K = [M Jᵀ; J 0]
+// in compressed columns (merging M's and J's patterns, recording where each J entry lands
+// twice) and its symbolic analysis; the steps share the sorted entry list, kept in one place.
 AugmentedMechanicalRhs::AugmentedMechanicalRhs(const MechanicalSystem& system,
                                                const MultiplierOptions& options)
     : system_(system), options_(options), nq_(system.nq()), nc_(system.nc()) {

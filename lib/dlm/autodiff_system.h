@@ -107,6 +107,43 @@ void NegativeTimeDerivative(const double* x, int n, int rows, double t, Dual<dou
   for (int r = 0; r < rows; ++r) d[r] = -out[r].d[0];
 }
 
+/// The holonomic terms that AutoDiffMechanicalSystem and AutoDiffFirstOrderSystem share, for a
+/// model with EvalP (nothing otherwise): P(x,t) in double (zeroed first); C = ∂P/∂x by
+/// JacobianByPasses over the n entries of x; d = −∂P/∂t by NegativeTimeDerivative. `seed` (n
+/// entries) and `out` (nc entries) are the caller's dual scratch.
+template <class Model>
+void HolonomicConstraint(const Model& m, int nc, double t, ConstVectorRef x, VectorRef P) {
+  if constexpr (HasEvalP<Model>::value) {
+    P.setZero();
+    if (nc > 0) m.EvalP(x.data(), t, P.data());
+  }
+}
+
+template <int K, class Model>
+void HolonomicJacobian(const Model& m, int n, int nc, double t, ConstVectorRef x,
+                       Dual<double, K>* seed, Dual<double, K>* out, MatrixRef C) {
+  if constexpr (HasEvalP<Model>::value) {
+    if (nc == 0) return;
+    const Dual<double, K> t_dual(t);
+    JacobianByPasses(
+        x.data(), n, nc, seed, out, [&] { m.EvalP(seed, t_dual, out); }, C);
+  }
+}
+
+template <class Model>
+void HolonomicTimeTerm(const Model& m, int n, int nc, double t, ConstVectorRef x,
+                       Dual<double, 1>* seed, Dual<double, 1>* out, VectorRef d) {
+  if constexpr (HasEvalP<Model>::value) {
+    if (nc == 0) return;
+    NegativeTimeDerivative(
+        x.data(), n, nc, t, seed, out,
+        [&](const Dual<double, 1>* xs, const Dual<double, 1>& ts, Dual<double, 1>* P) {
+          m.EvalP(xs, ts, P);
+        },
+        d);
+  }
+}
+
 }  // namespace internal
 
 /// A MechanicalSystem whose constraint derivatives are derived by automatic differentiation
@@ -184,31 +221,17 @@ class AutoDiffMechanicalSystem : public MechanicalSystem {
 
   /// P(x,t), evaluated in double.
   void Constraint(double t, ConstVectorRef x, VectorRef P) const override {
-    if constexpr (internal::HasEvalP<Derived>::value) {
-      P.setZero();
-      if (nc_ > 0) derived().EvalP(x.data(), t, P.data());
-    }
+    internal::HolonomicConstraint(derived(), nc_, t, x, P);
   }
 
   /// C = ∂P/∂x, by ceil(nq/K) passes with K seeded position directions each.
   void ConstraintJacobian(double t, ConstVectorRef x, MatrixRef C) const override {
-    if constexpr (internal::HasEvalP<Derived>::value) {
-      if (nc_ == 0) return;
-      const DualK t_dual(t);
-      internal::JacobianByPasses(
-          x.data(), nq_, nc_, seed_.data(), out_.data(),
-          [&] { derived().EvalP(seed_.data(), t_dual, out_.data()); }, C);
-    }
+    internal::HolonomicJacobian(derived(), nq_, nc_, t, x, seed_.data(), out_.data(), C);
   }
 
   /// d = −∂P/∂t, one pass along (ẋ, ṫ) = (0, 1).
   void ConstraintTimeTerm(double t, ConstVectorRef x, VectorRef d) const override {
-    if constexpr (internal::HasEvalP<Derived>::value) {
-      if (nc_ == 0) return;
-      internal::NegativeTimeDerivative(
-          x.data(), nq_, nc_, t, seed1_x_.data(), out1_.data(),
-          [&](const Dual1* xs, const Dual1& ts, Dual1* P) { derived().EvalP(xs, ts, P); }, d);
-    }
+    internal::HolonomicTimeTerm(derived(), nq_, nc_, t, x, seed1_x_.data(), out1_.data(), d);
   }
 
   /// Ċy − ḋ = φ''(0) with φ(s) = P(x + s y, t + s): both dual levels are seeded along (y, 1),
@@ -384,31 +407,17 @@ class AutoDiffFirstOrderSystem : public FirstOrderSystem {
 
   /// P(x,t), evaluated in double.
   void Constraint(double t, ConstVectorRef x, VectorRef P) const override {
-    if constexpr (internal::HasEvalP<Derived>::value) {
-      P.setZero();
-      if (nc_ > 0) derived().EvalP(x.data(), t, P.data());
-    }
+    internal::HolonomicConstraint(derived(), nc_, t, x, P);
   }
 
   /// C = ∂P/∂x, by ceil(nx/K) passes.
   void ConstraintJacobian(double t, ConstVectorRef x, MatrixRef C) const override {
-    if constexpr (internal::HasEvalP<Derived>::value) {
-      if (nc_ == 0) return;
-      const DualK t_dual(t);
-      internal::JacobianByPasses(
-          x.data(), nx_, nc_, seed_.data(), out_.data(),
-          [&] { derived().EvalP(seed_.data(), t_dual, out_.data()); }, C);
-    }
+    internal::HolonomicJacobian(derived(), nx_, nc_, t, x, seed_.data(), out_.data(), C);
   }
 
   /// d = −∂P/∂t, one pass along (ẋ, ṫ) = (0, 1).
   void ConstraintTimeTerm(double t, ConstVectorRef x, VectorRef d) const override {
-    if constexpr (internal::HasEvalP<Derived>::value) {
-      if (nc_ == 0) return;
-      internal::NegativeTimeDerivative(
-          x.data(), nx_, nc_, t, seed1_.data(), out1_.data(),
-          [&](const Dual1* xs, const Dual1& ts, Dual1* P) { derived().EvalP(xs, ts, P); }, d);
-    }
+    internal::HolonomicTimeTerm(derived(), nx_, nc_, t, x, seed1_.data(), out1_.data(), d);
   }
 
  private:
