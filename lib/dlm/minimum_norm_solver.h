@@ -46,7 +46,8 @@ class MinimumNormSolver {
   int rank_ = 0;  ///< the numerical rank of the last factorised S
   Matrix S_;      ///< n×n, S (for the residual)
   Matrix A_;      ///< n×n, the derived class's factorisation
-  Vector c_, b_;  ///< n, scratch; the right-hand side of the column being solved
+  Vector c_;      ///< n, scratch of the derived class's SolveColumn
+  Vector b_;      ///< n, the right-hand side of the column being solved
 };
 
 /// B ← S⁺ B with the factorised `solver` (of S, named `name` in messages, e.g. "J Y Jᵀ") for the
