@@ -20,7 +20,7 @@ static_assert(std::is_same<SuiteSparse_long, std::int64_t>::value,
 // twice) and its symbolic analysis; the steps share the sorted entry list, kept in one place.
 AugmentedMechanicalRhs::AugmentedMechanicalRhs(const MechanicalSystem& system,
                                                const MultiplierOptions& options)
-    : system_(system), options_(options), nq_(system.nq()), nc_(system.nc()) {
+    : MechanicalWorkspace(system), system_(system), options_(options) {
   std::string why;
   if (!options.IsValid(&why)) throw Error(ReturnCode::kIllInput, why);
   if (!system.HasSparseJacobian() || !system.HasSparseMass() || !system.HasConstantMass()) {
@@ -91,16 +91,8 @@ AugmentedMechanicalRhs::AugmentedMechanicalRhs(const MechanicalSystem& system,
     throw Error(ReturnCode::kInternal, "klu_l_analyze failed on [M Jᵀ; J 0] with status " +
                                            std::to_string(common_.status));
   }
-  f_ = Vector::Zero(nq_);
-  acc_ = Vector::Zero(nc_);
-  d_ = Vector::Zero(nc_);
-  P_ = Vector::Zero(nc_);
-  V_ = Vector::Zero(nc_);
   Jy_ = Vector::Zero(nc_);
   rhs_ = Matrix::Zero(size, 2);
-  lambda_ = Vector::Zero(nc_);
-  mu_ = Vector::Zero(nc_);
-  scratch_dot_ = Vector::Zero(2 * nq_);
 }
 
 AugmentedMechanicalRhs::~AugmentedMechanicalRhs() {

@@ -36,6 +36,7 @@
 #include "dlm/dense_cholesky.h"
 #include "dlm/least_squares_solver.h"
 #include "dlm/mechanical_system.h"
+#include "dlm/mechanical_workspace.h"
 #include "dlm/multiplier_options.h"
 #include "dlm/stepped_rhs.h"
 
@@ -43,7 +44,7 @@ namespace dlm {
 
 /// The RHS of a MechanicalSystem with a declared sparse Jacobian and sparse constant mass, on
 /// the augmented system (see the top of this file).
-class AugmentedMechanicalRhs : public SteppedRhs {
+class AugmentedMechanicalRhs : public SteppedRhs, private internal::MechanicalWorkspace {
  public:
   /// Throws Error(kIllInput) when the model declares no sparse Jacobian or sparse constant mass,
   /// has velocity-level constraints, for weights other than inverse-mass, or invalid options.
@@ -84,7 +85,6 @@ class AugmentedMechanicalRhs : public SteppedRhs {
 
   const MechanicalSystem& system_;
   const MultiplierOptions options_;
-  const int nq_, nc_;
   std::vector<std::pair<std::int64_t, std::int64_t>> pattern_J_;
   std::vector<double> J_;              ///< J's values in pattern order
   std::vector<std::pair<std::int64_t, std::int64_t>> pattern_M_;  ///< M's entries (constant)
@@ -97,9 +97,9 @@ class AugmentedMechanicalRhs : public SteppedRhs {
   klu_l_symbolic* symbolic_ = nullptr;
   klu_l_numeric* numeric_ = nullptr;
 
-  Vector f_, acc_, d_, P_, V_, Jy_;
+  // f_, acc_, d_, P_, V_, lambda_, mu_, scratch_dot_ and the sizes (nv = 0): MechanicalWorkspace.
+  Vector Jy_;   ///< m: J y
   Matrix rhs_;  ///< (n + m)×2: column 0 μ, column 1 λ
-  Vector lambda_, mu_, scratch_dot_;
 
   /// Dense storage for rank loss, sized at the first one.
   Matrix M_dense_, J_dense_, W_, S_;

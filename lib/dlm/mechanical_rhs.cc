@@ -57,12 +57,9 @@ bool AllFinite(const double* v, int n) {
 }  // namespace
 
 MechanicalRhs::MechanicalRhs(const MechanicalSystem& system, const MultiplierOptions& options)
-    : system_(system),
+    : MechanicalWorkspace(system),
+      system_(system),
       options_(options),
-      nq_(system.nq()),
-      nc_(system.nc()),
-      nv_(system.nv()),
-      nk_(system.nc() + system.nv()),
       x_shares_y_(SharesFactorization(options)) {
   std::string why;
   if (!options.IsValid(&why)) throw Error(ReturnCode::kIllInput, why);
@@ -95,15 +92,6 @@ MechanicalRhs::MechanicalRhs(const MechanicalSystem& system, const MultiplierOpt
     least_squares_x_.Resize(nc_);  // C X Cᵀ, or the leading block of J Y Jᵀ when nv > 0
     chol_S_x_.Resize(nc_);
   }
-  f_ = Vector::Zero(nq_);
-  acc_ = Vector::Zero(nk_);
-  d_ = Vector::Zero(nc_);
-  b_ = Vector::Zero(nv_);
-  P_ = Vector::Zero(nc_);
-  V_ = Vector::Zero(nk_);
-  lambda_ = Vector::Zero(nk_);
-  mu_ = Vector::Zero(nc_);
-  scratch_dot_ = Vector::Zero(2 * nq_);
   if (system_.HasConstantMass()) {
     // Factorised once here; Compute then only solves with it.
     system_.Mass(0.0, Vector::Zero(nq_), M_);

@@ -15,6 +15,7 @@
 #include "dlm/dense_multiplier_kernel.h"
 #include "dlm/least_squares_solver.h"
 #include "dlm/mechanical_system.h"
+#include "dlm/mechanical_workspace.h"
 #include "dlm/multiplier_options.h"
 #include "dlm/stepped_rhs.h"
 
@@ -41,7 +42,7 @@ namespace dlm {
 /// (LeastSquaresSolver: pivoted Cholesky and QR, LAPACK) on the kernel's refused matrix; a
 /// residual ‖S z − b‖/‖b‖ above options.inconsistency_tolerance stops the evaluation as an
 /// inconsistent set. That path is out of line and cold: the full-rank one does not pay for it.
-class MechanicalRhs : public SteppedRhs {
+class MechanicalRhs : public SteppedRhs, private internal::MechanicalWorkspace {
  public:
   /// Throws Error(kIllInput) for invalid options or inconsistent model sizes.
   MechanicalRhs(const MechanicalSystem& system, const MultiplierOptions& options);
@@ -106,9 +107,8 @@ class MechanicalRhs : public SteppedRhs {
 
   const MechanicalSystem& system_;
   const MultiplierOptions options_;
-  const int nq_, nc_, nv_, nk_;  ///< nk = nc + nv
-  const bool x_shares_y_;        ///< X = Y: one factorisation serves μ and λ
-  std::string s_y_name_;         ///< "C M⁻¹ Cᵀ", "[C; A] Y [C; A]ᵀ", … for messages
+  const bool x_shares_y_;  ///< X = Y: one factorisation serves μ and λ
+  std::string s_y_name_;   ///< "C M⁻¹ Cᵀ", "[C; A] Y [C; A]ᵀ", … for messages
 
   /// Workspace, sized once.
   std::unique_ptr<DenseMultiplierKernel> kernel_;  ///< factorisations and solves
@@ -118,15 +118,7 @@ class MechanicalRhs : public SteppedRhs {
   LeastSquaresSolver least_squares_y_;             ///< J Y Jᵀ at rank loss (kLeastSquares only)
   LeastSquaresSolver least_squares_x_;             ///< C X Cᵀ at rank loss (kLeastSquares only)
   DenseCholesky chol_S_x_;  ///< C Y Cᵀ, the leading block of a refused J Y Jᵀ (nv > 0)
-  Vector f_;                ///< n: B + F, then M⁻¹ (B + F)
-  Vector acc_;              ///< nk: [Ċy − ḋ; Ȧy − ḃ]
-  Vector d_;                ///< m: d = −P_t
-  Vector b_;                ///< nv: b of A y = b
-  Vector P_;                ///< m: P at the stage (Baumgarte)
-  Vector V_;                ///< nk: V at the stage (Baumgarte)
-  Vector lambda_;           ///< nk
-  Vector mu_;               ///< m
-  Vector scratch_dot_;      ///< 2n, for EvaluateForOutput
+  // f_, acc_, d_, b_, P_, V_, lambda_, mu_, scratch_dot_ and the sizes: MechanicalWorkspace.
 };
 
 }  // namespace dlm

@@ -20,12 +20,9 @@ bool IsMass(Weighting w) { return w == Weighting::kInverseMass; }
 
 SparseMechanicalRhs::SparseMechanicalRhs(const MechanicalSystem& system,
                                          const MultiplierOptions& options)
-    : system_(system),
+    : MechanicalWorkspace(system),
+      system_(system),
       options_(options),
-      nq_(system.nq()),
-      nc_(system.nc()),
-      nv_(system.nv()),
-      nk_(system.nc() + system.nv()),
       shared_(options.x_weight == options.y_weight && system.nv() == 0),
       mass_(system.nq(), std::max(1, system.MassBlockSize())) {
   std::string why;
@@ -76,16 +73,7 @@ SparseMechanicalRhs::SparseMechanicalRhs(const MechanicalSystem& system,
       solver_x_->Analyze(plan_x_->S());
     }
   }
-  f_ = Vector::Zero(nq_);
-  acc_ = Vector::Zero(nk_);
-  d_ = Vector::Zero(nc_);
-  b_ = Vector::Zero(nv_);
-  P_ = Vector::Zero(nc_);
-  V_ = Vector::Zero(nk_);
   rhs_ = Matrix::Zero(nk_, 2);
-  lambda_ = Vector::Zero(nk_);
-  mu_ = Vector::Zero(nc_);
-  scratch_dot_ = Vector::Zero(2 * nq_);
   free_x_dot_ = Vector::Zero(sweeps_ ? nq_ : 0);
   if (system_.HasConstantMass()) FactorizeMass(0.0, Vector::Zero(nq_), /*count=*/false);
 }

@@ -41,6 +41,7 @@
 #include "dlm/block_diagonal_mass.h"
 #include "dlm/least_squares_solver.h"
 #include "dlm/mechanical_system.h"
+#include "dlm/mechanical_workspace.h"
 #include "dlm/multiplier_options.h"
 #include "dlm/product_plan.h"
 #include "dlm/spd_solver.h"
@@ -51,7 +52,7 @@ namespace dlm {
 
 /// The RHS of a MechanicalSystem with declared structure, on sparse linear algebra (see the top
 /// of this file).
-class SparseMechanicalRhs : public SteppedRhs {
+class SparseMechanicalRhs : public SteppedRhs, private internal::MechanicalWorkspace {
  public:
   /// Throws Error(kIllInput) when the model declares no sparse Jacobian or no block-diagonal
   /// mass, for user-supplied weights (not supported here: MakeConstrainedRhs takes the dense
@@ -121,7 +122,6 @@ class SparseMechanicalRhs : public SteppedRhs {
 
   const MechanicalSystem& system_;
   const MultiplierOptions options_;
-  const int nq_, nc_, nv_, nk_;
   const bool shared_;  ///< X = Y and nv = 0: one factorisation, one two-column solve
 
   std::vector<std::pair<std::int64_t, std::int64_t>> pattern_;  ///< of J, in value order
@@ -148,14 +148,9 @@ class SparseMechanicalRhs : public SteppedRhs {
   LeastSquaresSolver least_squares_[2];
   std::string fusion_;  ///< " with fused tridiagonal sweeps (…)", " (not fused: why)" or empty
 
-  Vector f_;            ///< n: B + F, then M⁻¹ (B + F)
-  Vector acc_;          ///< nk
-  Vector d_, b_;        ///< nc, nv
-  Vector P_, V_;        ///< stage residuals (Baumgarte)
-  Matrix rhs_;          ///< nk×2: column 0 μ (first nc rows), column 1 λ
-  Vector lambda_, mu_;
-  Vector scratch_dot_;  ///< 2n
-  Vector free_x_dot_;   ///< n with the fused sweeps (the free motion's ẋ), else empty
+  // f_, acc_, d_, b_, P_, V_, lambda_, mu_, scratch_dot_ and the sizes: MechanicalWorkspace.
+  Matrix rhs_;         ///< nk×2: column 0 μ (first nc rows), column 1 λ
+  Vector free_x_dot_;  ///< n with the fused sweeps (the free motion's ẋ), else empty
 };
 
 }  // namespace dlm
