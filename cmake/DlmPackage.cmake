@@ -27,7 +27,7 @@ endif()
 # Public headers are what a user includes; these implementation details are not installed (no
 # installed header includes one: scripts/check_package.sh checks it). sundials_handles.h is
 # installed: the plugins' headers (plugin_link.h, cvode_plugin.h) hold its handles as members.
-set(DLM_INTERNAL_HEADERS spd_solver_backends.h erk_setup.h option_checks.h short_loops.h
+set(DLM_INTERNAL_HEADERS spd_solver_backends.h erk_setup.h option_checks.h short_loops.h finite_check.h
     lapack_routines.h
     serial_vector_ops.h sundials_flags.h sundials_build_info.h c_callback_system.h)
 set(_dlm_header_excludes)

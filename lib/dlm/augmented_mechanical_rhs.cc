@@ -9,6 +9,7 @@
 #include <type_traits>
 
 #include "dlm/error.h"
+#include "dlm/finite_check.h"
 
 namespace dlm {
 
@@ -200,14 +201,7 @@ void AugmentedMechanicalRhs::Compute(double t, const double* state, double* stat
   } else {
     mu_.setZero();
   }
-  for (int i = 0; i < 2 * nq_; ++i) {
-    if (!std::isfinite(state_dot[i])) {
-      std::ostringstream os;
-      os << "at t = " << t << ": the right-hand side component " << i << " is " << state_dot[i]
-         << "; the model produced a non-finite value";
-      throw Error(ReturnCode::kNonFinite, os.str());
-    }
-  }
+  internal::CheckFinite(t, state_dot, 2 * nq_, nq_);
 }
 
 void AugmentedMechanicalRhs::ComputeDense(double t, const double* state, double* state_dot,

@@ -6,6 +6,7 @@
 
 #include "dlm/compensated_rhs.h"
 #include "dlm/error.h"
+#include "dlm/finite_check.h"
 
 namespace dlm {
 
@@ -148,14 +149,7 @@ void FirstOrderRhs::Compute(double t, const double* state, double* state_dot, bo
     lambda_ = -lambda_;
     x_dot.noalias() += W_ * lambda_;
   }
-  for (int i = 0; i < nx_; ++i) {
-    if (!std::isfinite(state_dot[i])) {
-      std::ostringstream os;
-      os << "at t = " << t << ": the right-hand side component x_dot[" << i << "] is "
-         << state_dot[i] << "; the model produced a non-finite value";
-      throw Error(ReturnCode::kNonFinite, os.str());
-    }
-  }
+  internal::CheckFinite(t, state_dot, nx_, nx_);
 }
 
 }  // namespace dlm

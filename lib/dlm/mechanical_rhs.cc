@@ -7,13 +7,7 @@
 
 #include "dlm/dense_cholesky.h"
 #include "dlm/error.h"
-
-// Marks the rank-loss paths out of line and cold.
-#if defined(__GNUC__)
-#define DLM_COLD __attribute__((noinline, cold))
-#else
-#define DLM_COLD
-#endif
+#include "dlm/finite_check.h"
 
 namespace dlm {
 namespace {
@@ -22,24 +16,6 @@ namespace {
 // told apart).
 bool SharesFactorization(const MultiplierOptions& o) {
   return o.x_weight == o.y_weight && o.x_weight != Weighting::kUser;
-}
-
-// True when the n values are all finite: 0·v is ±0 for a finite v and NaN for ±∞ or NaN, so
-// the sum is NaN exactly when one is not (one vectorised pass instead of a branch per entry).
-bool AllFinite(const double* v, int n) {
-  return !std::isnan((Eigen::Map<const Vector>(v, n).array() * 0.0).sum());
-}
-
-// Names the first non-finite component i of state_dot (2 nq values, AllFinite refused them).
-[[noreturn]] DLM_COLD void ThrowNonFinite(double t, const double* state_dot, int nq) {
-  int i = 0;
-  while (i + 1 < 2 * nq && std::isfinite(state_dot[i])) ++i;
-  const double value = state_dot[i];
-  std::ostringstream os;
-  os << "at t = " << t << ": the right-hand side component " << i << " ("
-     << (i < nq ? "x_dot[" : "y_dot[") << (i < nq ? i : i - nq) << "]) is " << value
-     << "; the model produced a non-finite value";
-  throw Error(ReturnCode::kNonFinite, os.str());
 }
 
 // The model's own output, named before the multiplier solve spreads it over every component:
@@ -234,7 +210,7 @@ void MechanicalRhs::Compute(double t, const double* state, double* state_dot, bo
     EvaluateFreeMotion(t, state, state_dot);  // (ẋ, M⁻¹ (B + F))
     f_ = y_dot;
   } else {
-    if (!AllFinite(f_.data(), nq_)) ThrowNonFiniteForce(t, f_.data(), nq_);
+    if (!internal::AllFinite(f_.data(), nq_)) ThrowNonFiniteForce(t, f_.data(), nq_);
     kernel_->FreeMotion(y.data(), f_.data(), state_dot, state_dot + nq_);  // f_ = M⁻¹ (B + F)
   }
   if (nk_ > 0) {
@@ -278,7 +254,7 @@ void MechanicalRhs::Compute(double t, const double* state, double* state_dot, bo
     }
   }
 
-  if (!AllFinite(state_dot, 2 * nq_)) ThrowNonFinite(t, state_dot, nq_);
+  internal::CheckFinite(t, state_dot, 2 * nq_, nq_);
 }
 
 }  // namespace dlm

@@ -9,6 +9,7 @@
 
 #include "dlm/compensated_rhs.h"
 #include "dlm/error.h"
+#include "dlm/finite_check.h"
 #include "dlm/short_loops.h"
 
 namespace dlm {
@@ -363,17 +364,6 @@ bool SparseMechanicalRhs::ApplyCorrections(const double* x_free, double* x_dot, 
   return check == 0.0;
 }
 
-void SparseMechanicalRhs::ReportNonFinite(double t, const double* state_dot) const {
-  for (int i = 0; i < 2 * nq_; ++i) {
-    if (!std::isfinite(state_dot[i])) {
-      std::ostringstream os;
-      os << "at t = " << t << ": the right-hand side component " << i << " is " << state_dot[i]
-         << "; the model produced a non-finite value";
-      throw Error(ReturnCode::kNonFinite, os.str());
-    }
-  }
-}
-
 void SparseMechanicalRhs::Violations(double t, const double* state, VectorRef P, VectorRef V) {
   Eigen::Map<const Vector> x(state, nq_);
   if (nk_ == 0) return;
@@ -444,7 +434,7 @@ bool SparseMechanicalRhs::ComputeBySweeps(double t, const double* state, double*
       ReportSweepPivot(t);
       return true;
     case TridiagonalSweeps::Status::kNonFinite:  // throws unless it was a false alarm
-      ReportNonFinite(t, state_dot);
+      internal::CheckFinite(t, state_dot, 2 * nq_, nq_);
       return true;
   }
   return true;
@@ -507,7 +497,7 @@ void SparseMechanicalRhs::Compute(double t, const double* state, double* state_d
   }
   // ẋ = y + X Cᵀ μ,  ẏ = M⁻¹ f + Y Jᵀ λ  (λ = −z₁, μ = −z₀)
   if (!ApplyCorrections(x_free, state_dot, state_dot + nq_, with_mu)) {
-    ReportNonFinite(t, state_dot);
+    internal::CheckFinite(t, state_dot, 2 * nq_, nq_);
   }
 }
 

@@ -117,8 +117,6 @@ class SparseMechanicalRhs : public SteppedRhs, private internal::MechanicalWorks
   /// Throws Error(kSingularMatrix) for a pivot the sweeps refused, diagnosed by the banded back
   /// end on the same S (failure path only; allocates).
   void ReportSweepPivot(double t);
-  /// Throws Error(kNonFinite) naming the first non-finite component of state_dot.
-  void ReportNonFinite(double t, const double* state_dot) const;
 
   const MechanicalSystem& system_;
   const MultiplierOptions options_;
