@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 # dlm: discrete Lagrange multipliers for constrained dynamics on SUNDIALS integrators.
 cmake_minimum_required(VERSION 3.18)
 project(dlm VERSION 0.1.0 LANGUAGES C CXX)

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 # Google Benchmark programs. Each prints, at the end of its run, ratios against a baseline
 # measured in the same run.
 find_package(benchmark REQUIRED)

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // chain_rhs_cost: a fixed amount of work on the N-link chain through one right-hand side, for
 // instruction counts under callgrind (repeatable on a shared machine, unlike wall time):
 //

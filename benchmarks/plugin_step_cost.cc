@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // plugin_step_cost: cost per step of the sparse N-link chain (comparisons/problems/chain.h,
 // declared sparsity and diagonal mass) through the plugins against the library's own driver —
 // the `dlm run` path, MakeConstrainedRhs + ErkFixedStepDriver — measured in one run:

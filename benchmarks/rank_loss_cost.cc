@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The cost of rank loss handling (docs/notes/rank_deficient.md), as ratios measured in one run:
 //   1. the full-rank path with rank_deficient = least-squares against error: RHS evaluations of
 //      A02 (n-four-bar, vertical start, full rank) on the dense and the augmented sparse path —

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // A Google Benchmark reporter for programs that print, at the end of their run, ratios between
 // benchmarks measured in that same run (docs/style.md: "speed lives in benchmarks, which print
 // ratios measured in one run"). It forwards everything to the library's display reporter (so

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // spd_solver_benchmark: what one Factorize + Solve(2 columns) costs per row of S = C M⁻¹ Cᵀ for
 // every SpdSolver back end (spd_solver.h), on the two shapes dlm meets:
 //

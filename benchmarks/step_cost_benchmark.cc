@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // step_cost_benchmark: what the discrete multiplier costs per step against the classical one
 // (docs/method.md §4, promise 5: "per step it costs about what the classical formulation costs").
 // On the pendulum (m = 1, l = 1, g = 9.8, start x = (1, 0) at rest, h = 0.01) it measures

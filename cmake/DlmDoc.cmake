@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 # The API reference: `cmake --build build --target doc` runs Doxygen (Debian's doxygen) over the
 # public headers with docs/Doxyfile.in, HTML in build/doc/html. Any Doxygen warning fails the
 # target. Defined only when Doxygen is found.

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 # dlm_find_suitesparse(NAME HEADER LIBRARY...): the body of FindKLU.cmake and FindLDL.cmake, one
 # SuiteSparse package NAME (KLU, LDL) found as the imported target NAME::NAME. SuiteSparse 7 ships
 # a CMake config (its target SuiteSparse::NAME), which is preferred when present; SuiteSparse 5.x

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 # The installed package: the generated dlm/version.h, install rules for the libraries and every
 # public header, and a package config so that a downstream project can write
 # find_package(dlm REQUIRED) and link dlm::dlm. Nothing is exported from the build tree (no
@@ -69,3 +70,5 @@ endif()
 string(APPEND DLM_PC_SUNDIALS_LIBS "-lsundials_arkode -lsundials_cvode -lsundials_nvecserial")
 configure_file(${PROJECT_SOURCE_DIR}/cmake/dlm.pc.in ${PROJECT_BINARY_DIR}/dlm.pc @ONLY)
 install(FILES ${PROJECT_BINARY_DIR}/dlm.pc DESTINATION ${CMAKE_INSTALL_LIBDIR}/pkgconfig)
+# The licence travels with the package (BSD 3-Clause, LICENSE at the top of the source tree).
+install(FILES ${PROJECT_SOURCE_DIR}/LICENSE DESTINATION ${CMAKE_INSTALL_DOCDIR})

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 # FindKLU: SuiteSparse's KLU sparse LU and the libraries it needs (AMD, COLAMD, BTF,
 # SuiteSparse_config), as the imported target KLU::KLU (how: DlmFindSuiteSparse.cmake).
 #

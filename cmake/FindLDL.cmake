@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 # FindLDL: SuiteSparse's LDL (a simplicial sparse L D Lᵀ factorisation), as the imported target
 # LDL::LDL (how: DlmFindSuiteSparse.cmake), so that what links against it names a target, not
 # the path of the library on the building machine.

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 # libFuzzer targets (clang only; configure with -DDLM_BUILD_FUZZERS=ON
 # -DDLM_SANITIZE=fuzzer-no-link,address,undefined). scripts/fuzz.sh builds and runs them.
 foreach(target cli_fuzz param_fuzz)

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // libFuzzer target: the command line of `dlm`. The input is split at newlines into argv; the
 // whole program's CLI (run, paper, compare, bench scaling, bench soak) parses it, and a `dlm run`
 // that is certain to be short is also executed, so that its own checks (--param, names,

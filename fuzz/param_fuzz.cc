@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // libFuzzer target: the number parsing behind --param NAME=VALUE (ParseParam) and the
 // parameter check of the problem registry (MakeProblem) for the problems without a size
 // parameter. The input is the flag's text. Expected failures are dlm::Error of kind kIllInput;

@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: BSD-3-Clause
 # Builds SUNDIALS 6.4.1 with optimisation from Debian's own source package into a private prefix
 # (default /opt/dlm/sundials-6.4.1), where the project's plain `cmake -S . -B build` finds it.
 #

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 # Checks that the layers' includes run one way (docs/architecture.md "Layers"):
 #
 #   lib/ (core)  <-  adapters/  <-  comparisons/  <-  apps/dlm/ (the dlm program)

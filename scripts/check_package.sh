@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: BSD-3-Clause
 # Checks the installed package as a user gets it: installs the build in BUILD_DIR (default build)
 # into a temporary prefix, checks that no installed file refers to the source or build tree,
 # that no installed header includes Boost or a dlm header that is not installed, that the

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 # Turns the plain // declaration comments of public headers into Doxygen comments, in place:
 # the file's opening paragraph gets "/// \file", full-line comments at namespace or class scope
 # become ///, trailing comments on declarations become ///<. Comments inside function bodies,

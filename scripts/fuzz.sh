@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: BSD-3-Clause
 # Fuzzes dlm's command line and its --param parsing with libFuzzer (Debian's clang 14 and
 # libclang-rt-14-dev), built with AddressSanitizer and UndefinedBehaviorSanitizer in
 # build-fuzz/:

@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: BSD-3-Clause
 # valgrind memcheck on a representative subset of dlm: the fault and stepping tests (every
 # error path of the table "Bad input and faults", the ERKStep and CVODE drivers, dense and
 # sparse back ends) and a few `dlm run` commands, each under

@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: BSD-3-Clause
 # The quick start of dlm on Debian 12, as root:
 #   scripts/quickstart.sh deps    installs what is missing and nothing else: the Debian packages,
 #                                 and SUNDIALS 6.4.1 built with optimisation from Debian's source

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 # The GoogleTest suite. Numerical order tests live in numeric/ (docs/style.md "Tests").
 find_package(GTest REQUIRED)
 include(GoogleTest)

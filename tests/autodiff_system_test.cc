@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Tests of the automatic-differentiation models (autodiff_system.h) and of the finite-difference
 // check of hand-written derivatives (derivative_check.h): the dual numbers against differences of
 // the elementary functions; a pendulum written with EvalP only against the hand-written

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Bad input on the command line and what `dlm` answers (README "Bad input and faults"): every
 // unknown name lists the valid choices, every malformed or non-finite number names its flag,
 // the exit status is 2 for bad input and 1 for a failed run, a failed run leaves no file that

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The baselines as baseline_setup.h sets them up: the Jacobian given to IDA equals a
 // difference-quotient one; a perturbed start is projected onto the constraints to round-off and
 // then integrates; the linear solver follows the model's declared sparsity; a dense Newton

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Tests of `dlm bench scaling` through the program (the exact CSV header, a row for every back
 // end × formulation and the floor, positive times; the same for chain3d and net, without the
 // floor, with their constraint counts), that the fused tridiagonal floor of chain_floor.h computes

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // dlm bench rhs: the CSV contract (problem,variant,ns_per_rhs,instructions_per_rhs), one row per
 // variant with a positive time, and a clear refusal of an unknown problem.
 #include <gtest/gtest.h>

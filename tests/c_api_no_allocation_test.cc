@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Proves that integrating via the C API allocates nothing per step (docs/style.md): the callback
 // adapter (CCallbackSystem) passes Eigen's storage to the C callbacks and the plugin's RHS and
 // post-process functions allocate nothing, so whole ERKStep steps count zero heap allocations,

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Tests of the C API beyond ERKStep and dense models (dlm_c.h): sparse models through the CSR
 // functions (bad patterns refused naming the argument; the sparse back end chosen; the same
 // motion as the dense path), block masses, velocity-level constraints, user weightings, and the

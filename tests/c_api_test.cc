@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Tests of the C API (dlm_c.h): every function refuses a NULL memory and bad values with the
 // right flag and a message; callback failures map to DLM_RECOVERABLE / DLM_CALLBACK_FAIL and a
 // singular C Y Cᵀ to DLM_SINGULAR_MATRIX; an integration through the C API is bit for bit the

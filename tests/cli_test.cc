@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Tests of the `dlm` program as other programs use it: the exact CSV columns and time column of
 // `dlm run`, errors that name the flag and list the valid choices, non-zero exit statuses, no
 // result file after a failed run, and `dlm paper` writing its CSV and PNG files.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Tests of `dlm compare` through the program: the CSV header, every solver with ok status on the
 // pendulum (--quick), errors that fall with h for dlm's fixed-step rk4, the JSON and the PNGs;
 // IFToMM A02 (n-four-bar) scored by B0's worst error over its 400 outputs from both starts.

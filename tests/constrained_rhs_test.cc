@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The core's entry point MakeConstrainedRhs (constrained_rhs.h) and the free-motion function of
 // every SteppedRhs: the dense or sparse path chosen from the model; user weightings on a
 // structured model take the dense path (and an explicit sparse back end with them is refused

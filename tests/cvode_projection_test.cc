@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Tests of the baseline cvode-projection (comparisons/baselines/cvode_projection.h): CVODE BDF on
 // the classical mechanical ODE with CVodeSetProjFn. On the planar pendulum (m = 1, l = 1,
 // g = 9.8; docs/method.md §5) against the exact libration PendulumExact: motion and λ agree at a

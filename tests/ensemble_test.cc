@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Tests of `dlm ensemble` (issue 8): the noise of member k depends only on (seed, k); a member
 // starts at the centre plus its noise and gives what Simulate gives from there; failing members
 // are reported while the others go on; the CSV has the exact columns; and the output is byte

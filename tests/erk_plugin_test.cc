@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Tests of ErkPlugin, dlm inside an existing ERKStep program: with fixed steps it reproduces the
 // stepping layer of ErkFixedStepDriver bit for bit; the user's user data and post-process
 // function keep working; with ERKStep's own adaptive steps the violation stays bounded.

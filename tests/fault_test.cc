@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Faults met during a run, through the C++ API and the drivers a user calls (README "Bad input
 // and faults"): NaN produced by the model (retried with a smaller step when the integrator can
 // cut it, fatal with the component and the time when it persists), C Z Cᵀ singular on the dense

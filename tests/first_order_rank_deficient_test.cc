@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Rank loss of C Z Cᵀ in the first-order class (FirstOrderRhs, docs/notes/rank_deficient.md):
 // the complete orthogonal decomposition for an unsymmetric S against Eigen's, a redundant
 // consistent first-order set moving as its independent subset with its violations at round-off

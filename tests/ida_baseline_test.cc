@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Tests of IdaBaseline (comparisons/baselines/ida_baseline.h), IDA baselines of docs/method.md §6
 // generated from the MechanicalSystem that dlm integrates: the options and names; consistent
 // start values in docs/method.md's signs (λ₀ = 0 for the pendulum released at rest from the

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The defining identities of every formulation, checked at states OFF the constraint manifold
 // (docs/method.md §3, §6), for every weighting and for both problem classes:
 //   discrete:  Ṗ = C ẋ − d = −P_n/h   and   V̇ = J ẏ + (J̇y − ḃ, Ċy − ḋ) = −V_n/h

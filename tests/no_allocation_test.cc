@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Proves that the RHS hot path allocates nothing (docs/style.md): malloc, calloc and realloc are
 // interposed for this test program and count while a flag is set; BeginStep and Evaluate are
 // then called many times for every formulation and weighting. A control shows the counter

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The one-pass evaluation and the small dense kernels against the generic paths they replace
 // (issue 15): on every mechanical problem of the registry, MechanicalSystem::Evaluate equals the
 // per-quantity members, and MechanicalRhs through the one pass equals MechanicalRhs through

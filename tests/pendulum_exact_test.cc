@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Tests of PendulumExact, the exact elliptic-function solution of the planar
 // pendulum: against an independent classical RK4 integration of
 // theta'' = -(g/l) sin(theta) written here, against the arithmetic-geometric

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Tests of the plugins for a user's own integrator (ErkPlugin, ArkStepPlugin, CvodePlugin),
 // each through a small user program (support/plugin_programs.h): every stage sees the start of
 // its own step; a linear constraint is met after one step from an inconsistent start where the

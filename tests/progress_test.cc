@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Tests of the progress line of the long dlm commands: its text and ETA, a line at the first
 // update and then at most 10 redraws a second, an erased line at the end; and through the
 // program on a pseudo-terminal (forkpty): `dlm run`, `dlm compare` and `dlm ensemble` show it, --quiet silences

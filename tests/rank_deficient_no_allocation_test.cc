@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The evaluations of the rank-loss paths allocate nothing once sized: least-squares multipliers
 // of a redundant set on the dense path and on the sparse path (after the first rank-deficient
 // evaluation, which sizes the sparse path's dense storage), and the augmented system

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Rank loss of C Z Cᵀ (docs/notes/rank_deficient.md): the minimum-norm least-squares solve
 // against Eigen's complete orthogonal decomposition, redundant-but-consistent constraints on the
 // dense path and on every sparse back end (the motion of the independent subset, violations at

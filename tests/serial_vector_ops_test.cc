@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // InstallEigenSerialOps: each replaced operation gives what SUNDIALS' own serial operation gives
 // (to round-off: the sums may associate differently), clones inherit the replacements, and
 // linearcombination tolerates z aliasing X[0] and skips only terms whose coefficient is zero.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The index lists of SparseMechanicalRhs (J by rows and by columns, fixed with the pattern) for
 // layouts the chain does not exercise: a Jacobian pattern given column by column (so that the
 // row pass gathers J's values) and a mass of b×b blocks that are not diagonal (b = 2, unrolled,

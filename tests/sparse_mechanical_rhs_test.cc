@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The sparse path against the dense one on the same equations: SparseMechanicalRhs with every
 // back end must give the state derivative, λ and μ of MechanicalRhs (to round-off), for every
 // formulation and weighting, with holonomic, rheonomic and velocity-level rows; one

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Proves the SpdSolver promise (spd_solver.h) that Factorize and Solve allocate nothing after
 // Analyze, for every back end: malloc, calloc and realloc are interposed for this test program
 // and counted (support/allocation_counter.h); each back end is analysed once, then factorises

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The conformance suite of the SpdSolver seam (spd_solver.h): one parameterised suite that every
 // back end (dense, klu, cholesky, banded, auto) must pass. Test matrices are S = C M⁻¹ Cᵀ of
 // rod systems (a chain: tridiagonal; a K×K net: 2K(K−1) rods, the graph of a grid's edges) and

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Tests of the stepping layer on ERKStep (StepHook through ErkFixedStepDriver). Classical RK4
 // through the layer must keep order 4 on a plain ODE. (What each RHS evaluation sees — stage 0
 // exactly once per step at the recorded step start, every other stage with that start and h —

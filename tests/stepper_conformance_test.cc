@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The conformance suite of dlm's stepper seam (adapters/dlm/stepper.h): EVERY registered stepper
 // (tests/support/stepper_registry.cc — ERKStep fixed with several tables, ERKStep adaptive,
 // CVODE Adams, the ErkPlugin in a small user program, the IDA and CVODE-projection baselines)

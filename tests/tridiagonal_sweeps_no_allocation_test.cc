@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Proves that the fused tridiagonal sweeps (tridiagonal_sweeps.h) allocate nothing: the chain
 // through SparseMechanicalRhs with the banded back end, both formulations, X = Y = M⁻¹ and
 // X = Y = I, BeginStep, Evaluate, EvaluateForOutput and Violations many times while malloc,

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The fused tridiagonal sweeps (tridiagonal_sweeps.h) behind SparseMechanicalRhs with the banded
 // back end: on chains (planar and 3D, several N, rows in their own order and shuffled) they give
 // the state derivative, λ and μ of the generic banded path, of KLU and of the dense MechanicalRhs

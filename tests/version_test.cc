@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Tests that the one version number (project(VERSION) in CMakeLists.txt) reaches dlm/version.h
 // consistently, that `dlm --version` prints it, and that it names the SUNDIALS it runs on: the
 // library loaded from the prefix the build was configured with and, for the default prefix (the

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The ARKStep plugin (explicit mode): StepHook's callbacks with h from ARKStepGetCurrentStep,
 // and the interpolant's extra call reused as the next stage 0 in fixed-step runs.
 #include "dlm/arkstep_plugin.h"

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 /// \file
 /// Constraints for an existing ARKODE ARKStep program in explicit mode (an ERK table through
 /// ARKStepCreate(fe, NULL, …)): as ErkPlugin, the program keeps its set-up and its RHS fe for

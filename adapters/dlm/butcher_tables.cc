@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // dlm's own Butcher tables and ARKODE's built-in ones by name.
 #include "dlm/butcher_tables.h"
 

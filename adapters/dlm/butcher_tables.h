@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 /// \file
 /// The explicit Runge–Kutta methods that dlm's stepping layer offers by name: its own fixed-step
 /// methods of docs/method.md §5 (euler, heun, rk4, merson) and each ERK table built into ARKODE 6.4

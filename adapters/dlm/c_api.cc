@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The C API of dlm_c.h over the C++ library: the memory holds the C callbacks, the options and,
 // once attached, the plugin of the integrator (ErkPlugin, ArkStepPlugin, CvodePlugin). Every
 // function body runs through GuardCallback, so no exception leaves it; a failure's code and message

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The C callbacks behind a MechanicalSystem.
 #include "dlm/c_callback_system.h"
 

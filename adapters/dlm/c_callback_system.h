@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 /// \file
 /// The mechanical model of the C API (dlm_c.h): a MechanicalSystem whose mass, forces and
 /// constraint functions are the C callbacks a program set with DLMSetXxx. A callback's nonzero

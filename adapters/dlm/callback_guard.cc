@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Mapping of dlm failures to SUNDIALS return values.
 #include "dlm/callback_guard.h"
 

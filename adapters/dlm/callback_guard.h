@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 /// \file
 /// The one place where C++ failures meet SUNDIALS' C callback convention. Every callback dlm
 /// hands to SUNDIALS runs its body through GuardCallback: no exception crosses into C, the

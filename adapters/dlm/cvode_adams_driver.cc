@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // CVODE Adams–Moulton with the fixed-point corrector through the stepping layer: one step per
 // CVode(…, CV_ONE_STEP) call, the step start (t_n, y_n) recorded after each return, CVODE's
 // step size read in every RHS call, stop times at the output times, and an explicit start phase

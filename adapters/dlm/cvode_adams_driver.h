@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 /// \file
 /// The discrete multiplier inside CVODE's variable-step, variable-order Adams–Moulton method with
 /// the fixed-point corrector (SUNNonlinSol_FixedPoint): `--method cvode-adams`, a method of

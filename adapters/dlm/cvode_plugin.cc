@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The CVODE plugin: dlm's RHS given to CVodeInit, the step start recovered inside the RHS from
 // a change of CVODE's step count and its Nordsieck history (reasons: cvode_plugin.h).
 #include "dlm/cvode_plugin.h"

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 /// \file
 /// Constraints for an existing CVODE program (Adams–Moulton with the fixed-point corrector, as
 /// CvodeAdamsDriver uses it). CVODE 6.4.1 cannot swap the RHS of an initialised memory

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 /* The C API of dlm, in the style of SUNDIALS: an opaque memory created by DLMCreate, callbacks
  * and options set with DLMSetXxx, attached to an existing integrator memory (ARKODE ERKStep,
  * ARKODE ARKStep in explicit mode, CVODE Adams), statistics read with DLMGetXxx, freed with

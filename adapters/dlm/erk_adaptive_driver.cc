@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // ERKStep in fixed-step mode with the step size chosen by the driver, one step per
 // ERKStepEvolve call; see erk_adaptive_driver.h for the design.
 #include "dlm/erk_adaptive_driver.h"

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 /// \file
 /// Adaptive-step integration of a constrained system with ARKODE ERKStep through the stepping
 /// layer, with the step size controlled from OUTSIDE ERKStep (docs/sundials.md, "Two

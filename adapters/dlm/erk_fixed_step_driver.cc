@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // ERKStep in fixed-step mode, one step per ERKStepEvolve call.
 #include "dlm/erk_fixed_step_driver.h"
 

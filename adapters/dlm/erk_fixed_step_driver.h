@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 /// \file
 /// Fixed-step integration of a constrained system with ARKODE ERKStep through the stepping layer
 /// (StepHook): the explicit Runge–Kutta method by name, the step size h, and a loop of

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The ERKStep plugin: the user's free-motion RHS wrapped with the discrete multiplier, served
 // by StepHook's callbacks.
 #include "dlm/erk_plugin.h"

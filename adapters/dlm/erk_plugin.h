@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 /// \file
 /// Constraints for an existing ARKODE ERKStep program: the user keeps their integrator set-up
 /// (table, step sizes, tolerances) and their RHS for the UNCONSTRAINED dynamics; dlm wraps that

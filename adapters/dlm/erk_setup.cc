@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Creation of the ERKStep memory shared by the ERK drivers.
 #include "dlm/erk_setup.h"
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 /// \file
 /// The ERKStep set-up that dlm's ERK drivers share: a SUNDIALS context, the serial state vector
 /// holding the start values, the method's Butcher table, and an ERKStep memory in fixed-step

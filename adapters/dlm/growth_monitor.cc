@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The violation-growth limit of a run.
 #include "dlm/growth_monitor.h"
 

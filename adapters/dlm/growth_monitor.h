@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 /// \file
 /// Detection of a step size too large for stability. An explicit method beyond its stability
 /// limit makes the discrete multiplier's violations grow geometrically from step to step until

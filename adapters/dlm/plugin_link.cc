@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The part every plugin shares: RHS, hook, the program's RHS as free motion, failures.
 #include "dlm/plugin_link.h"
 

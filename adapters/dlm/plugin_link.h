@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 /// \file
 /// What the plugins (ErkPlugin, ArkStepPlugin, CvodePlugin) share: the model's stepping RHS made
 /// by MakeConstrainedRhs (so a sparse model gets the sparse back ends exactly as `dlm run`), the

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The one stopwatch of RunSummary::wall_seconds.
 #include "dlm/run_clock.h"
 

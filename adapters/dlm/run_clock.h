@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 /// \file
 /// The wall-clock time of an integration as RunSummary::wall_seconds reports it: from just
 /// before the first step (after the integrator's memory and the start values are set up) to the

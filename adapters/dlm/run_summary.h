@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 /// \file
 /// How a run of the stepping layer ended and what it did.
 #ifndef DLM_RUN_SUMMARY_H_

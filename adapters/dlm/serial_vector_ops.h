@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 /// \file
 /// Eigen implementations of the SUNDIALS serial-vector operations that ERKStep calls in every
 /// fixed step, installed into an N_Vector's operation table (the documented way to customise a

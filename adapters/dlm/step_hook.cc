@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // RHS and post-process-step callbacks of the stepping layer.
 #include "dlm/step_hook.h"
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 /// \file
 /// The stepping layer's glue to ARKODE ERKStep: the RHS callback and the post-process-step
 /// callback that together give every RHS evaluation the step start (t_n, x_n, y_n) and the step

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The stepper seam: names, options and the factory of dlm's steppers.
 #include "dlm/stepper.h"
 

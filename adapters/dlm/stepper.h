@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 /// \file
 /// The one stepper seam of the adapters: every way dlm integrates a SteppedRhs — ERKStep with
 /// fixed steps (ErkFixedStepDriver), ERKStep with dlm's own step-size control

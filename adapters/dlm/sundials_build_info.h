@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 /// \file
 /// Which SUNDIALS a program runs on: the version, the shared library actually loaded and
 /// whether it is the optimised build that `scripts/quickstart.sh deps` makes (docs/sundials.md

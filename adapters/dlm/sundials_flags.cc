@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // SUNDIALS flag names and messages.
 #include "dlm/sundials_flags.h"
 

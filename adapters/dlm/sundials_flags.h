@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 /// \file
 /// Return flags and error messages of the SUNDIALS packages, one implementation for all of them:
 /// each package's XGetReturnFlagName returns a malloc'ed string the caller must free, set-up

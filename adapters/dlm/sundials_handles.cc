@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Creation of SUNDIALS handles.
 #include "dlm/sundials_handles.h"
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 /// \file
 /// Internal header (not installed). Owning handles for the SUNDIALS objects dlm creates: a context, a serial N_Vector, an ERKStep
 /// or CVODE memory (and, through MemoryHandle, any integrator memory freed by a `Free(void**)`

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 /* An ordinary SUNDIALS C program — a point mass in free fall integrated with ARKODE ARKStep in
  * explicit mode, adaptive steps (rtol 1e-8), outputs by ARK_NORMAL — that gets the pendulum's
  * rod constraint P = |x|² − 1 = 0 through dlm's C API (the lines marked "dlm").

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 /* A hanging chain for the C examples and tests: `links` unit point masses joined by massless
  * rods of length 1, the first hanging from the origin, gravity g in −y. Positions
  * x = (p0x, p0y, p1x, p1y, …), n = 2·links, m = links distance constraints

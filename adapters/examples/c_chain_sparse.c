@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 /* An ordinary SUNDIALS C program — 200 point masses in free fall integrated with ARKODE ERKStep
  * in fixed steps — that gets the hanging chain's 200 rod constraints through dlm's C API as a
  * SPARSE model (the lines marked "dlm"): the CSR pattern of C (DLMSetJacobianSparsity), its

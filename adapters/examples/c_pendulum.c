@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 /* An ordinary SUNDIALS C program — a point mass in free fall integrated with ARKODE ERKStep —
  * that gets the pendulum's rod constraint P = |x|² − l² = 0 through dlm's C API (the lines
  * marked "dlm"). It starts OFF the constraint (radius 1.1 instead of 1, and an outward velocity),

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 /* The pendulum of the C examples: a unit point mass in free fall (the program's own RHS) and
  * the rod constraint P = |x|² − l² = 0 given to dlm. Header-only (static inline functions), C99. */
 #ifndef DLM_EXAMPLES_C_ROD_MODEL_H_

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // An ordinary ARKODE ERKStep program — a point mass in free fall, written as its users would
 // write it — that gets the pendulum's rod constraint |x| = 1 through dlm in a few lines (the
 // lines marked "dlm"). The program's own user data and post-process function keep working: the

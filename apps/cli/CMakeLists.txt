@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 # dlm_cli_support: what the command lines of the dlm program (apps/dlm/) and of comparisons'
 # commands (paper, compare, bench, soak) share — CSV files, the progress line, the directory of
 # the plot scripts, --param parsing, text escaping. It knows no problem, baseline or command and

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Atomic CSV result files.
 #include "apps/cli/csv_file.h"
 

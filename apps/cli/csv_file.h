@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // A CSV result file written whole or not at all: rows go to a temporary file beside the target,
 // which is renamed onto the target by Commit(); a file that is never committed (a failed run)
 // is removed. The target "-" means standard output, copied there on Commit().

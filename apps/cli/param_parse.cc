@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Parsing of --param NAME=VALUE.
 #include "apps/cli/param_parse.h"
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The value of a --param flag, shared by every subcommand that takes one.
 #ifndef DLM_APPS_CLI_PARAM_PARSE_H_
 #define DLM_APPS_CLI_PARAM_PARSE_H_

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The plot scripts, relative to the running program.
 #include "apps/cli/plot_scripts.h"
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Where the plot scripts of `dlm` are, found relative to the running program (no path into the
 // source tree is compiled in): the installed layout <prefix>/bin/dlm with
 // <prefix>/share/dlm/plots, and the build tree, where the build copies comparisons/plots to

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // A progress line for the long commands of the dlm program (compare, bench, paper, long runs):
 //
 //   dlm compare: 42% (rows 21/50), ETA 1m05s

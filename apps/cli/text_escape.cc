@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Escaping of free text for CSV cells and JSON strings.
 #include "apps/cli/text_escape.h"
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Escaping of free text for the result files: a CSV cell (RFC 4180 quoting) and a JSON string.
 #ifndef DLM_APPS_CLI_TEXT_ESCAPE_H_
 #define DLM_APPS_CLI_TEXT_ESCAPE_H_

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 # The dlm program: its own commands (run, ensemble), the simulation flags they share, and main,
 # which also registers the commands comparisons/ contributes (paper, compare, bench, soak). The
 # commands are a library, dlm_app, so that tests can link them; the program is dlm_cli (output

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The subcommands that belong to the `dlm` program itself (the ones comparisons/ contributes, and
 // the exit statuses, are in drivers/commands.h). Same convention: each registers its flags on a
 // CLI11 app and returns the function that runs it, which returns the process exit status.

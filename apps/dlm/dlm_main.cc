@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The dlm program: one entry point for everything a user runs (`dlm run`, `dlm paper`, …).
 #include <iostream>
 

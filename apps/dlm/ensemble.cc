@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Ensembles of perturbed starts: the noise of each member, one member's run, members on threads.
 #include "apps/dlm/ensemble.h"
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // An ensemble of perturbed starts: K simulations of one request whose start values are the
 // request's start (or the problem's default start) plus Gaussian noise,
 //

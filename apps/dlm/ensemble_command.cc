@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // dlm ensemble: K simulations of one problem from perturbed starts (ensemble.h), on threads or,
 // when mpirun started the process, split over the MPI ranks and gathered on rank 0; rank 0
 // writes the CSV (ensemble_report.h), the JSON summary and the plot of plots/plot_ensemble.py.

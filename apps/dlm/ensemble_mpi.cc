@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // MpiJob on OpenMPI (or any MPI): initialisation, and the gather of member results to rank 0 as
 // two MPI_Gatherv calls — one of numbers, one of the messages' characters.
 #include "apps/dlm/ensemble_mpi.h"

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The MPI side of `dlm ensemble`: a job of R ranks started by mpirun, and the gathering of the
 // members' results on rank 0. Only ensemble_mpi.cc sees MPI; a build without MPI (CMake option
 // DLM_WITH_MPI off) links ensemble_mpi_off.cc instead, where MpiBuiltIn() is false and MpiJob

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // MpiJob in a build without MPI (DLM_WITH_MPI off): no job can be created, so `dlm ensemble`
 // runs on threads only and refuses to run under mpirun.
 #include "apps/dlm/ensemble_mpi.h"

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The CSV rows and the JSON summary of an ensemble.
 #include "apps/dlm/ensemble_report.h"
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The result files of an ensemble: the CSV (one row per member, in member order)
 //
 //   member,status,t_end,x0 … x{nx−1},y0 … y{ny−1},max_abs_P,max_abs_V,steps,message

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // dlm run: one simulation of a benchmark problem, written as CSV or summarised on stdout.
 #include <unistd.h>
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The simulation flags shared by `dlm run` and `dlm ensemble`.
 #include "apps/dlm/simulation_flags.h"
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The command-line flags that describe one simulation — problem, parameters, start, solver,
 // multiplier formulation and weightings, method, step or tolerances, end time — registered on a
 // CLI11 subcommand and turned into a SimulationRequest. `dlm run` and `dlm ensemble` both use

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The baselines' expert settings (baseline_setup.h; the reasons in comparisons/README.md).
 #include "baselines/baseline_setup.h"
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The one place where the baselines get their settings: every caller (`dlm run --solver`,
 // `dlm compare`, `dlm bench scaling`, `dlm ensemble`, the stepper adapter) turns a model, its
 // tolerances and a linear-solver choice into IdaOptions or CvodeProjectionOptions through the

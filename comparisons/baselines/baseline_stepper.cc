@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The baselines through the stepper seam: construct, forward Run, nothing else.
 #include "baselines/baseline_stepper.h"
 

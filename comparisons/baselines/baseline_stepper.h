@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The IDA and CVODE-projection baselines behind dlm's stepper seam (adapters/dlm/stepper.h): a
 // thin adapter that constructs IdaBaseline or CvodeProjection with their own options and
 // forwards Run, so that `dlm run`, the conformance suite and the comparisons set a baseline up

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // CVODE BDF with Newton and a dense direct solver on the classical mechanical ODE, projected
 // onto the constraint manifold after every step by CVodeSetProjFn (see cvode_projection.h):
 // the set-up, the C callbacks (through GuardCallback) and the allocation-free projection.

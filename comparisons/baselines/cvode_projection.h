@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The baseline `cvode-projection` of docs/method.md §6: CVODE's variable-order BDF method (Newton
 // iteration with the dense direct linear solver and difference-quotient Jacobian, or fixed-point
 // iteration: CvodeProjectionOptions::iteration) on the mechanical form

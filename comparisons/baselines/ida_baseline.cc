@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // This file implements the construction of IdaBaseline (ida_baseline.h), the step-scaled error
 // weights and the IDA run loop (one step per IDASolve call, t_end a stop time, outputs
 // interpolated or at stop times). The residual, the pattern and the Jacobian are in

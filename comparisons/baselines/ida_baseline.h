@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // This file defines IdaBaseline, the IDA baselines of docs/method.md §6: the constrained mechanical
 // system integrated as a DAE by SUNDIALS IDA (variable-order, variable-step BDF) in one of three
 // formulations, with the residual and its Jacobian generated from the same MechanicalSystem

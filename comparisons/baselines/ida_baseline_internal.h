@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Internal to the IDA baseline (ida_baseline.h): the workspace and the sparse-pattern storage
 // shared by its implementation files (ida_options.cc, ida_residual.cc, ida_pattern.cc,
 // ida_jacobian.cc, ida_baseline.cc), and small helpers they all use. Not installed.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The Newton matrix J = ∂F/∂u + c_j ∂F/∂u̇ given to IDA (ida_baseline.h, "JACOBIAN"): the
 // exactly known blocks and the grouped difference quotients of the x, y columns.
 #include <sunmatrix/sunmatrix_dense.h>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The IDA baseline's formulation names and the checks of IdaOptions (ida_baseline.h).
 #include <cmath>
 #include <sstream>

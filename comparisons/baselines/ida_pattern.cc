@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The fixed CSC pattern of the IDA Newton matrix and the column groups of its difference
 // quotients (ida_baseline.h, "JACOBIAN" and "DECLARED SPARSITY"): probed from dense
 // evaluations, or derived from the model's declared sparsity.

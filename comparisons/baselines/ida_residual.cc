@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The DAE residual of the three IDA formulations (ida_baseline.h, "THE THREE FORMULATIONS"),
 // dense and from the declared sparsity, the violations ‖P‖∞, ‖V‖∞, and the start values from
 // the classical multiplier.

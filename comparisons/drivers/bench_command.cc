@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // dlm bench scaling: the cost of the sparse multiplier path against the number of constraints.
 //
 //   dlm bench scaling [--problem chain|chain3d|net] [--sizes N1,N2,...] [--csv FILE|-]

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The IDA comparison of `dlm bench scaling` (bench_ida.h).
 #include "drivers/bench_ida.h"
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // `dlm bench scaling`'s comparison with IDA (chain only, --ida-sizes).
 //
 // Rows backend=klu, formulation=ida-ggl (chain only) compare IDA-GGL with KLU, set up by

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // dlm bench rhs: the cost of ONE right-hand side evaluation of a small dense model, dlm's
 // MechanicalRhs beside the hand-written floor (drivers/small_floor.h), and ERKStep's own
 // overhead per stage, in an isolated loop:

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The shared pieces of `dlm bench scaling` (bench_support.h).
 #include "drivers/bench_support.h"
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The pieces shared by `dlm bench scaling`'s files (bench_command.cc, bench_ida.cc): the flags,
 // the CSV row by column name, the clock, the peak memory, the chain's start and rk4 runs.
 #ifndef DLM_COMPARISONS_DRIVERS_BENCH_SUPPORT_H_

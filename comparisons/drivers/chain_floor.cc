@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The fused tridiagonal chain right-hand side.
 #include "drivers/chain_floor.h"
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The lower bound of `dlm bench scaling` for the planar chain (problems/chain.h): the same
 // right-hand side as SparseMechanicalRhs with X = Y = M⁻¹ (discrete or classical multiplier),
 // hand-fused for the chain. S = C M⁻¹ Cᵀ is tridiagonal,

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The subcommands of the `dlm` program that comparisons/ contributes (paper, compare, bench,
 // soak; the program's own run and ensemble are in apps/dlm/commands.h), and the convention all
 // subcommands follow. Each registers its flags on a CLI11 app and returns the function that runs

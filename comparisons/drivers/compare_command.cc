@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // dlm compare: work-precision comparison of dlm (discrete multiplier with several ERK tables,
 // fixed and adaptive steps, CVODE Adams), the classical and Baumgarte multipliers, and the
 // baselines CVODE with projection (Newton and fixed-point iteration) and IDA (index 3, index 2,

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The ratio tables of `dlm compare` (compare_ratios.h).
 #include "drivers/compare_ratios.h"
 

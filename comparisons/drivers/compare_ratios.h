@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The speed ratios of `dlm compare`, computed by dlm itself: for each target error (10⁻⁴ … 10⁻⁸,
 // "4–8 digits") the time each method needs to reach it, interpolated in log-log between the two
 // sweep points that bracket it (the first run of the sweep at or below the target and the one

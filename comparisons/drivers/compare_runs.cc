@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Runs and references of `dlm compare` (compare_runs.h).
 #include "drivers/compare_runs.h"
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // One run of `dlm compare` and the references it is scored against: the states on the output
 // grid (compare_setup.h), the integration's own time, and the error measure
 //

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The plan of `dlm compare` for each problem (compare_setup.h).
 #include "drivers/compare_setup.h"
 

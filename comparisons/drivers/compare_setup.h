@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // `dlm compare`'s plan for one problem: the interval, the output grid on which every method is
 // scored, the knob sweeps, the Baumgarte gains, and the list of methods (dlm's configurations
 // and the baselines' variants) with their sweeps.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The facts of machine_info.h.
 #include "drivers/machine_info.h"
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // What a measurement ran on, recorded with its results: the CPU model (/proc/cpuinfo), the
 // number of online CPUs, the load average when it started (/proc/loadavg), the compiler and the
 // flags dlm was built with, and the SUNDIALS build it runs on (sundials_build_info.h).

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // dlm paper: the pendulum experiments (a)–(e) of ten Dam 1991 (docs/method.md §5), as CSV files, an
 // order table on stdout and PNG figures drawn by plots/plot_paper.py.
 #include <sys/stat.h>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Simulations of the benchmark problems with the standard output record.
 #include "drivers/simulation.h"
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // One simulation of a benchmark problem through dlm's stepping layer, as `dlm run` and
 // `dlm paper` perform it: the request (problem, formulation, method, step, times), the output
 // record at each output time, and the standard CSV columns

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The lower bound of `dlm bench rhs` for a small dense model (Andrews, the car axis, the
 // pendulum): the right-hand side of MechanicalRhs with the discrete multiplier and
 // X = Y = M⁻¹ (docs/method.md §3), written out for compile-time sizes N = nq, K = nc:

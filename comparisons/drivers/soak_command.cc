@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // dlm bench soak: long fixed-step runs that show memory staying flat and the constraint
 // violations staying bounded (issue 6 §3). A benchmark, not a test: it prints what it measured
 // and asserts nothing.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // This file implements EstimateRk4StableStep (stable_step.h): power iteration on J² with
 // forward-difference products J v.
 #include "drivers/stable_step.h"

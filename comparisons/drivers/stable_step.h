@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The explicit stability limit of rk4 for a stepping RHS at a state, estimated from the largest
 // frequency of the motion linearised there (used by `dlm bench scaling` to choose h for the 3D
 // chain and the net).

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 """Whole-or-nothing figure files for the dlm plot scripts.
 
 A figure is rendered to a temporary file beside its target and renamed onto it (os.replace,

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 """Plot the work-precision comparison written by `dlm compare`.
 
 Invoked as `/usr/bin/python3 comparisons/plots/plot_compare.py DIR/compare_PROBLEM.csv DIR`.

@@ -1,4 +1,5 @@
 #!/usr/bin/env python3
+# SPDX-License-Identifier: BSD-3-Clause
 """Plot of `dlm ensemble`: the spread of outcomes over the members.
 
 usage: plot_ensemble.py RESULTS.csv OUT.png

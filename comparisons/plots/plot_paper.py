@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 """Plot the pendulum experiments of ten Dam (1991) from the CSVs written by `dlm paper`.
 
 Invoked as `/usr/bin/python3 comparisons/plots/plot_paper.py DIR`, where DIR holds the

@@ -1,4 +1,5 @@
 #!/usr/bin/env python3
+# SPDX-License-Identifier: BSD-3-Clause
 """Log-log plot of `dlm bench scaling`: rk4 step time per constraint against the size.
 
 usage: plot_scaling.py RESULTS.csv [MORE.csv ...] OUT.png

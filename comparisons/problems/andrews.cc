@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Andrews' squeezing mechanism: mass matrix, forces, energy and the registry entry.
 #include "problems/andrews.h"
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Andrews' squeezing mechanism (docs/problems.md §3; the IVP Test Set problem "andrews", after
 // Schiehlen 1990 and Hairer–Wanner 1996 §VII.7): seven rigid bodies in the plane, seven angles,
 // six holonomic constraints (two closed loops), no gravity, driven by a constant torque mom on

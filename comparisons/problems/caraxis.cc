@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The car axis: mass, forces and the registry entry.
 #include "problems/caraxis.h"
 

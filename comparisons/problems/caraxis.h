@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The car axis (docs/problems.md §4; the IVP Test Set problem "caraxis", after Rentrop, Roche and
 // Steinebach 1989): an axis of length L carries a wheel at each end; the left wheel (xl, yl) is
 // held at the fixed length L0 by a spring to the origin and the right one (xr, yr) by a spring

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The N-link planar chain: hand-written constraint derivatives and the registry entry.
 #include "problems/chain.h"
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The N-link planar chain (docs/problems.md §2): N point masses m joined by massless rods of length
 // l, the first rod-linked to a fixed pivot at the origin, gravity g in −x₂. A benchmark for
 // many constraints with sparse structure; its constraint derivatives are HAND-WRITTEN.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The N-link chain in 3D (docs/problems.md §2, variant "chain3d"): the planar chain of chain.h with
 // three coordinates per mass, so that the masses are free to leave the x₁-x₂ plane. N point
 // masses m joined by massless rods of length l, the first rod-linked to a fixed pivot at the

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The first-order circle flow.
 #include "problems/circle_flow.h"
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // A FIRST-ORDER constrained system (docs/method.md §1, paper §3) with closed-form solution, a flow
 // in the plane that rotates and spirals outwards, held on the unit circle.
 //

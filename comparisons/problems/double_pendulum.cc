@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The planar double pendulum.
 #include "problems/double_pendulum.h"
 

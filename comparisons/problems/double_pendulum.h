@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // A planar double pendulum of two point masses on massless rods, the first pinned at the
 // origin, gravity g in −x₂ (a chaotic, closed-chain-free two-body benchmark).
 //

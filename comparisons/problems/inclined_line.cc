@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // A point mass on an inclined line.
 #include "problems/inclined_line.h"
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // A point mass sliding without friction on a straight line through the origin at angle α to the
 // horizontal, gravity g in −x₂: the simplest problem with a LINEAR constraint (docs/method.md §4,
 // promise 4: met to round-off after one step, for any explicit method).

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The knife edge on an inclined plane.
 #include "problems/knife_edge.h"
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // A knife edge (a skate) on an inclined plane: a NONHOLONOMIC constraint — the blade cannot move
 // sideways. Plane coordinates X (downhill), Y, heading θ; gravity's component g sin α pulls
 // along +X.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The N four-bar mechanism (IFToMM A02) and its redundant variant: natural coordinates,
 // consistent mass, the exact parallelogram motion and the registry entries.
 #include "problems/n_four_bar.h"

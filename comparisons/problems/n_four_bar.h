@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // IFToMM benchmark A02, the N four-bar mechanism (docs/problems.md §6), in natural
 // coordinates, and its redundant variant with extra cranks. Ground pivots A_i = (i, 0),
 // i = 0 … N; cranks A_i B_i and couplers B_i B_{i+1}, each a uniform rod of mass m = 1 kg and

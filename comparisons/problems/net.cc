@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The net held at one corner: hand-written constraint derivatives and the registry entry.
 #include "problems/net.h"
 

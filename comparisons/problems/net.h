@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The net (docs/problems.md §2, variant "net"): a K×K grid of masses m in 3D, spacing l, joined
 // by massless rods of length l along the grid lines (the constraint graph has loops), lying flat
 // in the horizontal plane x₃ = 0 at rest and held at ONE corner: grid point (0, 0) is fixed at

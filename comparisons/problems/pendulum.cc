@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The planar pendulum.
 #include "problems/pendulum.h"
 

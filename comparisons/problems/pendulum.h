@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The planar pendulum of the paper (docs/method.md §5, docs/problems.md §1): a mass m on a massless
 // rod of length l pinned at the origin, gravity g in −x₂.
 //

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // This file implements PendulumExact, the exact libration of the planar
 // pendulum in terms of the Jacobi elliptic functions sn, cn and dn and the
 // elliptic integral of the first kind F, all taken from Boost.Math. Boost takes

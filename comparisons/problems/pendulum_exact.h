@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // This file defines PendulumExact, the independent exact reference solution of
 // the planar pendulum used by the comparisons: a point mass on a massless rod of
 // length l pinned at the origin, under gravity g acting in the -x2 direction,

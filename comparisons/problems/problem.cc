@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Start states and right-hand sides of problem instances.
 #include "problems/problem.h"
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // A benchmark problem as the drivers see it: a named, self-describing factory of a mechanical
 // model with its default start values and parameters (docs/problems.md; docs/style.md "Problems
 // are small self-describing types").

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The registry of benchmark problems.
 #include "problems/problem_registry.h"
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The problems that `dlm run --problem NAME` knows, by name.
 #ifndef DLM_COMPARISONS_PROBLEMS_PROBLEM_REGISTRY_H_
 #define DLM_COMPARISONS_PROBLEMS_PROBLEM_REGISTRY_H_

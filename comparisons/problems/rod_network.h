@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Point masses of one mass m joined by massless rods of one length l under gravity g — what the
 // planar chain, the 3D chain and the net (problems.md §2) share; each of them only lists its
 // rods (ForEachRod) and its start. The constraint derivatives are HAND-WRITTEN:

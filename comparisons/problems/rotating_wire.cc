@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The bead on a rotating wire.
 #include "problems/rotating_wire.h"
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // A bead of mass m sliding without friction on a straight wire through the origin that rotates
 // uniformly at rate Ω in the horizontal plane (no gravity): a RHEONOMIC holonomic constraint.
 //

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The driven slider-crank: mass, forces, exact kinematics and the registry entry.
 #include "problems/slider_crank.h"
 

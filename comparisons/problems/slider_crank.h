@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // A slider-crank mechanism with a DRIVING (rheonomic) constraint: a closed kinematic loop whose
 // motion is prescribed, so that the constraints alone determine the positions and the
 // multipliers are the joint reactions and the driving torque. Three rigid bodies in the

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 # A downstream project: what a user of the installed dlm package writes. Configure it with
 # CMAKE_PREFIX_PATH set to the prefix dlm was installed into (scripts/check_package.sh does).
 cmake_minimum_required(VERSION 3.18)

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // A program outside the dlm source tree that uses the INSTALLED package: the planar pendulum
 // (unit mass on a rod of length 1, gravity g) integrated with the discrete multiplier on ARKODE
 // ERKStep, fixed steps of Merson's method. Exits non-zero when the run fails or the rod

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The planar pendulum of the downstream programs (unit mass on a rod of length 1, gravity
 // 9.81): M = I, B + F = (0, −g), P = |x|² − 1, C = 2 xᵀ, Ċy = 2 |y|² (docs/method.md §1).
 #ifndef DLM_DOWNSTREAM_PENDULUM_H_

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // A program outside the dlm source tree that attaches the INSTALLED dlm to its own integrators
 // through the C++ plugins: ERKStep (ErkPlugin), ARKStep in explicit mode (ArkStepPlugin) and
 // CVODE Adams (CvodePlugin, in place of CVodeInit), each with a dense model (the pendulum, the

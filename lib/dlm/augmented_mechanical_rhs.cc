@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The multipliers through the augmented system [M Jᵀ; J 0] (KLU), for sparse non-diagonal masses.
 #include "dlm/augmented_mechanical_rhs.h"
 

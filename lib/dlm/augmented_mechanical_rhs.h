@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 /// \file
 /// The multipliers of method.md §3 for mechanical systems with a sparse constant mass that is
 /// not block-diagonal (the banded consistent masses of natural coordinates, IFToMM A02): with

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 /// \file
 /// Models whose constraint derivatives are computed by automatic differentiation: the user writes
 /// the holonomic constraint P(x,t) once, as a member template on the scalar type, and dlm derives

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Block-diagonal mass matrices.
 #include "dlm/block_diagonal_mass.h"
 

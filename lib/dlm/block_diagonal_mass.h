@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 /// \file
 /// A block-diagonal mass matrix M = diag(M₁, …, M_{n/b}) with b×b SPD blocks (b = 1: diagonal),
 /// factorised block by block and applied as M⁻¹ without any n×n storage. The explicit inverse

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 /// \file
 /// The compensated right-hand sides of the discrete multipliers (docs/method.md §3), one row at
 /// a time, in the one place every back end (dense, sparse, fused sweeps, first order) takes them

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Minimum-norm least squares with a square, possibly unsymmetric S: a complete orthogonal
 // decomposition from LAPACK's QR with column pivoting and RZ factorisation.
 #include "dlm/complete_orthogonal_solver.h"

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 /// \file
 /// Minimum-norm least-squares solves with a square matrix S that need not be symmetric, for the
 /// first-order multiplier at rank loss (S = C G⁻¹ Cᵀ with an unsymmetric leading matrix G;

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The core's entry point: dense or sparse stepping RHS, chosen from the model.
 #include "dlm/constrained_rhs.h"
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 /// \file
 /// The one entry point of the core: the stepping right-hand side for a model, dense or sparse,
 /// chosen from what the model declares (docs/method.md §3 for the formulas, docs/architecture.md

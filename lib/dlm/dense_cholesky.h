@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 /// \file
 /// Dense Cholesky factorisation of the symmetric positive definite matrices of dlm (M, and
 /// C Z Cᵀ of docs/method.md §3), storage sized once and a diagnosis of why a matrix is refused.

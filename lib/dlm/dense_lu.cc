@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Dense LU with a singularity check.
 #include "dlm/dense_lu.h"
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 /// \file
 /// Dense LU factorisation with partial pivoting for the non-symmetric matrices of the first-order
 /// class (G, and C Z Cᵀ when Z = G⁻¹), storage sized once, with a singularity diagnosis.

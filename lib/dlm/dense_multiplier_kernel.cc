@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The dense multiplier kernel at run-time and at compile-time sizes.
 #include "dlm/dense_multiplier_kernel.h"
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 /// \file
 /// The dense linear algebra of one MechanicalRhs evaluation (docs/method.md §3), written once as
 /// a template on the sizes and instantiated both at run-time sizes and, for small systems, at

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Finite-difference checks of hand-written constraint derivatives (derivative_check.h). Not a hot
 // path: it allocates freely.
 #include "dlm/derivative_check.h"

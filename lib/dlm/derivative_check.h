@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 /// \file
 /// A check of a model's hand-written constraint derivatives against finite differences of its own
 /// constraint function, for users who code C, d and Ċy − ḋ by hand (models that use

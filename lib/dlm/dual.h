@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 /// \file
 /// Forward-mode dual numbers for the automatic differentiation of dlm's models
 /// (autodiff_system.h): the type Dual<T, N> (value and N directional derivatives, nestable for

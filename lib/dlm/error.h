@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 /// \file
 /// Error codes and the one exception type of dlm. Inside the library a failure is an
 /// Error carrying a ReturnCode; at every C callback boundary into SUNDIALS it is turned into

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 /// \file
 /// The finiteness check of a right-hand side's output, shared by MechanicalRhs,
 /// SparseMechanicalRhs, AugmentedMechanicalRhs and FirstOrderRhs: one vectorised test on the hot

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The discrete, classical and Baumgarte multipliers for first-order constrained systems.
 #include "dlm/first_order_rhs.h"
 

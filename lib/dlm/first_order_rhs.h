@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 /// \file
 /// The right-hand side of a first-order constrained system (docs/method.md §1, §3; paper §3), its
 /// multiplier solved in every evaluation:

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Defaults of first-order models.
 #include "dlm/first_order_system.h"
 

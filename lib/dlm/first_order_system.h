@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 /// \file
 /// The first-order constrained system of docs/method.md §1 (paper §3):
 ///

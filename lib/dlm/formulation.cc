@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Names of formulations and weightings.
 #include "dlm/formulation.h"
 

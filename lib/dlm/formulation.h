@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 /// \file
 /// The choices that define how the multipliers are formed (docs/method.md §2–§3, §6): the
 /// formulation (discrete multiplier B, classical multiplier A, classical with Baumgarte

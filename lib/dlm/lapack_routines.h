@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 /// \file
 /// The LAPACK routines dlm_core calls (Fortran interface, 32-bit integers, hidden string
 /// lengths last), declared once for the least-squares solvers (least_squares_solver.h,

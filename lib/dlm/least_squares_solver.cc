@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Minimum-norm least squares with a positive semidefinite S: pivoted Cholesky and a QR of the
 // factor, both from LAPACK.
 #include "dlm/least_squares_solver.h"

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 /// \file
 /// Minimum-norm least-squares solves with a symmetric positive SEMIdefinite S, for the
 /// multipliers at rank loss (S = J Z Jᵀ when the constraints are redundant or the configuration

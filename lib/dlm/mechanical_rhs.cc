@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The discrete, classical and Baumgarte multipliers of docs/method.md §3 and §6 for mechanical
 // systems, dense linear algebra.
 #include "dlm/mechanical_rhs.h"

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 /// \file
 /// The right-hand side of a constrained mechanical system with its multipliers solved in every
 /// evaluation (docs/method.md §3): the discrete multiplier (formulation B, the method), the

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Defaults and checks shared by all mechanical models.
 #include "dlm/mechanical_system.h"
 

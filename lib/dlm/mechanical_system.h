@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 /// \file
 /// The constrained mechanical system of docs/method.md §1, as a model that dlm integrates:
 ///

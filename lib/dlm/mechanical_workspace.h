@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 /// \file
 /// The sizes and stage vectors that every mechanical stepping RHS (MechanicalRhs,
 /// SparseMechanicalRhs, AugmentedMechanicalRhs) works in, sized once from the model; each holds

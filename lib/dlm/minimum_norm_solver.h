@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 /// \file
 /// The common part of dlm's minimum-norm least-squares solvers z = S⁺ b for the multipliers at
 /// rank loss (docs/notes/rank_deficient.md): LeastSquaresSolver (symmetric positive

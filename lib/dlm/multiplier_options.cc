@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Validation of the multiplier options.
 #include "dlm/multiplier_options.h"
 

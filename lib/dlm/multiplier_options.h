@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 /// \file
 /// Options of the multiplier formulations (MechanicalRhs, FirstOrderRhs): which multiplier, the
 /// Baumgarte gains, and the weighting matrices X, Y, Z of docs/method.md §2.

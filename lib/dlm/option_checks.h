@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 /// \file
 /// Checks shared by the IsValid functions of the integrators' option structs (the CVODE Adams
 /// driver and plugin, the adaptive ERK driver, the IDA and CVODE baselines). Each returns "" when

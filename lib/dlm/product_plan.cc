@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Planning and evaluating J W Jᵀ.
 #include "dlm/product_plan.h"
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 /// \file
 /// The product S = J W Jᵀ (docs/method.md §3: C Z Cᵀ) for a sparse J with a fixed pattern and a
 /// block-diagonal W (M⁻¹ with b×b blocks, or the identity), planned once from the patterns:

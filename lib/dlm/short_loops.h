@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 /// \file
 /// DLM_SHORT_LOOPS, an attribute for functions whose loops run over the few nonzeros of one row
 /// or column of J (the sparse multipliers and the fused tridiagonal sweeps): such loops are too

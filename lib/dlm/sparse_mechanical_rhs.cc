@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Sparse multipliers for structured mechanical systems.
 #include "dlm/sparse_mechanical_rhs.h"
 

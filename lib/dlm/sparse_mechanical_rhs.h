@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 /// \file
 /// The multipliers of docs/method.md §3 for mechanical systems declaring their structure: a sparse
 /// constraint Jacobian J = [C; A] and a block-diagonal mass. Nothing of size n² or m·n is

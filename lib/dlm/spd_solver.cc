@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The SpdSolver seam: back-end names, options, the factory, the availability query, the `auto`
 // rule (Choose) and the `auto` back end that applies it, plus the parts every back end shares
 // (spd_solver_backends.h): pattern validation, the protocol checks, the counters, and the

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 /// \file
 /// The seam between the multiplier formulations and their linear algebra: solves with the
 /// symmetric positive definite matrix S = C Z Cᵀ (docs/method.md §3) whose sparsity pattern is set

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 /// \file
 /// Internal pieces shared by the SpdSolver back ends (spd_solver_*.cc), not API: the common base
 /// class that validates and keeps the pattern of S, owns the counters, enforces the protocol

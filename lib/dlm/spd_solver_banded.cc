@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The banded SpdSolver back end: the reverse Cuthill–McKee order of the graph of S
 // (Boost.Graph, via ReverseCuthillMcKee) gives P S Pᵀ the bandwidth kd; its lower band is
 // stored in LAPACK's band format and factorised P S Pᵀ = L Lᵀ by dpbtrf, solved by dpbtrs: about

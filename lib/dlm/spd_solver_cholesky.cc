@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The sparse Cholesky SpdSolver back end: S = P ᵀ L D Lᵀ P with the AMD ordering P
 // (amd_l_order) and SuiteSparse's LDL (ldl_l_*: Davis's up-looking simplicial L D Lᵀ, the
 // algorithm behind Eigen's SimplicialLDLT). Analyze computes the ordering, the elimination tree

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The dense SpdSolver back end: S is scattered into an n×n matrix sized by Analyze and
 // factorised S = L Lᵀ in place by LAPACK's blocked Cholesky (dpotrf), solved by dpotrs. Neither
 // allocates, at any n (Eigen's own blocked LLT allocates packing buffers above n ≈ 400).

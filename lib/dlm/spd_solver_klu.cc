@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The KLU SpdSolver back end (SuiteSparse KLU, 64-bit klu_l_* interface), used the SUNDIALS way
 // (sunlinsol_klu.c): analyse once with AMD, refactor with the previous pivot sequence for every
 // new set of values, watch the reciprocal condition estimate klu_l_rcond and fall back to a

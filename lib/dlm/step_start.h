@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 /// \file
 /// The step start of docs/method.md §3: what the discrete multiplier freezes at the beginning of a
 /// step and holds for every stage of it.

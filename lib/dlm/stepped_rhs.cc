@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Step-start bookkeeping shared by the formulations.
 #include "dlm/stepped_rhs.h"
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 /// \file
 /// The seam between the multiplier formulations and the SUNDIALS adapters: a right-hand side
 /// that serves one step at a time (docs/method.md §3). For a step [t_n, t_n + h] the adapter calls

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Planning and running the fused tridiagonal sweeps.
 #include "dlm/tridiagonal_sweeps.h"
 

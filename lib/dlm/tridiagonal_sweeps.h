@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 /// \file
 /// The structure-exploiting multiplier kernel of a path-shaped constraint graph (docs/method.md §3,
 /// issue 5 §3): when every row of J couples only with its predecessor and successor in some

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Tests of the adaptive ERKStep driver (ErkAdaptiveDriver: step size chosen outside ERKStep, in
 // fixed-step mode, issue "Adaptive ERKStep"), on the pendulum of the paper (m = 1, l = 1,
 // g = 9.8) and on the inclined line (a linear constraint), with merson, Dormand–Prince 5(4)

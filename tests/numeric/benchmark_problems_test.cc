@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Correctness of the benchmark problems andrews, caraxis, chain and slider-crank (see
 // docs/problems.md §2–§5) without any printed reference solution: consistency of published start
 // values (and, for Andrews, the collection's q̈(0) and λ(0) as a check of the transcription),

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The promises of the discrete Lagrange multiplier (docs/method.md §4), measured on the planar
 // pendulum of the paper (m = 1, l = 1, g = 9.8; docs/problems.md §1) with each of dlm's fixed-step
 // methods euler (order k = 1), heun (2), rk4 (4) and merson (4), and on the inclined line (a

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The discrete multiplier inside CVODE's Adams–Moulton method with the fixed-point corrector
 // (CvodeAdamsDriver, `--method cvode-adams`), measured on the paper's pendulum (m = 1, l = 1,
 // g = 9.8) against the exact libration (PendulumExact):

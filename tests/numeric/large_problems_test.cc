@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Correctness of the large sparse benchmark problems chain3d and net (docs/problems.md §2,
 // variants): hand-written derivatives against finite differences, consistent starts, energy
 // conservation at order 4 with rk4 (discrete multiplier), the sparse path (SparseMechanicalRhs,

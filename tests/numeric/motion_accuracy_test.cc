@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The global error of the motion itself (not of the constraint) under the discrete Lagrange
 // multiplier (docs/method.md §3): the planar pendulum (m = 1, l = 1, g = 9.8; docs/problems.md §1)
 // against its closed-form libration PendulumExact, from two consistent starts, for euler (order

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // IFToMM A02 (the N four-bar mechanism, docs/problems.md §6) through the dense path and
 // the augmented sparse path (KLU on [M Jᵀ; J 0]), from the vertical start (singular positions
 // passed) and from the flat singular start (least-squares multipliers), against the exact

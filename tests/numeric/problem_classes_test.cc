@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The promises of docs/method.md §4 on the other problem classes, each against its closed-form
 // solution: a first-order system (circle-flow), a rheonomic constraint (rotating-wire), a
 // nonholonomic one (knife-edge), and a two-constraint system (double-pendulum, energy).

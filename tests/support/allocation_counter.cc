@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The malloc interposer behind allocation_counter.h.
 #include "support/allocation_counter.h"
 

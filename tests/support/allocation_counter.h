@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Counting heap allocations in a test: allocation_counter.cc interposes malloc, calloc and
 // realloc for the test program that links it (glibc), and counts while a CountAllocations body
 // runs. For the "RHS hot path allocates nothing" tests (docs/style.md); not for sanitizer builds,

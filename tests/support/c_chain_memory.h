@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The hanging chain of adapters/examples/c_chain_model.h as a dlm C memory, for the C API
 // tests: its constraints through the CSR functions (DLMSetJacobianSparsity,
 // DLMSetSparseJacobianFn), the forces, and with `mass_blocks` the diagonal mass (which makes it a

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Running the `dlm` program from a test as another program would: its exit status, standard
 // output and standard error captured. The including test target defines DLM_EXECUTABLE (the path
 // of the built program, `$<TARGET_FILE:dlm_cli>` in tests/CMakeLists.txt).

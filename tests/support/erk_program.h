@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // A user's own ERKStep program as the plugin tests meet it: a unit point mass in free fall, its
 // SUNDIALS context, state vector and ERKStep memory, before dlm is attached.
 #ifndef DLM_TESTS_SUPPORT_ERK_PROGRAM_H_

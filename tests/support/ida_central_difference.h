@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The Newton matrix of an IDA residual by central differences, J = ∂F/∂u + c_j ∂F/∂u̇, as the
 // reference that the generated Jacobian of IdaBaseline is tested against (error O(δ²)).
 #ifndef DLM_TESTS_SUPPORT_IDA_CENTRAL_DIFFERENCE_H_

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The check both least-squares solvers pass (LeastSquaresSolver, CompleteOrthogonalSolver): on
 // an n×n S of rank r and a consistent right-hand side, the numerical rank is r and the solution
 // is the minimum-norm one of Eigen's CompleteOrthogonalDecomposition (1e-9 relative) with a

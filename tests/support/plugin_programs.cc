@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The user programs of plugin_programs.h.
 #include "support/plugin_programs.h"
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Test-side "user programs" for the plugins: each creates the user's own integrator (ERKStep,
 // ARKStep explicit, CVODE Adams with fixed-point iteration) with its own free-motion RHS for a
 // MechanicalSystem, attaches the plugin as a user would, and runs the program's ordinary loop.

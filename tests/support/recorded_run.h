@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // One run of a registered problem through Simulate (drivers/simulation.h) with every output
 // kept: what the numerical tests of the benchmark and large problems look at.
 #ifndef DLM_TESTS_SUPPORT_RECORDED_RUN_H_

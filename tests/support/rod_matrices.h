@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The matrices S = C M⁻¹ Cᵀ of rod systems between unit masses, random in their values, fixed in
 // their pattern: the two shapes dlm meets (a chain: tridiagonal S; a net: up to 7 entries a row).
 // For exercising the SpdSolver back ends (spd_solver.h) in tests and benchmarks.

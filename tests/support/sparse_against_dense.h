@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Comparing the sparse path (SparseMechanicalRhs) with the dense one (MechanicalRhs) on the same
 // equations: the models and states off their manifolds both comparisons use, and one evaluation
 // of each from the same step start.

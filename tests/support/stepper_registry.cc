@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The registered steppers (one line each in RegisteredSteppers) and the test's own ERKStep
 // program that the ErkPlugin attaches to.
 #include "support/stepper_registry.h"

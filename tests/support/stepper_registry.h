@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Every stepper behind dlm's seam (adapters/dlm/stepper.h), as the conformance suite
 // (stepper_conformance_test.cc) runs them: one entry per stepper, registered in
 // stepper_registry.cc with ONE line each. Adding a stepper (a CVODE or ARKStep plugin, say)

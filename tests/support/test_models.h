@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Small models used only by the tests: wrappers that change one property of a real model, and
 // models with deliberately broken constraint sets.
 #ifndef DLM_TESTS_SUPPORT_TEST_MODELS_H_

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The largest constraint violations over a window of a run's outputs: what the numerical tests of
 // promise 1 (no accumulation) compare between an early and a late window.
 #ifndef DLM_TESTS_SUPPORT_VIOLATION_PEAK_H_
