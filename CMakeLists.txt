@@ -69,8 +69,18 @@ endif()
 
 set(DLM_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor)
 
+# Each layer of the library is compiled once, as an object library with hidden symbols, and
+# linked twice: into the installed shared libraries (dlm_core, dlm_adapters), which export only
+# what the public headers declare (DLM_CORE_EXPORT, DLM_ADAPTERS_EXPORT; docs/api.md), and into
+# the static dlm_internal, which the tests, the comparisons and the dlm program use with the
+# internal headers (lib/dlm/internal, adapters/dlm/internal; never installed).
+include(GenerateExportHeader)
+set(CMAKE_CXX_VISIBILITY_PRESET hidden)
+set(CMAKE_VISIBILITY_INLINES_HIDDEN ON)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+
 # The core: models, multipliers, solvers. Depends on Eigen only.
-add_library(dlm_core ${DLM_LIBRARY_TYPE}
+add_library(dlm_core_objects OBJECT
   lib/dlm/error.cc
   lib/dlm/formulation.cc
   lib/dlm/mechanical_system.cc
@@ -98,16 +108,23 @@ add_library(dlm_core ${DLM_LIBRARY_TYPE}
   lib/dlm/augmented_mechanical_rhs.cc
   lib/dlm/constrained_rhs.cc
 )
+target_include_directories(dlm_core_objects PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/lib
+                                                  ${PROJECT_BINARY_DIR}/include)
+target_link_libraries(dlm_core_objects PUBLIC Eigen3::Eigen KLU::KLU LAPACK::LAPACK LDL::LDL)
+# Boost is used inside the core only: no installed header includes it, consumers do not need it.
+target_link_libraries(dlm_core_objects PRIVATE Boost::headers)
+target_compile_options(dlm_core_objects PRIVATE ${DLM_WARNINGS})
+generate_export_header(dlm_core_objects BASE_NAME dlm_core
+                       EXPORT_FILE_NAME ${PROJECT_BINARY_DIR}/include/dlm/core_export.h)
+add_library(dlm_core ${DLM_LIBRARY_TYPE} $<TARGET_OBJECTS:dlm_core_objects>)
 target_include_directories(dlm_core PUBLIC
-  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/lib> $<INSTALL_INTERFACE:include>)
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/lib> $<BUILD_INTERFACE:${PROJECT_BINARY_DIR}/include>
+  $<INSTALL_INTERFACE:include>)
 target_link_libraries(dlm_core PUBLIC Eigen3::Eigen)
 target_link_libraries(dlm_core PUBLIC KLU::KLU LAPACK::LAPACK LDL::LDL)
-# Boost is used inside dlm_core only: no installed header includes it, consumers do not need it.
-target_link_libraries(dlm_core PRIVATE $<BUILD_INTERFACE:Boost::headers>)
-target_compile_options(dlm_core PRIVATE ${DLM_WARNINGS})
 
 # Glue to the SUNDIALS integrators.
-add_library(dlm_adapters ${DLM_LIBRARY_TYPE}
+add_library(dlm_adapters_objects OBJECT
   adapters/dlm/butcher_tables.cc
   adapters/dlm/sundials_handles.cc
   adapters/dlm/sundials_flags.cc
@@ -129,7 +146,7 @@ add_library(dlm_adapters ${DLM_LIBRARY_TYPE}
   adapters/dlm/c_callback_system.cc
   adapters/dlm/c_api.cc
 )
-# The Eigen serial-vector operations (adapters/dlm/serial_vector_ops.h): defined for that one
+# The Eigen serial-vector operations (adapters/dlm/internal/serial_vector_ops.h): defined for that one
 # file only, so that switching them recompiles nothing else. On by default, on Debian's
 # unoptimised SUNDIALS and on the optimised one alike: faster on both (docs/notes/vector_ops.md).
 set(_dlm_eigen_vector_ops_default ON)
@@ -146,10 +163,20 @@ set_source_files_properties(adapters/dlm/serial_vector_ops.cc PROPERTIES
 string(TOUPPER "${CMAKE_BUILD_TYPE}" _dlm_build_type)
 set_source_files_properties(comparisons/drivers/machine_info.cc PROPERTIES COMPILE_DEFINITIONS
   "DLM_BUILD_FLAGS=\"${CMAKE_BUILD_TYPE}: ${CMAKE_CXX_FLAGS} ${CMAKE_CXX_FLAGS_${_dlm_build_type}}\"")
+target_include_directories(dlm_adapters_objects PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/adapters)
+target_link_libraries(dlm_adapters_objects PUBLIC dlm_core_objects SUNDIALS::arkode SUNDIALS::cvode)
+target_compile_options(dlm_adapters_objects PRIVATE ${DLM_WARNINGS})
+generate_export_header(dlm_adapters_objects BASE_NAME dlm_adapters
+                       EXPORT_FILE_NAME ${PROJECT_BINARY_DIR}/include/dlm/adapters_export.h)
+add_library(dlm_adapters ${DLM_LIBRARY_TYPE} $<TARGET_OBJECTS:dlm_adapters_objects>)
 target_include_directories(dlm_adapters PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/adapters> $<INSTALL_INTERFACE:include>)
 target_link_libraries(dlm_adapters PUBLIC dlm_core SUNDIALS::arkode SUNDIALS::cvode)
-target_compile_options(dlm_adapters PRIVATE ${DLM_WARNINGS})
+
+# The same objects as one static library, internals included, for the tests, the comparisons
+# and the dlm program.
+add_library(dlm_internal STATIC)
+target_link_libraries(dlm_internal PUBLIC dlm_core_objects dlm_adapters_objects)
 
 add_library(dlm INTERFACE)
 target_link_libraries(dlm INTERFACE dlm_core dlm_adapters)
@@ -211,7 +238,7 @@ add_library(dlm_comparisons
   comparisons/baselines/ida_jacobian.cc
 )
 target_include_directories(dlm_comparisons PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/comparisons)
-target_link_libraries(dlm_comparisons PUBLIC dlm::dlm Boost::headers CLI11::CLI11)
+target_link_libraries(dlm_comparisons PUBLIC dlm_internal Boost::headers CLI11::CLI11)
 target_link_libraries(dlm_comparisons PRIVATE dlm_cli_support)
 target_link_libraries(dlm_comparisons PUBLIC SUNDIALS::cvode)
 target_link_libraries(dlm_comparisons PUBLIC SUNDIALS::ida SUNDIALS::sunlinsolklu KLU::KLU)

@@ -19,9 +19,9 @@
 #include <memory>
 #include <string>
 
-#include "dlm/erk_fixed_step_driver.h"
+#include "dlm/internal/erk_fixed_step_driver.h"
 #include "dlm/error.h"
-#include "dlm/sparse_mechanical_rhs.h"
+#include "dlm/internal/sparse_mechanical_rhs.h"
 #include "drivers/chain_floor.h"
 #include "problems/chain.h"
 

@@ -27,12 +27,12 @@
 #include <string>
 
 #include "dlm/arkstep_plugin.h"
-#include "dlm/butcher_tables.h"
+#include "dlm/internal/butcher_tables.h"
 #include "dlm/constrained_rhs.h"
-#include "dlm/erk_fixed_step_driver.h"
+#include "dlm/internal/erk_fixed_step_driver.h"
 #include "dlm/erk_plugin.h"
-#include "dlm/serial_vector_ops.h"
-#include "dlm/sundials_handles.h"
+#include "dlm/internal/serial_vector_ops.h"
+#include "dlm/internal/sundials_handles.h"
 #include "problems/chain.h"
 
 namespace {

@@ -13,8 +13,8 @@
 #include <ctime>
 #include <memory>
 
-#include "dlm/dense_cholesky.h"
-#include "dlm/least_squares_solver.h"
+#include "dlm/internal/dense_cholesky.h"
+#include "dlm/internal/least_squares_solver.h"
 #include "problems/n_four_bar.h"
 #include "problems/problem_registry.h"
 

@@ -30,7 +30,7 @@
 #include <vector>
 
 #include "dlm/error.h"
-#include "dlm/spd_solver.h"
+#include "dlm/internal/spd_solver.h"
 #include "ratio_reporter.h"
 #include "support/rod_matrices.h"
 
@@ -74,7 +74,7 @@ void BM_FactorizeSolve(benchmark::State& state, std::string shape, LinearSolverK
                        Index size) {
   const std::vector<SparseMatrix>& values = Values(shape, size);
   const Index n = values.front().rows();
-  dlm::SpdSolverOptions options;
+  dlm::LinearSolverOptions options;
   options.kind = kind;
   std::unique_ptr<dlm::SpdSolver> solver = dlm::SpdSolver::Create(options);
   solver->Analyze(values.front());

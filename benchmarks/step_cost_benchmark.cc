@@ -31,8 +31,8 @@
 #include <utility>
 #include <vector>
 
-#include "dlm/mechanical_rhs.h"
-#include "dlm/erk_fixed_step_driver.h"
+#include "dlm/internal/mechanical_rhs.h"
+#include "dlm/internal/erk_fixed_step_driver.h"
 #include "dlm/error.h"
 #include "dlm/formulation.h"
 #include "problems/pendulum.h"

@@ -25,21 +25,15 @@ if(TARGET dlm_cli)
   install(DIRECTORY ${PROJECT_SOURCE_DIR}/comparisons/plots/
           DESTINATION ${CMAKE_INSTALL_DATADIR}/dlm/plots FILES_MATCHING PATTERN "*.py")
 endif()
-# Public headers are what a user includes; these implementation details are not installed (no
-# installed header includes one: scripts/check_package.sh checks it). sundials_handles.h is
-# installed: the plugins' headers (plugin_link.h, cvode_plugin.h) hold its handles as members.
-set(DLM_INTERNAL_HEADERS spd_solver_backends.h erk_setup.h option_checks.h short_loops.h finite_check.h
-    lapack_routines.h
-    serial_vector_ops.h sundials_flags.h sundials_build_info.h c_callback_system.h)
-set(_dlm_header_excludes)
-foreach(header IN LISTS DLM_INTERNAL_HEADERS)
-  list(APPEND _dlm_header_excludes PATTERN ${header} EXCLUDE)
-endforeach()
-# By directory, so that headers added later are installed without touching this list. The
-# targets' INSTALL_INTERFACE include directory is "include".
-install(DIRECTORY ${PROJECT_SOURCE_DIR}/lib/dlm ${PROJECT_SOURCE_DIR}/adapters/dlm
-        DESTINATION include FILES_MATCHING PATTERN "*.h" ${_dlm_header_excludes})
-install(FILES ${PROJECT_BINARY_DIR}/include/dlm/version.h DESTINATION include/dlm)
+# The public headers, and only those: the top level of lib/dlm and adapters/dlm (what
+# docs/api.md lists; tests/public_headers_test.py checks both), the generated version and export
+# headers. lib/dlm/internal and adapters/dlm/internal are never installed.
+file(GLOB DLM_PUBLIC_HEADERS CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/lib/dlm/*.h
+     ${PROJECT_SOURCE_DIR}/adapters/dlm/*.h)
+install(FILES ${DLM_PUBLIC_HEADERS} ${PROJECT_BINARY_DIR}/include/dlm/version.h
+              ${PROJECT_BINARY_DIR}/include/dlm/core_export.h
+              ${PROJECT_BINARY_DIR}/include/dlm/adapters_export.h
+        DESTINATION include/dlm)
 install(EXPORT dlmTargets NAMESPACE dlm:: DESTINATION ${DLM_INSTALL_CMAKEDIR})
 
 # The minimum versions the config asks for: keep them equal to the find_package calls in

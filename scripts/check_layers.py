@@ -24,8 +24,9 @@ ALLOWED = {
     'apps/dlm': {'lib', 'adapters', 'apps/cli', 'comparisons', 'apps/dlm'},
 }
 INCLUDE_ROOTS = ['lib', 'adapters', 'comparisons', '']
-# Generated into the build tree from lib/dlm/version.h.in: part of the core.
-GENERATED = {'dlm/version.h': 'lib'}
+# Generated into the build tree (version.h from lib/dlm/version.h.in, the export headers by
+# CMake): part of the layer whose library they belong to.
+GENERATED = {'dlm/version.h': 'lib', 'dlm/core_export.h': 'lib', 'dlm/adapters_export.h': 'adapters'}
 INCLUDE = re.compile(r'^#\s*include\s*"([^"]+)"')
 
 

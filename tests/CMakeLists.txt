@@ -20,11 +20,11 @@ function(dlm_add_program_test name)
   add_dependencies(${name} dlm_cli)
 endfunction()
 
-# dlm_add_core_test(NAME SOURCE...): a test of the library alone, linked with dlm::dlm only (it
+# dlm_add_core_test(NAME SOURCE...): a test of the library alone, linked with dlm_internal only (it
 # builds with DLM_BUILD_COMPARISONS=OFF).
 function(dlm_add_core_test name)
   add_executable(${name} ${ARGN})
-  target_link_libraries(${name} PRIVATE dlm::dlm GTest::gtest GTest::gtest_main)
+  target_link_libraries(${name} PRIVATE dlm_internal GTest::gtest GTest::gtest_main)
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_compile_options(${name} PRIVATE ${DLM_WARNINGS})
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
@@ -47,6 +47,12 @@ find_package(Python3 COMPONENTS Interpreter REQUIRED)
 add_test(NAME layers.includes_run_one_way
          COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/scripts/check_layers.py
                  ${PROJECT_SOURCE_DIR})
+# The installed headers are the set docs/api.md lists, each compiles alone, and the shared
+# libraries export nothing of the internals (scripts/check_public_headers.sh; installs into a
+# temporary prefix).
+add_test(NAME package.public_headers
+         COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/check_public_headers.sh ${PROJECT_BINARY_DIR}
+                 ${CMAKE_CXX_COMPILER} ${CMAKE_C_COMPILER})
 
 # Everything below uses the benchmark problems, the baselines or the dlm program.
 if(NOT DLM_BUILD_COMPARISONS)

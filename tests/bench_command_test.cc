@@ -19,8 +19,8 @@
 #include <string>
 #include <vector>
 
-#include "dlm/sparse_mechanical_rhs.h"
-#include "dlm/erk_fixed_step_driver.h"
+#include "dlm/internal/sparse_mechanical_rhs.h"
+#include "dlm/internal/erk_fixed_step_driver.h"
 #include "drivers/chain_floor.h"
 #include "drivers/stable_step.h"
 #include "problems/chain.h"

@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // Tests of the method tables: dlm's own tables have the order they claim (ARKODE's own order
 // check), every listed name loads, and an unknown name is refused with the list of valid ones.
-#include "dlm/butcher_tables.h"
+#include "dlm/internal/butcher_tables.h"
 
 #include <gtest/gtest.h>
 

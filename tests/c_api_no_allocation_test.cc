@@ -14,7 +14,7 @@
 #include <vector>
 
 #include "dlm/dlm_c.h"
-#include "dlm/sundials_handles.h"
+#include "dlm/internal/sundials_handles.h"
 #include "support/allocation_counter.h"
 #include "support/c_chain_memory.h"
 

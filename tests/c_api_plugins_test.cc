@@ -17,7 +17,7 @@
 
 #include "../adapters/examples/c_chain_model.h"
 #include "dlm/dlm_c.h"
-#include "dlm/sundials_handles.h"
+#include "dlm/internal/sundials_handles.h"
 #include "support/c_chain_memory.h"
 
 namespace dlm {

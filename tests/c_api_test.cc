@@ -14,12 +14,12 @@
 #include <string>
 #include <vector>
 
-#include "dlm/butcher_tables.h"
+#include "dlm/internal/butcher_tables.h"
 #include "dlm/dlm_c.h"
-#include "dlm/erk_fixed_step_driver.h"
+#include "dlm/internal/erk_fixed_step_driver.h"
 #include "dlm/erk_plugin.h"
-#include "dlm/mechanical_rhs.h"
-#include "dlm/sundials_handles.h"
+#include "dlm/internal/mechanical_rhs.h"
+#include "dlm/internal/sundials_handles.h"
 #include "support/erk_program.h"
 
 namespace dlm {

@@ -12,9 +12,9 @@
 #include <iostream>
 #include <string>
 
-#include "dlm/dense_cholesky.h"
+#include "dlm/internal/dense_cholesky.h"
 #include "dlm/error.h"
-#include "dlm/mechanical_rhs.h"
+#include "dlm/internal/mechanical_rhs.h"
 #include "problems/chain.h"
 #include "problems/double_pendulum.h"
 #include "problems/problem_registry.h"

@@ -11,10 +11,10 @@
 #include <iostream>
 #include <vector>
 
-#include "dlm/butcher_tables.h"
-#include "dlm/erk_fixed_step_driver.h"
-#include "dlm/mechanical_rhs.h"
-#include "dlm/sundials_handles.h"
+#include "dlm/internal/butcher_tables.h"
+#include "dlm/internal/erk_fixed_step_driver.h"
+#include "dlm/internal/mechanical_rhs.h"
+#include "dlm/internal/sundials_handles.h"
 #include "problems/pendulum.h"
 #include "support/erk_program.h"
 

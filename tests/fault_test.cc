@@ -12,12 +12,12 @@
 #include <stdexcept>
 #include <string>
 
-#include "dlm/callback_guard.h"
-#include "dlm/cvode_adams_driver.h"
-#include "dlm/erk_adaptive_driver.h"
-#include "dlm/erk_fixed_step_driver.h"
-#include "dlm/mechanical_rhs.h"
-#include "dlm/sparse_mechanical_rhs.h"
+#include "dlm/internal/callback_guard.h"
+#include "dlm/internal/cvode_adams_driver.h"
+#include "dlm/internal/erk_adaptive_driver.h"
+#include "dlm/internal/erk_fixed_step_driver.h"
+#include "dlm/internal/mechanical_rhs.h"
+#include "dlm/internal/sparse_mechanical_rhs.h"
 #include "problems/problem_registry.h"
 #include "support/test_models.h"
 

@@ -11,10 +11,10 @@
 #include <iostream>
 #include <string>
 
-#include "dlm/complete_orthogonal_solver.h"
-#include "dlm/erk_fixed_step_driver.h"
+#include "dlm/internal/complete_orthogonal_solver.h"
+#include "dlm/internal/erk_fixed_step_driver.h"
 #include "dlm/error.h"
-#include "dlm/first_order_rhs.h"
+#include "dlm/internal/first_order_rhs.h"
 #include "support/minimum_norm_check.h"
 #include "support/test_models.h"
 

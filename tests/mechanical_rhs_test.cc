@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // Tests of MechanicalRhs against the formulas of docs/method.md §3: multiplier signs, the frozen
 // compensation terms, the factorisation counts, and the errors for singular C M⁻¹ Cᵀ.
-#include "dlm/mechanical_rhs.h"
+#include "dlm/internal/mechanical_rhs.h"
 
 #include <gtest/gtest.h>
 

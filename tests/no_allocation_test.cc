@@ -9,8 +9,8 @@
 #include <iostream>
 #include <vector>
 
-#include "dlm/first_order_rhs.h"
-#include "dlm/mechanical_rhs.h"
+#include "dlm/internal/first_order_rhs.h"
+#include "dlm/internal/mechanical_rhs.h"
 #include "problems/pendulum.h"
 #include "support/allocation_counter.h"
 #include "support/test_models.h"

@@ -9,8 +9,8 @@
 #include <iostream>
 #include <memory>
 
-#include "dlm/dense_multiplier_kernel.h"
-#include "dlm/mechanical_rhs.h"
+#include "dlm/internal/dense_multiplier_kernel.h"
+#include "dlm/internal/mechanical_rhs.h"
 #include "problems/double_pendulum.h"
 #include "problems/pendulum.h"
 #include "problems/problem_registry.h"

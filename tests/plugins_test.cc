@@ -22,7 +22,7 @@
 #include "dlm/cvode_plugin.h"
 #include "dlm/erk_plugin.h"
 #include "dlm/error.h"
-#include "dlm/sundials_handles.h"
+#include "dlm/internal/sundials_handles.h"
 #include "problems/inclined_line.h"
 #include "problems/pendulum.h"
 #include "support/plugin_programs.h"

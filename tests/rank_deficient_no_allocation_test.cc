@@ -9,9 +9,9 @@
 #include <iostream>
 #include <memory>
 
-#include "dlm/first_order_rhs.h"
-#include "dlm/mechanical_rhs.h"
-#include "dlm/sparse_mechanical_rhs.h"
+#include "dlm/internal/first_order_rhs.h"
+#include "dlm/internal/mechanical_rhs.h"
+#include "dlm/internal/sparse_mechanical_rhs.h"
 #include "problems/problem_registry.h"
 #include "support/allocation_counter.h"
 #include "support/test_models.h"

@@ -11,10 +11,10 @@
 #include <memory>
 #include <string>
 
-#include "dlm/erk_fixed_step_driver.h"
-#include "dlm/least_squares_solver.h"
-#include "dlm/mechanical_rhs.h"
-#include "dlm/sparse_mechanical_rhs.h"
+#include "dlm/internal/erk_fixed_step_driver.h"
+#include "dlm/internal/least_squares_solver.h"
+#include "dlm/internal/mechanical_rhs.h"
+#include "dlm/internal/sparse_mechanical_rhs.h"
 #include "problems/pendulum.h"
 #include "problems/problem_registry.h"
 #include "support/minimum_norm_check.h"

@@ -2,7 +2,7 @@
 // InstallEigenSerialOps: each replaced operation gives what SUNDIALS' own serial operation gives
 // (to round-off: the sums may associate differently), clones inherit the replacements, and
 // linearcombination tolerates z aliasing X[0] and skips only terms whose coefficient is zero.
-#include "dlm/serial_vector_ops.h"
+#include "dlm/internal/serial_vector_ops.h"
 
 #include <gtest/gtest.h>
 

@@ -3,13 +3,13 @@
 // back end must give the state derivative, λ and μ of MechanicalRhs (to round-off), for every
 // formulation and weighting, with holonomic, rheonomic and velocity-level rows; one
 // factorisation per evaluation when X = Y without velocity rows; no allocation.
-#include "dlm/sparse_mechanical_rhs.h"
+#include "dlm/internal/sparse_mechanical_rhs.h"
 
 #include <gtest/gtest.h>
 
 #include <iostream>
 
-#include "dlm/mechanical_rhs.h"
+#include "dlm/internal/mechanical_rhs.h"
 #include "problems/double_pendulum.h"
 #include "support/sparse_against_dense.h"
 #include "support/test_models.h"

@@ -11,7 +11,7 @@
 #include <random>
 #include <vector>
 
-#include "dlm/spd_solver.h"
+#include "dlm/internal/spd_solver.h"
 #include "support/allocation_counter.h"
 #include "support/rod_matrices.h"
 
@@ -68,7 +68,7 @@ TEST(SpdSolverNoAllocation, FactorizeAndSolveAllocateNothingAfterAnalyze) {
          {LinearSolverKind::kDense, LinearSolverKind::kKlu, LinearSolverKind::kCholesky,
           LinearSolverKind::kBanded, LinearSolverKind::kAuto}) {
       if (kind == LinearSolverKind::kDense && !w.dense_too) continue;
-      SpdSolverOptions options;
+      LinearSolverOptions options;
       options.kind = kind;
       auto solver = SpdSolver::Create(options);
       solver->Analyze(w.values.front());

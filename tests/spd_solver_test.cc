@@ -8,7 +8,7 @@
 // indefinite S must be refused with a diagnosis that states the numerical rank; KLU's fallback
 // from an ill-conditioned refactorisation to a full factorisation is counted. The allocation
 // test lives in spd_solver_no_allocation_test.cc (it cannot run under sanitizers).
-#include "dlm/spd_solver.h"
+#include "dlm/internal/spd_solver.h"
 
 #include <algorithm>
 #include <cmath>
@@ -271,7 +271,7 @@ SparseMatrix WithZeroRow(SparseMatrix S, Index k) {
 }
 
 std::unique_ptr<SpdSolver> MakeSolver(LinearSolverKind kind) {
-  SpdSolverOptions options;
+  LinearSolverOptions options;
   options.kind = kind;
   return SpdSolver::Create(options);
 }
@@ -505,7 +505,7 @@ TEST_P(SpdSolverConformance, IllConditionedRefactorisation) {
 // With a threshold above every refactorisation's rcond, KLU falls back every time, and the full
 // factorisations are counted; every other back end ignores the option.
 TEST_P(SpdSolverConformance, RcondThresholdForcesFullFactorisations) {
-  SpdSolverOptions options;
+  LinearSolverOptions options;
   options.kind = GetParam();
   options.klu_rcond_threshold = 0.999;
   auto solver = SpdSolver::Create(options);
@@ -610,22 +610,22 @@ INSTANTIATE_TEST_SUITE_P(AllBackEnds, SpdSolverConformance,
 
 // ----- The seam itself. -----
 
-TEST(SpdSolverOptions, DefaultsAreValid) {
+TEST(LinearSolverOptions, DefaultsAreValid) {
   std::string why;
-  EXPECT_TRUE(SpdSolverOptions().IsValid(&why)) << why;
+  EXPECT_TRUE(LinearSolverOptions().IsValid(&why)) << why;
 }
 
-TEST(SpdSolverOptions, InvalidOptionsAreRefusedByCreate) {
-  SpdSolverOptions options;
+TEST(LinearSolverOptions, InvalidOptionsAreRefusedByCreate) {
+  LinearSolverOptions options;
   options.relative_pivot = -1.0;
   std::string why;
   EXPECT_FALSE(options.IsValid(&why));
   EXPECT_NE(why.find("relative_pivot"), std::string::npos) << why;
   EXPECT_THROW(SpdSolver::Create(options), Error);
-  options = SpdSolverOptions();
+  options = LinearSolverOptions();
   options.klu_rcond_threshold = std::nan("");
   EXPECT_FALSE(options.IsValid(&why));
-  options = SpdSolverOptions();
+  options = LinearSolverOptions();
   options.kind = static_cast<LinearSolverKind>(17);
   EXPECT_FALSE(options.IsValid(&why));
 }

@@ -3,7 +3,7 @@
 // through the layer must keep order 4 on a plain ODE. (What each RHS evaluation sees — stage 0
 // exactly once per step at the recorded step start, every other stage with that start and h —
 // is checked for every stepper in stepper_conformance_test.cc.)
-#include "dlm/step_hook.h"
+#include "dlm/internal/step_hook.h"
 
 #include <gtest/gtest.h>
 
@@ -14,10 +14,10 @@
 #include <iostream>
 #include <vector>
 
-#include "dlm/butcher_tables.h"
-#include "dlm/erk_fixed_step_driver.h"
-#include "dlm/mechanical_rhs.h"
-#include "dlm/sundials_handles.h"
+#include "dlm/internal/butcher_tables.h"
+#include "dlm/internal/erk_fixed_step_driver.h"
+#include "dlm/internal/mechanical_rhs.h"
+#include "dlm/internal/sundials_handles.h"
 #include "problems/pendulum.h"
 #include "support/test_models.h"
 

@@ -25,12 +25,12 @@
 #include <thread>
 #include <vector>
 
-#include "dlm/butcher_tables.h"
-#include "dlm/cvode_adams_driver.h"
-#include "dlm/erk_adaptive_driver.h"
+#include "dlm/internal/butcher_tables.h"
+#include "dlm/internal/cvode_adams_driver.h"
+#include "dlm/internal/erk_adaptive_driver.h"
 #include "dlm/error.h"
-#include "dlm/mechanical_rhs.h"
-#include "dlm/step_hook.h"
+#include "dlm/internal/mechanical_rhs.h"
+#include "dlm/internal/step_hook.h"
 #include "problems/inclined_line.h"
 #include "problems/pendulum.h"
 #include "support/stepper_registry.h"

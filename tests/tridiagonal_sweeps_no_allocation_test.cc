@@ -9,7 +9,7 @@
 #include <iostream>
 #include <vector>
 
-#include "dlm/sparse_mechanical_rhs.h"
+#include "dlm/internal/sparse_mechanical_rhs.h"
 #include "problems/chain.h"
 #include "support/allocation_counter.h"
 

@@ -5,7 +5,7 @@
 // to round-off, for both formulations and every weighting they accept; they are not used where
 // they do not apply (a net, X ≠ Y, Baumgarte, the opt-out) and a singular S is refused with the
 // banded back end's diagnosis.
-#include "dlm/tridiagonal_sweeps.h"
+#include "dlm/internal/tridiagonal_sweeps.h"
 
 #include <gtest/gtest.h>
 
@@ -15,8 +15,8 @@
 #include <random>
 
 #include "dlm/error.h"
-#include "dlm/mechanical_rhs.h"
-#include "dlm/sparse_mechanical_rhs.h"
+#include "dlm/internal/mechanical_rhs.h"
+#include "dlm/internal/sparse_mechanical_rhs.h"
 #include "problems/chain.h"
 #include "problems/chain3d.h"
 #include "problems/net.h"

@@ -3,6 +3,9 @@
 // and the interpolant's extra call reused as the next stage 0 in fixed-step runs.
 #include "dlm/arkstep_plugin.h"
 
+#include "dlm/internal/plugin_access.h"
+#include "dlm/internal/plugin_link.h"
+
 #include <arkode/arkode_arkstep.h>
 #include <nvector/nvector_serial.h>
 
@@ -14,13 +17,36 @@
 
 namespace dlm {
 
-ArkStepPlugin::ArkStepPlugin(const MechanicalSystem& model, const MultiplierOptions& options)
-    : link_(model, options) {}
+// The plugin's state, behind the public class (docs/api.md: the installed headers hold
+// contracts only).
+struct ArkStepPlugin::State {
+  State(const MechanicalSystem& model, const MultiplierOptions& options)
+      : link(model, options) {}
 
-void ArkStepPlugin::set_observer(StageObserver* observer) {
-  observer_ = observer;
-  link_.hook().set_observer(observer);
-}
+  PluginLink link;
+  void* arkode_mem = nullptr;
+  ARKPostProcessFn user_postprocess = nullptr;
+  double fixed_h = 0.0;
+  StageObserver* observer = nullptr;
+  bool after_step = false;  ///< the next call is the extra one
+  // The extra call after a step (fixed steps): its state and result, for stage 0.
+  bool cached = false;
+  double cached_t = 0.0;
+  Vector cached_y, cached_f;
+  long reused = 0;
+};
+
+ArkStepPlugin::ArkStepPlugin(const MechanicalSystem& model, const MultiplierOptions& options)
+    : state_(std::make_unique<State>(model, options)) {}
+
+ArkStepPlugin::~ArkStepPlugin() = default;
+
+const std::string& ArkStepPlugin::last_error() const { return state_->link.last_error().message(); }
+ReturnCode ArkStepPlugin::last_error_code() const { return state_->link.last_error().code(); }
+const RhsCounters& ArkStepPlugin::counters() const { return state_->link.rhs().counters(); }
+SteppedRhs& ArkStepPlugin::rhs() { return state_->link.rhs(); }
+long ArkStepPlugin::reused_evaluations() const { return state_->reused; }
+
 
 void ArkStepPlugin::RequireExplicit(void* arkode_mem) {
   // ARKStep has no getter for its implicit part or its mass solver (the mass getters print an
@@ -56,99 +82,107 @@ void ArkStepPlugin::RequireExplicit(void* arkode_mem) {
 
 int ArkStepPlugin::Attach(void* arkode_mem, ARKRhsFn fe, void* user_data,
                           ARKPostProcessFn user_postprocess, double t0, N_Vector y0, double h) {
-  link_.ClearErrors();
+  state_->link.ClearErrors();
   const char* who = "ArkStepPlugin::Attach";
   try {
     RequireMemory(arkode_mem, who, "arkode_mem");
     RequireExplicit(arkode_mem);
-    link_.ConnectStepper(who, arkode_mem, fe, user_data, y0, h);
+    state_->link.ConnectStepper(who, arkode_mem, fe, user_data, y0, h);
     if (ARKStepReInit(arkode_mem, &ArkStepPlugin::Rhs, nullptr, t0, y0) != ARK_SUCCESS ||
         ARKStepSetUserData(arkode_mem, this) != ARK_SUCCESS ||
         ARKStepSetPostprocessStepFn(arkode_mem, &ArkStepPlugin::PostprocessStep) != ARK_SUCCESS) {
       throw Error(ReturnCode::kIntegratorFailure,
                   std::string(who) + ": ARKStep refused the set-up");
     }
-    arkode_mem_ = arkode_mem;
-    user_postprocess_ = user_postprocess;
-    fixed_h_ = h;
-    const int n = link_.rhs().state_size();
-    cached_y_ = Vector::Zero(n);
-    cached_f_ = Vector::Zero(n);
-    cached_ = after_step_ = false;
-    reused_ = 0;
-    StepHook& hook = link_.hook();
+    state_->arkode_mem = arkode_mem;
+    state_->user_postprocess = user_postprocess;
+    state_->fixed_h = h;
+    const int n = state_->link.rhs().state_size();
+    state_->cached_y = Vector::Zero(n);
+    state_->cached_f = Vector::Zero(n);
+    state_->cached = state_->after_step = false;
+    state_->reused = 0;
+    StepHook& hook = state_->link.hook();
     hook.set_allow_retry(h == 0.0);
     hook.Start(t0, N_VGetArrayPointer(y0), h > 0.0 ? h : 1.0);
-    if (h == 0.0) link_.rhs().SuspendCompensation();
+    if (h == 0.0) state_->link.rhs().SuspendCompensation();
   } catch (const Error& e) {
-    return link_.Fail(e);
+    return state_->link.Fail(e);
   }
   return 0;
 }
 
 int ArkStepPlugin::Detach(double t, N_Vector y) {
-  link_.ClearErrors();
+  state_->link.ClearErrors();
   try {
-    link_.RequireDetachable("ArkStepPlugin::Detach", arkode_mem_);
+    state_->link.RequireDetachable("ArkStepPlugin::Detach", state_->arkode_mem);
   } catch (const Error& e) {
-    return link_.Fail(e);
+    return state_->link.Fail(e);
   }
-  if (ARKStepReInit(arkode_mem_, link_.user_rhs(), nullptr, t, y) != ARK_SUCCESS ||
-      ARKStepSetUserData(arkode_mem_, link_.user_data()) != ARK_SUCCESS ||
-      ARKStepSetPostprocessStepFn(arkode_mem_, user_postprocess_) != ARK_SUCCESS) {
-    return link_.Fail(Error(ReturnCode::kIntegratorFailure,
+  if (ARKStepReInit(state_->arkode_mem, state_->link.user_rhs(), nullptr, t, y) != ARK_SUCCESS ||
+      ARKStepSetUserData(state_->arkode_mem, state_->link.user_data()) != ARK_SUCCESS ||
+      ARKStepSetPostprocessStepFn(state_->arkode_mem, state_->user_postprocess) != ARK_SUCCESS) {
+    return state_->link.Fail(Error(ReturnCode::kIntegratorFailure,
                             "ArkStepPlugin::Detach: ARKStep refused the re-initialisation"));
   }
-  arkode_mem_ = nullptr;
+  state_->arkode_mem = nullptr;
   return 0;
 }
 
 int ArkStepPlugin::Rhs(double t, N_Vector y, N_Vector ydot, void* user_data) {
   auto* plugin = static_cast<ArkStepPlugin*>(user_data);
-  SteppedRhs& rhs = plugin->link_.rhs();
+  SteppedRhs& rhs = plugin->state_->link.rhs();
   double* state = N_VGetArrayPointer(y);
   double* state_dot = N_VGetArrayPointer(ydot);
   const long n = rhs.state_size();
-  if (plugin->fixed_h_ > 0.0) {
-    const bool extra = plugin->after_step_;
-    plugin->after_step_ = false;
-    if (!extra && plugin->cached_ && t == plugin->cached_t_ &&
-        std::memcmp(state, plugin->cached_y_.data(), sizeof(double) * n) == 0) {
+  if (plugin->state_->fixed_h > 0.0) {
+    const bool extra = plugin->state_->after_step;
+    plugin->state_->after_step = false;
+    if (!extra && plugin->state_->cached && t == plugin->state_->cached_t &&
+        std::memcmp(state, plugin->state_->cached_y.data(), sizeof(double) * n) == 0) {
       // Stage 0 with the inputs of the extra call: same step start, same h, same result.
-      plugin->cached_ = false;
-      std::memcpy(state_dot, plugin->cached_f_.data(), sizeof(double) * n);
-      ++plugin->reused_;
-      if (plugin->observer_ != nullptr) {
-        plugin->observer_->OnStage(t, state, state_dot, rhs.step_start());
+      plugin->state_->cached = false;
+      std::memcpy(state_dot, plugin->state_->cached_f.data(), sizeof(double) * n);
+      ++plugin->state_->reused;
+      if (plugin->state_->observer != nullptr) {
+        plugin->state_->observer->OnStage(t, state, state_dot, rhs.step_start());
       }
       return 0;
     }
-    plugin->cached_ = false;
-    const int flag = StepHook::Rhs(t, y, ydot, &plugin->link_.hook());
+    plugin->state_->cached = false;
+    const int flag = StepHook::Rhs(t, y, ydot, &plugin->state_->link.hook());
     if (extra && flag == 0) {
-      std::memcpy(plugin->cached_y_.data(), state, sizeof(double) * n);
-      std::memcpy(plugin->cached_f_.data(), state_dot, sizeof(double) * n);
-      plugin->cached_t_ = t;
-      plugin->cached_ = true;
+      std::memcpy(plugin->state_->cached_y.data(), state, sizeof(double) * n);
+      std::memcpy(plugin->state_->cached_f.data(), state_dot, sizeof(double) * n);
+      plugin->state_->cached_t = t;
+      plugin->state_->cached = true;
     }
     return flag;
   }
   double h = 0.0;
-  ARKStepGetCurrentStep(plugin->arkode_mem_, &h);
+  ARKStepGetCurrentStep(plugin->state_->arkode_mem, &h);
   if (h > 0.0) {
     rhs.SetStepSize(h);  // the attempt's h, stage 0 included (ARKStep 6.4.1)
   } else {
     rhs.SuspendCompensation();  // the first call and the initial step estimate
   }
-  return StepHook::Rhs(t, y, ydot, &plugin->link_.hook());
+  return StepHook::Rhs(t, y, ydot, &plugin->state_->link.hook());
 }
 
 int ArkStepPlugin::PostprocessStep(double t, N_Vector y, void* user_data) {
   auto* plugin = static_cast<ArkStepPlugin*>(user_data);
-  const int flag = StepHook::PostprocessStep(t, y, &plugin->link_.hook());
-  plugin->after_step_ = true;
-  if (flag != 0 || plugin->user_postprocess_ == nullptr) return flag;
-  return plugin->user_postprocess_(t, y, plugin->link_.user_data());
+  const int flag = StepHook::PostprocessStep(t, y, &plugin->state_->link.hook());
+  plugin->state_->after_step = true;
+  if (flag != 0 || plugin->state_->user_postprocess == nullptr) return flag;
+  return plugin->state_->user_postprocess(t, y, plugin->state_->link.user_data());
 }
 
 }  // namespace dlm
+
+namespace dlm::internal {
+PluginLink& PluginAccess::Link(ArkStepPlugin& plugin) { return plugin.state_->link; }
+void PluginAccess::SetObserver(ArkStepPlugin& plugin, StageObserver* observer) {
+  plugin.state_->observer = observer;
+  plugin.state_->link.hook().set_observer(observer);
+}
+}  // namespace dlm::internal

@@ -34,21 +34,31 @@
 
 #include <arkode/arkode_arkstep.h>
 
+#include <memory>
 #include <string>
 
-#include "dlm/plugin_link.h"
+#include "dlm/adapters_export.h"
+#include "dlm/error.h"
+#include "dlm/mechanical_system.h"
+#include "dlm/multiplier_options.h"
+#include "dlm/stepped_rhs.h"
 
 namespace dlm {
 
+namespace internal {
+struct PluginAccess;
+}  // namespace internal
+
 /// The discrete multiplier attached to a user's explicit ARKStep memory (see the top of this
 /// file).
-class ArkStepPlugin {
+class DLM_ADAPTERS_EXPORT ArkStepPlugin {
  public:
   /// `model` must outlive the plugin. Throws Error(kIllInput) for invalid options.
   explicit ArkStepPlugin(const MechanicalSystem& model,
                          const MultiplierOptions& options = MultiplierOptions());
   ArkStepPlugin(const ArkStepPlugin&) = delete;
   ArkStepPlugin& operator=(const ArkStepPlugin&) = delete;
+  ~ArkStepPlugin();
 
   /// Attaches to `arkode_mem` as ErkPlugin::Attach does (fe the program's explicit RHS, may be
   /// null; h > 0 fixed steps, 0 adaptive), with ARKStepReInit(mem, dlm's fe, NULL, t0, y0).
@@ -61,17 +71,15 @@ class ArkStepPlugin {
   int Detach(double t, N_Vector y);
 
   /// The message of the last failure (empty when none).
-  const std::string& last_error() const { return link_.last_error().message(); }
+  const std::string& last_error() const;
   /// The code of that failure (kSuccess when none).
-  ReturnCode last_error_code() const { return link_.last_error().code(); }
+  ReturnCode last_error_code() const;
   /// Evaluations, factorisations and the largest violations at step starts so far.
-  const RhsCounters& counters() const { return link_.rhs().counters(); }
+  const RhsCounters& counters() const;
+  /// The constrained RHS that wraps the program's (its options, multipliers and counters).
+  SteppedRhs& rhs();
   /// Stage-0 evaluations taken from the extra interpolant call (fixed steps).
-  long reused_evaluations() const { return reused_; }
-  /// The shared plugin state (RHS, hook, failures).
-  PluginLink& link() { return link_; }
-  /// For tests: receives every RHS evaluation with its step start (reused ones included).
-  void set_observer(StageObserver* observer);
+  long reused_evaluations() const;
 
   /// ARKRhsFn for fe; user_data is the plugin.
   static int Rhs(double t, N_Vector y, N_Vector ydot, void* user_data);
@@ -79,20 +87,11 @@ class ArkStepPlugin {
   static int PostprocessStep(double t, N_Vector y, void* user_data);
 
  private:
+  friend struct internal::PluginAccess;
   /// Throws Error(kIllInput) for an implicit part or a mass matrix in `arkode_mem`.
   static void RequireExplicit(void* arkode_mem);
-
-  PluginLink link_;
-  void* arkode_mem_ = nullptr;
-  ARKPostProcessFn user_postprocess_ = nullptr;
-  double fixed_h_ = 0.0;
-  StageObserver* observer_ = nullptr;
-  /// The extra call after a step (fixed steps): its state and result, for stage 0.
-  bool after_step_ = false;  ///< the next call is the extra one
-  bool cached_ = false;
-  double cached_t_ = 0.0;
-  Vector cached_y_, cached_f_;
-  long reused_ = 0;
+  struct State;
+  std::unique_ptr<State> state_;
 };
 
 }  // namespace dlm

@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // dlm's own Butcher tables and ARKODE's built-in ones by name.
-#include "dlm/butcher_tables.h"
+#include "dlm/internal/butcher_tables.h"
 
 #include <arkode/arkode_butcher_erk.h>
 

@@ -14,8 +14,9 @@
 #include <utility>
 
 #include "dlm/arkstep_plugin.h"
-#include "dlm/c_callback_system.h"
-#include "dlm/callback_guard.h"
+#include "dlm/internal/c_callback_system.h"
+#include "dlm/internal/plugin_access.h"
+#include "dlm/internal/callback_guard.h"
 #include "dlm/cvode_plugin.h"
 #include "dlm/dlm_c.h"
 #include "dlm/erk_plugin.h"
@@ -204,8 +205,8 @@ void CheckAttachment(const CMemory& memory, const char* function, const void* in
 template <typename Plugin>
 void Activate(CMemory& memory, Plugin& plugin, int flag) {
   if (flag != 0) throw Error(plugin.last_error_code(), plugin.last_error());
-  memory.active = &plugin.link();
-  memory.solver_name = plugin.link().rhs().LinearSolverDescription();
+  memory.active = &internal::PluginAccess::Link(plugin);
+  memory.solver_name = plugin.rhs().LinearSolverDescription();
 }
 
 void CheckStepSize(const char* function, double h) {

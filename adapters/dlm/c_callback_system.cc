@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // The C callbacks behind a MechanicalSystem.
-#include "dlm/c_callback_system.h"
+#include "dlm/internal/c_callback_system.h"
 
 #include <algorithm>
 #include <sstream>

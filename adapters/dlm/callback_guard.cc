@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // Mapping of dlm failures to SUNDIALS return values.
-#include "dlm/callback_guard.h"
+#include "dlm/internal/callback_guard.h"
 
 namespace dlm {
 

@@ -3,7 +3,7 @@
 // CVode(…, CV_ONE_STEP) call, the step start (t_n, y_n) recorded after each return, CVODE's
 // step size read in every RHS call, stop times at the output times, and an explicit start phase
 // for inconsistent start values (the reasons are at the top of cvode_adams_driver.h).
-#include "dlm/cvode_adams_driver.h"
+#include "dlm/internal/cvode_adams_driver.h"
 
 #include <cvode/cvode.h>
 #include <nvector/nvector_serial.h>
@@ -18,12 +18,12 @@
 #include <type_traits>
 #include <vector>
 
-#include "dlm/butcher_tables.h"
-#include "dlm/option_checks.h"
-#include "dlm/run_clock.h"
-#include "dlm/serial_vector_ops.h"
-#include "dlm/sundials_flags.h"
-#include "dlm/sundials_handles.h"
+#include "dlm/internal/butcher_tables.h"
+#include "dlm/internal/option_checks.h"
+#include "dlm/internal/run_clock.h"
+#include "dlm/internal/serial_vector_ops.h"
+#include "dlm/internal/sundials_flags.h"
+#include "dlm/internal/sundials_handles.h"
 
 namespace dlm {
 

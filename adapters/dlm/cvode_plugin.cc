@@ -3,6 +3,10 @@
 // a change of CVODE's step count and its Nordsieck history (reasons: cvode_plugin.h).
 #include "dlm/cvode_plugin.h"
 
+#include "dlm/internal/plugin_access.h"
+#include "dlm/internal/plugin_link.h"
+#include "dlm/internal/sundials_handles.h"
+
 #include <nvector/nvector_serial.h>
 
 #include <algorithm>
@@ -11,10 +15,28 @@
 #include <sstream>
 #include <vector>
 
-#include "dlm/erk_fixed_step_driver.h"
-#include "dlm/option_checks.h"
+#include "dlm/internal/erk_fixed_step_driver.h"
+#include "dlm/internal/option_checks.h"
 
 namespace dlm {
+
+// The plugin's state, behind the public class (docs/api.md: the installed headers hold
+// contracts only).
+struct CvodePlugin::State {
+  State(const MechanicalSystem& model, const MultiplierOptions& multipliers,
+        const CvodePluginOptions& plugin_options)
+      : link(model, multipliers), options(plugin_options) {}
+
+  PluginLink link;
+  CvodePluginOptions options;
+  CvodePluginStats stats;
+  void* cvode_mem = nullptr;
+  long recorded_steps = 0;  ///< CVodeGetNumSteps at the recorded step start
+  double start_time = 0.0;
+  bool detached = false;
+  internal::NVectorHandle ystart;  ///< recovered y_n
+  internal::NVectorHandle dky;     ///< scratch for CVodeGetDky
+};
 
 bool CvodePluginOptions::IsValid(std::string* why) const {
   std::ostringstream os;
@@ -33,10 +55,20 @@ bool CvodePluginOptions::IsValid(std::string* why) const {
 
 CvodePlugin::CvodePlugin(const MechanicalSystem& model, const MultiplierOptions& options,
                          const CvodePluginOptions& plugin_options)
-    : link_(model, options), options_(plugin_options) {
+    : state_(std::make_unique<State>(model, options, plugin_options)) {
   std::string why;
-  if (!options_.IsValid(&why)) throw Error(ReturnCode::kIllInput, "CvodePluginOptions: " + why);
+  if (!state_->options.IsValid(&why)) throw Error(ReturnCode::kIllInput, "CvodePluginOptions: " + why);
+
 }
+
+CvodePlugin::~CvodePlugin() = default;
+
+double CvodePlugin::start_time() const { return state_->start_time; }
+const CvodePluginStats& CvodePlugin::stats() const { return state_->stats; }
+const std::string& CvodePlugin::last_error() const { return state_->link.last_error().message(); }
+ReturnCode CvodePlugin::last_error_code() const { return state_->link.last_error().code(); }
+const RhsCounters& CvodePlugin::counters() const { return state_->link.rhs().counters(); }
+SteppedRhs& CvodePlugin::rhs() { return state_->link.rhs(); }
 
 namespace {
 
@@ -51,12 +83,12 @@ double Violation(SteppedRhs& rhs, double t, const double* state, Vector* P, Vect
 }  // namespace
 
 void CvodePlugin::PullBack(double* t, double* state) {
-  SteppedRhs& rhs = link_.rhs();
+  SteppedRhs& rhs = state_->link.rhs();
   const int n = rhs.state_size();
   Vector P(rhs.num_position_residuals()), V(rhs.num_velocity_residuals());
   double violation = Violation(rhs, *t, state, &P, &V);
-  if (violation <= options_.start_tolerance) return;
-  double hs = options_.start_step;
+  if (violation <= state_->options.start_tolerance) return;
+  double hs = state_->options.start_step;
   if (hs == 0.0) {
     // 1e-3 ‖y0‖/‖f(t0, y0)‖ (RMS norms, f without compensation), at most 1e-3.
     std::vector<double> f(n);
@@ -72,12 +104,12 @@ void CvodePlugin::PullBack(double* t, double* state) {
   step_options.method = "merson";
   step_options.h = hs;
   ErkFixedStepDriver driver(&rhs, step_options);
-  while (violation > options_.start_tolerance) {
-    if (stats_.start_steps >= options_.max_start_steps) {
+  while (violation > state_->options.start_tolerance) {
+    if (state_->stats.start_steps >= state_->options.max_start_steps) {
       std::ostringstream os;
-      os << "CvodePlugin::Init: the start values are inconsistent, and " << stats_.start_steps
+      os << "CvodePlugin::Init: the start values are inconsistent, and " << state_->stats.start_steps
          << " start steps of size " << hs << " left a violation of " << violation
-         << " (start_tolerance " << options_.start_tolerance
+         << " (start_tolerance " << state_->options.start_tolerance
          << "): give consistent start values or a start_step";
       throw Error(ReturnCode::kIntegratorFailure, os.str());
     }
@@ -90,91 +122,91 @@ void CvodePlugin::PullBack(double* t, double* state) {
                                           });
     if (!summary.ok())
       throw Error(summary.status, "CvodePlugin::Init start phase: " + summary.message);
-    ++stats_.start_steps;
+    ++state_->stats.start_steps;
     violation = Violation(rhs, *t, state, &P, &V);
   }
 }
 
 int CvodePlugin::Init(void* cvode_mem, CVRhsFn f, void* user_data, double t0, N_Vector y0) {
-  link_.ClearErrors();
+  state_->link.ClearErrors();
   const char* who = "CvodePlugin::Init";
-  stats_ = CvodePluginStats();
-  detached_ = false;
+  state_->stats = CvodePluginStats();
+  state_->detached = false;
   try {
     RequireMemory(cvode_mem, who, "cvode_mem");
     if (!std::isfinite(t0))
       throw Error(ReturnCode::kIllInput, std::string(who) + ": t0 is not finite");
-    link_.Connect(who, f, user_data, y0);
+    state_->link.Connect(who, f, user_data, y0);
     // The start values (possibly pulled onto the constraints) in a clone of the program's y0.
-    ystart_.reset(N_VClone(y0));
-    dky_.reset(N_VClone(y0));
-    if (!ystart_ || !dky_)
+    state_->ystart.reset(N_VClone(y0));
+    state_->dky.reset(N_VClone(y0));
+    if (!state_->ystart || !state_->dky)
       throw Error(ReturnCode::kInternal, std::string(who) + ": N_VClone failed");
-    double* start = N_VGetArrayPointer(ystart_.get());
+    double* start = N_VGetArrayPointer(state_->ystart.get());
     std::copy(N_VGetArrayPointer(y0), N_VGetArrayPointer(y0) + N_VGetLength(y0), start);
     double t = t0;
-    if (options_.pull_back_start) PullBack(&t, start);
-    start_time_ = t;
-    link_.rhs().ResetCounters();
-    if (CVodeInit(cvode_mem, &CvodePlugin::Rhs, t, ystart_.get()) != CV_SUCCESS ||
+    if (state_->options.pull_back_start) PullBack(&t, start);
+    state_->start_time = t;
+    state_->link.rhs().ResetCounters();
+    if (CVodeInit(cvode_mem, &CvodePlugin::Rhs, t, state_->ystart.get()) != CV_SUCCESS ||
         CVodeSetUserData(cvode_mem, this) != CV_SUCCESS ||
-        CVodeSetMaxOrd(cvode_mem, options_.max_order) != CV_SUCCESS) {
+        CVodeSetMaxOrd(cvode_mem, state_->options.max_order) != CV_SUCCESS) {
       throw Error(ReturnCode::kIntegratorFailure,
                   std::string(who) +
                       ": CVODE refused CVodeInit, CVodeSetUserData or "
                       "CVodeSetMaxOrd (is cvode_mem from CVodeCreate(CV_ADAMS) "
                       "and not initialised yet?)");
     }
-    cvode_mem_ = cvode_mem;
-    recorded_steps_ = 0;
-    StepHook& hook = link_.hook();
+    state_->cvode_mem = cvode_mem;
+    state_->recorded_steps = 0;
+    StepHook& hook = state_->link.hook();
     hook.set_allow_retry(true);  // CVODE retries a recoverable failure with a smaller step
     hook.Start(t, start, 1.0);   // the first corrector call sets h
-    link_.rhs().SuspendCompensation();
+    state_->link.rhs().SuspendCompensation();
   } catch (const Error& e) {
-    return link_.Fail(e);
+    return state_->link.Fail(e);
   }
   return 0;
 }
 
 int CvodePlugin::Detach() {
-  link_.ClearErrors();
+  state_->link.ClearErrors();
   try {
-    link_.RequireDetachable("CvodePlugin::Detach", cvode_mem_);
+    state_->link.RequireDetachable("CvodePlugin::Detach", state_->cvode_mem);
   } catch (const Error& e) {
-    return link_.Fail(e);
+    return state_->link.Fail(e);
   }
-  detached_ = true;
+  state_->detached = true;
   return 0;
 }
 
 void CvodePlugin::RecoverStepStart(double tcur, double h, int q) {
   // y_n = Σ_k (−h)^k/k! y^(k)(tcur): the predicted Nordsieck polynomial at t_n = tcur − h.
-  N_Vector y = ystart_.get();
+  N_Vector y = state_->ystart.get();
   N_VConst(0.0, y);
   double c = 1.0;
   for (int k = 0; k <= q; ++k) {
-    if (CVodeGetDky(cvode_mem_, tcur, k, dky_.get()) != CV_SUCCESS) {
+    if (CVodeGetDky(state_->cvode_mem, tcur, k, state_->dky.get()) != CV_SUCCESS) {
       std::ostringstream os;
       os << "CvodePlugin: CVodeGetDky(tcur = " << tcur << ", k = " << k
          << ") failed while recovering the step start";
       throw Error(ReturnCode::kInternal, os.str());
     }
-    N_VLinearSum(1.0, y, c, dky_.get(), y);
+    N_VLinearSum(1.0, y, c, state_->dky.get(), y);
     c *= -h / static_cast<double>(k + 1);
   }
 }
 
 void CvodePlugin::Prepare(double t, double h) {
   long steps = 0;
-  CVodeGetNumSteps(cvode_mem_, &steps);
-  SteppedRhs& rhs = link_.rhs();
-  if (steps != recorded_steps_) {
+  CVodeGetNumSteps(state_->cvode_mem, &steps);
+  SteppedRhs& rhs = state_->link.rhs();
+  if (steps != state_->recorded_steps) {
     // The first corrector call of a new step: the last attempt was accepted.
     int q = 0;
     double tcur = 0.0;
-    CVodeGetCurrentOrder(cvode_mem_, &q);
-    CVodeGetCurrentTime(cvode_mem_, &tcur);
+    CVodeGetCurrentOrder(state_->cvode_mem, &q);
+    CVodeGetCurrentTime(state_->cvode_mem, &tcur);
     if (q > 8) {
       std::ostringstream os;
       os << "at t = " << tcur << ": CVODE steps at Adams order " << q
@@ -182,47 +214,51 @@ void CvodePlugin::Prepare(double t, double h) {
             "less (CvodePlugin sets 5)";
       throw Error(ReturnCode::kIllInput, os.str());
     }
-    stats_.max_order_used = std::max(stats_.max_order_used, q);
+    state_->stats.max_order_used = std::max(state_->stats.max_order_used, q);
     RecoverStepStart(tcur, h, q);
-    rhs.BeginStep(tcur - h, N_VGetArrayPointer(ystart_.get()), h);
-    recorded_steps_ = steps;
-    ++stats_.new_steps;
+    rhs.BeginStep(tcur - h, N_VGetArrayPointer(state_->ystart.get()), h);
+    state_->recorded_steps = steps;
+    ++state_->stats.new_steps;
     return;
   }
   const double t_n = rhs.step_start().t;
   const double tol = 16.0 * std::numeric_limits<double>::epsilon() * (std::abs(t) + std::abs(h));
   if (std::abs(t - t_n) <= tol) {
-    ++stats_.restart_calls;  // cvDoErrorTest's order-1 reload at t_n with the new h
+    ++state_->stats.restart_calls;  // cvDoErrorTest's order-1 reload at t_n with the new h
   } else {
-    ++stats_.corrector_calls;
+    ++state_->stats.corrector_calls;
   }
   rhs.SetStepSize(h);
 }
 
 int CvodePlugin::Rhs(double t, N_Vector y, N_Vector ydot, void* user_data) {
   auto* plugin = static_cast<CvodePlugin*>(user_data);
-  if (plugin->detached_) {
+  if (plugin->state_->detached) {
     // Pass-through: the program's own RHS.
-    return plugin->link_.user_rhs()(t, y, ydot, plugin->link_.user_data());
+    return plugin->state_->link.user_rhs()(t, y, ydot, plugin->state_->link.user_data());
   }
   // SUNNonlinSol_FixedPoint 6.4.1 turns a failed RHS call into a recoverable convergence
   // failure (it breaks out of its loop and returns SUN_NLS_CONV_RECVR): CVODE would cut h and go
   // on. After a fatal failure every call fails again, so CVODE stops (CV_CONV_FAILURE).
-  const CallbackError& failure = plugin->link_.last_error();
+  const CallbackError& failure = plugin->state_->link.last_error();
   if (failure.failed() && ToSundialsReturn(failure.code()) < 0) return -1;
-  const int flag = GuardCallback(&plugin->link_.error(), [&] {
+  const int flag = GuardCallback(&plugin->state_->link.error(), [&] {
     double h = 0.0;
-    CVodeGetCurrentStep(plugin->cvode_mem_, &h);
+    CVodeGetCurrentStep(plugin->state_->cvode_mem, &h);
     if (h == 0.0) {
       // CVode's derivative at the start and cvHin's estimate: no step exists yet.
-      ++plugin->stats_.initial_calls;
-      plugin->link_.rhs().SuspendCompensation();
+      ++plugin->state_->stats.initial_calls;
+      plugin->state_->link.rhs().SuspendCompensation();
     } else {
       plugin->Prepare(t, h);
     }
   });
   if (flag != 0) return flag;
-  return StepHook::Rhs(t, y, ydot, &plugin->link_.hook());
+  return StepHook::Rhs(t, y, ydot, &plugin->state_->link.hook());
 }
 
 }  // namespace dlm
+
+namespace dlm::internal {
+PluginLink& PluginAccess::Link(CvodePlugin& plugin) { return plugin.state_->link; }
+}  // namespace dlm::internal

@@ -57,15 +57,23 @@
 
 #include <cvode/cvode.h>
 
+#include <memory>
 #include <string>
 
-#include "dlm/plugin_link.h"
-#include "dlm/sundials_handles.h"
+#include "dlm/adapters_export.h"
+#include "dlm/error.h"
+#include "dlm/mechanical_system.h"
+#include "dlm/multiplier_options.h"
+#include "dlm/stepped_rhs.h"
 
 namespace dlm {
 
+namespace internal {
+struct PluginAccess;
+}  // namespace internal
+
 /// Options of CvodePlugin: the order cap and the start phase.
-struct CvodePluginOptions {
+struct DLM_ADAPTERS_EXPORT CvodePluginOptions {
   /// CVodeSetMaxOrd given by Init, 1 … 8 (above 8 the violation grows, cvode_adams_driver.h).
   int max_order = 5;
   /// Whether an inconsistent start is pulled onto the constraints before CVODE starts.
@@ -82,7 +90,7 @@ struct CvodePluginOptions {
 };
 
 /// How the RHS calls of a run were classified (for tests and diagnostics).
-struct CvodePluginStats {
+struct DLM_ADAPTERS_EXPORT CvodePluginStats {
   long start_steps = 0;      ///< explicit steps of the start phase
   long initial_calls = 0;    ///< calls with CVodeGetCurrentStep = 0 (compensation off)
   long new_steps = 0;        ///< step starts recovered from a change of CVodeGetNumSteps
@@ -92,7 +100,7 @@ struct CvodePluginStats {
 };
 
 /// The discrete multiplier attached to a user's CVODE Adams memory (see the top of this file).
-class CvodePlugin {
+class DLM_ADAPTERS_EXPORT CvodePlugin {
  public:
   /// `model` must outlive the plugin. Throws Error(kIllInput) for invalid options.
   explicit CvodePlugin(const MechanicalSystem& model,
@@ -100,6 +108,7 @@ class CvodePlugin {
                        const CvodePluginOptions& plugin_options = CvodePluginOptions());
   CvodePlugin(const CvodePlugin&) = delete;
   CvodePlugin& operator=(const CvodePlugin&) = delete;
+  ~CvodePlugin();
 
   /// In place of CVodeInit(cvode_mem, f, t0, y0): the start phase if needed, then CVodeInit
   /// with dlm's RHS, CVodeSetUserData(plugin) and CVodeSetMaxOrd. Returns 0 or a negative
@@ -113,40 +122,31 @@ class CvodePlugin {
   int Detach();
 
   /// Where CVODE started: t0, or the end of the start phase.
-  double start_time() const { return start_time_; }
+  double start_time() const;
   /// The classification of the RHS calls since Init.
-  const CvodePluginStats& stats() const { return stats_; }
+  const CvodePluginStats& stats() const;
   /// The message of the last failure (empty when none).
-  const std::string& last_error() const { return link_.last_error().message(); }
+  const std::string& last_error() const;
   /// The code of that failure (kSuccess when none).
-  ReturnCode last_error_code() const { return link_.last_error().code(); }
+  ReturnCode last_error_code() const;
   /// Evaluations, factorisations and the largest violations at step starts so far.
-  const RhsCounters& counters() const { return link_.rhs().counters(); }
-  /// The shared plugin state (RHS, hook, failures).
-  PluginLink& link() { return link_; }
-  /// For tests: receives every RHS evaluation with its step start.
-  void set_observer(StageObserver* observer) { link_.hook().set_observer(observer); }
+  const RhsCounters& counters() const;
+  /// The constrained RHS that wraps the program's (its options, multipliers and counters).
+  SteppedRhs& rhs();
 
   /// CVRhsFn: classifies the call (see the top of this file), then evaluates. user_data: plugin.
   static int Rhs(double t, N_Vector y, N_Vector ydot, void* user_data);
 
  private:
+  friend struct internal::PluginAccess;
   /// The start phase: explicit steps until the start is consistent; (t, state) advanced.
   void PullBack(double* t, double* state);
   /// Classifies a call with h > 0 and sets the step start or size.
   void Prepare(double t, double h);
   /// y_n from the predicted Nordsieck array into ystart_ (see the top of this file).
   void RecoverStepStart(double tcur, double h, int q);
-
-  PluginLink link_;
-  CvodePluginOptions options_;
-  CvodePluginStats stats_;
-  void* cvode_mem_ = nullptr;
-  long recorded_steps_ = 0;  ///< CVodeGetNumSteps at the recorded step start
-  double start_time_ = 0.0;
-  bool detached_ = false;
-  internal::NVectorHandle ystart_;  ///< recovered y_n
-  internal::NVectorHandle dky_;     ///< scratch for CVodeGetDky
+  struct State;
+  std::unique_ptr<State> state_;
 };
 
 }  // namespace dlm

@@ -69,6 +69,8 @@
 #include <sundials/sundials_nvector.h>
 #include <sundials/sundials_types.h>
 
+#include "dlm/adapters_export.h"
+
 #ifdef __cplusplus
 extern "C" {
 #endif
@@ -168,78 +170,78 @@ typedef int (*DLMEvaluateFn)(sunrealtype t, const sunrealtype* x, const sunrealt
 
 /* Creates a dlm memory for nq > 0 positions and 0 <= nc <= nq holonomic constraints into
  * *dlm_mem (NULL on failure). */
-int DLMCreate(int nq, int nc, void** dlm_mem);
+DLM_ADAPTERS_EXPORT int DLMCreate(int nq, int nc, void** dlm_mem);
 /* Frees *dlm_mem and sets it to NULL; no-op for NULL. The ERKStep memory it was attached to
  * must not be evolved afterwards (its RHS is dlm's). */
-void DLMFree(void** dlm_mem);
+DLM_ADAPTERS_EXPORT void DLMFree(void** dlm_mem);
 
 /* --- The model (set before the first attachment; afterwards they return DLM_ILL_INPUT) ------- */
 
 /* The pointer passed to every callback below; NULL by default. May be changed at any time. */
-int DLMSetUserData(void* dlm_mem, void* user_data);
+DLM_ADAPTERS_EXPORT int DLMSetUserData(void* dlm_mem, void* user_data);
 /* The mass matrix; `constant` != 0 when M depends on neither x nor t: it is then evaluated and
  * factorised once, at the first DLMAttachERKStep (with t = 0, x = 0). Without a mass function
  * M = I (constant). Its inverse is the default weight X = Y = M⁻¹. */
-int DLMSetMassFn(void* dlm_mem, DLMMassFn mass, int constant);
+DLM_ADAPTERS_EXPORT int DLMSetMassFn(void* dlm_mem, DLMMassFn mass, int constant);
 /* B + F; needed only when DLMAttachERKStep gets no free-motion RHS (f == NULL). */
-int DLMSetForcesFn(void* dlm_mem, DLMForcesFn forces);
+DLM_ADAPTERS_EXPORT int DLMSetForcesFn(void* dlm_mem, DLMForcesFn forces);
 /* P(x,t); required when nc > 0. */
-int DLMSetConstraintFn(void* dlm_mem, DLMConstraintFn P);
+DLM_ADAPTERS_EXPORT int DLMSetConstraintFn(void* dlm_mem, DLMConstraintFn P);
 /* C(x,t), dense; required when nc > 0 unless DLMSetSparseJacobianFn gives C. */
-int DLMSetJacobianFn(void* dlm_mem, DLMJacobianFn C);
+DLM_ADAPTERS_EXPORT int DLMSetJacobianFn(void* dlm_mem, DLMJacobianFn C);
 /* d(x,t) = −P_t; optional: without it d = 0 (scleronomic constraints). */
-int DLMSetConstraintTimeFn(void* dlm_mem, DLMConstraintTimeFn d);
+DLM_ADAPTERS_EXPORT int DLMSetConstraintTimeFn(void* dlm_mem, DLMConstraintTimeFn d);
 /* Ċ y − ḋ; required when nc > 0. */
-int DLMSetAccelerationTermFn(void* dlm_mem, DLMAccelerationTermFn a);
+DLM_ADAPTERS_EXPORT int DLMSetAccelerationTermFn(void* dlm_mem, DLMAccelerationTermFn a);
 /* The sparsity pattern of C (m×n) in compressed sparse rows: row_ptr has m + 1 entries
  * (row_ptr[0] = 0, non-decreasing, row_ptr[m] = nnz), col_idx nnz column indices in [0, n), no
  * column twice in a row; 0-based. Copied. Bad input: DLM_ILL_INPUT naming the argument. */
-int DLMSetJacobianSparsity(void* dlm_mem, sunindextype nnz, const sunindextype* row_ptr,
+DLM_ADAPTERS_EXPORT int DLMSetJacobianSparsity(void* dlm_mem, sunindextype nnz, const sunindextype* row_ptr,
                            const sunindextype* col_idx);
 /* C's nnz values in that CSR order (instead of, or beside, DLMSetJacobianFn). */
-int DLMSetSparseJacobianFn(void* dlm_mem, DLMSparseJacobianFn Cvals);
+DLM_ADAPTERS_EXPORT int DLMSetSparseJacobianFn(void* dlm_mem, DLMSparseJacobianFn Cvals);
 /* A block-diagonal mass: block_size b >= 1 dividing n, the blocks from `blocks`; constant != 0
  * when M depends on neither x nor t. With the sparse pattern this selects the sparse path;
  * replaces DLMSetMassFn. */
-int DLMSetMassBlocks(void* dlm_mem, int block_size, DLMMassBlocksFn blocks, int constant);
+DLM_ADAPTERS_EXPORT int DLMSetMassBlocks(void* dlm_mem, int block_size, DLMMassBlocksFn blocks, int constant);
 /* nv >= 1 velocity-level constraints A(x,t) y = b(x,t): A (nv×n column-major; may be NULL
  * when DLMSetSparseVelocityJacobianFn gives it), b (may be NULL: b = 0), and the acceleration
  * term Ȧ y − ḃ along x' = y (nv values, required). */
-int DLMSetVelocityConstraintFns(void* dlm_mem, int nv, DLMVelocityMatrixFn A,
+DLM_ADAPTERS_EXPORT int DLMSetVelocityConstraintFns(void* dlm_mem, int nv, DLMVelocityMatrixFn A,
                                 DLMConstraintTimeFn b, DLMAccelerationTermFn a);
 /* The CSR pattern of A (nv×n), as DLMSetJacobianSparsity; after DLMSetVelocityConstraintFns.
  * A sparse model with nv > 0 needs it. */
-int DLMSetVelocityConstraintSparsity(void* dlm_mem, sunindextype nnz, const sunindextype* row_ptr,
+DLM_ADAPTERS_EXPORT int DLMSetVelocityConstraintSparsity(void* dlm_mem, sunindextype nnz, const sunindextype* row_ptr,
                                      const sunindextype* col_idx);
 /* A's nnz values in that CSR order. */
-int DLMSetSparseVelocityJacobianFn(void* dlm_mem, DLMSparseJacobianFn Avals);
+DLM_ADAPTERS_EXPORT int DLMSetSparseVelocityJacobianFn(void* dlm_mem, DLMSparseJacobianFn Avals);
 
 /* Optional: one pass per RHS evaluation instead of one callback per quantity (M, B + F, C, d,
  * Ċy − ḋ). The per-quantity callbacks stay required: they serve step starts and diagnostics. */
-int DLMSetEvaluateFn(void* dlm_mem, DLMEvaluateFn evaluate);
+DLM_ADAPTERS_EXPORT int DLMSetEvaluateFn(void* dlm_mem, DLMEvaluateFn evaluate);
 
 /* --- Method options (before DLMAttachERKStep) -------------------------------------------------
  * The integration method itself (Butcher table, fixed step or tolerances) is the ERKStep
  * memory's: set it with ERKStepSetTable/ERKStepSetFixedStep/ERKStepSStolerances as usual. */
 
 /* DLM_DISCRETE (default), DLM_CLASSICAL or DLM_BAUMGARTE. */
-int DLMSetFormulation(void* dlm_mem, int formulation);
+DLM_ADAPTERS_EXPORT int DLMSetFormulation(void* dlm_mem, int formulation);
 /* Baumgarte damping alpha >= 0 and stiffness beta >= 0 (DLM_BAUMGARTE only; both 0 by default). */
-int DLMSetBaumgarteGains(void* dlm_mem, sunrealtype alpha, sunrealtype beta);
+DLM_ADAPTERS_EXPORT int DLMSetBaumgarteGains(void* dlm_mem, sunrealtype alpha, sunrealtype beta);
 /* X and Y: each DLM_WEIGHT_IDENTITY or DLM_WEIGHT_INVERSE_MASS (default). */
-int DLMSetWeighting(void* dlm_mem, int x_weight, int y_weight);
+DLM_ADAPTERS_EXPORT int DLMSetWeighting(void* dlm_mem, int x_weight, int y_weight);
 /* User weightings: X from `X`, Y from `Y` (either may be NULL: that one keeps DLMSetWeighting's
  * choice). Dense models only (the sparse back ends take identity or inverse mass). */
-int DLMSetWeightMatrixFns(void* dlm_mem, DLMWeightFn X, DLMWeightFn Y);
+DLM_ADAPTERS_EXPORT int DLMSetWeightMatrixFns(void* dlm_mem, DLMWeightFn X, DLMWeightFn Y);
 /* The back end of a sparse model: DLM_LINEAR_SOLVER_AUTO (default), _DENSE, _KLU, _CHOLESKY,
  * _BANDED (a dense model accepts AUTO and DENSE only; refused at the attachment otherwise). */
-int DLMSetLinearSolver(void* dlm_mem, int solver);
+DLM_ADAPTERS_EXPORT int DLMSetLinearSolver(void* dlm_mem, int solver);
 /* At rank loss of C Z Cᵀ (redundant constraints, a singular configuration): DLM_RANK_ERROR
  * (default: DLM_SINGULAR_MATRIX naming the rank) or DLM_RANK_LEAST_SQUARES (the minimum-norm
  * multipliers; an inconsistent set still fails with DLM_SINGULAR_MATRIX and its residual). */
 #define DLM_RANK_ERROR 0
 #define DLM_RANK_LEAST_SQUARES 1
-int DLMSetRankDeficient(void* dlm_mem, int mode);
+DLM_ADAPTERS_EXPORT int DLMSetRankDeficient(void* dlm_mem, int mode);
 
 /* --- Attachment to ARKODE ERKStep ------------------------------------------------------------ */
 
@@ -251,22 +253,22 @@ int DLMSetRankDeficient(void* dlm_mem, int mode);
  * ERKStepSetFixedStep; h = 0: ERKStep's adaptive steps (see erk_plugin.h for what that
  * changes). Re-initialises ERKStep at (t0, y0) with ERKStepReInit, keeping its options. Call
  * before the first ERKStepEvolve; may be called again (new start, same model and options). */
-int DLMAttachERKStep(void* dlm_mem, void* arkode_mem, ARKRhsFn f, void* f_data,
+DLM_ADAPTERS_EXPORT int DLMAttachERKStep(void* dlm_mem, void* arkode_mem, ARKRhsFn f, void* f_data,
                      ARKPostProcessFn postprocess, sunrealtype t0, N_Vector y0, sunrealtype h);
 
 /* Gives the ERKStep memory back to the program: ERKStepReInit at (t, y) with the program's f,
  * its user data and post-process function. Needs f != NULL at the attachment. */
-int DLMDetachERKStep(void* dlm_mem, sunrealtype t, N_Vector y);
+DLM_ADAPTERS_EXPORT int DLMDetachERKStep(void* dlm_mem, sunrealtype t, N_Vector y);
 
 /* --- Attachment to ARKODE ARKStep (explicit mode) -------------------------------------------- */
 
 /* As DLMAttachERKStep for a memory from ARKStepCreate(fe, NULL, …): ARKStepReInit with dlm's
  * fe and no fi. Refused (DLM_ILL_INPUT): an implicit part fi (ImEx) or a mass matrix solver.
  * Fixed (h > 0) and adaptive (h = 0) steps are both one-step exact (see arkstep_plugin.h). */
-int DLMAttachARKStep(void* dlm_mem, void* arkode_mem, ARKRhsFn fe, void* user_data,
+DLM_ADAPTERS_EXPORT int DLMAttachARKStep(void* dlm_mem, void* arkode_mem, ARKRhsFn fe, void* user_data,
                      ARKPostProcessFn postprocess, sunrealtype t0, N_Vector y0, sunrealtype h);
 /* ARKStepReInit(mem, fe, NULL, t, y), the program's user data and post-process function. */
-int DLMDetachARKStep(void* dlm_mem, sunrealtype t, N_Vector y);
+DLM_ADAPTERS_EXPORT int DLMDetachARKStep(void* dlm_mem, sunrealtype t, N_Vector y);
 
 /* --- CVODE (Adams with the fixed-point corrector) ------------------------------------------- */
 
@@ -275,42 +277,42 @@ int DLMDetachARKStep(void* dlm_mem, sunrealtype t, N_Vector y);
  * data (do not call CVodeSetUserData afterwards) and CVodeSetMaxOrd(5); an inconsistent start
  * is first pulled onto the constraints (CVODE then starts a little after t0). Set tolerances
  * and SUNNonlinSol_FixedPoint after it as usual. Not one-step exact: see cvode_plugin.h. */
-int DLMCVodeInit(void* dlm_mem, void* cvode_mem, CVRhsFn f, void* user_data, sunrealtype t0,
+DLM_ADAPTERS_EXPORT int DLMCVodeInit(void* dlm_mem, void* cvode_mem, CVRhsFn f, void* user_data, sunrealtype t0,
                  N_Vector y0);
 /* CVODE cannot take its RHS back: from now on dlm's RHS calls the program's f unchanged (the
  * dlm memory must outlive the CVODE memory). Needs f != NULL at DLMCVodeInit. */
-int DLMDetachCVode(void* dlm_mem);
+DLM_ADAPTERS_EXPORT int DLMDetachCVode(void* dlm_mem);
 
 /* --- Statistics (after an attachment; counted since the attachment) ------------------------- */
 
 /* Evaluations of the constrained RHS. */
-int DLMGetNumRhsEvals(void* dlm_mem, long int* nfevals);
+DLM_ADAPTERS_EXPORT int DLMGetNumRhsEvals(void* dlm_mem, long int* nfevals);
 /* Cholesky factorisations (of M when not constant, and of C Y Cᵀ) in those evaluations. */
-int DLMGetNumFactorizations(void* dlm_mem, long int* nfactorizations);
+DLM_ADAPTERS_EXPORT int DLMGetNumFactorizations(void* dlm_mem, long int* nfactorizations);
 /* Step starts seen (the start and every accepted step). */
-int DLMGetNumStepStarts(void* dlm_mem, long int* nstarts);
+DLM_ADAPTERS_EXPORT int DLMGetNumStepStarts(void* dlm_mem, long int* nstarts);
 /* max over step starts of ‖P(x_n,t_n)‖∞ and of ‖C y_n − d‖∞ (either pointer may be NULL). */
-int DLMGetMaxViolations(void* dlm_mem, sunrealtype* max_abs_P, sunrealtype* max_abs_V);
+DLM_ADAPTERS_EXPORT int DLMGetMaxViolations(void* dlm_mem, sunrealtype* max_abs_P, sunrealtype* max_abs_V);
 /* ‖P(x,t)‖∞ and ‖C y − d‖∞ at (t, y), a state of length 2 nq (either output may be NULL). */
-int DLMComputeViolations(void* dlm_mem, sunrealtype t, N_Vector y, sunrealtype* abs_P,
+DLM_ADAPTERS_EXPORT int DLMComputeViolations(void* dlm_mem, sunrealtype t, N_Vector y, sunrealtype* abs_P,
                          sunrealtype* abs_V);
 
 /* The back end that solves C Y Cᵀ and why it was chosen (as `dlm run --stats` prints it);
  * "" before an attachment. Valid until the next attachment. */
-const char* DLMGetLinearSolverName(void* dlm_mem);
+DLM_ADAPTERS_EXPORT const char* DLMGetLinearSolverName(void* dlm_mem);
 
 /* --- Errors ---------------------------------------------------------------------------------- */
 
 /* The flag of the last failure on this memory (DLM_SUCCESS when none): a failure inside the
  * integration since the last DLMAttachERKStep (a callback, a singular matrix) if there was
  * one, otherwise the last failed call of this API. */
-int DLMGetLastErrorFlag(void* dlm_mem, int* flag);
+DLM_ADAPTERS_EXPORT int DLMGetLastErrorFlag(void* dlm_mem, int* flag);
 /* The message of that failure ("" when none): which input, what was expected, at which t.
  * DLMGetLastErrorMessage(NULL) gives the message of the last call on this thread that failed
  * with DLM_MEM_NULL or that DLMCreate refused. Valid until the next call on the memory. */
-const char* DLMGetLastErrorMessage(void* dlm_mem);
+DLM_ADAPTERS_EXPORT const char* DLMGetLastErrorMessage(void* dlm_mem);
 /* "DLM_SUCCESS", "DLM_ILL_INPUT", … for a flag; "DLM_UNKNOWN_FLAG" otherwise. Static storage. */
-const char* DLMGetReturnFlagName(int flag);
+DLM_ADAPTERS_EXPORT const char* DLMGetReturnFlagName(int flag);
 
 #ifdef __cplusplus
 }

@@ -1,17 +1,17 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // ERKStep in fixed-step mode with the step size chosen by the driver, one step per
 // ERKStepEvolve call; see erk_adaptive_driver.h for the design.
-#include "dlm/erk_adaptive_driver.h"
+#include "dlm/internal/erk_adaptive_driver.h"
 
 #include <algorithm>
 #include <cmath>
 #include <limits>
 #include <sstream>
 
-#include "dlm/butcher_tables.h"
-#include "dlm/erk_setup.h"
-#include "dlm/option_checks.h"
-#include "dlm/run_clock.h"
+#include "dlm/internal/butcher_tables.h"
+#include "dlm/internal/erk_setup.h"
+#include "dlm/internal/option_checks.h"
+#include "dlm/internal/run_clock.h"
 
 namespace dlm {
 namespace {

@@ -1,14 +1,14 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // ERKStep in fixed-step mode, one step per ERKStepEvolve call.
-#include "dlm/erk_fixed_step_driver.h"
+#include "dlm/internal/erk_fixed_step_driver.h"
 
 #include <algorithm>
 #include <cmath>
 #include <sstream>
 
-#include "dlm/butcher_tables.h"
-#include "dlm/erk_setup.h"
-#include "dlm/run_clock.h"
+#include "dlm/internal/butcher_tables.h"
+#include "dlm/internal/erk_setup.h"
+#include "dlm/internal/run_clock.h"
 
 namespace dlm {
 

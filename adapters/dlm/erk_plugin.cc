@@ -3,6 +3,9 @@
 // by StepHook's callbacks.
 #include "dlm/erk_plugin.h"
 
+#include "dlm/internal/plugin_access.h"
+#include "dlm/internal/plugin_link.h"
+
 #include <nvector/nvector_serial.h>
 
 #include <cmath>
@@ -10,26 +13,45 @@
 
 namespace dlm {
 
+// The plugin's state, behind the public class (docs/api.md: the installed headers hold
+// contracts only).
+struct ErkPlugin::State {
+  State(const MechanicalSystem& model, const MultiplierOptions& options)
+      : link(model, options) {}
+  PluginLink link;
+  void* arkode_mem = nullptr;
+  ARKPostProcessFn user_postprocess = nullptr;
+  double fixed_h = 0.0;  ///< > 0: fixed steps
+  double last_h = 0.0;   ///< size of the last accepted step (adaptive)
+};
+
 ErkPlugin::ErkPlugin(const MechanicalSystem& model, const MultiplierOptions& options)
-    : link_(model, options) {}
+    : state_(std::make_unique<State>(model, options)) {}
+
+ErkPlugin::~ErkPlugin() = default;
+
+const std::string& ErkPlugin::last_error() const { return state_->link.last_error().message(); }
+ReturnCode ErkPlugin::last_error_code() const { return state_->link.last_error().code(); }
+const RhsCounters& ErkPlugin::counters() const { return state_->link.rhs().counters(); }
+SteppedRhs& ErkPlugin::rhs() { return state_->link.rhs(); }
 
 int ErkPlugin::Attach(void* arkode_mem, ARKRhsFn user_rhs, void* user_data,
                       ARKPostProcessFn user_postprocess, double t0, N_Vector y0, double h) {
-  link_.ClearErrors();
+  state_->link.ClearErrors();
   const char* who = "ErkPlugin::Attach";
   try {
-    link_.ConnectStepper(who, arkode_mem, user_rhs, user_data, y0, h);
+    state_->link.ConnectStepper(who, arkode_mem, user_rhs, user_data, y0, h);
   } catch (const Error& e) {
-    return link_.Fail(e);
+    return state_->link.Fail(e);
   }
-  arkode_mem_ = arkode_mem;
-  user_postprocess_ = user_postprocess;
-  fixed_h_ = h;
-  last_h_ = h;
+  state_->arkode_mem = arkode_mem;
+  state_->user_postprocess = user_postprocess;
+  state_->fixed_h = h;
+  state_->last_h = h;
   if (ERKStepReInit(arkode_mem, &ErkPlugin::Rhs, t0, y0) != ARK_SUCCESS ||
       ERKStepSetUserData(arkode_mem, this) != ARK_SUCCESS ||
       ERKStepSetPostprocessStepFn(arkode_mem, &ErkPlugin::PostprocessStep) != ARK_SUCCESS) {
-    return link_.Fail(
+    return state_->link.Fail(
         Error(ReturnCode::kIntegratorFailure, "ErkPlugin::Attach: ERKStep refused the set-up"));
   }
   if (h == 0.0) {
@@ -41,44 +63,44 @@ int ErkPlugin::Attach(void* arkode_mem, ARKRhsFn user_rhs, void* user_data,
       ERKStepSetMaxFirstGrowth(arkode_mem, growth);
     }
   }
-  StepHook& hook = link_.hook();
+  StepHook& hook = state_->link.hook();
   hook.set_allow_retry(h == 0.0);  // adaptive steps can retry a recoverable failure smaller
   try {
     hook.Start(t0, N_VGetArrayPointer(y0), h > 0.0 ? h : 1.0);
-    if (h == 0.0) link_.rhs().SuspendCompensation();  // no step size before the first step
+    if (h == 0.0) state_->link.rhs().SuspendCompensation();  // no step size before the first step
   } catch (const Error& e) {
-    return link_.Fail(e);
+    return state_->link.Fail(e);
   }
   return 0;
 }
 
 int ErkPlugin::Detach(double t, N_Vector y) {
-  link_.ClearErrors();
+  state_->link.ClearErrors();
   try {
-    link_.RequireDetachable("ErkPlugin::Detach", arkode_mem_);
+    state_->link.RequireDetachable("ErkPlugin::Detach", state_->arkode_mem);
   } catch (const Error& e) {
-    return link_.Fail(e);
+    return state_->link.Fail(e);
   }
-  if (ERKStepReInit(arkode_mem_, link_.user_rhs(), t, y) != ARK_SUCCESS ||
-      ERKStepSetUserData(arkode_mem_, link_.user_data()) != ARK_SUCCESS ||
-      ERKStepSetPostprocessStepFn(arkode_mem_, user_postprocess_) != ARK_SUCCESS) {
-    return link_.Fail(Error(ReturnCode::kIntegratorFailure,
+  if (ERKStepReInit(state_->arkode_mem, state_->link.user_rhs(), t, y) != ARK_SUCCESS ||
+      ERKStepSetUserData(state_->arkode_mem, state_->link.user_data()) != ARK_SUCCESS ||
+      ERKStepSetPostprocessStepFn(state_->arkode_mem, state_->user_postprocess) != ARK_SUCCESS) {
+    return state_->link.Fail(Error(ReturnCode::kIntegratorFailure,
                             "ErkPlugin::Detach: ERKStep refused the re-initialisation"));
   }
-  arkode_mem_ = nullptr;
+  state_->arkode_mem = nullptr;
   return 0;
 }
 
 int ErkPlugin::Rhs(double t, N_Vector y, N_Vector ydot, void* user_data) {
   auto* plugin = static_cast<ErkPlugin*>(user_data);
-  if (plugin->fixed_h_ == 0.0) {
-    SteppedRhs& rhs = plugin->link_.rhs();
+  if (plugin->state_->fixed_h == 0.0) {
+    SteppedRhs& rhs = plugin->state_->link.rhs();
     double h = 0.0;
-    ERKStepGetCurrentStep(plugin->arkode_mem_, &h);
+    ERKStepGetCurrentStep(plugin->state_->arkode_mem, &h);
     if (t == rhs.step_start().t) {
       // Stage 0: evaluated before its step size exists.
-      if (plugin->last_h_ > 0.0) {
-        rhs.SetStepSize(plugin->last_h_);
+      if (plugin->state_->last_h > 0.0) {
+        rhs.SetStepSize(plugin->state_->last_h);
       } else {
         rhs.SuspendCompensation();
       }
@@ -88,24 +110,28 @@ int ErkPlugin::Rhs(double t, N_Vector y, N_Vector ydot, void* user_data) {
       rhs.SuspendCompensation();  // an auxiliary call (initial step estimate)
     }
   }
-  return StepHook::Rhs(t, y, ydot, &plugin->link_.hook());
+  return StepHook::Rhs(t, y, ydot, &plugin->state_->link.hook());
 }
 
 int ErkPlugin::PostprocessStep(double t, N_Vector y, void* user_data) {
   auto* plugin = static_cast<ErkPlugin*>(user_data);
-  if (plugin->fixed_h_ == 0.0) {
+  if (plugin->state_->fixed_h == 0.0) {
     // In the post-process function the current step is the one just taken (the next size is
     // chosen after it); ERKStepGetLastStep is not yet updated there.
     double h = 0.0;
-    ERKStepGetCurrentStep(plugin->arkode_mem_, &h);
+    ERKStepGetCurrentStep(plugin->state_->arkode_mem, &h);
     if (h > 0.0) {
-      plugin->last_h_ = h;
-      plugin->link_.hook().SetStepSize(h);
+      plugin->state_->last_h = h;
+      plugin->state_->link.hook().SetStepSize(h);
     }
   }
-  const int flag = StepHook::PostprocessStep(t, y, &plugin->link_.hook());
-  if (flag != 0 || plugin->user_postprocess_ == nullptr) return flag;
-  return plugin->user_postprocess_(t, y, plugin->link_.user_data());
+  const int flag = StepHook::PostprocessStep(t, y, &plugin->state_->link.hook());
+  if (flag != 0 || plugin->state_->user_postprocess == nullptr) return flag;
+  return plugin->state_->user_postprocess(t, y, plugin->state_->link.user_data());
 }
 
 }  // namespace dlm
+
+namespace dlm::internal {
+PluginLink& PluginAccess::Link(ErkPlugin& plugin) { return plugin.state_->link; }
+}  // namespace dlm::internal

@@ -34,20 +34,30 @@
 
 #include <arkode/arkode_erkstep.h>
 
+#include <memory>
 #include <string>
 
-#include "dlm/plugin_link.h"
+#include "dlm/adapters_export.h"
+#include "dlm/error.h"
+#include "dlm/mechanical_system.h"
+#include "dlm/multiplier_options.h"
+#include "dlm/stepped_rhs.h"
 
 namespace dlm {
 
+namespace internal {
+struct PluginAccess;
+}  // namespace internal
+
 /// The discrete multiplier attached to a user's ERKStep memory (see the top of this file).
-class ErkPlugin {
+class DLM_ADAPTERS_EXPORT ErkPlugin {
  public:
   /// `model` must outlive the plugin. Throws Error(kIllInput) for invalid options.
   explicit ErkPlugin(const MechanicalSystem& model,
                      const MultiplierOptions& options = MultiplierOptions());
   ErkPlugin(const ErkPlugin&) = delete;
   ErkPlugin& operator=(const ErkPlugin&) = delete;
+  ~ErkPlugin();
 
   /// Attaches to `arkode_mem`, whose RHS `user_rhs` takes `user_data`; `user_postprocess` (may
   /// be null) is the user's post-process-step function, called after dlm's. A null `user_rhs`
@@ -63,17 +73,13 @@ class ErkPlugin {
   int Detach(double t, N_Vector y);
 
   /// The message of the last failure (empty when none): what went wrong, and at which t.
-  const std::string& last_error() const { return link_.last_error().message(); }
+  const std::string& last_error() const;
   /// The code of that failure (kSuccess when none).
-  ReturnCode last_error_code() const { return link_.last_error().code(); }
+  ReturnCode last_error_code() const;
   /// Evaluations, factorisations and the largest violations at step starts so far.
-  const RhsCounters& counters() const { return link_.rhs().counters(); }
+  const RhsCounters& counters() const;
   /// The constrained RHS that wraps the user's (its options, multipliers and counters).
-  SteppedRhs& rhs() { return link_.rhs(); }
-  /// The shared plugin state (RHS, hook, failures).
-  PluginLink& link() { return link_; }
-  /// For tests: receives every RHS evaluation with its step start.
-  void set_observer(StageObserver* observer) { link_.hook().set_observer(observer); }
+  SteppedRhs& rhs();
 
   /// The callbacks given to ERKStep; user_data is the plugin.
   static int Rhs(double t, N_Vector y, N_Vector ydot, void* user_data);
@@ -81,11 +87,9 @@ class ErkPlugin {
   static int PostprocessStep(double t, N_Vector y, void* user_data);
 
  private:
-  PluginLink link_;
-  void* arkode_mem_ = nullptr;
-  ARKPostProcessFn user_postprocess_ = nullptr;
-  double fixed_h_ = 0.0;  ///< > 0: fixed steps
-  double last_h_ = 0.0;   ///< size of the last accepted step (adaptive)
+  friend struct internal::PluginAccess;
+  struct State;
+  std::unique_ptr<State> state_;
 };
 
 }  // namespace dlm

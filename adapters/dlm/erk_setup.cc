@@ -1,15 +1,15 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // Creation of the ERKStep memory shared by the ERK drivers.
-#include "dlm/erk_setup.h"
+#include "dlm/internal/erk_setup.h"
 
 #include <algorithm>
 #include <cstdlib>
 #include <sstream>
 
-#include "dlm/butcher_tables.h"
+#include "dlm/internal/butcher_tables.h"
 #include "dlm/error.h"
-#include "dlm/serial_vector_ops.h"
-#include "dlm/sundials_flags.h"
+#include "dlm/internal/serial_vector_ops.h"
+#include "dlm/internal/sundials_flags.h"
 
 namespace dlm {
 namespace internal {

@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // The violation-growth limit of a run.
-#include "dlm/growth_monitor.h"
+#include "dlm/internal/growth_monitor.h"
 
 #include <algorithm>
 #include <cmath>

@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // The part every plugin shares: RHS, hook, the program's RHS as free motion, failures.
-#include "dlm/plugin_link.h"
+#include "dlm/internal/plugin_link.h"
 
 #include <cmath>
 #include <sstream>

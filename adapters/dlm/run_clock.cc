@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // The one stopwatch of RunSummary::wall_seconds.
-#include "dlm/run_clock.h"
+#include "dlm/internal/run_clock.h"
 
 namespace dlm {
 

@@ -6,13 +6,14 @@
 
 #include <string>
 
+#include "dlm/adapters_export.h"
 #include "dlm/error.h"
 #include "dlm/stepped_rhs.h"
 
 namespace dlm {
 
 /// How a run of the stepping layer ended and what it did.
-struct RunSummary {
+struct DLM_ADAPTERS_EXPORT RunSummary {
   ReturnCode status = ReturnCode::kSuccess;  ///< kSuccess, or why the run stopped
   std::string message;                       ///< empty on success; a sentence otherwise
   double t_final = 0.0;                      ///< time of the last accepted step

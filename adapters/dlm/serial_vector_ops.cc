@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // Eigen versions of the serial-vector operations of a fixed ERKStep step.
-#include "dlm/serial_vector_ops.h"
+#include "dlm/internal/serial_vector_ops.h"
 
 #include <algorithm>
 #include <cmath>

@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // RHS and post-process-step callbacks of the stepping layer.
-#include "dlm/step_hook.h"
+#include "dlm/internal/step_hook.h"
 
 #include <nvector/nvector_serial.h>
 

@@ -6,9 +6,9 @@
 #include <cmath>
 #include <sstream>
 
-#include "dlm/cvode_adams_driver.h"
-#include "dlm/erk_adaptive_driver.h"
-#include "dlm/erk_fixed_step_driver.h"
+#include "dlm/internal/cvode_adams_driver.h"
+#include "dlm/internal/erk_adaptive_driver.h"
+#include "dlm/internal/erk_fixed_step_driver.h"
 
 namespace dlm {
 namespace {

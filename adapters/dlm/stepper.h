@@ -28,11 +28,24 @@
 #include <string>
 #include <vector>
 
-#include "dlm/growth_monitor.h"
+#include "dlm/adapters_export.h"
 #include "dlm/run_summary.h"
 #include "dlm/stepped_rhs.h"
 
 namespace dlm {
+
+/// The violation limit of a run: a step start with ‖P_n‖∞ or ‖V_n‖∞ above
+///   limit = max(growth · (that norm at the first step start), floor)
+/// stops the run with kUnstable. A stable run of the discrete multiplier keeps the violations at
+/// the level of the truncation error (or pulls an inconsistent start back), far below it.
+struct DLM_ADAPTERS_EXPORT GrowthLimits {
+  double growth = 1e6;  ///< > 1, or 0 to switch the monitor off
+  double floor = 1.0;   ///< > 0: violations below it are never called a blow-up
+
+  /// True when usable; otherwise *why names the field.
+  bool IsValid(std::string* why) const;
+};
+
 
 class StageObserver;
 
@@ -48,14 +61,14 @@ enum class StepperKind {
 };
 
 /// "erk-fixed", "erk-adaptive", "cvode-adams".
-const char* ToString(StepperKind kind);
+DLM_ADAPTERS_EXPORT const char* ToString(StepperKind kind);
 /// Parses a name of ToString; false (and *kind unchanged) for an unknown name.
-bool FromString(const std::string& name, StepperKind* kind);
+DLM_ADAPTERS_EXPORT bool FromString(const std::string& name, StepperKind* kind);
 /// The names of every StepperKind, in declaration order.
-std::vector<std::string> StepperKindNames();
+DLM_ADAPTERS_EXPORT std::vector<std::string> StepperKindNames();
 
 /// What MakeStepper sets up. Fields a kind does not use are ignored by it.
-struct StepperOptions {
+struct DLM_ADAPTERS_EXPORT StepperOptions {
   /// The stepper.
   StepperKind kind = StepperKind::kErkFixed;
   /// The explicit Runge–Kutta table (MethodNames(); with an embedding, EmbeddedMethodNames(),
@@ -78,7 +91,7 @@ struct StepperOptions {
 
 /// The promises a stepper keeps, each checked by the conformance suite where it is declared
 /// (docs/method.md §4 for why the method keeps them).
-struct StepperPromises {
+struct DLM_ADAPTERS_EXPORT StepperPromises {
   /// Every RHS evaluation that serves a step sees that step's start (t_n, state_n) and its h:
   /// stage 0 at exactly (t_n, state_n), the others at t_n + c_i h.
   bool stages_see_their_step_start = false;
@@ -96,7 +109,7 @@ struct StepperPromises {
 };
 
 /// One integrator behind the seam (see the top of this file).
-class Stepper {
+class DLM_ADAPTERS_EXPORT Stepper {
  public:
   virtual ~Stepper() = default;
 
@@ -121,11 +134,11 @@ class Stepper {
 
 /// The stepper of options.kind on `rhs`, which must outlive it. Throws Error(kIllInput) for
 /// invalid options (the message names the field).
-std::unique_ptr<Stepper> MakeStepper(SteppedRhs* rhs, const StepperOptions& options);
+DLM_ADAPTERS_EXPORT std::unique_ptr<Stepper> MakeStepper(SteppedRhs* rhs, const StepperOptions& options);
 
 /// value / h when it is a whole number k ≥ 1 (to 1e-9 relative); otherwise throws
 /// Error(kIllInput) naming `value_name` and `h_name` (flag or field names) and both values.
-long WholeMultiple(double value, double h, const char* value_name, const char* h_name);
+DLM_ADAPTERS_EXPORT long WholeMultiple(double value, double h, const char* value_name, const char* h_name);
 
 }  // namespace dlm
 

@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // The SUNDIALS a process runs on: version, loaded library, optimisation marker.
-#include "dlm/sundials_build_info.h"
+#include "dlm/internal/sundials_build_info.h"
 
 #include <dlfcn.h>
 

@@ -1,11 +1,11 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // SUNDIALS flag names and messages.
-#include "dlm/sundials_flags.h"
+#include "dlm/internal/sundials_flags.h"
 
 #include <cstdlib>
 #include <sstream>
 
-#include "dlm/callback_guard.h"
+#include "dlm/internal/callback_guard.h"
 #include "dlm/error.h"
 
 namespace dlm {

@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // Creation of SUNDIALS handles.
-#include "dlm/sundials_handles.h"
+#include "dlm/internal/sundials_handles.h"
 
 #include "dlm/error.h"
 

@@ -11,5 +11,5 @@ add_library(dlm_cli_support
   text_escape.cc
 )
 target_include_directories(dlm_cli_support PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(dlm_cli_support PUBLIC dlm_core)
+target_link_libraries(dlm_cli_support PUBLIC dlm_internal)
 target_compile_options(dlm_cli_support PRIVATE ${DLM_WARNINGS})

@@ -4,7 +4,7 @@
 
 #include "apps/dlm/commands.h"
 #include "dlm/error.h"
-#include "dlm/sundials_build_info.h"
+#include "dlm/internal/sundials_build_info.h"
 #include "dlm/version.h"
 #include "drivers/commands.h"
 

@@ -7,7 +7,7 @@
 
 #include "apps/cli/param_parse.h"
 #include "baselines/baseline_setup.h"
-#include "dlm/butcher_tables.h"
+#include "dlm/internal/butcher_tables.h"
 #include "dlm/error.h"
 #include "problems/problem_registry.h"
 

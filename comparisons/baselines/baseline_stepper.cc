@@ -4,7 +4,7 @@
 
 #include <sstream>
 
-#include "dlm/run_clock.h"
+#include "dlm/internal/run_clock.h"
 
 namespace dlm {
 

@@ -20,10 +20,10 @@
 
 #include "dlm/constrained_rhs.h"
 #include "dlm/error.h"
-#include "dlm/option_checks.h"
-#include "dlm/serial_vector_ops.h"
-#include "dlm/sundials_flags.h"
-#include "dlm/sundials_handles.h"
+#include "dlm/internal/option_checks.h"
+#include "dlm/internal/serial_vector_ops.h"
+#include "dlm/internal/sundials_flags.h"
+#include "dlm/internal/sundials_handles.h"
 
 namespace dlm {
 namespace {

@@ -70,8 +70,8 @@
 #include <memory>
 #include <string>
 
-#include "dlm/callback_guard.h"
-#include "dlm/dense_cholesky.h"
+#include "dlm/internal/callback_guard.h"
+#include "dlm/internal/dense_cholesky.h"
 #include "dlm/stepped_rhs.h"
 #include "dlm/mechanical_system.h"
 #include "dlm/run_summary.h"

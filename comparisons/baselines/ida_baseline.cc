@@ -26,12 +26,12 @@
 #include "baselines/cvode_projection.h"
 #include "baselines/ida_baseline_internal.h"
 #include "dlm/error.h"
-#include "dlm/mechanical_rhs.h"
+#include "dlm/internal/mechanical_rhs.h"
 #include "dlm/multiplier_options.h"
-#include "dlm/serial_vector_ops.h"
-#include "dlm/sparse_mechanical_rhs.h"
-#include "dlm/sundials_flags.h"
-#include "dlm/sundials_handles.h"
+#include "dlm/internal/serial_vector_ops.h"
+#include "dlm/internal/sparse_mechanical_rhs.h"
+#include "dlm/internal/sundials_flags.h"
+#include "dlm/internal/sundials_handles.h"
 
 namespace dlm {
 

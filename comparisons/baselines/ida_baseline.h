@@ -110,7 +110,7 @@
 #include <string>
 #include <vector>
 
-#include "dlm/callback_guard.h"
+#include "dlm/internal/callback_guard.h"
 #include "dlm/mechanical_system.h"
 #include "dlm/run_summary.h"
 

@@ -14,7 +14,7 @@
 #include <vector>
 
 #include "baselines/ida_baseline.h"
-#include "dlm/sundials_flags.h"
+#include "dlm/internal/sundials_flags.h"
 
 namespace dlm {
 

@@ -10,7 +10,7 @@
 #include <vector>
 
 #include "baselines/ida_baseline_internal.h"
-#include "dlm/callback_guard.h"
+#include "dlm/internal/callback_guard.h"
 
 namespace dlm {
 

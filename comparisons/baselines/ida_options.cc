@@ -6,7 +6,7 @@
 #include <vector>
 
 #include "baselines/ida_baseline.h"
-#include "dlm/option_checks.h"
+#include "dlm/internal/option_checks.h"
 
 namespace dlm {
 

@@ -9,9 +9,9 @@
 
 #include "baselines/ida_baseline_internal.h"
 #include "dlm/error.h"
-#include "dlm/mechanical_rhs.h"
+#include "dlm/internal/mechanical_rhs.h"
 #include "dlm/multiplier_options.h"
-#include "dlm/sparse_mechanical_rhs.h"
+#include "dlm/internal/sparse_mechanical_rhs.h"
 
 namespace dlm {
 

@@ -11,7 +11,7 @@
 #include "baselines/baseline_setup.h"
 #include "baselines/ida_baseline.h"
 #include "dlm/error.h"
-#include "dlm/sparse_mechanical_rhs.h"
+#include "dlm/internal/sparse_mechanical_rhs.h"
 #include "drivers/chain_floor.h"
 #include "drivers/compare_ratios.h"
 #include "drivers/stable_step.h"

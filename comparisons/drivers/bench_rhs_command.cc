@@ -32,7 +32,7 @@
 #include <sstream>
 #include <string>
 
-#include "dlm/erk_setup.h"
+#include "dlm/internal/erk_setup.h"
 #include "dlm/error.h"
 #include "drivers/commands.h"
 #include "drivers/small_floor.h"

@@ -11,7 +11,7 @@
 #include <cstdlib>
 #include <fstream>
 
-#include "dlm/erk_fixed_step_driver.h"
+#include "dlm/internal/erk_fixed_step_driver.h"
 #include "dlm/error.h"
 
 namespace dlm {

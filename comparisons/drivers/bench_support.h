@@ -8,7 +8,7 @@
 #include <vector>
 
 #include "dlm/run_summary.h"
-#include "dlm/spd_solver.h"
+#include "dlm/internal/spd_solver.h"
 #include "dlm/stepped_rhs.h"
 #include "problems/chain.h"
 

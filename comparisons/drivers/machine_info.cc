@@ -7,7 +7,7 @@
 #include <fstream>
 #include <sstream>
 
-#include "dlm/sundials_build_info.h"
+#include "dlm/internal/sundials_build_info.h"
 
 // Set for this file only in CMakeLists.txt.
 #ifndef DLM_BUILD_FLAGS

@@ -20,7 +20,7 @@
 #include <memory>
 
 #include "baselines/baseline_stepper.h"
-#include "dlm/erk_fixed_step_driver.h"
+#include "dlm/internal/erk_fixed_step_driver.h"
 #include "dlm/multiplier_options.h"
 #include "dlm/stepper.h"
 #include "dlm/run_summary.h"

@@ -16,7 +16,7 @@
 
 #include <Eigen/Cholesky>
 
-#include "dlm/dense_multiplier_kernel.h"
+#include "dlm/internal/dense_multiplier_kernel.h"
 #include "dlm/mechanical_system.h"
 #include "dlm/stepped_rhs.h"
 

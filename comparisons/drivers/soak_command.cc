@@ -21,7 +21,7 @@
 #include <string>
 
 #include "apps/cli/csv_file.h"
-#include "dlm/erk_fixed_step_driver.h"
+#include "dlm/internal/erk_fixed_step_driver.h"
 #include "dlm/error.h"
 #include "drivers/commands.h"
 #include "problems/problem_registry.h"

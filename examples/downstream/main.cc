@@ -6,8 +6,8 @@
 #include <cmath>
 #include <cstdio>
 
-#include "dlm/erk_fixed_step_driver.h"
-#include "dlm/mechanical_rhs.h"
+#include "dlm/internal/erk_fixed_step_driver.h"
+#include "dlm/internal/mechanical_rhs.h"
 #include "dlm/version.h"
 #include "pendulum.h"
 

@@ -133,7 +133,7 @@ void RunArk(const dlm::MechanicalSystem& model, bool sparse, SUNContext ctx) {
   double t = 0.0;
   for (int k = 1; k <= 10 && flag >= 0; ++k) flag = ARKStepEvolve(mem, 0.1 * k, y, &t, ARK_NORMAL);
   Report("ARKStep", sparse, flag, plugin.last_error(), plugin.counters(),
-         plugin.link().rhs().LinearSolverDescription(), 1e-9);
+         plugin.rhs().LinearSolverDescription(), 1e-9);
   ARKStepFree(&mem);
   N_VDestroy(y);
 }
@@ -150,7 +150,7 @@ void RunCvode(const dlm::MechanicalSystem& model, bool sparse, SUNContext ctx) {
   double t = 0.0;
   for (int k = 1; k <= 10 && flag >= 0; ++k) flag = CVode(mem, 0.1 * k, y, &t, CV_NORMAL);
   Report("CVODE", sparse, flag, plugin.last_error(), plugin.counters(),
-         plugin.link().rhs().LinearSolverDescription(), 1e-7);
+         plugin.rhs().LinearSolverDescription(), 1e-7);
   CVodeFree(&mem);
   SUNNonlinSolFree(nls);
   N_VDestroy(y);

@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // The multipliers through the augmented system [M Jᵀ; J 0] (KLU), for sparse non-diagonal masses.
-#include "dlm/augmented_mechanical_rhs.h"
+#include "dlm/internal/augmented_mechanical_rhs.h"
 
 #include <algorithm>
 #include <cmath>
@@ -10,7 +10,7 @@
 #include <type_traits>
 
 #include "dlm/error.h"
-#include "dlm/finite_check.h"
+#include "dlm/internal/finite_check.h"
 
 namespace dlm {
 

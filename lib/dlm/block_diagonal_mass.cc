@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // Block-diagonal mass matrices.
-#include "dlm/block_diagonal_mass.h"
+#include "dlm/internal/block_diagonal_mass.h"
 
 #include <cmath>
 #include <sstream>

@@ -1,12 +1,12 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // Minimum-norm least squares with a square, possibly unsymmetric S: a complete orthogonal
 // decomposition from LAPACK's QR with column pivoting and RZ factorisation.
-#include "dlm/complete_orthogonal_solver.h"
+#include "dlm/internal/complete_orthogonal_solver.h"
 
 #include <algorithm>
 #include <cmath>
 
-#include "dlm/lapack_routines.h"
+#include "dlm/internal/lapack_routines.h"
 
 namespace dlm {
 

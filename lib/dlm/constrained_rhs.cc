@@ -4,11 +4,11 @@
 
 #include <string>
 
-#include "dlm/augmented_mechanical_rhs.h"
+#include "dlm/internal/augmented_mechanical_rhs.h"
 #include "dlm/error.h"
-#include "dlm/first_order_rhs.h"
-#include "dlm/mechanical_rhs.h"
-#include "dlm/sparse_mechanical_rhs.h"
+#include "dlm/internal/first_order_rhs.h"
+#include "dlm/internal/mechanical_rhs.h"
+#include "dlm/internal/sparse_mechanical_rhs.h"
 
 namespace dlm {
 

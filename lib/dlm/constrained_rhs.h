@@ -23,6 +23,7 @@
 
 #include <memory>
 
+#include "dlm/core_export.h"
 #include "dlm/first_order_system.h"
 #include "dlm/mechanical_system.h"
 #include "dlm/multiplier_options.h"
@@ -33,11 +34,11 @@ namespace dlm {
 /// The stepping RHS of a mechanical model (see the top of this file). The model must outlive
 /// the result. Throws Error(kIllInput) for invalid options or a back end the model cannot use
 /// (the message names the option and what would work).
-std::unique_ptr<SteppedRhs> MakeConstrainedRhs(const MechanicalSystem& system,
+DLM_CORE_EXPORT std::unique_ptr<SteppedRhs> MakeConstrainedRhs(const MechanicalSystem& system,
                                                const MultiplierOptions& options);
 
 /// The stepping RHS of a first-order model (FirstOrderRhs). The model must outlive the result.
-std::unique_ptr<SteppedRhs> MakeConstrainedRhs(const FirstOrderSystem& system,
+DLM_CORE_EXPORT std::unique_ptr<SteppedRhs> MakeConstrainedRhs(const FirstOrderSystem& system,
                                                const MultiplierOptions& options);
 
 }  // namespace dlm

@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // Dense Cholesky with a singularity check.
-#include "dlm/dense_cholesky.h"
+#include "dlm/internal/dense_cholesky.h"
 
 #include <sstream>
 

@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // Dense LU with a singularity check.
-#include "dlm/dense_lu.h"
+#include "dlm/internal/dense_lu.h"
 
 #include <cmath>
 #include <sstream>

@@ -1,10 +1,10 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // The dense multiplier kernel at run-time and at compile-time sizes.
-#include "dlm/dense_multiplier_kernel.h"
+#include "dlm/internal/dense_multiplier_kernel.h"
 
 #include <Eigen/Cholesky>
 
-#include "dlm/compensated_rhs.h"
+#include "dlm/internal/compensated_rhs.h"
 
 namespace dlm {
 namespace {

@@ -22,13 +22,14 @@
 #include <string>
 #include <vector>
 
+#include "dlm/core_export.h"
 #include "dlm/first_order_system.h"
 #include "dlm/mechanical_system.h"
 
 namespace dlm {
 
 /// Steps and scales of the finite differences of CheckDerivatives.
-struct DerivativeCheckOptions {
+struct DLM_CORE_EXPORT DerivativeCheckOptions {
   /// Relative step of the first differences: h = first_step · max(1, |x_j|) in x_j and
   /// h = first_step · time_scale in t.
   double first_step = 1e-3;
@@ -53,7 +54,7 @@ struct DerivativeCheckOptions {
 ///
 /// so that an entry that is zero up to difference noise beside O(1) entries does not count as
 /// wrong, while an error in any entry that matters does. NaN in either counts as infinite error.
-struct DerivativeCheck {
+struct DLM_CORE_EXPORT DerivativeCheck {
   std::string quantity;  ///< "C", "d", "Cdot*y-ddot" or "Adot*y-bdot"
   /// Number of rows of the quantity.
   int rows = 0;
@@ -78,7 +79,7 @@ struct DerivativeCheck {
 
 /// The outcome of CheckDerivatives: one DerivativeCheck per quantity, in the order C, d,
 /// Cdot*y-ddot, Adot*y-bdot (the last only when nv > 0; first-order systems: C, d).
-struct DerivativeReport {
+struct DLM_CORE_EXPORT DerivativeReport {
   /// The checks, one per quantity, in the order above.
   std::vector<DerivativeCheck> checks;
 
@@ -93,11 +94,11 @@ struct DerivativeReport {
 /// Checks the model's C, d, Ċy − ḋ and (nv > 0) Ȧy − ḃ at (t, x, y) against finite differences of
 /// its Constraint (and VelocityConstraintMatrix/Rhs). Throws Error(kIllInput) for x or y of the
 /// wrong size or non-finite, or invalid options.
-DerivativeReport CheckDerivatives(const MechanicalSystem& system, double t, ConstVectorRef x,
+DLM_CORE_EXPORT DerivativeReport CheckDerivatives(const MechanicalSystem& system, double t, ConstVectorRef x,
                                   ConstVectorRef y, const DerivativeCheckOptions& options = {});
 
 /// Checks the first-order model's C and d at (t, x) against finite differences of its Constraint.
-DerivativeReport CheckDerivatives(const FirstOrderSystem& system, double t, ConstVectorRef x,
+DLM_CORE_EXPORT DerivativeReport CheckDerivatives(const FirstOrderSystem& system, double t, ConstVectorRef x,
                                   const DerivativeCheckOptions& options = {});
 
 }  // namespace dlm

@@ -10,6 +10,8 @@
 #include <stdexcept>
 #include <string>
 
+#include "dlm/core_export.h"
+
 namespace dlm {
 
 /// Outcome codes, SUNDIALS style: 0 success, positive recoverable, negative fatal.
@@ -34,10 +36,10 @@ enum class ReturnCode : int {
 };
 
 /// "success", "ill-input", ... (stable names, used in CSV status columns).
-const char* ToString(ReturnCode code);
+DLM_CORE_EXPORT const char* ToString(ReturnCode code);
 
 /// The exception thrown by dlm for every failure; what() is a full sentence for the user.
-class Error : public std::runtime_error {
+class DLM_CORE_EXPORT Error : public std::runtime_error {
  public:
   /// An error with its return code and a message that says what went wrong and what to do.
   Error(ReturnCode code, const std::string& message)

@@ -1,13 +1,13 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // The discrete, classical and Baumgarte multipliers for first-order constrained systems.
-#include "dlm/first_order_rhs.h"
+#include "dlm/internal/first_order_rhs.h"
 
 #include <cmath>
 #include <sstream>
 
-#include "dlm/compensated_rhs.h"
+#include "dlm/internal/compensated_rhs.h"
 #include "dlm/error.h"
-#include "dlm/finite_check.h"
+#include "dlm/internal/finite_check.h"
 
 namespace dlm {
 

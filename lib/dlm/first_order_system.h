@@ -10,12 +10,13 @@
 #ifndef DLM_FIRST_ORDER_SYSTEM_H_
 #define DLM_FIRST_ORDER_SYSTEM_H_
 
+#include "dlm/core_export.h"
 #include "dlm/mechanical_system.h"
 
 namespace dlm {
 
 /// The model interface of a first-order constrained system G ẋ = B + F, 0 = P(x,t).
-class FirstOrderSystem {
+class DLM_CORE_EXPORT FirstOrderSystem {
  public:
   virtual ~FirstOrderSystem() = default;
 

@@ -9,6 +9,8 @@
 #include <string>
 #include <vector>
 
+#include "dlm/core_export.h"
+
 namespace dlm {
 
 /// Which multiplier the RHS forms.
@@ -32,18 +34,18 @@ enum class Weighting {
 };
 
 /// "discrete", "classical" or "baumgarte".
-const char* ToString(Formulation formulation);
+DLM_CORE_EXPORT const char* ToString(Formulation formulation);
 /// "identity", "inverse-mass" or "user".
-const char* ToString(Weighting weighting);
+DLM_CORE_EXPORT const char* ToString(Weighting weighting);
 /// Parse "discrete"/"classical"/"baumgarte" and "identity"/"inverse-mass"/"user"; false on an
 /// unknown name.
-bool FromString(const std::string& name, Formulation* formulation);
+DLM_CORE_EXPORT bool FromString(const std::string& name, Formulation* formulation);
 /// As above, for a Weighting.
-bool FromString(const std::string& name, Weighting* weighting);
+DLM_CORE_EXPORT bool FromString(const std::string& name, Weighting* weighting);
 /// The names FromString accepts for a Formulation, for messages and help texts.
-std::vector<std::string> FormulationNames();
+DLM_CORE_EXPORT std::vector<std::string> FormulationNames();
 /// The names FromString accepts for a Weighting.
-std::vector<std::string> WeightingNames();
+DLM_CORE_EXPORT std::vector<std::string> WeightingNames();
 
 }  // namespace dlm
 

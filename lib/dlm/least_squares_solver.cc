@@ -1,12 +1,12 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // Minimum-norm least squares with a positive semidefinite S: pivoted Cholesky and a QR of the
 // factor, both from LAPACK.
-#include "dlm/least_squares_solver.h"
+#include "dlm/internal/least_squares_solver.h"
 
 #include <algorithm>
 #include <cmath>
 
-#include "dlm/lapack_routines.h"
+#include "dlm/internal/lapack_routines.h"
 
 namespace dlm {
 

@@ -1,14 +1,14 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // The discrete, classical and Baumgarte multipliers of docs/method.md §3 and §6 for mechanical
 // systems, dense linear algebra.
-#include "dlm/mechanical_rhs.h"
+#include "dlm/internal/mechanical_rhs.h"
 
 #include <cmath>
 #include <sstream>
 
-#include "dlm/dense_cholesky.h"
+#include "dlm/internal/dense_cholesky.h"
 #include "dlm/error.h"
-#include "dlm/finite_check.h"
+#include "dlm/internal/finite_check.h"
 
 namespace dlm {
 namespace {

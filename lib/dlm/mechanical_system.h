@@ -33,6 +33,8 @@
 
 #include <Eigen/Dense>
 
+#include "dlm/core_export.h"
+
 namespace dlm {
 
 /// A dense vector of doubles.
@@ -50,7 +52,7 @@ using ConstVectorRef = const Eigen::Ref<const Vector>&;
 /// non-null pointer requests its quantity at (t, x, y), null ones are not computed. The storage
 /// is the caller's (owned by the right-hand side, allocated once), column-major, n = nq(),
 /// m = nc(). Velocity-level constraints (A, b, Ȧy − ḃ) keep their per-quantity members.
-struct EvaluationOutputs {
+struct DLM_CORE_EXPORT EvaluationOutputs {
   double* M = nullptr;    ///< M(x,t), n×n
   double* f = nullptr;    ///< B(x,y,t) + F(t), n
   double* P = nullptr;    ///< P(x,t), m
@@ -62,7 +64,7 @@ struct EvaluationOutputs {
 
 /// A holonomically constrained mechanical system with a dense constraint Jacobian. Every
 /// evaluation writes into caller-owned, correctly sized storage and must not allocate.
-class MechanicalSystem {
+class DLM_CORE_EXPORT MechanicalSystem {
  public:
   virtual ~MechanicalSystem() = default;
 
@@ -138,13 +140,13 @@ class MechanicalSystem {
 
 /// Throws Error(kIllInput) when x or y do not have nq() entries or hold NaN or Inf; `what` names
 /// the vectors in the message ("start value", say).
-void CheckState(const MechanicalSystem& system, ConstVectorRef x, ConstVectorRef y,
+DLM_CORE_EXPORT void CheckState(const MechanicalSystem& system, ConstVectorRef x, ConstVectorRef y,
                 const char* what);
 /// V = [C y − d; A y − b] at (t, x, y), with caller-owned scratch J ((nc+nv)×n), d (nc), b (nv).
-void VelocityResiduals(const MechanicalSystem& system, double t, ConstVectorRef x,
+DLM_CORE_EXPORT void VelocityResiduals(const MechanicalSystem& system, double t, ConstVectorRef x,
                        ConstVectorRef y, MatrixRef J, VectorRef d, VectorRef b, VectorRef V);
 /// The same for one vector `v` called `name` that must have `expected` entries.
-void CheckState(int expected, ConstVectorRef v, const char* name, const char* what);
+DLM_CORE_EXPORT void CheckState(int expected, ConstVectorRef v, const char* name, const char* what);
 
 }  // namespace dlm
 

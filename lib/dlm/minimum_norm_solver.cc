@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // The column loop, the relative residual and the inconsistency report shared by the
 // minimum-norm least-squares solvers (minimum_norm_solver.h).
-#include "dlm/minimum_norm_solver.h"
+#include "dlm/internal/minimum_norm_solver.h"
 
 #include <algorithm>
 #include <cmath>

@@ -9,9 +9,10 @@
 #include <string>
 #include <vector>
 
+#include "dlm/core_export.h"
 #include "dlm/formulation.h"
 #include "dlm/mechanical_system.h"
-#include "dlm/spd_solver.h"
+#include "dlm/linear_solver.h"
 
 namespace dlm {
 
@@ -28,14 +29,14 @@ enum class RankDeficient {
 };
 
 /// "error" or "least-squares".
-const char* ToString(RankDeficient mode);
+DLM_CORE_EXPORT const char* ToString(RankDeficient mode);
 /// Parses "error", "least-squares"; false on an unknown name.
-bool FromString(const std::string& name, RankDeficient* mode);
+DLM_CORE_EXPORT bool FromString(const std::string& name, RankDeficient* mode);
 /// The names FromString accepts for a RankDeficient.
-std::vector<std::string> RankDeficientNames();
+DLM_CORE_EXPORT std::vector<std::string> RankDeficientNames();
 
 /// Options of MechanicalRhs, SparseMechanicalRhs and FirstOrderRhs.
-struct MultiplierOptions {
+struct DLM_CORE_EXPORT MultiplierOptions {
   /// Which multiplier: discrete (docs/method.md §3, the method), classical, or Baumgarte.
   Formulation formulation = Formulation::kDiscrete;
   /// Baumgarte damping α ≥ 0 in P̈ + 2α Ṗ + β² P = 0 (kBaumgarte only).
@@ -57,7 +58,7 @@ struct MultiplierOptions {
   /// models without a declared structure always use the dense path. Its relative_pivot is the
   /// ONE rank threshold of every path, dense and sparse: S counts as rank-deficient when a pivot
   /// of its factorisation is not above relative_pivot · max_j S_jj (default 1e-13).
-  SpdSolverOptions linear_solver;
+  LinearSolverOptions linear_solver;
   /// At rank loss of J Z Jᵀ: stop (the default) or use the minimum-norm multipliers.
   RankDeficient rank_deficient = RankDeficient::kError;
   /// With kLeastSquares: the set is INCONSISTENT, and the evaluation stops with

@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // Planning and evaluating J W Jᵀ.
-#include "dlm/product_plan.h"
+#include "dlm/internal/product_plan.h"
 
 #include <algorithm>
 #include <limits>

@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // Sparse multipliers for structured mechanical systems.
-#include "dlm/sparse_mechanical_rhs.h"
+#include "dlm/internal/sparse_mechanical_rhs.h"
 
 #include <algorithm>
 #include <cmath>
@@ -8,10 +8,10 @@
 #include <numeric>
 #include <sstream>
 
-#include "dlm/compensated_rhs.h"
+#include "dlm/internal/compensated_rhs.h"
 #include "dlm/error.h"
-#include "dlm/finite_check.h"
-#include "dlm/short_loops.h"
+#include "dlm/internal/finite_check.h"
+#include "dlm/internal/short_loops.h"
 
 namespace dlm {
 namespace {
@@ -53,7 +53,7 @@ SparseMechanicalRhs::SparseMechanicalRhs(const MechanicalSystem& system,
                                       ? SpdSolver::Choose(plan_y_->S(), &solver_reason_)
                                       : options.linear_solver.kind;
     if (options.linear_solver.kind != LinearSolverKind::kAuto) solver_reason_ = "requested";
-    SpdSolverOptions solver_options = options.linear_solver;
+    LinearSolverOptions solver_options = options.linear_solver;
     solver_options.kind = kind;
     solver_y_ = SpdSolver::Create(solver_options);
     solver_y_->Analyze(plan_y_->S());

@@ -3,7 +3,7 @@
 // rule (Choose) and the `auto` back end that applies it, plus the parts every back end shares
 // (spd_solver_backends.h): pattern validation, the protocol checks, the counters, and the
 // diagnosis of a refused S with its numerical rank.
-#include "dlm/spd_solver.h"
+#include "dlm/internal/spd_solver.h"
 
 #include <algorithm>
 #include <cmath>
@@ -20,7 +20,7 @@
 #include <boost/graph/cuthill_mckee_ordering.hpp>
 
 #include "dlm/error.h"
-#include "dlm/spd_solver_backends.h"
+#include "dlm/internal/spd_solver_backends.h"
 
 namespace dlm {
 namespace {
@@ -95,7 +95,7 @@ constexpr double kMaxBandEntries =
 // counters are the sums of the counters of the back ends it has used.
 class AutoSpdSolver final : public SpdSolver {
  public:
-  explicit AutoSpdSolver(const SpdSolverOptions& options) : options_(options) {}
+  explicit AutoSpdSolver(const LinearSolverOptions& options) : options_(options) {}
 
   const char* name() const override { return ToString(LinearSolverKind::kAuto); }
 
@@ -103,7 +103,7 @@ class AutoSpdSolver final : public SpdSolver {
     std::string why;
     const LinearSolverKind kind = Choose(S, &why);
     if (chosen_ == nullptr || kind != chosen_kind_) {
-      SpdSolverOptions options = options_;
+      LinearSolverOptions options = options_;
       options.kind = kind;
       chosen_ = SpdSolver::Create(options);
       chosen_kind_ = kind;
@@ -150,7 +150,7 @@ class AutoSpdSolver final : public SpdSolver {
     stats_.solves += now.solves - before.solves;
   }
 
-  const SpdSolverOptions options_;
+  const LinearSolverOptions options_;
   std::unique_ptr<SpdSolver> chosen_;
   LinearSolverKind chosen_kind_ = LinearSolverKind::kAuto;
   std::string why_;
@@ -211,7 +211,7 @@ std::vector<std::string> LinearSolverNames() {
   return std::vector<std::string>(std::begin(kNames), std::end(kNames));
 }
 
-bool SpdSolverOptions::IsValid(std::string* why) const {
+bool LinearSolverOptions::IsValid(std::string* why) const {
   std::ostringstream os;
   if (std::strcmp(ToString(kind), "unknown") == 0) {
     os << "kind " << static_cast<int>(kind) << " is not a linear solver kind";
@@ -226,9 +226,9 @@ bool SpdSolverOptions::IsValid(std::string* why) const {
   return false;
 }
 
-std::unique_ptr<SpdSolver> SpdSolver::Create(const SpdSolverOptions& options) {
+std::unique_ptr<SpdSolver> SpdSolver::Create(const LinearSolverOptions& options) {
   std::string why;
-  if (!options.IsValid(&why)) throw Error(ReturnCode::kIllInput, "SpdSolverOptions: " + why);
+  if (!options.IsValid(&why)) throw Error(ReturnCode::kIllInput, "LinearSolverOptions: " + why);
   if (!IsAvailable(options.kind)) {
     throw Error(ReturnCode::kIllInput, std::string("linear solver '") + ToString(options.kind) +
                                            "' is not available in this build");
@@ -319,7 +319,7 @@ void ValidateSpdPattern(const SparseMatrix& S) {
   if (os.tellp() != 0) throw Error(ReturnCode::kIllInput, os.str());
 }
 
-SpdSolverBackend::SpdSolverBackend(const SpdSolverOptions& options) : options_(options) {}
+SpdSolverBackend::SpdSolverBackend(const LinearSolverOptions& options) : options_(options) {}
 
 void SpdSolverBackend::Analyze(const SparseMatrix& S) {
   ValidateSpdPattern(S);

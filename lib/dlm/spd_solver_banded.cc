@@ -17,7 +17,7 @@
 #include <vector>
 
 #include "dlm/error.h"
-#include "dlm/spd_solver_backends.h"
+#include "dlm/internal/spd_solver_backends.h"
 
 // LAPACK (Fortran, 32-bit integers; the trailing arguments are the hidden lengths of the
 // character arguments that gfortran passes by value).
@@ -189,7 +189,7 @@ class BandedSpdSolver final : public SpdSolverBackend {
 
 }  // namespace
 
-std::unique_ptr<SpdSolver> CreateBandedSpdSolver(const SpdSolverOptions& options) {
+std::unique_ptr<SpdSolver> CreateBandedSpdSolver(const LinearSolverOptions& options) {
   return std::make_unique<BandedSpdSolver>(options);
 }
 

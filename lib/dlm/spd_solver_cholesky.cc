@@ -18,7 +18,7 @@ extern "C" {
 }
 
 #include "dlm/error.h"
-#include "dlm/spd_solver_backends.h"
+#include "dlm/internal/spd_solver_backends.h"
 
 namespace dlm {
 namespace internal {
@@ -103,7 +103,7 @@ class CholeskySpdSolver final : public SpdSolverBackend {
 
 }  // namespace
 
-std::unique_ptr<SpdSolver> CreateCholeskySpdSolver(const SpdSolverOptions& options) {
+std::unique_ptr<SpdSolver> CreateCholeskySpdSolver(const LinearSolverOptions& options) {
   return std::make_unique<CholeskySpdSolver>(options);
 }
 

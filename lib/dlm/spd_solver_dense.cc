@@ -9,7 +9,7 @@
 #include <Eigen/Dense>
 
 #include "dlm/error.h"
-#include "dlm/spd_solver_backends.h"
+#include "dlm/internal/spd_solver_backends.h"
 
 namespace dlm {
 namespace internal {
@@ -92,7 +92,7 @@ class DenseSpdSolver final : public SpdSolverBackend {
 
 }  // namespace
 
-std::unique_ptr<SpdSolver> CreateDenseSpdSolver(const SpdSolverOptions& options) {
+std::unique_ptr<SpdSolver> CreateDenseSpdSolver(const LinearSolverOptions& options) {
   return std::make_unique<DenseSpdSolver>(options);
 }
 

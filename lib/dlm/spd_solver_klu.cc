@@ -30,7 +30,7 @@
 #include <vector>
 
 #include "dlm/error.h"
-#include "dlm/spd_solver_backends.h"
+#include "dlm/internal/spd_solver_backends.h"
 
 namespace dlm {
 namespace internal {
@@ -41,7 +41,7 @@ static_assert(std::is_same<SuiteSparse_long, std::int64_t>::value,
 
 class KluSpdSolver final : public SpdSolverBackend {
  public:
-  explicit KluSpdSolver(const SpdSolverOptions& options) : SpdSolverBackend(options) {
+  explicit KluSpdSolver(const LinearSolverOptions& options) : SpdSolverBackend(options) {
     klu_l_defaults(&common_);
   }
   ~KluSpdSolver() override { Free(); }
@@ -179,7 +179,7 @@ class KluSpdSolver final : public SpdSolverBackend {
 
 }  // namespace
 
-std::unique_ptr<SpdSolver> CreateKluSpdSolver(const SpdSolverOptions& options) {
+std::unique_ptr<SpdSolver> CreateKluSpdSolver(const LinearSolverOptions& options) {
   return std::make_unique<KluSpdSolver>(options);
 }
 

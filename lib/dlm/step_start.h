@@ -5,6 +5,7 @@
 #ifndef DLM_STEP_START_H_
 #define DLM_STEP_START_H_
 
+#include "dlm/core_export.h"
 #include "dlm/mechanical_system.h"
 
 namespace dlm {
@@ -12,7 +13,7 @@ namespace dlm {
 /// (t_n, h) and the compensation terms of the step [t_n, t_n + h]:
 ///   P_n = P(x_n, t_n),   V_n = C(x_n, t_n) y_n − d(x_n, t_n).
 /// The discrete multipliers use P_n/h and V_n/h at every stage of the step.
-struct StepStart {
+struct DLM_CORE_EXPORT StepStart {
   double t = 0.0;  ///< t_n
   double h = 0.0;  ///< size of the step being served, > 0
   Vector P;        ///< P_n (m)

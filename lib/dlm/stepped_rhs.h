@@ -13,13 +13,14 @@
 #include <limits>
 #include <string>
 
+#include "dlm/core_export.h"
 #include "dlm/mechanical_system.h"
 #include "dlm/step_start.h"
 
 namespace dlm {
 
 /// What the evaluations have done so far in a run. Each counter counts exactly what it names.
-struct RhsCounters {
+struct DLM_CORE_EXPORT RhsCounters {
   long rhs_evals = 0;       ///< calls of Evaluate (EvaluateForOutput excluded)
   long factorizations = 0;  ///< matrix factorisations made by Evaluate (M or G, C Z Cᵀ, …)
   long step_starts = 0;     ///< calls of BeginStep
@@ -43,7 +44,7 @@ struct RhsCounters {
 using FreeMotionFn = std::function<int(double t, const double* state, double* state_dot)>;
 
 /// A right-hand side that serves one step at a time (see the top of this file).
-class SteppedRhs {
+class DLM_CORE_EXPORT SteppedRhs {
  public:
   virtual ~SteppedRhs() = default;
 

@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // Planning and running the fused tridiagonal sweeps.
-#include "dlm/tridiagonal_sweeps.h"
+#include "dlm/internal/tridiagonal_sweeps.h"
 
 #include <algorithm>
 #include <cmath>
@@ -8,9 +8,9 @@
 #include <numeric>
 #include <sstream>
 
-#include "dlm/compensated_rhs.h"
-#include "dlm/short_loops.h"
-#include "dlm/spd_solver_backends.h"
+#include "dlm/internal/compensated_rhs.h"
+#include "dlm/internal/short_loops.h"
+#include "dlm/internal/spd_solver_backends.h"
 
 namespace dlm {
 namespace {

@@ -20,9 +20,9 @@
 #include <string>
 #include <vector>
 
-#include "dlm/butcher_tables.h"
-#include "dlm/erk_adaptive_driver.h"
-#include "dlm/mechanical_rhs.h"
+#include "dlm/internal/butcher_tables.h"
+#include "dlm/internal/erk_adaptive_driver.h"
+#include "dlm/internal/mechanical_rhs.h"
 #include "problems/inclined_line.h"
 #include "problems/pendulum.h"
 #include "problems/pendulum_exact.h"

@@ -16,7 +16,7 @@
 #include <vector>
 
 #include "dlm/derivative_check.h"
-#include "dlm/mechanical_rhs.h"
+#include "dlm/internal/mechanical_rhs.h"
 #include "drivers/simulation.h"
 #include "problems/andrews.h"
 #include "problems/caraxis.h"

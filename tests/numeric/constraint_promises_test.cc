@@ -19,7 +19,7 @@
 #include <string>
 #include <vector>
 
-#include "dlm/butcher_tables.h"
+#include "dlm/internal/butcher_tables.h"
 #include "dlm/formulation.h"
 #include "drivers/simulation.h"
 #include "support/violation_peak.h"

@@ -19,8 +19,8 @@
 #include <limits>
 #include <vector>
 
-#include "dlm/cvode_adams_driver.h"
-#include "dlm/mechanical_rhs.h"
+#include "dlm/internal/cvode_adams_driver.h"
+#include "dlm/internal/mechanical_rhs.h"
 #include "problems/pendulum.h"
 #include "problems/pendulum_exact.h"
 #include "support/violation_peak.h"

@@ -16,8 +16,8 @@
 #include <vector>
 
 #include "dlm/derivative_check.h"
-#include "dlm/mechanical_rhs.h"
-#include "dlm/sparse_mechanical_rhs.h"
+#include "dlm/internal/mechanical_rhs.h"
+#include "dlm/internal/sparse_mechanical_rhs.h"
 #include "drivers/simulation.h"
 #include "problems/chain.h"
 #include "problems/chain3d.h"

@@ -16,7 +16,7 @@
 #include <string>
 #include <vector>
 
-#include "dlm/butcher_tables.h"
+#include "dlm/internal/butcher_tables.h"
 #include "drivers/simulation.h"
 #include "problems/inclined_line.h"
 #include "problems/pendulum_exact.h"

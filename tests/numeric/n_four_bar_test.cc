@@ -13,7 +13,7 @@
 #include <memory>
 #include <string>
 
-#include "dlm/erk_fixed_step_driver.h"
+#include "dlm/internal/erk_fixed_step_driver.h"
 #include "problems/problem_registry.h"
 
 namespace dlm {

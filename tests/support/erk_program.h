@@ -9,8 +9,8 @@
 
 #include <string>
 
-#include "dlm/butcher_tables.h"
-#include "dlm/sundials_handles.h"
+#include "dlm/internal/butcher_tables.h"
+#include "dlm/internal/sundials_handles.h"
 
 namespace dlm {
 namespace testing {

@@ -12,7 +12,7 @@
 #include <iostream>
 
 #include "dlm/mechanical_system.h"
-#include "dlm/spd_solver.h"
+#include "dlm/internal/spd_solver.h"
 
 namespace dlm {
 namespace testing {

@@ -12,10 +12,11 @@
 #include <sstream>
 
 #include "dlm/arkstep_plugin.h"
-#include "dlm/butcher_tables.h"
+#include "dlm/internal/butcher_tables.h"
+#include "dlm/internal/plugin_access.h"
 #include "dlm/cvode_plugin.h"
 #include "dlm/erk_plugin.h"
-#include "dlm/sundials_handles.h"
+#include "dlm/internal/sundials_handles.h"
 
 namespace dlm {
 namespace testing {
@@ -60,7 +61,7 @@ void Finish(Plugin& plugin, int flag, const char* integrator, RunSummary* summar
     summary->message = os.str();
   }
   summary->TakeCounters(plugin.counters());
-  summary->linear_solver = plugin.link().rhs().LinearSolverDescription();
+  summary->linear_solver = plugin.rhs().LinearSolverDescription();
 }
 
 // The output times t0 + k·output_every, hit by the program's own loop: `advance(tout, &t,
@@ -107,7 +108,7 @@ class ProgramBase : public PluginProgram {
  public:
   ProgramBase(const MechanicalSystem& model, const ProgramOptions& options)
       : options_(options), free_(model), plugin_(model, options.multiplier) {}
-  void set_observer(StageObserver* observer) override { plugin_.set_observer(observer); }
+  void set_observer(StageObserver* observer) override { internal::PluginAccess::SetObserver(plugin_, observer); }
 
  protected:
   // The program's state vector, holding state0.

@@ -14,7 +14,7 @@
 #include "dlm/mechanical_system.h"
 #include "dlm/multiplier_options.h"
 #include "dlm/run_summary.h"
-#include "dlm/step_hook.h"
+#include "dlm/internal/step_hook.h"
 
 namespace dlm {
 namespace testing {

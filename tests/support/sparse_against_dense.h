@@ -8,8 +8,8 @@
 #include <algorithm>
 #include <vector>
 
-#include "dlm/mechanical_rhs.h"
-#include "dlm/sparse_mechanical_rhs.h"
+#include "dlm/internal/mechanical_rhs.h"
+#include "dlm/internal/sparse_mechanical_rhs.h"
 #include "problems/double_pendulum.h"
 #include "support/test_models.h"
 

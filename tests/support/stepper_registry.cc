@@ -9,13 +9,13 @@
 #include <sstream>
 
 #include "baselines/baseline_stepper.h"
-#include "dlm/butcher_tables.h"
+#include "dlm/internal/butcher_tables.h"
 #include "dlm/constrained_rhs.h"
-#include "dlm/dense_cholesky.h"
+#include "dlm/internal/dense_cholesky.h"
 #include "dlm/erk_plugin.h"
-#include "dlm/run_clock.h"
-#include "dlm/step_hook.h"
-#include "dlm/sundials_handles.h"
+#include "dlm/internal/run_clock.h"
+#include "dlm/internal/step_hook.h"
+#include "dlm/internal/sundials_handles.h"
 #include "support/plugin_programs.h"
 
 namespace dlm {

@@ -3,7 +3,7 @@
 /// Minimum-norm least-squares solves with a square matrix S that need not be symmetric, for the
 /// first-order multiplier at rank loss (S = C G⁻¹ Cᵀ with an unsymmetric leading matrix G;
 /// docs/notes/rank_deficient.md). A complete orthogonal decomposition, as LAPACK's dgelsy forms
-/// it, with dlm's one rank threshold τ = relative_pivot · |R₁₁| (SpdSolverOptions::relative_pivot):
+/// it, with dlm's one rank threshold τ = relative_pivot · |R₁₁| (LinearSolverOptions::relative_pivot):
 ///
 ///     QR with column pivoting   S P = Q R,  |R₁₁| ≥ |R₂₂| ≥ …      (LAPACK dgeqp3)
 ///     numerical rank            r = #{k : |R_kk| > τ}
@@ -24,7 +24,7 @@
 
 #include <vector>
 
-#include "dlm/minimum_norm_solver.h"
+#include "dlm/internal/minimum_norm_solver.h"
 
 namespace dlm {
 

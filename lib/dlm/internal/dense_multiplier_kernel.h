@@ -11,7 +11,7 @@
 
 #include "dlm/mechanical_system.h"
 #include "dlm/multiplier_options.h"
-#include "dlm/spd_solver.h"
+#include "dlm/internal/spd_solver.h"
 
 namespace dlm {
 

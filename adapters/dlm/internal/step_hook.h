@@ -17,7 +17,7 @@
 
 #include <sundials/sundials_nvector.h>
 
-#include "dlm/callback_guard.h"
+#include "dlm/internal/callback_guard.h"
 #include "dlm/stepped_rhs.h"
 
 namespace dlm {

@@ -25,42 +25,14 @@
 
 #include <Eigen/Sparse>
 
+#include "dlm/linear_solver.h"
 #include "dlm/mechanical_system.h"
 
 namespace dlm {
 
-/// The default of the one rank threshold of dlm (SpdSolverOptions::relative_pivot): a pivot d_k
-/// of a factorisation of S counts as zero when d_k ≤ kDefaultRelativePivot · max_j S_jj.
-constexpr double kDefaultRelativePivot = 1e-13;
-
 /// Column-major sparse matrix with 64-bit indices (SuiteSparse's klu_l_* API uses them).
 using SparseMatrix = Eigen::SparseMatrix<double, Eigen::ColMajor, std::int64_t>;
 
-/// The back ends of SpdSolver (see the top of this file).
-enum class LinearSolverKind { kDense, kKlu, kCholesky, kBanded, kAuto };
-
-/// "dense", "klu", "cholesky", "banded" or "auto".
-const char* ToString(LinearSolverKind kind);
-/// Parses "dense", "klu", "cholesky", "banded", "auto"; false on an unknown name.
-bool FromString(const std::string& name, LinearSolverKind* kind);
-/// The names FromString accepts for a LinearSolverKind.
-std::vector<std::string> LinearSolverNames();
-
-/// Options of SpdSolver::Create: the back end and its thresholds.
-struct SpdSolverOptions {
-  /// Which back end; kAuto chooses by size and structure.
-  LinearSolverKind kind = LinearSolverKind::kAuto;
-  /// KLU: a refactorisation whose reciprocal condition estimate (klu_l_rcond) falls below this
-  /// is redone as a full factorisation with pivoting.
-  double klu_rcond_threshold = 1e-12;
-  /// The rank threshold: S counts as singular (rank-deficient) when a pivot d_k is not above
-  /// relative_pivot · max_j S_jj. Every path uses it: these back ends, the fused sweeps, the
-  /// dense MechanicalRhs and the least-squares solves (MultiplierOptions::rank_deficient).
-  double relative_pivot = kDefaultRelativePivot;
-
-  /// True when usable; otherwise *why names the field and the valid values.
-  bool IsValid(std::string* why) const;
-};
 
 /// What a back end has done; each counter counts exactly what it names.
 struct SpdSolverStats {
@@ -96,7 +68,7 @@ class SpdSolver {
 
   /// A new back end of `options.kind` (kAuto is resolved at Analyze time). Throws
   /// Error(kIllInput) when the kind is not available in this build.
-  static std::unique_ptr<SpdSolver> Create(const SpdSolverOptions& options);
+  static std::unique_ptr<SpdSolver> Create(const LinearSolverOptions& options);
   /// Whether `kind` is built into this library.
   static bool IsAvailable(LinearSolverKind kind);
   /// The back end `auto` picks for the pattern of S, with the reason in *why.

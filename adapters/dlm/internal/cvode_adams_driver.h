@@ -51,10 +51,10 @@
 #include <string>
 #include <vector>
 
-#include "dlm/callback_guard.h"
-#include "dlm/erk_fixed_step_driver.h"
+#include "dlm/internal/callback_guard.h"
+#include "dlm/internal/erk_fixed_step_driver.h"
 #include "dlm/run_summary.h"
-#include "dlm/step_hook.h"
+#include "dlm/internal/step_hook.h"
 #include "dlm/stepped_rhs.h"
 #include "dlm/stepper.h"
 

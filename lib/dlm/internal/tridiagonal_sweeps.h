@@ -31,7 +31,7 @@
 #include <utility>
 #include <vector>
 
-#include "dlm/spd_solver.h"
+#include "dlm/internal/spd_solver.h"
 
 namespace dlm {
 

@@ -39,15 +39,15 @@
 #include <string>
 #include <vector>
 
-#include "dlm/block_diagonal_mass.h"
-#include "dlm/least_squares_solver.h"
+#include "dlm/internal/block_diagonal_mass.h"
+#include "dlm/internal/least_squares_solver.h"
 #include "dlm/mechanical_system.h"
-#include "dlm/mechanical_workspace.h"
+#include "dlm/internal/mechanical_workspace.h"
 #include "dlm/multiplier_options.h"
-#include "dlm/product_plan.h"
-#include "dlm/spd_solver.h"
+#include "dlm/internal/product_plan.h"
+#include "dlm/internal/spd_solver.h"
 #include "dlm/stepped_rhs.h"
-#include "dlm/tridiagonal_sweeps.h"
+#include "dlm/internal/tridiagonal_sweeps.h"
 
 namespace dlm {
 

@@ -16,7 +16,7 @@
 #include <string>
 #include <vector>
 
-#include "dlm/spd_solver.h"
+#include "dlm/internal/spd_solver.h"
 
 namespace dlm {
 namespace internal {
@@ -50,7 +50,7 @@ void ValidateSpdPattern(const SparseMatrix& S);
 /// counters and the refusal, and checks the protocol and the sizes on every call.
 class SpdSolverBackend : public SpdSolver {
  public:
-  explicit SpdSolverBackend(const SpdSolverOptions& options);
+  explicit SpdSolverBackend(const LinearSolverOptions& options);
 
   /// Validates the pattern; does nothing (and counts nothing) when it equals the analysed one.
   void Analyze(const SparseMatrix& S) final;
@@ -82,7 +82,7 @@ class SpdSolverBackend : public SpdSolver {
   /// Position in the value array of S_jj, or -1 when the pattern has no diagonal entry in j.
   const std::vector<std::int64_t>& diagonal() const { return diagonal_; }
 
-  const SpdSolverOptions options_;
+  const LinearSolverOptions options_;
 
  private:
   bool analysed_ = false;
@@ -113,10 +113,10 @@ std::int64_t ReverseCuthillMcKee(std::int64_t n, const std::int64_t* outer,
                                  const std::int64_t* inner, std::vector<std::int64_t>* perm);
 
 /// The factory of each back end.
-std::unique_ptr<SpdSolver> CreateDenseSpdSolver(const SpdSolverOptions& options);
-std::unique_ptr<SpdSolver> CreateKluSpdSolver(const SpdSolverOptions& options);
-std::unique_ptr<SpdSolver> CreateCholeskySpdSolver(const SpdSolverOptions& options);
-std::unique_ptr<SpdSolver> CreateBandedSpdSolver(const SpdSolverOptions& options);
+std::unique_ptr<SpdSolver> CreateDenseSpdSolver(const LinearSolverOptions& options);
+std::unique_ptr<SpdSolver> CreateKluSpdSolver(const LinearSolverOptions& options);
+std::unique_ptr<SpdSolver> CreateCholeskySpdSolver(const LinearSolverOptions& options);
+std::unique_ptr<SpdSolver> CreateBandedSpdSolver(const LinearSolverOptions& options);
 
 }  // namespace internal
 }  // namespace dlm

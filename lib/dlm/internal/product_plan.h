@@ -12,7 +12,7 @@
 #include <utility>
 #include <vector>
 
-#include "dlm/spd_solver.h"
+#include "dlm/internal/spd_solver.h"
 
 namespace dlm {
 

@@ -17,7 +17,7 @@
 #include <sundials/sundials_matrix.h>
 #include <sundials/sundials_nonlinearsolver.h>
 
-#include "dlm/butcher_tables.h"  // ButcherTableHandle (public: MakeButcherTable returns it)
+#include "dlm/internal/butcher_tables.h"  // ButcherTableHandle (public: MakeButcherTable returns it)
 
 namespace dlm {
 namespace internal {

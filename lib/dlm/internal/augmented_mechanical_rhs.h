@@ -34,10 +34,10 @@
 #include <utility>
 #include <vector>
 
-#include "dlm/dense_cholesky.h"
-#include "dlm/least_squares_solver.h"
+#include "dlm/internal/dense_cholesky.h"
+#include "dlm/internal/least_squares_solver.h"
 #include "dlm/mechanical_system.h"
-#include "dlm/mechanical_workspace.h"
+#include "dlm/internal/mechanical_workspace.h"
 #include "dlm/multiplier_options.h"
 #include "dlm/stepped_rhs.h"
 

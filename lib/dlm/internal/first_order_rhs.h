@@ -21,10 +21,10 @@
 #ifndef DLM_FIRST_ORDER_RHS_H_
 #define DLM_FIRST_ORDER_RHS_H_
 
-#include "dlm/complete_orthogonal_solver.h"
-#include "dlm/dense_lu.h"
+#include "dlm/internal/complete_orthogonal_solver.h"
+#include "dlm/internal/dense_lu.h"
 #include "dlm/first_order_system.h"
-#include "dlm/least_squares_solver.h"
+#include "dlm/internal/least_squares_solver.h"
 #include "dlm/multiplier_options.h"
 #include "dlm/stepped_rhs.h"
 

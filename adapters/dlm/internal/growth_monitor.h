@@ -11,20 +11,9 @@
 #include <string>
 
 #include "dlm/stepped_rhs.h"
+#include "dlm/stepper.h"
 
 namespace dlm {
-
-/// The violation limit of a run: a step start with ‖P_n‖∞ or ‖V_n‖∞ above
-///   limit = max(growth · (that norm at the first step start), floor)
-/// stops the run with kUnstable. A stable run of the discrete multiplier keeps the violations at
-/// the level of the truncation error (or pulls an inconsistent start back), far below it.
-struct GrowthLimits {
-  double growth = 1e6;  ///< > 1, or 0 to switch the monitor off
-  double floor = 1.0;   ///< > 0: violations below it are never called a blow-up
-
-  /// True when usable; otherwise *why names the field.
-  bool IsValid(std::string* why) const;
-};
 
 /// Watches the violations at the step starts of one run against GrowthLimits.
 class GrowthMonitor {

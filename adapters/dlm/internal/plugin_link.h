@@ -17,12 +17,12 @@
 #include <memory>
 #include <string>
 
-#include "dlm/callback_guard.h"
+#include "dlm/internal/callback_guard.h"
 #include "dlm/mechanical_system.h"
 #include "dlm/multiplier_options.h"
-#include "dlm/step_hook.h"
+#include "dlm/internal/step_hook.h"
 #include "dlm/stepped_rhs.h"
-#include "dlm/sundials_handles.h"
+#include "dlm/internal/sundials_handles.h"
 
 namespace dlm {
 

@@ -3,7 +3,7 @@
 /// The common part of dlm's minimum-norm least-squares solvers z = S⁺ b for the multipliers at
 /// rank loss (docs/notes/rank_deficient.md): LeastSquaresSolver (symmetric positive
 /// semidefinite S: pivoted Cholesky) and CompleteOrthogonalSolver (any square S: QR with column
-/// pivoting). Both find the numerical rank r by dlm's one pivot rule (SpdSolverOptions::
+/// pivoting). Both find the numerical rank r by dlm's one pivot rule (LinearSolverOptions::
 /// relative_pivot) and return, with every solve, the relative residual
 ///
 ///     ‖S z − b‖₂ / max(‖b‖₂, β)

@@ -10,7 +10,7 @@
 #include <Eigen/Dense>
 
 #include "dlm/mechanical_system.h"
-#include "dlm/spd_solver.h"
+#include "dlm/internal/spd_solver.h"
 
 namespace dlm {
 

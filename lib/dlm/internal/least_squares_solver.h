@@ -3,7 +3,7 @@
 /// Minimum-norm least-squares solves with a symmetric positive SEMIdefinite S, for the
 /// multipliers at rank loss (S = J Z Jᵀ when the constraints are redundant or the configuration
 /// is singular; docs/notes/rank_deficient.md). With τ = relative_pivot · max_j S_jj (the one
-/// rank threshold of dlm, SpdSolverOptions::relative_pivot):
+/// rank threshold of dlm, LinearSolverOptions::relative_pivot):
 ///
 ///     pivoted Cholesky   Pᵀ S P = L Lᵀ,  L n×r      (LAPACK dpstrf: stops at the first pivot
 ///                                                    ≤ τ, so r is the numerical rank)
@@ -26,7 +26,7 @@
 
 #include <vector>
 
-#include "dlm/minimum_norm_solver.h"
+#include "dlm/internal/minimum_norm_solver.h"
 
 namespace dlm {
 

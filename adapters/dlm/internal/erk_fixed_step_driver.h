@@ -9,9 +9,9 @@
 #include <functional>
 #include <string>
 
-#include "dlm/growth_monitor.h"
+#include "dlm/internal/growth_monitor.h"
 #include "dlm/run_summary.h"
-#include "dlm/step_hook.h"
+#include "dlm/internal/step_hook.h"
 #include "dlm/stepped_rhs.h"
 #include "dlm/stepper.h"
 

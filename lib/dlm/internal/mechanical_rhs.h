@@ -12,11 +12,11 @@
 #include <string>
 #include <utility>
 
-#include "dlm/dense_cholesky.h"
-#include "dlm/dense_multiplier_kernel.h"
-#include "dlm/least_squares_solver.h"
+#include "dlm/internal/dense_cholesky.h"
+#include "dlm/internal/dense_multiplier_kernel.h"
+#include "dlm/internal/least_squares_solver.h"
 #include "dlm/mechanical_system.h"
-#include "dlm/mechanical_workspace.h"
+#include "dlm/internal/mechanical_workspace.h"
 #include "dlm/multiplier_options.h"
 #include "dlm/stepped_rhs.h"
 

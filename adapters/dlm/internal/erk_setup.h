@@ -13,10 +13,10 @@
 #include <memory>
 #include <string>
 
-#include "dlm/callback_guard.h"
+#include "dlm/internal/callback_guard.h"
 #include "dlm/mechanical_system.h"
 #include "dlm/run_summary.h"
-#include "dlm/sundials_handles.h"
+#include "dlm/internal/sundials_handles.h"
 
 namespace dlm {
 namespace internal {
