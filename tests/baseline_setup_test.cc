@@ -194,7 +194,7 @@ std::string RunDlm(const std::string& args, int* status) {
   return text.str();
 }
 
-// The reproduction of issue 12: a 10⁴-link chain through `dlm run --solver ida-ggl` (auto: KLU
+// The large-chain reproduction: a 10⁴-link chain through `dlm run --solver ida-ggl` (auto: KLU
 // from the declared sparsity), a short interval so that the test stays fast.
 TEST(BaselineSetupTest, DlmRunIdaGglOnTenThousandLinksUsesKlu) {
   int status = 0;

@@ -163,7 +163,7 @@ bool ChainStaysBounded(const dlm::Chain& chain, double h, long steps, double* ma
 }
 
 // The estimate 2√2/ω_max at the chain's start against the limit ≈ 0.54/√N measured with
-// throwaway programs (issue 5 §7): within ±30 %; and it separates stable from unstable fixed
+// throwaway programs (docs/notes/bench_scaling.md): within ±30 %; and it separates stable from unstable fixed
 // steps (0.8 × the estimate stays bounded over 2 s, 1.3 × it does not). Measured: N = 50:
 // 0.080 (0.54/√N = 0.076), N = 200: 0.0395 (0.038); max |P| 7e-6 and 4e-7 at 0.8×, 4e4 and
 // 4e8 (or a failed run) at 1.3×.

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: BSD-3-Clause
-// Tests of `dlm ensemble` (issue 8): the noise of member k depends only on (seed, k); a member
+// Tests of `dlm ensemble`: the noise of member k depends only on (seed, k); a member
 // starts at the centre plus its noise and gives what Simulate gives from there; failing members
 // are reported while the others go on; the CSV has the exact columns; and the output is byte
 // for byte the same with 1 or 2 threads, with more or fewer members, and under `mpirun -np 2`.

@@ -189,7 +189,7 @@ TEST(SingularConstraints, SingularConfigurationOfAChainOnTheSparsePath) {
 }
 
 TEST(StepTooLarge, GrowthIsDetectedAndReportedBeforeOverflow) {
-  // rk4's stability limit on the 100-link chain is about 0.54/√N = 0.054 (issue 5 §7).
+  // rk4's stability limit on the 100-link chain is about 0.54/√N = 0.054 (docs/notes/bench_scaling.md).
   const ProblemInstance chain = MakeProblem(FindProblem("chain"), {{"links", 100.0}});
   const Vector start = chain.StartState(chain.x0, chain.y0);
   for (double h : {0.01, 0.1}) {

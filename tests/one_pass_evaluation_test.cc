@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // The one-pass evaluation and the small dense kernels against the generic paths they replace
-// (issue 15): on every mechanical problem of the registry, MechanicalSystem::Evaluate equals the
+// (docs/notes/small_systems.md): on every mechanical problem of the registry, MechanicalSystem::Evaluate equals the
 // per-quantity members, and MechanicalRhs through the one pass equals MechanicalRhs through
 // the per-quantity members, to round-off; the compile-time-sized kernels equal the run-time-sized
 // one to round-off, for every weighting.

@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // dlm bench soak: long fixed-step runs that show memory staying flat and the constraint
-// violations staying bounded (issue 6 §3). A benchmark, not a test: it prints what it measured
+// violations staying bounded. A benchmark, not a test: it prints what it measured
 // and asserts nothing.
 //
 // Each case integrates one problem with fixed rk4 steps through the same ErkFixedStepDriver as
@@ -115,7 +115,7 @@ int Soak(const SoakFlags& flags) {
     if (name == "pendulum") {
       cases.push_back({"pendulum", "pendulum", {}, 1, flags.pendulum_steps, flags.pendulum_step});
     } else if (name == "chain") {
-      // The largest stable rk4 step of the chain is about 0.54/√N (issue 5 §7); half of it.
+      // The largest stable rk4 step of the chain is about 0.54/√N (docs/notes/bench_scaling.md); half of it.
       const double N = static_cast<double>(flags.chain_links);
       cases.push_back({"chain", "chain", {{"links", N}}, flags.chain_links, flags.chain_steps,
                        0.27 / std::sqrt(N)});

@@ -1,29 +1,32 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // A program outside the dlm source tree that uses the INSTALLED package: the planar pendulum
 // (unit mass on a rod of length 1, gravity g) integrated with the discrete multiplier on ARKODE
-// ERKStep, fixed steps of Merson's method. Exits non-zero when the run fails or the rod
+// ERKStep, fixed steps of Merson's method, through the public API only (constrained_rhs.h,
+// stepper.h). Exits non-zero when the run fails or the rod
 // constraint P = |x|² − 1 is not held to 1e-8 at the outputs over 10 s.
 #include <cmath>
 #include <cstdio>
 
-#include "dlm/internal/erk_fixed_step_driver.h"
-#include "dlm/internal/mechanical_rhs.h"
+#include "dlm/constrained_rhs.h"
+#include "dlm/stepper.h"
 #include "dlm/version.h"
 #include "pendulum.h"
 
 int main() {
   Pendulum pendulum;
-  dlm::MechanicalRhs rhs(pendulum, dlm::MultiplierOptions{});  // the discrete multiplier
-  dlm::FixedStepOptions options;
+  // The discrete multiplier (the default formulation) on ERKStep with fixed Merson steps.
+  const auto rhs = dlm::MakeConstrainedRhs(pendulum, dlm::MultiplierOptions{});
+  dlm::StepperOptions options;
+  options.kind = dlm::StepperKind::kErkFixed;
   options.method = "merson";
   options.h = 0.01;
-  dlm::ErkFixedStepDriver driver(&rhs, options);
+  const auto stepper = dlm::MakeStepper(rhs.get(), options);
 
   dlm::Vector start(4);
   start << 1.0, 0.0, 0.0, 0.0;  // (x, y): horizontal rod at rest
   double max_abs_P = 0.0, x_end[2] = {0.0, 0.0};
   const dlm::RunSummary summary =
-      driver.Run(0.0, start, 1000, 10, [&](long, double, const double* s) {
+      stepper->Run(0.0, start, 10.0, 0.1, [&](long, double, const double* s) {
         max_abs_P = std::fmax(max_abs_P, std::fabs(s[0] * s[0] + s[1] * s[1] - 1.0));
         x_end[0] = s[0];
         x_end[1] = s[1];

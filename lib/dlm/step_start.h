@@ -11,13 +11,14 @@
 namespace dlm {
 
 /// (t_n, h) and the compensation terms of the step [t_n, t_n + h]:
-///   P_n = P(x_n, t_n),   V_n = C(x_n, t_n) y_n − d(x_n, t_n).
-/// The discrete multipliers use P_n/h and V_n/h at every stage of the step.
+///   P_n = P(x_n, t_n),   V_n = [C(x_n, t_n) y_n − d(x_n, t_n); A(x_n, t_n) y_n − b(x_n, t_n)]
+/// (the nonholonomic rows A y − b after the holonomic ones). The discrete multipliers use P_n/h
+/// and V_n/h at every stage of the step.
 struct DLM_CORE_EXPORT StepStart {
   double t = 0.0;  ///< t_n
   double h = 0.0;  ///< size of the step being served, > 0
-  Vector P;        ///< P_n (m)
-  Vector V;        ///< V_n (m)
+  Vector P;        ///< P_n (m = nc)
+  Vector V;        ///< V_n (m + nv: holonomic, then velocity-level rows)
 };
 
 }  // namespace dlm

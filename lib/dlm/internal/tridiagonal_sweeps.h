@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: BSD-3-Clause
 /// \file
-/// The structure-exploiting multiplier kernel of a path-shaped constraint graph (docs/method.md §3,
-/// issue 5 §3): when every row of J couples only with its predecessor and successor in some
+/// The structure-exploiting multiplier kernel of a path-shaped constraint graph (docs/method.md §3):
+/// when every row of J couples only with its predecessor and successor in some
 /// order of the rows (S = J W Jᵀ tridiagonal after that order: chains) and W is diagonal, the
 /// product S, both right-hand sides and the elimination S = L D Lᵀ (unit bidiagonal L, as
 /// LAPACK dpttrf) are done in ONE forward sweep over the rows, and the back substitution and the
