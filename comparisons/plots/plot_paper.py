@@ -3,8 +3,9 @@
 
 Invoked as `/usr/bin/python3 comparisons/plots/plot_paper.py DIR`, where DIR holds the
 CSV files written by `dlm paper` (a_*.csv, b_*.csv, c_*.csv, d_order.csv, e_*.csv).
-The figures a_violations.png, b_trajectory.png, c_trajectory.png, d_order.png and
-e_long_run.png are written into the same DIR, and one line is printed per PNG written.
+The figures a_violations.png, b_trajectory.png, b_violations.png, c_trajectory.png,
+d_order.png and e_long_run.png are written into the same DIR, and one line is printed per PNG
+written. docs/paper.md maps them to the paper's figures.
 Columns are looked up by name from each CSV header, so extra columns are ignored.
 The script exits non-zero, naming the file, if an input CSV is missing.
 """
@@ -97,6 +98,15 @@ def plot_violations_pair(runs, directory, name, fig_title):
     save(fig, directory, name)
 
 
+def plot_violations_one(run, label, color, directory, name, fig_title):
+    """|P| and |V| against t of one run (one formulation)."""
+    fig, axes = violation_axes(fig_title)
+    for ax, (col, _, _) in zip(axes, VIOLATIONS):
+        plot_log_abs(ax, run["t"], run[col], label, color=color, lw=1.2)
+        ax.legend()
+    save(fig, directory, name)
+
+
 def plot_trajectory(runs, directory, name, fig_title):
     """Path in the (x0, x1) plane with the unit circle, and the radius against t."""
     fig, (ax_path, ax_rad) = plt.subplots(1, 2, figsize=(11, 5), constrained_layout=True)
@@ -176,6 +186,11 @@ def main(argv):
     plot_trajectory(runs["b"], directory, "b_trajectory.png",
                     "Experiment b: inconsistent start x=(2,0) — classical stays on radius 2, "
                     "discrete returns to the unit circle")
+    _, discrete_label, discrete_color, _ = METHODS[1]
+    plot_violations_one(runs["b"]["discrete"], discrete_label, discrete_color, directory,
+                        "b_violations.png",
+                        "Experiment b: inconsistent start x=(2,0), y=(0,0), h=1/100 — "
+                        "constraint violations of the discrete multipliers")
     plot_trajectory(runs["c"], directory, "c_trajectory.png",
                     "Experiment c: start x=(1,0.01), y=(1,0.1) — classical drifts, "
                     "discrete follows the circle")
