@@ -31,26 +31,36 @@ if(DLM_SANITIZE)
   add_link_options(-fsanitize=${DLM_SANITIZE})
 endif()
 
-# SUNDIALS: by default the optimised 6.4.1 that `scripts/quickstart.sh deps` builds from Debian's
-# source package into a private prefix (docs/sundials.md "Debian's build"); Debian's packaged
-# libraries (compiled without optimisation) with -DDLM_SUNDIALS_PREFIX=/usr. The libraries are
-# linked with an RPATH to that prefix, in the build tree and when installed.
-set(DLM_SUNDIALS_DEFAULT_PREFIX /opt/dlm/sundials-6.4.1)
-if(EXISTS ${DLM_SUNDIALS_DEFAULT_PREFIX}/lib/cmake/sundials/SUNDIALSConfig.cmake)
-  set(_dlm_sundials_prefix ${DLM_SUNDIALS_DEFAULT_PREFIX})
-else()
-  set(_dlm_sundials_prefix /usr)
-endif()
+# SUNDIALS: 6.4 or 7.x, selected with -DDLM_SUNDIALS_PREFIX (docs/install.md "Supported SUNDIALS
+# versions"). By default the optimised 7.1.1 that `scripts/quickstart.sh deps` builds from Debian's
+# source package into a private prefix when present (what new users have), else the optimised
+# 6.4.1 beside it, else Debian 12's packaged 6.4.1 in /usr (compiled without optimisation,
+# docs/sundials.md "Debian's build"). The version differences live in one adapter header,
+# adapters/dlm/internal/sundials_compat.h. The libraries are linked with an RPATH to that prefix,
+# in the build tree and when installed.
+set(_dlm_sundials_prefix /usr)
+foreach(_dlm_candidate /opt/dlm/sundials-7.1.1 /opt/dlm/sundials-6.4.1)
+  if(EXISTS ${_dlm_candidate}/lib/cmake/sundials/SUNDIALSConfig.cmake)
+    set(_dlm_sundials_prefix ${_dlm_candidate})
+    break()
+  endif()
+endforeach()
 set(DLM_SUNDIALS_PREFIX ${_dlm_sundials_prefix} CACHE PATH
-    "Prefix of the SUNDIALS 6.4 to build against (default: the optimised build of quickstart.sh deps when present, else /usr)")
+    "Prefix of the SUNDIALS (6.4 or 7.x) to build against (default: /opt/dlm/sundials-7.1.1, else /opt/dlm/sundials-6.4.1, else /usr)")
 if(DLM_BUILD_COMPARISONS)
   set(_dlm_sundials_components arkode cvode ida sunlinsolklu)
 else()
   set(_dlm_sundials_components arkode cvode)
 endif()
-find_package(SUNDIALS 6.4 REQUIRED COMPONENTS ${_dlm_sundials_components}
+# A range: SUNDIALS' version file accepts the same major version only.
+set(DLM_SUNDIALS_VERSION_RANGE 6.4...<8)
+find_package(SUNDIALS ${DLM_SUNDIALS_VERSION_RANGE} REQUIRED COMPONENTS ${_dlm_sundials_components}
              PATHS ${DLM_SUNDIALS_PREFIX} NO_DEFAULT_PATH)
 message(STATUS "dlm: SUNDIALS ${SUNDIALS_VERSION} from ${SUNDIALS_DIR}")
+string(REPLACE "." ";" _dlm_sundials_version_parts "${SUNDIALS_VERSION}")
+list(GET _dlm_sundials_version_parts 0 DLM_SUNDIALS_VERSION_MAJOR)
+list(GET _dlm_sundials_version_parts 1 DLM_SUNDIALS_VERSION_MINOR)
+list(GET _dlm_sundials_version_parts 2 DLM_SUNDIALS_VERSION_PATCH)
 if(NOT DLM_SUNDIALS_PREFIX STREQUAL "/usr")
   list(APPEND CMAKE_INSTALL_RPATH ${DLM_SUNDIALS_PREFIX}/lib)
 endif()
@@ -68,6 +78,11 @@ if(DLM_BUILD_COMPARISONS)
 endif()
 
 set(DLM_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor)
+# SUNDIALS 7 deprecates the ERKStep/ARKStep forms of the shared ARKODE functions: the tree uses
+# none of them (sundials_compat.h), and a new use stops the build.
+if(DLM_SUNDIALS_VERSION_MAJOR GREATER_EQUAL 7)
+  add_compile_options(-Werror=deprecated-declarations)
+endif()
 
 # Each layer of the library is compiled once, as an object library with hidden symbols, and
 # linked twice: into the installed shared libraries (dlm_core, dlm_adapters), which export only
@@ -126,6 +141,7 @@ target_link_libraries(dlm_core PUBLIC KLU::KLU LAPACK::LAPACK LDL::LDL)
 # Glue to the SUNDIALS integrators.
 add_library(dlm_adapters_objects OBJECT
   adapters/dlm/butcher_tables.cc
+  adapters/dlm/sundials_compat.cc
   adapters/dlm/sundials_handles.cc
   adapters/dlm/sundials_flags.cc
   adapters/dlm/sundials_build_info.cc

@@ -32,8 +32,11 @@
 #include "dlm/internal/erk_fixed_step_driver.h"
 #include "dlm/erk_plugin.h"
 #include "dlm/internal/serial_vector_ops.h"
+#include "dlm/internal/sundials_compat.h"
 #include "dlm/internal/sundials_handles.h"
 #include "problems/chain.h"
+
+namespace sun = dlm::internal::sun;
 
 namespace {
 
@@ -95,7 +98,7 @@ int main(int argc, char** argv) {
       if (v == 3) dlm::internal::UseEigenSerialOps(y.get());
       dlm::internal::ErkStepHandle mem(ERKStepCreate(FreeFall, 0.0, y.get(), ctx.get()));
       ERKStepSetTable(mem.get(), table.get());
-      ERKStepSetFixedStep(mem.get(), h);
+      sun::erk::SetFixedStep(mem.get(), h);
       dlm::ErkPlugin plugin(chain, options);
       if (plugin.Attach(mem.get(), v == 2 ? FreeFall : nullptr, nullptr, nullptr, 0.0, y.get(),
                         h) != 0) {
@@ -104,14 +107,14 @@ int main(int argc, char** argv) {
       }
       double t = 0.0;
       const auto t0 = Clock::now();
-      for (long k = 0; k < steps; ++k) ERKStepEvolve(mem.get(), 1e9, y.get(), &t, ARK_ONE_STEP);
+      for (long k = 0; k < steps; ++k) sun::erk::Evolve(mem.get(), 1e9, y.get(), &t, ARK_ONE_STEP);
       best[v] = std::min(best[v], Seconds(t0) / steps);
     }
     if (runs("arkstep")) {  // a user's ARKStep program (explicit) with the plugin
       dlm::internal::NVectorHandle y = state();
       void* mem = ARKStepCreate(FreeFall, nullptr, 0.0, y.get(), ctx.get());
       ARKStepSetTables(mem, table->q, table->p, nullptr, table.get());
-      ARKStepSetFixedStep(mem, h);
+      sun::ark::SetFixedStep(mem, h);
       dlm::ArkStepPlugin plugin(chain, options);
       if (plugin.Attach(mem, nullptr, nullptr, nullptr, 0.0, y.get(), h) != 0) {
         std::fprintf(stderr, "arkstep: %s\n", plugin.last_error().c_str());
@@ -119,9 +122,9 @@ int main(int argc, char** argv) {
       }
       double t = 0.0;
       const auto t0 = Clock::now();
-      for (long k = 0; k < steps; ++k) ARKStepEvolve(mem, 1e9, y.get(), &t, ARK_ONE_STEP);
+      for (long k = 0; k < steps; ++k) sun::ark::Evolve(mem, 1e9, y.get(), &t, ARK_ONE_STEP);
       best[4] = std::min(best[4], Seconds(t0) / steps);
-      ARKStepFree(&mem);
+      sun::ark::Free(&mem);
     }
   }
   std::printf("chain, %d links, merson h = %g, %ld steps, best of %d (interleaved); back end %s\n",

@@ -36,9 +36,8 @@ install(FILES ${DLM_PUBLIC_HEADERS} ${PROJECT_BINARY_DIR}/include/dlm/version.h
         DESTINATION include/dlm)
 install(EXPORT dlmTargets NAMESPACE dlm:: DESTINATION ${DLM_INSTALL_CMAKEDIR})
 
-# The minimum versions the config asks for: keep them equal to the find_package calls in
-# CMakeLists.txt.
-set(DLM_SUNDIALS_MIN_VERSION 6.4)
+# The versions the config asks for: SUNDIALS' range is DLM_SUNDIALS_VERSION_RANGE of
+# CMakeLists.txt, and the config checks the major version found against the one built with.
 set(DLM_EIGEN3_MIN_VERSION 3.4)
 configure_package_config_file(${PROJECT_SOURCE_DIR}/cmake/dlmConfig.cmake.in
   ${PROJECT_BINARY_DIR}/dlmConfig.cmake INSTALL_DESTINATION ${DLM_INSTALL_CMAKEDIR})

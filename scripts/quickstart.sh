@@ -9,8 +9,10 @@
 #                                 results/paper (CSV, PNG);
 #   scripts/quickstart.sh test    deps, a Release build, then the whole test suite, the installed
 #                                 package, the API reference, the suite again with AddressSanitizer
-#                                 and UndefinedBehaviorSanitizer, valgrind memcheck on a subset, and
-#                                 the library with its core tests against Debian's packaged SUNDIALS.
+#                                 and UndefinedBehaviorSanitizer, valgrind memcheck on a subset, the
+#                                 whole suite and the installed package again against the optimised
+#                                 SUNDIALS 6.4.1 (the default build uses 7.1.1 when present), and the
+#                                 library with its core tests against Debian's packaged SUNDIALS.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -65,6 +67,18 @@ else
   echo "== ctest (sanitizers)"
   ctest --test-dir build-sanitize --output-on-failure -j"$jobs" --timeout 900
   bash scripts/memcheck.sh build
+  # The other supported SUNDIALS major version (docs/install.md): the whole suite and the package.
+  sundials64=/opt/dlm/sundials-6.4.1
+  if grep -q "^DLM_SUNDIALS_PREFIX:PATH=$sundials64\$" build/CMakeCache.txt; then
+    echo "== the default build already uses SUNDIALS 6.4.1: no second SUNDIALS to test"
+  else
+    echo "== the whole suite against the optimised SUNDIALS 6.4.1 in build-sundials-6.4.1/"
+    cmake -S . -B build-sundials-6.4.1 -DCMAKE_BUILD_TYPE=Release -DDLM_SUNDIALS_PREFIX=$sundials64 \
+      -DDLM_BUILD_BENCHMARKS=OFF
+    cmake --build build-sundials-6.4.1 -j"$jobs"
+    ctest --test-dir build-sundials-6.4.1 --output-on-failure -j"$jobs" --timeout 900
+    bash scripts/check_package.sh build-sundials-6.4.1
+  fi
   echo "== the library and its core tests against Debian's packaged SUNDIALS in build-debian-sundials/"
   cmake -S . -B build-debian-sundials -DCMAKE_BUILD_TYPE=Release -DDLM_SUNDIALS_PREFIX=/usr \
     -DDLM_BUILD_BENCHMARKS=OFF -DDLM_BUILD_COMPARISONS=OFF

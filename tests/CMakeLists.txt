@@ -120,8 +120,15 @@ dlm_add_program_test(progress_test progress_test.cc)
 target_link_libraries(progress_test PRIVATE util)  # forkpty (in libc since glibc 2.34)
 target_link_libraries(progress_test PRIVATE dlm_cli_support)
 dlm_add_program_test(version_test version_test.cc)
+# The prefixes that scripts/build_sundials.sh made carry its marker (the optimised builds).
+if(EXISTS ${DLM_SUNDIALS_PREFIX}/share/dlm/sundials-build.txt)
+  set(_dlm_expect_optimised 1)
+else()
+  set(_dlm_expect_optimised 0)
+endif()
 target_compile_definitions(version_test PRIVATE DLM_SUNDIALS_PREFIX="${DLM_SUNDIALS_PREFIX}"
-  DLM_EXPECT_OPTIMISED_SUNDIALS=$<BOOL:$<STREQUAL:${DLM_SUNDIALS_PREFIX},${DLM_SUNDIALS_DEFAULT_PREFIX}>>)
+  DLM_EXPECT_OPTIMISED_SUNDIALS=${_dlm_expect_optimised}
+  DLM_EXPECT_SUNDIALS_VERSION="${SUNDIALS_VERSION}")
 # dlm ensemble; the mpirun test runs when MPI is built in (DLM_WITH_MPI).
 dlm_add_program_test(ensemble_test ensemble_test.cc)
 target_link_libraries(ensemble_test PRIVATE dlm_app)

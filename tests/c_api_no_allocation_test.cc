@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "dlm/dlm_c.h"
+#include "dlm/internal/sundials_compat.h"
 #include "dlm/internal/sundials_handles.h"
 #include "support/allocation_counter.h"
 #include "support/c_chain_memory.h"
@@ -66,7 +67,7 @@ TEST(CApiNoAllocation, ErkStepStepsAllocateNothing) {
       s[0] = 1.0, s[1] = 0.0, s[2] = 0.0, s[3] = 0.0;
       internal::ErkStepHandle mem(ERKStepCreate(FreeFall, 0.0, y.get(), ctx.get()));
       ERKStepSetTableNum(mem.get(), ARKODE_ZONNEVELD_5_3_4);
-      ERKStepSetFixedStep(mem.get(), 0.01);
+      sun::erk::SetFixedStep(mem.get(), 0.01);
       void* dlm_mem = nullptr;
       ASSERT_EQ(DLMCreate(2, 1, &dlm_mem), DLM_SUCCESS);
       DLMSetConstraintFn(dlm_mem, P);
@@ -82,11 +83,11 @@ TEST(CApiNoAllocation, ErkStepStepsAllocateNothing) {
                 DLM_SUCCESS)
           << DLMGetLastErrorMessage(dlm_mem);
       double t = 0.0;
-      ASSERT_GE(ERKStepEvolve(mem.get(), 1.0, y.get(), &t, ARK_ONE_STEP), 0);  // warm-up
+      ASSERT_GE(sun::erk::Evolve(mem.get(), 1.0, y.get(), &t, ARK_ONE_STEP), 0);  // warm-up
       int flag = 0;
       const long n = testing::CountAllocations([&] {
         for (int k = 0; k < 1000 && flag >= 0; ++k) {
-          flag = ERKStepEvolve(mem.get(), 100.0, y.get(), &t, ARK_ONE_STEP);
+          flag = sun::erk::Evolve(mem.get(), 100.0, y.get(), &t, ARK_ONE_STEP);
         }
       });
       ASSERT_GE(flag, 0) << DLMGetLastErrorMessage(dlm_mem);
@@ -114,17 +115,17 @@ TEST(CApiNoAllocation, SparseModelStepsAllocateNothing) {
                           : ERKStepCreate(ChainFreeFall, 0.0, y.get(), ctx.get());
       int flag = 0;
       if (arkstep) {
-        ARKStepSetFixedStep(mem, 0.001);
+        sun::ark::SetFixedStep(mem, 0.001);
         flag = DLMAttachARKStep(dlm_mem, mem, nullptr, nullptr, nullptr, 0.0, y.get(), 0.001);
       } else {
-        ERKStepSetFixedStep(mem, 0.001);
+        sun::erk::SetFixedStep(mem, 0.001);
         flag = DLMAttachERKStep(dlm_mem, mem, nullptr, nullptr, nullptr, 0.0, y.get(), 0.001);
       }
       ASSERT_EQ(flag, DLM_SUCCESS) << DLMGetLastErrorMessage(dlm_mem);
       auto step = [&] {
         double t = 0.0;
-        return arkstep ? ARKStepEvolve(mem, 100.0, y.get(), &t, ARK_ONE_STEP)
-                       : ERKStepEvolve(mem, 100.0, y.get(), &t, ARK_ONE_STEP);
+        return arkstep ? sun::ark::Evolve(mem, 100.0, y.get(), &t, ARK_ONE_STEP)
+                       : sun::erk::Evolve(mem, 100.0, y.get(), &t, ARK_ONE_STEP);
       };
       ASSERT_GE(step(), 0);  // warm-up
       const long n = testing::CountAllocations([&] {
@@ -136,9 +137,9 @@ TEST(CApiNoAllocation, SparseModelStepsAllocateNothing) {
                 << "): " << n << " allocations in 500 steps\n";
       EXPECT_EQ(n, 0);
       if (arkstep) {
-        ARKStepFree(&mem);
+        sun::ark::Free(&mem);
       } else {
-        ERKStepFree(&mem);
+        sun::erk::Free(&mem);
       }
       DLMFree(&dlm_mem);
     }

@@ -17,6 +17,7 @@
 
 #include "../adapters/examples/c_chain_model.h"
 #include "dlm/dlm_c.h"
+#include "dlm/internal/sundials_compat.h"
 #include "dlm/internal/sundials_handles.h"
 #include "support/c_chain_memory.h"
 
@@ -48,7 +49,7 @@ ChainRun RunErk(void* mem, ChainModel* chain, bool own_f, double h, int steps) {
   ChainStart(chain->links, N_VGetArrayPointer(y.get()));
   internal::ErkStepHandle erk(ERKStepCreate(ChainFreeFall, 0.0, y.get(), ctx.get()));
   ERKStepSetTableNum(erk.get(), ARKODE_ZONNEVELD_5_3_4);
-  ERKStepSetFixedStep(erk.get(), h);
+  sun::erk::SetFixedStep(erk.get(), h);
   ChainRun run;
   EXPECT_EQ(DLMAttachERKStep(mem, erk.get(), own_f ? ChainFreeFall : nullptr, chain, nullptr, 0.0,
                              y.get(), h),
@@ -56,7 +57,7 @@ ChainRun RunErk(void* mem, ChainModel* chain, bool own_f, double h, int steps) {
       << DLMGetLastErrorMessage(mem);
   double t = 0.0;
   for (int k = 0; k < steps; ++k) {
-    if (ERKStepEvolve(erk.get(), 100.0, y.get(), &t, ARK_ONE_STEP) < 0) {
+    if (sun::erk::Evolve(erk.get(), 100.0, y.get(), &t, ARK_ONE_STEP) < 0) {
       ADD_FAILURE() << DLMGetLastErrorMessage(mem);
       break;
     }
@@ -167,12 +168,12 @@ TEST(CApiVelocity, AVelocityConstraintIsMetAfterOneStep) {
   s[0] = 0.0, s[1] = 0.0, s[2] = 1.0, s[3] = 0.5;  // v_y = 0.5 violates A y = 0
   internal::ErkStepHandle erk(ERKStepCreate(Fall, 0.0, y.get(), ctx.get()));
   ERKStepSetTableNum(erk.get(), ARKODE_ZONNEVELD_5_3_4);
-  ERKStepSetFixedStep(erk.get(), 0.01);
+  sun::erk::SetFixedStep(erk.get(), 0.01);
   ASSERT_EQ(DLMAttachERKStep(mem, erk.get(), Fall, nullptr, nullptr, 0.0, y.get(), 0.01),
             DLM_SUCCESS)
       << DLMGetLastErrorMessage(mem);
   double t = 0.0, abs_V = 1.0;
-  ASSERT_GE(ERKStepEvolve(erk.get(), 1.0, y.get(), &t, ARK_ONE_STEP), 0);
+  ASSERT_GE(sun::erk::Evolve(erk.get(), 1.0, y.get(), &t, ARK_ONE_STEP), 0);
   ASSERT_EQ(DLMComputeViolations(mem, t, y.get(), nullptr, &abs_V), DLM_SUCCESS)
       << DLMGetLastErrorMessage(mem);
   std::cout << "|A y| after one step: " << abs_V << ", v_x " << s[2] << "\n";
@@ -233,16 +234,16 @@ TEST(CApiIntegrators, ArkStepAndCvodeKeepTheChainOnItsConstraints) {
     ARKStepSetTableNum(ark, ARKODE_DIRK_NONE, ARKODE_ZONNEVELD_5_3_4);
     const double h = adaptive ? 0.0 : 0.002;
     if (adaptive) {
-      ARKStepSStolerances(ark, 1e-8, 1e-10);
+      sun::ark::SStolerances(ark, 1e-8, 1e-10);
     } else {
-      ARKStepSetFixedStep(ark, h);
+      sun::ark::SetFixedStep(ark, h);
     }
     ASSERT_EQ(DLMAttachARKStep(mem, ark, ChainFreeFall, &chain, nullptr, 0.0, y.get(), h),
               DLM_SUCCESS)
         << DLMGetLastErrorMessage(mem);
     double t = 0.0, max_P = 0.0;
     for (int k = 1; k <= 10; ++k) {
-      ASSERT_GE(ARKStepEvolve(ark, 0.1 * k, y.get(), &t, ARK_NORMAL), 0)
+      ASSERT_GE(sun::ark::Evolve(ark, 0.1 * k, y.get(), &t, ARK_NORMAL), 0)
           << DLMGetLastErrorMessage(mem);
     }
     DLMGetMaxViolations(mem, &max_P, nullptr);
@@ -252,10 +253,10 @@ TEST(CApiIntegrators, ArkStepAndCvodeKeepTheChainOnItsConstraints) {
     long evals = 0, evals_after = 0;
     DLMGetNumRhsEvals(mem, &evals);
     ASSERT_EQ(DLMDetachARKStep(mem, t, y.get()), DLM_SUCCESS) << DLMGetLastErrorMessage(mem);
-    ASSERT_GE(ARKStepEvolve(ark, t + 0.1, y.get(), &t, ARK_NORMAL), 0);
+    ASSERT_GE(sun::ark::Evolve(ark, t + 0.1, y.get(), &t, ARK_NORMAL), 0);
     DLMGetNumRhsEvals(mem, &evals_after);
     EXPECT_EQ(evals_after, evals);
-    ARKStepFree(&ark);
+    sun::ark::Free(&ark);
     DLMFree(&mem);
   }
   {
@@ -308,7 +309,7 @@ TEST(CApiIntegrators, AnImExArkStepIsRefused) {
   EXPECT_TRUE(Contains(DLMGetLastErrorMessage(mem), "implicit part fi"))
       << DLMGetLastErrorMessage(mem);
   EXPECT_EQ(DLMDetachERKStep(mem, 0.0, y.get()), DLM_ILL_INPUT);
-  ARKStepFree(&ark);
+  sun::ark::Free(&ark);
   DLMFree(&mem);
 }
 

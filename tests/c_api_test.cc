@@ -19,6 +19,7 @@
 #include "dlm/internal/erk_fixed_step_driver.h"
 #include "dlm/erk_plugin.h"
 #include "dlm/internal/mechanical_rhs.h"
+#include "dlm/internal/sundials_compat.h"
 #include "dlm/internal/sundials_handles.h"
 #include "support/erk_program.h"
 
@@ -113,7 +114,7 @@ struct Program : testing::ErkProgram {
     double t = 0.0;
     *flag = 0;
     for (long k = 0; k < steps; ++k) {
-      *flag = ERKStepEvolve(mem.get(), 100.0, y.get(), &t, ARK_ONE_STEP);
+      *flag = sun::erk::Evolve(mem.get(), 100.0, y.get(), &t, ARK_ONE_STEP);
       if (*flag < 0) break;
       states.emplace_back(state(), state() + 4);
     }

@@ -14,6 +14,7 @@
 #include "dlm/internal/butcher_tables.h"
 #include "dlm/internal/erk_fixed_step_driver.h"
 #include "dlm/internal/mechanical_rhs.h"
+#include "dlm/internal/sundials_compat.h"
 #include "dlm/internal/sundials_handles.h"
 #include "problems/pendulum.h"
 #include "support/erk_program.h"
@@ -39,9 +40,9 @@ struct UserProgram : testing::ErkProgram {
 
   UserProgram(const std::string& method, double h, double rtol)
       : ErkProgram(FreeFall, method, h, rtol) {
-    if (h <= 0.0) ERKStepSetMaxNumSteps(mem.get(), 1000000);
-    ERKStepSetUserData(mem.get(), &data);
-    ERKStepSetPostprocessStepFn(mem.get(), CountCalls);
+    if (h <= 0.0) sun::erk::SetMaxNumSteps(mem.get(), 1000000);
+    sun::erk::SetUserData(mem.get(), &data);
+    sun::erk::SetPostprocessStepFn(mem.get(), CountCalls);
   }
 };
 
@@ -59,7 +60,7 @@ TEST(ErkPlugin, FixedStepsReproduceTheSteppingLayerBitForBit) {
     std::vector<std::vector<double>> plugin_states;
     double t = 0.0;
     for (long k = 0; k < steps; ++k) {
-      ASSERT_GE(ERKStepEvolve(user.mem.get(), 10.0, user.y.get(), &t, ARK_ONE_STEP), 0);
+      ASSERT_GE(sun::erk::Evolve(user.mem.get(), 10.0, user.y.get(), &t, ARK_ONE_STEP), 0);
       plugin_states.emplace_back(user.state(), user.state() + 4);
     }
 
@@ -94,7 +95,7 @@ TEST(ErkPlugin, AdaptiveStepsKeepTheViolationBounded) {
               0);
     double early = 0.0, late = 0.0, t = 0.0;
     while (t < 240.0) {
-      ASSERT_GE(ERKStepEvolve(user.mem.get(), 240.0, user.y.get(), &t, ARK_ONE_STEP), 0)
+      ASSERT_GE(sun::erk::Evolve(user.mem.get(), 240.0, user.y.get(), &t, ARK_ONE_STEP), 0)
           << plugin.last_error();
       const double* s = user.state();
       const double P = std::abs(s[0] * s[0] + s[1] * s[1] - 1.0);
@@ -102,7 +103,7 @@ TEST(ErkPlugin, AdaptiveStepsKeepTheViolationBounded) {
       if (t > 216.0) late = std::max(late, P);
     }
     long steps = 0;
-    ERKStepGetNumSteps(user.mem.get(), &steps);
+    sun::erk::GetNumSteps(user.mem.get(), &steps);
     std::cout << method << " adaptive, rtol 1e-8: " << steps << " steps, max |P| first 24 s "
               << early << ", last 24 s " << late << "\n";
     EXPECT_LT(early, 1e-6);

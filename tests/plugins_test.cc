@@ -22,6 +22,7 @@
 #include "dlm/cvode_plugin.h"
 #include "dlm/erk_plugin.h"
 #include "dlm/error.h"
+#include "dlm/internal/sundials_compat.h"
 #include "dlm/internal/sundials_handles.h"
 #include "problems/inclined_line.h"
 #include "problems/pendulum.h"
@@ -229,8 +230,8 @@ TEST(ArkStepPlugin, FixedStepsEvaluateOncePerStageAsErkStepDoes) {
   ARKodeButcherTable table = ARKodeButcherTable_LoadERK(ARKODE_ZONNEVELD_5_3_4);
   ERKStepSetTable(erk.get(), table);
   ARKStepSetTables(ark, table->q, table->p, nullptr, table);
-  ERKStepSetFixedStep(erk.get(), h);
-  ARKStepSetFixedStep(ark, h);
+  sun::erk::SetFixedStep(erk.get(), h);
+  sun::ark::SetFixedStep(ark, h);
   ErkPlugin erk_plugin(pendulum);
   ArkStepPlugin ark_plugin(pendulum);
   ASSERT_EQ(erk_plugin.Attach(erk.get(), FreeFall, nullptr, nullptr, 0.0, ye.get(), h), 0);
@@ -240,15 +241,15 @@ TEST(ArkStepPlugin, FixedStepsEvaluateOncePerStageAsErkStepDoes) {
   const long steps = 200;
   for (long k = 0; k < steps; ++k) {
     double t = 0.0;
-    ASSERT_GE(ERKStepEvolve(erk.get(), 10.0, ye.get(), &t, ARK_ONE_STEP), 0);
-    ASSERT_GE(ARKStepEvolve(ark, 10.0, ya.get(), &t, ARK_ONE_STEP), 0) << ark_plugin.last_error();
+    ASSERT_GE(sun::erk::Evolve(erk.get(), 10.0, ye.get(), &t, ARK_ONE_STEP), 0);
+    ASSERT_GE(sun::ark::Evolve(ark, 10.0, ya.get(), &t, ARK_ONE_STEP), 0) << ark_plugin.last_error();
     for (int i = 0; i < 4; ++i) {
       max_difference = std::max(max_difference, std::abs(N_VGetArrayPointer(ye.get())[i] -
                                                          N_VGetArrayPointer(ya.get())[i]));
     }
   }
   long nfe = 0, nfi = 0;
-  ARKStepGetNumRhsEvals(ark, &nfe, &nfi);
+  sun::ark::GetNumRhsEvals(ark, &nfe, &nfi);
   std::cout << "ARKStep fixed: " << steps << " steps, ARKStep's fe calls " << nfe
             << ", constrained evaluations " << ark_plugin.counters().rhs_evals << " (reused "
             << ark_plugin.reused_evaluations() << "), ERKStep's " << erk_plugin.counters().rhs_evals
@@ -259,7 +260,7 @@ TEST(ArkStepPlugin, FixedStepsEvaluateOncePerStageAsErkStepDoes) {
   EXPECT_EQ(ark_plugin.reused_evaluations(), steps - 1) << "the extra call serves stage 0";
   EXPECT_LE(ark_plugin.counters().rhs_evals, steps * table->stages + 2);
   ARKodeButcherTable_Free(table);
-  ARKStepFree(&ark);
+  sun::ark::Free(&ark);
 }
 
 int ImplicitPart(double, N_Vector, N_Vector ydot, void*) {
@@ -280,19 +281,19 @@ TEST(ArkStepPlugin, RefusesImExAndMassMatrices) {
               static_cast<int>(ReturnCode::kIllInput));
     std::cout << plugin.last_error() << "\n";
     EXPECT_NE(plugin.last_error().find("implicit part fi"), std::string::npos);
-    ARKStepFree(&imex);
+    sun::ark::Free(&imex);
   }
   {
     void* mem = ARKStepCreate(FreeFall, nullptr, 0.0, y.get(), ctx.get());
     SUNMatrix M = SUNDenseMatrix(4, 4, ctx.get());
     SUNLinearSolver LS = SUNLinSol_Dense(y.get(), M, ctx.get());
-    ARKStepSetMassLinearSolver(mem, LS, M, SUNFALSE);
+    sun::ark::SetMassLinearSolver(mem, LS, M, SUNFALSE);
     ArkStepPlugin plugin(pendulum);
     EXPECT_EQ(plugin.Attach(mem, FreeFall, nullptr, nullptr, 0.0, y.get(), 0.01),
               static_cast<int>(ReturnCode::kIllInput));
     std::cout << plugin.last_error() << "\n";
     EXPECT_NE(plugin.last_error().find("mass matrix"), std::string::npos);
-    ARKStepFree(&mem);
+    sun::ark::Free(&mem);
     SUNLinSolFree(LS);
     SUNMatDestroy(M);
   }
@@ -305,15 +306,15 @@ TEST(Plugins, DetachGivesTheProgramItsRhsBack) {
   N_VGetArrayPointer(y.get())[0] = 1.0;
   Pendulum pendulum(1.0, 1.0, 9.8);
   internal::ErkStepHandle erk(ERKStepCreate(FreeFall, 0.0, y.get(), ctx.get()));
-  ERKStepSetFixedStep(erk.get(), 0.01);
+  sun::erk::SetFixedStep(erk.get(), 0.01);
   ErkPlugin plugin(pendulum);
   ASSERT_EQ(plugin.Attach(erk.get(), FreeFall, nullptr, nullptr, 0.0, y.get(), 0.01), 0);
   double t = 0.0;
-  ASSERT_GE(ERKStepEvolve(erk.get(), 0.5, y.get(), &t, ARK_NORMAL), 0);
+  ASSERT_GE(sun::erk::Evolve(erk.get(), 0.5, y.get(), &t, ARK_NORMAL), 0);
   const long evals = plugin.counters().rhs_evals;
   ASSERT_EQ(plugin.Detach(t, y.get()), 0) << plugin.last_error();
   const double y_before = N_VGetArrayPointer(y.get())[3];
-  ASSERT_GE(ERKStepEvolve(erk.get(), 1.0, y.get(), &t, ARK_NORMAL), 0);
+  ASSERT_GE(sun::erk::Evolve(erk.get(), 1.0, y.get(), &t, ARK_NORMAL), 0);
   EXPECT_EQ(plugin.counters().rhs_evals, evals) << "dlm's RHS is no longer called";
   EXPECT_NEAR(N_VGetArrayPointer(y.get())[3], y_before - 9.8 * 0.5, 1e-9) << "free fall";
   EXPECT_LT(plugin.Detach(t, y.get()), 0) << "nothing attached any more";

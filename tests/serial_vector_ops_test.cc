@@ -3,6 +3,7 @@
 // (to round-off: the sums may associate differently), clones inherit the replacements, and
 // linearcombination tolerates z aliasing X[0] and skips only terms whose coefficient is zero.
 #include "dlm/internal/serial_vector_ops.h"
+#include "dlm/internal/sundials_compat.h"
 
 #include <gtest/gtest.h>
 
@@ -23,7 +24,7 @@ using Handle = std::unique_ptr<_generic_N_Vector, VectorDeleter>;
 
 class SerialVectorOps : public ::testing::Test {
  protected:
-  void SetUp() override { ASSERT_EQ(SUNContext_Create(nullptr, &ctx_), 0); }
+  void SetUp() override { ASSERT_EQ(sun::CreateContext(&ctx_), 0); }
   void TearDown() override { SUNContext_Free(&ctx_); }
   // A serial vector of n (not a multiple of the chunk size) random entries.
   Handle Random(bool eigen_ops) {

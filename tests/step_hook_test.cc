@@ -17,6 +17,7 @@
 #include "dlm/internal/butcher_tables.h"
 #include "dlm/internal/erk_fixed_step_driver.h"
 #include "dlm/internal/mechanical_rhs.h"
+#include "dlm/internal/sundials_compat.h"
 #include "dlm/internal/sundials_handles.h"
 #include "problems/pendulum.h"
 #include "support/test_models.h"
@@ -63,8 +64,9 @@ TEST(StepHook, PlainOdeKeepsTheOrderOfTheMethod) {
 
 // Documents why the layer sets a post-process-step function: plain ERKStep 6.4.1 in fixed steps
 // with the classical RK4 table (c_4 = 1) and NO post-process function drops to order 3
-// (upstream issue #311, fixed in 6.7.0). If this test fails, the installed SUNDIALS no longer has
-// the bug; the layer's workaround stays harmless.
+// (upstream issue #311, fixed in 6.7.0): SUNDIALS 7 keeps order 4 (docs/sundials.md "Bug #311").
+// If this test fails, the installed SUNDIALS does not behave as its version says; the layer's
+// workaround stays harmless either way.
 int OscillatorRhs(double, N_Vector y, N_Vector ydot, void*) {
   const double* s = N_VGetArrayPointer(y);
   double* d = N_VGetArrayPointer(ydot);
@@ -81,18 +83,22 @@ double PlainErkStepRk4Error(double h) {
   internal::ErkStepHandle mem(ERKStepCreate(OscillatorRhs, 0.0, y.get(), ctx.get()));
   internal::ButcherTableHandle table = MakeButcherTable("rk4");
   ERKStepSetTable(mem.get(), table.get());
-  ERKStepSetFixedStep(mem.get(), h);
+  sun::erk::SetFixedStep(mem.get(), h);
   const long steps = std::lround(5.0 / h);
   double t = 0.0;
-  for (long i = 0; i < steps; ++i) ERKStepEvolve(mem.get(), 5.0, y.get(), &t, ARK_ONE_STEP);
+  for (long i = 0; i < steps; ++i) sun::erk::Evolve(mem.get(), 5.0, y.get(), &t, ARK_ONE_STEP);
   return std::abs(N_VGetArrayPointer(y.get())[0] - std::cos(10.0));
 }
 
 TEST(StepHook, Sundials641CorruptsRk4WithoutThePostprocessFunction) {
   const double q = PlainErkStepRk4Error(0.01) / PlainErkStepRk4Error(0.005);
-  std::cout << "plain ERKStep rk4 without post-process function: quotient " << q
-            << " (order 3 gives 8, order 4 gives 16)\n";
-  EXPECT_LT(q, 11.0);
+  std::cout << "plain ERKStep rk4 without post-process function on SUNDIALS "
+            << sun::kMajorVersion << ": quotient " << q << " (order 3 gives 8, order 4 gives 16)\n";
+  if (sun::kMajorVersion < 7) {
+    EXPECT_LT(q, 11.0);  // the bug
+  } else {
+    EXPECT_GT(q, 13.0);  // fixed
+  }
 }
 
 }  // namespace

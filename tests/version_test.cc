@@ -1,8 +1,8 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // Tests that the one version number (project(VERSION) in CMakeLists.txt) reaches dlm/version.h
 // consistently, that `dlm --version` prints it, and that it names the SUNDIALS it runs on: the
-// library loaded from the prefix the build was configured with and, for the default prefix (the
-// optimised build of scripts/quickstart.sh deps), the optimisation marker.
+// library loaded from the prefix the build was configured with, the version it was built
+// against and, for the prefixes of scripts/build_sundials.sh, the optimisation marker.
 #include <gtest/gtest.h>
 
 #include <sys/wait.h>
@@ -34,6 +34,17 @@ std::string VersionOutput() {
   return out;
 }
 
+// dlm/version.h records the SUNDIALS of the build (it stops a program whose SUNDIALS headers
+// have another major version: #error, checked by scripts/check_package.sh).
+TEST(Version, HeaderNamesTheSundialsOfTheBuild) {
+  const std::string recorded = std::to_string(DLM_SUNDIALS_VERSION_MAJOR) + "." +
+                               std::to_string(DLM_SUNDIALS_VERSION_MINOR) + "." +
+                               std::to_string(DLM_SUNDIALS_VERSION_PATCH);
+  EXPECT_EQ(recorded, DLM_SUNDIALS_VERSION_STRING);
+  EXPECT_EQ(recorded, DLM_EXPECT_SUNDIALS_VERSION);
+  EXPECT_EQ(DLM_SUNDIALS_VERSION_MAJOR, SUNDIALS_VERSION_MAJOR);
+}
+
 TEST(Version, ProgramPrintsTheHeaderVersion) {
   const std::string out = VersionOutput();
   EXPECT_EQ(out.substr(0, out.find('\n') + 1), std::string("dlm ") + DLM_VERSION_STRING + "\n");
@@ -43,7 +54,11 @@ TEST(Version, ProgramNamesTheSundialsLibraryItLoaded) {
   const std::string out = VersionOutput();
   std::printf("dlm --version:\n%s", out.c_str());
   const std::string second = out.substr(out.find('\n') + 1);
-  EXPECT_EQ(second.rfind("SUNDIALS 6.4.1, ", 0), 0u) << second;
+  // The SUNDIALS found at configure time, loaded at run time and named as the one built against.
+  EXPECT_EQ(second.rfind("SUNDIALS " DLM_EXPECT_SUNDIALS_VERSION ", ", 0), 0u) << second;
+  EXPECT_NE(second.find("; built against SUNDIALS " DLM_EXPECT_SUNDIALS_VERSION),
+            std::string::npos)
+      << second;
   // The loaded ARKODE library lives in the configured prefix (Debian's: under /usr/lib).
   EXPECT_NE(second.find(std::string(DLM_SUNDIALS_PREFIX) + "/lib"), std::string::npos) << second;
   EXPECT_NE(second.find("libsundials_arkode.so"), std::string::npos) << second;

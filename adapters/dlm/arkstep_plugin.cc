@@ -5,6 +5,7 @@
 
 #include "dlm/internal/plugin_access.h"
 #include "dlm/internal/plugin_link.h"
+#include "dlm/internal/sundials_compat.h"
 
 #include <arkode/arkode_arkstep.h>
 #include <nvector/nvector_serial.h>
@@ -54,7 +55,7 @@ void ArkStepPlugin::RequireExplicit(void* arkode_mem) {
   // and "msolve_type = -1" when no mass solver is attached.
   bool implicit = false, mass = false;
   if (std::FILE* file = std::tmpfile()) {
-    ARKStepPrintMem(arkode_mem, file);
+    sun::ark::PrintMem(arkode_mem, file);
     std::rewind(file);
     char line[256];
     while (std::fgets(line, sizeof line, file) != nullptr) {
@@ -89,8 +90,8 @@ int ArkStepPlugin::Attach(void* arkode_mem, ARKRhsFn fe, void* user_data,
     RequireExplicit(arkode_mem);
     state_->link.ConnectStepper(who, arkode_mem, fe, user_data, y0, h);
     if (ARKStepReInit(arkode_mem, &ArkStepPlugin::Rhs, nullptr, t0, y0) != ARK_SUCCESS ||
-        ARKStepSetUserData(arkode_mem, this) != ARK_SUCCESS ||
-        ARKStepSetPostprocessStepFn(arkode_mem, &ArkStepPlugin::PostprocessStep) != ARK_SUCCESS) {
+        sun::ark::SetUserData(arkode_mem, this) != ARK_SUCCESS ||
+        sun::ark::SetPostprocessStepFn(arkode_mem, &ArkStepPlugin::PostprocessStep) != ARK_SUCCESS) {
       throw Error(ReturnCode::kIntegratorFailure,
                   std::string(who) + ": ARKStep refused the set-up");
     }
@@ -120,8 +121,8 @@ int ArkStepPlugin::Detach(double t, N_Vector y) {
     return state_->link.Fail(e);
   }
   if (ARKStepReInit(state_->arkode_mem, state_->link.user_rhs(), nullptr, t, y) != ARK_SUCCESS ||
-      ARKStepSetUserData(state_->arkode_mem, state_->link.user_data()) != ARK_SUCCESS ||
-      ARKStepSetPostprocessStepFn(state_->arkode_mem, state_->user_postprocess) != ARK_SUCCESS) {
+      sun::ark::SetUserData(state_->arkode_mem, state_->link.user_data()) != ARK_SUCCESS ||
+      sun::ark::SetPostprocessStepFn(state_->arkode_mem, state_->user_postprocess) != ARK_SUCCESS) {
     return state_->link.Fail(Error(ReturnCode::kIntegratorFailure,
                             "ArkStepPlugin::Detach: ARKStep refused the re-initialisation"));
   }
@@ -160,7 +161,7 @@ int ArkStepPlugin::Rhs(double t, N_Vector y, N_Vector ydot, void* user_data) {
     return flag;
   }
   double h = 0.0;
-  ARKStepGetCurrentStep(plugin->state_->arkode_mem, &h);
+  sun::ark::GetCurrentStep(plugin->state_->arkode_mem, &h);
   if (h > 0.0) {
     rhs.SetStepSize(h);  // the attempt's h, stage 0 included (ARKStep 6.4.1)
   } else {

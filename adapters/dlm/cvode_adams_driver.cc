@@ -22,6 +22,7 @@
 #include "dlm/internal/option_checks.h"
 #include "dlm/internal/run_clock.h"
 #include "dlm/internal/serial_vector_ops.h"
+#include "dlm/internal/sundials_compat.h"
 #include "dlm/internal/sundials_flags.h"
 #include "dlm/internal/sundials_handles.h"
 
@@ -255,8 +256,7 @@ void CvodeAdamsDriver::CvodePhase(Progress* p) {
 
   CvodeHandle mem(CVodeCreate(CV_ADAMS, ctx.get()));
   if (!mem) throw Error(ReturnCode::kInternal, "CVodeCreate failed");
-  Check(CVodeSetErrHandlerFn(mem.get(), &internal::KeepSundialsMessage, &cvode_message),
-        "CVodeSetErrHandlerFn");
+  Check(sun::KeepCvodeErrors(ctx.get(), mem.get(), &cvode_message), "the error handler");
   Check(CVodeInit(mem.get(), &CvodeAdamsDriver::Rhs, p->t, yv.get()), "CVodeInit");
   Check(CVodeSetUserData(mem.get(), this), "CVodeSetUserData");
   NonlinearSolverHandle nls(

@@ -40,7 +40,7 @@
  *     DLMSetJacobianFn(dlm_mem, RodC);                    ///< C(x,t), m×n column-major
  *     DLMSetAccelerationTermFn(dlm_mem, RodCdotY);        ///< Ċ y − ḋ
  *     DLMAttachERKStep(dlm_mem, arkode_mem, f, f_data, NULL, t0, y, h);
- *     ERKStepEvolve(arkode_mem, tout, y, &t, ARK_NORMAL); ///< unchanged loop
+ *     ERKStepEvolve(arkode_mem, tout, y, &t, ARK_NORMAL); ///< unchanged loop (ARKodeEvolve on 7.x)
  *     DLMFree(&dlm_mem);                                  ///< after ERKStepFree or before reuse
  *
  * ARKStep: DLMAttachARKStep in the same place (explicit set-ups only). CVODE: DLMCVodeInit
@@ -67,9 +67,20 @@
 #include <arkode/arkode_erkstep.h>
 #include <cvode/cvode.h>
 #include <sundials/sundials_nvector.h>
+#include <sundials/sundials_context.h>
 #include <sundials/sundials_types.h>
 
 #include "dlm/adapters_export.h"
+#include "dlm/version.h" /* stops the build when these SUNDIALS headers are not dlm's version */
+
+/* The communicator argument of SUNContext_Create in a program without MPI, on every SUNDIALS
+ * dlm supports: NULL on 6.x, SUN_COMM_NULL on 7.x (an int there without MPI, MPI_Comm with it):
+ *     SUNContext_Create(DLM_SUN_COMM_NULL, &ctx); */
+#if SUNDIALS_VERSION_MAJOR >= 7
+#define DLM_SUN_COMM_NULL SUN_COMM_NULL
+#else
+#define DLM_SUN_COMM_NULL NULL
+#endif
 
 #ifdef __cplusplus
 extern "C" {

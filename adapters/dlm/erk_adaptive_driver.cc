@@ -12,6 +12,7 @@
 #include "dlm/internal/erk_setup.h"
 #include "dlm/internal/option_checks.h"
 #include "dlm/internal/run_clock.h"
+#include "dlm/internal/sundials_compat.h"
 
 namespace dlm {
 namespace {
@@ -370,7 +371,7 @@ RunSummary ErkAdaptiveDriver::Integrate(double t0, ConstVectorRef state0, double
     after_rejection_ = false;
     next_stage_ = 0;
     verdict_ = Verdict::kNone;
-    internal::CheckArk(ERKStepSetFixedStep(erk.mem.get(), h_), "ERKStepSetFixedStep");
+    internal::CheckArk(sun::erk::SetFixedStep(erk.mem.get(), h_), "ERKStepSetFixedStep");
     hook_.Start(t0, y_n_, h_);
   } catch (const Error& e) {
     summary.status = e.code();
@@ -394,7 +395,7 @@ RunSummary ErkAdaptiveDriver::Integrate(double t0, ConstVectorRef state0, double
     ++attempts;
     verdict_ = Verdict::kNone;
     double t = t_n_;
-    const int flag = ERKStepEvolve(erk.mem.get(), t_end, erk.y.get(), &t, ARK_ONE_STEP);
+    const int flag = sun::erk::Evolve(erk.mem.get(), t_end, erk.y.get(), &t, ARK_ONE_STEP);
     if (flag < 0) {
       std::ostringstream what;
       what << "the step from t = " << t_n_ << " with h = " << h_;
@@ -414,19 +415,20 @@ RunSummary ErkAdaptiveDriver::Integrate(double t0, ConstVectorRef state0, double
         h_proposed_ = h_proposed_next_;
         lands_ = lands_next_;
         after_rejection_ = false;
-        internal::CheckArk(ERKStepSetFixedStep(erk.mem.get(), h_), "ERKStepSetFixedStep");
+        internal::CheckArk(sun::erk::SetFixedStep(erk.mem.get(), h_), "ERKStepSetFixedStep");
+        internal::RestartStageZero(erk, t);  // SUNDIALS 7, stiffly accurate tables (erk_setup.h)
         done = landed && t == t_end;
         if (output && (output_every == 0.0 || landed)) {
           clock.Excluding([&] { output(summary.steps, t, y_data); });
         }
       } else if (verdict_ == Verdict::kRejected) {
         ++summary.rejected_steps;
-        internal::CheckArk(ERKStepReset(erk.mem.get(), t_n_, y_start.get()), "ERKStepReset");
+        internal::CheckArk(sun::erk::Reset(erk.mem.get(), t_n_, y_start.get()), "ERKStepReset");
         h_ = ClipStep(t_n_, h_next_, &lands_);
         h_proposed_ = h_proposed_next_;
         after_rejection_ = true;
         next_stage_ = 0;
-        internal::CheckArk(ERKStepSetFixedStep(erk.mem.get(), h_), "ERKStepSetFixedStep");
+        internal::CheckArk(sun::erk::SetFixedStep(erk.mem.get(), h_), "ERKStepSetFixedStep");
         hook_.Start(t_n_, y_n_, h_);
       } else if (verdict_ == Verdict::kStepTooSmall) {
         ++summary.rejected_steps;

@@ -9,6 +9,7 @@
 #include "dlm/internal/butcher_tables.h"
 #include "dlm/internal/erk_setup.h"
 #include "dlm/internal/run_clock.h"
+#include "dlm/internal/sundials_compat.h"
 
 namespace dlm {
 
@@ -76,7 +77,7 @@ RunSummary ErkFixedStepDriver::Run(double t0, ConstVectorRef state0, long num_st
   const double t_stop = t0 + static_cast<double>(num_steps) * options_.h;
   for (long step = 1; step <= num_steps; ++step) {
     double t = 0.0;
-    const int flag = ERKStepEvolve(mem, t_stop, y, &t, ARK_ONE_STEP);
+    const int flag = sun::erk::Evolve(mem, t_stop, y, &t, ARK_ONE_STEP);
     if (flag < 0) {
       std::ostringstream what;
       what << "step " << step << " from t = " << summary.t_final;
@@ -85,6 +86,13 @@ RunSummary ErkFixedStepDriver::Run(double t0, ConstVectorRef state0, long num_st
     }
     summary.steps = step;
     summary.t_final = t;
+    try {
+      internal::RestartStageZero(erk, t);  // SUNDIALS 7, stiffly accurate tables (erk_setup.h)
+    } catch (const Error& e) {
+      summary.status = e.code();
+      summary.message = e.what();
+      break;
+    }
     std::string growth = monitor.Check(rhs_->counters(), t, step, options_.h);
     if (!growth.empty()) {
       summary.status = ReturnCode::kUnstable;
@@ -98,7 +106,7 @@ RunSummary ErkFixedStepDriver::Run(double t0, ConstVectorRef state0, long num_st
   summary.wall_seconds = clock.Seconds();
 
   long attempts = 0;
-  ERKStepGetNumStepAttempts(mem, &attempts);
+  sun::erk::GetNumStepAttempts(mem, &attempts);
   summary.rejected_steps = attempts - summary.steps;
   summary.TakeCounters(rhs_->counters());
   return summary;

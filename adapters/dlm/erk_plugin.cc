@@ -5,6 +5,7 @@
 
 #include "dlm/internal/plugin_access.h"
 #include "dlm/internal/plugin_link.h"
+#include "dlm/internal/sundials_compat.h"
 
 #include <nvector/nvector_serial.h>
 
@@ -49,8 +50,8 @@ int ErkPlugin::Attach(void* arkode_mem, ARKRhsFn user_rhs, void* user_data,
   state_->fixed_h = h;
   state_->last_h = h;
   if (ERKStepReInit(arkode_mem, &ErkPlugin::Rhs, t0, y0) != ARK_SUCCESS ||
-      ERKStepSetUserData(arkode_mem, this) != ARK_SUCCESS ||
-      ERKStepSetPostprocessStepFn(arkode_mem, &ErkPlugin::PostprocessStep) != ARK_SUCCESS) {
+      sun::erk::SetUserData(arkode_mem, this) != ARK_SUCCESS ||
+      sun::erk::SetPostprocessStepFn(arkode_mem, &ErkPlugin::PostprocessStep) != ARK_SUCCESS) {
     return state_->link.Fail(
         Error(ReturnCode::kIntegratorFailure, "ErkPlugin::Attach: ERKStep refused the set-up"));
   }
@@ -59,8 +60,8 @@ int ErkPlugin::Attach(void* arkode_mem, ARKRhsFn user_rhs, void* user_data,
     ERKStepGetCurrentButcherTable(arkode_mem, &table);
     if (table != nullptr && table->b[0] > 0.0) {
       const double growth = 1.0 + 0.5 / table->b[0];
-      ERKStepSetMaxGrowth(arkode_mem, growth);
-      ERKStepSetMaxFirstGrowth(arkode_mem, growth);
+      sun::erk::SetMaxGrowth(arkode_mem, growth);
+      sun::erk::SetMaxFirstGrowth(arkode_mem, growth);
     }
   }
   StepHook& hook = state_->link.hook();
@@ -82,8 +83,8 @@ int ErkPlugin::Detach(double t, N_Vector y) {
     return state_->link.Fail(e);
   }
   if (ERKStepReInit(state_->arkode_mem, state_->link.user_rhs(), t, y) != ARK_SUCCESS ||
-      ERKStepSetUserData(state_->arkode_mem, state_->link.user_data()) != ARK_SUCCESS ||
-      ERKStepSetPostprocessStepFn(state_->arkode_mem, state_->user_postprocess) != ARK_SUCCESS) {
+      sun::erk::SetUserData(state_->arkode_mem, state_->link.user_data()) != ARK_SUCCESS ||
+      sun::erk::SetPostprocessStepFn(state_->arkode_mem, state_->user_postprocess) != ARK_SUCCESS) {
     return state_->link.Fail(Error(ReturnCode::kIntegratorFailure,
                             "ErkPlugin::Detach: ERKStep refused the re-initialisation"));
   }
@@ -96,7 +97,7 @@ int ErkPlugin::Rhs(double t, N_Vector y, N_Vector ydot, void* user_data) {
   if (plugin->state_->fixed_h == 0.0) {
     SteppedRhs& rhs = plugin->state_->link.rhs();
     double h = 0.0;
-    ERKStepGetCurrentStep(plugin->state_->arkode_mem, &h);
+    sun::erk::GetCurrentStep(plugin->state_->arkode_mem, &h);
     if (t == rhs.step_start().t) {
       // Stage 0: evaluated before its step size exists.
       if (plugin->state_->last_h > 0.0) {
@@ -119,7 +120,7 @@ int ErkPlugin::PostprocessStep(double t, N_Vector y, void* user_data) {
     // In the post-process function the current step is the one just taken (the next size is
     // chosen after it); ERKStepGetLastStep is not yet updated there.
     double h = 0.0;
-    ERKStepGetCurrentStep(plugin->state_->arkode_mem, &h);
+    sun::erk::GetCurrentStep(plugin->state_->arkode_mem, &h);
     if (h > 0.0) {
       plugin->state_->last_h = h;
       plugin->state_->link.hook().SetStepSize(h);

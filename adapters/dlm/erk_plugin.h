@@ -42,6 +42,7 @@
 #include "dlm/mechanical_system.h"
 #include "dlm/multiplier_options.h"
 #include "dlm/stepped_rhs.h"
+#include "dlm/version.h"  // checks the SUNDIALS headers' major version
 
 namespace dlm {
 

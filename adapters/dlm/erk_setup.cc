@@ -9,12 +9,13 @@
 #include "dlm/internal/butcher_tables.h"
 #include "dlm/error.h"
 #include "dlm/internal/serial_vector_ops.h"
+#include "dlm/internal/sundials_compat.h"
 #include "dlm/internal/sundials_flags.h"
 
 namespace dlm {
 namespace internal {
 
-std::string ArkFlagName(int flag) { return FlagName(&ERKStepGetReturnFlagName, flag); }
+std::string ArkFlagName(int flag) { return FlagName(&sun::erk::GetReturnFlagName, flag); }
 
 void ReportFailedStep(const std::string& what, const CallbackError& error, int flag,
                       RunSummary* summary) {
@@ -46,13 +47,18 @@ ErkStepMemory CreateFixedStepErk(const std::string& method, ARKRhsFn rhs,
   erk.mem.reset(ERKStepCreate(rhs, t0, erk.y.get(), erk.ctx.get()));
   if (!erk.mem) throw Error(ReturnCode::kInternal, "ERKStepCreate failed");
   erk.sundials_message = std::make_unique<std::string>();
-  CheckArk(ERKStepSetErrHandlerFn(erk.mem.get(), &KeepSundialsMessage, erk.sundials_message.get()),
-           "ERKStepSetErrHandlerFn");
+  CheckArk(sun::KeepArkodeErrors(erk.ctx.get(), erk.mem.get(), erk.sundials_message.get()),
+           "the error handler");
   CheckArk(ERKStepSetTable(erk.mem.get(), erk.table.get()), "ERKStepSetTable");
-  CheckArk(ERKStepSetUserData(erk.mem.get(), user_data), "ERKStepSetUserData");
-  CheckArk(ERKStepSetFixedStep(erk.mem.get(), h), "ERKStepSetFixedStep");
-  CheckArk(ERKStepSetPostprocessStepFn(erk.mem.get(), postprocess), "ERKStepSetPostprocessStepFn");
+  CheckArk(sun::erk::SetUserData(erk.mem.get(), user_data), "ERKStepSetUserData");
+  CheckArk(sun::erk::SetFixedStep(erk.mem.get(), h), "ERKStepSetFixedStep");
+  CheckArk(sun::erk::SetPostprocessStepFn(erk.mem.get(), postprocess), "ERKStepSetPostprocessStepFn");
+  erk.reuses_last_stage = sun::ReusesLastStage(erk.table.get());
   return erk;
+}
+
+void RestartStageZero(ErkStepMemory& erk, double t) {
+  if (erk.reuses_last_stage) CheckArk(sun::erk::Reset(erk.mem.get(), t, erk.y.get()), "ERKStepReset");
 }
 
 }  // namespace internal

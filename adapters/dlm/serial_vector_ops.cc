@@ -20,23 +20,23 @@ using Map = Eigen::Map<Eigen::VectorXd>;
 
 Map View(N_Vector v) { return Map(NV_DATA_S(v), NV_LENGTH_S(v)); }
 
-void LinearSum(realtype a, N_Vector x, realtype b, N_Vector y, N_Vector z) {
+void LinearSum(sunrealtype a, N_Vector x, sunrealtype b, N_Vector y, N_Vector z) {
   View(z) = a * View(x) + b * View(y);
 }
 
-void Scale(realtype c, N_Vector x, N_Vector z) { View(z) = c * View(x); }
+void Scale(sunrealtype c, N_Vector x, N_Vector z) { View(z) = c * View(x); }
 
-void Const(realtype c, N_Vector z) { View(z).setConstant(c); }
+void Const(sunrealtype c, N_Vector z) { View(z).setConstant(c); }
 
-realtype WSqrSumLocal(N_Vector x, N_Vector w) {
+sunrealtype WSqrSumLocal(N_Vector x, N_Vector w) {
   return View(x).cwiseProduct(View(w)).squaredNorm();
 }
 
-realtype WrmsNorm(N_Vector x, N_Vector w) {
+sunrealtype WrmsNorm(N_Vector x, N_Vector w) {
   return std::sqrt(WSqrSumLocal(x, w) / static_cast<double>(NV_LENGTH_S(x)));
 }
 
-int LinearCombination(int nvec, realtype* c, N_Vector* X, N_Vector z) {
+int LinearCombination(int nvec, sunrealtype* c, N_Vector* X, N_Vector z) {
   if (nvec < 1) return -1;
   // Chunks small enough that the partial sum stays in L1 while the terms stream through.
   constexpr Eigen::Index kChunk = 512;

@@ -5,6 +5,7 @@
 #include <dlfcn.h>
 
 #include <arkode/arkode_erkstep.h>
+#include <sundials/sundials_config.h>
 #include <sundials/sundials_version.h>
 
 #include <fstream>
@@ -23,6 +24,7 @@ std::string Dirname(const std::string& path) {
 
 SundialsBuildInfo GetSundialsBuildInfo() {
   SundialsBuildInfo info;
+  info.built_against = SUNDIALS_VERSION;
   char version[64] = {0};
   if (SUNDIALSGetVersion(version, sizeof(version)) == 0) info.version = version;
   Dl_info dl{};
@@ -50,6 +52,11 @@ std::string DescribeSundialsBuild(const SundialsBuildInfo& info) {
   } else {
     text += " (no optimisation marker: not the build of scripts/quickstart.sh deps; Debian's "
             "packaged SUNDIALS is compiled without optimisation)";
+  }
+  text += "; built against SUNDIALS " + info.built_against;
+  const auto major = [](const std::string& v) { return v.substr(0, v.find('.')); };
+  if (!info.version.empty() && major(info.version) != major(info.built_against)) {
+    text += " (another major version than the one loaded: rebuild dlm against it)";
   }
   return text;
 }

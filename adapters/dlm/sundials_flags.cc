@@ -5,7 +5,6 @@
 #include <cstdlib>
 #include <sstream>
 
-#include "dlm/internal/callback_guard.h"
 #include "dlm/error.h"
 
 namespace dlm {
@@ -25,15 +24,6 @@ void CheckFlag(int flag, const char* call, FlagNameFn get_name) {
     os << call << " failed: " << FlagName(get_name, flag);
     throw Error(ReturnCode::kInternal, os.str());
   }
-}
-
-void KeepSundialsMessage(int error_code, const char*, const char* function, char* msg,
-                         void* eh_data) {
-  constexpr int kWarning = 99;  // ARK_WARNING, CV_WARNING, IDA_WARNING
-  if (error_code == kWarning) return;
-  CallbackError ignored;
-  GuardCallback(&ignored,
-                [&] { *static_cast<std::string*>(eh_data) = std::string(function) + ": " + msg; });
 }
 
 }  // namespace internal

@@ -3,16 +3,21 @@
 #include "dlm/internal/sundials_handles.h"
 
 #include "dlm/error.h"
+#include "dlm/internal/sundials_compat.h"
 
 namespace dlm {
 namespace internal {
 
 ContextHandle MakeContext() {
   SUNContext ctx = nullptr;
-  if (SUNContext_Create(nullptr, &ctx) != 0 || ctx == nullptr) {
+  if (sun::CreateContext(&ctx) != 0 || ctx == nullptr) {
     throw Error(ReturnCode::kInternal, "SUNContext_Create failed");
   }
-  return ContextHandle(ctx);
+  ContextHandle handle(ctx);
+  if (sun::ConfigureOwnedContext(ctx) != 0) {
+    throw Error(ReturnCode::kInternal, "SUNLogger_SetWarningFilename(stderr) failed");
+  }
+  return handle;
 }
 
 }  // namespace internal

@@ -31,7 +31,7 @@ int main(void) {
   int k, flag, status = 1;
   sunrealtype* s;
 
-  if (SUNContext_Create(NULL, &ctx) != 0) return 1;
+  if (SUNContext_Create(DLM_SUN_COMM_NULL, &ctx) != 0) return 1; /* NULL before SUNDIALS 7 */
   y = N_VNew_Serial(4, ctx);
   s = N_VGetArrayPointer(y);
   s[0] = 1.0, s[1] = 0.0, s[2] = 0.0, s[3] = 0.0; /* horizontal, at rest */

@@ -28,20 +28,26 @@ int main(void) {
   void* dlm_mem = NULL; /* dlm */
   sunrealtype t = 0.0, P_start = 0.0, max_abs_P = 0.0;
   sunrealtype max_P_starts = 0.0, max_V_starts = 0.0;
-  long nst = 0, nfe = 0, n_rhs = 0, n_fact = 0;
+  long nst = 0, n_rhs = 0, n_fact = 0;
   int k, flag, status = 1;
   sunrealtype* s;
 
-  if (SUNContext_Create(NULL, &ctx) != 0) return 1;
+  if (SUNContext_Create(DLM_SUN_COMM_NULL, &ctx) != 0) return 1; /* NULL before SUNDIALS 7 */
   y = N_VNew_Serial(4, ctx);
   s = N_VGetArrayPointer(y);
   s[0] = 1.1, s[1] = 0.0, s[2] = 0.1, s[3] = 0.0; /* off the circle, moving outwards */
 
   arkode_mem = ERKStepCreate(FreeFallRhs, 0.0, y, ctx);
   ERKStepSetTableNum(arkode_mem, ARKODE_ZONNEVELD_5_3_4);
+#if SUNDIALS_VERSION_MAJOR >= 7 /* SUNDIALS 7.1 moved the options all steppers share to ARKode* */
+  ARKodeSetFixedStep(arkode_mem, h);
+  ARKodeSetUserData(arkode_mem, &user);
+  ARKodeSetPostprocessStepFn(arkode_mem, CountSteps);
+#else
   ERKStepSetFixedStep(arkode_mem, h);
   ERKStepSetUserData(arkode_mem, &user);
   ERKStepSetPostprocessStepFn(arkode_mem, CountSteps);
+#endif
 
   /* dlm: the constraint, then the attachment (ERKStep keeps its options). */
   flag = RodCreate(&l, &dlm_mem); /* DLMCreate and the rod's P, C, Ċ y − ḋ (c_rod_model.h) */
@@ -57,24 +63,30 @@ int main(void) {
   }
 
   for (k = 1; k <= 100; ++k) { /* output every 0.1 s */
+#if SUNDIALS_VERSION_MAJOR >= 7
+    flag = ARKodeEvolve(arkode_mem, k * 0.1, y, &t, ARK_NORMAL);
+#else
     flag = ERKStepEvolve(arkode_mem, k * 0.1, y, &t, ARK_NORMAL);
+#endif
     if (flag < 0) {
-      fprintf(stderr, "ERKStepEvolve failed at t = %g (flag %d): %s\n", t, flag,
+      fprintf(stderr, "the evolve call failed at t = %g (flag %d): %s\n", t, flag,
               DLMGetLastErrorMessage(dlm_mem));
       goto done;
     }
     RodOutput(dlm_mem, k, 100, t, y, &max_abs_P); /* dlm: |P|, |C y| */
   }
 
+#if SUNDIALS_VERSION_MAJOR >= 7
+  ARKodeGetNumSteps(arkode_mem, &nst);
+#else
   ERKStepGetNumSteps(arkode_mem, &nst);
-  ERKStepGetNumRhsEvals(arkode_mem, &nfe);
+#endif
   DLMGetNumRhsEvals(dlm_mem, &n_rhs);                         /* dlm */
   DLMGetNumFactorizations(dlm_mem, &n_fact);                  /* dlm */
   DLMGetMaxViolations(dlm_mem, &max_P_starts, &max_V_starts); /* dlm */
   printf(
-      "ERKStep: %ld steps, %ld RHS evaluations; the program's post-process function counted "
-      "%ld steps\n",
-      nst, nfe, user.steps);
+      "ERKStep: %ld steps; the program's post-process function counted %ld steps\n", nst,
+      user.steps);
   printf(
       "dlm: %ld constrained RHS evaluations, %ld factorisations; max over step starts "
       "|P| = %.3e (the start), |C y - d| = %.3e\n",
@@ -85,7 +97,11 @@ int main(void) {
 
 done:
   DLMFree(&dlm_mem); /* dlm */
+#if SUNDIALS_VERSION_MAJOR >= 7
+  ARKodeFree(&arkode_mem);
+#else
   ERKStepFree(&arkode_mem);
+#endif
   N_VDestroy(y);
   SUNContext_Free(&ctx);
   return status;

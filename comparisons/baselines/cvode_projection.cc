@@ -22,6 +22,7 @@
 #include "dlm/error.h"
 #include "dlm/internal/option_checks.h"
 #include "dlm/internal/serial_vector_ops.h"
+#include "dlm/internal/sundials_compat.h"
 #include "dlm/internal/sundials_flags.h"
 #include "dlm/internal/sundials_handles.h"
 
@@ -404,8 +405,7 @@ RunSummary CvodeProjection::Run(double t0, ConstVectorRef x0, ConstVectorRef y0,
     if (!mem) throw Error(ReturnCode::kInternal, "CVodeCreate failed");
     cvode_mem_ = mem.get();
     ewt_ = ewt.get();
-    Check(CVodeSetErrHandlerFn(mem.get(), &internal::KeepSundialsMessage, &cvode_message),
-          "CVodeSetErrHandlerFn");
+    Check(sun::KeepCvodeErrors(ctx.get(), mem.get(), &cvode_message), "the error handler");
     Check(CVodeInit(mem.get(), &CvodeProjection::RhsFn, t0, yv.get()), "CVodeInit");
     Check(CVodeSetUserData(mem.get(), this), "CVodeSetUserData");
     Check(CVodeSVtolerances(mem.get(), options_.rtol, atol.get()), "CVodeSVtolerances");

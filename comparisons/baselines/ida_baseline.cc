@@ -30,6 +30,7 @@
 #include "dlm/multiplier_options.h"
 #include "dlm/internal/serial_vector_ops.h"
 #include "dlm/internal/sparse_mechanical_rhs.h"
+#include "dlm/internal/sundials_compat.h"
 #include "dlm/internal/sundials_flags.h"
 #include "dlm/internal/sundials_handles.h"
 
@@ -177,11 +178,10 @@ void IdaBaseline::ConsistentStart(double t0, VectorRef x, VectorRef y) {
 }
 
 void IdaBaseline::SetUpIda(void* mem, double t0, double t_stop, N_Vector uu, N_Vector up,
-                           N_Vector id, N_Vector atol, std::string* ida_message) {
+                           N_Vector id, N_Vector atol) {
   const double* u = N_VGetArrayPointer(uu);
   const double* u_dot = N_VGetArrayPointer(up);
   const double* id_data = N_VGetArrayPointer(id);
-  Check(IDASetErrHandlerFn(mem, &internal::KeepSundialsMessage, ida_message), "IDASetErrHandlerFn");
   Check(IDAInit(mem, &IdaBaseline::ResidualFn, t0, uu, up), "IDAInit");
   Check(IDASetUserData(mem, this), "IDASetUserData");
   if (options_.scale_by_step) {
@@ -365,7 +365,8 @@ RunSummary IdaBaseline::Run(double t0, ConstVectorRef x0, ConstVectorRef y0, dou
     IdaHandle mem(IDACreate(ctx.get()));
     if (!mem) throw Error(ReturnCode::kInternal, "IDACreate failed");
     ida_mem_ = mem.get();
-    SetUpIda(mem.get(), t0, t_stop, uu.get(), up.get(), id.get(), atol.get(), &ida_message);
+    Check(sun::KeepIdaErrors(ctx.get(), mem.get(), &ida_message), "the error handler");
+    SetUpIda(mem.get(), t0, t_stop, uu.get(), up.get(), id.get(), atol.get());
 
     LinearSolverParts linear_solver;
     AttachLinearSolver(mem.get(), ctx.get(), uu.get(), up.get(), t0, &linear_solver);

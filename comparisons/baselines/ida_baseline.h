@@ -299,7 +299,7 @@ class IdaBaseline {
   // weight function and IDA's own first step for it, the id mask and suppress_alg, the order,
   // the step bounds. uu, up hold u₀, u̇₀; id the differential mask; atol the absolute tolerances.
   void SetUpIda(void* mem, double t0, double t_stop, N_Vector uu, N_Vector up, N_Vector id,
-                N_Vector atol, std::string* ida_message);
+                N_Vector atol);
   // Creates the Newton matrix and solver of options.linear_solver ("klu", or "dense" with the
   // generated Jacobian unless generated_jacobian is false) and attaches them to IDA; probes the
   // pattern at (t0, uu, up) when the Jacobian is generated.

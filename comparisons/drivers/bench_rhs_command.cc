@@ -34,6 +34,7 @@
 
 #include "dlm/internal/erk_setup.h"
 #include "dlm/error.h"
+#include "dlm/internal/sundials_compat.h"
 #include "drivers/commands.h"
 #include "drivers/small_floor.h"
 #include "problems/andrews.h"
@@ -82,11 +83,11 @@ double RunLoop(const BenchRhsFlags& flags, const std::string& variant, long eval
   if (variant == "erkstep-stage") {
     internal::ErkStepMemory erk =
         internal::CreateFixedStepErk("rk4", ZeroRhs, nullptr, nullptr, 0.0, state, h);
-    internal::CheckArk(ERKStepSetMaxNumSteps(erk.mem.get(), evaluations), "ERKStepSetMaxNumSteps");
+    internal::CheckArk(sun::erk::SetMaxNumSteps(erk.mem.get(), evaluations), "ERKStepSetMaxNumSteps");
     double t = 0.0;
     const auto evolve = std::chrono::steady_clock::now();
     for (long s = 0; s < evaluations / 4; ++s) {
-      internal::CheckArk(ERKStepEvolve(erk.mem.get(), 1e30, erk.y.get(), &t, ARK_ONE_STEP),
+      internal::CheckArk(sun::erk::Evolve(erk.mem.get(), 1e30, erk.y.get(), &t, ARK_ONE_STEP),
                          "ERKStepEvolve");
     }
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - evolve).count();

@@ -18,6 +18,7 @@
 
 #include "dlm/arkstep_plugin.h"
 #include "dlm/cvode_plugin.h"
+#include "dlm/dlm_c.h"  // DLM_SUN_COMM_NULL
 #include "dlm/erk_plugin.h"
 #include "pendulum.h"
 
@@ -111,30 +112,58 @@ void Report(const char* what, bool sparse, int flag, const std::string& error,
 void RunErk(const dlm::MechanicalSystem& model, bool sparse, SUNContext ctx) {
   N_Vector y = Start(model, ctx);
   void* mem = ERKStepCreate(FreeFall, 0.0, y, ctx);  // the program's set-up …
+#if SUNDIALS_VERSION_MAJOR >= 7  // 7.1 moved the functions every ARKODE stepper shares to ARKode*
+  ARKodeSetFixedStep(mem, 1e-3);
+  ARKodeSetMaxNumSteps(mem, 100000);
+#else
   ERKStepSetFixedStep(mem, 1e-3);
   ERKStepSetMaxNumSteps(mem, 100000);
+#endif
   dlm::ErkPlugin plugin(model);  // … plus the dlm lines
   int flag = plugin.Attach(mem, FreeFall, nullptr, nullptr, 0.0, y, 1e-3);
   double t = 0.0;
+#if SUNDIALS_VERSION_MAJOR >= 7
+  if (flag == 0) flag = ARKodeEvolve(mem, 1.0, y, &t, ARK_NORMAL);
+#else
   if (flag == 0) flag = ERKStepEvolve(mem, 1.0, y, &t, ARK_NORMAL);
+#endif
   Report("ERKStep", sparse, flag, plugin.last_error(), plugin.counters(),
          plugin.rhs().LinearSolverDescription(), 1e-9);
+#if SUNDIALS_VERSION_MAJOR >= 7
+  ARKodeFree(&mem);
+#else
   ERKStepFree(&mem);
+#endif
   N_VDestroy(y);
 }
 
 void RunArk(const dlm::MechanicalSystem& model, bool sparse, SUNContext ctx) {
   N_Vector y = Start(model, ctx);
   void* mem = ARKStepCreate(FreeFall, nullptr, 0.0, y, ctx);
+#if SUNDIALS_VERSION_MAJOR >= 7
+  ARKodeSStolerances(mem, 1e-8, 1e-10);
+  ARKodeSetMaxNumSteps(mem, 100000);
+#else
   ARKStepSStolerances(mem, 1e-8, 1e-10);
   ARKStepSetMaxNumSteps(mem, 100000);
+#endif
   dlm::ArkStepPlugin plugin(model);
   int flag = plugin.Attach(mem, FreeFall, nullptr, nullptr, 0.0, y, 0.0);
   double t = 0.0;
-  for (int k = 1; k <= 10 && flag >= 0; ++k) flag = ARKStepEvolve(mem, 0.1 * k, y, &t, ARK_NORMAL);
+  for (int k = 1; k <= 10 && flag >= 0; ++k) {
+#if SUNDIALS_VERSION_MAJOR >= 7
+    flag = ARKodeEvolve(mem, 0.1 * k, y, &t, ARK_NORMAL);
+#else
+    flag = ARKStepEvolve(mem, 0.1 * k, y, &t, ARK_NORMAL);
+#endif
+  }
   Report("ARKStep", sparse, flag, plugin.last_error(), plugin.counters(),
          plugin.rhs().LinearSolverDescription(), 1e-9);
+#if SUNDIALS_VERSION_MAJOR >= 7
+  ARKodeFree(&mem);
+#else
   ARKStepFree(&mem);
+#endif
   N_VDestroy(y);
 }
 
@@ -160,7 +189,7 @@ void RunCvode(const dlm::MechanicalSystem& model, bool sparse, SUNContext ctx) {
 
 int main() {
   SUNContext ctx = nullptr;
-  if (SUNContext_Create(nullptr, &ctx) != 0) return 1;
+  if (SUNContext_Create(DLM_SUN_COMM_NULL, &ctx) != 0) return 1;  // dlm_c.h
   Pendulum pendulum;
   Chain chain(50);
   for (bool sparse : {false, true}) {

@@ -10,6 +10,7 @@
 #include <string>
 
 #include "dlm/internal/butcher_tables.h"
+#include "dlm/internal/sundials_compat.h"
 #include "dlm/internal/sundials_handles.h"
 
 namespace dlm {
@@ -44,9 +45,9 @@ struct ErkProgram {
     internal::ButcherTableHandle table = MakeButcherTable(method);
     ERKStepSetTable(mem.get(), table.get());
     if (h > 0.0) {
-      ERKStepSetFixedStep(mem.get(), h);
+      sun::erk::SetFixedStep(mem.get(), h);
     } else {
-      ERKStepSStolerances(mem.get(), tol, tol);
+      sun::erk::SStolerances(mem.get(), tol, tol);
     }
   }
   const double* state() { return N_VGetArrayPointer(y.get()); }

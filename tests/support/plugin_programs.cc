@@ -16,6 +16,7 @@
 #include "dlm/internal/plugin_access.h"
 #include "dlm/cvode_plugin.h"
 #include "dlm/erk_plugin.h"
+#include "dlm/internal/sundials_compat.h"
 #include "dlm/internal/sundials_handles.h"
 
 namespace dlm {
@@ -140,17 +141,17 @@ struct ErkStepCalls {
     return ERKStepCreate(FreeMotion::Rhs, t0, y, ctx);
   }
   static void SetTable(void* mem, ARKodeButcherTable table) { ERKStepSetTable(mem, table); }
-  static void SetFixedStep(void* mem, double h) { ERKStepSetFixedStep(mem, h); }
-  static void SetTolerances(void* mem, double r, double a) { ERKStepSStolerances(mem, r, a); }
-  static void SetMaxNumSteps(void* mem, long n) { ERKStepSetMaxNumSteps(mem, n); }
+  static void SetFixedStep(void* mem, double h) { sun::erk::SetFixedStep(mem, h); }
+  static void SetTolerances(void* mem, double r, double a) { sun::erk::SStolerances(mem, r, a); }
+  static void SetMaxNumSteps(void* mem, long n) { sun::erk::SetMaxNumSteps(mem, n); }
   static int Evolve(void* mem, double tout, N_Vector y, double* t, int task) {
-    return ERKStepEvolve(mem, tout, y, t, task);
+    return sun::erk::Evolve(mem, tout, y, t, task);
   }
   static void Counts(void* mem, long* steps, long* attempts) {
-    ERKStepGetNumSteps(mem, steps);
-    ERKStepGetNumStepAttempts(mem, attempts);
+    sun::erk::GetNumSteps(mem, steps);
+    sun::erk::GetNumStepAttempts(mem, attempts);
   }
-  static void Free(void** mem) { ERKStepFree(mem); }
+  static void Free(void** mem) { sun::erk::Free(mem); }
 };
 
 struct ArkStepCalls {
@@ -162,17 +163,17 @@ struct ArkStepCalls {
   static void SetTable(void* mem, ARKodeButcherTable table) {
     ARKStepSetTables(mem, table->q, table->p, nullptr, table);
   }
-  static void SetFixedStep(void* mem, double h) { ARKStepSetFixedStep(mem, h); }
-  static void SetTolerances(void* mem, double r, double a) { ARKStepSStolerances(mem, r, a); }
-  static void SetMaxNumSteps(void* mem, long n) { ARKStepSetMaxNumSteps(mem, n); }
+  static void SetFixedStep(void* mem, double h) { sun::ark::SetFixedStep(mem, h); }
+  static void SetTolerances(void* mem, double r, double a) { sun::ark::SStolerances(mem, r, a); }
+  static void SetMaxNumSteps(void* mem, long n) { sun::ark::SetMaxNumSteps(mem, n); }
   static int Evolve(void* mem, double tout, N_Vector y, double* t, int task) {
-    return ARKStepEvolve(mem, tout, y, t, task);
+    return sun::ark::Evolve(mem, tout, y, t, task);
   }
   static void Counts(void* mem, long* steps, long* attempts) {
-    ARKStepGetNumSteps(mem, steps);
-    ARKStepGetNumStepAttempts(mem, attempts);
+    sun::ark::GetNumSteps(mem, steps);
+    sun::ark::GetNumStepAttempts(mem, attempts);
   }
-  static void Free(void** mem) { ARKStepFree(mem); }
+  static void Free(void** mem) { sun::ark::Free(mem); }
 };
 
 // A user's ERKStep or ARKStep program: table, fixed step or tolerances, the plugin attached.

@@ -15,6 +15,7 @@
 #include "dlm/erk_plugin.h"
 #include "dlm/internal/run_clock.h"
 #include "dlm/internal/step_hook.h"
+#include "dlm/internal/sundials_compat.h"
 #include "dlm/internal/sundials_handles.h"
 #include "support/plugin_programs.h"
 
@@ -63,7 +64,7 @@ class ErkPluginStepper : public Stepper {
     internal::ErkStepHandle mem(ERKStepCreate(UserRhs, t0, y.get(), ctx.get()));
     internal::ButcherTableHandle table = MakeButcherTable(method_);
     ERKStepSetTable(mem.get(), table.get());
-    ERKStepSetFixedStep(mem.get(), h_);
+    sun::erk::SetFixedStep(mem.get(), h_);
     RunSummary summary;
     summary.t_final = t0;
     if (plugin_.Attach(mem.get(), observer_ ? UserRhs : nullptr, this, nullptr, t0, y.get(), h_) !=
@@ -77,7 +78,7 @@ class ErkPluginStepper : public Stepper {
     if (output) clock.Excluding([&] { output(0, t0, s); });
     for (long step = 1; step <= steps; ++step) {
       double t = 0.0;
-      if (ERKStepEvolve(mem.get(), t_end, y.get(), &t, ARK_ONE_STEP) < 0) {
+      if (sun::erk::Evolve(mem.get(), t_end, y.get(), &t, ARK_ONE_STEP) < 0) {
         summary.status = plugin_.last_error_code() == ReturnCode::kSuccess
                              ? ReturnCode::kIntegratorFailure
                              : plugin_.last_error_code();

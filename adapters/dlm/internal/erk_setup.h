@@ -27,11 +27,20 @@ struct ErkStepMemory {
   ContextHandle ctx;
   NVectorHandle y;           ///< the state that ERKStepEvolve advances; the start values at first
   ButcherTableHandle table;  ///< the method's table (ERKStep works on its own copy)
-  /// ERKStep's last error message, kept by KeepSundialsMessage instead of printed on stderr (the
+  /// ERKStep's last error message, kept by sun::KeepArkodeErrors instead of printed on stderr (the
   /// drivers report failures in their run summary); on the heap so that moves keep its address.
   std::unique_ptr<std::string> sundials_message;
   ErkStepHandle mem;
+  /// SUNDIALS 7 would take stage 0 of each step from the last stage of the one before (a
+  /// stiffly accurate table, sun::ReusesLastStage), with that step's compensation terms: the
+  /// drivers then RestartStageZero after each accepted step.
+  bool reuses_last_stage = false;
 };
+
+/// Makes stage 0 of the next step a fresh evaluation at (t, erk.y) when erk.reuses_last_stage
+/// (ERKStepReset/ARKodeReset, which keeps ERKStep's counters); nothing otherwise. Throws
+/// Error(kInternal) when SUNDIALS refuses.
+void RestartStageZero(ErkStepMemory& erk, double t);
 
 /// ERKStep for the method `method` (a name of MethodNames()) from (t0, state0) in fixed-step mode
 /// with step size h > 0, with `rhs` as the RHS function, `postprocess` as the post-process-step

@@ -14,7 +14,8 @@ namespace dlm {
 
 /// What is known of the SUNDIALS this process runs on.
 struct SundialsBuildInfo {
-  std::string version;       ///< SUNDIALSGetVersion, e.g. "6.4.1"
+  std::string version;       ///< SUNDIALSGetVersion of the loaded library, e.g. "7.1.1"
+  std::string built_against;  ///< SUNDIALS_VERSION of the headers dlm was compiled with
   std::string library_path;  ///< the loaded ARKODE library (dladdr of ERKStepCreate); "" if unknown
   bool optimised = false;    ///< the marker of scripts/build_sundials.sh says optimised=yes
   std::string build_flags;   ///< the marker's c_flags (empty without a marker)
@@ -23,8 +24,9 @@ struct SundialsBuildInfo {
 /// Reads the facts above from the running process.
 SundialsBuildInfo GetSundialsBuildInfo();
 
-/// One line for `dlm --version`: "SUNDIALS 6.4.1, /path/libsundials_arkode.so.5 (optimised: …)"
-/// or "(… no optimisation marker: Debian's packaged build is compiled without optimisation)".
+/// One line for `dlm --version`: "SUNDIALS 7.1.1, /path/libsundials_arkode.so.6 (optimised: …);
+/// built against SUNDIALS 7.1.1" or "(… no optimisation marker: Debian's packaged build is
+/// compiled without optimisation)"; a loaded major version other than the built one is named.
 std::string DescribeSundialsBuild(const SundialsBuildInfo& info);
 
 }  // namespace dlm

@@ -2,8 +2,8 @@
 /// \file
 /// Return flags and error messages of the SUNDIALS packages, one implementation for all of them:
 /// each package's XGetReturnFlagName returns a malloc'ed string the caller must free, set-up
-/// calls are checked the same way, and an error handler keeps the package's last message for a
-/// run summary instead of printing it.
+/// calls are checked the same way. (The error handlers that keep a package's last message are
+/// version-dependent: sundials_compat.h.)
 #ifndef DLM_SUNDIALS_FLAGS_H_
 #define DLM_SUNDIALS_FLAGS_H_
 
@@ -19,10 +19,6 @@ using FlagNameFn = char* (*)(long int flag);
 std::string FlagName(FlagNameFn get_name, int flag);
 /// Throws Error(kInternal) "CALL failed: NAME" when flag < 0.
 void CheckFlag(int flag, const char* call, FlagNameFn get_name);
-/// An XErrHandlerFn (ARKODE, CVODE, IDA share the signature and the warning code 99): keeps
-/// "function: message" of the last error in the std::string eh_data; warnings are dropped.
-void KeepSundialsMessage(int error_code, const char* module, const char* function, char* msg,
-                         void* eh_data);
 
 }  // namespace internal
 }  // namespace dlm

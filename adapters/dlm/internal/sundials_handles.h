@@ -18,6 +18,7 @@
 #include <sundials/sundials_nonlinearsolver.h>
 
 #include "dlm/internal/butcher_tables.h"  // ButcherTableHandle (public: MakeButcherTable returns it)
+#include "dlm/internal/sundials_compat.h"
 
 namespace dlm {
 namespace internal {
@@ -48,7 +49,7 @@ using NVectorHandle = std::unique_ptr<std::remove_pointer_t<N_Vector>, NVectorDe
 /// An integrator memory freed by `Free` (e.g. MemoryHandle<IDAFree> where IDA is linked).
 template <void (*Free)(void**)>
 using MemoryHandle = std::unique_ptr<void, MemoryDeleter<Free>>;
-using ErkStepHandle = MemoryHandle<ERKStepFree>;
+using ErkStepHandle = MemoryHandle<sun::erk::Free>;
 using CvodeHandle = MemoryHandle<CVodeFree>;
 using MatrixHandle = std::unique_ptr<std::remove_pointer_t<SUNMatrix>, MatrixDeleter>;
 using LinearSolverHandle =
@@ -56,7 +57,8 @@ using LinearSolverHandle =
 using NonlinearSolverHandle =
     std::unique_ptr<std::remove_pointer_t<SUNNonlinearSolver>, NonlinearSolverDeleter>;
 
-/// A new SUNDIALS context; throws Error(kInternal) when SUNDIALS refuses.
+/// A new SUNDIALS context owned by dlm, quiet on standard output (sun::ConfigureOwnedContext);
+/// throws Error(kInternal) when SUNDIALS refuses.
 ContextHandle MakeContext();
 
 }  // namespace internal
