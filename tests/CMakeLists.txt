@@ -47,6 +47,10 @@ find_package(Python3 COMPONENTS Interpreter REQUIRED)
 add_test(NAME layers.includes_run_one_way
          COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/scripts/check_layers.py
                  ${PROJECT_SOURCE_DIR})
+# The README's code blocks are contiguous runs of the example programs built and run below.
+add_test(NAME docs.readme_examples
+         COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/scripts/check_readme_examples.py
+                 ${PROJECT_SOURCE_DIR})
 # The installed headers are the set docs/api.md lists, each compiles alone, and the shared
 # libraries export nothing of the internals (scripts/check_public_headers.sh; installs into a
 # temporary prefix).
