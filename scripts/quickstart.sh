@@ -39,7 +39,8 @@ else
   echo "== Debian packages: all there"
 fi
 # The optimised SUNDIALS that the default `cmake -S . -B build` finds (docs/sundials.md).
-bash scripts/build_sundials.sh
+bash scripts/build_sundials.sh 7.1.1
+bash scripts/build_sundials.sh 6.4.1
 if [ "$mode" = deps ]; then exit 0; fi
 
 jobs=$(nproc)
