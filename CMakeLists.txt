@@ -52,11 +52,18 @@ if(DLM_BUILD_COMPARISONS)
 else()
   set(_dlm_sundials_components arkode cvode)
 endif()
-# A range: SUNDIALS' version file accepts the same major version only.
-set(DLM_SUNDIALS_VERSION_RANGE 6.4...<8)
-find_package(SUNDIALS ${DLM_SUNDIALS_VERSION_RANGE} REQUIRED COMPONENTS ${_dlm_sundials_components}
+# Supported: 6.4 and 7.1 or later 7.x. A plain minimum, because a range cannot pass both version
+# files: 6.4.1's is SameMajorVersion (it refuses a range whose ends differ in major version, such
+# as 6.4...<8), 7.1.1's AnyNewerVersion (it accepts 8.0 too). The rest is checked here.
+set(DLM_SUNDIALS_MIN_VERSION 6.4)
+find_package(SUNDIALS ${DLM_SUNDIALS_MIN_VERSION} REQUIRED COMPONENTS ${_dlm_sundials_components}
              PATHS ${DLM_SUNDIALS_PREFIX} NO_DEFAULT_PATH)
 message(STATUS "dlm: SUNDIALS ${SUNDIALS_VERSION} from ${SUNDIALS_DIR}")
+if(SUNDIALS_VERSION VERSION_GREATER_EQUAL 8 OR
+   (SUNDIALS_VERSION VERSION_GREATER_EQUAL 7 AND SUNDIALS_VERSION VERSION_LESS 7.1))
+  message(FATAL_ERROR "dlm: SUNDIALS ${SUNDIALS_VERSION} in ${DLM_SUNDIALS_PREFIX} is not "
+          "supported: dlm builds against 6.4 or 7.1 and later 7.x (docs/install.md)")
+endif()
 string(REPLACE "." ";" _dlm_sundials_version_parts "${SUNDIALS_VERSION}")
 list(GET _dlm_sundials_version_parts 0 DLM_SUNDIALS_VERSION_MAJOR)
 list(GET _dlm_sundials_version_parts 1 DLM_SUNDIALS_VERSION_MINOR)

@@ -36,8 +36,8 @@ install(FILES ${DLM_PUBLIC_HEADERS} ${PROJECT_BINARY_DIR}/include/dlm/version.h
         DESTINATION include/dlm)
 install(EXPORT dlmTargets NAMESPACE dlm:: DESTINATION ${DLM_INSTALL_CMAKEDIR})
 
-# The versions the config asks for: SUNDIALS' range is DLM_SUNDIALS_VERSION_RANGE of
-# CMakeLists.txt, and the config checks the major version found against the one built with.
+# The versions the config asks for: SUNDIALS' minimum is CMakeLists.txt's (both version files
+# accept it), and the config checks the major version found against the one built with.
 set(DLM_EIGEN3_MIN_VERSION 3.4)
 configure_package_config_file(${PROJECT_SOURCE_DIR}/cmake/dlmConfig.cmake.in
   ${PROJECT_BINARY_DIR}/dlmConfig.cmake INSTALL_DESTINATION ${DLM_INSTALL_CMAKEDIR})
@@ -61,6 +61,10 @@ if(NOT DLM_SUNDIALS_PREFIX STREQUAL "/usr")
   set(DLM_PC_SUNDIALS_LIBS "-L${DLM_SUNDIALS_PREFIX}/lib -Wl,-rpath,${DLM_SUNDIALS_PREFIX}/lib ")
 endif()
 string(APPEND DLM_PC_SUNDIALS_LIBS "-lsundials_arkode -lsundials_cvode -lsundials_nvecserial")
+# SUNDIALS 7 keeps SUNContext_Create and the logger in a library of their own.
+if(DLM_SUNDIALS_VERSION_MAJOR GREATER_EQUAL 7)
+  string(APPEND DLM_PC_SUNDIALS_LIBS " -lsundials_core")
+endif()
 configure_file(${PROJECT_SOURCE_DIR}/cmake/dlm.pc.in ${PROJECT_BINARY_DIR}/dlm.pc @ONLY)
 install(FILES ${PROJECT_BINARY_DIR}/dlm.pc DESTINATION ${CMAKE_INSTALL_LIBDIR}/pkgconfig)
 # The licence travels with the package (BSD 3-Clause, LICENSE at the top of the source tree).

@@ -256,8 +256,13 @@ TEST(ArkStepPlugin, FixedStepsEvaluateOncePerStageAsErkStepDoes) {
             << "; largest difference from ERKStep's states " << max_difference << "\n";
   // The same method and step starts; ARKStep forms the stages with other vector operations.
   EXPECT_LT(max_difference, 1e-13);
-  EXPECT_EQ(nfe, steps * (table->stages + 1) + 1) << "one extra call per step (Hermite)";
-  EXPECT_EQ(ark_plugin.reused_evaluations(), steps - 1) << "the extra call serves stage 0";
+  if (sun::kArkStepCallsAfterStep) {  // SUNDIALS 6.4
+    EXPECT_EQ(nfe, steps * (table->stages + 1) + 1) << "one extra call per step (Hermite)";
+    EXPECT_EQ(ark_plugin.reused_evaluations(), steps - 1) << "the extra call serves stage 0";
+  } else {  // 7.x: no extra call, nothing to reuse
+    EXPECT_EQ(nfe, steps * table->stages);
+    EXPECT_EQ(ark_plugin.reused_evaluations(), 0);
+  }
   EXPECT_LE(ark_plugin.counters().rhs_evals, steps * table->stages + 2);
   ARKodeButcherTable_Free(table);
   sun::ark::Free(&ark);

@@ -173,7 +173,7 @@ int ArkStepPlugin::Rhs(double t, N_Vector y, N_Vector ydot, void* user_data) {
 int ArkStepPlugin::PostprocessStep(double t, N_Vector y, void* user_data) {
   auto* plugin = static_cast<ArkStepPlugin*>(user_data);
   const int flag = StepHook::PostprocessStep(t, y, &plugin->state_->link.hook());
-  plugin->state_->after_step = true;
+  plugin->state_->after_step = sun::kArkStepCallsAfterStep;  // SUNDIALS 6.4's extra call
   if (flag != 0 || plugin->state_->user_postprocess == nullptr) return flag;
   return plugin->state_->user_postprocess(t, y, plugin->state_->link.user_data());
 }

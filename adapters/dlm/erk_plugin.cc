@@ -10,6 +10,7 @@
 #include <nvector/nvector_serial.h>
 
 #include <cmath>
+#include <cstring>
 #include <sstream>
 
 namespace dlm {
@@ -23,7 +24,13 @@ struct ErkPlugin::State {
   void* arkode_mem = nullptr;
   ARKPostProcessFn user_postprocess = nullptr;
   double fixed_h = 0.0;  ///< > 0: fixed steps
-  double last_h = 0.0;   ///< size of the last accepted step (adaptive)
+  /// Fixed steps with a table whose last stage SUNDIALS 7 copies into the next stage 0
+  /// (sun::ReusesLastStage): that stage is evaluated as the next step's stage 0 (see Rhs).
+  bool last_stage_starts_next = false;
+  int stages = 0;
+  int stage = 0;                ///< index of the next stage of the current step
+  bool next_started = false;    ///< the last stage began the next step at next_state
+  Vector next_state;            ///< its state (y_{n+1}, bitwise for ARKODE's tables)
 };
 
 ErkPlugin::ErkPlugin(const MechanicalSystem& model, const MultiplierOptions& options)
@@ -48,7 +55,6 @@ int ErkPlugin::Attach(void* arkode_mem, ARKRhsFn user_rhs, void* user_data,
   state_->arkode_mem = arkode_mem;
   state_->user_postprocess = user_postprocess;
   state_->fixed_h = h;
-  state_->last_h = h;
   if (ERKStepReInit(arkode_mem, &ErkPlugin::Rhs, t0, y0) != ARK_SUCCESS ||
       sun::erk::SetUserData(arkode_mem, this) != ARK_SUCCESS ||
       sun::erk::SetPostprocessStepFn(arkode_mem, &ErkPlugin::PostprocessStep) != ARK_SUCCESS) {
@@ -64,6 +70,13 @@ int ErkPlugin::Attach(void* arkode_mem, ARKRhsFn user_rhs, void* user_data,
       sun::erk::SetMaxFirstGrowth(arkode_mem, growth);
     }
   }
+  ARKodeButcherTable current = nullptr;
+  ERKStepGetCurrentButcherTable(arkode_mem, &current);
+  state_->last_stage_starts_next = h > 0.0 && sun::ReusesLastStage(current);
+  state_->stages = current != nullptr ? current->stages : 0;
+  state_->stage = 0;
+  state_->next_started = false;
+  state_->next_state = Vector::Zero(state_->link.rhs().state_size());
   StepHook& hook = state_->link.hook();
   hook.set_allow_retry(h == 0.0);  // adaptive steps can retry a recoverable failure smaller
   try {
@@ -94,21 +107,29 @@ int ErkPlugin::Detach(double t, N_Vector y) {
 
 int ErkPlugin::Rhs(double t, N_Vector y, N_Vector ydot, void* user_data) {
   auto* plugin = static_cast<ErkPlugin*>(user_data);
-  if (plugin->state_->fixed_h == 0.0) {
+  State& s = *plugin->state_;
+  if (s.last_stage_starts_next && t >= s.link.rhs().step_start().t && s.stage++ == s.stages - 1) {
+    // The last stage of a stiffly accurate table is at (t_n + h, y_{n+1}) and has weight
+    // b_{s-1} = 0 in y_{n+1}; SUNDIALS 7 copies it into stage 0 of the next step. So it is
+    // evaluated as that stage 0, with the next step's start (fixed steps: the same h), exactly
+    // what 6.4 evaluated afresh (docs/sundials.md "SUNDIALS 7.1.1").
+    const int flag = StepHook::PostprocessStep(t, y, &s.link.hook());
+    if (flag != 0) return flag;
+    s.next_state = Eigen::Map<const Vector>(N_VGetArrayPointer(y), s.next_state.size());
+    s.next_started = true;
+  }
+  if (s.fixed_h == 0.0) {
     SteppedRhs& rhs = plugin->state_->link.rhs();
     double h = 0.0;
     sun::erk::GetCurrentStep(plugin->state_->arkode_mem, &h);
-    if (t == rhs.step_start().t) {
-      // Stage 0: evaluated before its step size exists.
-      if (plugin->state_->last_h > 0.0) {
-        rhs.SetStepSize(plugin->state_->last_h);
-      } else {
-        rhs.SuspendCompensation();
-      }
-    } else if (h > 0.0) {
+    // The getter's h serves every call. At stage 0 it is the attempt's h on SUNDIALS 7 (stage 0
+    // is evaluated when the attempt begins; a retry reuses the rejected attempt's) and the
+    // previous step's on 6.4 (evaluated at the end of that step, before the next size exists).
+    // 0 before the first step and in the initial step estimate: compensation suspended.
+    if (h > 0.0) {
       rhs.SetStepSize(h);
     } else {
-      rhs.SuspendCompensation();  // an auxiliary call (initial step estimate)
+      rhs.SuspendCompensation();
     }
   }
   return StepHook::Rhs(t, y, ydot, &plugin->state_->link.hook());
@@ -122,11 +143,16 @@ int ErkPlugin::PostprocessStep(double t, N_Vector y, void* user_data) {
     double h = 0.0;
     sun::erk::GetCurrentStep(plugin->state_->arkode_mem, &h);
     if (h > 0.0) {
-      plugin->state_->last_h = h;
       plugin->state_->link.hook().SetStepSize(h);
     }
   }
-  const int flag = StepHook::PostprocessStep(t, y, &plugin->state_->link.hook());
+  State& s = *plugin->state_;
+  const bool started = s.next_started && t == s.link.rhs().step_start().t &&
+                       std::memcmp(N_VGetArrayPointer(y), s.next_state.data(),
+                                   sizeof(double) * s.next_state.size()) == 0;
+  s.next_started = false;
+  s.stage = 1;  // stage 0 of the next step: the copy (when last_stage_starts_next)
+  const int flag = started ? 0 : StepHook::PostprocessStep(t, y, &s.link.hook());
   if (flag != 0 || plugin->state_->user_postprocess == nullptr) return flag;
   return plugin->state_->user_postprocess(t, y, plugin->state_->link.user_data());
 }

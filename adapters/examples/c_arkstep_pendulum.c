@@ -16,6 +16,18 @@
 
 #include "c_rod_model.h" /* the program's free fall, and the rod for dlm */
 
+/* SUNDIALS 7.1 moved the functions that every ARKODE stepper shares to ARKode* (ARKodeEvolve,
+ * ARKodeSetFixedStep, ...) and deprecated the stepper forms this program is written with:
+ * on 7.x they are mapped to the new names (docs/sundials.md "SUNDIALS 7.1.1"). */
+#if SUNDIALS_VERSION_MAJOR >= 7
+#define ARKStepSStolerances ARKodeSStolerances
+#define ARKStepSetUserData ARKodeSetUserData
+#define ARKStepSetPostprocessStepFn ARKodeSetPostprocessStepFn
+#define ARKStepEvolve ARKodeEvolve
+#define ARKStepGetNumSteps ARKodeGetNumSteps
+#define ARKStepFree ARKodeFree
+#endif
+
 int main(void) {
   const sunrealtype level = 1e-9;
   sunrealtype l = 1.0;
@@ -29,22 +41,16 @@ int main(void) {
   int k, flag, status = 1;
   sunrealtype* s;
 
-  if (SUNContext_Create(DLM_SUN_COMM_NULL, &ctx) != 0) return 1; /* NULL before SUNDIALS 7 */
+  if (SUNContext_Create(DLM_SUN_COMM_NULL, &ctx) != 0) return 1; /* dlm_c.h: NULL before 7 */
   y = N_VNew_Serial(4, ctx);
   s = N_VGetArrayPointer(y);
   s[0] = 1.0, s[1] = 0.0, s[2] = 0.0, s[3] = 0.0; /* horizontal, at rest */
 
   arkode_mem = ARKStepCreate(FreeFallRhs, NULL, 0.0, y, ctx); /* explicit: no fi */
   ARKStepSetTableNum(arkode_mem, ARKODE_DIRK_NONE, ARKODE_ZONNEVELD_5_3_4);
-#if SUNDIALS_VERSION_MAJOR >= 7 /* SUNDIALS 7.1 moved the options all steppers share to ARKode* */
-  ARKodeSStolerances(arkode_mem, 1e-8, 1e-10);
-  ARKodeSetUserData(arkode_mem, &user);
-  ARKodeSetPostprocessStepFn(arkode_mem, CountSteps);
-#else
   ARKStepSStolerances(arkode_mem, 1e-8, 1e-10);
   ARKStepSetUserData(arkode_mem, &user);
   ARKStepSetPostprocessStepFn(arkode_mem, CountSteps);
-#endif
 
   /* dlm: the constraint, then the attachment (h = 0: ARKStep's adaptive steps). */
   flag = RodCreate(&l, &dlm_mem); /* DLMCreate and the rod's P, C, Ċ y − ḋ (c_rod_model.h) */
@@ -57,24 +63,16 @@ int main(void) {
   }
 
   for (k = 1; k <= 100; ++k) { /* output every 0.1 s */
-#if SUNDIALS_VERSION_MAJOR >= 7
-    flag = ARKodeEvolve(arkode_mem, k * 0.1, y, &t, ARK_NORMAL);
-#else
     flag = ARKStepEvolve(arkode_mem, k * 0.1, y, &t, ARK_NORMAL);
-#endif
     if (flag < 0) {
-      fprintf(stderr, "the evolve call failed at t = %g (flag %d): %s\n", t, flag,
+      fprintf(stderr, "ARKStepEvolve failed at t = %g (flag %d): %s\n", t, flag,
               DLMGetLastErrorMessage(dlm_mem));
       goto done;
     }
     RodOutput(dlm_mem, k, 100, t, y, &max_abs_P); /* dlm: |P|, |C y| */
   }
 
-#if SUNDIALS_VERSION_MAJOR >= 7
-  ARKodeGetNumSteps(arkode_mem, &nst);
-#else
   ARKStepGetNumSteps(arkode_mem, &nst);
-#endif
   DLMGetNumRhsEvals(dlm_mem, &n_rhs); /* dlm */
   printf(
       "ARKStep: %ld steps, %ld constrained evaluations (dlm); the program's post-process "
@@ -85,11 +83,7 @@ int main(void) {
 
 done:
   DLMFree(&dlm_mem); /* dlm */
-#if SUNDIALS_VERSION_MAJOR >= 7
-  ARKodeFree(&arkode_mem);
-#else
   ARKStepFree(&arkode_mem);
-#endif
   N_VDestroy(y);
   SUNContext_Free(&ctx);
   return status;

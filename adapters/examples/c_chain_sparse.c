@@ -19,6 +19,18 @@
 
 #include "c_chain_model.h" /* the program's free fall, and the chain's constraints for dlm */
 
+/* SUNDIALS 7.1 moved the functions that every ARKODE stepper shares to ARKode* (ARKodeEvolve,
+ * ARKodeSetFixedStep, ...) and deprecated the stepper forms this program is written with:
+ * on 7.x they are mapped to the new names (docs/sundials.md "SUNDIALS 7.1.1"). */
+#if SUNDIALS_VERSION_MAJOR >= 7
+#define ERKStepSetFixedStep ARKodeSetFixedStep
+#define ERKStepSetMaxNumSteps ARKodeSetMaxNumSteps
+#define ERKStepSetUserData ARKodeSetUserData
+#define ERKStepEvolve ARKodeEvolve
+#define ERKStepGetNumSteps ARKodeGetNumSteps
+#define ERKStepFree ARKodeFree
+#endif
+
 int main(void) {
   const sunrealtype h = 1e-3, level = 1e-9;
   ChainModel chain = {200, 9.81};
@@ -34,20 +46,14 @@ int main(void) {
   int flag, status = 1;
   const char* solver = "";
 
-  if (SUNContext_Create(DLM_SUN_COMM_NULL, &ctx) != 0) return 1; /* NULL before SUNDIALS 7 */
+  if (SUNContext_Create(DLM_SUN_COMM_NULL, &ctx) != 0) return 1; /* dlm_c.h: NULL before 7 */
   y = N_VNew_Serial(2 * n, ctx);
   ChainStart(chain.links, N_VGetArrayPointer(y)); /* straight along +x, at rest */
   arkode_mem = ERKStepCreate(ChainFreeFall, 0.0, y, ctx);
   ERKStepSetTableNum(arkode_mem, ARKODE_ZONNEVELD_5_3_4);
-#if SUNDIALS_VERSION_MAJOR >= 7 /* SUNDIALS 7.1 moved the options all steppers share to ARKode* */
-  ARKodeSetFixedStep(arkode_mem, h);
-  ARKodeSetMaxNumSteps(arkode_mem, 10000);
-  ARKodeSetUserData(arkode_mem, &chain);
-#else
   ERKStepSetFixedStep(arkode_mem, h);
   ERKStepSetMaxNumSteps(arkode_mem, 10000);
   ERKStepSetUserData(arkode_mem, &chain);
-#endif
 
   /* dlm: the sparse model, then the attachment with the program's own RHS. */
   row_ptr = (sunindextype*)malloc(sizeof(sunindextype) * (size_t)(chain.links + 1));
@@ -71,21 +77,13 @@ int main(void) {
   }
   solver = DLMGetLinearSolverName(dlm_mem); /* dlm */
 
-#if SUNDIALS_VERSION_MAJOR >= 7
-  flag = ARKodeEvolve(arkode_mem, 1.0, y, &t, ARK_NORMAL);
-#else
   flag = ERKStepEvolve(arkode_mem, 1.0, y, &t, ARK_NORMAL);
-#endif
   if (flag < 0) {
-    fprintf(stderr, "the evolve call failed at t = %g (flag %d): %s\n", t, flag,
+    fprintf(stderr, "ERKStepEvolve failed at t = %g (flag %d): %s\n", t, flag,
             DLMGetLastErrorMessage(dlm_mem));
     goto done;
   }
-#if SUNDIALS_VERSION_MAJOR >= 7
-  ARKodeGetNumSteps(arkode_mem, &nst);
-#else
   ERKStepGetNumSteps(arkode_mem, &nst);
-#endif
   DLMGetNumRhsEvals(dlm_mem, &n_rhs);           /* dlm */
   DLMGetMaxViolations(dlm_mem, &max_P, &max_V); /* dlm */
   printf("%d links, %d constraints: %ld ERKStep steps to t = %g, %ld constrained evaluations\n",
@@ -98,11 +96,7 @@ done:
   DLMFree(&dlm_mem); /* dlm */
   free(row_ptr);
   free(col_idx);
-#if SUNDIALS_VERSION_MAJOR >= 7
-  ARKodeFree(&arkode_mem);
-#else
   ERKStepFree(&arkode_mem);
-#endif
   N_VDestroy(y);
   SUNContext_Free(&ctx);
   return status;

@@ -18,6 +18,18 @@
 
 #include "c_rod_model.h" /* the program's free fall, and the rod for dlm */
 
+/* SUNDIALS 7.1 moved the functions that every ARKODE stepper shares to ARKode* (ARKodeEvolve,
+ * ARKodeSetFixedStep, ...) and deprecated the stepper forms this program is written with:
+ * on 7.x they are mapped to the new names (docs/sundials.md "SUNDIALS 7.1.1"). */
+#if SUNDIALS_VERSION_MAJOR >= 7
+#define ERKStepSetFixedStep ARKodeSetFixedStep
+#define ERKStepSetUserData ARKodeSetUserData
+#define ERKStepSetPostprocessStepFn ARKodeSetPostprocessStepFn
+#define ERKStepEvolve ARKodeEvolve
+#define ERKStepGetNumSteps ARKodeGetNumSteps
+#define ERKStepFree ARKodeFree
+#endif
+
 int main(void) {
   const sunrealtype h = 0.01, level = 1e-8;
   sunrealtype l = 1.0;
@@ -32,22 +44,16 @@ int main(void) {
   int k, flag, status = 1;
   sunrealtype* s;
 
-  if (SUNContext_Create(DLM_SUN_COMM_NULL, &ctx) != 0) return 1; /* NULL before SUNDIALS 7 */
+  if (SUNContext_Create(DLM_SUN_COMM_NULL, &ctx) != 0) return 1; /* dlm_c.h: NULL before 7 */
   y = N_VNew_Serial(4, ctx);
   s = N_VGetArrayPointer(y);
   s[0] = 1.1, s[1] = 0.0, s[2] = 0.1, s[3] = 0.0; /* off the circle, moving outwards */
 
   arkode_mem = ERKStepCreate(FreeFallRhs, 0.0, y, ctx);
   ERKStepSetTableNum(arkode_mem, ARKODE_ZONNEVELD_5_3_4);
-#if SUNDIALS_VERSION_MAJOR >= 7 /* SUNDIALS 7.1 moved the options all steppers share to ARKode* */
-  ARKodeSetFixedStep(arkode_mem, h);
-  ARKodeSetUserData(arkode_mem, &user);
-  ARKodeSetPostprocessStepFn(arkode_mem, CountSteps);
-#else
   ERKStepSetFixedStep(arkode_mem, h);
   ERKStepSetUserData(arkode_mem, &user);
   ERKStepSetPostprocessStepFn(arkode_mem, CountSteps);
-#endif
 
   /* dlm: the constraint, then the attachment (ERKStep keeps its options). */
   flag = RodCreate(&l, &dlm_mem); /* DLMCreate and the rod's P, C, Ċ y − ḋ (c_rod_model.h) */
@@ -63,24 +69,16 @@ int main(void) {
   }
 
   for (k = 1; k <= 100; ++k) { /* output every 0.1 s */
-#if SUNDIALS_VERSION_MAJOR >= 7
-    flag = ARKodeEvolve(arkode_mem, k * 0.1, y, &t, ARK_NORMAL);
-#else
     flag = ERKStepEvolve(arkode_mem, k * 0.1, y, &t, ARK_NORMAL);
-#endif
     if (flag < 0) {
-      fprintf(stderr, "the evolve call failed at t = %g (flag %d): %s\n", t, flag,
+      fprintf(stderr, "ERKStepEvolve failed at t = %g (flag %d): %s\n", t, flag,
               DLMGetLastErrorMessage(dlm_mem));
       goto done;
     }
     RodOutput(dlm_mem, k, 100, t, y, &max_abs_P); /* dlm: |P|, |C y| */
   }
 
-#if SUNDIALS_VERSION_MAJOR >= 7
-  ARKodeGetNumSteps(arkode_mem, &nst);
-#else
   ERKStepGetNumSteps(arkode_mem, &nst);
-#endif
   DLMGetNumRhsEvals(dlm_mem, &n_rhs);                         /* dlm */
   DLMGetNumFactorizations(dlm_mem, &n_fact);                  /* dlm */
   DLMGetMaxViolations(dlm_mem, &max_P_starts, &max_V_starts); /* dlm */
@@ -97,11 +95,7 @@ int main(void) {
 
 done:
   DLMFree(&dlm_mem); /* dlm */
-#if SUNDIALS_VERSION_MAJOR >= 7
-  ARKodeFree(&arkode_mem);
-#else
   ERKStepFree(&arkode_mem);
-#endif
   N_VDestroy(y);
   SUNContext_Free(&ctx);
   return status;

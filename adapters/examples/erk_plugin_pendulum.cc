@@ -12,6 +12,17 @@
 #include "dlm/dlm_c.h"       // DLM_SUN_COMM_NULL
 #include "dlm/erk_plugin.h"  // dlm
 
+// SUNDIALS 7.1 moved the functions that every ARKODE stepper shares to ARKode* (ARKodeEvolve,
+// ARKodeSetFixedStep, …) and deprecated the stepper forms this program is written with:
+// on 7.x they are mapped to the new names (docs/sundials.md "SUNDIALS 7.1.1").
+#if SUNDIALS_VERSION_MAJOR >= 7
+#define ERKStepSetFixedStep ARKodeSetFixedStep
+#define ERKStepSetUserData ARKodeSetUserData
+#define ERKStepSetPostprocessStepFn ARKodeSetPostprocessStepFn
+#define ERKStepEvolve ARKodeEvolve
+#define ERKStepFree ARKodeFree
+#endif
+
 // The user's data and callbacks: free fall, and a step counter in the post-process function.
 struct FreeFall {
   double g = 9.8;
@@ -68,15 +79,9 @@ int main() {
 
   void* mem = ERKStepCreate(FreeFallRhs, 0.0, y, ctx);
   ERKStepSetTableNum(mem, ARKODE_ZONNEVELD_5_3_4);
-#if SUNDIALS_VERSION_MAJOR >= 7  // SUNDIALS 7.1 moved the options all steppers share to ARKode*
-  ARKodeSetFixedStep(mem, h);
-  ARKodeSetUserData(mem, &user);
-  ARKodeSetPostprocessStepFn(mem, CountSteps);
-#else
   ERKStepSetFixedStep(mem, h);
   ERKStepSetUserData(mem, &user);
   ERKStepSetPostprocessStepFn(mem, CountSteps);
-#endif
 
   Rod rod;                                                       // dlm
   dlm::ErkPlugin plugin(rod);                                    // dlm
@@ -87,13 +92,8 @@ int main() {
 
   double t = 0.0, max_abs_P = 0.0;
   for (int k = 1; k <= 100; ++k) {  // output every 0.1 s (ERKStep interpolates there)
-#if SUNDIALS_VERSION_MAJOR >= 7
-    const int flag = ARKodeEvolve(mem, k * 0.1, y, &t, ARK_NORMAL);
-#else
-    const int flag = ERKStepEvolve(mem, k * 0.1, y, &t, ARK_NORMAL);
-#endif
-    if (flag < 0) {
-      std::fprintf(stderr, "the evolve call failed at t = %g: %s\n", t, plugin.last_error().c_str());
+    if (ERKStepEvolve(mem, k * 0.1, y, &t, ARK_NORMAL) < 0) {
+      std::fprintf(stderr, "ERKStepEvolve failed at t = %g: %s\n", t, plugin.last_error().c_str());
       return 1;
     }
     max_abs_P = std::fmax(max_abs_P, std::fabs(s[0] * s[0] + s[1] * s[1] - 1.0));
@@ -101,11 +101,7 @@ int main() {
   std::printf("t = %g: x = (%.12f, %.12f), %ld steps counted by the user's post-process "
               "function, max |P| = %.3e\n",
               t, s[0], s[1], user.steps, max_abs_P);
-#if SUNDIALS_VERSION_MAJOR >= 7
-  ARKodeFree(&mem);
-#else
   ERKStepFree(&mem);
-#endif
   N_VDestroy(y);
   SUNContext_Free(&ctx);
   return (max_abs_P < 1e-8 && user.steps >= 1000) ? 0 : 1;

@@ -22,6 +22,20 @@
 #include "dlm/erk_plugin.h"
 #include "pendulum.h"
 
+// SUNDIALS 7.1 moved the functions that every ARKODE stepper shares to ARKode* (ARKodeEvolve,
+// ARKodeSetFixedStep, …) and deprecated the stepper forms this program is written with:
+// on 7.x they are mapped to the new names (docs/sundials.md "SUNDIALS 7.1.1").
+#if SUNDIALS_VERSION_MAJOR >= 7
+#define ERKStepSetFixedStep ARKodeSetFixedStep
+#define ERKStepSetMaxNumSteps ARKodeSetMaxNumSteps
+#define ERKStepEvolve ARKodeEvolve
+#define ERKStepFree ARKodeFree
+#define ARKStepSStolerances ARKodeSStolerances
+#define ARKStepSetMaxNumSteps ARKodeSetMaxNumSteps
+#define ARKStepEvolve ARKodeEvolve
+#define ARKStepFree ARKodeFree
+#endif
+
 namespace {
 
 // A chain of `links` unit masses on rods of length 1 hanging from the origin (sparse C: each
@@ -112,58 +126,30 @@ void Report(const char* what, bool sparse, int flag, const std::string& error,
 void RunErk(const dlm::MechanicalSystem& model, bool sparse, SUNContext ctx) {
   N_Vector y = Start(model, ctx);
   void* mem = ERKStepCreate(FreeFall, 0.0, y, ctx);  // the program's set-up …
-#if SUNDIALS_VERSION_MAJOR >= 7  // 7.1 moved the functions every ARKODE stepper shares to ARKode*
-  ARKodeSetFixedStep(mem, 1e-3);
-  ARKodeSetMaxNumSteps(mem, 100000);
-#else
   ERKStepSetFixedStep(mem, 1e-3);
   ERKStepSetMaxNumSteps(mem, 100000);
-#endif
   dlm::ErkPlugin plugin(model);  // … plus the dlm lines
   int flag = plugin.Attach(mem, FreeFall, nullptr, nullptr, 0.0, y, 1e-3);
   double t = 0.0;
-#if SUNDIALS_VERSION_MAJOR >= 7
-  if (flag == 0) flag = ARKodeEvolve(mem, 1.0, y, &t, ARK_NORMAL);
-#else
   if (flag == 0) flag = ERKStepEvolve(mem, 1.0, y, &t, ARK_NORMAL);
-#endif
   Report("ERKStep", sparse, flag, plugin.last_error(), plugin.counters(),
          plugin.rhs().LinearSolverDescription(), 1e-9);
-#if SUNDIALS_VERSION_MAJOR >= 7
-  ARKodeFree(&mem);
-#else
   ERKStepFree(&mem);
-#endif
   N_VDestroy(y);
 }
 
 void RunArk(const dlm::MechanicalSystem& model, bool sparse, SUNContext ctx) {
   N_Vector y = Start(model, ctx);
   void* mem = ARKStepCreate(FreeFall, nullptr, 0.0, y, ctx);
-#if SUNDIALS_VERSION_MAJOR >= 7
-  ARKodeSStolerances(mem, 1e-8, 1e-10);
-  ARKodeSetMaxNumSteps(mem, 100000);
-#else
   ARKStepSStolerances(mem, 1e-8, 1e-10);
   ARKStepSetMaxNumSteps(mem, 100000);
-#endif
   dlm::ArkStepPlugin plugin(model);
   int flag = plugin.Attach(mem, FreeFall, nullptr, nullptr, 0.0, y, 0.0);
   double t = 0.0;
-  for (int k = 1; k <= 10 && flag >= 0; ++k) {
-#if SUNDIALS_VERSION_MAJOR >= 7
-    flag = ARKodeEvolve(mem, 0.1 * k, y, &t, ARK_NORMAL);
-#else
-    flag = ARKStepEvolve(mem, 0.1 * k, y, &t, ARK_NORMAL);
-#endif
-  }
+  for (int k = 1; k <= 10 && flag >= 0; ++k) flag = ARKStepEvolve(mem, 0.1 * k, y, &t, ARK_NORMAL);
   Report("ARKStep", sparse, flag, plugin.last_error(), plugin.counters(),
          plugin.rhs().LinearSolverDescription(), 1e-9);
-#if SUNDIALS_VERSION_MAJOR >= 7
-  ARKodeFree(&mem);
-#else
   ARKStepFree(&mem);
-#endif
   N_VDestroy(y);
 }
 

@@ -85,6 +85,11 @@ int KeepCvodeErrors(SUNContext ctx, void* mem, std::string* message);
 /// 6.4: ERKStep evaluates it at the end of the previous step, ARKStep in every attempt.
 inline constexpr bool kLazyStageZero = SUNDIALS_VERSION_MAJOR >= 7;
 
+/// True on 6.4: ARKStep with its default Hermite interpolant calls f once more after each step's
+/// post-process function, at (t_{n+1}, y_{n+1}), for the interpolant. 7.x: no such call (the
+/// interpolant uses stage 0 of the next step when it is evaluated at all).
+inline constexpr bool kArkStepCallsAfterStep = SUNDIALS_VERSION_MAJOR < 7;
+
 /// Whether ERKStep (or explicit ARKStep) copies the last stage of a step into stage 0 of the next
 /// for the table B: on 7.x for "stiffly accurate" tables (b = the last row of A, ARKODE's own test
 /// with 100 u of tolerance: Bogacki–Shampine, Dormand–Prince, …) even when a post-process-step
