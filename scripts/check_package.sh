@@ -5,7 +5,9 @@
 # that no installed header includes Boost or a dlm header that is not installed, that the
 # libraries carry a SOVERSION, then configures, builds and runs examples/downstream against that
 # prefix ONLY (the CMake package registry is off and dlm exports nothing from its build tree),
-# builds the same program with `pkg-config --cflags --libs dlm`, and runs the installed `dlm`
+# builds the same program with `pkg-config --cflags --libs dlm`, checks that a project on another
+# SUNDIALS major version (when one is installed) is stopped by find_package(dlm) and by
+# dlm/version.h, and runs the installed `dlm`
 # (`dlm run` and the plot-producing `dlm paper`) from a MOVED copy of the prefix, with no source
 # path in the program. Exits non-zero on the first failure.
 set -euo pipefail
@@ -72,6 +74,43 @@ pcdir=$(dirname "$(find "$prefix" -name dlm.pc | head -1)")
 g++ -std=c++17 -O1 "$src/examples/downstream/main.cc" -o "$work/pendulum_pkgconfig" \
   $(PKG_CONFIG_PATH="$pcdir" pkg-config --cflags --libs dlm)
 "$work/pendulum_pkgconfig"
+
+# A program on another SUNDIALS major version than dlm's must stop at configure or compile time,
+# not at link or run time: find_package(dlm) names both versions, dlm/version.h has an #error.
+built=$(sed -n 's/^#define DLM_SUNDIALS_VERSION_MAJOR //p' "$prefix/include/dlm/version.h")
+other=""
+for candidate in /opt/dlm/sundials-7.1.1 /opt/dlm/sundials-6.4.1 /usr; do
+  config="$candidate/include/sundials/sundials_config.h"
+  major=$(sed -n 's/^#define SUNDIALS_VERSION_MAJOR //p' "$config" 2>/dev/null)
+  if [ -n "$major" ] && [ "$major" != "$built" ] &&
+     [ -f "$candidate/lib/cmake/sundials/SUNDIALSConfig.cmake" -o "$candidate" = /usr ]; then
+    other=$candidate
+    break
+  fi
+done
+if [ -z "$other" ]; then
+  echo "== no SUNDIALS of another major version than $built installed: mismatch checks skipped"
+else
+  echo "== another SUNDIALS major version ($other) is refused"
+  other_dir=$(dirname "$(find "$other/lib" -path '*cmake/sundials/SUNDIALSConfig.cmake' | head -1)")
+  if cmake -S "$src/examples/downstream" -B "$work/mismatch" -DCMAKE_PREFIX_PATH="$prefix" \
+       -DSUNDIALS_DIR="$other_dir" -DCMAKE_FIND_USE_PACKAGE_REGISTRY=OFF >"$work/mismatch.log" 2>&1 ||
+     ! grep -q "was built against SUNDIALS $built" "$work/mismatch.log"; then
+    echo "check_package: find_package(dlm) with SUNDIALS_DIR=$other_dir did not stop naming both" \
+         "versions" >&2
+    cat "$work/mismatch.log" >&2
+    exit 1
+  fi
+  grep -A2 "was built against" "$work/mismatch.log"
+  printf '#include <dlm/version.h>\nint main() { return 0; }\n' >"$work/mismatch.cc"
+  if g++ -std=c++17 -fsyntax-only -I"$prefix/include" -I"$other/include" "$work/mismatch.cc" \
+       >"$work/mismatch_cc.log" 2>&1 || ! grep -q "#error" "$work/mismatch_cc.log"; then
+    echo "check_package: dlm/version.h compiled with the SUNDIALS headers of $other" >&2
+    cat "$work/mismatch_cc.log" >&2
+    exit 1
+  fi
+  grep -m1 "#error" "$work/mismatch_cc.log"
+fi
 
 if [ -x "$prefix/bin/dlm" ]; then
   echo "== the installed dlm, from a moved prefix"

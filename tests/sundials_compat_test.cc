@@ -3,9 +3,10 @@
 // build: the contexts dlm owns keep standard output clean (SUNDIALS 7 writes its warnings there
 // by default) and keep SUNDIALS' error text for dlm's messages instead of printing it, and the
 // tables whose last stage ERKStep reuses as the next stage 0 are the ones the layer names.
-#include <gtest/gtest.h>
+#include "dlm/internal/sundials_compat.h"
 
 #include <arkode/arkode_erkstep.h>
+#include <gtest/gtest.h>
 #include <nvector/nvector_serial.h>
 
 #include <cstdio>
@@ -13,7 +14,6 @@
 #include <string>
 
 #include "dlm/internal/butcher_tables.h"
-#include "dlm/internal/sundials_compat.h"
 #include "dlm/internal/sundials_handles.h"
 
 namespace dlm {

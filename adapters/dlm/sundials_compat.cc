@@ -26,13 +26,12 @@ bool ReusesLastStage(ARKodeButcherTable B) {
 namespace {
 
 // SUNErrHandlerFn: keeps "function: message" (SUNDIALS' text of the code when it gives none).
-void KeepError(int, const char* function, const char*, const char* msg, SUNErrCode code,
-               void* data, SUNContext) {
+void KeepError(int, const char* function, const char*, const char* msg, SUNErrCode code, void* data,
+               SUNContext) {
   CallbackError ignored;
   GuardCallback(&ignored, [&] {
-    *static_cast<std::string*>(data) =
-        std::string(function != nullptr ? function : "SUNDIALS") + ": " +
-        (msg != nullptr ? msg : SUNGetErrMsg(code));
+    *static_cast<std::string*>(data) = std::string(function != nullptr ? function : "SUNDIALS") +
+                                       ": " + (msg != nullptr ? msg : SUNGetErrMsg(code));
   });
 }
 

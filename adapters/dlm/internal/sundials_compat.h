@@ -35,9 +35,9 @@
 #error "dlm builds against SUNDIALS 6.4 or 7.1 and later: 7.0 lacks the shared ARKode* functions"
 #endif
 
-/// SUNDIALS ≥ 7.2: ARKodeGetNumRhsEvals replaces the steppers' own counters.
-#define DLM_SUN_AT_LEAST(major, minor)   \
-  (SUNDIALS_VERSION_MAJOR > (major) ||   \
+/// True when the SUNDIALS compiled against is major.minor or later (7.2: ARKodeGetNumRhsEvals).
+#define DLM_SUN_AT_LEAST(major, minor) \
+  (SUNDIALS_VERSION_MAJOR > (major) || \
    (SUNDIALS_VERSION_MAJOR == (major) && SUNDIALS_VERSION_MINOR >= (minor)))
 
 namespace dlm::internal::sun {
@@ -158,7 +158,9 @@ inline int GetNumRhsEvals(void* mem, long* n) {
 #endif
 }
 /// The name of a return flag, malloc'ed (the caller frees it).
-inline char* GetReturnFlagName(long flag) { return DLM_SUN_SHARED(ERKStep, GetReturnFlagName)(flag); }
+inline char* GetReturnFlagName(long flag) {
+  return DLM_SUN_SHARED(ERKStep, GetReturnFlagName)(flag);
+}
 }  // namespace erk
 
 /// The ARKStep family (a memory from ARKStepCreate).
@@ -185,7 +187,8 @@ inline int SStolerances(void* mem, sunrealtype rtol, sunrealtype atol) {
 inline int SetInterpolantType(void* mem, int type) {
   return DLM_SUN_SHARED(ARKStep, SetInterpolantType)(mem, type);
 }
-inline int SetMassLinearSolver(void* mem, SUNLinearSolver LS, SUNMatrix M, sunbooleantype time_dep) {
+inline int SetMassLinearSolver(void* mem, SUNLinearSolver LS, SUNMatrix M,
+                               sunbooleantype time_dep) {
   return DLM_SUN_SHARED(ARKStep, SetMassLinearSolver)(mem, LS, M, time_dep);
 }
 inline int GetCurrentStep(void* mem, sunrealtype* h) {
