@@ -45,7 +45,9 @@ TEST(SundialsCompat, WarningsOfOwnedContextsStayOffStandardOutput) {
             << "', stderr '" << err << "'\n";
   EXPECT_GE(flag, 0);
   EXPECT_EQ(out, "");
-  if (sun::kMajorVersion >= 7) EXPECT_NE(err.find("t + h = t"), std::string::npos) << err;
+  if (sun::kMajorVersion >= 7) {
+    EXPECT_NE(err.find("t + h = t"), std::string::npos) << err;
+  }
 }
 
 // An error of a set-up call: its text is kept for dlm's message and nothing is printed.
