@@ -31,6 +31,7 @@
 #include "dlm/error.h"
 #include "dlm/internal/mechanical_rhs.h"
 #include "dlm/internal/step_hook.h"
+#include "dlm/internal/sundials_compat.h"
 #include "problems/inclined_line.h"
 #include "problems/pendulum.h"
 #include "support/stepper_registry.h"
@@ -436,15 +437,18 @@ TEST_P(FixedStepStages, StageZeroOncePerStepAtStepStartAndStagesSeeStartAndH) {
           << method << ": stage 0 of step " << n << " is not at y_n";
     }
   }
+  // Stage 0 of the step after the last: evaluated at the end of the last step on 6.4, never on 7.x
+  // (stage 0 is evaluated when a step begins).
+  const long after_last = sun::kLazyStageZero ? 0 : 1;
   int wrong = 0;
-  for (long n = 0; n <= steps; ++n) wrong += stage_zero_calls[n] != 1;
+  for (long n = 0; n < steps + after_last; ++n) wrong += stage_zero_calls[n] != 1;
   std::cout << method << ": " << observer.calls.size() << " RHS calls for " << steps << " steps of "
             << stages << " stages; steps whose stage 0 was not evaluated "
             << "exactly once: " << wrong << "\n";
   EXPECT_EQ(wrong, 0);
-  // s stages per step, plus stage 0 of the step after the last (evaluated at its end).
-  EXPECT_EQ(static_cast<long>(observer.calls.size()), steps * stages + 1);
-  EXPECT_EQ(summary.rhs_evals, steps * stages + 1);
+  // s stages per step (6.4: plus stage 0 of the step after the last).
+  EXPECT_EQ(static_cast<long>(observer.calls.size()), steps * stages + after_last);
+  EXPECT_EQ(summary.rhs_evals, steps * stages + after_last);
 }
 
 INSTANTIATE_TEST_SUITE_P(Methods, FixedStepStages,
@@ -535,11 +539,14 @@ TEST_P(AdaptiveStepStages, EveryStageSeesTheStepItServesAlsoAfterRejections) {
     }
     ++a.calls;
   }
-  // The last attempt is stage 0 of the step after t_end, evaluated at the end of the last step.
+  // SUNDIALS 6.4: the last attempt is stage 0 of the step after t_end, evaluated at the end of
+  // the last step; 7.x evaluates stage 0 when a step begins (docs/sundials.md "SUNDIALS 7.1.1").
   ASSERT_FALSE(attempts.empty());
-  EXPECT_EQ(attempts.back().calls, 1);
-  EXPECT_EQ(attempts.back().t_n, t_end);
-  attempts.pop_back();
+  if (!sun::kLazyStageZero) {
+    EXPECT_EQ(attempts.back().calls, 1);
+    EXPECT_EQ(attempts.back().t_n, t_end);
+    attempts.pop_back();
+  }
 
   int incomplete = 0, wrong_step = 0;
   long rejected = 0;
@@ -566,10 +573,13 @@ TEST_P(AdaptiveStepStages, EveryStageSeesTheStepItServesAlsoAfterRejections) {
   EXPECT_EQ(wrong_step, 0);
   EXPECT_GT(summary.rejected_steps, 0) << "the test must exercise rejections";
   EXPECT_EQ(rejected, summary.rejected_steps);
-  EXPECT_EQ(no_step_calls, summary.rejected_steps);  // initial step given: no estimate
+  // Initial step given: no estimate. 6.4 evaluates stage 0 at the end of each rejected attempt
+  // (serving no step) and after the last step; 7.x neither.
+  const long extra = sun::kLazyStageZero ? 0 : summary.rejected_steps;
+  EXPECT_EQ(no_step_calls, extra);
   EXPECT_EQ(static_cast<long>(run_observer.calls.size()), summary.rhs_evals);
-  EXPECT_EQ(summary.rhs_evals,
-            s * (summary.steps + summary.rejected_steps) + 1 + summary.rejected_steps);
+  EXPECT_EQ(summary.rhs_evals, s * (summary.steps + summary.rejected_steps) +
+                                   (sun::kLazyStageZero ? 0 : 1) + extra);
 }
 
 INSTANTIATE_TEST_SUITE_P(EmbeddedMethods, AdaptiveStepStages,
