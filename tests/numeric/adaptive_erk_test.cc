@@ -23,6 +23,7 @@
 #include "dlm/internal/butcher_tables.h"
 #include "dlm/internal/erk_adaptive_driver.h"
 #include "dlm/internal/mechanical_rhs.h"
+#include "dlm/internal/sundials_compat.h"
 #include "problems/inclined_line.h"
 #include "problems/pendulum.h"
 #include "problems/pendulum_exact.h"
@@ -162,7 +163,8 @@ TEST_P(AdaptiveMethodTest, NoDriftOverOneHundredPeriods) {
   EXPECT_GT(tr.summary.rejected_steps, 0);
   const int s = MakeButcherTable(spec.method)->stages;
   EXPECT_EQ(tr.summary.rhs_evals,
-            s * (tr.summary.steps + tr.summary.rejected_steps) + 1 + tr.summary.rejected_steps);
+            s * (tr.summary.steps + tr.summary.rejected_steps) +
+                (sun::kLazyStageZero ? 0 : 1 + tr.summary.rejected_steps));  // 6.4: extra stage 0s
   EXPECT_EQ(tr.summary.max_abs_P, all.P) << "the step starts are the step ends";
 }
 
