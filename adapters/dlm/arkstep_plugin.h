@@ -29,6 +29,8 @@
 /// so its result is kept and stage 0 reuses it (a bitwise check of the state): one constrained
 /// evaluation per stage. In adaptive runs the extra call uses the last h (only the interpolant
 /// sees it); ARKStepSetInterpolantType(mem, ARK_INTERP_LAGRANGE) removes it.
+/// SUNDIALS 7.x evaluates stage 0 once per step (a retry reuses it, so adaptive steps are exact
+/// on first attempts only) and makes no extra call: docs/sundials.md "SUNDIALS 7.1.1".
 #ifndef DLM_ARKSTEP_PLUGIN_H_
 #define DLM_ARKSTEP_PLUGIN_H_
 

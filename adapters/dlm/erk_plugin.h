@@ -28,7 +28,9 @@
 /// (docs/sundials.md). Attach caps ERKStep's growth factors at 1 + 1/(2 b₀), which keeps that
 /// factor below 1/2: the violation still contracts every accepted step and cannot accumulate.
 /// For one-step exactness with adaptive steps use ErkAdaptiveDriver, which controls h itself,
-/// or ARKStep through ArkStepPlugin (ARKStep evaluates stage 0 inside each attempt).
+/// or ARKStep through ArkStepPlugin (ARKStep 6.4 evaluates stage 0 inside each attempt).
+/// SUNDIALS 7.x (docs/sundials.md "SUNDIALS 7.1.1"): stage 0 gets the attempt's own h, a retry
+/// reuses it; for stiffly accurate tables the last stage serves as the next stage 0.
 #ifndef DLM_ERK_PLUGIN_H_
 #define DLM_ERK_PLUGIN_H_
 
