@@ -166,6 +166,7 @@ add_library(dlm_adapters_objects OBJECT
   adapters/dlm/cvode_adams_driver.cc
   adapters/dlm/run_clock.cc
   adapters/dlm/stepper.cc
+  adapters/dlm/start_phase.cc
   adapters/dlm/c_callback_system.cc
   adapters/dlm/c_api.cc
 )

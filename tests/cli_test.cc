@@ -14,6 +14,7 @@
 #include <string>
 #include <vector>
 
+#include "dlm/internal/sundials_compat.h"
 #include "support/dlm_program.h"
 
 namespace {
@@ -100,7 +101,9 @@ TEST(DlmRun, StatsTableAndCsv) {
   EXPECT_EQ(lines[0].rfind("steps,rhs_evals,factorizations,rejected_steps,max_abs_P,max_abs_V", 0),
             0u)
       << lines[0];
-  EXPECT_EQ(lines[1].rfind("100,501,501,0,", 0), 0u) << lines[1];
+  // 100 Merson steps of 5 stages; SUNDIALS 6.4 evaluates stage 0 of the step after the last too.
+  const std::string evals = dlm::internal::sun::kLazyStageZero ? "500" : "501";
+  EXPECT_EQ(lines[1].rfind("100," + evals + "," + evals + ",0,", 0), 0u) << lines[1];
 }
 
 // --stats prints "wall seconds: …" and --stats-csv ends with wall_seconds, for every kind of

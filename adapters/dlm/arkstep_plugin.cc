@@ -5,6 +5,7 @@
 
 #include "dlm/internal/plugin_access.h"
 #include "dlm/internal/plugin_link.h"
+#include "dlm/internal/start_phase.h"
 #include "dlm/internal/sundials_compat.h"
 
 #include <arkode/arkode_arkstep.h>
@@ -35,6 +36,8 @@ struct ArkStepPlugin::State {
   double cached_t = 0.0;
   Vector cached_y, cached_f;
   long reused = 0;
+  double start_time = 0.0;  ///< t0, or the end of the start phase
+  long start_steps = 0;     ///< steps of the start phase
 };
 
 ArkStepPlugin::ArkStepPlugin(const MechanicalSystem& model, const MultiplierOptions& options)
@@ -46,6 +49,8 @@ const std::string& ArkStepPlugin::last_error() const { return state_->link.last_
 ReturnCode ArkStepPlugin::last_error_code() const { return state_->link.last_error().code(); }
 const RhsCounters& ArkStepPlugin::counters() const { return state_->link.rhs().counters(); }
 SteppedRhs& ArkStepPlugin::rhs() { return state_->link.rhs(); }
+double ArkStepPlugin::start_time() const { return state_->start_time; }
+long ArkStepPlugin::start_steps() const { return state_->start_steps; }
 long ArkStepPlugin::reused_evaluations() const { return state_->reused; }
 
 
@@ -89,7 +94,22 @@ int ArkStepPlugin::Attach(void* arkode_mem, ARKRhsFn fe, void* user_data,
     RequireMemory(arkode_mem, who, "arkode_mem");
     RequireExplicit(arkode_mem);
     state_->link.ConnectStepper(who, arkode_mem, fe, user_data, y0, h);
-    if (ARKStepReInit(arkode_mem, &ArkStepPlugin::Rhs, nullptr, t0, y0) != ARK_SUCCESS ||
+    // Adaptive steps on SUNDIALS 7: stage 0 of the first step is evaluated once, before any step
+    // size exists, and every retry reuses it, so an inconsistent start never passes the error
+    // test; the start phase pulls it onto the constraints first (docs/sundials.md).
+    double t = t0;
+    internal::NVectorHandle start(N_VClone(y0));
+    if (!start) throw Error(ReturnCode::kInternal, std::string(who) + ": N_VClone failed");
+    N_VScale(1.0, y0, start.get());
+    if (h == 0.0 && sun::kLazyStageZero) {
+      internal::StartPhaseOptions phase;
+      phase.who = who;
+      state_->start_steps =
+          internal::RunStartPhase(state_->link.rhs(), phase, &t, N_VGetArrayPointer(start.get()));
+      state_->link.rhs().ResetCounters();
+    }
+    state_->start_time = t;
+    if (ARKStepReInit(arkode_mem, &ArkStepPlugin::Rhs, nullptr, t, start.get()) != ARK_SUCCESS ||
         sun::ark::SetUserData(arkode_mem, this) != ARK_SUCCESS ||
         sun::ark::SetPostprocessStepFn(arkode_mem, &ArkStepPlugin::PostprocessStep) != ARK_SUCCESS) {
       throw Error(ReturnCode::kIntegratorFailure,
@@ -105,7 +125,7 @@ int ArkStepPlugin::Attach(void* arkode_mem, ARKRhsFn fe, void* user_data,
     state_->reused = 0;
     StepHook& hook = state_->link.hook();
     hook.set_allow_retry(h == 0.0);
-    hook.Start(t0, N_VGetArrayPointer(y0), h > 0.0 ? h : 1.0);
+    hook.Start(t, N_VGetArrayPointer(start.get()), h > 0.0 ? h : 1.0);
     if (h == 0.0) state_->link.rhs().SuspendCompensation();
   } catch (const Error& e) {
     return state_->link.Fail(e);

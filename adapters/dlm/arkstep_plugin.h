@@ -81,6 +81,11 @@ class DLM_ADAPTERS_EXPORT ArkStepPlugin {
   const RhsCounters& counters() const;
   /// The constrained RHS that wraps the program's (its options, multipliers and counters).
   SteppedRhs& rhs();
+  /// Where ARKStep starts: t0, or, with adaptive steps on SUNDIALS 7 and an inconsistent start,
+  /// the end of the start phase that pulled it onto the constraints (fixed Merson steps).
+  double start_time() const;
+  /// The steps of that start phase (0 for a consistent start, fixed steps or SUNDIALS 6.4).
+  long start_steps() const;
   /// Stage-0 evaluations taken from the extra interpolant call (fixed steps).
   long reused_evaluations() const;
 

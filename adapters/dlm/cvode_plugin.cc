@@ -5,6 +5,7 @@
 
 #include "dlm/internal/plugin_access.h"
 #include "dlm/internal/plugin_link.h"
+#include "dlm/internal/start_phase.h"
 #include "dlm/internal/sundials_handles.h"
 
 #include <nvector/nvector_serial.h>
@@ -15,7 +16,6 @@
 #include <sstream>
 #include <vector>
 
-#include "dlm/internal/erk_fixed_step_driver.h"
 #include "dlm/internal/option_checks.h"
 
 namespace dlm {
@@ -70,61 +70,13 @@ ReturnCode CvodePlugin::last_error_code() const { return state_->link.last_error
 const RhsCounters& CvodePlugin::counters() const { return state_->link.rhs().counters(); }
 SteppedRhs& CvodePlugin::rhs() { return state_->link.rhs(); }
 
-namespace {
-
-// max(‖P‖∞, ‖V‖∞) at (t, state).
-double Violation(SteppedRhs& rhs, double t, const double* state, Vector* P, Vector* V) {
-  rhs.Violations(t, state, *P, *V);
-  const double p = P->size() > 0 ? P->cwiseAbs().maxCoeff() : 0.0;
-  const double v = V->size() > 0 ? V->cwiseAbs().maxCoeff() : 0.0;
-  return std::max(p, v);
-}
-
-}  // namespace
-
 void CvodePlugin::PullBack(double* t, double* state) {
-  SteppedRhs& rhs = state_->link.rhs();
-  const int n = rhs.state_size();
-  Vector P(rhs.num_position_residuals()), V(rhs.num_velocity_residuals());
-  double violation = Violation(rhs, *t, state, &P, &V);
-  if (violation <= state_->options.start_tolerance) return;
-  double hs = state_->options.start_step;
-  if (hs == 0.0) {
-    // 1e-3 ‖y0‖/‖f(t0, y0)‖ (RMS norms, f without compensation), at most 1e-3.
-    std::vector<double> f(n);
-    rhs.BeginStep(*t, state, 1.0);
-    rhs.SuspendCompensation();
-    rhs.Evaluate(*t, state, f.data());
-    Eigen::Map<const Vector> y_map(state, n), f_map(f.data(), n);
-    const double y_norm = std::max(y_map.norm(), 1e-3 * std::sqrt(static_cast<double>(n)));
-    const double f_norm = f_map.norm();
-    hs = f_norm > 0.0 ? std::min(1e-3, 1e-3 * y_norm / f_norm) : 1e-3;
-  }
-  FixedStepOptions step_options;
-  step_options.method = "merson";
-  step_options.h = hs;
-  ErkFixedStepDriver driver(&rhs, step_options);
-  while (violation > state_->options.start_tolerance) {
-    if (state_->stats.start_steps >= state_->options.max_start_steps) {
-      std::ostringstream os;
-      os << "CvodePlugin::Init: the start values are inconsistent, and " << state_->stats.start_steps
-         << " start steps of size " << hs << " left a violation of " << violation
-         << " (start_tolerance " << state_->options.start_tolerance
-         << "): give consistent start values or a start_step";
-      throw Error(ReturnCode::kIntegratorFailure, os.str());
-    }
-    const RunSummary summary = driver.Run(*t, Eigen::Map<const Vector>(state, n), 1, 1,
-                                          [&](long step, double t_step, const double* s) {
-                                            if (step == 1) {
-                                              *t = t_step;
-                                              std::copy(s, s + n, state);
-                                            }
-                                          });
-    if (!summary.ok())
-      throw Error(summary.status, "CvodePlugin::Init start phase: " + summary.message);
-    ++state_->stats.start_steps;
-    violation = Violation(rhs, *t, state, &P, &V);
-  }
+  internal::StartPhaseOptions start;
+  start.tolerance = state_->options.start_tolerance;
+  start.step = state_->options.start_step;
+  start.max_steps = state_->options.max_start_steps;
+  start.who = "CvodePlugin::Init";
+  state_->stats.start_steps = internal::RunStartPhase(state_->link.rhs(), start, t, state);
 }
 
 int CvodePlugin::Init(void* cvode_mem, CVRhsFn f, void* user_data, double t0, N_Vector y0) {
