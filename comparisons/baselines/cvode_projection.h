@@ -1,66 +1,17 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // The baseline `cvode-projection` of docs/method.md §6: CVODE's variable-order BDF method (Newton
-// iteration with the dense direct linear solver and difference-quotient Jacobian, or fixed-point
-// iteration: CvodeProjectionOptions::iteration) on the mechanical form
-// with the CLASSICAL multiplier (docs/method.md §3, formulation A, Y = M⁻¹),
+// iteration with the dense direct solver and a difference-quotient Jacobian, or fixed-point
+// iteration: CvodeProjectionOptions::iteration) on the mechanical form with the CLASSICAL
+// multiplier (docs/method.md §3, formulation A, Y = M⁻¹),
 //
 //     ẋ = y,   ẏ = M⁻¹ (B + F + Jᵀ λ_A),   λ_A = −(J M⁻¹ Jᵀ)⁻¹ (J M⁻¹ (B + F) + [Ċy − ḋ; Ȧy − ḃ]),
 //
-// J = [C; A], and CVODE's coordinate projection (CVodeSetProjFn) after every step onto the
-// constraint manifold {P(x,t) = 0, C y − d = 0, A y − b = 0}. The classical ODE alone drifts off
-// the manifold (docs/method.md §3); the projection is what keeps this baseline on it.
-//
-// THE PROJECTION (called by CVODE with the corrected, not yet accepted state ỹ = (x̃, ỹ_v) at
-// t_{n+1}; it returns the correction and, optionally, projects the local error estimate):
-//
-//   positions   Gauss–Newton, x ← x − W Cᵀ (C W Cᵀ)⁻¹ P(x,t), C = C(x,t) at each iterate, until
-//               the update's WRMS norm (CVODE's error weights, all 2n components, velocity
-//               slots zero) is ≤ eps_proj (CVodeSetEpsProj). The last update is applied, so with
-//               the quadratic convergence of Gauss–Newton the residual left is O(update²):
-//               round-off level for any sensible eps_proj. More than max_projection_iters
-//               iterations: a recoverable failure (CVODE retries the step 4× smaller).
-//   velocities  one exact solve at the new positions x⁺ (the constraint is linear in y):
-//               y ← y − W Jᵀ (J W Jᵀ)⁻¹ (J y − [d; b]),   J = [C; A](x⁺, t).
-//   error       with project_error, the estimate e = (e_x, e_y) is mapped by the derivative of
-//               this projection at the projected point (the linearised "positions first, then
-//               velocities" projector):
-//                 e_x ← e_x − W Cᵀ (C W Cᵀ)⁻¹ C e_x,
-//                 e_y ← e_y − W Jᵀ (J W Jᵀ)⁻¹ (J e_y + V_x e_x),   V = J y − [d; b],
-//               where V_x e_x is a forward difference of V in x along e_x (one more constraint
-//               Jacobian evaluation). CVODE then runs its error test on the projected estimate,
-//               so error components normal to the manifold, which the projection has removed
-//               from the solution, do not reject steps.
-//
-// THE METRIC W. CVODE's theory (Mathematics: "the orthogonal projection", minimising ‖Δ‖) leaves
-// the norm to the user; the norm of its error test is the WRMS norm, i.e. W = diag(1/ewt²). The
-// default here is W = M⁻¹ (kInverseMass), the metric of most mechanical codes and of docs/method.md
-// (Y = M⁻¹): the velocity correction is then an impulse, M Δy = Jᵀ ν, that removes the smallest
-// kinetic energy, and the result does not change when the coordinates are rescaled. It equals
-// the WRMS projection when M ∝ I and the position (velocity) components have equal weights, as
-// for the pendulum near |x| = l. kErrorWeights (W = diag(1/ewt²), error weights of the step)
-// and kIdentity (Euclidean, the cvPendulum_dns example) are available for comparison.
-//
-// OUTPUT. CVODE runs in CV_ONE_STEP mode with CVodeSetStopTime at every output time, so every
-// reported state is a projected step end (no interpolation: an interpolant of the Nordsieck
-// history between steps is not on the manifold). Stop times also cap the step size at the output
-// spacing. λ is the classical multiplier at the reported state, in docs/method.md §3's sign (the
-// pendulum hanging at rest: λ = −m g/(2l)).
-//
-// TOLERANCES. rtol for all components; per-component atol: `atol` for the positions, and
-// `atol_velocity` for the velocities, which have other units (CVodeSVtolerances).
-//
-// BEHAVIOUR (figures in docs/notes/cvode_projection.md; tests/cvode_projection_test.cc):
-// - P and V after every step at round-off, without growth; the error of the motion follows
-//   rtol only loosely. Without the projection the same ODE drifts.
-// - The error projection (on by default, as in CVODE) lets the normal part of the unprojected
-//   error grow (larger corrections for about the same accuracy and step count) and keeps BDF at
-//   low order longer in the start phase (CVODE's order selection compares the projected error
-//   at order q with unprojected estimates at q ± 1).
-// - An inconsistent start is projected after CVODE's first step; when that needs more than
-//   max_projection_iters Gauss–Newton iterations every retry fails alike (a smaller h does not
-//   make the start less inconsistent): CV_REPTD_PROJFUNC_ERR.
-// - Nothing here allocates per step; CVODE's difference-quotient Jacobian does (3 mallocs per
-//   Jacobian evaluation in 6.4.1, cvLsDenseDQJac's N_VCloneEmpty).
+// J = [C; A], and CVODE's coordinate projection (CVodeSetProjFn; the formulas at ProjFn) after
+// every step onto {P(x,t) = 0, C y − d = 0, A y − b = 0}, in the metric of ProjectionMetric.
+// Every reported state is a projected step end (outputs are stop times); λ is the classical
+// multiplier there, in docs/method.md §3's sign. Tolerances: rtol for every component, atol for
+// the positions, atol_velocity for the velocities (CVodeSVtolerances). Why it is set up so, how
+// it behaves, and its figures: docs/notes/cvode_projection.md.
 #ifndef DLM_COMPARISONS_BASELINES_CVODE_PROJECTION_H_
 #define DLM_COMPARISONS_BASELINES_CVODE_PROJECTION_H_
 
@@ -78,7 +29,9 @@
 
 namespace dlm {
 
-// The metric W of the projection (see the top of this file).
+// The metric W of the projection. CVODE's theory leaves the norm of its "orthogonal projection"
+// to the user; M⁻¹, the default, is that of most mechanical codes and of docs/method.md (Y = M⁻¹):
+// the velocity correction is an impulse M Δy = Jᵀν (docs/notes/cvode_projection.md).
 enum class ProjectionMetric {
   kInverseMass,   // W = M⁻¹(x, t): mass-orthogonal projection (the default).
   kIdentity,      // W = I: Euclidean projection.
@@ -116,8 +69,8 @@ struct CvodeProjectionOptions {
   // this, > 0 (CVODE's default 0.1, relative to the error test's 1).
   double projection_tolerance = 0.1;
   // Gauss–Newton iterations allowed per projection before it fails (recoverably), ≥ 1. After a
-  // step 1–2 suffice; 10 also lets the first projection pull a start at radius 2 onto the
-  // pendulum's circle (6 iterations), which 5 cannot (CV_REPTD_PROJFUNC_ERR).
+  // step a few suffice; the default also lets the first projection pull an inconsistent start
+  // onto the constraints (the figures: docs/notes/cvode_projection.md).
   int max_projection_iters = 10;
   // Whether the local error estimate is projected too (CVodeSetProjErrEst).
   bool project_error = true;
@@ -172,7 +125,7 @@ class CvodeProjection {
                  const OutputFn& output);
 
   // Projects (x, y) onto {P = 0, C y − d = 0, A y − b = 0} at t outside a run, with the
-  // positions' and velocities' Gauss–Newton steps of the projection above in the metric of the
+  // positions' and velocities' Gauss–Newton steps of ProjFn in the metric of the
   // options (kErrorWeights: the weights 1/(rtol |u| + atol) of the options' tolerances), the
   // positions iterated until the update is below 10⁻³ in that norm (round-off is left). Throws
   // Error(kRecoverable) when Gauss–Newton does not converge in max_projection_iters.
@@ -184,12 +137,30 @@ class CvodeProjection {
 
   // CVRhsFn: ydot = classical right-hand side at (t, y). user_data: this object.
   static int RhsFn(double t, N_Vector y, N_Vector ydot, void* user_data);
-  // CVProjFn: the projection described at the top of this file. user_data: this object.
+  // CVProjFn, called by CVODE with the corrected, not yet accepted state (x̃, ỹ) at t_{n+1}:
+  // returns the correction and, with project_error, projects the local error estimate.
+  //   positions   Gauss–Newton, x ← x − W Cᵀ (C W Cᵀ)⁻¹ P(x,t), C = C(x,t) at each iterate, until
+  //               the update's WRMS norm (CVODE's error weights, all 2n components, velocity
+  //               slots zero) is ≤ eps_proj (CVodeSetEpsProj). The last update is applied, so with
+  //               the quadratic convergence of Gauss–Newton the residual left is O(update²):
+  //               round-off level for any sensible eps_proj. More than max_projection_iters
+  //               iterations: a recoverable failure (CVODE retries the step 4× smaller).
+  //   velocities  one exact solve at the new positions x⁺ (the constraint is linear in y):
+  //               y ← y − W Jᵀ (J W Jᵀ)⁻¹ (J y − [d; b]),   J = [C; A](x⁺, t).
+  //   error       the estimate e = (e_x, e_y) mapped by the derivative of this projection at the
+  //               projected point (the linearised "positions first, then velocities" projector):
+  //                 e_x ← e_x − W Cᵀ (C W Cᵀ)⁻¹ C e_x,
+  //                 e_y ← e_y − W Jᵀ (J W Jᵀ)⁻¹ (J e_y + V_x e_x),   V = J y − [d; b],
+  //               V_x e_x a forward difference of V in x along e_x (one more constraint Jacobian
+  //               evaluation). CVODE's error test then sees the projected estimate, so error
+  //               components normal to the manifold, which the projection removed from the
+  //               solution, do not reject steps.
+  // user_data: this object.
   static int ProjFn(double t, N_Vector ycur, N_Vector corr, double eps_proj, N_Vector err,
                     void* user_data);
 
  private:
-  // corr = Π(ycur) − ycur and, when err is non-null, err ← Π'(err) (see the top of this file).
+  // corr = Π(ycur) − ycur and, when err is non-null, err ← Π'(err) (see ProjFn).
   void Project(double t, const double* ycur, double* corr, double eps_proj, double* err);
   // Gauss–Newton on P(x_, t) = 0 in the metric W, updating x_, until the WRMS norm (weights
   // ewt, 2n components, the velocity slots zero) of an update is ≤ eps_proj. C and the factor

@@ -1,104 +1,17 @@
 // SPDX-License-Identifier: BSD-3-Clause
-// This file defines IdaBaseline, the IDA baselines of docs/method.md §6: the constrained mechanical
-// system integrated as a DAE by SUNDIALS IDA (variable-order, variable-step BDF) in one of three
-// formulations, with the residual and its Jacobian generated from the same MechanicalSystem
-// object that dlm integrates (no second, hand-written model). It also defines the options
-// (IdaOptions), the formulation names and what a run did beyond RunSummary (IdaStats).
-//
-// THE THREE FORMULATIONS. With J = [C; A] (the m holonomic rows, then the nv velocity-level
-// rows), f = B + F, V = [C y − d; A y − b] and the IDA state u = (x, y, λ[, μ]):
+// IdaBaseline, the IDA baselines of docs/method.md §6: the constrained mechanical system as a DAE
+// for SUNDIALS IDA (variable-order, variable-step BDF), its residual and Jacobian generated from
+// the MechanicalSystem that dlm integrates. With J = [C; A], f = B + F, V = [C y − d; A y − b]:
 //
 //   ida-index3:  ẋ − y = 0,          M ẏ − f − Jᵀλ = 0,   [P; A y − b] = 0      u = (x, y, λ)
 //   ida-index2:  ẋ − y = 0,          M ẏ − f − Jᵀλ = 0,   V = 0                 u = (x, y, λ)
 //   ida-ggl:     ẋ − y − Cᵀμ = 0,    M ẏ − f − Jᵀλ = 0,   V = 0,   P = 0       u = (x, y, λ, μ)
 //
-// λ has m + nv entries, μ has m (Gear–Gupta–Leimkuhler, X = I; μ = 0 analytically). The signs
-// are docs/method.md §3's: M ẏ = B + F + Cᵀλ, so the pendulum hanging at rest has λ = −m g/(2l).
-// Equation rows in the IDA residual are ordered like u: the n kinematic rows, the n dynamic
-// rows, then the constraint rows in the order written above.
-//
-// WHAT EACH NEEDS.
-// - Consistent start values: P(x₀) = 0 and V(x₀, y₀) = 0 (index 3 and GGL use both, index 2
-//   only V), λ₀ the classical multiplier (docs/method.md §3, formulation A, from MechanicalRhs),
-//   ẏ₀ = M⁻¹(f + Jᵀλ₀), ẋ₀ = y₀, μ₀ = 0, and λ̇₀ = μ̇₀ = 0 (the residual does not contain them;
-//   IDA uses them only in its first predictor). IDACalcIC is not called: it fails unless x and
-//   y already satisfy the constraints (docs/sundials.md "IDA"), and then these values are exact. An
-//   inconsistent start (a perturbed ensemble member) is first projected onto P = 0, V = 0 in the
-//   metric of M by CVODE-projection's Gauss–Newton projection (ConsistentStart); IdaStats::
-//   initial_residual reports ‖F(t₀, u₀, u̇₀)‖∞ at the values used.
-// - suppress_alg: the multipliers are algebraic (IDASetId 0) and left out of IDA's local error
-//   test (IDASetSuppressAlg, DASPK's INFO(16); Brenan–Campbell–Petzold §5.4): their BDF error
-//   estimate is that of an index-2 or index-3 variable and does not shrink like h^(k+1).
-// - exclude_index3_velocities: in index 3 the velocities are index-2 variables; they leave the
-//   error test too (y marked 0 in the IDASetId mask: in IDA 6.4 that mask is read only by
-//   IDACalcIC, not called here, and by the suppress-alg error norm — checked in ida.c).
-// - scale_by_step: IDA measures Newton corrections with the same weights as local errors, and
-//   never suppresses any component there. The corrections of an index-2 variable carry a
-//   factor 1/h (c_j), those of an index-3 variable 1/h², so at small h round-off alone fails
-//   the Newton test and IDA's response (a smaller h) makes it worse. The weights of index-2
-//   variables (index 3: y; index 2 and GGL: λ, μ) are therefore multiplied by h, those of
-//   index-3 variables (index 3: λ) by h² — the scaling of Hairer–Wanner (RADAU5) and Petzold —
-//   through IDAWFtolerances; IDA recomputes the weights before every step, and the first step
-//   h₀ is set by IDA's own rule so that its weights match it.
-// - interpolate_outputs: output times come from IDA's interpolant (IDAGetDky, as IDA_NORMAL
-//   does); t_end is IDA's only stop time. With stop times at the outputs (the alternative),
-//   each one shortens a step.
-//
-// WHERE EACH FAILS (the figures, on the pendulum and Andrews' mechanism, are in
-// docs/notes/ida_baseline.md; tests/ida_baseline_test.cc prints them):
-// - Plain IDA (every component in the error test, unscaled weights) fails for all three
-//   formulations on the pendulum at rtol 1e-8: h collapses near t = 0. Index 3 also fails with
-//   λ suppressed but y in the test, and with only the h-scaling. Index 2 and GGL run with
-//   suppress_alg alone.
-// - Index 3 is the least accurate for a tolerance and its λ is poor; with stop times at the
-//   outputs λ is wrong at single output times (the cut step), and every formulation makes
-//   several times more factorisations.
-// - Index 2 drifts in P over long runs; GGL does not; index 3 keeps P but V only loosely.
-// - Andrews' mechanism (docs/problems.md §3): without scale_by_step, GGL and index 3 fail in the
-//   first step (IDA_CONV_FAIL at t = 0); index 2 runs unscaled.
-//
-// JACOBIAN. "dense": SUNLinSol_Dense with IDA's own difference-quotient Jacobian. "klu":
-// SUNLinSol_KLU (AMD ordering, SUNLinSol_KLUSetOrdering(LS, 0)) with a user Jacobian in CSC,
-// J = ∂F/∂u + c_j ∂F/∂u̇: ∂F/∂u̇ = diag(I, M(x), 0) exactly; the λ and μ columns exactly
-// (−Jᵀ in the dynamic rows, −Cᵀ in the kinematic rows for GGL); the x and y columns by forward
-// difference quotients of the residual (which contain ∂(M ẏ − f − Jᵀλ)/∂x, −∂f/∂y, C or
-// ∂V/∂x, ∂(Cᵀμ)/∂x) with IDA's own increment, inc_j = max(√u · max(|u_j|, |h u̇_j|), 1/w_j)
-// signed like h u̇_j (w the error weights, u the unit round-off), and the columns grouped
-// (Curtis–Powell–Reed: columns without a common row share one residual evaluation; 2–8 groups
-// for the pendulum, Andrews and an N-link chain of any N). The sparsity pattern is fixed
-// before the first step (KLU analyses once per run): the nonzeros of a column-by-column
-// difference Jacobian at the start and at two nearby, deterministically perturbed points (so
-// entries that vanish at the start, at rest or at x₂ = 0, are kept), plus the structural
-// blocks. Entries that appear outside the pattern later are dropped (counted in
-// IdaStats::pattern_misses for the exactly known blocks). For a model without declared
-// structure the dense M and C are evaluated per residual: O(n·m) work.
-//
-// DECLARED SPARSITY (IdaOptions::use_declared_sparsity, models with HasSparseJacobian() and
-// MassBlockSize() > 0, e.g. the chains and the net): the residual, the violations and the exact
-// blocks of the Jacobian are assembled from JacobianValues and MassBlocks in one pass over the
-// nonzeros, O(nnz); the start multiplier comes from SparseMechanicalRhs. The pattern is not
-// probed column by column (O(n²) residuals, 3·2n of them): it is derived from J's pattern —
-// column x_k reaches the dynamic rows (and, for GGL, the kinematic rows) of every column in the
-// support of the rows of J that contain k (the Hessian of P_r lives in support × support; the
-// same is assumed for the rows of A), and the constraint rows that contain k; y_k reaches its
-// kinematic row and the V rows that contain k — plus the dependence of the forces on x and y and
-// of a non-constant mass on x, which the model does not declare: probed column by column only
-// when the forces change at a perturbed point (constant forces, as gravity, cost 3 evaluations).
-// The structural entries are then pruned to those whose grouped difference quotient is
-// nonzero at the start or at two perturbed points (so the chain's x-y cross terms, which are
-// structurally possible but zero, cost no groups). On the chain the pattern, the groups and the
-// Jacobian equal the probed dense ones (8 groups, tests/ida_baseline_test.cc).
-// On the 10³-link chain the dense path spends minutes in the probe alone; the declared one runs
-// the whole comparison in a fraction of a second (docs/notes/ida_baseline.md).
-//
-// THE P ROWS ARE EXACT (declared sparsity): ∂P/∂x = C is written from JacobianValues, not by
-// a difference quotient. With difference quotients IDA-GGL on long chains failed: IDA's increment
-// for x_k is ≈ rtol |x_k| + atol, the forward difference of P = |e|² − l² errs by that much in C,
-// and the Newton matrix of the chain amplifies errors in C by the condition of C Cᵀ (∝ N²), so
-// modified Newton diverges and a smaller h does not help (the counters before and after, and
-// what was ruled out, in docs/notes/ida_baseline.md). (The dense path keeps the difference
-// quotients.) `dlm bench scaling` uses atol = rtol, the chain's units being l = 1 m and
-// velocities of order 1 m/s.
+// λ has m + nv entries, μ m (μ = 0 analytically); docs/method.md §3's signs (the pendulum at rest
+// has λ = −m g/(2l)); the residual rows are ordered like u. The start values are consistent by
+// construction (StartValues; IDACalcIC is not called), after an inconsistent start has been
+// projected (ConsistentStart). Why each option is set as it is, how the Jacobian and its pattern
+// are generated, where each formulation fails: docs/notes/ida_baseline.md.
 #ifndef DLM_COMPARISONS_BASELINES_IDA_BASELINE_H_
 #define DLM_COMPARISONS_BASELINES_IDA_BASELINE_H_
 
@@ -144,7 +57,7 @@ struct IdaOptions {
   bool exclude_index3_velocities = true;
   // Multiply the weights of the higher-index variables by powers of the step size h (in the
   // Newton convergence test, and in the error test where they are not left out): index 3
-  // y × h, λ × h²; index 2 and GGL λ × h, μ × h (IDAWFtolerances; see the top of this file).
+  // y × h, λ × h²; index 2 and GGL λ × h, μ × h (IDAWFtolerances; docs/notes/ida_baseline.md §4).
   bool scale_by_step = true;
   // Highest BDF order IDA may use, 1 … 5.
   int max_order = 5;
@@ -165,7 +78,7 @@ struct IdaOptions {
   // the generated sparse Jacobian).
   std::string linear_solver = "dense";
   // With "dense": the generated Jacobian of "klu" (exact blocks and grouped difference
-  // quotients; see "JACOBIAN" at the top) scattered into the dense matrix; false: IDA's own
+  // quotients; docs/notes/ida_baseline.md §4) scattered into the dense matrix; false: IDA's own
   // difference-quotient Jacobian, one residual per column (for comparison).
   bool generated_jacobian = true;
   // Project an inconsistent start onto the constraints before the start values are computed
@@ -286,7 +199,7 @@ class IdaBaseline {
   // Fills the sparsity pattern and the column groups at (t0, u0, u̇0): DeclaredPattern for a
   // model with declared structure (uses_declared_sparsity()), else probed from dense evaluations.
   void ProbePattern(double t0, const double* u0, const double* u_dot0);
-  // The pattern from the declared J pattern and mass blocks (see "JACOBIAN" at the top), with
+  // The pattern from the declared J pattern and mass blocks (docs/notes/ida_baseline.md §4), with
   // the dependence of the forces (and of a non-constant mass) on x and y probed.
   void DeclaredPattern(double t0, const double* u0, const double* u_dot0);
   // Greedy column grouping of the x, y difference quotients (Curtis–Powell–Reed).
@@ -295,7 +208,7 @@ class IdaBaseline {
   int DensePRow0() const;
   // The Newton matrix and its linear solver (ida_baseline.cc).
   struct LinearSolverParts;
-  // Everything IDA is told before the first step (see the top of this file): tolerances or the
+  // Everything IDA is told before the first step (docs/notes/ida_baseline.md §4): tolerances or the
   // weight function and IDA's own first step for it, the id mask and suppress_alg, the order,
   // the step bounds. uu, up hold u₀, u̇₀; id the differential mask; atol the absolute tolerances.
   void SetUpIda(void* mem, double t0, double t_stop, N_Vector uu, N_Vector up, N_Vector id,

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: BSD-3-Clause
-// The Newton matrix J = ∂F/∂u + c_j ∂F/∂u̇ given to IDA (ida_baseline.h, "JACOBIAN"): the
+// The Newton matrix J = ∂F/∂u + c_j ∂F/∂u̇ given to IDA (docs/notes/ida_baseline.md §4): the
 // exactly known blocks and the grouped difference quotients of the x, y columns.
 #include <sunmatrix/sunmatrix_dense.h>
 #include <sunmatrix/sunmatrix_sparse.h>

@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // The fixed CSC pattern of the IDA Newton matrix and the column groups of its difference
-// quotients (ida_baseline.h, "JACOBIAN" and "DECLARED SPARSITY"): probed from dense
-// evaluations, or derived from the model's declared sparsity.
+// quotients (docs/notes/ida_baseline.md §4, "The Jacobian" and "Declared sparsity"): probed from
+// dense evaluations, or derived from the model's declared sparsity.
 #include <algorithm>
 #include <cmath>
 #include <cstdint>

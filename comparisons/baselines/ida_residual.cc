@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: BSD-3-Clause
-// The DAE residual of the three IDA formulations (ida_baseline.h, "THE THREE FORMULATIONS"),
+// The DAE residual of the three IDA formulations (the top of ida_baseline.h),
 // dense and from the declared sparsity, the violations ‖P‖∞, ‖V‖∞, and the start values from
 // the classical multiplier.
 #include <algorithm>
