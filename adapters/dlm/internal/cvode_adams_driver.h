@@ -1,50 +1,17 @@
 // SPDX-License-Identifier: BSD-3-Clause
 /// \file
 /// The discrete multiplier inside CVODE's variable-step, variable-order Adams–Moulton method with
-/// the fixed-point corrector (SUNNonlinSol_FixedPoint): `--method cvode-adams`, a method of
-/// dlm's stepping layer with error control by rtol/atol (CVODE 6.4.1).
-///
-/// How the step start reaches the RHS (checked in cvode.c and by cvode_adams_test):
-///  * CVodeGetCurrentStep returns cv_next_h, which inside a step attempt equals cv_h, the h the
-///    corrector multiplies f by (set at the top of CVode's step loop and by every cvRescale, also
-///    after rejections). It is 0 on the initial f(t0, y0) and cvHin's estimate calls: there the
-///    compensation is suspended. All corrector calls are at t = tcur = t_n + h.
-///  * y_n = zn[0] is returned by each CV_ONE_STEP call; BeginStep(t_n, y_n) right after it is in
-///    time: no RHS call happens between the return and the next step's corrector (cvStep →
-///    cvAdjustParams → cvPredict → cvSet → cvNls). The test checks that every compensated call
-///    sees bitwise the t_n, P_n, V_n of the last accepted step.
-///  * t − h ≠ t_n has three causes, all handled: round-off of (t_n + h) − h (measured ≤ 9e-16);
-///    the step clamped to a stop time (t = tstop, h = (tstop − t_n)(1 − 4u)), after which CVODE
-///    relabels tn as tstop; and cvDoErrorTest's order-1 reload zn[1] = h f(t_n, y_n) after
-///    repeated error-test failures, a call AT t_n with the new h (same P_n, V_n, that h). Any
-///    other call is refused (Error kInternal).
-///  * Outputs are stop times (CVodeSetStopTime), so they are accepted steps, never interpolated.
-///
-/// What is and is not stable, and why (docs/method.md §7.11; the measurements on the pendulum
-/// behind each choice are in docs/notes/cvode_adams.md):
-///  1. The Nordsieck history carries f values with the compensation terms of earlier steps. In
-///     the P direction (a model: constant h, order q, linearised) a step gives p_{n+1} = p_n −
-///     Σ_{j<q} β_j p_{n−j} (β_j Adams–Moulton weights): P no longer vanishes in one step (as with
-///     explicit Runge–Kutta methods) but contracts for q ≤ 8 and grows for q ≥ 9 (spectral radius
-///     above 1). Hence max_order = 5 by default: bounded violations at the tolerance level
-///     without drift, where the classical multiplier on the same driver drifts.
-///  2. Compensation with the corrector's own coefficient, P_n/γ with γ = h/l1 = h β_0
-///     (CVodeGetCurrentGamma), would cancel P in one step if the history held no compensation;
-///     with the history it gives p_{n+1} = −Σ_{j≥1} (β_j/β_0) p_{n−j}, unstable from q = 3.
-///     Not used.
-///  3. The fixed-point corrector does not iterate the compensation: every iteration of a step
-///     sees the same frozen P_n/h, V_n/h; only C(x) moves with the iterate.
-///  4. Step-size changes: Nordsieck rescaling keeps the history's f values, so a compensation
-///     term P_k/h_k enters the next step with weight ∝ h_new/h_k. CVODE clamps the step before a
-///     stop time to the remainder, however small, then grows h by up to 10× per step: the tiny
-///     step's P_k/h_k is amplified. Therefore a step that would leave less than one step to the
-///     stop time is split into two equal ones (split_last_step).
-///  5. Inconsistent starts defeat CVODE on its own, for any h, because the pull-back does not
-///     shrink with h (the corrector equation of the first step can lack a real solution, or the
-///     error estimate sees the whole pull-back). So the driver first takes explicit steps of the
-///     method (merson, the same compensation terms) until the pull-back Δ = h (f − f without
-///     compensation) is below start_threshold in CVODE's weighted norm, then starts CVODE there
-///     (no projection, no re-initialisation inside the run).
+/// the fixed-point corrector (SUNNonlinSol_FixedPoint): `--method cvode-adams`, a stepper of
+/// dlm's stepping layer with error control by rtol/atol (CVODE 6.4.1). The step start (t_n, y_n)
+/// is recorded after every CV_ONE_STEP call; every corrector call, at t = t_n + h with the
+/// attempt's h (CVodeGetCurrentStep), is served with it; calls with h = 0 (the initial f, cvHin's
+/// estimates) have the compensation suspended; a call that fits no step is refused (Error
+/// kInternal). Outputs are stop times, never interpolated. NOT one-step exact: the Adams history
+/// carries the compensation terms of earlier steps, so P contracts by a factor per step for
+/// orders ≤ 8 and grows above (docs/method.md §7.11), hence max_order = 5 by default. A step that
+/// would leave less than a step to a stop time is split in two (split_last_step), and an
+/// inconsistent start is first pulled back by explicit steps (pull_back_start). The CVODE calls
+/// behind this and the measurements behind each choice: docs/notes/cvode_adams.md.
 #ifndef DLM_CVODE_ADAMS_DRIVER_H_
 #define DLM_CVODE_ADAMS_DRIVER_H_
 
@@ -66,7 +33,7 @@ struct CvodeAdamsOptions {
   double rtol = 1e-8;
   /// Absolute tolerance (one for every state component), > 0.
   double atol = 1e-10;
-  /// Highest Adams order CVODE may use, 1 … 12; above 8 P grows (see the top of this file).
+  /// Highest Adams order CVODE may use, 1 … 12; above 8 P grows (docs/method.md §7.11).
   int max_order = 5;
   /// Budget of accepted steps for one Run (start phase included), > 0.
   long max_steps = 1000000;
@@ -82,7 +49,7 @@ struct CvodeAdamsOptions {
   /// into two equal steps (CVODE would otherwise clamp the next step to the remainder).
   bool split_last_step = true;
   /// Whether an inconsistent start is first pulled onto the manifold by explicit steps of the
-  /// method (merson) before CVODE takes over; see the top of this file.
+  /// method (merson) before CVODE takes over (docs/notes/cvode_adams.md §4).
   bool pull_back_start = true;
   /// The start is consistent enough for CVODE when the pull-back ‖Δ‖ of the compensation terms,
   /// Δ = h·(f with P_n/h, V_n/h − f without), in CVODE's weighted RMS norm, is at most this; > 0.
@@ -118,8 +85,8 @@ struct CvodeAdamsStats {
 /// Runs a SteppedRhs on CVODE's Adams method with the step start recorded after every step (see the
 /// top of this file). Promises: every corrector call sees the recorded step start; inconsistent
 /// starts pulled back (start phase); callback failures stop the run. NOT one-step exact for
-/// linear constraints (the Adams history carries earlier compensation terms, item 1 above) and
-/// no violation order (error control, no fixed h).
+/// linear constraints (the Adams history carries earlier compensation terms, docs/method.md
+/// §7.11) and no violation order (error control, no fixed h).
 class CvodeAdamsDriver : public Stepper {
  public:
   /// `rhs` must outlive the driver. Throws Error(kIllInput) for invalid options.

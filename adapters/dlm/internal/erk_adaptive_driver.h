@@ -1,61 +1,18 @@
 // SPDX-License-Identifier: BSD-3-Clause
 /// \file
-/// Adaptive-step integration of a constrained system with ARKODE ERKStep through the stepping
-/// layer, with the step size controlled from OUTSIDE ERKStep (docs/sundials.md, "Two
-/// designs for adaptive steps"). ERKStep runs in fixed-step mode, one step per
-/// ERKStepEvolve(…, ARK_ONE_STEP) call; the driver sets the size of every step itself, so that
-/// every RHS evaluation of a step, stage 0 included, carries the compensation terms P_n/h and
-/// V_n/h of exactly the h that step has (docs/method.md §3).
-///
-/// Where the decisions are made. ERKStep evaluates stage 0 of step n+1 inside the call that
-/// completes step n, right after the post-process-step function. So the post-process function
-/// is where step n is judged: by then every stage derivative k_i of step n has been seen (a
-/// StageObserver collects them), it forms the embedded error estimate
-///
-///     est = h Σ_i (b_i − d_i) k_i,   err = ‖est‖_w  (weighted RMS, w_i = 1/(rtol |y_n,i| + atol)),
-///
-/// accepts the step when err ≤ 1 and then records the next step start (t_{n+1}, y_{n+1}) with the
-/// next step size already chosen, before stage 0 of step n+1 is evaluated. (So one buffer of s
-/// stage derivatives suffices: the estimate is formed before stage 0 of step n+1 overwrites
-/// k_0, and ERKStepSetFixedStep for step n+1 is called after ERKStepEvolve returns, which is in
-/// time because ERKStep reads the fixed step size at the top of each step.) A rejected step cannot
-/// be undone there (ERKStep completes it after the callback); the driver then calls
-/// ERKStepReset(t_n, y_n) after ERKStepEvolve returns, sets the smaller h and records the step
-/// start again, and the retried step evaluates stage 0 afresh at (t_n, y_n) with its own h.
-///
-/// Step-size controller (error per step, Hairer–Nørsett–Wanner I §II.4):
-///     h_new = h · min(g, max(min_shrink, safety · err^(−1/(p+1))))
-/// with p the order of the embedding, g = max_growth, and g = 1 on the step after a rejection;
-/// then h_new ≤ max_step. The I controller is the default: on the pendulum the PI form
-/// (option pi_beta) cut the rejections by up to 7× but took more steps, so more RHS evaluations
-/// in total. After a step that was clipped to land on an output time, the next step starts from
-/// the size proposed before the clipping (a clipped step says nothing against it).
-/// Every step ends exactly on each output time and on t_end (the step is clipped so that
-/// ERKStep's t_n + h is that time, bit for bit): the driver never interpolates, so the
-/// constraints hold at every output as at every step end.
-///
-/// Inconsistent start values (restoration steps). When a step starts off the manifold, the
-/// compensation moves the state during the step by D_n = h (k_0 − k_0|no compensation), which does
-/// not depend on h (for X = Y = M⁻¹: D_n = −(M⁻¹Cᵀ(C M⁻¹ Cᵀ)⁻¹ P_n, M⁻¹Jᵀ(J M⁻¹ Jᵀ)⁻¹ V_n)). The
-/// error of integrating that pull does not shrink with h either — the stage states do not
-/// approach y_n as h → 0 — so err ≤ 1 can be out of reach and the step size would collapse
-/// (docs/sundials.md, "Two designs…": the first one ends in ARK_ERR_FAILURE there). So the driver
-/// models the error of a retried step as err(h) = E + A h^(p+1): from the rejected attempt
-/// (h', err') and the retry (h, err) at the same (t_n, y_n) it splits err into the part that the
-/// step size controls, A h^(p+1) = (err' − err) r/(1 − r) with r = (h/h')^(p+1), and the rest E.
-/// When E ≤ restoration_ratio · ‖D_n‖_w — the error that h cannot remove is a fraction of the
-/// correction the step makes, so the violation contracts — the retry is accepted if
-/// A h^(p+1) ≤ 1 (a "restoration step"), and the controller works on A h^(p+1). D_n comes free:
-/// stage-0 derivatives at the same point are affine in 1/h, and the two attempts give two.
-/// Otherwise, and on every first attempt, the test is err ≤ 1. The relaxed test accepts at most
-/// err ≤ 1 + restoration_ratio · ‖D_n‖_w; on a consistent start ‖D_n‖_w is of the order of the
-/// scaled local error (≲ 1), so it is the usual test there. Without it, the pendulum started at
-/// radius 2 fails at the minimum step with every method tried (merson, DP5, BS3).
-///
-/// RHS evaluations that serve no step, made with compensation suspended (inverse_step() == 0)
-/// and reported to the observer like all others: two for the initial-step estimate (when
-/// options.initial_step is 0), and the stage 0 that ERKStep evaluates at the end of every
-/// rejected attempt (ERKStep does not know that the attempt was rejected).
+/// Adaptive-step integration of a constrained system with ARKODE ERKStep, the step size controlled
+/// from OUTSIDE ERKStep (docs/sundials.md, "Two designs for adaptive steps"): ERKStep runs in
+/// fixed-step mode, one ERKStepEvolve(…, ARK_ONE_STEP) call per step, and the driver sets every
+/// step's size itself, so that every RHS evaluation of a step, stage 0 included, carries the
+/// compensation terms P_n/h and V_n/h of exactly that step's h (docs/method.md §3). An attempt is
+/// accepted when err = ‖h Σ_i (b_i − d_i) k_i‖_w ≤ 1 (weighted RMS, w_i = 1/(rtol |y_n,i| + atol));
+/// the next step size (error per step, Hairer–Nørsett–Wanner I §II.4) is
+///     h_new = min(max_step, h · min(g, max(min_shrink, safety · err^(−1/(p+1)))))
+/// with p the order of the embedding, g = max_growth, and g = 1 on the step after a rejection.
+/// Every output time and t_end is a step end, bit for bit (never interpolated). From an
+/// inconsistent start a retry may be accepted as a restoration step (docs/method.md §7.10). How
+/// the decisions fit ERKStep's calls, the restoration test, the measurements behind the
+/// defaults: docs/notes/erk_adaptive_driver.md.
 #ifndef DLM_ERK_ADAPTIVE_DRIVER_H_
 #define DLM_ERK_ADAPTIVE_DRIVER_H_
 
@@ -99,13 +56,14 @@ struct AdaptiveStepOptions {
   double max_growth = 10.0;
   /// β of the PI controller on accepted steps (Hairer–Wanner's DOPRI5 form):
   /// factor = safety · err_n^(−(1/(p+1) − 0.75 β)) · err_{n−1}^β, in [0, 0.2]; 0: the plain I
-  /// controller (Hairer–Wanner use 0.04 for DOPRI5).
+  /// controller, the default (Hairer–Wanner use 0.04 for DOPRI5; why the I controller:
+  /// docs/notes/erk_adaptive_driver.md).
   double pi_beta = 0.0;
   /// Smallest factor by which a rejection shrinks h, in (0, 1).
   double min_shrink = 0.2;
   /// A retried step from an inconsistent start may be accepted on the part of its error estimate
-  /// that h controls when the rest is at most this fraction of the correction D_n it makes (see
-  /// the top of this file), in (0, 1].
+  /// that h controls when the rest is at most this fraction of the correction D_n it makes
+  /// (docs/method.md §7.10), in (0, 1].
   double restoration_ratio = 0.5;
 
   /// True when usable; otherwise *why names the field and the valid values (for a method without
@@ -114,7 +72,7 @@ struct AdaptiveStepOptions {
 };
 
 /// Runs a SteppedRhs on ERKStep with adaptive steps controlled from outside ERKStep (see the top of
-/// this file). Promises: every stage of an attempt sees its step start and h; a linear
+/// this file). Promises: every stage of an attempt sees its step start and h; a linear scleronomic
 /// constraint met to round-off after the first accepted step; inconsistent starts pulled back
 /// (restoration steps); callback failures stop the run. No violation order (no fixed h to
 /// halve); steps allocate nothing, but the promise is not declared: the suite's allocation
@@ -143,11 +101,13 @@ class ErkAdaptiveDriver : public Stepper {
   }
   StepperPromises promises() const override;
 
-  /// Accepted restoration steps of the last run (see the top of this file).
+  /// Accepted restoration steps of the last run (docs/method.md §7.10).
   long restoration_steps() const { return restoration_steps_; }
 
-  /// For tests: receives every RHS evaluation with its step start (see the top of this file for
-  /// the evaluations that serve no step).
+  /// For tests: receives every RHS evaluation with its step start. The ones that serve no step
+  /// come with the compensation suspended (inverse_step() == 0): two for the initial-step
+  /// estimate (initial_step = 0), and the stage 0 that ERKStep evaluates at the end of every
+  /// rejected attempt (ERKStep does not know that the attempt was rejected).
   void set_observer(StageObserver* observer) override { observer_ = observer; }
 
 
