@@ -1,34 +1,20 @@
 // SPDX-License-Identifier: BSD-3-Clause
+// clang-format off
 /// \file
 /// Constraints for an existing ARKODE ARKStep program in explicit mode (an ERK table through
-/// ARKStepCreate(fe, NULL, …)): as ErkPlugin, the program keeps its set-up and its RHS fe for
+/// ARKStepCreate(fe, NULL, …)): as with ErkPlugin, the program keeps its set-up and its RHS fe for
 /// the UNCONSTRAINED motion, and dlm takes over ARKStep's user-data and post-process slots,
-/// chaining the program's own:
-///
-///     void* mem = ARKStepCreate(MyRhs, NULL, t0, y, ctx);   // unchanged set-up …
-///     dlm::ArkStepPlugin plugin(model);                      // + the dlm lines
-///     plugin.Attach(mem, MyRhs, my_user_data, MyPostprocess, t0, y, h);
-///     ARKStepEvolve(mem, tout, y, &t, ARK_NORMAL);           // unchanged loop
-///
-/// Refused: ImEx or implicit set-ups (an fi, which the attachment would drop) and mass
-/// matrices (the model's M is dlm's; ARKStep's would apply twice).
-///
-/// How ARKStep 6.4.1 calls fe, unlike ERKStep (checked by experiment,
-/// docs/notes/cvode_plugin_probe.md):
-///  * stage 0 is evaluated inside EVERY attempt, at exactly (t_n, y_n), and
-///    ARKStepGetCurrentStep is that attempt's h at every stage (also after rejections);
-///  * with the default Hermite interpolant and a post-process function, one extra call per
-///    accepted step follows the post-process function, at (t_{n+1}, y_{n+1}), for the
-///    interpolant's derivative; it counts in ARKStep's nfe;
-///  * the first call (t0, y0) and the initial step estimate have ARKStepGetCurrentStep = 0.
-/// Consequences: every call is served with the step start recorded by the post-process function
-/// and h from ARKStepGetCurrentStep (0: compensation suspended). Fixed steps (h > 0) are the
-/// stepping layer of ErkFixedStepDriver; ADAPTIVE steps (h = 0) are one-step exact too (each
-/// stage of the accepted attempt sees P_n/h of its own h) — no growth caps are needed, unlike
-/// ErkPlugin. The extra call of a fixed-step run has the same inputs as the next step's stage 0,
-/// so its result is kept and stage 0 reuses it (a bitwise check of the state): one constrained
-/// evaluation per stage. In adaptive runs the extra call uses the last h (only the interpolant
-/// sees it); ARKStepSetInterpolantType(mem, ARK_INTERP_LAGRANGE) removes it.
+/// chaining the program's own (MyPostprocess may be NULL; model: a dlm::MechanicalSystem):
+/// \code
+///   void* mem = ARKStepCreate(MyRhs, nullptr, t0, y, ctx);      // unchanged set-up
+///   dlm::ArkStepPlugin plugin(model);
+///   plugin.Attach(mem, MyRhs, &data, MyPostprocess, t0, y, h);  // h > 0 fixed, 0 adaptive
+///   ARKStepEvolve(mem, tout, y, &t, ARK_NORMAL);                 // unchanged loop
+/// \endcode
+/// Fixed and adaptive steps are both one-step exact: ARKStep evaluates stage 0 inside every
+/// attempt, with that attempt's h. Refused: ImEx or implicit set-ups (an fi) and mass matrices.
+/// How ARKStep calls fe, and what the plugin makes of it: docs/notes/cvode_plugin_probe.md.
+// clang-format on
 #ifndef DLM_ARKSTEP_PLUGIN_H_
 #define DLM_ARKSTEP_PLUGIN_H_
 
@@ -50,7 +36,12 @@ struct PluginAccess;
 }  // namespace internal
 
 /// The discrete multiplier attached to a user's explicit ARKStep memory (see the top of this
-/// file).
+/// file). Every call is served with the step start recorded by the post-process function and h
+/// from ARKStepGetCurrentStep (0: compensation suspended), so no growth caps are needed, unlike
+/// ErkPlugin. With the default Hermite interpolant ARKStep makes one extra call per step after
+/// the post-process function; in fixed steps its result is reused for the next stage 0
+/// (reused_evaluations), in adaptive runs it uses the last h (only the interpolant sees it):
+/// ARKStepSetInterpolantType(mem, ARK_INTERP_LAGRANGE) removes it.
 class DLM_ADAPTERS_EXPORT ArkStepPlugin {
  public:
   /// `model` must outlive the plugin. Throws Error(kIllInput) for invalid options.

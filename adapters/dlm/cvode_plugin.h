@@ -1,57 +1,21 @@
 // SPDX-License-Identifier: BSD-3-Clause
+// clang-format off
 /// \file
-/// Constraints for an existing CVODE program (Adams–Moulton with the fixed-point corrector, as
-/// CvodeAdamsDriver uses it). CVODE 6.4.1 cannot swap the RHS of an initialised memory
-/// (CVodeReInit takes no f) and has no per-step monitor, so the plugin is attached IN PLACE OF
-/// the program's CVodeInit; everything else stays as the program has it:
-///
-///     void* mem = CVodeCreate(CV_ADAMS, ctx);
-///     dlm::CvodePlugin plugin(model);                     // + the dlm lines …
-///     plugin.Init(mem, MyRhs, my_user_data, t0, y);       // … instead of CVodeInit
-///     CVodeSStolerances(mem, rtol, atol);                 // options after it, as usual
-///     NLS = SUNNonlinSol_FixedPoint(y, 0, ctx);
-///     CVodeSetNonlinearSolver(mem, NLS);
-///     CVode(mem, tout, y, &t, CV_NORMAL);                 // the program's own loop
-///
-/// The program's CVodeSetUserData must not be called afterwards (the plugin is CVODE's user
-/// data; MyRhs receives my_user_data). MyRhs computes the unconstrained motion (ẋ = y,
-/// ẏ = M⁻¹(B + F)); nullptr: the model's Forces and Mass give it.
-///
-/// How the step start reaches the RHS (checked by experiment, docs/notes/cvode_plugin_probe.md):
-///  * every RHS call of a step attempt is a corrector call at t = tcur = t_n + h, with
-///    CVodeGetCurrentStep the attempt's h (also after rejections); the initial call and the
-///    step-size estimate have h = 0 (compensation suspended);
-///  * a new step start shows as a change of CVodeGetNumSteps at the first corrector call of the
-///    step. The Nordsieck array is then already predicted to t_{n+1}; the plugin recovers
-///    y_n = Σ_k (−h)^k/k! y^(k)(tcur) from CVodeGetDky(tcur, k) for k = 0 … q and t_n = tcur − h.
-///    (CVodeGetDky(t_n, 0) is refused with CV_BAD_T whenever h > h_{n−1}.) The recovered y_n
-///    equals CVODE's accepted y_n to round-off, not bitwise (measured ≤ 4.4e-16 on a unit-size
-///    state); the first step uses the start values exactly;
-///  * cvDoErrorTest's order-1 reload after repeated error-test failures calls f at t = t_n with
-///    the new h: served with the same start and that h.
-///
-/// What it guarantees, and what not:
-///  * every corrector call of step n+1 sees the compensation terms P_n/h, V_n/h of its own step
-///    start (to round-off) and its attempt's h — as CvodeAdamsDriver;
-///  * it is NOT one-step exact: the Adams history carries f values with the compensation terms
-///    of earlier steps, so P contracts by a factor per step (spectral radius ≤ 0.83 for orders
-///    ≤ 7, cvode_adams_driver.h) instead of vanishing; the violation stays bounded at the level of
-///    CVODE's local error (as CvodeAdamsDriver's figures, docs/notes/);
-///  * the order is capped: Init sets CVodeSetMaxOrd(max_order, 5 by default) and an attempt at
-///    an order above 8 (where P grows) stops the run with a message naming CVodeSetMaxOrd;
-///  * an inconsistent start is first pulled onto the constraints by explicit steps of the
-///    method (ErkFixedStepDriver, merson) before CVODE starts — CVODE then starts at
-///    start_time() > t0, the program's y0 is left as it was;
-///  * CV_NORMAL outputs are CVODE's interpolants (violation of the size of the local error);
-///    CvodeAdamsDriver's split of the last step before a stop time is not applied.
-///  * a fatal failure (a callback's < 0, a singular matrix) stops the run: SUNNonlinSol_FixedPoint
-///    6.4.1 reports any failed RHS call as a recoverable convergence failure, so after a fatal
-///    one the plugin fails every later call and CVODE gives up with CV_CONV_FAILURE; the cause is
-///    last_error().
-/// Not supported (CVODE 6.4.1 has no getter that would let the plugin refuse them quietly):
-/// BDF, and Newton iteration with a linear solver — the analysis above is for Adams with the
-/// fixed-point corrector; CVodeSetUserData after Init; CVodeReInit (the step count restarts; call
-/// Init again instead, which for CVODE 6.4.1 means a fresh CVodeCreate memory).
+/// Constraints for an existing CVODE Adams program (fixed-point corrector). CVODE cannot swap the
+/// RHS of an initialised memory, so CvodePlugin::Init takes the place of the program's CVodeInit
+/// and the rest stays as the program has it (MyRhs: its RHS for the unconstrained motion, ẋ = y,
+/// ẏ = M⁻¹(B + F), called with &data; model: a dlm::MechanicalSystem):
+/// \code
+///   void* mem = CVodeCreate(CV_ADAMS, ctx);
+///   dlm::CvodePlugin plugin(model);
+///   plugin.Init(mem, MyRhs, &data, t0, y);  // instead of CVodeInit(mem, MyRhs, t0, y)
+///   CVodeSStolerances(mem, 1e-8, 1e-10);    // options after it, as usual
+///   SUNNonlinearSolver nls = SUNNonlinSol_FixedPoint(y, 0, ctx);
+///   CVodeSetNonlinearSolver(mem, nls);
+///   CVode(mem, tout, y, &t, CV_NORMAL);     // the program's own loop
+/// \endcode
+/// Not one-step exact: what it guarantees, and what it does not support, at CvodePlugin.
+// clang-format on
 #ifndef DLM_CVODE_PLUGIN_H_
 #define DLM_CVODE_PLUGIN_H_
 
@@ -99,7 +63,30 @@ struct DLM_ADAPTERS_EXPORT CvodePluginStats {
   int max_order_used = 0;    ///< highest order seen at a step start
 };
 
-/// The discrete multiplier attached to a user's CVODE Adams memory (see the top of this file).
+/// The discrete multiplier attached to a user's CVODE Adams memory (see the top of this file). How
+/// it finds each step start in CVODE's calls: docs/notes/cvode_plugin_probe.md. What it
+/// guarantees, and what not:
+///  * every corrector call of step n+1 sees the compensation terms P_n/h, V_n/h of its own step
+///    start (to round-off) and its attempt's h — as the `cvode-adams` stepper (StepperKind);
+///  * it is NOT one-step exact: the Adams history carries f values with the compensation terms
+///    of earlier steps, so P contracts by a factor per step instead of vanishing
+///    (docs/method.md §7.11); the violation stays bounded at the level of CVODE's local error;
+///  * the order is capped: Init sets CVodeSetMaxOrd(max_order, 5 by default) and an attempt at
+///    an order above 8 (where P grows) stops the run with a message naming CVodeSetMaxOrd;
+///  * an inconsistent start is first pulled onto the constraints by explicit steps of the
+///    method (merson) before CVODE starts — CVODE then starts at start_time() > t0, the
+///    program's y0 is left as it was;
+///  * CV_NORMAL outputs are CVODE's interpolants (violation of the size of the local error);
+///    the `cvode-adams` stepper's split of the last step before a stop time is not applied;
+///  * a fatal failure (a callback's < 0, a singular matrix) stops the run: SUNNonlinSol_FixedPoint
+///    6.4.1 reports any failed RHS call as a recoverable convergence failure, so after a fatal
+///    one the plugin fails every later call and CVODE gives up with CV_CONV_FAILURE; the cause is
+///    last_error().
+/// Not supported (CVODE 6.4.1 has no getter that would let the plugin refuse them quietly): BDF,
+/// and Newton iteration with a linear solver — the analysis is for Adams with the fixed-point
+/// corrector; CVodeSetUserData after Init (the plugin is CVODE's user data; f receives
+/// user_data); CVodeReInit (the step count restarts; call Init again instead, which for CVODE
+/// 6.4.1 means a fresh CVodeCreate memory).
 class DLM_ADAPTERS_EXPORT CvodePlugin {
  public:
   /// `model` must outlive the plugin. Throws Error(kIllInput) for invalid options.
@@ -134,7 +121,8 @@ class DLM_ADAPTERS_EXPORT CvodePlugin {
   /// The constrained RHS that wraps the program's (its options, multipliers and counters).
   SteppedRhs& rhs();
 
-  /// CVRhsFn: classifies the call (see the top of this file), then evaluates. user_data: plugin.
+  /// CVRhsFn: classifies the call (docs/notes/cvode_plugin_probe.md), then evaluates. user_data:
+  /// the plugin.
   static int Rhs(double t, N_Vector y, N_Vector ydot, void* user_data);
 
  private:
@@ -143,7 +131,7 @@ class DLM_ADAPTERS_EXPORT CvodePlugin {
   void PullBack(double* t, double* state);
   /// Classifies a call with h > 0 and sets the step start or size.
   void Prepare(double t, double h);
-  /// y_n from the predicted Nordsieck array into ystart_ (see the top of this file).
+  /// y_n = Σ_k (−h)^k/k! y^(k)(tcur), k = 0 … q, from the predicted Nordsieck array into ystart_.
   void RecoverStepStart(double tcur, double h, int q);
   struct State;
   std::unique_ptr<State> state_;

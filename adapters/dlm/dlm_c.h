@@ -1,65 +1,21 @@
 // SPDX-License-Identifier: BSD-3-Clause
-/* The C API of dlm, in the style of SUNDIALS: an opaque memory created by DLMCreate, callbacks
- * and options set with DLMSetXxx, attached to an existing integrator memory (ARKODE ERKStep,
- * ARKODE ARKStep in explicit mode, CVODE Adams), statistics read with DLMGetXxx, freed with
- * DLMFree. Every function returns an int flag: DLM_SUCCESS (0), or one of the negative DLM_*
- * codes below, and then DLMGetLastErrorMessage says what went wrong and what to do. Valid C99
- * and C++; callable from Fortran through ISO_C_BINDING (all arguments are plain C types).
+// clang-format off
+/* The C API of dlm, in the style of SUNDIALS: a memory from DLMCreate, the model's callbacks and
+ * options set with DLMSetXxx, attached to an existing ERKStep, explicit ARKStep or CVODE Adams
+ * memory, statistics from DLMGetXxx, freed by DLMFree. Every function returns DLM_SUCCESS (0) or
+ * a negative DLM_* flag, and DLMGetLastErrorMessage says why; no C++ exception leaves it. C99 and
+ * C++, plain C types only (Fortran: ISO_C_BINDING). The model is docs/method.md §1 (n = nq
+ * positions, m = nc constraints); the state N_Vector (serial, 2n) holds x, then y; dense
+ * matrices are COLUMN-MAJOR, A[i + j*r]. A memory serves one integration at a time. Every
+ * function: docs/install.md. In an ERKStep program whose f gives x' = y, y' = M⁻¹ (B + F):
  *
- * The model (docs/method.md §1), with n = nq positions, m = nc holonomic and nv velocity-level
- * constraints:
- *
- *     x' = y,   M(x,t) y' = B(x,y,t) + F(t),   0 = P(x,t),   C = dP/dx,   d = -dP/dt,
- *     0 = A(x,t) y - b(x,t)
- *
- * State layout (the integrator's N_Vector, serial, of length 2n): components 0 … n-1 are the
- * positions x, n … 2n-1 the velocities y. Dense matrices passed to callbacks are COLUMN-MAJOR,
- * as SUNDIALS' dense matrices: entry (i, j) of an r×c matrix A is A[i + j*r]. Sparse ones are
- * their nonzero values in the order of a CSR pattern declared once (0-based sunindextype).
- *
- * Every function (one line each; details at the declarations):
- *   memory      DLMCreate, DLMFree, DLMSetUserData
- *   model       DLMSetMassFn, DLMSetMassBlocks, DLMSetForcesFn, DLMSetConstraintFn,
- *               DLMSetJacobianFn, DLMSetJacobianSparsity, DLMSetSparseJacobianFn,
- *               DLMSetConstraintTimeFn, DLMSetAccelerationTermFn, DLMSetVelocityConstraintFns,
- *               DLMSetVelocityConstraintSparsity, DLMSetSparseVelocityJacobianFn
- *   method      DLMSetFormulation, DLMSetBaumgarteGains, DLMSetWeighting, DLMSetWeightMatrixFns,
- *               DLMSetLinearSolver
- *   integrators DLMAttachERKStep, DLMDetachERKStep, DLMAttachARKStep, DLMDetachARKStep,
- *               DLMCVodeInit, DLMDetachCVode
- *   statistics  DLMGetNumRhsEvals, DLMGetNumFactorizations, DLMGetNumStepStarts,
- *               DLMGetMaxViolations, DLMComputeViolations, DLMGetLinearSolverName
- *   errors      DLMGetLastErrorFlag, DLMGetLastErrorMessage, DLMGetReturnFlagName
- *
- * In an existing ERKStep program (its RHS `f` computes the UNCONSTRAINED motion
- * x' = y, y' = M⁻¹ (B + F)):
- *
- *     void* dlm_mem = NULL;
- *     DLMCreate(2, 1, &dlm_mem);                          ///< n = 2 positions, m = 1 constraint
- *     DLMSetConstraintFn(dlm_mem, RodP);                  ///< P(x,t)
- *     DLMSetJacobianFn(dlm_mem, RodC);                    ///< C(x,t), m×n column-major
- *     DLMSetAccelerationTermFn(dlm_mem, RodCdotY);        ///< Ċ y − ḋ
- *     DLMAttachERKStep(dlm_mem, arkode_mem, f, f_data, NULL, t0, y, h);
- *     ERKStepEvolve(arkode_mem, tout, y, &t, ARK_NORMAL); ///< unchanged loop
- *     DLMFree(&dlm_mem);                                  ///< after ERKStepFree or before reuse
- *
- * ARKStep: DLMAttachARKStep in the same place (explicit set-ups only). CVODE: DLMCVodeInit
- * IN PLACE OF the program's CVodeInit, options (tolerances, the fixed-point nonlinear solver)
- * after it as usual, the program's CVode loop unchanged. f == NULL everywhere: dlm computes the
- * free motion from DLMSetForcesFn and the mass. The guarantees of each: adapters/dlm/
- * erk_plugin.h, arkstep_plugin.h, cvode_plugin.h (dlm::ErkPlugin, ArkStepPlugin, CvodePlugin).
- * A model with DLMSetJacobianSparsity + DLMSetSparseJacobianFn and DLMSetMassBlocks gets the
- * sparse back ends (KLU, LDLᵀ, banded, the fused sweeps) exactly as `dlm run`; without mass
- * blocks it runs dense, its C scattered from the sparse values.
- *
- * Callbacks return 0 on success, a positive value for a recoverable failure (the integrator may
- * retry with a smaller step) and a negative value for a fatal one, as SUNDIALS' callbacks do.
- * The failure is reported by the integrator as an RHS failure and its cause is readable with
- * DLMGetLastErrorFlag (DLM_RECOVERABLE or DLM_CALLBACK_FAIL) and DLMGetLastErrorMessage. No C++
- * exception ever leaves a function of this API.
- *
- * A memory serves one integration at a time; it is not thread-safe, separate memories are
- * independent. */
+ *     DLMCreate(2, 1, &dlm_mem);                     // n = 2 positions, m = 1 constraint
+ *     DLMSetConstraintFn(dlm_mem, RodP);             // P(x,t)
+ *     DLMSetJacobianFn(dlm_mem, RodC);               // C(x,t), m×n column-major
+ *     DLMSetAccelerationTermFn(dlm_mem, RodCdotY);   // Ċ y − ḋ
+ *     DLMAttachERKStep(dlm_mem, arkode_mem, f, &f_data, NULL, t0, y, h);
+ *     ERKStepEvolve(arkode_mem, tout, y, &t, ARK_NORMAL);  // the program's loop, unchanged */
+// clang-format on
 #ifndef DLM_DLM_C_H_
 #define DLM_DLM_C_H_
 
@@ -100,7 +56,7 @@ extern "C" {
 
 /* DLMSetFormulation: the discrete multiplier (formulation B, the method, the default); the
  * classical multiplier from P'' = 0 (formulation A; drifts); classical with Baumgarte
- * stabilisation P'' + 2α P' + β² P = 0 (docs/method.md §6, gains from DLMSetBaumgarteGains). */
+ * stabilisation P'' + 2α P' + β² P = 0 (docs/method.md §7.8, gains from DLMSetBaumgarteGains). */
 #define DLM_DISCRETE 0
 #define DLM_CLASSICAL 1
 #define DLM_BAUMGARTE 2
@@ -117,6 +73,11 @@ extern "C" {
 #define DLM_LINEAR_SOLVER_BANDED 4
 
 /* --- Callbacks (all receive the pointer given to DLMSetUserData) ---------------------------- */
+
+/* Every callback returns 0 on success, a positive value for a recoverable failure (the
+ * integrator may retry with a smaller step) and a negative value for a fatal one, as SUNDIALS'
+ * callbacks do. The integrator reports the failure as an RHS failure; its cause is readable with
+ * DLMGetLastErrorFlag (DLM_RECOVERABLE or DLM_CALLBACK_FAIL) and DLMGetLastErrorMessage. */
 
 /* M(x,t), n×n symmetric positive definite, column-major into M (n*n values). */
 typedef int (*DLMMassFn)(sunrealtype t, const sunrealtype* x, sunrealtype* M, void* user_data);
@@ -169,7 +130,8 @@ typedef int (*DLMEvaluateFn)(sunrealtype t, const sunrealtype* x, const sunrealt
 /* --- Creation and destruction --------------------------------------------------------------- */
 
 /* Creates a dlm memory for nq > 0 positions and 0 <= nc <= nq holonomic constraints into
- * *dlm_mem (NULL on failure). */
+ * *dlm_mem (NULL on failure). Separate memories are independent; one memory is not
+ * thread-safe. */
 DLM_ADAPTERS_EXPORT int DLMCreate(int nq, int nc, void** dlm_mem);
 /* Frees *dlm_mem and sets it to NULL; no-op for NULL. The ERKStep memory it was attached to
  * must not be evolved afterwards (its RHS is dlm's). */
@@ -201,8 +163,10 @@ DLM_ADAPTERS_EXPORT int DLMSetJacobianSparsity(void* dlm_mem, sunindextype nnz, 
 /* C's nnz values in that CSR order (instead of, or beside, DLMSetJacobianFn). */
 DLM_ADAPTERS_EXPORT int DLMSetSparseJacobianFn(void* dlm_mem, DLMSparseJacobianFn Cvals);
 /* A block-diagonal mass: block_size b >= 1 dividing n, the blocks from `blocks`; constant != 0
- * when M depends on neither x nor t. With the sparse pattern this selects the sparse path;
- * replaces DLMSetMassFn. */
+ * when M depends on neither x nor t; replaces DLMSetMassFn. With DLMSetJacobianSparsity and
+ * DLMSetSparseJacobianFn this selects the sparse back ends (klu, cholesky, banded, the fused
+ * sweeps) exactly as `dlm run`; a sparse C without mass blocks runs dense, C scattered from the
+ * sparse values. */
 DLM_ADAPTERS_EXPORT int DLMSetMassBlocks(void* dlm_mem, int block_size, DLMMassBlocksFn blocks, int constant);
 /* nv >= 1 velocity-level constraints A(x,t) y = b(x,t): A (nv×n column-major; may be NULL
  * when DLMSetSparseVelocityJacobianFn gives it), b (may be NULL: b = 0), and the acceleration
@@ -287,7 +251,7 @@ DLM_ADAPTERS_EXPORT int DLMDetachCVode(void* dlm_mem);
 
 /* Evaluations of the constrained RHS. */
 DLM_ADAPTERS_EXPORT int DLMGetNumRhsEvals(void* dlm_mem, long int* nfevals);
-/* Cholesky factorisations (of M when not constant, and of C Y Cᵀ) in those evaluations. */
+/* Matrix factorisations (of M when not constant, and of C Y Cᵀ) in those evaluations. */
 DLM_ADAPTERS_EXPORT int DLMGetNumFactorizations(void* dlm_mem, long int* nfactorizations);
 /* Step starts seen (the start and every accepted step). */
 DLM_ADAPTERS_EXPORT int DLMGetNumStepStarts(void* dlm_mem, long int* nstarts);

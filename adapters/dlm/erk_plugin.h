@@ -1,34 +1,20 @@
 // SPDX-License-Identifier: BSD-3-Clause
+// clang-format off
 /// \file
-/// Constraints for an existing ARKODE ERKStep program: the user keeps their integrator set-up
-/// (table, step sizes, tolerances) and their RHS for the UNCONSTRAINED dynamics; dlm wraps that
-/// RHS with the discrete multiplier and takes over ERKStep's user-data and post-process slots,
-/// chaining the user's own (ERKStep has one slot of each). In a user's program:
-///
-///     void* mem = ERKStepCreate(MyRhs, t0, y, ctx);           // unchanged set-up …
-///     ERKStepSetFixedStep(mem, h);                              // … fixed or adaptive
-///     MyConstraints constraints;                                // a dlm::MechanicalSystem
-///     dlm::ErkPlugin plugin(constraints);                       // + the dlm lines
-///     plugin.Attach(mem, MyRhs, my_user_data, MyPostprocess, t0, y, h);
-///     ERKStepEvolve(mem, tout, y, &t, ARK_NORMAL);              // unchanged loop
-///
-/// MyRhs(t, y, ydot, my_user_data) computes ẋ = y, ẏ = M⁻¹ (B + F) for the state layout of
-/// mechanical_system.h; the constraints model supplies P, C, d, Ċy − ḋ and M (its Forces is not
-/// used). The stepping RHS is MakeConstrainedRhs(model, options) (constrained_rhs.h): a model
-/// that declares its sparsity and a block-diagonal mass gets the sparse back ends, as `dlm run`.
-/// Attach swaps the RHS in with ERKStepReInit, which keeps every option already set; the
-/// callbacks are StepHook's (step_hook.h), so the step start is recorded exactly as in
-/// ErkFixedStepDriver.
-///
-/// Fixed steps (h > 0): exactly the stepping layer of ErkFixedStepDriver — each step's stages
-/// see the compensation terms P_n/h, V_n/h of that step, frozen at its start.
-/// Adaptive steps (h = 0): the attempt's h is read from ERKStepGetCurrentStep for stages 1…s−1;
-/// stage 0 is evaluated before its step size exists and uses the previous step's h (none for
-/// the very first step), so a step leaves b₀ (1 − h/h_prev) P_n behind instead of 0
-/// (docs/sundials.md). Attach caps ERKStep's growth factors at 1 + 1/(2 b₀), which keeps that
-/// factor below 1/2: the violation still contracts every accepted step and cannot accumulate.
-/// For one-step exactness with adaptive steps use ErkAdaptiveDriver, which controls h itself,
-/// or ARKStep through ArkStepPlugin (ARKStep evaluates stage 0 inside each attempt).
+/// Constraints for an existing ARKODE ERKStep program, which keeps its set-up (table, step sizes,
+/// tolerances) and its RHS for the UNCONSTRAINED motion, ẋ = y, ẏ = M⁻¹(B + F); dlm wraps that
+/// RHS with the discrete multiplier and chains the program's user data and post-process function
+/// behind its own (model: a dlm::MechanicalSystem; MyPostprocess may be NULL):
+/// \code
+///   void* mem = ERKStepCreate(MyRhs, t0, y, ctx);               // unchanged set-up
+///   ERKStepSetFixedStep(mem, h);
+///   dlm::ErkPlugin plugin(model);
+///   plugin.Attach(mem, MyRhs, &data, MyPostprocess, t0, y, h);  // h = 0: adaptive steps
+///   ERKStepEvolve(mem, tout, y, &t, ARK_NORMAL);                 // unchanged loop
+/// \endcode
+/// Fixed steps are those of the `erk-fixed` stepper; adaptive steps only contract the violation
+/// (see ErkPlugin): for one-step exactness use ArkStepPlugin or the `erk-adaptive` stepper.
+// clang-format on
 #ifndef DLM_ERK_PLUGIN_H_
 #define DLM_ERK_PLUGIN_H_
 
@@ -49,7 +35,24 @@ namespace internal {
 struct PluginAccess;
 }  // namespace internal
 
-/// The discrete multiplier attached to a user's ERKStep memory (see the top of this file).
+/// The discrete multiplier attached to a user's ERKStep memory (see the top of this file). The
+/// program's RHS MyRhs(t, y, ydot, data) computes ẋ = y, ẏ = M⁻¹ (B + F) for the state layout of
+/// mechanical_system.h; the model supplies P, C, d, Ċy − ḋ and M (its Forces is not used). The
+/// stepping RHS is MakeConstrainedRhs(model, options) (constrained_rhs.h): a model that declares
+/// its sparsity and a block-diagonal mass gets the sparse back ends, as `dlm run`. Attach swaps
+/// the RHS in with ERKStepReInit, which keeps every option already set; the step start is
+/// recorded exactly as in the `erk-fixed` stepper.
+///
+/// Fixed steps (h > 0): exactly the `erk-fixed` stepper — each step's stages see the
+/// compensation terms P_n/h, V_n/h of that step, frozen at its start.
+/// Adaptive steps (h = 0): the attempt's h is read from ERKStepGetCurrentStep for stages 1…s−1;
+/// stage 0 is evaluated before its step size exists and uses the previous step's h (none for
+/// the very first step), so a step leaves b₀ (1 − h/h_prev) P_n behind instead of 0
+/// (docs/method.md §7.9, docs/sundials.md). Attach caps ERKStep's growth factors at
+/// 1 + 1/(2 b₀), which keeps that factor below 1/2: the violation still contracts every
+/// accepted step and cannot accumulate. For one-step exactness with adaptive steps use the
+/// `erk-adaptive` stepper, which controls h itself, or ArkStepPlugin (ARKStep evaluates stage 0
+/// inside each attempt).
 class DLM_ADAPTERS_EXPORT ErkPlugin {
  public:
   /// `model` must outlive the plugin. Throws Error(kIllInput) for invalid options.
