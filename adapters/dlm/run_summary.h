@@ -1,6 +1,13 @@
 // SPDX-License-Identifier: BSD-3-Clause
+// clang-format off
 /// \file
 /// How a run of the stepping layer ended and what it did.
+/// \code
+///   dlm::RunSummary summary = stepper->Run(t0, state0, t_end, output_every, nullptr);
+///   if (!summary.ok()) std::fprintf(stderr, "%s\n", summary.message.c_str());
+///   std::printf("%ld steps, max |P| %g\n", summary.steps, summary.max_abs_P);
+/// \endcode
+// clang-format on
 #ifndef DLM_RUN_SUMMARY_H_
 #define DLM_RUN_SUMMARY_H_
 
@@ -20,7 +27,7 @@ struct DLM_ADAPTERS_EXPORT RunSummary {
   long steps = 0;                            ///< accepted steps
   long rejected_steps = 0;                   ///< step attempts that were rejected and retried
   long rhs_evals = 0;                        ///< evaluations of the constrained RHS
-  long factorizations = 0;                   ///< Cholesky factorisations in those evaluations
+  long factorizations = 0;                   ///< matrix factorisations in those evaluations
   double max_abs_P = 0.0;  ///< max ‖P(x_n, t_n)‖∞ over all step starts, start and end included
   double max_abs_V = 0.0;  ///< max ‖C y_n − d‖∞ over the same points
   std::string linear_solver;  ///< the back end of C Z Cᵀ and why it was chosen (empty: unknown)

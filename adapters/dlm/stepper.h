@@ -1,25 +1,21 @@
 // SPDX-License-Identifier: BSD-3-Clause
+// clang-format off
 /// \file
-/// The one stepper seam of the adapters: every way dlm integrates a SteppedRhs — ERKStep with
-/// fixed steps (ErkFixedStepDriver), ERKStep with dlm's own step-size control
-/// (ErkAdaptiveDriver), CVODE Adams (CvodeAdamsDriver) — and, through a thin adapter in the
-/// comparisons, the IDA and CVODE-projection baselines, behind one interface:
-///
-///     auto rhs = dlm::MakeConstrainedRhs(model, multipliers);       // the core's entry point
-///     dlm::StepperOptions o;                                        // kind, method, h or
-///     tolerances o.kind = dlm::StepperKind::kErkAdaptive; o.rtol = 1e-8; o.atol = 1e-10; auto
-///     stepper = dlm::MakeStepper(rhs.get(), o); dlm::RunSummary s = stepper->Run(t0, state0,
-///     t_end, output_every, output);
-///
-/// Run integrates from (t0, state0) to t_end and calls `output` at t0 (step 0), at every output
-/// time t0 + k·output_every (k = 1, 2, …) and at t_end, or after every accepted step when
-/// output_every is 0. Every output time is a step end, never an interpolated point (the
-/// baselines' adapter documents its own). Failures are reported in the summary, never thrown,
-/// except for bad arguments (Error(kIllInput)). RunSummary::wall_seconds is measured by
-/// RunClock (run_clock.h) the same way for every stepper.
-///
+/// The one stepper seam: every way dlm integrates a SteppedRhs — ERKStep with fixed steps, ERKStep
+/// with dlm's own step-size control, CVODE Adams (StepperKind) and, in the comparisons, the IDA
+/// and CVODE-projection baselines — behind one interface (model: a dlm::MechanicalSystem;
+/// output: an OutputFn, or nullptr):
+/// \code
+///   auto rhs = dlm::MakeConstrainedRhs(model, dlm::MultiplierOptions());
+///   dlm::StepperOptions options;
+///   options.kind = dlm::StepperKind::kErkAdaptive;
+///   options.rtol = 1e-8;
+///   std::unique_ptr<dlm::Stepper> stepper = dlm::MakeStepper(rhs.get(), options);
+///   dlm::RunSummary summary = stepper->Run(t0, state0, t_end, output_every, output);
+/// \endcode
 /// Each stepper declares the promises it keeps (StepperPromises); the conformance suite
 /// (tests/stepper_conformance_test.cc) checks every declared promise for every stepper.
+// clang-format on
 #ifndef DLM_STEPPER_H_
 #define DLM_STEPPER_H_
 
@@ -52,7 +48,7 @@ class StageObserver;
 /// Called after step `step` (0: the start) at the integrator's time t with the state there.
 using OutputFn = std::function<void(long step, double t, const double* state)>;
 
-/// Which of dlm's steppers integrates (see the top of this file).
+/// Which of dlm's steppers integrates.
 enum class StepperKind {
   kErkFixed,     ///< "erk-fixed": ERKStep, fixed steps of size h (ErkFixedStepDriver)
   kErkAdaptive,  ///< "erk-adaptive": ERKStep, h controlled by dlm from rtol/atol
@@ -95,10 +91,15 @@ struct DLM_ADAPTERS_EXPORT StepperPromises {
   /// Every RHS evaluation that serves a step sees that step's start (t_n, state_n) and its h:
   /// stage 0 at exactly (t_n, state_n), the others at t_n + c_i h.
   bool stages_see_their_step_start = false;
-  /// A linear constraint is met to round-off after ONE step from an inconsistent start.
+  /// A linear scleronomic constraint (C x = p, C and p constant) is met to round-off after ONE
+  /// step from an inconsistent start; a rheonomic one, C x = p(t), up to the quadrature error of
+  /// the method's weights applied to ṗ (docs/method.md §4, promise 4).
   bool one_step_exact_for_linear_constraints = false;
   /// k + 1 for a method of order k: at consistent starts P(x_{n+1}) = O(h^{k+1}), so halving h
   /// divides the violation by about 2^{k+1}; 0 when there is no fixed h to halve (error control).
+  /// Proved for forward Euler, RK2 and RK4 (paper, Theorems 3.5 and 4.2), conjectured for other
+  /// orders (paper, Conjecture 3.6), measured for euler, heun, rk4 and merson (dlm's own
+  /// measurement); docs/method.md §4, promise 2.
   int violation_order = 0;
   /// An inconsistent start (positions and velocities off the manifold) is pulled back onto it.
   bool pulls_back_inconsistent_start = false;
@@ -108,14 +109,19 @@ struct DLM_ADAPTERS_EXPORT StepperPromises {
   bool reports_callback_failures = true;
 };
 
-/// One integrator behind the seam (see the top of this file).
+/// One integrator behind the seam (see the top of this file). RunSummary::wall_seconds is measured
+/// the same way for every stepper.
 class DLM_ADAPTERS_EXPORT Stepper {
  public:
   virtual ~Stepper() = default;
 
-  /// Integrates from (t0, state0) to t_end (see the top of this file for the output times):
-  /// Integrate of the stepper. (Not virtual, so that a driver may keep a Run of its own with
-  /// other arguments — ErkFixedStepDriver's step counts — without an ambiguous overload.)
+  /// Integrates from (t0, state0) to t_end and calls `output` at t0 (step 0), at every output time
+  /// t0 + k·output_every (k = 1, 2, …) and at t_end, or after every accepted step when
+  /// output_every is 0. Every output time is a step end, never an interpolated point (the
+  /// baselines' adapter documents its own). Failures are reported in the summary, never thrown,
+  /// except for bad arguments (Error(kIllInput)). Calls Integrate of the stepper. (Not virtual,
+  /// so that a driver may keep a Run of its own with other arguments — the fixed-step driver's
+  /// step counts — without an ambiguous overload.)
   RunSummary Run(double t0, ConstVectorRef state0, double t_end, double output_every,
                  const OutputFn& output) {
     return Integrate(t0, state0, t_end, output_every, output);

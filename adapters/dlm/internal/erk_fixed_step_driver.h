@@ -30,10 +30,12 @@ struct FixedStepOptions {
   bool IsValid(std::string* why) const;
 };
 
-/// Runs a SteppedRhs on ERKStep with fixed steps of size h. Promises: every stage sees its step
-/// start; linear constraints met to round-off after one step; violation order k + 1 for a
-/// method of order k; inconsistent starts pulled back; no allocation per step; callback
-/// failures stop the run with their message.
+/// Runs a SteppedRhs on ERKStep with fixed steps of size h. Promises (StepperPromises): every
+/// stage sees its step start; linear scleronomic constraints met to round-off after one step
+/// (rheonomic ones up to the quadrature error of the weights); violation order k + 1 for a
+/// method of order k (proved by the paper for forward Euler, RK2 and RK4, conjectured for other
+/// orders; docs/method.md §4, promise 2); inconsistent starts pulled back; no allocation per
+/// step; callback failures stop the run with their message.
 class ErkFixedStepDriver : public Stepper {
  public:
   /// `rhs` must outlive the driver. Throws Error(kIllInput) for invalid options.
