@@ -1,33 +1,21 @@
 // SPDX-License-Identifier: BSD-3-Clause
+// clang-format off
 /// \file
-/// Models whose constraint derivatives are computed by automatic differentiation: the user writes
-/// the holonomic constraint P(x,t) once, as a member template on the scalar type, and dlm derives
-/// C = P_x, d = −P_t and Ċy − ḋ from it (docs/method.md §1, §3) by forward dual numbers, exactly
-/// to round-off and without finite differences. A velocity-level (nonholonomic) constraint is
-/// written as its residual r(x,y,t) = A(x,t) y − b(x,t), from which A = ∂r/∂y, b = −r(x,0,t) and
-/// Ȧy − ḃ follow. The file defines the CRTP bases AutoDiffMechanicalSystem and
-/// AutoDiffFirstOrderSystem on the dual numbers of dlm/dual.h. Every derivative evaluation
-/// works in scratch storage that is allocated once, in the constructor: the RHS hot path
-/// allocates nothing.
-///
-/// A user model (the pendulum of docs/method.md §5):
+/// Models whose constraint derivatives come from automatic differentiation (forward dual numbers,
+/// dual.h): write P(x,t) once, as a member template on the scalar type, and the CRTP bases
+/// AutoDiffMechanicalSystem and AutoDiffFirstOrderSystem derive C = P_x, d = −P_t and Ċy − ḋ
+/// from it, exact to round-off, allocating nothing after construction. The pendulum:
 /// \code
-///   class MyPendulum : public dlm::AutoDiffMechanicalSystem<MyPendulum> {
-///    public:
+///   struct MyPendulum : dlm::AutoDiffMechanicalSystem<MyPendulum> {
 ///     MyPendulum() : AutoDiffMechanicalSystem(/*nq=*/2, /*nc=*/1) {}
 ///     void Mass(double, dlm::ConstVectorRef, dlm::MatrixRef M) const override { M.setIdentity(); }
 ///     void Forces(double, dlm::ConstVectorRef, dlm::ConstVectorRef, dlm::VectorRef f) const
 ///         override { f << 0.0, -9.8; }
-///     // P(x,t) = x₁² + x₂² − 1, for T = double and for dual numbers.
-///     template <typename T>
+///     template <typename T>  // P(x,t) = x₁² + x₂² − 1, for T = double and for dual numbers
 ///     void EvalP(const T* x, const T& t, T* P) const { P[0] = x[0] * x[0] + x[1] * x[1] - 1.0; }
 ///   };
 /// \endcode
-///
-/// Inside EvalP use `using std::sin; … sin(t)` (unqualified calls, so that argument-dependent
-/// lookup finds dlm::sin for duals), mix T freely with double and int constants, and compare T
-/// values with <, > as with double. Branches on values are allowed; the derivative is that of the
-/// branch taken.
+// clang-format on
 #ifndef DLM_AUTODIFF_SYSTEM_H_
 #define DLM_AUTODIFF_SYSTEM_H_
 
@@ -158,6 +146,12 @@ void HolonomicTimeTerm(const Model& m, int n, int nc, double t, ConstVectorRef x
 ///       r(x,y,t) = A(x,t) y − b(x,t), affine in y: nv entries (zeroed before the call).
 ///       Required when nv > 0.
 /// \endverbatim
+/// A velocity-level (nonholonomic) constraint is thus written as its residual, from which
+/// A = ∂r/∂y, b = −r(x,0,t) and Ȧy − ḃ follow. Inside EvalP (and EvalVelocityResidual) use
+/// `using std::sin; … sin(t)` (unqualified calls, so that argument-dependent lookup finds
+/// dlm::sin for duals), mix T freely with double and int constants, and compare T values with
+/// <, > as with double. Branches on values are allowed; the derivative is that of the branch
+/// taken.
 ///
 /// From them this class implements, for T = double and T = dual numbers:
 ///

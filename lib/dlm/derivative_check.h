@@ -1,21 +1,20 @@
 // SPDX-License-Identifier: BSD-3-Clause
+// clang-format off
 /// \file
 /// A check of a model's hand-written constraint derivatives against finite differences of its own
-/// constraint function, for users who code C, d and Ċy − ḋ by hand (models that use
-/// AutoDiffMechanicalSystem get them exactly and need no check). At one point (t, x, y) it
-/// compares, entry by entry,
-///
-///     C = P_x          with central differences of P in each x_j
-///     d = −P_t         with the central difference of P in t
-///     Ċy − ḋ           with the second central difference of φ(s) = P(x + s y, t + s) at s = 0
-///     Ȧy − ḃ  (nv > 0) with the central difference of
-///                      ψ(s) = A(x + s y, t + s) y − b(x + s y, t + s)
-///
-/// every difference improved by one Richardson extrapolation (step h and h/2), so that the
-/// remaining difference error is about 1e−10 relative for smooth models. A and b themselves are,
-/// like P, the model's definition and have nothing to be checked against. The report gives, per
-/// quantity, the largest absolute and relative error and names the worst entry, e.g.
-/// "C(0,1): model 3, finite difference 2 (relative error 3.3e-01)".
+/// constraint function, for users who code C, d and Ċy − ḋ by hand (AutoDiffMechanicalSystem gets
+/// them exactly and needs no check). At one point (t, x, y) it compares, entry by entry,
+///     C = P_x, d = −P_t  with central differences of P in each x_j and in t
+///     Ċy − ḋ             with the second central difference of φ(s) = P(x + s y, t + s) at s = 0
+///     Ȧy − ḃ  (nv > 0)   with the central difference of ψ(s) = A(x_s, t + s) y − b(x_s, t + s),
+///                        x_s = x + s y
+/// every difference improved by one Richardson extrapolation (step h and h/2), so that about
+/// 1e−10 relative error remains for smooth models. Usage (model: a dlm::MechanicalSystem):
+/// \code
+///   dlm::DerivativeReport report = dlm::CheckDerivatives(model, t, x, y);
+///   if (!report.ok(1e-6)) std::fprintf(stderr, "%s\n", report.ToString().c_str());
+/// \endcode
+// clang-format on
 #ifndef DLM_DERIVATIVE_CHECK_H_
 #define DLM_DERIVATIVE_CHECK_H_
 
@@ -92,7 +91,8 @@ struct DLM_CORE_EXPORT DerivativeReport {
 };
 
 /// Checks the model's C, d, Ċy − ḋ and (nv > 0) Ȧy − ḃ at (t, x, y) against finite differences of
-/// its Constraint (and VelocityConstraintMatrix/Rhs). Throws Error(kIllInput) for x or y of the
+/// its Constraint (and VelocityConstraintMatrix/Rhs). A and b themselves are, like P, the model's
+/// definition and have nothing to be checked against. Throws Error(kIllInput) for x or y of the
 /// wrong size or non-finite, or invalid options.
 DLM_CORE_EXPORT DerivativeReport CheckDerivatives(const MechanicalSystem& system, double t, ConstVectorRef x,
                                   ConstVectorRef y, const DerivativeCheckOptions& options = {});

@@ -1,12 +1,17 @@
 // SPDX-License-Identifier: BSD-3-Clause
+// clang-format off
 /// \file
 /// Forward-mode dual numbers for the automatic differentiation of dlm's models
 /// (autodiff_system.h): the type Dual<T, N> (value and N directional derivatives, nestable for
 /// second derivatives), its arithmetic and elementary functions by the chain rule, and
 /// Eigen::NumTraits for Dual so that fixed-size Eigen matrices of duals can be used inside a
-/// user's constraint. (Eigen's unsupported AutoDiffScalar was the alternative; a plain
-/// fixed-size aggregate nests for the second derivative without Eigen expression types inside the
-/// derivative vector, and keeps user constraints free of Eigen-specific casts.)
+/// user's constraint:
+/// \code
+///   dlm::Dual<double> x(2.0);
+///   x.d[0] = 1.0;                     // seed: dx/dx = 1
+///   dlm::Dual<double> y = x * sin(x);  // y.v = 2 sin 2, y.d[0] = sin 2 + 2 cos 2
+/// \endcode
+// clang-format on
 #ifndef DLM_DUAL_H_
 #define DLM_DUAL_H_
 
@@ -21,7 +26,10 @@ namespace dlm {
 /// d[0..N−1], u = v + Σₖ d[k] εₖ with εₖ εₗ = 0. Arithmetic and the elementary functions below
 /// propagate the derivatives by the chain rule. T is double, or itself a Dual: Dual<Dual<double>>
 /// carries a second derivative (forward over forward). A Dual is a trivially copyable aggregate of
-/// 1 + N values of T; it never allocates.
+/// 1 + N values of T; it never allocates. (Eigen's unsupported AutoDiffScalar was the
+/// alternative; a plain fixed-size aggregate nests for the second derivative without Eigen
+/// expression types inside the derivative vector, and keeps user constraints free of
+/// Eigen-specific casts.)
 template <typename T, int N = 1>
 struct Dual {
   static_assert(N >= 1, "a Dual carries at least one derivative");

@@ -1,9 +1,18 @@
 // SPDX-License-Identifier: BSD-3-Clause
+// clang-format off
 /// \file
-/// Error codes and the one exception type of dlm. Inside the library a failure is an
-/// Error carrying a ReturnCode; at every C callback boundary into SUNDIALS it is turned into
-/// SUNDIALS' integer convention (0 ok, > 0 recoverable, < 0 fatal) by one function,
-/// ToSundialsReturn, and the message is kept for the caller to read.
+/// Error codes and the one exception type of dlm. Inside the library a failure is an Error
+/// carrying a ReturnCode; at every C callback boundary into SUNDIALS it is turned into SUNDIALS'
+/// integer convention (0 ok, > 0 recoverable, < 0 fatal) by one function, ToSundialsReturn, and
+/// the message is kept for the caller to read.
+/// \code
+///   try {
+///     auto rhs = dlm::MakeConstrainedRhs(model, options);
+///   } catch (const dlm::Error& e) {  // e.what(): what went wrong and what to do
+///     std::fprintf(stderr, "%s: %s\n", dlm::ToString(e.code()), e.what());
+///   }
+/// \endcode
+// clang-format on
 #ifndef DLM_ERROR_H_
 #define DLM_ERROR_H_
 

@@ -1,4 +1,5 @@
 // SPDX-License-Identifier: BSD-3-Clause
+// clang-format off
 /// \file
 /// The first-order constrained system of docs/method.md §1 (paper §3):
 ///
@@ -6,7 +7,13 @@
 ///
 /// with state x ∈ Rⁿ, m ≤ n constraints, G non-singular, C = P_x (m×n, full row rank) and
 /// d = −P_t. The constrained motion is G ẋ = B + F + G Z Cᵀ λ with weighting Z (docs/method.md §2).
-/// State layout: x₀ … x_{n−1}; residual outputs P₀ … P_{m−1} (no velocity constraints).
+/// State layout: x₀ … x_{n−1}; residual outputs P₀ … P_{m−1} (no velocity constraints). A
+/// complete model: CircleFlow in comparisons/problems/circle_flow.h. Using one:
+/// \code
+///   dlm::CircleFlow flow(2.0, 0.7, 0.4);  // ω, a, κ
+///   auto rhs = dlm::MakeConstrainedRhs(flow, dlm::MultiplierOptions());  // constrained_rhs.h
+/// \endcode
+// clang-format on
 #ifndef DLM_FIRST_ORDER_SYSTEM_H_
 #define DLM_FIRST_ORDER_SYSTEM_H_
 

@@ -1,8 +1,15 @@
 // SPDX-License-Identifier: BSD-3-Clause
+// clang-format off
 /// \file
-/// The choices that define how the multipliers are formed (docs/method.md §2–§3, §6): the
+/// The choices that define how the multipliers are formed (docs/method.md §2–§3, §7.8): the
 /// formulation (discrete multiplier B, classical multiplier A, classical with Baumgarte
 /// stabilisation) and the weighting matrices X, Y (mechanical) and Z (first-order).
+/// \code
+///   dlm::Formulation formulation;
+///   if (!dlm::FromString("baumgarte", &formulation)) return;  // FormulationNames() lists them
+///   options.formulation = formulation;                        // a dlm::MultiplierOptions
+/// \endcode
+// clang-format on
 #ifndef DLM_FORMULATION_H_
 #define DLM_FORMULATION_H_
 
@@ -20,7 +27,7 @@ enum class Formulation {
   kDiscrete,
   /// Formulation A: λ from P̈ = 0 (first-order: Ṗ = 0), μ = 0; drifts (the baseline).
   kClassical,
-  /// Formulation A with Baumgarte stabilisation: λ from P̈ + 2α Ṗ + β² P = 0 (docs/method.md §6);
+  /// Formulation A with Baumgarte stabilisation: λ from P̈ + 2α Ṗ + β² P = 0 (docs/method.md §7.8);
   /// velocity-level constraints V̇ + 2α V = 0; first-order systems Ṗ + α P = 0.
   kBaumgarte,
 };

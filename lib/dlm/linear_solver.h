@@ -1,10 +1,13 @@
 // SPDX-License-Identifier: BSD-3-Clause
+// clang-format off
 /// \file
 /// The choice of linear solver for the multipliers, `--linear-solver` on the command line: which
 /// back end solves with S = C Z Cᵀ (docs/method.md §3) and its rank threshold.
-///
-///     dlm::MultiplierOptions options;
-///     options.linear_solver.kind = dlm::LinearSolverKind::kKlu;
+/// \code
+///   dlm::MultiplierOptions options;
+///   options.linear_solver.kind = dlm::LinearSolverKind::kKlu;
+/// \endcode
+// clang-format on
 #ifndef DLM_LINEAR_SOLVER_H_
 #define DLM_LINEAR_SOLVER_H_
 
@@ -19,9 +22,9 @@ namespace dlm {
 /// of a factorisation of S counts as zero when d_k ≤ kDefaultRelativePivot · max_j S_jj.
 constexpr double kDefaultRelativePivot = 1e-13;
 
-/// The linear solver of the multiplier solve with S = C Z Cᵀ: dense (Eigen LLT), klu
-/// (SuiteSparse KLU, refactored each evaluation), cholesky (sparse Cholesky), banded (LAPACK after
-/// a reverse Cuthill–McKee ordering), or auto (chosen by size and structure).
+/// The linear solver of the multiplier solve with S = C Z Cᵀ: dense (a dense Cholesky), klu
+/// (SuiteSparse KLU, refactored each evaluation), cholesky (sparse L D Lᵀ, SuiteSparse LDL),
+/// banded (LAPACK after a reverse Cuthill–McKee ordering), or auto (chosen by size and structure).
 enum class LinearSolverKind { kDense, kKlu, kCholesky, kBanded, kAuto };
 
 /// "dense", "klu", "cholesky", "banded" or "auto".
@@ -31,7 +34,8 @@ DLM_CORE_EXPORT bool FromString(const std::string& name, LinearSolverKind* kind)
 /// The names FromString accepts for a LinearSolverKind.
 DLM_CORE_EXPORT std::vector<std::string> LinearSolverNames();
 
-/// Options of the multiplier's linear solver (MultiplierOptions::linear_solver): the back end and its thresholds.
+/// Options of the multiplier's linear solver (MultiplierOptions::linear_solver): the back end and
+/// its thresholds.
 struct DLM_CORE_EXPORT LinearSolverOptions {
   /// Which back end; kAuto chooses by size and structure.
   LinearSolverKind kind = LinearSolverKind::kAuto;

@@ -1,29 +1,21 @@
 // SPDX-License-Identifier: BSD-3-Clause
+// clang-format off
 /// \file
-/// The constrained mechanical system of docs/method.md §1, as a model that dlm integrates:
-///
-///     ẋ = y,   M(x) ẏ = B(x,y,t) + F(t),   0 = P(x,t),   0 = C(x,t) y − d(x,t)
-///                                           0 = A(x,t) y − b(x,t)      (nonholonomic)
-///
-/// with positions x ∈ Rⁿ (n = nq), velocities y ∈ Rⁿ, m = nc holonomic constraints, C = P_x
-/// (m×n) and d = −P_t, and nv velocity-level (nonholonomic) constraints A y = b (nv×n). The
-/// stacked Jacobian [C; A] should have full row rank; where it does not (redundant constraints,
-/// a singular configuration), the run stops with the rank found unless
-/// MultiplierOptions::rank_deficient asks for the minimum-norm multipliers, which need the
-/// dependent rows to be consistent (docs/notes/rank_deficient.md). A model is constant during a run: it
-/// describes sizes, mass, forces and constraints and keeps no per-run state (that lives in
-/// MechanicalRhs).
-///
-/// State layout (the SUNDIALS state vector, used everywhere in dlm):
-///
-///     index        0 … n−1      n … 2n−1
-///     component    x (positions) y (velocities)
-///
-/// Constraint residuals, in the order every output uses: P₀ … P_{m−1} (positions), then
-/// V₀ … V_{m−1} = C y − d followed by V_m … V_{m+nv−1} = A y − b (velocities).
-///
-/// Multiplier signs (docs/method.md §3): with Y = M⁻¹ the constraint force is Cᵀλ, and
-/// ẋ = y + X Cᵀ μ. For the pendulum hanging at rest, λ = −m g/(2l).
+/// The model interface of a constrained mechanical system (docs/method.md §1), with n = nq()
+/// positions x, velocities y, m = nc() holonomic and nv() velocity-level constraints:
+///     ẋ = y,   M(x) ẏ = B(x,y,t) + F(t),   0 = P(x,t),   0 = A(x,t) y − b(x,t),
+/// C = P_x (m×n), d = −P_t. State layout, residual order and multiplier signs: MechanicalSystem.
+/// A complete model is Rod in adapters/examples/erk_plugin_pendulum.cc (or write P once and let
+/// dlm derive C, d and Ċy − ḋ: autodiff_system.h). Using one:
+/// \code
+///   Rod rod;
+///   dlm::Vector x(2), y(2), P(rod.nc());
+///   x << 1.0, 0.0;
+///   y << 0.0, 0.0;
+///   dlm::CheckState(rod, x, y, "start value");  // throws dlm::Error for a bad size, NaN or Inf
+///   rod.Constraint(0.0, x, P);                   // P = 0: the start is on the manifold
+/// \endcode
+// clang-format on
 #ifndef DLM_MECHANICAL_SYSTEM_H_
 #define DLM_MECHANICAL_SYSTEM_H_
 
@@ -64,6 +56,19 @@ struct DLM_CORE_EXPORT EvaluationOutputs {
 
 /// A holonomically constrained mechanical system with a dense constraint Jacobian. Every
 /// evaluation writes into caller-owned, correctly sized storage and must not allocate.
+///
+/// State layout (the SUNDIALS state vector, used everywhere in dlm): components 0 … n−1 are the
+/// positions x, n … 2n−1 the velocities y. Constraint residuals, in the order every output uses:
+/// P₀ … P_{m−1} (positions), then V₀ … V_{m−1} = C y − d followed by V_m … V_{m+nv−1} = A y − b
+/// (velocities). Multiplier signs (docs/method.md §3): with Y = M⁻¹ the constraint force is Cᵀλ,
+/// and ẋ = y + X Cᵀ μ; for the pendulum hanging at rest, λ = −m g/(2l).
+///
+/// The stacked Jacobian [C; A] should have full row rank; where it does not (redundant
+/// constraints, a singular configuration), the run stops with the rank found unless
+/// MultiplierOptions::rank_deficient asks for the minimum-norm multipliers, which need the
+/// dependent rows to be consistent (docs/rank_loss.md). A model is constant during a run: it
+/// describes sizes, mass, forces and constraints and keeps no per-run state (that lives in the
+/// stepping right-hand side, constrained_rhs.h).
 class DLM_CORE_EXPORT MechanicalSystem {
  public:
   virtual ~MechanicalSystem() = default;

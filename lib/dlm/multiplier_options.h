@@ -1,7 +1,16 @@
 // SPDX-License-Identifier: BSD-3-Clause
+// clang-format off
 /// \file
 /// Options of the multiplier formulations (MechanicalRhs, FirstOrderRhs): which multiplier, the
 /// Baumgarte gains, and the weighting matrices X, Y, Z of docs/method.md §2.
+/// \code
+///   dlm::MultiplierOptions options;  // the discrete multiplier, X = Y = M⁻¹
+///   options.x_weight = dlm::Weighting::kIdentity;
+///   options.rank_deficient = dlm::RankDeficient::kLeastSquares;
+///   std::string why;
+///   if (!options.IsValid(&why)) std::fprintf(stderr, "%s\n", why.c_str());
+/// \endcode
+// clang-format on
 #ifndef DLM_MULTIPLIER_OPTIONS_H_
 #define DLM_MULTIPLIER_OPTIONS_H_
 
@@ -63,13 +72,9 @@ struct DLM_CORE_EXPORT MultiplierOptions {
   RankDeficient rank_deficient = RankDeficient::kError;
   /// With kLeastSquares: the set is INCONSISTENT, and the evaluation stops with
   /// Error(kSingularMatrix) stating the residual, when a multiplier's least-squares residual
-  /// ‖S z − b‖₂, relative to the size of the terms b is summed from (LeastSquaresSolver),
-  /// exceeds this. The default 1e-3 lies above what a consistent redundant set leaves at the
-  /// stages of a step near a singular configuration (the stage states are off the manifold by
-  /// the local error, where the dependent rows are dependent only to within their pivot floor:
-  /// up to 6.5e-6 measured on redundant-four-bar from the flat start, rk4 h = 0.01) and far
-  /// below the residual of constraints that contradict each other (0.5–0.7 measured; a crank
-  /// 1e-4 too long at h = 0.01 gives about 2e-3). docs/notes/rank_deficient.md.
+  /// ‖S z − b‖₂, relative to the size of the terms b is summed from, exceeds this. The default
+  /// 1e-3 lies above what a consistent redundant set leaves and far below a contradicting one
+  /// (docs/notes/rank_deficient.md).
   double inconsistency_tolerance = 1e-3;
   /// SparseMechanicalRhs with the banded back end (requested or chosen by auto): when the
   /// constraint graph is a path and the mass diagonal, fuse product, elimination and corrections

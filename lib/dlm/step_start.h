@@ -1,7 +1,14 @@
 // SPDX-License-Identifier: BSD-3-Clause
+// clang-format off
 /// \file
 /// The step start of docs/method.md §3: what the discrete multiplier freezes at the beginning of a
 /// step and holds for every stage of it.
+/// \code
+///   rhs->BeginStep(t_n, state_n, h);               // rhs: a dlm::SteppedRhs
+///   const dlm::StepStart& start = rhs->step_start();
+///   double max_abs_P = start.P.lpNorm<Eigen::Infinity>();  // ‖P_n‖∞
+/// \endcode
+// clang-format on
 #ifndef DLM_STEP_START_H_
 #define DLM_STEP_START_H_
 

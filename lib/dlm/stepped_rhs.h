@@ -1,11 +1,18 @@
 // SPDX-License-Identifier: BSD-3-Clause
+// clang-format off
 /// \file
 /// The seam between the multiplier formulations and the SUNDIALS adapters: a right-hand side
 /// that serves one step at a time (docs/method.md §3). For a step [t_n, t_n + h] the adapter calls
 /// BeginStep(t_n, state_n, h), which freezes the compensation terms P_n and V_n; every RHS
-/// evaluation of that step's stages then uses them. MechanicalRhs and SparseMechanicalRhs (x, y
-/// state) and FirstOrderRhs (x state) implement it; MakeConstrainedRhs (constrained_rhs.h)
-/// chooses one from the model.
+/// evaluation of that step's stages then uses them. MakeConstrainedRhs (constrained_rhs.h) makes
+/// one for a model: dense, sparse, or first-order (x state; the others x, y). One forward Euler
+/// step by hand (state and state_dot hold state_size() doubles):
+/// \code
+///   rhs->BeginStep(t, state, h);         // freezes P_n, V_n
+///   rhs->Evaluate(t, state, state_dot);  // the constrained motion
+///   for (int i = 0; i < rhs->state_size(); ++i) state[i] += h * state_dot[i];
+/// \endcode
+// clang-format on
 #ifndef DLM_STEPPED_RHS_H_
 #define DLM_STEPPED_RHS_H_
 
