@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // The defining identities of every formulation, checked at states OFF the constraint manifold
-// (docs/method.md §3, §6), for every weighting and for both problem classes:
+// (docs/method.md §3, §7.8), for every weighting and for both problem classes:
 //   discrete:  Ṗ = C ẋ − d = −P_n/h   and   V̇ = J ẏ + (J̇y − ḃ, Ċy − ḋ) = −V_n/h
 //              with P_n, V_n from the step start (not the stage state), whatever X, Y, Z are;
 //   classical: ẋ = y and V̇ = 0;     Baumgarte: V̇ + 2α V + β² P = 0.

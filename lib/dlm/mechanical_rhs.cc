@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: BSD-3-Clause
-// The discrete, classical and Baumgarte multipliers of docs/method.md §3 and §6 for mechanical
+// The discrete, classical and Baumgarte multipliers of docs/method.md §3 and §7.8 for mechanical
 // systems, dense linear algebra.
 #include "dlm/internal/mechanical_rhs.h"
 

@@ -2,13 +2,9 @@
 /// \file
 /// Eigen implementations of the SUNDIALS serial-vector operations that ERKStep calls in every
 /// fixed step, installed into an N_Vector's operation table (the documented way to customise a
-/// vector, SUNDIALS 6.4.1 user guide "Description of the NVECTOR modules"). Why: Debian 12's
-/// SUNDIALS 6.4.1 libraries are built without optimisation — objdump -d of
-/// N_VWSqrSumLocal_Serial or N_VLinearSum_Serial in libsundials_arkode.so.5.4.1 shows every local
-/// spilled to the stack — so each of the ~17 whole-vector operations of an rk4 step (stage
-/// combinations, error weights and norm, interpolant and solution copies) costs about 20
-/// instructions per element, which on the chain is more than the right-hand side itself
-/// (callgrind, 10⁴ links). The replacements compute the same quantities with Eigen:
+/// vector, SUNDIALS 6.4.1 user guide "Description of the NVECTOR modules"). Why they exist, and
+/// the measurement behind the default: docs/notes/vector_ops.md. They compute the same
+/// quantities with Eigen:
 ///
 ///     linearsum          z = a x + b y
 ///     scale, const       z = c x,  z = c

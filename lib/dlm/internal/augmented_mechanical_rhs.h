@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: BSD-3-Clause
 /// \file
-/// The multipliers of method.md §3 for mechanical systems with a sparse constant mass that is
+/// The multipliers of docs/method.md §3 for mechanical systems with a sparse constant mass that is
 /// not block-diagonal (the banded consistent masses of natural coordinates, IFToMM A02): with
 /// Y = M⁻¹, C M⁻¹ Cᵀ would be dense, so instead of forming it the augmented system
 ///
@@ -15,15 +15,7 @@
 ///     μ column:  g = 0,      h = −(C y − d + P_n/h)    ⇒  u = ẋ − y,  w = −μ
 ///
 /// (classical: no μ, no V_n/h; Baumgarte: h = −(Ċy − ḋ + 2αV + β²P)). X = Y = M⁻¹ only, holonomic
-/// constraints only (nv = 0). The first evaluation's full factorisation allocates KLU's numeric
-/// object; later ones refactor in place (allocation-free while the pivot sequence holds).
-///
-/// Rank loss: the augmented matrix counts as singular when KLU finds a zero pivot or
-/// klu_l_rcond ≤ linear_solver.relative_pivot (the one rank threshold, here on the pivots of
-/// K). Then, with rank_deficient = kLeastSquares, the evaluation is redone densely:
-/// S = J M⁻¹ Jᵀ and the minimum-norm multipliers by LeastSquaresSolver (the dense storage, about
-/// n² + 3 m² doubles, is sized at the first rank loss); otherwise Error(kSingularMatrix) with
-/// the rank of S.
+/// constraints only (nv = 0). Rank loss: AugmentedMechanicalRhs.
 #ifndef DLM_AUGMENTED_MECHANICAL_RHS_H_
 #define DLM_AUGMENTED_MECHANICAL_RHS_H_
 
@@ -44,7 +36,16 @@
 namespace dlm {
 
 /// The RHS of a MechanicalSystem with a declared sparse Jacobian and sparse constant mass, on
-/// the augmented system (see the top of this file).
+/// the augmented system (see the top of this file). The first evaluation's full factorisation
+/// allocates KLU's numeric object; later ones refactor in place (allocation-free while the pivot
+/// sequence holds).
+///
+/// Rank loss: the augmented matrix counts as singular when KLU finds a zero pivot or
+/// klu_l_rcond ≤ linear_solver.relative_pivot (the one rank threshold, here on the pivots of
+/// K). Then, with rank_deficient = kLeastSquares, the evaluation is redone densely:
+/// S = J M⁻¹ Jᵀ and the minimum-norm multipliers by LeastSquaresSolver (the dense storage, about
+/// n² + 3 m² doubles, is sized at the first rank loss); otherwise Error(kSingularMatrix) with
+/// the rank of S.
 class AugmentedMechanicalRhs : public SteppedRhs, private internal::MechanicalWorkspace {
  public:
   /// Throws Error(kIllInput) when the model declares no sparse Jacobian or sparse constant mass,

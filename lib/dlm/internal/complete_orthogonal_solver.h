@@ -3,22 +3,17 @@
 /// Minimum-norm least-squares solves with a square matrix S that need not be symmetric, for the
 /// first-order multiplier at rank loss (S = C G⁻¹ Cᵀ with an unsymmetric leading matrix G;
 /// docs/notes/rank_deficient.md). A complete orthogonal decomposition, as LAPACK's dgelsy forms
-/// it, with dlm's one rank threshold τ = relative_pivot · |R₁₁| (LinearSolverOptions::relative_pivot):
+/// it, with dlm's one rank threshold τ = relative_pivot · |R₁₁|
+/// (LinearSolverOptions::relative_pivot):
 ///
 ///     QR with column pivoting   S P = Q R,  |R₁₁| ≥ |R₂₂| ≥ …      (LAPACK dgeqp3)
 ///     numerical rank            r = #{k : |R_kk| > τ}
 ///     RZ of the leading rows    R(1:r, :) = [T 0] Z,  T r×r        (LAPACK dtzrzf)
 ///     solution                  z = S⁺ b = P Zᵀ [T⁻¹ (Qᵀ b)(1:r); 0]  (dormqr, dormrz)
 ///
-/// z is the minimiser of ‖S z − b‖₂ of least norm. The pivots |R_kk| play the part of the pivots
-/// d_k of the pivoted Cholesky of a symmetric S (LeastSquaresSolver, which symmetric S keep
-/// using): both scale like the singular values of S. Each solve returns the relative residual of
-/// minimum_norm_solver.h.
-/// Chosen over dgelsy itself, whose rank rule is an incremental condition estimate rather than
-/// the pivot threshold of every other dlm path and which refactorises for every right-hand side,
-/// and over Eigen's CompleteOrthogonalDecomposition, whose solve allocates. All storage is sized
-/// by Resize; Factorize and SolveInPlace allocate nothing. Cost: 4n³/3 flops for the QR (about
-/// twice an LU), so it runs only when the ordinary LU refuses S.
+/// z is the minimiser of ‖S z − b‖₂ of least norm. Each solve returns the relative residual of
+/// minimum_norm_solver.h. All storage is sized by Resize; Factorize and SolveInPlace allocate
+/// nothing.
 #ifndef DLM_COMPLETE_ORTHOGONAL_SOLVER_H_
 #define DLM_COMPLETE_ORTHOGONAL_SOLVER_H_
 
@@ -28,7 +23,13 @@
 
 namespace dlm {
 
-/// z = S⁺ b for a square S (see the top of this file).
+/// z = S⁺ b for a square S (see the top of this file). The pivots |R_kk| play the part of the
+/// pivots d_k of the pivoted Cholesky of a symmetric S (LeastSquaresSolver, which symmetric S keep
+/// using): both scale like the singular values of S. Chosen over dgelsy itself, whose rank rule
+/// is an incremental condition estimate rather than the pivot threshold of every other dlm path
+/// and which refactorises for every right-hand side, and over Eigen's
+/// CompleteOrthogonalDecomposition, whose solve allocates. Cost: 4n³/3 flops for the QR (about
+/// twice an LU), so it runs only when the ordinary LU refuses S.
 class CompleteOrthogonalSolver : public MinimumNormSolver {
  public:
   /// Storage for n×n matrices.

@@ -18,8 +18,7 @@ namespace dlm {
 /// B ← A⁻¹ B for the Cholesky factorisation `llt` of A. For at most 8 rows known at compile time
 /// column by column: Eigen unrolls a triangular solve completely for a fixed-size vector of up
 /// to 8 entries, while a matrix right-hand side goes through its blocked, run-time-sized solver
-/// (a packed GEMM per block; about 3 500 instructions per RHS on Andrews, measured in
-/// docs/notes/small_systems.md).
+/// (a packed GEMM per block, far more instructions per RHS: docs/notes/small_systems.md).
 template <class Llt, class Derived>
 void SolveColumnsInPlace(const Llt& llt, Eigen::MatrixBase<Derived>& b) {
   constexpr int kRows = Derived::RowsAtCompileTime;

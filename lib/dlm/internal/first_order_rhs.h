@@ -9,15 +9,9 @@
 ///
 ///     ẋ = G⁻¹ (B + F) + Z Cᵀ λ
 ///
-/// Z ∈ {I, G⁻¹, user SPD}. G and C Z Cᵀ are factorised by LU (G need not be symmetric). When the
-/// LU refuses C Z Cᵀ (redundant constraints, a singular configuration) and
-/// MultiplierOptions::rank_deficient is kLeastSquares, λ is the minimum-norm least-squares
-/// solution λ = −(C Z Cᵀ)⁺ b instead: by LeastSquaresSolver (pivoted Cholesky) where C Z Cᵀ is
-/// symmetric (Z = I or user SPD), by CompleteOrthogonalSolver (QR with column pivoting) where it
-/// need not be (Z = G⁻¹); an inconsistent set (‖S λ + b‖ / max(‖b‖, β) above
-/// inconsistency_tolerance, β = ‖C‖ ‖G⁻¹(B + F)‖ + ‖d‖ + ‖P_n‖/h or α ‖P‖) is reported, never
-/// averaged (docs/notes/rank_deficient.md). All storage is sized in the constructor (the
-/// least-squares solvers when least squares is asked for); evaluations allocate nothing.
+/// Z ∈ {I, G⁻¹, user SPD}. G and C Z Cᵀ are factorised by LU (G need not be symmetric); rank
+/// loss: FirstOrderRhs. All storage is sized in the constructor (the least-squares solvers when
+/// least squares is asked for); evaluations allocate nothing.
 #ifndef DLM_FIRST_ORDER_RHS_H_
 #define DLM_FIRST_ORDER_RHS_H_
 
@@ -30,7 +24,14 @@
 
 namespace dlm {
 
-/// The RHS of a FirstOrderSystem with its multiplier (formulas at the top of this file).
+/// The RHS of a FirstOrderSystem with its multiplier (formulas at the top of this file). When the
+/// LU refuses C Z Cᵀ (redundant constraints, a singular configuration) and
+/// MultiplierOptions::rank_deficient is kLeastSquares, λ is the minimum-norm least-squares
+/// solution λ = −(C Z Cᵀ)⁺ b instead: by LeastSquaresSolver (pivoted Cholesky) where C Z Cᵀ is
+/// symmetric (Z = I or user SPD), by CompleteOrthogonalSolver (QR with column pivoting) where it
+/// need not be (Z = G⁻¹); an inconsistent set (‖S λ + b‖ / max(‖b‖, β) above
+/// inconsistency_tolerance, β = ‖C‖ ‖G⁻¹(B + F)‖ + ‖d‖ + ‖P_n‖/h or α ‖P‖) is reported, never
+/// averaged (docs/notes/rank_deficient.md).
 class FirstOrderRhs : public SteppedRhs {
  public:
   /// Throws Error(kIllInput) for invalid options or sizes. The model must outlive this object.

@@ -11,16 +11,9 @@
 ///     solution           z = S⁺ b = P Q R⁻ᵀ R⁻¹ Qᵀ Pᵀ b
 ///
 /// z is the minimiser of ‖S z − b‖₂ of least norm (S⁺ = L⁺ᵀ L⁺ with L⁺ = R⁻¹ Qᵀ); the QR keeps
-/// the condition number at cond(L) = √cond(S) instead of forming Lᵀ L. Each solve also returns
-/// the relative residual ‖S z − b‖₂ / max(‖b‖₂, β), with β the size of the terms b was summed
-/// from (given by the caller: b itself may cancel to round-off, e.g. C y − d at a consistent
-/// start): round-off when b is in the range of S (a consistent redundant set), of order one
-/// when it is not (an inconsistent set). Chosen over Eigen's
-/// CompleteOrthogonalDecomposition because its solve allocates a copy of the right-hand side and
-/// Householder workspace in every call; here all storage is sized by Resize and Factorize and
-/// Solve allocate nothing. Cost: n³/3 + 2 n r² − 2r³/3 flops per factorisation (about 3 times
-/// the ordinary Cholesky at r = n), which is why it runs only when the ordinary factorisation
-/// refuses S.
+/// the condition number at cond(L) = √cond(S) instead of forming Lᵀ L. Each solve returns the
+/// relative residual of minimum_norm_solver.h. All storage is sized by Resize; Factorize and
+/// Solve allocate nothing.
 #ifndef DLM_LEAST_SQUARES_SOLVER_H_
 #define DLM_LEAST_SQUARES_SOLVER_H_
 
@@ -30,7 +23,11 @@
 
 namespace dlm {
 
-/// z = S⁺ b for symmetric positive semidefinite S (see the top of this file).
+/// z = S⁺ b for symmetric positive semidefinite S (see the top of this file). Chosen over Eigen's
+/// CompleteOrthogonalDecomposition, whose solve allocates a copy of the right-hand side and
+/// Householder workspace in every call (docs/notes/rank_deficient.md). Cost: n³/3 + 2 n r² −
+/// 2r³/3 flops per factorisation (about 3 times the ordinary Cholesky at r = n), which is why it
+/// runs only when the ordinary factorisation refuses S.
 class LeastSquaresSolver : public MinimumNormSolver {
  public:
   /// Storage for n×n matrices.

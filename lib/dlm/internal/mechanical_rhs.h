@@ -2,7 +2,7 @@
 /// \file
 /// The right-hand side of a constrained mechanical system with its multipliers solved in every
 /// evaluation (docs/method.md §3): the discrete multiplier (formulation B, the method), the
-/// classical one (formulation A) or the classical one with Baumgarte stabilisation (§6), with
+/// classical one (formulation A) or the classical one with Baumgarte stabilisation (§7.8), with
 /// holonomic and velocity-level constraints and the weightings X, Y. Dense linear algebra.
 #ifndef DLM_MECHANICAL_RHS_H_
 #define DLM_MECHANICAL_RHS_H_

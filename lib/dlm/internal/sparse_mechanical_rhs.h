@@ -3,34 +3,17 @@
 /// The multipliers of docs/method.md §3 for mechanical systems declaring their structure: a sparse
 /// constraint Jacobian J = [C; A] and a block-diagonal mass. Nothing of size n² or m·n is
 /// stored: J is kept as its nonzero values, S = J Y Jᵀ (and C X Cᵀ) is formed by a ProductPlan
-/// computed once, and solved by an SpdSolver back end (dense, klu, cholesky, banded, auto) that
-/// analyses once and factorises in every evaluation. The formulas are those of MechanicalRhs:
+/// computed once, and solved by the linear solver of options.linear_solver (an SpdSolver back
+/// end: dense, klu, cholesky, banded, auto) that analyses once and factorises in every
+/// evaluation. The formulas are those of MechanicalRhs:
 ///
 ///     discrete:  μ = −(C X Cᵀ)⁻¹ (C y − d + P_n/h),   λ = −(J Y Jᵀ)⁻¹ (J M⁻¹ f + acc + V_n/h)
 ///     classical: μ = 0,   λ = −(J Y Jᵀ)⁻¹ (J M⁻¹ f + acc)
 ///     Baumgarte: μ = 0,   λ with + 2α V + β² [P; 0]
 ///     ẋ = y + X Cᵀ μ,   ẏ = M⁻¹ f + Y Jᵀ λ          (X, Y ∈ {I, M⁻¹})
 ///
-/// When X = Y and there are no velocity-level rows, one factorisation serves both multipliers
-/// and their right-hand sides are solved together (one two-column solve). J is also kept row by
-/// row (CSR) and column by column (CSC) as index lists fixed with the pattern, so that both
-/// right-hand sides are built in one pass over the rows of J and both corrections X Cᵀ μ and
-/// Y Jᵀ λ (with ẋ, ẏ and the finiteness check) in one pass over its columns; the classical
-/// formulation runs the same passes with one column less. With the banded back end on a path
-/// graph with diagonal mass, all of it is two fused sweeps instead (TridiagonalSweeps).
-/// Evaluations allocate nothing.
-///
-/// Rank loss (options.rank_deficient = kLeastSquares): when a back end (or the fused sweeps)
-/// refuses S, S is copied into a dense matrix and solved for the minimum-norm multipliers by
-/// the LeastSquaresSolver of the dense path (pivoted Cholesky and QR, LAPACK), up to
-/// kLeastSquaresLimit rows. Why dense and not a sparse rank-revealing factorisation
-/// (docs/notes/rank_deficient.md): SuiteSparseQR is GPL-2+ (dlm_core links only LGPL/BSD
-/// code) and allocates in every factorisation; Eigen's SparseQR allocates too and returns a
-/// basic, not a minimum-norm, solution; LDL and KLU have no rank-revealing mode. The work is
-/// done only in evaluations where the ordinary factorisation refused S — at the instants a
-/// mechanism passes a singular configuration — and the first of them sizes the dense storage
-/// (allocates once, 3 n² doubles); a persistently redundant set of n rows costs n³/3 flops per
-/// evaluation.
+/// Evaluations allocate nothing. The passes over J, the fused sweeps and rank loss:
+/// SparseMechanicalRhs.
 #ifndef DLM_SPARSE_MECHANICAL_RHS_H_
 #define DLM_SPARSE_MECHANICAL_RHS_H_
 
@@ -53,6 +36,23 @@ namespace dlm {
 
 /// The RHS of a MechanicalSystem with declared structure, on sparse linear algebra (see the top
 /// of this file).
+///
+/// When X = Y and there are no velocity-level rows, one factorisation serves both multipliers
+/// and their right-hand sides are solved together (one two-column solve). J is also kept row by
+/// row (CSR) and column by column (CSC) as index lists fixed with the pattern, so that both
+/// right-hand sides are built in one pass over the rows of J and both corrections X Cᵀ μ and
+/// Y Jᵀ λ (with ẋ, ẏ and the finiteness check) in one pass over its columns; the classical
+/// formulation runs the same passes with one column less. With the banded back end on a path
+/// graph with diagonal mass, all of it is two fused sweeps instead (TridiagonalSweeps).
+///
+/// Rank loss (options.rank_deficient = kLeastSquares): when a back end (or the fused sweeps)
+/// refuses S, S is copied into a dense matrix and solved for the minimum-norm multipliers by
+/// the LeastSquaresSolver of the dense path (pivoted Cholesky and QR, LAPACK), up to
+/// kLeastSquaresLimit rows; why dense and not a sparse rank-revealing factorisation:
+/// docs/notes/rank_deficient.md. The work is done only in evaluations where the ordinary
+/// factorisation refused S — at the instants a mechanism passes a singular configuration — and
+/// the first of them sizes the dense storage (allocates once, 3 n² doubles); a persistently
+/// redundant set of n rows costs n³/3 flops per evaluation.
 class SparseMechanicalRhs : public SteppedRhs, private internal::MechanicalWorkspace {
  public:
   /// Throws Error(kIllInput) when the model declares no sparse Jacobian or no block-diagonal

@@ -1,20 +1,19 @@
 // SPDX-License-Identifier: BSD-3-Clause
 /// \file
-/// The seam between the multiplier formulations and their linear algebra: solves with the
-/// symmetric positive definite matrix S = C Z Cᵀ (docs/method.md §3) whose sparsity pattern is set
-/// for a run while its values change in every RHS evaluation. Back ends:
+/// The seam between the multiplier formulations and their linear algebra, the back ends of the
+/// linear solver (LinearSolverOptions, `--linear-solver`): solves with the symmetric positive
+/// definite S = C Z Cᵀ (docs/method.md §3), its pattern set for a run, its values new in every
+/// RHS evaluation. Back ends, by their LinearSolverKind names:
 ///
-///     dense     Eigen LLT on a dense copy (up to DenseLimit() rows; refuses larger S);
+///     dense     LAPACK Cholesky (dpotrf/dpotrs) on a dense copy (up to DenseLimit() rows;
+///               refuses larger S);
 ///     klu       SuiteSparse KLU: analyse once (AMD), refactor every evaluation, watch the
 ///               reciprocal condition number and fall back to a full factorisation when it drops;
-///     cholesky  a sparse Cholesky (Eigen SimplicialLLT/LDLT with the analysis done once);
+///     cholesky  a sparse L D Lᵀ (SuiteSparse LDL after an AMD ordering, analysed once);
 ///     banded    LAPACK banded SPD (dpbtrf/dpbtrs) after a reverse Cuthill–McKee ordering
 ///               (Boost.Graph), for chains and other graphs of small bandwidth;
 ///     auto      picks one of these by size and structure (Choose says which and why).
-///
-/// Protocol: Analyze(S) once with the pattern (values may be arbitrary), then for each new set of
-/// values in the SAME pattern Factorize(S) and Solve(B) as often as needed. Factorize and Solve
-/// allocate nothing after Analyze.
+/// Factorize and Solve allocate nothing after Analyze (protocol: SpdSolver).
 #ifndef DLM_SPD_SOLVER_H_
 #define DLM_SPD_SOLVER_H_
 
@@ -42,8 +41,10 @@ struct SpdSolverStats {
   long solves = 0;           ///< Solve calls
 };
 
-/// Solves S X = B for the SPD matrix S = C Z Cᵀ with a fixed pattern (protocol at the top of
-/// this file).
+/// Solves S X = B for the SPD matrix S = C Z Cᵀ with a fixed pattern. Protocol: Analyze(S) once
+/// with the pattern (values may be arbitrary), then for each new set of values in the SAME
+/// pattern Factorize(S) and Solve(B) as often as needed. Factorize and Solve allocate nothing
+/// after Analyze.
 class SpdSolver {
  public:
   virtual ~SpdSolver() = default;

@@ -1,11 +1,11 @@
 // SPDX-License-Identifier: BSD-3-Clause
 /// \file
-/// The structure-exploiting multiplier kernel of a path-shaped constraint graph (docs/method.md §3):
-/// when every row of J couples only with its predecessor and successor in some
-/// order of the rows (S = J W Jᵀ tridiagonal after that order: chains) and W is diagonal, the
-/// product S, both right-hand sides and the elimination S = L D Lᵀ (unit bidiagonal L, as
-/// LAPACK dpttrf) are done in ONE forward sweep over the rows, and the back substitution and the
-/// corrections ẋ, ẏ in ONE backward sweep:
+/// The structure-exploiting multiplier kernel of a path-shaped constraint graph (docs/method.md
+/// §3): when every row of J couples only with its predecessor and successor in some order of the
+/// rows (S = J W Jᵀ tridiagonal after that order: chains) and W is diagonal, the product S, both
+/// right-hand sides and the elimination S = L D Lᵀ (unit bidiagonal L, as LAPACK dpttrf) are
+/// done in ONE forward sweep over the rows, and the back substitution and the corrections ẋ, ẏ
+/// in ONE backward sweep:
 ///
 ///     forward, row k:  (W Jᵀ)_k = W J_kᵀ,  S_kk = J_k W J_kᵀ,  S_k,k−1 = J_k W J_{k−1}ᵀ,
 ///                      r_λ = −(J_k M⁻¹ f + acc_k (+ V_n,k/h)),  r_μ = −(C_k y − d_k + P_n,k/h),
@@ -15,13 +15,7 @@
 ///                      touches them):  ẏ_c = (M⁻¹f)_c + Σ_r (W Jᵀ)_cr λ_r,
 ///                                      ẋ_c = y_c + Σ_r (W Jᵀ)_cr μ_r            (X = Y = W)
 ///
-/// W is Y = M⁻¹ (diagonal) or the identity. The classical formulation runs the same sweeps with
-/// one right-hand side and without the compensation term V_n/h. Pivots are held to the rule of
-/// every SpdSolver back end: D_k above relative_pivot · max_j S_jj (checked after the forward
-/// sweep, before any output is written). On a path with diagonal W, rows that share a column
-/// are neighbours, so every column has at most two nonzeros, at consecutive steps: that is what
-/// makes the backward sweep a fixed two-term update per column. Qualification is decided from
-/// the pattern alone (Plan returns nothing when it fails); the sweeps allocate nothing.
+/// W is Y = M⁻¹ (diagonal) or the identity. The sweeps allocate nothing.
 #ifndef DLM_TRIDIAGONAL_SWEEPS_H_
 #define DLM_TRIDIAGONAL_SWEEPS_H_
 
@@ -36,7 +30,13 @@
 namespace dlm {
 
 /// Both multipliers of a path-graph constraint set with diagonal weights in two sweeps (see the top
-/// of this file).
+/// of this file). The classical formulation runs the same sweeps with one right-hand side and
+/// without the compensation term V_n/h. Pivots are held to the rule of every back end of the
+/// linear solver: D_k above relative_pivot · max_j S_jj (checked after the forward sweep, before
+/// any output is written). On a path with diagonal W, rows that share a column are neighbours,
+/// so every column has at most two nonzeros, at consecutive steps: that is what makes the
+/// backward sweep a fixed two-term update per column. Qualification is decided from the pattern
+/// alone (Plan returns nothing when it fails).
 class TridiagonalSweeps {
  public:
   /// What one evaluation reads (n = columns of J, m = rows) and writes.
