@@ -12,9 +12,9 @@
 //
 // once matched on the position error and once on max(position, velocity) error. The time of a
 // run is its fastest repeat (Row::wall_min: the least disturbed by other processes on a shared
-// machine; the median and the slowest are in the CSV). A method whose
-// loosest run is already below the target is charged that run's time (no extrapolation); one
-// that never reaches it is left out.
+// machine; the median and the slowest are in the CSV). A method whose loosest run is already
+// below the target is charged that run's time (no extrapolation); one that never reaches it is
+// left out.
 #ifndef DLM_COMPARISONS_DRIVERS_COMPARE_RATIOS_H_
 #define DLM_COMPARISONS_DRIVERS_COMPARE_RATIOS_H_
 

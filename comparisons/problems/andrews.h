@@ -6,35 +6,12 @@
 //
 //   x = q = (β, Θ, γ, Φ, δ, Ω, ε), y = q̇ likewise;  M(q) q̈ = f(q, q̇) + Cᵀλ,  0 = g(q)
 //
-// with M (symmetric; sβ = sin β, cβΘ = cos(β + Θ), …)
-//   M11 = m1 ra² + m2 (rr² − 2 da rr cosΘ + da²) + I1 + I2
-//   M12 = m2 (da² − da rr cosΘ) + I2            M22 = m2 da² + I2
-//   M33 = m3 (sa² + sb²) + I3
-//   M44 = m4 (e−ea)² + I4                       M45 = m4 ((e−ea)² + zt (e−ea) sinΦ) + I4
-//   M55 = m4 (zt² + 2 zt (e−ea) sinΦ + (e−ea)²) + m5 (ta² + tb²) + I4 + I5
-//   M66 = m6 (zf−fa)² + I6                      M67 = m6 ((zf−fa)² − u (zf−fa) sinΩ) + I6
-//   M77 = m6 ((zf−fa)² − 2 u (zf−fa) sinΩ + u²) + m7 (ua² + ub²) + I6 + I7
-// the spring on body 3
-//   xd = sd cosγ + sc sinγ + xb,  yd = sd sinγ − sc cosγ + yb,  Lsp = √((xd−xc)² + (yd−yc)²)
-//   F = −c0 (Lsp − l0)/Lsp,  Fx = F (xd−xc),  Fy = F (yd−yc)
-// the forces (torque, spring and the velocity-quadratic inertia terms)
-//   f1 = mom − m2 da rr Θ̇ (Θ̇ + 2β̇) sinΘ      f2 = m2 da rr β̇² sinΘ
-//   f3 = Fx (sc cosγ − sd sinγ) + Fy (sd cosγ + sc sinγ)
-//   f4 = m4 zt (e−ea) δ̇² cosΦ                 f5 = −m4 zt (e−ea) Φ̇ (Φ̇ + 2δ̇) cosΦ
-//   f6 = −m6 u (zf−fa) ε̇² cosΩ                f7 = m6 u (zf−fa) Ω̇ (Ω̇ + 2ε̇) cosΩ
-// and the constraints P = g (C = ∂g/∂q and Ċy by automatic differentiation)
-//   g1 = rr cosβ − d cβΘ − ss sinγ − xb         g2 = rr sinβ − d sβΘ + ss cosγ − yb
-//   g3 = rr cosβ − d cβΘ − e sΦδ − zt cosδ − xa  g4 = rr sinβ − d sβΘ + e cΦδ − zt sinδ − ya
-//   g5 = rr cosβ − d cβΘ − zf cΩε − u sinε − xa  g6 = rr sinβ − d sβΘ − zf sΩε + u cosε − ya
-//
+// M, f and g at Mass, Forces and EvalP (C = ∂g/∂q and Ċy by automatic differentiation).
 // Parameters: the collection's (AndrewsParameters below, SI units). The collection writes
-// M q̈ = f − Gᵀλ with G = ∂g/∂q: its λ is MINUS dlm's (docs/method.md §3). Start: the collection's
-// consistent q0 at rest (kAndrewsQ0), interval [0, 0.03]. References without a printed solution
-// (whose positions hold only 9–10 digits): the collection's q̈(0) and λ(0) as a check of the
-// transcription, the energy identity E(t) = E(0) + mom (β(t) − β(0)) with
-// E = ½ q̇ᵀM q̇ + ½ c0 (Lsp − l0)² (Energy), and self-convergence. Steps (measured, rk4 with the
-// discrete multiplier): stable up to h = 1.5e-3; position error about 1e-6 at h = 1e-4 and
-// 1e-10 at h = 1e-5 (order 4), so h = 1e-5 matches the reference's 9–10 digits.
+// M q̈ = f − Gᵀλ with G = ∂g/∂q: its λ is MINUS dlm's (docs/method.md §3). Start: the
+// collection's consistent q0 at rest (kAndrewsQ0), interval [0, 0.03]. References (the printed
+// solution holds only 9–10 digits): the collection's q̈(0) and λ(0), the energy identity
+// (Energy), self-convergence. Recommended steps: docs/problems.md §3.
 #ifndef DLM_COMPARISONS_PROBLEMS_ANDREWS_H_
 #define DLM_COMPARISONS_PROBLEMS_ANDREWS_H_
 
@@ -74,10 +51,23 @@ class Andrews final : public AutoDiffMechanicalSystem<Andrews> {
   // Throws Error(kIllInput) for a non-positive mass, inertia or stiffness, or non-finite mom.
   explicit Andrews(const AndrewsParameters& p = AndrewsParameters());
 
-  // M(q) as in the file comment; depends on Θ, Φ, Ω.
+  // M(q), symmetric (sβ = sin β, cβΘ = cos(β + Θ), …); depends on Θ, Φ, Ω:
+  //   M11 = m1 ra² + m2 (rr² − 2 da rr cosΘ + da²) + I1 + I2
+  //   M12 = m2 (da² − da rr cosΘ) + I2            M22 = m2 da² + I2
+  //   M33 = m3 (sa² + sb²) + I3
+  //   M44 = m4 (e−ea)² + I4                       M45 = m4 ((e−ea)² + zt (e−ea) sinΦ) + I4
+  //   M55 = m4 (zt² + 2 zt (e−ea) sinΦ + (e−ea)²) + m5 (ta² + tb²) + I4 + I5
+  //   M66 = m6 (zf−fa)² + I6                      M67 = m6 ((zf−fa)² − u (zf−fa) sinΩ) + I6
+  //   M77 = m6 ((zf−fa)² − 2 u (zf−fa) sinΩ + u²) + m7 (ua² + ub²) + I6 + I7
   void Mass(double t, ConstVectorRef x, MatrixRef M) const override;
   bool HasConstantMass() const override { return false; }
-  // f(q, q̇) as in the file comment.
+  // f(q, q̇): the torque, the spring on body 3 and the velocity-quadratic inertia terms, with
+  //   xd = sd cosγ + sc sinγ + xb,  yd = sd sinγ − sc cosγ + yb,  Lsp = √((xd−xc)² + (yd−yc)²)
+  //   F = −c0 (Lsp − l0)/Lsp,  Fx = F (xd−xc),  Fy = F (yd−yc):
+  //   f1 = mom − m2 da rr Θ̇ (Θ̇ + 2β̇) sinΘ      f2 = m2 da rr β̇² sinΘ
+  //   f3 = Fx (sc cosγ − sd sinγ) + Fy (sd cosγ + sc sinγ)
+  //   f4 = m4 zt (e−ea) δ̇² cosΦ                 f5 = −m4 zt (e−ea) Φ̇ (Φ̇ + 2δ̇) cosΦ
+  //   f6 = −m6 u (zf−fa) ε̇² cosΩ                f7 = m6 u (zf−fa) Ω̇ (Ω̇ + 2ε̇) cosΩ
   void Forces(double t, ConstVectorRef x, ConstVectorRef y, VectorRef f) const override;
   // M, f, P = g, C = ∂g/∂q, d = 0 and Ċq̇ in one pass over the angles: ten sines and cosines
   // (β+Θ, Φ+δ, Ω+ε by the addition formulas), shared by all of them. C and Ċq̇ are the
@@ -90,7 +80,10 @@ class Andrews final : public AutoDiffMechanicalSystem<Andrews> {
   //        zf cΩε (Ω̇+ε̇)² + u sε ε̇², zf sΩε (Ω̇+ε̇)² − u cε ε̇².
   void Evaluate(double t, ConstVectorRef x, ConstVectorRef y,
                 const EvaluationOutputs& out) const override;
-  // P = (g1, …, g6) of the file comment.
+  // P = g:
+  //   g1 = rr cosβ − d cβΘ − ss sinγ − xb         g2 = rr sinβ − d sβΘ + ss cosγ − yb
+  //   g3 = rr cosβ − d cβΘ − e sΦδ − zt cosδ − xa  g4 = rr sinβ − d sβΘ + e cΦδ − zt sinδ − ya
+  //   g5 = rr cosβ − d cβΘ − zf cΩε − u sinε − xa  g6 = rr sinβ − d sβΘ − zf sΩε + u cosε − ya
   template <typename T>
   void EvalP(const T* q, const T&, T* P) const {
     using std::cos;

@@ -6,18 +6,13 @@
 // first RHEONOMIC; index 3; interval [0, 3].
 //
 //   x = p = (xl, yl, xr, yr), y = ṗ likewise;  M = k I₄, k = Mc ε²/2;  M p̈ = f + Cᵀλ, 0 = Φ
-//   yb(t) = r sin ωt,  xb(t) = √(L² − yb²),  Ll = √(xl² + yl²),  Lr = √((xr−xb)² + (yr−yb)²)
-//   f = ((L0−Ll) xl/Ll, (L0−Ll) yl/Ll − k g, (L0−Lr)(xr−xb)/Lr, (L0−Lr)(yr−yb)/Lr − k g)
-//   Φ1 = xb xl + yb yl,   Φ2 = (xl−xr)² + (yl−yr)² − L²
+//   yb(t) = r sin ωt,  xb(t) = √(L² − yb²)
 //
-// C = G = [[xb, yb, 0, 0], [2(xl−xr), 2(yl−yr), −2(xl−xr), −2(yl−yr)]], d = −Φ_t and Ċy − ḋ are
-// derived by automatic differentiation of Φ(p, t). The collection writes k p̈ = f + Gᵀλ: its λ
-// has dlm's sign. Defaults ε = 1e-2, Mc = 10, L = 1, L0 = 1/2, r = 0.1, ω = 10, g = 1
-// (k = 5e-4: springs of stiffness 1 on mass k oscillate near 45 rad/s). Consistent start:
-// p = (0, 1/2, L, 1/2), ṗ = (−1/2, 0, −1/2, 0) (λ(0) = 0; for other
-// parameters ẋl = ẋr = −r ω/(2L), which keeps Φ̇1(0) = 0). References: no printed solution is
-// used; consistency of the start, self-convergence and bounded constraints. Steps (measured,
-// rk4): stable up to h = 0.06 (0.075 fails); h = 1e-3 gives positions to about 1e-7.
+// f at Forces, Φ at EvalP; C = G, d = −Φ_t and Ċy − ḋ by automatic differentiation of Φ(p, t).
+// The collection writes k p̈ = f + Gᵀλ: its λ has dlm's sign. Defaults ε = 1e-2, Mc = 10, L = 1,
+// L0 = 1/2, r = 0.1, ω = 10, g = 1; consistent start p = (0, 1/2, L, 1/2), ṗ = (−1/2, 0, −1/2, 0)
+// (docs/problems.md §4). References: no printed solution is used; consistency of the start,
+// self-convergence and bounded constraints. Recommended steps: docs/problems.md §4.
 #ifndef DLM_COMPARISONS_PROBLEMS_CARAXIS_H_
 #define DLM_COMPARISONS_PROBLEMS_CARAXIS_H_
 
@@ -36,7 +31,8 @@ class CarAxis final : public AutoDiffMechanicalSystem<CarAxis> {
   // M = k I₄.
   void Mass(double t, ConstVectorRef x, MatrixRef M) const override;
   bool HasConstantMass() const override { return true; }
-  // f(p, t) of the file comment (the springs and gravity).
+  // f(p, t), the springs and gravity, with Ll = √(xl² + yl²), Lr = √((xr−xb)² + (yr−yb)²):
+  //   f = ((L0−Ll) xl/Ll, (L0−Ll) yl/Ll − k g, (L0−Lr)(xr−xb)/Lr, (L0−Lr)(yr−yb)/Lr − k g)
   void Forces(double t, ConstVectorRef x, ConstVectorRef y, VectorRef f) const override;
   // M, f, Φ, C, d = −Φ_t and Ċṗ − ḋ in one pass sharing yb(t), xb(t) and their derivatives
   // (ẏb = r ω cos ωt, ÿb = −ω² yb, ẋb = −yb ẏb/xb, ẍb = −(ẏb² + yb ÿb)/xb − (yb ẏb)²/xb³):

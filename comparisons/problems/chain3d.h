@@ -1,17 +1,11 @@
 // SPDX-License-Identifier: BSD-3-Clause
-// The N-link chain in 3D (docs/problems.md §2, variant "chain3d"): the planar chain of chain.h with
-// three coordinates per mass, so that the masses are free to leave the x₁-x₂ plane. N point
+// The N-link chain in 3D (docs/problems.md §2.2, variant "chain3d"): the planar chain of chain.h
+// with three coordinates per mass, so that the masses are free to leave the x₁-x₂ plane. N point
 // masses m joined by massless rods of length l, the first rod-linked to a fixed pivot at the
 // origin, gravity g in −x₂. A benchmark for large sparse constraint sets (up to 10⁶ links):
 // construction, pattern and every evaluation are O(N); the constraint derivatives are
-// HAND-WRITTEN.
-//
-//   x = (p₁ₓ, p₁ᵧ, p₁_z, …, p_Nₓ, p_Nᵧ, p_N_z), y likewise;  M = m I_{3N};
-//   B = (0, −m g, 0, …, 0, −m g, 0)
-//   Pᵢ = |pᵢ − pᵢ₋₁|² − l²,  p₀ ≡ 0            (constraint i is the rod into mass i)
-//   C: row i holds 2(pᵢ − pᵢ₋₁)ᵀ at the columns of pᵢ and −2(pᵢ − pᵢ₋₁)ᵀ at those of pᵢ₋₁
-//      (block-bidiagonal, so C M⁻¹ Cᵀ is tridiagonal);  d = 0;  (Ċ y)ᵢ = 2 |yᵢ − yᵢ₋₁|²
-//
+// HAND-WRITTEN (rod_network.h; C is block-bidiagonal, so C M⁻¹ Cᵀ is tridiagonal).
+// x = (p₁ₓ, p₁ᵧ, p₁_z, …, p_Nₓ, p_Nᵧ, p_N_z), y likewise; constraint i is the rod into mass i.
 // Defaults N = 10, m = 1, l = 1, g = 9.81; start straight in the x₁-x₂ plane at θ₀ = π/4 from
 // the downward vertical, pᵢ(0) = i l (sin θ₀, −cos θ₀, 0), with the out-of-plane velocity of a
 // rigid rotation about the pivot, yᵢ(0) = (0, 0, vz0 · i/N) (tip speed vz0; consistent, since

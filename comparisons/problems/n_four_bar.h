@@ -14,11 +14,7 @@
 // its midpoint, P = |½(B_i + B_{i+1}) − G_i|² − ℓ² (N more rows): for ℓ = 1 it is satisfied by
 // every parallelogram position, so the set is redundant and consistent (C Z Cᵀ singular
 // everywhere, the motion that of A02); for ℓ ≠ 1 it contradicts the others (inconsistent).
-//
-// Exact reference (the parallelogram branch, one degree of freedom): B_i = A_i + (cos θ, sin θ)
-// with I θ̈ = −g K cos θ, I = (N+1)/3 + N (cranks about their pivots, couplers translating),
-// K = (N+1)/2 + N; with ψ = θ + π/2 a pendulum ψ̈ = −ω₀² sin ψ, ω₀² = g K / I, solved in
-// Jacobi elliptic functions (ParallelogramMotion). The energy ½ yᵀ M y − fᵀ x is conserved.
+// References: the exact parallelogram motion (ParallelogramMotion), the energy (Energy).
 #ifndef DLM_COMPARISONS_PROBLEMS_N_FOUR_BAR_H_
 #define DLM_COMPARISONS_PROBLEMS_N_FOUR_BAR_H_
 
@@ -27,10 +23,12 @@
 
 namespace dlm {
 
-// θ(t) of the parallelogram branch of the N four-bar: the pendulum ψ̈ = −ω₀² sin ψ, ψ = θ + π/2,
-// through (θ(0), θ̇(0)), rotating (ψ = 2 am(±Ω t/2 + u₀, k), k = 2ω₀/Ω, Ω the speed at the
-// bottom) or librating (sin(ψ/2) = k sn(ω₀ t + u₀, k)), with Boost.Math's Jacobi elliptic
-// functions and elliptic integrals.
+// The parallelogram branch of the N four-bar (one degree of freedom): B_i = A_i + (cos θ, sin θ)
+// with I θ̈ = −g K cos θ, I = (N+1)/3 + N (cranks about their pivots, couplers translating),
+// K = (N+1)/2 + N; with ψ = θ + π/2 a pendulum ψ̈ = −ω₀² sin ψ, ω₀² = g K / I. θ(t) through
+// (θ(0), θ̇(0)), rotating (ψ = 2 am(±Ω t/2 + u₀, k), k = 2ω₀/Ω, Ω the speed at the bottom) or
+// librating (sin(ψ/2) = k sn(ω₀ t + u₀, k)), with Boost.Math's Jacobi elliptic functions and
+// elliptic integrals.
 class ParallelogramMotion {
  public:
   // N ≥ 1 links, gravity g > 0, start angle θ₀ and rate θ̇₀ of the cranks.

@@ -1,32 +1,16 @@
 // SPDX-License-Identifier: BSD-3-Clause
-// The net (docs/problems.md §2, variant "net"): a K×K grid of masses m in 3D, spacing l, joined
+// The net (docs/problems.md §2.3, variant "net"): a K×K grid of masses m in 3D, spacing l, joined
 // by massless rods of length l along the grid lines (the constraint graph has loops), lying flat
 // in the horizontal plane x₃ = 0 at rest and held at ONE corner: grid point (0, 0) is fixed at
-// the origin and left out of the state, and the rods to it constrain its two neighbours, as the
-// pivot does in the chain. Gravity g in −x₃. A benchmark for large sparse constraint sets whose
-// C M⁻¹ Cᵀ is not banded narrowly (its bandwidth grows with K): up to K ≈ 224 (10⁵ constraints)
-// and beyond; construction, pattern and every evaluation are O(K²). The constraint derivatives
-// are HAND-WRITTEN.
-//
-// State order: grid point (i, j), i, j = 0 … K−1, has the grid index i·K + j; the K² − 1 free
-// points are stored row by row in that order, skipping the fixed corner (0, 0), so that point
-// (i, j) ≠ (0, 0) is state point s = i·K + j − 1 with coordinates x[3s], x[3s+1], x[3s+2]. At
-// rest, point (i, j) lies at (j l, i l, 0). y likewise.
-//
-// Constraint order (nc = 2K(K−1)): first the K(K−1) rods along rows, rod r = i·(K−1) + j between
-// (i, j) and (i, j+1) (i = 0 … K−1, j = 0 … K−2); then the K(K−1) rods along columns, rod
-// K(K−1) + i·K + j between (i, j) and (i+1, j) (i = 0 … K−2, j = 0 … K−1). For the rod r between
-// a and b (a the first of the two, the only one that can be the fixed corner, whose position is
-// then the constant 0):
-//
-//   P_r = |p_b − p_a|² − l²
-//   C: row r holds 2(p_b − p_a)ᵀ at the columns of p_b and −2(p_b − p_a)ᵀ at those of p_a (none
-//      when a is the fixed corner);  d = 0;  (Ċ y)_r = 2 |y_b − y_a|²  (y of the corner ≡ 0)
-//   M = m I_{3(K²−1)};  B = (0, 0, −m g) for every free point
-//
-// Defaults K = 10, m = 1, l = 1, g = 9.81; start flat at rest (consistent: P = 0, V = 0).
-// Reference: the energy ½ m |y|² + m g Σ p_z is conserved. (Holding the net at two corners of one
-// edge would make the straight, taut row between them rank-deficient; one corner does not.)
+// the origin and left out of the state, and the rods to it constrain its two neighbours. Gravity
+// g in −x₃. A benchmark for large sparse constraint sets whose C M⁻¹ Cᵀ is not banded narrowly
+// (bandwidth growing with K): up to K ≈ 224 (10⁵ constraints) and beyond; construction, pattern
+// and every evaluation are O(K²). The constraint derivatives are HAND-WRITTEN (rod_network.h:
+// P_r = |p_b − p_a|² − l², d = 0, (Ċ y)_r = 2 |y_b − y_a|², M = m I). Point (i, j) ≠ (0, 0) is
+// state point s = i·K + j − 1 (x[3s … 3s+2]), at (j l, i l, 0) at rest; the rods along rows come
+// first, then those along columns (ForEachRod). Defaults K = 10, m = 1, l = 1, g = 9.81; start
+// flat at rest (consistent). Reference: the energy ½ m |y|² + m g Σ p_z is conserved. (Held at
+// two corners of one edge, the straight, taut row between them would be rank-deficient.)
 #ifndef DLM_COMPARISONS_PROBLEMS_NET_H_
 #define DLM_COMPARISONS_PROBLEMS_NET_H_
 
@@ -46,7 +30,9 @@ class Net final : public RodNetwork<Net, 3> {
   int nc() const override { return 2 * K_ * (K_ - 1); }
 
   // Calls rod(r, a, b) for every rod r = 0 … nc−1 in constraint order, with a and b the state
-  // points of its two ends (a = −1 for the fixed corner; b is never the corner).
+  // points of its two ends (a = −1 for the fixed corner; b is never the corner): first the
+  // K(K−1) rods along rows, rod i·(K−1) + j between (i, j) and (i, j+1); then the K(K−1) rods
+  // along columns, rod K(K−1) + i·K + j between (i, j) and (i+1, j).
   template <typename RodFn>
   void ForEachRod(RodFn&& rod) const {
     int r = 0;
