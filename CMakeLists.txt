@@ -14,7 +14,7 @@ list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
 
 option(DLM_BUILD_TESTS "Build the GoogleTest suite" ON)
 # OFF: the library (dlm_core, dlm_adapters) and its core and adapter tests only — no CLI11, no
-# IDA, no benchmark problems, baselines or `dlm` program (README "Layers").
+# IDA, no benchmark problems, baselines or `dlm` program (docs/architecture.md "1. Layers").
 option(DLM_BUILD_COMPARISONS "Build the dlm program, the comparisons and their tests" ON)
 # The installed libraries are shared, with a SOVERSION (cmake/DlmPackage.cmake says why).
 option(DLM_SHARED_LIBS "Build dlm_core and dlm_adapters as shared libraries" ON)

@@ -1,8 +1,8 @@
 // SPDX-License-Identifier: BSD-3-Clause
-// Bad input on the command line and what `dlm` answers (README "Bad input and faults"): every
-// unknown name lists the valid choices, every malformed or non-finite number names its flag,
-// the exit status is 2 for bad input and 1 for a failed run, a failed run leaves no file that
-// looks like a result, and a step too large for stability is reported instead of a blow-up.
+// Bad input on the command line and what `dlm` answers (docs/faults.md "Bad input and faults"):
+// every unknown name lists the valid choices, every malformed or non-finite number names its
+// flag, the exit status is 2 for bad input and 1 for a failed run, a failed run leaves no file
+// that looks like a result, and a step too large for stability is reported instead of a blow-up.
 #include <gtest/gtest.h>
 
 #include <sys/wait.h>

@@ -1,8 +1,8 @@
 // SPDX-License-Identifier: BSD-3-Clause
-// Faults met during a run, through the C++ API and the drivers a user calls (README "Bad input
-// and faults"): NaN produced by the model (retried with a smaller step when the integrator can
-// cut it, fatal with the component and the time when it persists), C Z Cᵀ singular on the dense
-// and on every sparse back end (rank, size, time), a step too large for stability (growth
+// Faults met during a run, through the C++ API and the drivers a user calls (docs/faults.md "Bad
+// input and faults"): NaN produced by the model (retried with a smaller step when the integrator
+// can cut it, fatal with the component and the time when it persists), C Z Cᵀ singular on the
+// dense and on every sparse back end (rank, size, time), a step too large for stability (growth
 // detected, not a blow-up to inf), start values far from the manifold (pulled back), and user
 // callbacks that throw or return error codes (SUNDIALS codes, message kept, nothing thrown).
 #include <gtest/gtest.h>
