@@ -278,8 +278,9 @@ TEST(DlmPaper, WritesEveryExperimentAndFigure) {
   }
   EXPECT_TRUE(Exists(dir + "/d_order.csv"));
   EXPECT_TRUE(Exists(dir + "/d_order_table.csv"));
-  for (const char* png : {"a_violations", "b_trajectory", "c_trajectory", "d_order",
-                          "e_long_run"}) {
+  // b_violations: the paper's Fig. 6, the violations of formulation B from the start (2, 0).
+  for (const char* png : {"a_violations", "b_trajectory", "b_violations", "c_trajectory",
+                          "d_order", "e_long_run"}) {
     EXPECT_TRUE(Exists(dir + "/" + png + ".png")) << png;
   }
   EXPECT_NE(r.out.find("Order of the constraint violation"), std::string::npos);

@@ -98,7 +98,7 @@ def work_precision(rows, problem, directory):
     ax.set_xscale("log")
     ax.set_yscale("log")
     ax.set_xlabel("wall time [s] (median of repeats)")
-    ax.set_ylabel("error in positions at $t_{end}$ (relative max norm)")
+    ax.set_ylabel("max error in positions over the output grid (relative max norm)")
     ax.set_title(f"{problem}: work-precision (solid: dlm discrete; dotted: classical/Baumgarte; "
                  "dashed: baselines)", fontsize=10)
     ax.grid(True, which="both", alpha=0.3)
