@@ -5,9 +5,10 @@
 /// formulation (discrete multiplier B, classical multiplier A, classical with Baumgarte
 /// stabilisation) and the weighting matrices X, Y (mechanical) and Z (first-order).
 /// \code
-///   dlm::Formulation formulation;
-///   if (!dlm::FromString("baumgarte", &formulation)) return;  // FormulationNames() lists them
-///   options.formulation = formulation;                        // a dlm::MultiplierOptions
+///   dlm::MultiplierOptions options;
+///   if (!dlm::FromString("baumgarte", &options.formulation))  // the names: FormulationNames()
+///     std::fprintf(stderr, "unknown formulation\n");
+///   options.alpha = options.beta = 10.0;                       // the Baumgarte gains
 /// \endcode
 // clang-format on
 #ifndef DLM_FORMULATION_H_
