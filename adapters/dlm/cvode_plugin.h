@@ -4,7 +4,7 @@
 /// Constraints for an existing CVODE Adams program (fixed-point corrector). CVODE cannot swap the
 /// RHS of an initialised memory, so CvodePlugin::Init takes the place of the program's CVodeInit
 /// and the rest stays as the program has it (MyRhs: its RHS for the unconstrained motion, ẋ = y,
-/// ẏ = M⁻¹(B + F), called with &data; model: a dlm::MechanicalSystem):
+/// ẏ = M⁻¹(B + F), and its user data `data`; model: a dlm::MechanicalSystem):
 /// \code
 ///   void* mem = CVodeCreate(CV_ADAMS, ctx);
 ///   dlm::CvodePlugin plugin(model);
