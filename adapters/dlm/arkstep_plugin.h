@@ -11,9 +11,10 @@
 ///   plugin.Attach(mem, MyRhs, &data, MyPostprocess, t0, y, h);  // h > 0 fixed, 0 adaptive
 ///   ARKStepEvolve(mem, tout, y, &t, ARK_NORMAL);                 // unchanged loop
 /// \endcode
-/// Fixed and adaptive steps are both one-step exact: ARKStep evaluates stage 0 inside every
-/// attempt, with that attempt's h. Refused: ImEx or implicit set-ups (an fi) and mass matrices.
-/// How ARKStep calls fe, and what the plugin makes of it: docs/notes/cvode_plugin_probe.md.
+/// Fixed steps are one-step exact; adaptive ones too on SUNDIALS 6.4 (ARKStep evaluates stage 0
+/// in every attempt, with its h), on 7.x at first attempts only (docs/sundials.md "SUNDIALS
+/// 7.1.1"). Refused: ImEx or implicit set-ups (an fi) and mass matrices. How ARKStep 6.4 calls
+/// fe, and what the plugin makes of it: docs/notes/cvode_plugin_probe.md.
 // clang-format on
 #ifndef DLM_ARKSTEP_PLUGIN_H_
 #define DLM_ARKSTEP_PLUGIN_H_
@@ -28,6 +29,7 @@
 #include "dlm/mechanical_system.h"
 #include "dlm/multiplier_options.h"
 #include "dlm/stepped_rhs.h"
+#include "dlm/version.h"  // checks the SUNDIALS headers' major version
 
 namespace dlm {
 
@@ -38,10 +40,12 @@ struct PluginAccess;
 /// The discrete multiplier attached to a user's explicit ARKStep memory (see the top of this
 /// file). Every call is served with the step start recorded by the post-process function and h
 /// from ARKStepGetCurrentStep (0: compensation suspended), so no growth caps are needed, unlike
-/// ErkPlugin. With the default Hermite interpolant ARKStep makes one extra call per step after
-/// the post-process function; in fixed steps its result is reused for the next stage 0
+/// ErkPlugin. With the default Hermite interpolant ARKStep 6.4 makes one extra call per step
+/// after the post-process function; in fixed steps its result is reused for the next stage 0
 /// (reused_evaluations), in adaptive runs it uses the last h (only the interpolant sees it):
-/// ARKStepSetInterpolantType(mem, ARK_INTERP_LAGRANGE) removes it.
+/// ARKStepSetInterpolantType(mem, ARK_INTERP_LAGRANGE) removes it. SUNDIALS 7.x evaluates stage
+/// 0 once per step (a retry reuses it, so adaptive steps are exact on first attempts only) and
+/// makes no extra call: docs/sundials.md "SUNDIALS 7.1.1".
 class DLM_ADAPTERS_EXPORT ArkStepPlugin {
  public:
   /// `model` must outlive the plugin. Throws Error(kIllInput) for invalid options.

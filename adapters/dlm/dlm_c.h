@@ -14,7 +14,7 @@
  *     DLMSetJacobianFn(dlm_mem, RodC);               // C(x,t), m×n column-major
  *     DLMSetAccelerationTermFn(dlm_mem, RodCdotY);   // Ċ y − ḋ
  *     DLMAttachERKStep(dlm_mem, arkode_mem, f, &f_data, NULL, t0, y, h);
- *     ERKStepEvolve(arkode_mem, tout, y, &t, ARK_NORMAL);  // the program's loop, unchanged */
+ *     ERKStepEvolve(arkode_mem, tout, y, &t, ARK_NORMAL);  // unchanged (ARKodeEvolve on 7.x) */
 // clang-format on
 #ifndef DLM_DLM_C_H_
 #define DLM_DLM_C_H_
@@ -23,9 +23,20 @@
 #include <arkode/arkode_erkstep.h>
 #include <cvode/cvode.h>
 #include <sundials/sundials_nvector.h>
+#include <sundials/sundials_context.h>
 #include <sundials/sundials_types.h>
 
 #include "dlm/adapters_export.h"
+#include "dlm/version.h" /* stops the build when these SUNDIALS headers are not dlm's version */
+
+/* The communicator argument of SUNContext_Create in a program without MPI, on every SUNDIALS
+ * dlm supports: NULL on 6.x, SUN_COMM_NULL on 7.x (an int there without MPI, MPI_Comm with it):
+ *     SUNContext_Create(DLM_SUN_COMM_NULL, &ctx); */
+#if SUNDIALS_VERSION_MAJOR >= 7
+#define DLM_SUN_COMM_NULL SUN_COMM_NULL
+#else
+#define DLM_SUN_COMM_NULL NULL
+#endif
 
 #ifdef __cplusplus
 extern "C" {
@@ -228,7 +239,8 @@ DLM_ADAPTERS_EXPORT int DLMDetachERKStep(void* dlm_mem, sunrealtype t, N_Vector 
 
 /* As DLMAttachERKStep for a memory from ARKStepCreate(fe, NULL, …): ARKStepReInit with dlm's
  * fe and no fi. Refused (DLM_ILL_INPUT): an implicit part fi (ImEx) or a mass matrix solver.
- * Fixed (h > 0) and adaptive (h = 0) steps are both one-step exact (see arkstep_plugin.h). */
+ * Fixed steps (h > 0) are one-step exact, adaptive ones (h = 0) on SUNDIALS 6.4 (on 7.x at first
+ * attempts only: see arkstep_plugin.h). */
 DLM_ADAPTERS_EXPORT int DLMAttachARKStep(void* dlm_mem, void* arkode_mem, ARKRhsFn fe, void* user_data,
                      ARKPostProcessFn postprocess, sunrealtype t0, N_Vector y0, sunrealtype h);
 /* ARKStepReInit(mem, fe, NULL, t, y), the program's user data and post-process function. */

@@ -12,8 +12,8 @@
 ///   plugin.Attach(mem, MyRhs, &data, MyPostprocess, t0, y, h);  // h = 0: adaptive steps
 ///   ERKStepEvolve(mem, tout, y, &t, ARK_NORMAL);                 // unchanged loop
 /// \endcode
-/// Fixed steps are those of the `erk-fixed` stepper; adaptive steps only contract the violation
-/// (see ErkPlugin): for one-step exactness use ArkStepPlugin or the `erk-adaptive` stepper.
+/// Fixed steps are those of the `erk-fixed` stepper; adaptive steps contract the violation without
+/// always removing it (see ErkPlugin): for one-step exactness use the `erk-adaptive` stepper.
 // clang-format on
 #ifndef DLM_ERK_PLUGIN_H_
 #define DLM_ERK_PLUGIN_H_
@@ -28,6 +28,7 @@
 #include "dlm/mechanical_system.h"
 #include "dlm/multiplier_options.h"
 #include "dlm/stepped_rhs.h"
+#include "dlm/version.h"  // checks the SUNDIALS headers' major version
 
 namespace dlm {
 
@@ -51,8 +52,10 @@ struct PluginAccess;
 /// (docs/method.md §7.9, docs/sundials.md). Attach caps ERKStep's growth factors at
 /// 1 + 1/(2 b₀), which keeps that factor below 1/2: the violation still contracts every
 /// accepted step and cannot accumulate. For one-step exactness with adaptive steps use the
-/// `erk-adaptive` stepper, which controls h itself, or ArkStepPlugin (ARKStep evaluates stage 0
-/// inside each attempt).
+/// `erk-adaptive` stepper, which controls h itself, or ArkStepPlugin (ARKStep 6.4 evaluates stage
+/// 0 inside each attempt). SUNDIALS 7.x (docs/sundials.md "SUNDIALS 7.1.1"): stage 0 gets the
+/// attempt's own h, a retry reuses it; for stiffly accurate tables the last stage serves as the
+/// next stage 0.
 class DLM_ADAPTERS_EXPORT ErkPlugin {
  public:
   /// `model` must outlive the plugin. Throws Error(kIllInput) for invalid options.

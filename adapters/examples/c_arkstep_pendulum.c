@@ -16,6 +16,18 @@
 
 #include "c_rod_model.h" /* the program's free fall, and the rod for dlm */
 
+/* SUNDIALS 7.1 moved the functions that every ARKODE stepper shares to ARKode* (ARKodeEvolve,
+ * ARKodeSetFixedStep, ...) and deprecated the stepper forms this program is written with:
+ * on 7.x they are mapped to the new names (docs/sundials.md "SUNDIALS 7.1.1"). */
+#if SUNDIALS_VERSION_MAJOR >= 7
+#define ARKStepSStolerances ARKodeSStolerances
+#define ARKStepSetUserData ARKodeSetUserData
+#define ARKStepSetPostprocessStepFn ARKodeSetPostprocessStepFn
+#define ARKStepEvolve ARKodeEvolve
+#define ARKStepGetNumSteps ARKodeGetNumSteps
+#define ARKStepFree ARKodeFree
+#endif
+
 int main(void) {
   const sunrealtype level = 1e-9;
   sunrealtype l = 1.0;
@@ -25,11 +37,11 @@ int main(void) {
   void* arkode_mem = NULL;
   void* dlm_mem = NULL; /* dlm */
   sunrealtype t = 0.0, max_abs_P = 0.0;
-  long nst = 0, nfe = 0, nfi = 0, n_rhs = 0;
+  long nst = 0, n_rhs = 0;
   int k, flag, status = 1;
   sunrealtype* s;
 
-  if (SUNContext_Create(NULL, &ctx) != 0) return 1;
+  if (SUNContext_Create(DLM_SUN_COMM_NULL, &ctx) != 0) return 1; /* dlm_c.h: NULL before 7 */
   y = N_VNew_Serial(4, ctx);
   s = N_VGetArrayPointer(y);
   s[0] = 1.0, s[1] = 0.0, s[2] = 0.0, s[3] = 0.0; /* horizontal, at rest */
@@ -61,12 +73,11 @@ int main(void) {
   }
 
   ARKStepGetNumSteps(arkode_mem, &nst);
-  ARKStepGetNumRhsEvals(arkode_mem, &nfe, &nfi);
   DLMGetNumRhsEvals(dlm_mem, &n_rhs); /* dlm */
   printf(
-      "ARKStep: %ld steps, %ld fe evaluations (dlm: %ld constrained); the program's "
-      "post-process function counted %ld steps\n",
-      nst, nfe, n_rhs, user.steps);
+      "ARKStep: %ld steps, %ld constrained evaluations (dlm); the program's post-process "
+      "function counted %ld steps\n",
+      nst, n_rhs, user.steps);
   printf("max |P| at the outputs 0.1 ... 10 s: %.3e (level %.0e)\n", max_abs_P, level);
   status = (max_abs_P <= level && user.steps == nst && nst >= 100) ? 0 : 1;
 

@@ -19,6 +19,18 @@
 
 #include "c_chain_model.h" /* the program's free fall, and the chain's constraints for dlm */
 
+/* SUNDIALS 7.1 moved the functions that every ARKODE stepper shares to ARKode* (ARKodeEvolve,
+ * ARKodeSetFixedStep, ...) and deprecated the stepper forms this program is written with:
+ * on 7.x they are mapped to the new names (docs/sundials.md "SUNDIALS 7.1.1"). */
+#if SUNDIALS_VERSION_MAJOR >= 7
+#define ERKStepSetFixedStep ARKodeSetFixedStep
+#define ERKStepSetMaxNumSteps ARKodeSetMaxNumSteps
+#define ERKStepSetUserData ARKodeSetUserData
+#define ERKStepEvolve ARKodeEvolve
+#define ERKStepGetNumSteps ARKodeGetNumSteps
+#define ERKStepFree ARKodeFree
+#endif
+
 int main(void) {
   const sunrealtype h = 1e-3, level = 1e-9;
   ChainModel chain = {200, 9.81};
@@ -34,7 +46,7 @@ int main(void) {
   int flag, status = 1;
   const char* solver = "";
 
-  if (SUNContext_Create(NULL, &ctx) != 0) return 1;
+  if (SUNContext_Create(DLM_SUN_COMM_NULL, &ctx) != 0) return 1; /* dlm_c.h: NULL before 7 */
   y = N_VNew_Serial(2 * n, ctx);
   ChainStart(chain.links, N_VGetArrayPointer(y)); /* straight along +x, at rest */
   arkode_mem = ERKStepCreate(ChainFreeFall, 0.0, y, ctx);

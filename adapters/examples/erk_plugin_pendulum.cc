@@ -9,7 +9,19 @@
 #include <cmath>
 #include <cstdio>
 
+#include "dlm/dlm_c.h"       // DLM_SUN_COMM_NULL
 #include "dlm/erk_plugin.h"  // dlm
+
+// SUNDIALS 7.1 moved the functions that every ARKODE stepper shares to ARKode* (ARKodeEvolve,
+// ARKodeSetFixedStep, …) and deprecated the stepper forms this program is written with:
+// on 7.x they are mapped to the new names (docs/sundials.md "SUNDIALS 7.1.1").
+#if SUNDIALS_VERSION_MAJOR >= 7
+#define ERKStepSetFixedStep ARKodeSetFixedStep
+#define ERKStepSetUserData ARKodeSetUserData
+#define ERKStepSetPostprocessStepFn ARKodeSetPostprocessStepFn
+#define ERKStepEvolve ARKodeEvolve
+#define ERKStepFree ARKodeFree
+#endif
 
 // The user's data and callbacks: free fall, and a step counter in the post-process function.
 struct FreeFall {
@@ -58,7 +70,7 @@ class Rod : public dlm::MechanicalSystem {
 
 int main() {
   SUNContext ctx;
-  SUNContext_Create(nullptr, &ctx);
+  SUNContext_Create(DLM_SUN_COMM_NULL, &ctx);  // dlm_c.h: nullptr before SUNDIALS 7
   N_Vector y = N_VNew_Serial(4, ctx);
   double* s = N_VGetArrayPointer(y);
   s[0] = 1.0, s[1] = 0.0, s[2] = 0.0, s[3] = 0.0;

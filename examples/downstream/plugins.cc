@@ -18,8 +18,23 @@
 
 #include "dlm/arkstep_plugin.h"
 #include "dlm/cvode_plugin.h"
+#include "dlm/dlm_c.h"  // DLM_SUN_COMM_NULL
 #include "dlm/erk_plugin.h"
 #include "pendulum.h"
+
+// SUNDIALS 7.1 moved the functions that every ARKODE stepper shares to ARKode* (ARKodeEvolve,
+// ARKodeSetFixedStep, …) and deprecated the stepper forms this program is written with:
+// on 7.x they are mapped to the new names (docs/sundials.md "SUNDIALS 7.1.1").
+#if SUNDIALS_VERSION_MAJOR >= 7
+#define ERKStepSetFixedStep ARKodeSetFixedStep
+#define ERKStepSetMaxNumSteps ARKodeSetMaxNumSteps
+#define ERKStepEvolve ARKodeEvolve
+#define ERKStepFree ARKodeFree
+#define ARKStepSStolerances ARKodeSStolerances
+#define ARKStepSetMaxNumSteps ARKodeSetMaxNumSteps
+#define ARKStepEvolve ARKodeEvolve
+#define ARKStepFree ARKodeFree
+#endif
 
 namespace {
 
@@ -160,7 +175,7 @@ void RunCvode(const dlm::MechanicalSystem& model, bool sparse, SUNContext ctx) {
 
 int main() {
   SUNContext ctx = nullptr;
-  if (SUNContext_Create(nullptr, &ctx) != 0) return 1;
+  if (SUNContext_Create(DLM_SUN_COMM_NULL, &ctx) != 0) return 1;  // dlm_c.h
   Pendulum pendulum;
   Chain chain(50);
   for (bool sparse : {false, true}) {
