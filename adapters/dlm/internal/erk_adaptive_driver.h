@@ -90,11 +90,12 @@ class ErkAdaptiveDriver : public Stepper {
   /// compensation suspended: h₀ = 0.01 ‖y₀‖_w/‖f₀‖_w, one explicit Euler step, then
   /// min(100 h₀, (0.01/max(‖f₀‖_w, ‖f₁ − f₀‖_w/h₀))^(1/(q+1))) with q the method's order.
   /// The summary counts accepted steps, rejected attempts (each costs the s evaluations of the
-  /// attempt and one stage 0 that serves no step) and all RHS evaluations. Failures
-  /// (minimum step, max_steps, a model failure) are reported in the summary, never thrown, except
-  /// for bad arguments (Error(kIllInput)). A recoverable model failure (NaN or Inf in a stage)
-  /// rejects the attempt like a failed error test and h is cut; when it persists down to the
-  /// minimum step, the summary carries that failure's code and message (component and time).
+  /// attempt, and on SUNDIALS 6.4 one stage 0 that serves no step) and all RHS evaluations.
+  /// Failures (minimum step, max_steps, a model failure) are reported in the summary, never
+  /// thrown, except for bad arguments (Error(kIllInput)). A recoverable model failure (NaN or Inf
+  /// in a stage) rejects the attempt like a failed error test and h is cut; when it persists down
+  /// to the minimum step, the summary carries that failure's code and message (component and
+  /// time).
   RunSummary Run(double t0, ConstVectorRef state0, double t_end, double output_every,
                  const OutputFn& output) {
     return Integrate(t0, state0, t_end, output_every, output);
@@ -106,8 +107,8 @@ class ErkAdaptiveDriver : public Stepper {
 
   /// For tests: receives every RHS evaluation with its step start. The ones that serve no step
   /// come with the compensation suspended (inverse_step() == 0): two for the initial-step
-  /// estimate (initial_step = 0), and the stage 0 that ERKStep evaluates at the end of every
-  /// rejected attempt (ERKStep does not know that the attempt was rejected).
+  /// estimate (initial_step = 0), and on SUNDIALS 6.4 the stage 0 that ERKStep evaluates at the
+  /// end of every rejected attempt (ERKStep does not know that the attempt was rejected).
   void set_observer(StageObserver* observer) override { observer_ = observer; }
 
 
