@@ -2,9 +2,9 @@
 # SPDX-License-Identifier: BSD-3-Clause
 # The quick start of dlm on Debian 12, as root:
 #   scripts/quickstart.sh deps    installs what is missing and nothing else: the Debian packages,
-#                                 and SUNDIALS 6.4.1 built with optimisation from Debian's source
-#                                 package into /opt/dlm/sundials-6.4.1 (scripts/build_sundials.sh;
-#                                 a second run does nothing);
+#                                 and SUNDIALS 7.1.1 and 6.4.1 built with optimisation from Debian's
+#                                 source packages into /opt/dlm/sundials-VERSION
+#                                 (scripts/build_sundials.sh; a second run does nothing);
 #   scripts/quickstart.sh paper   deps, a Release build, then the paper's experiments into
 #                                 results/paper (CSV, PNG);
 #   scripts/quickstart.sh test    deps, a Release build, then the whole test suite, the installed
