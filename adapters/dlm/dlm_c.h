@@ -1,65 +1,18 @@
 // SPDX-License-Identifier: BSD-3-Clause
-/* The C API of dlm, in the style of SUNDIALS: an opaque memory created by DLMCreate, callbacks
- * and options set with DLMSetXxx, attached to an existing integrator memory (ARKODE ERKStep,
- * ARKODE ARKStep in explicit mode, CVODE Adams), statistics read with DLMGetXxx, freed with
- * DLMFree. Every function returns an int flag: DLM_SUCCESS (0), or one of the negative DLM_*
- * codes below, and then DLMGetLastErrorMessage says what went wrong and what to do. Valid C99
- * and C++; callable from Fortran through ISO_C_BINDING (all arguments are plain C types).
+/* The C API of dlm, in the style of SUNDIALS: a dlm memory from DLMCreate holds a constrained
+ * mechanical model (callbacks set with DLMSetXxx) and its options, and is attached to the
+ * program's own integrator memory — ARKODE ERKStep (DLMAttachERKStep), ARKODE ARKStep in
+ * explicit mode (DLMAttachARKStep) or CVODE (DLMCVodeInit in place of CVodeInit) — whose loop
+ * then runs unchanged; DLMGetXxx reads statistics, DLMFree frees it. Every function returns
+ * DLM_SUCCESS (0) or a negative DLM_* flag, and DLMGetLastErrorMessage says, in the names of
+ * this header, what went wrong. The state is the integrator's serial N_Vector of 2 nq values,
+ * positions x then velocities y; dense matrices are column-major (entry (i, j) of an r×c matrix
+ * at [i + j*r]), sparse ones the values of a CSR pattern declared once. C99 and C++; no C++
+ * exception leaves it. A memory serves one integration at a time (not thread-safe).
  *
- * The model (docs/method.md §1), with n = nq positions, m = nc holonomic and nv velocity-level
- * constraints:
- *
- *     x' = y,   M(x,t) y' = B(x,y,t) + F(t),   0 = P(x,t),   C = dP/dx,   d = -dP/dt,
- *     0 = A(x,t) y - b(x,t)
- *
- * State layout (the integrator's N_Vector, serial, of length 2n): components 0 … n-1 are the
- * positions x, n … 2n-1 the velocities y. Dense matrices passed to callbacks are COLUMN-MAJOR,
- * as SUNDIALS' dense matrices: entry (i, j) of an r×c matrix A is A[i + j*r]. Sparse ones are
- * their nonzero values in the order of a CSR pattern declared once (0-based sunindextype).
- *
- * Every function (one line each; details at the declarations):
- *   memory      DLMCreate, DLMFree, DLMSetUserData
- *   model       DLMSetMassFn, DLMSetMassBlocks, DLMSetForcesFn, DLMSetConstraintFn,
- *               DLMSetJacobianFn, DLMSetJacobianSparsity, DLMSetSparseJacobianFn,
- *               DLMSetConstraintTimeFn, DLMSetAccelerationTermFn, DLMSetVelocityConstraintFns,
- *               DLMSetVelocityConstraintSparsity, DLMSetSparseVelocityJacobianFn
- *   method      DLMSetFormulation, DLMSetBaumgarteGains, DLMSetWeighting, DLMSetWeightMatrixFns,
- *               DLMSetLinearSolver
- *   integrators DLMAttachERKStep, DLMDetachERKStep, DLMAttachARKStep, DLMDetachARKStep,
- *               DLMCVodeInit, DLMDetachCVode
- *   statistics  DLMGetNumRhsEvals, DLMGetNumFactorizations, DLMGetNumStepStarts,
- *               DLMGetMaxViolations, DLMComputeViolations, DLMGetLinearSolverName
- *   errors      DLMGetLastErrorFlag, DLMGetLastErrorMessage, DLMGetReturnFlagName
- *
- * In an existing ERKStep program (its RHS `f` computes the UNCONSTRAINED motion
- * x' = y, y' = M⁻¹ (B + F)):
- *
- *     void* dlm_mem = NULL;
- *     DLMCreate(2, 1, &dlm_mem);                          ///< n = 2 positions, m = 1 constraint
- *     DLMSetConstraintFn(dlm_mem, RodP);                  ///< P(x,t)
- *     DLMSetJacobianFn(dlm_mem, RodC);                    ///< C(x,t), m×n column-major
- *     DLMSetAccelerationTermFn(dlm_mem, RodCdotY);        ///< Ċ y − ḋ
- *     DLMAttachERKStep(dlm_mem, arkode_mem, f, f_data, NULL, t0, y, h);
- *     ERKStepEvolve(arkode_mem, tout, y, &t, ARK_NORMAL); ///< unchanged loop
- *     DLMFree(&dlm_mem);                                  ///< after ERKStepFree or before reuse
- *
- * ARKStep: DLMAttachARKStep in the same place (explicit set-ups only). CVODE: DLMCVodeInit
- * IN PLACE OF the program's CVodeInit, options (tolerances, the fixed-point nonlinear solver)
- * after it as usual, the program's CVode loop unchanged. f == NULL everywhere: dlm computes the
- * free motion from DLMSetForcesFn and the mass. The guarantees of each: adapters/dlm/
- * erk_plugin.h, arkstep_plugin.h, cvode_plugin.h (dlm::ErkPlugin, ArkStepPlugin, CvodePlugin).
- * A model with DLMSetJacobianSparsity + DLMSetSparseJacobianFn and DLMSetMassBlocks gets the
- * sparse back ends (KLU, LDLᵀ, banded, the fused sweeps) exactly as `dlm run`; without mass
- * blocks it runs dense, its C scattered from the sparse values.
- *
- * Callbacks return 0 on success, a positive value for a recoverable failure (the integrator may
- * retry with a smaller step) and a negative value for a fatal one, as SUNDIALS' callbacks do.
- * The failure is reported by the integrator as an RHS failure and its cause is readable with
- * DLMGetLastErrorFlag (DLM_RECOVERABLE or DLM_CALLBACK_FAIL) and DLMGetLastErrorMessage. No C++
- * exception ever leaves a function of this API.
- *
- * A memory serves one integration at a time; it is not thread-safe, separate memories are
- * independent. */
+ * docs/c_api.md is the guide: the model's equations, a program for each integrator, the
+ * lifetime and destroy order, which SUNDIALS calls stay allowed after attaching, and what each
+ * integrator returns when dlm fails. */
 #ifndef DLM_DLM_C_H_
 #define DLM_DLM_C_H_
 
@@ -89,7 +42,8 @@ extern "C" {
 #define DLM_NON_FINITE -3
 /* A callback failed fatally (returned < 0). */
 #define DLM_CALLBACK_FAIL -4
-/* ERKStep refused the attachment or failed. */
+/* The integrator refused a call of an attachment or a detachment (ERKStepReInit,
+ * ARKStepReInit, CVodeInit, …). */
 #define DLM_INTEGRATOR_FAIL -5
 /* The dlm memory argument is NULL (message: DLMGetLastErrorMessage(NULL)). */
 #define DLM_MEM_NULL -21
@@ -116,7 +70,10 @@ extern "C" {
 #define DLM_LINEAR_SOLVER_CHOLESKY 3 /* sparse LDLᵀ */
 #define DLM_LINEAR_SOLVER_BANDED 4
 
-/* --- Callbacks (all receive the pointer given to DLMSetUserData) ---------------------------- */
+/* --- Callbacks (all receive the pointer given to DLMSetUserData) ----------------------------
+ * Each returns 0 on success, > 0 for a recoverable failure (the integrator may retry with a
+ * smaller step) and < 0 for a fatal one, as SUNDIALS' callbacks do. What the integrator then
+ * returns, for each integrator: docs/c_api.md "When dlm fails". */
 
 /* M(x,t), n×n symmetric positive definite, column-major into M (n*n values). */
 typedef int (*DLMMassFn)(sunrealtype t, const sunrealtype* x, sunrealtype* M, void* user_data);
@@ -171,19 +128,23 @@ typedef int (*DLMEvaluateFn)(sunrealtype t, const sunrealtype* x, const sunrealt
 /* Creates a dlm memory for nq > 0 positions and 0 <= nc <= nq holonomic constraints into
  * *dlm_mem (NULL on failure). */
 DLM_ADAPTERS_EXPORT int DLMCreate(int nq, int nc, void** dlm_mem);
-/* Frees *dlm_mem and sets it to NULL; no-op for NULL. The ERKStep memory it was attached to
- * must not be evolved afterwards (its RHS is dlm's). */
+/* Frees *dlm_mem and sets it to NULL; no-op for NULL. An integrator memory still attached to it
+ * must not be evolved afterwards (its RHS and user data are dlm's): free that memory first
+ * (ERKStepFree, ARKStepFree, CVodeFree), or give it back with DLMDetachERKStep or
+ * DLMDetachARKStep. The order for each integrator: docs/c_api.md "Lifetime". */
 DLM_ADAPTERS_EXPORT void DLMFree(void** dlm_mem);
 
 /* --- The model (set before the first attachment; afterwards they return DLM_ILL_INPUT) ------- */
 
 /* The pointer passed to every callback below; NULL by default. May be changed at any time. */
 DLM_ADAPTERS_EXPORT int DLMSetUserData(void* dlm_mem, void* user_data);
-/* The mass matrix; `constant` != 0 when M depends on neither x nor t: it is then evaluated and
- * factorised once, at the first DLMAttachERKStep (with t = 0, x = 0). Without a mass function
- * M = I (constant). Its inverse is the default weight X = Y = M⁻¹. */
+/* The mass matrix, dense; `constant` != 0 when M depends on neither x nor t: it is then
+ * evaluated and factorised once, at the first attachment (with t = 0, x = 0). Without a mass
+ * call M = I, a diagonal mass (a sparse model then takes the sparse path). A dense mass makes
+ * the model dense; a sparse model declares its mass with DLMSetMassBlocks. Its inverse is the
+ * default weight X = Y = M⁻¹. */
 DLM_ADAPTERS_EXPORT int DLMSetMassFn(void* dlm_mem, DLMMassFn mass, int constant);
-/* B + F; needed only when DLMAttachERKStep gets no free-motion RHS (f == NULL). */
+/* B + F; needed only when the attachment gets no free-motion RHS (f == NULL). */
 DLM_ADAPTERS_EXPORT int DLMSetForcesFn(void* dlm_mem, DLMForcesFn forces);
 /* P(x,t); required when nc > 0. */
 DLM_ADAPTERS_EXPORT int DLMSetConstraintFn(void* dlm_mem, DLMConstraintFn P);
@@ -201,8 +162,9 @@ DLM_ADAPTERS_EXPORT int DLMSetJacobianSparsity(void* dlm_mem, sunindextype nnz, 
 /* C's nnz values in that CSR order (instead of, or beside, DLMSetJacobianFn). */
 DLM_ADAPTERS_EXPORT int DLMSetSparseJacobianFn(void* dlm_mem, DLMSparseJacobianFn Cvals);
 /* A block-diagonal mass: block_size b >= 1 dividing n, the blocks from `blocks`; constant != 0
- * when M depends on neither x nor t. With the sparse pattern this selects the sparse path;
- * replaces DLMSetMassFn. */
+ * when M depends on neither x nor t (evaluated once, at the first attachment, with t = 0,
+ * x = 0). Constant blocks that are diagonal are taken as a diagonal mass (b = 1: what the fused
+ * sweeps of a chain-like pattern need). Replaces DLMSetMassFn. */
 DLM_ADAPTERS_EXPORT int DLMSetMassBlocks(void* dlm_mem, int block_size, DLMMassBlocksFn blocks, int constant);
 /* nv >= 1 velocity-level constraints A(x,t) y = b(x,t): A (nv×n column-major; may be NULL
  * when DLMSetSparseVelocityJacobianFn gives it), b (may be NULL: b = 0), and the acceleration
@@ -220,9 +182,10 @@ DLM_ADAPTERS_EXPORT int DLMSetSparseVelocityJacobianFn(void* dlm_mem, DLMSparseJ
  * Ċy − ḋ). The per-quantity callbacks stay required: they serve step starts and diagnostics. */
 DLM_ADAPTERS_EXPORT int DLMSetEvaluateFn(void* dlm_mem, DLMEvaluateFn evaluate);
 
-/* --- Method options (before DLMAttachERKStep) -------------------------------------------------
- * The integration method itself (Butcher table, fixed step or tolerances) is the ERKStep
- * memory's: set it with ERKStepSetTable/ERKStepSetFixedStep/ERKStepSStolerances as usual. */
+/* --- Method options (before the first attachment) --------------------------------------------
+ * The integration method itself (table, fixed step or tolerances) is the integrator memory's:
+ * set it there as usual (ERKStepSetTable, ARKStepSetTables, ERKStepSetFixedStep,
+ * ARKStepSStolerances, CVodeSStolerances, …). */
 
 /* DLM_DISCRETE (default), DLM_CLASSICAL or DLM_BAUMGARTE. */
 DLM_ADAPTERS_EXPORT int DLMSetFormulation(void* dlm_mem, int formulation);
@@ -231,10 +194,12 @@ DLM_ADAPTERS_EXPORT int DLMSetBaumgarteGains(void* dlm_mem, sunrealtype alpha, s
 /* X and Y: each DLM_WEIGHT_IDENTITY or DLM_WEIGHT_INVERSE_MASS (default). */
 DLM_ADAPTERS_EXPORT int DLMSetWeighting(void* dlm_mem, int x_weight, int y_weight);
 /* User weightings: X from `X`, Y from `Y` (either may be NULL: that one keeps DLMSetWeighting's
- * choice). Dense models only (the sparse back ends take identity or inverse mass). */
+ * choice). n×n matrices: they make the model dense (the sparse back ends take identity or
+ * inverse mass). */
 DLM_ADAPTERS_EXPORT int DLMSetWeightMatrixFns(void* dlm_mem, DLMWeightFn X, DLMWeightFn Y);
-/* The back end of a sparse model: DLM_LINEAR_SOLVER_AUTO (default), _DENSE, _KLU, _CHOLESKY,
- * _BANDED (a dense model accepts AUTO and DENSE only; refused at the attachment otherwise). */
+/* The back end of a sparse model (a CSR pattern, and no dense DLMSetMassFn or user weighting):
+ * DLM_LINEAR_SOLVER_AUTO (default), _DENSE, _KLU, _CHOLESKY, _BANDED. A dense model accepts
+ * AUTO and DENSE only (refused at the attachment otherwise). */
 DLM_ADAPTERS_EXPORT int DLMSetLinearSolver(void* dlm_mem, int solver);
 /* At rank loss of C Z Cᵀ (redundant constraints, a singular configuration): DLM_RANK_ERROR
  * (default: DLM_SINGULAR_MATRIX naming the rank) or DLM_RANK_LEAST_SQUARES (the minimum-norm
@@ -243,7 +208,18 @@ DLM_ADAPTERS_EXPORT int DLMSetLinearSolver(void* dlm_mem, int solver);
 #define DLM_RANK_LEAST_SQUARES 1
 DLM_ADAPTERS_EXPORT int DLMSetRankDeficient(void* dlm_mem, int mode);
 
-/* --- Attachment to ARKODE ERKStep ------------------------------------------------------------ */
+/* --- Attachment to ARKODE ERKStep ------------------------------------------------------------
+ * Lifetime: ERKStepCreate, its options, DLMAttachERKStep, the ERKStepEvolve loop; then either
+ * ERKStepFree before DLMFree, or DLMDetachERKStep (the memory is the program's again), after
+ * which the two are freed in any order. While attached, dlm holds ERKStep's RHS, user data and
+ * post-process function: do not call ERKStepReInit, ERKStepResize, ERKStepSetUserData or
+ * ERKStepSetPostprocessStepFn (attach again for a new start), nor change between fixed and
+ * adaptive steps or the fixed h (attach again). A root function receives dlm's pointer as its
+ * user data. Getters, tolerances and step limits stay the program's (stop times and outputs
+ * between steps: docs/c_api.md). A dlm failure in a step: ERKStepEvolve returns
+ * ARK_RHSFUNC_FAIL (a fatal failure, and any failure with fixed steps), ARK_UNREC_RHSFUNC_ERR
+ * (a recoverable one or a non-finite value, adaptive steps) or ARK_POSTPROCESS_STEP_FAIL (at a
+ * step start); DLMGetLastErrorFlag and DLMGetLastErrorMessage say which, and at which t. */
 
 /* Attaches to `arkode_mem` (from ERKStepCreate, options already set) for the start (t0, y0)
  * with y0 of length 2 nq. `f` is the program's ERKStep RHS for the unconstrained motion, called
@@ -260,7 +236,11 @@ DLM_ADAPTERS_EXPORT int DLMAttachERKStep(void* dlm_mem, void* arkode_mem, ARKRhs
  * its user data and post-process function. Needs f != NULL at the attachment. */
 DLM_ADAPTERS_EXPORT int DLMDetachERKStep(void* dlm_mem, sunrealtype t, N_Vector y);
 
-/* --- Attachment to ARKODE ARKStep (explicit mode) -------------------------------------------- */
+/* --- Attachment to ARKODE ARKStep (explicit mode) --------------------------------------------
+ * As ERKStep, with the ARKStep names: ARKStepFree before DLMFree, or DLMDetachARKStep first; no
+ * ARKStepReInit, ARKStepResize, ARKStepSetUserData or ARKStepSetPostprocessStepFn while
+ * attached, nor an implicit part or a mass matrix solver (ARKStepSetImplicit, ARKStepSetImEx,
+ * ARKStepSetMassLinearSolver). The same return codes as ERKStepEvolve's (ARKStepEvolve). */
 
 /* As DLMAttachERKStep for a memory from ARKStepCreate(fe, NULL, …): ARKStepReInit with dlm's
  * fe and no fi. Refused (DLM_ILL_INPUT): an implicit part fi (ImEx) or a mass matrix solver.
@@ -304,8 +284,8 @@ DLM_ADAPTERS_EXPORT const char* DLMGetLinearSolverName(void* dlm_mem);
 /* --- Errors ---------------------------------------------------------------------------------- */
 
 /* The flag of the last failure on this memory (DLM_SUCCESS when none): a failure inside the
- * integration since the last DLMAttachERKStep (a callback, a singular matrix) if there was
- * one, otherwise the last failed call of this API. */
+ * integration since the last attachment (a callback, a singular matrix) if there was one,
+ * otherwise the last failed call of this API. */
 DLM_ADAPTERS_EXPORT int DLMGetLastErrorFlag(void* dlm_mem, int* flag);
 /* The message of that failure ("" when none): which input, what was expected, at which t.
  * DLMGetLastErrorMessage(NULL) gives the message of the last call on this thread that failed
