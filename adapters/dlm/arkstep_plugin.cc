@@ -5,6 +5,8 @@
 
 #include "dlm/internal/plugin_access.h"
 #include "dlm/internal/plugin_link.h"
+#include "dlm/internal/start_phase.h"
+#include "dlm/internal/sundials_compat.h"
 
 #include <arkode/arkode_arkstep.h>
 #include <nvector/nvector_serial.h>
@@ -34,6 +36,8 @@ struct ArkStepPlugin::State {
   double cached_t = 0.0;
   Vector cached_y, cached_f;
   long reused = 0;
+  double start_time = 0.0;  ///< t0, or the end of the start phase
+  long start_steps = 0;     ///< steps of the start phase
 };
 
 ArkStepPlugin::ArkStepPlugin(const MechanicalSystem& model, const MultiplierOptions& options)
@@ -45,6 +49,8 @@ const std::string& ArkStepPlugin::last_error() const { return state_->link.last_
 ReturnCode ArkStepPlugin::last_error_code() const { return state_->link.last_error().code(); }
 const RhsCounters& ArkStepPlugin::counters() const { return state_->link.rhs().counters(); }
 SteppedRhs& ArkStepPlugin::rhs() { return state_->link.rhs(); }
+double ArkStepPlugin::start_time() const { return state_->start_time; }
+long ArkStepPlugin::start_steps() const { return state_->start_steps; }
 long ArkStepPlugin::reused_evaluations() const { return state_->reused; }
 
 
@@ -54,7 +60,7 @@ void ArkStepPlugin::RequireExplicit(void* arkode_mem) {
   // and "msolve_type = -1" when no mass solver is attached.
   bool implicit = false, mass = false;
   if (std::FILE* file = std::tmpfile()) {
-    ARKStepPrintMem(arkode_mem, file);
+    sun::ark::PrintMem(arkode_mem, file);
     std::rewind(file);
     char line[256];
     while (std::fgets(line, sizeof line, file) != nullptr) {
@@ -88,9 +94,24 @@ int ArkStepPlugin::Attach(void* arkode_mem, ARKRhsFn fe, void* user_data,
     RequireMemory(arkode_mem, who, "arkode_mem");
     RequireExplicit(arkode_mem);
     state_->link.ConnectStepper(who, arkode_mem, fe, user_data, y0, h);
-    if (ARKStepReInit(arkode_mem, &ArkStepPlugin::Rhs, nullptr, t0, y0) != ARK_SUCCESS ||
-        ARKStepSetUserData(arkode_mem, this) != ARK_SUCCESS ||
-        ARKStepSetPostprocessStepFn(arkode_mem, &ArkStepPlugin::PostprocessStep) != ARK_SUCCESS) {
+    // Adaptive steps on SUNDIALS 7: stage 0 of the first step is evaluated once, before any step
+    // size exists, and every retry reuses it, so an inconsistent start never passes the error
+    // test; the start phase pulls it onto the constraints first (docs/sundials.md).
+    double t = t0;
+    internal::NVectorHandle start(N_VClone(y0));
+    if (!start) throw Error(ReturnCode::kInternal, std::string(who) + ": N_VClone failed");
+    N_VScale(1.0, y0, start.get());
+    if (h == 0.0 && sun::kLazyStageZero) {
+      internal::StartPhaseOptions phase;
+      phase.who = who;
+      state_->start_steps =
+          internal::RunStartPhase(state_->link.rhs(), phase, &t, N_VGetArrayPointer(start.get()));
+      state_->link.rhs().ResetCounters();
+    }
+    state_->start_time = t;
+    if (ARKStepReInit(arkode_mem, &ArkStepPlugin::Rhs, nullptr, t, start.get()) != ARK_SUCCESS ||
+        sun::ark::SetUserData(arkode_mem, this) != ARK_SUCCESS ||
+        sun::ark::SetPostprocessStepFn(arkode_mem, &ArkStepPlugin::PostprocessStep) != ARK_SUCCESS) {
       throw Error(ReturnCode::kIntegratorFailure,
                   std::string(who) + ": ARKStep refused the set-up");
     }
@@ -104,7 +125,7 @@ int ArkStepPlugin::Attach(void* arkode_mem, ARKRhsFn fe, void* user_data,
     state_->reused = 0;
     StepHook& hook = state_->link.hook();
     hook.set_allow_retry(h == 0.0);
-    hook.Start(t0, N_VGetArrayPointer(y0), h > 0.0 ? h : 1.0);
+    hook.Start(t, N_VGetArrayPointer(start.get()), h > 0.0 ? h : 1.0);
     if (h == 0.0) state_->link.rhs().SuspendCompensation();
   } catch (const Error& e) {
     return state_->link.Fail(e);
@@ -120,8 +141,8 @@ int ArkStepPlugin::Detach(double t, N_Vector y) {
     return state_->link.Fail(e);
   }
   if (ARKStepReInit(state_->arkode_mem, state_->link.user_rhs(), nullptr, t, y) != ARK_SUCCESS ||
-      ARKStepSetUserData(state_->arkode_mem, state_->link.user_data()) != ARK_SUCCESS ||
-      ARKStepSetPostprocessStepFn(state_->arkode_mem, state_->user_postprocess) != ARK_SUCCESS) {
+      sun::ark::SetUserData(state_->arkode_mem, state_->link.user_data()) != ARK_SUCCESS ||
+      sun::ark::SetPostprocessStepFn(state_->arkode_mem, state_->user_postprocess) != ARK_SUCCESS) {
     return state_->link.Fail(Error(ReturnCode::kIntegratorFailure,
                             "ArkStepPlugin::Detach: ARKStep refused the re-initialisation"));
   }
@@ -160,7 +181,7 @@ int ArkStepPlugin::Rhs(double t, N_Vector y, N_Vector ydot, void* user_data) {
     return flag;
   }
   double h = 0.0;
-  ARKStepGetCurrentStep(plugin->state_->arkode_mem, &h);
+  sun::ark::GetCurrentStep(plugin->state_->arkode_mem, &h);
   if (h > 0.0) {
     rhs.SetStepSize(h);  // the attempt's h, stage 0 included (ARKStep 6.4.1)
   } else {
@@ -172,7 +193,7 @@ int ArkStepPlugin::Rhs(double t, N_Vector y, N_Vector ydot, void* user_data) {
 int ArkStepPlugin::PostprocessStep(double t, N_Vector y, void* user_data) {
   auto* plugin = static_cast<ArkStepPlugin*>(user_data);
   const int flag = StepHook::PostprocessStep(t, y, &plugin->state_->link.hook());
-  plugin->state_->after_step = true;
+  plugin->state_->after_step = sun::kArkStepCallsAfterStep;  // SUNDIALS 6.4's extra call
   if (flag != 0 || plugin->state_->user_postprocess == nullptr) return flag;
   return plugin->state_->user_postprocess(t, y, plugin->state_->link.user_data());
 }

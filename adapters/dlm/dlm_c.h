@@ -1,18 +1,21 @@
 // SPDX-License-Identifier: BSD-3-Clause
-/* The C API of dlm, in the style of SUNDIALS: a dlm memory from DLMCreate holds a constrained
- * mechanical model (callbacks set with DLMSetXxx) and its options, and is attached to the
- * program's own integrator memory — ARKODE ERKStep (DLMAttachERKStep), ARKODE ARKStep in
- * explicit mode (DLMAttachARKStep) or CVODE (DLMCVodeInit in place of CVodeInit) — whose loop
- * then runs unchanged; DLMGetXxx reads statistics, DLMFree frees it. Every function returns
- * DLM_SUCCESS (0) or a negative DLM_* flag, and DLMGetLastErrorMessage says, in the names of
- * this header, what went wrong. The state is the integrator's serial N_Vector of 2 nq values,
- * positions x then velocities y; dense matrices are column-major (entry (i, j) of an r×c matrix
- * at [i + j*r]), sparse ones the values of a CSR pattern declared once. C99 and C++; no C++
- * exception leaves it. A memory serves one integration at a time (not thread-safe).
+// clang-format off
+/* The C API of dlm, in the style of SUNDIALS: a memory from DLMCreate holds the model (callbacks
+ * and options set with DLMSetXxx) and is attached to the program's own ERKStep
+ * (DLMAttachERKStep), explicit ARKStep (DLMAttachARKStep) or CVODE memory (DLMCVodeInit in place
+ * of CVodeInit), whose loop then runs unchanged; DLMGetXxx reads statistics, DLMFree frees it.
+ * Every function returns DLM_SUCCESS (0) or a negative DLM_* flag, and DLMGetLastErrorMessage
+ * says why, in this header's names; no C++ exception leaves it. C99 and C++, plain C types
+ * (Fortran: ISO_C_BINDING). The state N_Vector (serial, 2 nq) holds x, then y; dense matrices
+ * are COLUMN-MAJOR, A[i + j*r]. docs/c_api.md: every function, each integrator's lifetime and
+ * allowed calls, its return codes when dlm fails. In an ERKStep program whose f gives x' = y,
+ * y' = M⁻¹ (B + F):
  *
- * docs/c_api.md is the guide: the model's equations, a program for each integrator, the
- * lifetime and destroy order, which SUNDIALS calls stay allowed after attaching, and what each
- * integrator returns when dlm fails. */
+ *     DLMCreate(2, 1, &dlm_mem);                                  // n = 2, m = 1 constraint
+ *     DLMSetConstraintFn(dlm_mem, RodP); DLMSetJacobianFn(dlm_mem, RodC);  // P, C (m×n)
+ *     DLMSetAccelerationTermFn(dlm_mem, RodCdotY);                // Ċ y − ḋ
+ *     DLMAttachERKStep(dlm_mem, arkode_mem, f, &f_data, NULL, t0, y, h);  // then the loop */
+// clang-format on
 #ifndef DLM_DLM_C_H_
 #define DLM_DLM_C_H_
 
@@ -20,9 +23,20 @@
 #include <arkode/arkode_erkstep.h>
 #include <cvode/cvode.h>
 #include <sundials/sundials_nvector.h>
+#include <sundials/sundials_context.h>
 #include <sundials/sundials_types.h>
 
 #include "dlm/adapters_export.h"
+#include "dlm/version.h" /* stops the build when these SUNDIALS headers are not dlm's version */
+
+/* The communicator argument of SUNContext_Create in a program without MPI, on every SUNDIALS
+ * dlm supports: NULL on 6.x, SUN_COMM_NULL on 7.x (an int there without MPI, MPI_Comm with it):
+ *     SUNContext_Create(DLM_SUN_COMM_NULL, &ctx); */
+#if SUNDIALS_VERSION_MAJOR >= 7
+#define DLM_SUN_COMM_NULL SUN_COMM_NULL
+#else
+#define DLM_SUN_COMM_NULL NULL
+#endif
 
 #ifdef __cplusplus
 extern "C" {
@@ -54,7 +68,7 @@ extern "C" {
 
 /* DLMSetFormulation: the discrete multiplier (formulation B, the method, the default); the
  * classical multiplier from P'' = 0 (formulation A; drifts); classical with Baumgarte
- * stabilisation P'' + 2α P' + β² P = 0 (docs/method.md §6, gains from DLMSetBaumgarteGains). */
+ * stabilisation P'' + 2α P' + β² P = 0 (docs/method.md §7.8, gains from DLMSetBaumgarteGains). */
 #define DLM_DISCRETE 0
 #define DLM_CLASSICAL 1
 #define DLM_BAUMGARTE 2
@@ -126,7 +140,8 @@ typedef int (*DLMEvaluateFn)(sunrealtype t, const sunrealtype* x, const sunrealt
 /* --- Creation and destruction --------------------------------------------------------------- */
 
 /* Creates a dlm memory for nq > 0 positions and 0 <= nc <= nq holonomic constraints into
- * *dlm_mem (NULL on failure). */
+ * *dlm_mem (NULL on failure). Separate memories are independent; one memory is not
+ * thread-safe. */
 DLM_ADAPTERS_EXPORT int DLMCreate(int nq, int nc, void** dlm_mem);
 /* Frees *dlm_mem and sets it to NULL; no-op for NULL. An integrator memory still attached to it
  * must not be evolved afterwards (its RHS and user data are dlm's): free that memory first
@@ -164,7 +179,8 @@ DLM_ADAPTERS_EXPORT int DLMSetSparseJacobianFn(void* dlm_mem, DLMSparseJacobianF
 /* A block-diagonal mass: block_size b >= 1 dividing n, the blocks from `blocks`; constant != 0
  * when M depends on neither x nor t (evaluated once, at the first attachment, with t = 0,
  * x = 0). Constant blocks that are diagonal are taken as a diagonal mass (b = 1: what the fused
- * sweeps of a chain-like pattern need). Replaces DLMSetMassFn. */
+ * sweeps of a chain-like pattern need). Replaces DLMSetMassFn. With DLMSetJacobianSparsity and
+ * DLMSetSparseJacobianFn the model gets the sparse back ends of `dlm run` (docs/c_api.md). */
 DLM_ADAPTERS_EXPORT int DLMSetMassBlocks(void* dlm_mem, int block_size, DLMMassBlocksFn blocks, int constant);
 /* nv >= 1 velocity-level constraints A(x,t) y = b(x,t): A (nv×n column-major; may be NULL
  * when DLMSetSparseVelocityJacobianFn gives it), b (may be NULL: b = 0), and the acceleration
@@ -244,7 +260,8 @@ DLM_ADAPTERS_EXPORT int DLMDetachERKStep(void* dlm_mem, sunrealtype t, N_Vector 
 
 /* As DLMAttachERKStep for a memory from ARKStepCreate(fe, NULL, …): ARKStepReInit with dlm's
  * fe and no fi. Refused (DLM_ILL_INPUT): an implicit part fi (ImEx) or a mass matrix solver.
- * Fixed (h > 0) and adaptive (h = 0) steps are both one-step exact (see arkstep_plugin.h). */
+ * Fixed steps (h > 0) are one-step exact, adaptive ones (h = 0) on SUNDIALS 6.4 (on 7.x at first
+ * attempts only: see arkstep_plugin.h). */
 DLM_ADAPTERS_EXPORT int DLMAttachARKStep(void* dlm_mem, void* arkode_mem, ARKRhsFn fe, void* user_data,
                      ARKPostProcessFn postprocess, sunrealtype t0, N_Vector y0, sunrealtype h);
 /* ARKStepReInit(mem, fe, NULL, t, y), the program's user data and post-process function. */
@@ -267,7 +284,7 @@ DLM_ADAPTERS_EXPORT int DLMDetachCVode(void* dlm_mem);
 
 /* Evaluations of the constrained RHS. */
 DLM_ADAPTERS_EXPORT int DLMGetNumRhsEvals(void* dlm_mem, long int* nfevals);
-/* Cholesky factorisations (of M when not constant, and of C Y Cᵀ) in those evaluations. */
+/* Matrix factorisations (of M when not constant, and of C Y Cᵀ) in those evaluations. */
 DLM_ADAPTERS_EXPORT int DLMGetNumFactorizations(void* dlm_mem, long int* nfactorizations);
 /* Step starts seen (the start and every accepted step). */
 DLM_ADAPTERS_EXPORT int DLMGetNumStepStarts(void* dlm_mem, long int* nstarts);

@@ -18,6 +18,18 @@
 
 #include "c_rod_model.h" /* the program's free fall, and the rod for dlm */
 
+/* SUNDIALS 7.1 moved the functions that every ARKODE stepper shares to ARKode* (ARKodeEvolve,
+ * ARKodeSetFixedStep, ...) and deprecated the stepper forms this program is written with:
+ * on 7.x they are mapped to the new names (docs/sundials.md "SUNDIALS 7.1.1"). */
+#if SUNDIALS_VERSION_MAJOR >= 7
+#define ERKStepSetFixedStep ARKodeSetFixedStep
+#define ERKStepSetUserData ARKodeSetUserData
+#define ERKStepSetPostprocessStepFn ARKodeSetPostprocessStepFn
+#define ERKStepEvolve ARKodeEvolve
+#define ERKStepGetNumSteps ARKodeGetNumSteps
+#define ERKStepFree ARKodeFree
+#endif
+
 int main(void) {
   const sunrealtype h = 0.01, level = 1e-8;
   sunrealtype l = 1.0;
@@ -28,11 +40,11 @@ int main(void) {
   void* dlm_mem = NULL; /* dlm */
   sunrealtype t = 0.0, P_start = 0.0, max_abs_P = 0.0;
   sunrealtype max_P_starts = 0.0, max_V_starts = 0.0;
-  long nst = 0, nfe = 0, n_rhs = 0, n_fact = 0;
+  long nst = 0, n_rhs = 0, n_fact = 0;
   int k, flag, status = 1;
   sunrealtype* s;
 
-  if (SUNContext_Create(NULL, &ctx) != 0) return 1;
+  if (SUNContext_Create(DLM_SUN_COMM_NULL, &ctx) != 0) return 1; /* dlm_c.h: NULL before 7 */
   y = N_VNew_Serial(4, ctx);
   s = N_VGetArrayPointer(y);
   s[0] = 1.1, s[1] = 0.0, s[2] = 0.1, s[3] = 0.0; /* off the circle, moving outwards */
@@ -67,14 +79,12 @@ int main(void) {
   }
 
   ERKStepGetNumSteps(arkode_mem, &nst);
-  ERKStepGetNumRhsEvals(arkode_mem, &nfe);
   DLMGetNumRhsEvals(dlm_mem, &n_rhs);                         /* dlm */
   DLMGetNumFactorizations(dlm_mem, &n_fact);                  /* dlm */
   DLMGetMaxViolations(dlm_mem, &max_P_starts, &max_V_starts); /* dlm */
   printf(
-      "ERKStep: %ld steps, %ld RHS evaluations; the program's post-process function counted "
-      "%ld steps\n",
-      nst, nfe, user.steps);
+      "ERKStep: %ld steps; the program's post-process function counted %ld steps\n", nst,
+      user.steps);
   printf(
       "dlm: %ld constrained RHS evaluations, %ld factorisations; max over step starts "
       "|P| = %.3e (the start), |C y - d| = %.3e\n",
