@@ -28,6 +28,14 @@
 #include "c_chain_model.h"
 #include "dlm/dlm_c.h"
 
+// SUNDIALS 7.1 names ARKODE's shared functions ARKode* (as adapters/examples/c_chain_sparse.c).
+#if SUNDIALS_VERSION_MAJOR >= 7
+#define ERKStepSetFixedStep ARKodeSetFixedStep
+#define ERKStepSetMaxNumSteps ARKodeSetMaxNumSteps
+#define ERKStepEvolve ARKodeEvolve
+#define ERKStepFree ARKodeFree
+#endif
+
 namespace {
 
 using Clock = std::chrono::steady_clock;
@@ -45,7 +53,7 @@ double CApiSecondsPerStep(int links, long steps, std::string* solver) {
   ChainModel chain = {links, 9.81};
   const int n = 2 * links;
   SUNContext ctx = nullptr;
-  if (SUNContext_Create(nullptr, &ctx) != 0) return -1.0;
+  if (SUNContext_Create(DLM_SUN_COMM_NULL, &ctx) != 0) return -1.0;
   N_Vector y = N_VNew_Serial(2 * n, ctx);
   ChainStart(links, N_VGetArrayPointer(y));
   const double c[] = {0.0, 0.5, 0.5, 1.0};

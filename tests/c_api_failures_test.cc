@@ -24,6 +24,7 @@
 #include <vector>
 
 #include "dlm/dlm_c.h"
+#include "dlm/internal/sundials_compat.h"
 #include "dlm/internal/sundials_handles.h"
 #include "support/c_chain_memory.h"
 
@@ -132,25 +133,25 @@ Outcome RunUnder(void* mem, Integrator integrator) {
   if (integrator == Integrator::kErkFixed || integrator == Integrator::kErkAdaptive) {
     internal::ErkStepHandle erk(ERKStepCreate(FreeFall, 0.0, y.get(), ctx.get()));
     if (fixed) {
-      ERKStepSetFixedStep(erk.get(), h);
+      sun::erk::SetFixedStep(erk.get(), h);
     } else {
-      ERKStepSStolerances(erk.get(), 1e-8, 1e-10);
+      sun::erk::SStolerances(erk.get(), 1e-8, 1e-10);
     }
     EXPECT_EQ(DLMAttachERKStep(mem, erk.get(), nullptr, nullptr, nullptr, 0.0, y.get(), h),
               DLM_SUCCESS)
         << DLMGetLastErrorMessage(mem);
-    outcome.integrator_flag = ERKStepEvolve(erk.get(), 1.0, y.get(), &t, ARK_NORMAL);
+    outcome.integrator_flag = sun::erk::Evolve(erk.get(), 1.0, y.get(), &t, ARK_NORMAL);
   } else if (integrator != Integrator::kCvode) {
     void* ark = ARKStepCreate(FreeFall, nullptr, 0.0, y.get(), ctx.get());
     if (fixed) {
-      ARKStepSetFixedStep(ark, h);
+      sun::ark::SetFixedStep(ark, h);
     } else {
-      ARKStepSStolerances(ark, 1e-8, 1e-10);
+      sun::ark::SStolerances(ark, 1e-8, 1e-10);
     }
     EXPECT_EQ(DLMAttachARKStep(mem, ark, nullptr, nullptr, nullptr, 0.0, y.get(), h), DLM_SUCCESS)
         << DLMGetLastErrorMessage(mem);
-    outcome.integrator_flag = ARKStepEvolve(ark, 1.0, y.get(), &t, ARK_NORMAL);
-    ARKStepFree(&ark);
+    outcome.integrator_flag = sun::ark::Evolve(ark, 1.0, y.get(), &t, ARK_NORMAL);
+    sun::ark::Free(&ark);
   } else {
     void* cvode = CVodeCreate(CV_ADAMS, ctx.get());
     EXPECT_EQ(DLMCVodeInit(mem, cvode, nullptr, nullptr, 0.0, y.get()), DLM_SUCCESS)
@@ -278,10 +279,10 @@ void ChainFailure(Messages* messages, const std::string& where, void* mem, Chain
   internal::NVectorHandle y(N_VNew_Serial(4 * chain->links, ctx.get()));
   ChainStart(chain->links, N_VGetArrayPointer(y.get()));
   internal::ErkStepHandle erk(ERKStepCreate(ChainFreeFall, 0.0, y.get(), ctx.get()));
-  ERKStepSetFixedStep(erk.get(), 0.002);
+  sun::erk::SetFixedStep(erk.get(), 0.002);
   int flag = DLMAttachERKStep(mem, erk.get(), nullptr, nullptr, nullptr, 0.0, y.get(), 0.002);
   double t = 0.0;
-  if (flag == DLM_SUCCESS) flag = ERKStepEvolve(erk.get(), 0.04, y.get(), &t, ARK_NORMAL);
+  if (flag == DLM_SUCCESS) flag = sun::erk::Evolve(erk.get(), 0.04, y.get(), &t, ARK_NORMAL);
   messages->After(where, flag, mem);
 }
 
@@ -315,7 +316,7 @@ TEST(CApiFailures, EveryMessageNamesCFunctionsAndConstants) {
   messages.After("DLMDetachCVode before DLMCVodeInit", DLMDetachCVode(mem), mem);
   {
     internal::ErkStepHandle erk(ERKStepCreate(FreeFall, 0.0, y.get(), ctx.get()));
-    ERKStepSetFixedStep(erk.get(), 0.01);
+    sun::erk::SetFixedStep(erk.get(), 0.01);
     messages.After("DLMAttachERKStep NULL",
                    DLMAttachERKStep(mem, nullptr, nullptr, nullptr, nullptr, 0.0, y.get(), 0.01),
                    mem);
@@ -359,14 +360,14 @@ TEST(CApiFailures, EveryMessageNamesCFunctionsAndConstants) {
     void* ark = ARKStepCreate(FreeFall, ImplicitNothing, 0.0, y.get(), ctx.get());
     messages.After("ImEx ARKStep",
                    DLMAttachARKStep(m, ark, FreeFall, nullptr, nullptr, 0.0, y.get(), 0.01), m);
-    ARKStepFree(&ark);
+    sun::ark::Free(&ark);
     ark = ARKStepCreate(FreeFall, nullptr, 0.0, y.get(), ctx.get());
     SUNMatrix M = SUNDenseMatrix(4, 4, ctx.get());
     SUNLinearSolver LS = SUNLinSol_Dense(y.get(), M, ctx.get());
-    ARKStepSetMassLinearSolver(ark, LS, M, SUNTRUE);
+    sun::ark::SetMassLinearSolver(ark, LS, M, SUNTRUE);
     messages.After("ARKStep with a mass matrix solver",
                    DLMAttachARKStep(m, ark, FreeFall, nullptr, nullptr, 0.0, y.get(), 0.01), m);
-    ARKStepFree(&ark);
+    sun::ark::Free(&ark);
     SUNLinSolFree(LS);
     SUNMatDestroy(M);
     DLMFree(&m);

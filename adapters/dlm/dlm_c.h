@@ -225,6 +225,8 @@ DLM_ADAPTERS_EXPORT int DLMSetLinearSolver(void* dlm_mem, int solver);
 DLM_ADAPTERS_EXPORT int DLMSetRankDeficient(void* dlm_mem, int mode);
 
 /* --- Attachment to ARKODE ERKStep ------------------------------------------------------------
+ * (Named as on SUNDIALS 6.4; on 7.x the functions ARKODE's steppers share are ARKode*:
+ * ARKodeEvolve, ARKodeFree, ARKodeSetUserData, …; ERKStepCreate and ERKStepReInit stay.)
  * Lifetime: ERKStepCreate, its options, DLMAttachERKStep, the ERKStepEvolve loop; then either
  * ERKStepFree before DLMFree, or DLMDetachERKStep (the memory is the program's again), after
  * which the two are freed in any order. While attached, dlm holds ERKStep's RHS, user data and
