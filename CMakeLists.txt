@@ -137,8 +137,10 @@ add_library(dlm_adapters_objects OBJECT
   adapters/dlm/serial_vector_ops.cc
   adapters/dlm/erk_adaptive_driver.cc
   adapters/dlm/plugin_link.cc
+  adapters/dlm/user_data_registry.cc
   adapters/dlm/erk_plugin.cc
   adapters/dlm/arkstep_plugin.cc
+  adapters/dlm/cvode_corrector.cc
   adapters/dlm/cvode_plugin.cc
   adapters/dlm/cvode_adams_driver.cc
   adapters/dlm/run_clock.cc
@@ -266,7 +268,8 @@ endif()
 
 # The C API examples, one per integrator and a sparse model: C99 programs (the header must
 # compile as C), each run as a test that fails when its violation exceeds the stated bound.
-foreach(example c_pendulum c_cvode_pendulum c_arkstep_pendulum c_chain_sparse)
+foreach(example c_pendulum c_cvode_pendulum c_cvode_tolerance_loop c_arkstep_pendulum
+                c_chain_sparse)
   add_executable(${example}_example adapters/examples/${example}.c)
   set_target_properties(${example}_example PROPERTIES C_STANDARD 99 C_STANDARD_REQUIRED ON
                                                       C_EXTENSIONS OFF)
@@ -276,6 +279,13 @@ foreach(example c_pendulum c_cvode_pendulum c_arkstep_pendulum c_chain_sparse)
     add_test(NAME example.${example} COMMAND ${example}_example)
   endif()
 endforeach()
+if(DLM_BUILD_TESTS)
+  add_test(NAME example.c_cvode_tolerance_loop_adams COMMAND c_cvode_tolerance_loop_example adams)
+endif()
+# The CVODE programs, to read and copy (share/doc/dlm/examples).
+install(FILES adapters/examples/c_cvode_tolerance_loop.c adapters/examples/c_cvode_pendulum.c
+              adapters/examples/c_rod_model.h
+        DESTINATION ${CMAKE_INSTALL_DOCDIR}/examples)
 # Install rules, package config and dlm/version.h (cmake/DlmPackage.cmake).
 include(DlmPackage)
 # The Doxygen API reference, target doc (cmake/DlmDoc.cmake).

@@ -235,6 +235,24 @@ TEST_P(StepperConformance, InconsistentStartIsPulledBack) {
   }
 }
 
+// An implicit method with the constraints at its corrector: every step ends on them (the pendulum
+// and the paper's start (c), an output after every step).
+TEST_P(StepperConformance, EveryStepEndsOnTheConstraints) {
+  const double bound = promises().step_end_violation;
+  if (bound == 0.0) GTEST_SKIP() << entry().name << " does not declare it";
+  Pendulum pendulum(1.0, 1.0, 9.8);
+  for (const Vector& start : {State(1.0, 0.0, 0.0, 0.0), State(0.6, -0.8, 2.0, 1.5)}) {
+    const Outputs out = RunOn(entry(), pendulum, start, 0.01, 2.0, 0.0);
+    ASSERT_TRUE(out.summary.ok()) << out.summary.message;
+    const double P = *std::max_element(out.P.begin() + 1, out.P.end());
+    const double V = *std::max_element(out.V.begin() + 1, out.V.end());
+    std::cout << entry().name << ": " << out.summary.steps << " steps, max |P| " << P
+              << ", max |V| " << V << " after a step (declared bound " << bound << ")\n";
+    EXPECT_LE(P, bound);
+    EXPECT_LE(V, bound);
+  }
+}
+
 #ifndef DLM_NO_ALLOCATION_COUNTER
 // The heap is not touched between the outputs after steps 2 and 12 (the output callback itself
 // allocates nothing).
@@ -311,7 +329,8 @@ TEST_P(StepperConformance, DeclaresItsPromises) {
             << ", one-step exact " << p.one_step_exact_for_linear_constraints
             << ", violation order " << p.violation_order << ", pulls back "
             << p.pulls_back_inconsistent_start << ", allocation-free " << p.allocation_free_steps
-            << ", reports failures " << p.reports_callback_failures << "\n";
+            << ", reports failures " << p.reports_callback_failures << ", step-end violation "
+            << p.step_end_violation << "\n";
   EXPECT_TRUE(p.reports_callback_failures);
   EXPECT_GE(p.violation_order, 0);
 }

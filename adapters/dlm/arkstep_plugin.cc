@@ -5,6 +5,7 @@
 
 #include "dlm/internal/plugin_access.h"
 #include "dlm/internal/plugin_link.h"
+#include "dlm/internal/user_data_registry.h"
 
 #include <arkode/arkode_arkstep.h>
 #include <nvector/nvector_serial.h>
@@ -34,12 +35,31 @@ struct ArkStepPlugin::State {
   double cached_t = 0.0;
   Vector cached_y, cached_f;
   long reused = 0;
+  const void* key = nullptr;  ///< the program's user data, under which the plugin is registered
+  bool registered = false;
 };
+
+namespace {
+
+// The plugin registered under ARKStep's user data (the program's), or nullptr after recording
+// why (the plugin was destroyed, or ARKStepSetUserData replaced the pointer).
+ArkStepPlugin* FindArkStepPlugin(const char* callback, void* user_data, double t) {
+  auto* plugin = static_cast<ArkStepPlugin*>(
+      internal::FindUserData(internal::PluginKind::kArkStep, user_data));
+  if (plugin == nullptr) internal::RecordUnknownUserData(callback, user_data, t);
+  return plugin;
+}
+
+}  // namespace
 
 ArkStepPlugin::ArkStepPlugin(const MechanicalSystem& model, const MultiplierOptions& options)
     : state_(std::make_unique<State>(model, options)) {}
 
-ArkStepPlugin::~ArkStepPlugin() = default;
+ArkStepPlugin::~ArkStepPlugin() {
+  if (state_->registered) {
+    internal::UnregisterUserData(internal::PluginKind::kArkStep, state_->key, this);
+  }
+}
 
 const std::string& ArkStepPlugin::last_error() const { return state_->link.last_error().message(); }
 ReturnCode ArkStepPlugin::last_error_code() const { return state_->link.last_error().code(); }
@@ -88,8 +108,22 @@ int ArkStepPlugin::Attach(void* arkode_mem, ARKRhsFn fe, void* user_data,
     RequireMemory(arkode_mem, who, "arkode_mem");
     RequireExplicit(arkode_mem);
     state_->link.ConnectStepper(who, arkode_mem, fe, user_data, y0, h);
+    // ARKStep keeps the program's user data (its root functions get it); dlm's callbacks find
+    // the plugin by it.
+    if (state_->registered && state_->key != user_data) {
+      internal::UnregisterUserData(internal::PluginKind::kArkStep, state_->key, this);
+      state_->registered = false;
+    }
+    if (internal::RegisterUserData(internal::PluginKind::kArkStep, user_data, this) != nullptr) {
+      throw Error(ReturnCode::kIllInput,
+                  std::string(who) +
+                      ": user_data is the user data of an ARKStep memory attached to another "
+                      "dlm memory; each attached memory needs its own user_data pointer");
+    }
+    state_->key = user_data;
+    state_->registered = true;
     if (ARKStepReInit(arkode_mem, &ArkStepPlugin::Rhs, nullptr, t0, y0) != ARK_SUCCESS ||
-        ARKStepSetUserData(arkode_mem, this) != ARK_SUCCESS ||
+        ARKStepSetUserData(arkode_mem, user_data) != ARK_SUCCESS ||
         ARKStepSetPostprocessStepFn(arkode_mem, &ArkStepPlugin::PostprocessStep) != ARK_SUCCESS) {
       throw Error(ReturnCode::kIntegratorFailure,
                   std::string(who) + ": ARKStep refused the set-up");
@@ -126,11 +160,14 @@ int ArkStepPlugin::Detach(double t, N_Vector y) {
                             "ArkStepPlugin::Detach: ARKStep refused the re-initialisation"));
   }
   state_->arkode_mem = nullptr;
+  internal::UnregisterUserData(internal::PluginKind::kArkStep, state_->key, this);
+  state_->registered = false;
   return 0;
 }
 
 int ArkStepPlugin::Rhs(double t, N_Vector y, N_Vector ydot, void* user_data) {
-  auto* plugin = static_cast<ArkStepPlugin*>(user_data);
+  ArkStepPlugin* plugin = FindArkStepPlugin("dlm's ARKStep right-hand side", user_data, t);
+  if (plugin == nullptr) return -1;
   SteppedRhs& rhs = plugin->state_->link.rhs();
   double* state = N_VGetArrayPointer(y);
   double* state_dot = N_VGetArrayPointer(ydot);
@@ -170,7 +207,8 @@ int ArkStepPlugin::Rhs(double t, N_Vector y, N_Vector ydot, void* user_data) {
 }
 
 int ArkStepPlugin::PostprocessStep(double t, N_Vector y, void* user_data) {
-  auto* plugin = static_cast<ArkStepPlugin*>(user_data);
+  ArkStepPlugin* plugin = FindArkStepPlugin("dlm's ARKStep post-process function", user_data, t);
+  if (plugin == nullptr) return -1;
   const int flag = StepHook::PostprocessStep(t, y, &plugin->state_->link.hook());
   plugin->state_->after_step = true;
   if (flag != 0 || plugin->state_->user_postprocess == nullptr) return flag;

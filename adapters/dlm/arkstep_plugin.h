@@ -81,7 +81,8 @@ class DLM_ADAPTERS_EXPORT ArkStepPlugin {
   /// Stage-0 evaluations taken from the extra interpolant call (fixed steps).
   long reused_evaluations() const;
 
-  /// ARKRhsFn for fe; user_data is the plugin.
+  /// ARKRhsFn for fe; user_data is the program's, by which the plugin is found (an unknown
+  /// pointer: −1, DLMGetLastErrorMessage(NULL) says why).
   static int Rhs(double t, N_Vector y, N_Vector ydot, void* user_data);
   /// ARKStep's post-process-step callback: records the step start, then calls the user's.
   static int PostprocessStep(double t, N_Vector y, void* user_data);

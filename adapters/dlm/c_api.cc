@@ -17,6 +17,7 @@
 #include "dlm/internal/c_callback_system.h"
 #include "dlm/internal/plugin_access.h"
 #include "dlm/internal/callback_guard.h"
+#include "dlm/internal/user_data_registry.h"
 #include "dlm/cvode_plugin.h"
 #include "dlm/dlm_c.h"
 #include "dlm/erk_plugin.h"
@@ -63,13 +64,16 @@ struct CMemory {
   PluginLink* active = nullptr;
   bool fixed = false;       // the model and options are fixed once a plugin holds them
   std::string solver_name;  // DLMGetLinearSolverName's string
+  std::string cvode_message;  // DLMGetLastErrorMessage's string for the CVODE plugin
   CallbackError api_error;  // the last failed call of the API on this memory
   Matrix C;                 // nc×nq, DLMComputeViolations' scratch
   Vector d, b, P, V;
 };
 
-// The message of the last call without a memory (NULL dlm_mem, or DLMCreate) on this thread.
+// The message of the last call without a memory (NULL dlm_mem, or DLMCreate) on this thread,
+// and when it was recorded (user_data_registry.h orders it with the callbacks' records).
 thread_local CallbackError null_memory_error;
+thread_local unsigned long null_memory_sequence = 0;
 
 // Runs body(*memory) for the API function `function`; returns DLM_SUCCESS or the flag of what
 // body threw, recorded in the memory.
@@ -77,6 +81,7 @@ template <typename Body>
 int Call(void* dlm_mem, const char* function, Body&& body) noexcept {
   if (dlm_mem == nullptr) {
     null_memory_error.Clear();  // the last call's message, not the first one's
+    null_memory_sequence = NextFailureSequence();
     null_memory_error.Set(
         ReturnCode::kIllInput,
         (std::string(function) + ": dlm_mem is NULL; pass the memory created by DLMCreate")
@@ -105,11 +110,38 @@ void RequireNotAttached(const CMemory& memory, const char* function) {
   }
 }
 
+// The CVODE plugin's messages with the C API's names for its C++ calls.
+std::string CvodeCNames(std::string message) {
+  const std::pair<const char*, const char*> names[] = {
+      {"CvodePlugin::ReInit", "DLMCVodeReInit"},
+      {"CvodePlugin::Init", "DLMCVodeInit"},
+      {"CvodePlugin::Detach", "DLMDetachCVode"},
+      {"CvodePluginOptions", "the CVODE options"}};
+  for (const auto& [cxx, c] : names) {
+    for (size_t at = message.find(cxx); at != std::string::npos; at = message.find(cxx, at)) {
+      message.replace(at, std::string(cxx).size(), c);
+    }
+  }
+  return message;
+}
+
+// Whether the active plugin is the CVODE one.
+bool CvodeActive(const CMemory& memory) {
+  return memory.cvode && memory.active == &PluginAccess::Link(*memory.cvode);
+}
+
 const PluginLink& RequireAttached(const CMemory& memory, const char* function) {
   if (memory.active == nullptr) {
     Fail(function,
          "nothing is attached yet; call DLMAttachERKStep first (or DLMAttachARKStep, "
          "DLMCVodeInit)");
+  }
+  // A misuse of the CVODE memory that CVODE hid from dlm's callbacks is said here.
+  if (CvodeActive(memory)) {
+    const std::string problem = PluginAccess::QueryProblem(*memory.cvode);
+    if (!problem.empty()) {
+      throw Error(ReturnCode::kIntegratorFailure, std::string(function) + ": " + problem);
+    }
   }
   return *memory.active;
 }
@@ -229,6 +261,7 @@ extern "C" {
 int DLMCreate(int nq, int nc, void** dlm_mem) {
   auto& error = dlm::internal::null_memory_error;
   error.Clear();  // this call's message replaces the last one
+  dlm::internal::null_memory_sequence = dlm::internal::NextFailureSequence();
   if (dlm_mem == nullptr) {
     error.Set(dlm::ReturnCode::kIllInput, "DLMCreate: dlm_mem is NULL; pass &mem, a void* mem");
     return DLM_ILL_INPUT;
@@ -562,7 +595,24 @@ int DLMCVodeInit(void* dlm_mem, void* cvode_mem, CVRhsFn f, void* user_data, sun
       memory.cvode = std::make_unique<dlm::CvodePlugin>(memory.system, PluginOptions(memory));
       memory.fixed = true;
     }
-    Activate(memory, *memory.cvode, memory.cvode->Init(cvode_mem, f, user_data, t0, y0));
+    if (memory.cvode->Init(cvode_mem, f, user_data, t0, y0) != 0) {
+      throw dlm::Error(memory.cvode->last_error_code(), CvodeCNames(memory.cvode->last_error()));
+    }
+    Activate(memory, *memory.cvode, 0);
+  });
+}
+
+int DLMCVodeReInit(void* dlm_mem, void* cvode_mem, sunrealtype t0, N_Vector y0) {
+  const char* function = "DLMCVodeReInit";
+  return Call(dlm_mem, function, [&](CMemory& memory) {
+    using namespace dlm::internal;
+    if (cvode_mem == nullptr) Fail(function, "cvode_mem is NULL; pass the memory of DLMCVodeInit");
+    if (!memory.cvode) Fail(function, "no CVODE memory was initialised (DLMCVodeInit)");
+    StateOf(memory, y0, function);
+    if (memory.cvode->ReInit(cvode_mem, t0, y0) != 0) {
+      throw dlm::Error(memory.cvode->last_error_code(), CvodeCNames(memory.cvode->last_error()));
+    }
+    Activate(memory, *memory.cvode, 0);
   });
 }
 
@@ -572,7 +622,8 @@ int DLMDetachCVode(void* dlm_mem) {
     if (!memory.cvode)
       dlm::internal::Fail(function, "no CVODE memory was initialised (DLMCVodeInit)");
     if (memory.cvode->Detach() != 0) {
-      throw dlm::Error(memory.cvode->last_error_code(), memory.cvode->last_error());
+      throw dlm::Error(memory.cvode->last_error_code(),
+                       dlm::internal::CvodeCNames(memory.cvode->last_error()));
     }
   });
 }
@@ -640,7 +691,10 @@ int DLMGetLastErrorFlag(void* dlm_mem, int* flag) {
   const char* function = "DLMGetLastErrorFlag";
   return Call(dlm_mem, function, [&](CMemory& memory) {
     dlm::internal::RequireOutput(flag, function, "flag");
-    if (memory.active != nullptr && memory.active->last_error().failed()) {
+    if (dlm::internal::CvodeActive(memory) &&
+        memory.cvode->last_error_code() != dlm::ReturnCode::kSuccess) {
+      *flag = static_cast<int>(memory.cvode->last_error_code());
+    } else if (memory.active != nullptr && memory.active->last_error().failed()) {
       *flag = static_cast<int>(memory.active->last_error().code());
     } else {
       *flag = static_cast<int>(memory.api_error.code());
@@ -649,8 +703,20 @@ int DLMGetLastErrorFlag(void* dlm_mem, int* flag) {
 }
 
 const char* DLMGetLastErrorMessage(void* dlm_mem) {
-  if (dlm_mem == nullptr) return dlm::internal::null_memory_error.message().c_str();
-  const auto* memory = static_cast<const CMemory*>(dlm_mem);
+  if (dlm_mem == nullptr) {
+    // The newer of: the last call without a memory, a callback that found no memory (DLMFree
+    // while the integrator still ran).
+    unsigned long unknown_sequence = 0;
+    const std::string& unknown = dlm::internal::UnknownUserDataMessage(&unknown_sequence);
+    if (unknown_sequence > dlm::internal::null_memory_sequence) return unknown.c_str();
+    return dlm::internal::null_memory_error.message().c_str();
+  }
+  auto* memory = static_cast<CMemory*>(dlm_mem);
+  if (dlm::internal::CvodeActive(*memory) &&
+      memory->cvode->last_error_code() != dlm::ReturnCode::kSuccess) {
+    memory->cvode_message = dlm::internal::CvodeCNames(memory->cvode->last_error());
+    return memory->cvode_message.c_str();
+  }
   if (memory->active != nullptr && memory->active->last_error().failed()) {
     return memory->active->last_error().message().c_str();
   }

@@ -7,6 +7,9 @@
 
 #include <cvode/cvode.h>
 #include <nvector/nvector_serial.h>
+#include <sunlinsol/sunlinsol_dense.h>
+#include <sunlinsol/sunlinsol_spgmr.h>
+#include <sunmatrix/sunmatrix_dense.h>
 #include <sunnonlinsol/sunnonlinsol_fixedpoint.h>
 
 #include <algorithm>
@@ -23,6 +26,7 @@
 #include "dlm/internal/run_clock.h"
 #include "dlm/internal/serial_vector_ops.h"
 #include "dlm/internal/sundials_flags.h"
+#include <cvode/cvode_ls.h>
 #include "dlm/internal/sundials_handles.h"
 
 namespace dlm {
@@ -32,8 +36,11 @@ bool CvodeAdamsOptions::IsValid(std::string* why) const {
   auto non_negative = internal::NonNegativeFinite;
   if (const std::string tolerances = internal::ToleranceProblem(rtol, atol); !tolerances.empty()) {
     os << tolerances;
-  } else if (max_order < 1 || max_order > 12) {
-    os << "max_order = " << max_order << ": expected 1 … 12 (the Adams orders of CVODE)";
+  } else if (max_order < 1 || max_order > (bdf ? 5 : 12)) {
+    os << "max_order = " << max_order << ": expected 1 … " << (bdf ? 5 : 12)
+       << (bdf ? " (the BDF orders of CVODE)" : " (the Adams orders of CVODE)");
+  } else if (linear_solver != "auto" && linear_solver != "dense" && linear_solver != "spgmr") {
+    os << "linear_solver = \"" << linear_solver << "\": expected auto, dense or spgmr";
   } else if (max_steps <= 0) {
     os << "max_steps = " << max_steps << ": expected a positive number";
   } else if (max_corrector_iters < 1) {
@@ -133,13 +140,18 @@ struct CvodeAdamsDriver::Progress {
 };
 
 CvodeAdamsDriver::CvodeAdamsDriver(SteppedRhs* rhs, const CvodeAdamsOptions& options)
-    : rhs_(rhs), options_(options) {
+    : rhs_(rhs), options_(options), corrector_(rhs) {
   if (rhs_ == nullptr) throw Error(ReturnCode::kIllInput, "CvodeAdamsDriver: rhs is null");
   std::string why;
   if (!options_.IsValid(&why)) throw Error(ReturnCode::kIllInput, why);
 }
 
 void CvodeAdamsDriver::EvaluateRhs(double t, const double* state, double* state_dot) {
+  if (options_.bdf) {
+    rhs_->Evaluate(t, state, state_dot);
+    if (observer_ != nullptr) observer_->OnStage(t, state, state_dot, rhs_->step_start());
+    return;
+  }
   double h = 0.0;
   Check(CVodeGetCurrentStep(cvode_mem_, &h), "CVodeGetCurrentStep");
   if (h == 0.0) {
@@ -173,8 +185,59 @@ void CvodeAdamsDriver::EvaluateRhs(double t, const double* state, double* state_
 int CvodeAdamsDriver::Rhs(double t, N_Vector y, N_Vector ydot, void* user_data) {
   auto* driver = static_cast<CvodeAdamsDriver*>(user_data);
   return GuardCallback(&driver->error_, [&] {
+    if (driver->options_.bdf) {
+      switch (driver->corrector_.OnMainCall(t, y, &CvodeAdamsDriver::SystemRhs)) {
+        case internal::CvodeCall::kJacobian:
+          ++driver->stats_.jacobian_calls;
+          break;
+        case internal::CvodeCall::kCorrector:
+          ++driver->stats_.corrector_calls;
+          break;
+        case internal::CvodeCall::kReload:
+          ++driver->stats_.restart_calls;
+          break;
+        default:
+          ++driver->stats_.initial_calls;
+      }
+    }
     driver->EvaluateRhs(t, N_VGetArrayPointer(y), N_VGetArrayPointer(ydot));
   });
+}
+
+int CvodeAdamsDriver::SystemRhs(double t, N_Vector y, N_Vector ydot, void* user_data) {
+  auto* driver = static_cast<CvodeAdamsDriver*>(user_data);
+  return GuardCallback(&driver->error_, [&] {
+    ++driver->stats_.corrector_calls;
+    driver->corrector_.OnSystemCall(t);
+    driver->EvaluateRhs(t, N_VGetArrayPointer(y), N_VGetArrayPointer(ydot));
+  });
+}
+
+int CvodeAdamsDriver::Projection(double t, N_Vector ycur, N_Vector corr, double, N_Vector err,
+                                 void* user_data) {
+  auto* driver = static_cast<CvodeAdamsDriver*>(user_data);
+  N_VConst(0.0, corr);  // the state stays as the corrector made it
+  return GuardCallback(&driver->error_, [&] {
+    const double* state = N_VGetArrayPointer(ycur);
+    driver->rhs_->RecordState(t, state);
+    if (err != nullptr) {
+      double* e = N_VGetArrayPointer(err);
+      driver->rhs_->ProjectOntoTangent(t, state, e, driver->projected_.data());
+      std::copy(driver->projected_.begin(), driver->projected_.end(), e);
+    }
+  });
+}
+
+int CvodeAdamsDriver::Preconditioner(double, N_Vector, N_Vector, N_Vector r, N_Vector z,
+                                     double gamma, double, int, void* user_data) {
+  auto* driver = static_cast<CvodeAdamsDriver*>(user_data);
+  N_VScale(1.0, r, z);
+  if (driver->rhs_->num_velocity_residuals() == 0) return 0;  // not a mechanical state
+  // [I, −γI; 0, I] z = r: the kinematic part ẋ = y of the free motion's Jacobian.
+  const long n = driver->rhs_->state_size() / 2;
+  double* zd = N_VGetArrayPointer(z);
+  for (long i = 0; i < n; ++i) zd[i] += gamma * zd[n + i];
+  return 0;
 }
 
 double CvodeAdamsDriver::PullBack(double t, const std::vector<double>& y) {
@@ -253,21 +316,49 @@ void CvodeAdamsDriver::CvodePhase(Progress* p) {
   double* y_data = N_VGetArrayPointer(yv.get());
   std::copy(p->y.begin(), p->y.end(), y_data);
 
-  CvodeHandle mem(CVodeCreate(CV_ADAMS, ctx.get()));
+  const bool bdf = options_.bdf;
+  CvodeHandle mem(CVodeCreate(bdf ? CV_BDF : CV_ADAMS, ctx.get()));
   if (!mem) throw Error(ReturnCode::kInternal, "CVodeCreate failed");
   Check(CVodeSetErrHandlerFn(mem.get(), &internal::KeepSundialsMessage, &cvode_message),
         "CVodeSetErrHandlerFn");
   Check(CVodeInit(mem.get(), &CvodeAdamsDriver::Rhs, p->t, yv.get()), "CVodeInit");
   Check(CVodeSetUserData(mem.get(), this), "CVodeSetUserData");
-  NonlinearSolverHandle nls(
-      SUNNonlinSol_FixedPoint(yv.get(), options_.anderson_vectors, ctx.get()));
-  if (!nls) throw Error(ReturnCode::kInternal, "SUNNonlinSol_FixedPoint failed");
-  Check(CVodeSetNonlinearSolver(mem.get(), nls.get()), "CVodeSetNonlinearSolver");
+  NonlinearSolverHandle nls;
+  internal::MatrixHandle A;
+  internal::LinearSolverHandle LS;
+  if (bdf) {
+    // Newton (CVODE's default) with a linear solver; the corrector's RHS, the projection of
+    // the error estimate, and the coupling term that lets a Jacobian be reused across γ.
+    const bool dense = options_.linear_solver == "dense" ||
+                       (options_.linear_solver == "auto" && n <= 400);
+    if (dense) {
+      A.reset(SUNDenseMatrix(n, n, ctx.get()));
+      LS.reset(SUNLinSol_Dense(yv.get(), A.get(), ctx.get()));
+    } else {
+      LS.reset(SUNLinSol_SPGMR(yv.get(), SUN_PREC_LEFT, 0, ctx.get()));
+    }
+    if (!LS || (dense && !A)) throw Error(ReturnCode::kInternal, "the linear solver failed");
+    Check(CVodeSetLinearSolver(mem.get(), LS.get(), A.get()), "CVodeSetLinearSolver");
+    if (!dense) {
+      Check(CVodeSetPreconditioner(mem.get(), nullptr, &CvodeAdamsDriver::Preconditioner),
+            "CVodeSetPreconditioner");
+    }
+    Check(CVodeSetNlsRhsFn(mem.get(), &CvodeAdamsDriver::SystemRhs), "CVodeSetNlsRhsFn");
+    Check(CVodeSetProjFn(mem.get(), &CvodeAdamsDriver::Projection), "CVodeSetProjFn");
+    projected_.assign(n, 0.0);
+    rhs_->set_corrector_coupling(true);
+    corrector_.Connect(mem.get(), yv.get());
+  } else {
+    nls.reset(SUNNonlinSol_FixedPoint(yv.get(), options_.anderson_vectors, ctx.get()));
+    if (!nls) throw Error(ReturnCode::kInternal, "SUNNonlinSol_FixedPoint failed");
+    Check(CVodeSetNonlinearSolver(mem.get(), nls.get()), "CVodeSetNonlinearSolver");
+  }
   SetCvodeOptions(mem.get(), options_);
   cvode_mem_ = mem.get();
 
   // The start of CVODE's first step; the first corrector call sets its h.
   rhs_->BeginStep(p->t, y_data, options_.initial_step > 0.0 ? options_.initial_step : 1.0);
+  if (bdf) rhs_->SuspendCompensation();
   double t_stop = p->OutputTime(p->next_k);
   double h_next = 0.0;        // CVODE's next step size, …
   bool h_next_known = false;  // … known after a CV_SUCCESS return (after a stop: the last h)
@@ -283,7 +374,8 @@ void CvodeAdamsDriver::CvodePhase(Progress* p) {
     // CVODE clamps a step that would pass the stop time to the remainder r, however small.
     // When h < r < 2h, stop halfway first: two steps of r/2 instead of h and r − h.
     const double r = t_stop - p->t;
-    const double stop = (options_.split_last_step && h_next_known && r > h_next && r < 2.0 * h_next)
+    const double stop = (!bdf && options_.split_last_step && h_next_known && r > h_next &&
+                         r < 2.0 * h_next)
                             ? p->t + 0.5 * r
                             : t_stop;
     Check(CVodeSetStopTime(mem.get(), stop), "CVodeSetStopTime");
@@ -307,7 +399,7 @@ void CvodeAdamsDriver::CvodePhase(Progress* p) {
     ++stats_.cvode_steps;
     // y_{n+1} = zn[0] is the start of the next step. CVODE calls no RHS between this return
     // and the next step's corrector, so the record is in time; each call corrects h.
-    rhs_->BeginStep(p->t, y_data, h_next > 0.0 ? h_next : h_used);
+    if (!bdf) rhs_->BeginStep(p->t, y_data, h_next > 0.0 ? h_next : h_used);
     if (*p->output && p->output_every == 0.0) (*p->output)(p->steps, p->t, y_data);
     if (flag == CV_TSTOP_RETURN && p->t == t_stop) {
       if (*p->output && p->output_every > 0.0) (*p->output)(p->steps, p->t, y_data);
@@ -321,6 +413,7 @@ void CvodeAdamsDriver::CvodePhase(Progress* p) {
   CVodeGetNumNonlinSolvConvFails(mem.get(), &ncfn);
   stats_.error_test_failures = netf;
   stats_.corrector_failures = ncfn;
+  if (bdf && !A) CVodeGetNumLinIters(mem.get(), &stats_.linear_iters);
   p->summary->rejected_steps = netf + ncfn;
   cvode_mem_ = nullptr;
 }
@@ -385,6 +478,14 @@ RunSummary CvodeAdamsDriver::Integrate(double t0, ConstVectorRef state0, double 
 
 StepperPromises CvodeAdamsDriver::promises() const {
   StepperPromises p;
+  if (options_.bdf) {
+    // Every step ends on the constraints to the nonlinear solver's tolerance (docs/method.md
+    // "At an implicit corrector"; cvode_plugin_levels measures 0.3 … 20 rtol, so 100 rtol
+    // here); no step starts; CVODE's difference-quotient Jacobian allocates.
+    p.step_end_violation = 100.0 * options_.rtol;
+    p.pulls_back_inconsistent_start = true;
+    return p;
+  }
   // Every corrector call sees the recorded step start (t_n, y_n) with CVODE's current h; the
   // initial and step-estimate calls serve no step (compensation suspended). Not one-step exact:
   // the Nordsieck history carries earlier compensation terms (see the top of the header).

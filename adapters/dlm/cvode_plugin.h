@@ -1,57 +1,20 @@
 // SPDX-License-Identifier: BSD-3-Clause
 /// \file
-/// Constraints for an existing CVODE program (Adams–Moulton with the fixed-point corrector, as
-/// CvodeAdamsDriver uses it). CVODE 6.4.1 cannot swap the RHS of an initialised memory
-/// (CVodeReInit takes no f) and has no per-step monitor, so the plugin is attached IN PLACE OF
-/// the program's CVodeInit; everything else stays as the program has it:
+/// Constraints for an existing CVODE program. Init replaces the program's CVodeInit, ReInit its
+/// CVodeReInit; everything else stays the program's: BDF or Adams, Newton with any linear solver
+/// (its Jacobian or CVODE's difference quotients) or fixed point; its Jacobian and root functions
+/// get its own user_data. The program's f computes the UNCONSTRAINED motion (nullptr: the model's):
 ///
-///     void* mem = CVodeCreate(CV_ADAMS, ctx);
-///     dlm::CvodePlugin plugin(model);                     // + the dlm lines …
-///     plugin.Init(mem, MyRhs, my_user_data, t0, y);       // … instead of CVodeInit
-///     CVodeSStolerances(mem, rtol, atol);                 // options after it, as usual
-///     NLS = SUNNonlinSol_FixedPoint(y, 0, ctx);
-///     CVodeSetNonlinearSolver(mem, NLS);
-///     CVode(mem, tout, y, &t, CV_NORMAL);                 // the program's own loop
+///     void* mem = CVodeCreate(CV_BDF, ctx);
+///     dlm::CvodePlugin plugin(model);
+///     plugin.Init(mem, MyRhs, my_data, t0, y);   // instead of CVodeInit; sets my_data
+///     CVodeSStolerances(…); CVodeSetLinearSolver(…); CVode(mem, tout, y, &t, CV_NORMAL); …
 ///
-/// The program's CVodeSetUserData must not be called afterwards (the plugin is CVODE's user
-/// data; MyRhs receives my_user_data). MyRhs computes the unconstrained motion (ẋ = y,
-/// ẏ = M⁻¹(B + F)); nullptr: the model's Forces and Mass give it.
-///
-/// How the step start reaches the RHS (checked by experiment, docs/notes/cvode_plugin_probe.md):
-///  * every RHS call of a step attempt is a corrector call at t = tcur = t_n + h, with
-///    CVodeGetCurrentStep the attempt's h (also after rejections); the initial call and the
-///    step-size estimate have h = 0 (compensation suspended);
-///  * a new step start shows as a change of CVodeGetNumSteps at the first corrector call of the
-///    step. The Nordsieck array is then already predicted to t_{n+1}; the plugin recovers
-///    y_n = Σ_k (−h)^k/k! y^(k)(tcur) from CVodeGetDky(tcur, k) for k = 0 … q and t_n = tcur − h.
-///    (CVodeGetDky(t_n, 0) is refused with CV_BAD_T whenever h > h_{n−1}.) The recovered y_n
-///    equals CVODE's accepted y_n to round-off, not bitwise (measured ≤ 4.4e-16 on a unit-size
-///    state); the first step uses the start values exactly;
-///  * cvDoErrorTest's order-1 reload after repeated error-test failures calls f at t = t_n with
-///    the new h: served with the same start and that h.
-///
-/// What it guarantees, and what not:
-///  * every corrector call of step n+1 sees the compensation terms P_n/h, V_n/h of its own step
-///    start (to round-off) and its attempt's h — as CvodeAdamsDriver;
-///  * it is NOT one-step exact: the Adams history carries f values with the compensation terms
-///    of earlier steps, so P contracts by a factor per step (spectral radius ≤ 0.83 for orders
-///    ≤ 7, cvode_adams_driver.h) instead of vanishing; the violation stays bounded at the level of
-///    CVODE's local error (as CvodeAdamsDriver's figures, docs/notes/);
-///  * the order is capped: Init sets CVodeSetMaxOrd(max_order, 5 by default) and an attempt at
-///    an order above 8 (where P grows) stops the run with a message naming CVodeSetMaxOrd;
-///  * an inconsistent start is first pulled onto the constraints by explicit steps of the
-///    method (ErkFixedStepDriver, merson) before CVODE starts — CVODE then starts at
-///    start_time() > t0, the program's y0 is left as it was;
-///  * CV_NORMAL outputs are CVODE's interpolants (violation of the size of the local error);
-///    CvodeAdamsDriver's split of the last step before a stop time is not applied.
-///  * a fatal failure (a callback's < 0, a singular matrix) stops the run: SUNNonlinSol_FixedPoint
-///    6.4.1 reports any failed RHS call as a recoverable convergence failure, so after a fatal
-///    one the plugin fails every later call and CVODE gives up with CV_CONV_FAILURE; the cause is
-///    last_error().
-/// Not supported (CVODE 6.4.1 has no getter that would let the plugin refuse them quietly):
-/// BDF, and Newton iteration with a linear solver — the analysis above is for Adams with the
-/// fixed-point corrector; CVodeSetUserData after Init; CVodeReInit (the step count restarts; call
-/// Init again instead, which for CVODE 6.4.1 means a fresh CVodeCreate memory).
+/// BDF: the constraints are imposed at CVODE's corrector, so every step ends on them to the
+/// nonlinear solver's tolerance; Adams: at the step start (bounded, not exact). Interpolated
+/// outputs (CV_NORMAL without a stop time, CVodeGetDky) are off by about the tolerance. The
+/// guarantees, the misuse it reports and the facts it rests on: docs/method.md "At an implicit
+/// corrector", docs/notes/cvode_plugin_probe.md.
 #ifndef DLM_CVODE_PLUGIN_H_
 #define DLM_CVODE_PLUGIN_H_
 
@@ -72,9 +35,9 @@ namespace internal {
 struct PluginAccess;
 }  // namespace internal
 
-/// Options of CvodePlugin: the order cap and the start phase.
+/// Options of CvodePlugin.
 struct DLM_ADAPTERS_EXPORT CvodePluginOptions {
-  /// CVodeSetMaxOrd given by Init, 1 … 8 (above 8 the violation grows, cvode_adams_driver.h).
+  /// Adams: CVodeSetMaxOrd given by Init, 1 … 8 (above 8 the violation grows). BDF: not used.
   int max_order = 5;
   /// Whether an inconsistent start is pulled onto the constraints before CVODE starts.
   bool pull_back_start = true;
@@ -84,6 +47,14 @@ struct DLM_ADAPTERS_EXPORT CvodePluginOptions {
   double start_step = 0.0;
   /// Largest number of start-phase steps, ≥ 1.
   int max_start_steps = 20;
+  /// BDF: CVODE's local error estimate is projected onto the constraints' tangent space
+  /// (CVodeSetProjFn with CVodeSetProjErrEst; the state is left as the corrector made it).
+  bool project_error_estimate = true;
+  /// BDF: the corrector's term −∂V/∂x·(a_x + γ ẋ − x)/γ (SteppedRhs::set_corrector_coupling):
+  /// Newton converges with the program's Jacobian of its unconstrained f, and V follows P.
+  bool corrector_coupling = true;
+  /// Non-finite values at ever smaller steps near one time before the run stops, ≥ 1.
+  int max_nonfinite_retries = 10;
 
   /// True when usable; otherwise *why names the field and the valid values.
   bool IsValid(std::string* why) const;
@@ -91,15 +62,18 @@ struct DLM_ADAPTERS_EXPORT CvodePluginOptions {
 
 /// How the RHS calls of a run were classified (for tests and diagnostics).
 struct DLM_ADAPTERS_EXPORT CvodePluginStats {
+  bool bdf = false;          ///< the method found at Init (false: Adams)
   long start_steps = 0;      ///< explicit steps of the start phase
-  long initial_calls = 0;    ///< calls with CVodeGetCurrentStep = 0 (compensation off)
-  long new_steps = 0;        ///< step starts recovered from a change of CVodeGetNumSteps
-  long corrector_calls = 0;  ///< other calls with h > 0 (corrector iterations, retries)
-  long restart_calls = 0;    ///< calls at t = t_n with h > 0 (CVODE's order-1 reload)
-  int max_order_used = 0;    ///< highest order seen at a step start
+  long initial_calls = 0;    ///< calls outside a step (CVODE's f(t0, y0), its h0 estimate)
+  long new_steps = 0;        ///< Adams: step starts recovered from a change of CVodeGetNumSteps
+  long corrector_calls = 0;  ///< calls inside a step attempt (BDF: at the corrector)
+  long jacobian_calls = 0;   ///< BDF: corrector calls of difference-quotient Jacobians
+  long restart_calls = 0;    ///< calls at t = t_n of cvDoErrorTest's order-1 reload
+  long corrected_states = 0; ///< BDF: corrected states seen (CVODE's projection call)
+  int max_order_used = 0;    ///< Adams: highest order seen at a step start
 };
 
-/// The discrete multiplier attached to a user's CVODE Adams memory (see the top of this file).
+/// The discrete multiplier attached to a user's CVODE memory (see the top of this file).
 class DLM_ADAPTERS_EXPORT CvodePlugin {
  public:
   /// `model` must outlive the plugin. Throws Error(kIllInput) for invalid options.
@@ -108,17 +82,21 @@ class DLM_ADAPTERS_EXPORT CvodePlugin {
                        const CvodePluginOptions& plugin_options = CvodePluginOptions());
   CvodePlugin(const CvodePlugin&) = delete;
   CvodePlugin& operator=(const CvodePlugin&) = delete;
+  /// Unregisters the plugin: a later CVODE call of dlm's RHS fails cleanly (CVODE returns an
+  /// RHS failure; DLMGetLastErrorMessage(NULL) says why).
   ~CvodePlugin();
 
-  /// In place of CVodeInit(cvode_mem, f, t0, y0): the start phase if needed, then CVodeInit
-  /// with dlm's RHS, CVodeSetUserData(plugin) and CVodeSetMaxOrd. Returns 0 or a negative
-  /// ReturnCode value with last_error() set.
+  /// In place of CVodeInit(cvode_mem, f, t0, y0) on a memory from CVodeCreate (BDF or Adams),
+  /// not initialised yet: the start phase if needed, then CVodeInit with dlm's RHS and
+  /// CVodeSetUserData(user_data) (user_data identifies the plugin: one attached memory per
+  /// pointer). Returns 0 or a negative ReturnCode value with last_error() set.
   int Init(void* cvode_mem, CVRhsFn f, void* user_data, double t0, N_Vector y0);
-  /// CVODE 6.4.1 cannot take its RHS back (CVodeInit on an initialised memory leaks it, and
-  /// CVodeReInit takes no f): Detach makes dlm's RHS a pass-through that calls the program's f
-  /// with its user data, so the program may continue unconstrained; the plugin must then
-  /// outlive the CVODE memory. CVODE's user data stays the plugin, the order cap stays.
-  /// Fails (kIllInput) when nothing is attached or the program gave no f.
+  /// In place of CVodeReInit(cvode_mem, t0, y0) for a memory given to Init: a new start,
+  /// consistent or not (an inconsistent one is pulled onto the constraints first).
+  int ReInit(void* cvode_mem, double t0, N_Vector y0);
+  /// CVODE cannot take its RHS back: Detach makes dlm's RHS a pass-through that calls the
+  /// program's f, so the program may continue unconstrained; the plugin must then outlive the
+  /// CVODE memory. Fails (kIllInput) when nothing is attached or the program gave no f.
   int Detach();
 
   /// Where CVODE started: t0, or the end of the start phase.
@@ -129,22 +107,14 @@ class DLM_ADAPTERS_EXPORT CvodePlugin {
   const std::string& last_error() const;
   /// The code of that failure (kSuccess when none).
   ReturnCode last_error_code() const;
-  /// Evaluations, factorisations and the largest violations at step starts so far.
+  /// Evaluations, factorisations and the largest violations (Adams: at step starts; BDF: at
+  /// the corrected states) so far.
   const RhsCounters& counters() const;
   /// The constrained RHS that wraps the program's (its options, multipliers and counters).
   SteppedRhs& rhs();
 
-  /// CVRhsFn: classifies the call (see the top of this file), then evaluates. user_data: plugin.
-  static int Rhs(double t, N_Vector y, N_Vector ydot, void* user_data);
-
  private:
   friend struct internal::PluginAccess;
-  /// The start phase: explicit steps until the start is consistent; (t, state) advanced.
-  void PullBack(double* t, double* state);
-  /// Classifies a call with h > 0 and sets the step start or size.
-  void Prepare(double t, double h);
-  /// y_n from the predicted Nordsieck array into ystart_ (see the top of this file).
-  void RecoverStepStart(double tcur, double h, int q);
   struct State;
   std::unique_ptr<State> state_;
 };

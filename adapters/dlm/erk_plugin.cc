@@ -5,6 +5,7 @@
 
 #include "dlm/internal/plugin_access.h"
 #include "dlm/internal/plugin_link.h"
+#include "dlm/internal/user_data_registry.h"
 
 #include <nvector/nvector_serial.h>
 
@@ -23,12 +24,31 @@ struct ErkPlugin::State {
   ARKPostProcessFn user_postprocess = nullptr;
   double fixed_h = 0.0;  ///< > 0: fixed steps
   double last_h = 0.0;   ///< size of the last accepted step (adaptive)
+  const void* key = nullptr;  ///< the program's user data, under which the plugin is registered
+  bool registered = false;
 };
+
+namespace {
+
+// The plugin registered under ERKStep's user data (the program's), or nullptr after recording
+// why (the plugin was destroyed, or ERKStepSetUserData replaced the pointer).
+ErkPlugin* FindErkPlugin(const char* callback, void* user_data, double t) {
+  auto* plugin = static_cast<ErkPlugin*>(
+      internal::FindUserData(internal::PluginKind::kErkStep, user_data));
+  if (plugin == nullptr) internal::RecordUnknownUserData(callback, user_data, t);
+  return plugin;
+}
+
+}  // namespace
 
 ErkPlugin::ErkPlugin(const MechanicalSystem& model, const MultiplierOptions& options)
     : state_(std::make_unique<State>(model, options)) {}
 
-ErkPlugin::~ErkPlugin() = default;
+ErkPlugin::~ErkPlugin() {
+  if (state_->registered) {
+    internal::UnregisterUserData(internal::PluginKind::kErkStep, state_->key, this);
+  }
+}
 
 const std::string& ErkPlugin::last_error() const { return state_->link.last_error().message(); }
 ReturnCode ErkPlugin::last_error_code() const { return state_->link.last_error().code(); }
@@ -41,6 +61,20 @@ int ErkPlugin::Attach(void* arkode_mem, ARKRhsFn user_rhs, void* user_data,
   const char* who = "ErkPlugin::Attach";
   try {
     state_->link.ConnectStepper(who, arkode_mem, user_rhs, user_data, y0, h);
+    // ERKStep keeps the program's user data (its root functions get it); dlm's callbacks find
+    // the plugin by it.
+    if (state_->registered && state_->key != user_data) {
+      internal::UnregisterUserData(internal::PluginKind::kErkStep, state_->key, this);
+      state_->registered = false;
+    }
+    if (internal::RegisterUserData(internal::PluginKind::kErkStep, user_data, this) != nullptr) {
+      throw Error(ReturnCode::kIllInput,
+                  std::string(who) +
+                      ": user_data is the user data of an ERKStep memory attached to another "
+                      "dlm memory; each attached memory needs its own user_data pointer");
+    }
+    state_->key = user_data;
+    state_->registered = true;
   } catch (const Error& e) {
     return state_->link.Fail(e);
   }
@@ -49,7 +83,7 @@ int ErkPlugin::Attach(void* arkode_mem, ARKRhsFn user_rhs, void* user_data,
   state_->fixed_h = h;
   state_->last_h = h;
   if (ERKStepReInit(arkode_mem, &ErkPlugin::Rhs, t0, y0) != ARK_SUCCESS ||
-      ERKStepSetUserData(arkode_mem, this) != ARK_SUCCESS ||
+      ERKStepSetUserData(arkode_mem, user_data) != ARK_SUCCESS ||
       ERKStepSetPostprocessStepFn(arkode_mem, &ErkPlugin::PostprocessStep) != ARK_SUCCESS) {
     return state_->link.Fail(
         Error(ReturnCode::kIntegratorFailure, "ErkPlugin::Attach: ERKStep refused the set-up"));
@@ -88,11 +122,14 @@ int ErkPlugin::Detach(double t, N_Vector y) {
                             "ErkPlugin::Detach: ERKStep refused the re-initialisation"));
   }
   state_->arkode_mem = nullptr;
+  internal::UnregisterUserData(internal::PluginKind::kErkStep, state_->key, this);
+  state_->registered = false;
   return 0;
 }
 
 int ErkPlugin::Rhs(double t, N_Vector y, N_Vector ydot, void* user_data) {
-  auto* plugin = static_cast<ErkPlugin*>(user_data);
+  ErkPlugin* plugin = FindErkPlugin("dlm's ERKStep right-hand side", user_data, t);
+  if (plugin == nullptr) return -1;
   if (plugin->state_->fixed_h == 0.0) {
     SteppedRhs& rhs = plugin->state_->link.rhs();
     double h = 0.0;
@@ -114,7 +151,8 @@ int ErkPlugin::Rhs(double t, N_Vector y, N_Vector ydot, void* user_data) {
 }
 
 int ErkPlugin::PostprocessStep(double t, N_Vector y, void* user_data) {
-  auto* plugin = static_cast<ErkPlugin*>(user_data);
+  ErkPlugin* plugin = FindErkPlugin("dlm's ERKStep post-process function", user_data, t);
+  if (plugin == nullptr) return -1;
   if (plugin->state_->fixed_h == 0.0) {
     // In the post-process function the current step is the one just taken (the next size is
     // chosen after it); ERKStepGetLastStep is not yet updated there.

@@ -81,7 +81,8 @@ class DLM_ADAPTERS_EXPORT ErkPlugin {
   /// The constrained RHS that wraps the user's (its options, multipliers and counters).
   SteppedRhs& rhs();
 
-  /// The callbacks given to ERKStep; user_data is the plugin.
+  /// The callbacks given to ERKStep; user_data is the program's, by which the plugin is found
+  /// (an unknown pointer: −1, DLMGetLastErrorMessage(NULL) says why).
   static int Rhs(double t, N_Vector y, N_Vector ydot, void* user_data);
   /// ERKStep's post-process-step callback: records the step start, then calls the user's.
   static int PostprocessStep(double t, N_Vector y, void* user_data);

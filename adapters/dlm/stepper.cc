@@ -14,7 +14,7 @@ namespace dlm {
 namespace {
 
 constexpr StepperKind kKinds[] = {StepperKind::kErkFixed, StepperKind::kErkAdaptive,
-                                  StepperKind::kCvodeAdams};
+                                  StepperKind::kCvodeAdams, StepperKind::kCvodeBdf};
 
 FixedStepOptions FixedOf(const StepperOptions& o) {
   FixedStepOptions f;
@@ -41,6 +41,8 @@ AdaptiveStepOptions AdaptiveOf(const StepperOptions& o) {
 CvodeAdamsOptions CvodeAdamsOf(const StepperOptions& o) {
   CvodeAdamsOptions c = WithTolerances(o, CvodeAdamsOptions());
   c.max_order = o.max_order;
+  c.bdf = o.kind == StepperKind::kCvodeBdf;
+  c.linear_solver = o.linear_solver;
   return c;
 }
 
@@ -54,6 +56,8 @@ const char* ToString(StepperKind kind) {
       return "erk-adaptive";
     case StepperKind::kCvodeAdams:
       return "cvode-adams";
+    case StepperKind::kCvodeBdf:
+      return "cvode-bdf";
   }
   return "?";
 }
@@ -81,6 +85,7 @@ bool StepperOptions::IsValid(std::string* why) const {
     case StepperKind::kErkAdaptive:
       return AdaptiveOf(*this).IsValid(why);
     case StepperKind::kCvodeAdams:
+    case StepperKind::kCvodeBdf:
       return CvodeAdamsOf(*this).IsValid(why);
   }
   *why = "unknown stepper kind";
@@ -98,6 +103,7 @@ std::unique_ptr<Stepper> MakeStepper(SteppedRhs* rhs, const StepperOptions& opti
     case StepperKind::kErkAdaptive:
       return std::make_unique<ErkAdaptiveDriver>(rhs, AdaptiveOf(options));
     case StepperKind::kCvodeAdams:
+    case StepperKind::kCvodeBdf:
       return std::make_unique<CvodeAdamsDriver>(rhs, CvodeAdamsOf(options));
   }
   throw Error(ReturnCode::kIllInput, "unknown stepper kind");

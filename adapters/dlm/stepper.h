@@ -2,7 +2,7 @@
 /// \file
 /// The one stepper seam of the adapters: every way dlm integrates a SteppedRhs — ERKStep with
 /// fixed steps (ErkFixedStepDriver), ERKStep with dlm's own step-size control
-/// (ErkAdaptiveDriver), CVODE Adams (CvodeAdamsDriver) — and, through a thin adapter in the
+/// (ErkAdaptiveDriver), CVODE Adams and BDF (CvodeAdamsDriver) — and, through a thin adapter in the
 /// comparisons, the IDA and CVODE-projection baselines, behind one interface:
 ///
 ///     auto rhs = dlm::MakeConstrainedRhs(model, multipliers);       // the core's entry point
@@ -58,9 +58,10 @@ enum class StepperKind {
   kErkAdaptive,  ///< "erk-adaptive": ERKStep, h controlled by dlm from rtol/atol
                  ///< (ErkAdaptiveDriver)
   kCvodeAdams,   ///< "cvode-adams": CVODE's Adams method, fixed-point corrector (CvodeAdamsDriver)
+  kCvodeBdf,     ///< "cvode-bdf": CVODE's BDF, Newton, constraints at the corrector (same driver)
 };
 
-/// "erk-fixed", "erk-adaptive", "cvode-adams".
+/// "erk-fixed", "erk-adaptive", "cvode-adams", "cvode-bdf".
 DLM_ADAPTERS_EXPORT const char* ToString(StepperKind kind);
 /// Parses a name of ToString; false (and *kind unchanged) for an unknown name.
 DLM_ADAPTERS_EXPORT bool FromString(const std::string& name, StepperKind* kind);
@@ -76,14 +77,17 @@ struct DLM_ADAPTERS_EXPORT StepperOptions {
   std::string method = "merson";
   /// kErkFixed: the step size h > 0; t_end − t0 and output_every must be whole multiples of it.
   double h = 0.01;
-  /// kErkAdaptive, kCvodeAdams: relative tolerance of the local error test, > 0.
+  /// kErkAdaptive, kCvodeAdams, kCvodeBdf: relative tolerance of the local error test, > 0.
   double rtol = 1e-6;
-  /// kErkAdaptive, kCvodeAdams: absolute tolerance (every state component), > 0.
+  /// kErkAdaptive, kCvodeAdams, kCvodeBdf: absolute tolerance (every state component), > 0.
   double atol = 1e-9;
   /// kErkFixed: the run stops with kUnstable when the violations grow beyond these limits.
   GrowthLimits growth;
   /// kCvodeAdams: the highest Adams order, 1 … 12 (above 8 P grows; cvode_adams_driver.h).
+  /// kCvodeBdf: the highest BDF order, 1 … 5.
   int max_order = 5;
+  /// kCvodeBdf: Newton's linear solver, "auto", "dense" or "spgmr" (cvode_adams_driver.h).
+  std::string linear_solver = "auto";
 
   /// True when usable for `kind`; otherwise *why names the field and the valid values.
   bool IsValid(std::string* why) const;
@@ -106,6 +110,9 @@ struct DLM_ADAPTERS_EXPORT StepperPromises {
   bool allocation_free_steps = false;
   /// A failing model callback stops the run; the summary carries its code and message.
   bool reports_callback_failures = true;
+  /// > 0: after every accepted step max(‖P‖∞, ‖V‖∞) ≤ this (an implicit method with the
+  /// constraints imposed at its corrector: the nonlinear solver's tolerance); 0: not declared.
+  double step_end_violation = 0.0;
 };
 
 /// One integrator behind the seam (see the top of this file).

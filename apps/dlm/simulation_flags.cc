@@ -16,6 +16,7 @@ namespace dlm {
 void AddSimulationFlags(CLI::App* cmd, SimulationFlags* flags) {
   std::vector<std::string> methods = MethodNames();
   methods.push_back(kCvodeAdamsMethod);
+  methods.push_back(kCvodeBdfMethod);
   std::vector<std::string> problem_names;
   for (const ProblemSpec& p : Problems()) problem_names.push_back(p.name);
   cmd->add_option("--problem", flags->problem, "Problem to integrate (see dlm run --list-problems)")
@@ -62,7 +63,8 @@ void AddSimulationFlags(CLI::App* cmd, SimulationFlags* flags) {
   cmd->add_option("--method", flags->method,
                   "Explicit Runge-Kutta method: euler, heun, rk4, merson or an ARKODE ERK "
                   "table name such as ARKODE_DORMAND_PRINCE_7_4_5, or cvode-adams (CVODE's "
-                  "Adams method, with --rtol/--atol)")
+                  "Adams method) or cvode-bdf (CVODE's BDF with Newton, the constraints at "
+                  "its corrector), both with --rtol/--atol")
       ->check(CLI::IsMember(methods))
       ->capture_default_str();
   cmd->add_option("--step", flags->step, "Fixed step size H (> 0)");

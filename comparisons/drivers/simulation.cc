@@ -88,15 +88,18 @@ SteppingPlan ParseStepping(const SimulationRequest& r) {
   o.growth = r.stepping.growth;
   o.rtol = r.rtol;
   o.atol = r.atol;
-  const bool cvode = r.stepping.method == kCvodeAdamsMethod;
+  const bool bdf = r.stepping.method == kCvodeBdfMethod;
+  const bool cvode = bdf || r.stepping.method == kCvodeAdamsMethod;
   if (r.stepping.h > 0.0 && r.rtol > 0.0) {
     throw Error(ReturnCode::kIllInput,
                 "--step and --rtol/--atol exclude each other: --step H for fixed steps, "
                 "--rtol R --atol A for error control");
   }
   if (cvode || r.rtol > 0.0) {
-    RequireTolerances(r, cvode ? "--method cvode-adams" : "--rtol");
-    o.kind = cvode ? StepperKind::kCvodeAdams : StepperKind::kErkAdaptive;
+    RequireTolerances(r, bdf ? "--method cvode-bdf" : cvode ? "--method cvode-adams" : "--rtol");
+    o.kind = bdf     ? StepperKind::kCvodeBdf
+             : cvode ? StepperKind::kCvodeAdams
+                     : StepperKind::kErkAdaptive;
   } else if (r.stepping.h > 0.0) {
     o.kind = StepperKind::kErkFixed;
   } else {

@@ -46,6 +46,8 @@ struct SimulationRequest {
 
 // The method name of dlm's CVODE Adams stepping (not an ERK table).
 constexpr const char* kCvodeAdamsMethod = "cvode-adams";
+// The --method of dlm's multiplier at CVODE's BDF corrector (StepperKind::kCvodeBdf).
+constexpr const char* kCvodeBdfMethod = "cvode-bdf";
 
 // "dlm" and the baselines: ida-index3, ida-index2, ida-ggl, cvode-projection.
 std::vector<std::string> SolverNames();

@@ -211,6 +211,25 @@ StepperFactory CvodePluginProgram() {
   };
 }
 
+StepperFactory CvodeBdfPluginProgram(bool newton) {
+  return [newton](const MechanicalSystem& model, const MultiplierOptions& multipliers, double) {
+    ProgramOptions o;
+    o.own_rhs = false;
+    o.multiplier = multipliers;
+    o.cvode_bdf = true;
+    o.cvode_newton = newton;
+    // cvode_plugin.h: BDF ends every step on the constraints to the nonlinear solver's
+    // tolerance; CVODE's difference-quotient Jacobian allocates, fixed point does not.
+    StepperPromises p;
+    p.step_end_violation = 100.0 * o.rtol;
+    p.pulls_back_inconsistent_start = true;
+    p.allocation_free_steps = !newton;
+    StepperSetup setup;
+    setup.stepper = std::make_unique<PluginProgramStepper>(MakeCvodeProgram(model, o), p);
+    return setup;
+  };
+}
+
 StepperFactory Baseline(const std::string& solver) {
   return [solver](const MechanicalSystem& model, const MultiplierOptions&, double) {
     BaselineOptions o;
@@ -254,11 +273,14 @@ const std::vector<StepperEntry>& RegisteredSteppers() {
       {"erk_adaptive_dormand_prince",
        DlmStepper(Tolerances(StepperKind::kErkAdaptive, "ARKODE_DORMAND_PRINCE_7_4_5"))},
       {"cvode_adams", DlmStepper(Tolerances(StepperKind::kCvodeAdams, "merson"))},
+      {"cvode_bdf", DlmStepper(Tolerances(StepperKind::kCvodeBdf, "merson"))},
       {"erk_plugin_rk4", ErkPluginProgram("rk4")},
       {"erk_plugin_merson", ErkPluginProgram("merson")},
       {"arkstep_plugin_rk4", ArkStepPluginProgram("rk4")},
       {"arkstep_plugin_merson", ArkStepPluginProgram("merson")},
       {"cvode_plugin", CvodePluginProgram()},
+      {"cvode_plugin_bdf_newton", CvodeBdfPluginProgram(true)},
+      {"cvode_plugin_bdf_fixed_point", CvodeBdfPluginProgram(false)},
       {"ida_ggl", Baseline("ida-ggl")},
       {"ida_index3", Baseline("ida-index3")},
       {"cvode_projection", Baseline("cvode-projection")},

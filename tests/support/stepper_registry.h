@@ -51,6 +51,9 @@ StepperFactory ErkPluginProgram(const std::string& method);
 // plugin_programs.h with f = NULL.
 StepperFactory ArkStepPluginProgram(const std::string& method);
 StepperFactory CvodePluginProgram();
+// The CVODE BDF program of plugin_programs.h (Newton with CVODE's dense difference-quotient
+// Jacobian, or fixed point) with the promises of cvode_plugin.h.
+StepperFactory CvodeBdfPluginProgram(bool newton);
 
 // The factory of a baseline (baseline_stepper.h) by name, with rtol = 1e-8, atol = 1e-10.
 StepperFactory Baseline(const std::string& solver);

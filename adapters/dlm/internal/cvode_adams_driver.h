@@ -2,7 +2,12 @@
 /// \file
 /// The discrete multiplier inside CVODE's variable-step, variable-order Adams–Moulton method with
 /// the fixed-point corrector (SUNNonlinSol_FixedPoint): `--method cvode-adams`, a method of
-/// dlm's stepping layer with error control by rtol/atol (CVODE 6.4.1).
+/// dlm's stepping layer with error control by rtol/atol (CVODE 6.4.1). With options.bdf,
+/// `--method cvode-bdf`: CVODE's BDF with Newton, the constraints imposed at the corrector
+/// (cvode_corrector.h; docs/method.md "At an implicit corrector"), dense LU with CVODE's
+/// difference-quotient Jacobian for small states, SPGMR with difference-quotient J·v for large
+/// ones, the error estimate projected onto the constraints' tangent space. Items 1–5 below are
+/// Adams'; BDF ends every step on the constraints to the nonlinear solver's tolerance.
 ///
 /// How the step start reaches the RHS (checked in cvode.c and by cvode_adams_test):
 ///  * CVodeGetCurrentStep returns cv_next_h, which inside a step attempt equals cv_h, the h the
@@ -52,6 +57,7 @@
 #include <vector>
 
 #include "dlm/internal/callback_guard.h"
+#include "dlm/internal/cvode_corrector.h"
 #include "dlm/internal/erk_fixed_step_driver.h"
 #include "dlm/run_summary.h"
 #include "dlm/internal/step_hook.h"
@@ -89,6 +95,12 @@ struct CvodeAdamsOptions {
   double start_threshold = 0.1;
   /// Step size of the start phase, ≥ 0 (0: 0.01 ‖y0‖/‖f(t0, y0)‖ in the weighted norm).
   double start_step = 0.0;
+  /// CVODE's BDF at the corrector (cvode-bdf; max_order then 1 … 5) instead of Adams.
+  bool bdf = false;
+  /// BDF: "dense" (LU, CVODE's difference-quotient Jacobian), "spgmr" (difference-quotient J·v,
+  /// preconditioned by the kinematic block [I, −γI; 0, I] for a mechanical state) or "auto"
+  /// (dense up to 400 state components).
+  std::string linear_solver = "auto";
   /// Largest number of start-phase steps before the run fails, ≥ 1.
   int max_start_steps = 20;
 
@@ -109,6 +121,8 @@ struct CvodeAdamsStats {
   long initial_calls = 0;          ///< RHS calls with CVodeGetCurrentStep = 0 (compensation off)
   long corrector_calls = 0;        ///< RHS calls at t = t_n + h (corrector iterations)
   long restart_calls = 0;          ///< RHS calls at t = t_n with h > 0 (CVODE's order-1 reload)
+  long jacobian_calls = 0;         ///< BDF: difference-quotient calls inside a solve
+  long linear_iters = 0;           ///< BDF with SPGMR: CVodeGetNumLinIters
   double max_time_mismatch = 0.0;  ///< max over corrector calls of |(t − h) − t_n|
   int max_order_used = 0;          ///< highest order of an accepted CVODE step
   double min_step = 0.0;           ///< smallest accepted CVODE step
@@ -147,6 +161,14 @@ class CvodeAdamsDriver : public Stepper {
   /// h = 0 (initial and step-estimate calls) suspends the compensation; otherwise the call must
   /// be a corrector call, t − h = t_n, or CVODE's order-1 reload at t = t_n. user_data: the driver.
   static int Rhs(double t, N_Vector y, N_Vector ydot, void* user_data);
+  /// BDF: the nonlinear system function's RHS (CVodeSetNlsRhsFn). user_data: the driver.
+  static int SystemRhs(double t, N_Vector y, N_Vector ydot, void* user_data);
+  /// BDF: CVProjFn; leaves the state, projects the error estimate, records the corrected state.
+  static int Projection(double t, N_Vector ycur, N_Vector corr, double eps, N_Vector err,
+                        void* user_data);
+  /// BDF with SPGMR: z = [I, −γI; 0, I]⁻¹ r for a mechanical state (z = r otherwise).
+  static int Preconditioner(double t, N_Vector y, N_Vector fy, N_Vector r, N_Vector z,
+                            double gamma, double delta, int lr, void* user_data);
 
 
  protected:
@@ -169,6 +191,8 @@ class CvodeAdamsDriver : public Stepper {
 
   SteppedRhs* rhs_;
   CvodeAdamsOptions options_;
+  internal::CvodeCorrector corrector_;  ///< BDF: which calls are the corrector's
+  std::vector<double> projected_;       ///< BDF: the projected error estimate
   CvodeAdamsStats stats_;
   CallbackError error_;
   StageObserver* observer_ = nullptr;
