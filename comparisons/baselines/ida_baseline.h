@@ -2,7 +2,9 @@
 // This file defines IdaBaseline, the IDA baselines of docs/method.md §6: the constrained mechanical
 // system integrated as a DAE by SUNDIALS IDA (variable-order, variable-step BDF) in one of three
 // formulations, with the residual and its Jacobian generated from the same MechanicalSystem
-// object that dlm integrates (no second, hand-written model). It also defines the options
+// object that dlm integrates (no second, hand-written model), evaluated as dlm evaluates it: the
+// dense residual is ONE MechanicalSystem::Evaluate pass (M, B + F, C, P where the formulation has
+// P rows, d only for rheonomic constraints: IsRheonomic). It also defines the options
 // (IdaOptions), the formulation names and what a run did beyond RunSummary (IdaStats).
 //
 // THE THREE FORMULATIONS. With J = [C; A] (the m holonomic rows, then the nv velocity-level
@@ -32,14 +34,17 @@
 // - exclude_index3_velocities: in index 3 the velocities are index-2 variables; they leave the
 //   error test too (y marked 0 in the IDASetId mask: in IDA 6.4 that mask is read only by
 //   IDACalcIC, not called here, and by the suppress-alg error norm — checked in ida.c).
-// - scale_by_step: IDA measures Newton corrections with the same weights as local errors, and
-//   never suppresses any component there. The corrections of an index-2 variable carry a
-//   factor 1/h (c_j), those of an index-3 variable 1/h², so at small h round-off alone fails
-//   the Newton test and IDA's response (a smaller h) makes it worse. The weights of index-2
-//   variables (index 3: y; index 2 and GGL: λ, μ) are therefore multiplied by h, those of
-//   index-3 variables (index 3: λ) by h² — the scaling of Hairer–Wanner (RADAU5) and Petzold —
-//   through IDAWFtolerances; IDA recomputes the weights before every step, and the first step
-//   h₀ is set by IDA's own rule so that its weights match it.
+// - scale_by_step (a variant, not IDA's default: baseline_setup.h, IdaWeights): IDA measures
+//   Newton corrections with the same weights as local errors, and never suppresses any
+//   component there. The corrections of an index-2 variable carry a factor 1/h (c_j), those of
+//   an index-3 variable 1/h², so at small h round-off alone can fail the Newton test. The
+//   weights of index-2 variables (index 3: y; index 2 and GGL: λ, μ) are then multiplied by h,
+//   those of index-3 variables (index 3: λ) by h² — the scaling of Hairer–Wanner (RADAU5) and
+//   Petzold — through IDAWFtolerances; IDA recomputes the weights before every step, and the
+//   first step h₀ is set by IDA's own rule so that its weights match it. The price: Newton stops
+//   after about one iteration, the leftover Newton error enters the error estimate, and IDA
+//   takes up to twice the steps (docs/notes/ida_baseline.md). mu_atol, a large atol on μ, is
+//   the experts' way to keep GGL's Newton test from failing instead.
 // - interpolate_outputs: output times come from IDA's interpolant (IDAGetDky, as IDA_NORMAL
 //   does); t_end is IDA's only stop time. With stop times at the outputs (the alternative),
 //   each one shortens a step.
@@ -54,16 +59,24 @@
 //   outputs λ is wrong at single output times (the cut step), and every formulation makes
 //   several times more factorisations.
 // - Index 2 drifts in P over long runs; GGL does not; index 3 keeps P but V only loosely.
-// - Andrews' mechanism (docs/problems.md §3): without scale_by_step, GGL and index 3 fail in the
-//   first step (IDA_CONV_FAIL at t = 0); index 2 runs unscaled.
+// - Andrews' mechanism (docs/problems.md §3): with IDA's default weights GGL fails in the first
+//   step (IDA_CONV_FAIL at t = 0) unless μ's atol is large (mu_atol) or the weights h-scaled;
+//   index 2 and index 3 run with IDA's default weights.
 //
-// JACOBIAN. "dense": SUNLinSol_Dense with IDA's own difference-quotient Jacobian. "klu":
+// ANALYTIC JACOBIAN (dense path, no velocity-level constraints, a model with HasTangents, e.g.
+// the pendulum and Andrews' mechanism): J = ∂F/∂u + c_j ∂F/∂u̇ written whole, M and C from the
+// one-pass evaluation of the residual IDA has just computed at u, the second-order blocks
+// (∂(M ẏ − f)/∂x, ∂f/∂y, ∂(Cᵀλ)/∂x, ∂(Cᵀμ)/∂x, ∂(C y − d)/∂x) from
+// MechanicalSystem::EvaluateTangents: no difference quotients, no pattern.
+//
+// JACOBIAN otherwise. "dense": SUNLinSol_Dense with IDA's own difference-quotient Jacobian. "klu":
 // SUNLinSol_KLU (AMD ordering, SUNLinSol_KLUSetOrdering(LS, 0)) with a user Jacobian in CSC,
 // J = ∂F/∂u + c_j ∂F/∂u̇: ∂F/∂u̇ = diag(I, M(x), 0) exactly; the λ and μ columns exactly
 // (−Jᵀ in the dynamic rows, −Cᵀ in the kinematic rows for GGL); the x and y columns by forward
 // difference quotients of the residual (which contain ∂(M ẏ − f − Jᵀλ)/∂x, −∂f/∂y, C or
 // ∂V/∂x, ∂(Cᵀμ)/∂x) with IDA's own increment, inc_j = max(√u · max(|u_j|, |h u̇_j|), 1/w_j)
-// signed like h u̇_j (w the error weights, u the unit round-off), and the columns grouped
+// signed like h u̇_j (w the error weights, u the unit round-off; the exact blocks reuse the
+// residual's one-pass M and C at u), and the columns grouped
 // (Curtis–Powell–Reed: columns without a common row share one residual evaluation; 2–8 groups
 // for the pendulum, Andrews and an N-link chain of any N). The sparsity pattern is fixed
 // before the first step (KLU analyses once per run): the nonzeros of a column-by-column
@@ -138,6 +151,9 @@ struct IdaOptions {
   // Absolute tolerance of the multipliers λ, μ (IDASVtolerances), > 0; 0 means atol. It also
   // sets their weight in the Newton convergence test, which IDA never suppresses.
   double multiplier_atol = 0.0;
+  // Absolute tolerance of μ (GGL), > 0; 0 means multiplier_atol. μ vanishes along the solution:
+  // a large value leaves it out of the Newton convergence test, as experts set it.
+  double mu_atol = 0.0;
   // Leave the multipliers (IDASetId 0) out of the local error test (IDASetSuppressAlg).
   bool suppress_alg = true;
   // Index 3 only: leave the velocities out of the local error test too (needs suppress_alg).
@@ -168,6 +184,10 @@ struct IdaOptions {
   // quotients; see "JACOBIAN" at the top) scattered into the dense matrix; false: IDA's own
   // difference-quotient Jacobian, one residual per column (for comparison).
   bool generated_jacobian = true;
+  // The generated Jacobian entirely analytic where the model gives its second-order terms
+  // (MechanicalSystem::HasTangents; dense path, no velocity-level constraints): no difference
+  // quotients. false: the x, y columns by grouped difference quotients (for tests).
+  bool analytic_jacobian = true;
   // Project an inconsistent start onto the constraints before the start values are computed
   // (CvodeProjection::ProjectState, metric M⁻¹): x₀, y₀ move by the smallest correction in the
   // mass metric, after which λ₀ and ẏ₀ are exact. false: the start is used as given.
@@ -240,6 +260,8 @@ class IdaBaseline {
   int state_size() const { return nu_; }
   // True when the residual and Jacobian use the model's declared sparsity (O(nnz)).
   bool uses_declared_sparsity() const { return sparse_; }
+  // True when the Jacobian is analytic (IdaOptions::analytic_jacobian and the model's tangents).
+  bool uses_analytic_jacobian() const { return analytic_; }
 
   // The residual F(t, u, u̇) of the formulation (see the top of this file), written into F;
   // all three arrays have state_size() entries. Throws Error(kNonFinite) for a non-finite
@@ -307,15 +329,26 @@ class IdaBaseline {
                           LinearSolverParts* parts);
   // IDA's counters after a run into stats_ and *summary.
   void ReadCounters(void* mem, RunSummary* summary);
-  // V ← V − [d; b] (the time terms of C y − d and A y − b), in the workspace.
+  // Dense path: ONE MechanicalSystem::Evaluate at (t, x, y) into the workspace — M (unless
+  // constant and held), C (the top rows of J), f when `forces`, P when the formulation has P
+  // rows, d only for rheonomic constraints — then A for velocity-level constraints.
+  void EvaluateModel(double t, ConstVectorRef x, ConstVectorRef y, bool forces);
+  // Dense path: M and J at (t, x), from the last pass when it was there (the residual IDA has
+  // just evaluated), else from a new one.
+  void EnsureEvaluatedAt(double t, ConstVectorRef x);
+  // V ← V − [d; b] (the time terms of C y − d and A y − b): d from the workspace (zero for
+  // scleronomic constraints), b from VelocityConstraintRhs.
   void SubtractTimeTerms(double t, ConstVectorRef x);
-  // The constraint rows of the residual from the workspace's V: index 3 [P; A y − b], index 2
-  // V, GGL [V; P] (the formulations at the top of this file). Shared by both residuals.
-  void ConstraintRows(double t, ConstVectorRef x, VectorRef rows);
+  // The constraint rows of the residual from the workspace's P and V: index 3 [P; A y − b],
+  // index 2 V, GGL [V; P] (the formulations at the top of this file). Shared by both residuals.
+  void ConstraintRows(VectorRef rows);
   // Residual of a model with declared structure (same formula as Residual), O(nnz).
   void SparseResidual(double t, const double* u, const double* u_dot, double* F);
   // The values of the "klu" Jacobian at (t, u, u̇), F = F(t, u, u̇), into the pattern.
   void Jacobian(double t, double cj, const double* u, const double* u_dot, const double* F);
+  // The analytic Newton matrix at (t, u, u̇) into the zeroed column-major nu × nu array J:
+  // the exact blocks from the pass at (t, x) and the model's tangents (uses_analytic_jacobian).
+  void AnalyticJacobian(double t, double cj, const double* u, const double* u_dot, double* J);
   // IDA's error weights 1/(rtol |u_i| + atol_i), scaled by h-powers for kScaleByStep.
   void Weights(const double* u, double* weights);
   // ‖P‖∞ and ‖V‖∞ at (t, x, y).
@@ -326,6 +359,8 @@ class IdaBaseline {
   const int nq_, nc_, nv_, nk_;  // nk = nc + nv
   const int nu_;                 // 2 nq + nk (+ nc for GGL)
   const bool sparse_;            // declared structure in use (options and model)
+  const bool rheonomic_;         // the model's IsRheonomic(): d = −P_t is evaluated
+  const bool analytic_;          // the analytic Jacobian in use (options and model)
   std::unique_ptr<Workspace> work_;
   std::unique_ptr<SparsePattern> pattern_;
   IdaStats stats_;
