@@ -28,6 +28,10 @@ CommandFn AddSoakCommand(CLI::App& bench);
 // `bench` is the app's bench subcommand.
 CommandFn AddBenchRhsCommand(CLI::App& bench);
 
+// dlm bench cvpendulum: cvode-projection against SUNDIALS' cvPendulum_dns program at matched
+// error (bench_cvpendulum_command.cc); `bench` is the app's bench subcommand.
+CommandFn AddBenchCvPendulumCommand(CLI::App& bench);
+
 // Exit statuses.
 constexpr int kExitOk = 0;
 constexpr int kExitRunFailed = 1;

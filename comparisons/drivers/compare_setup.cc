@@ -102,6 +102,10 @@ std::vector<MethodSpec> MethodsFor(const ProblemSetup& s) {
     m.push_back({"dlm", f, "rk4", "h", s.hs});
     m.push_back({"dlm", f, "ARKODE_DORMAND_PRINCE_7_4_5", "rtol", s.rtols});
   }
+  // The explicit alternative: the classical multiplier projected after every step, with the
+  // tables of the classical rows (fixed rk4; DP5 under ERKStep's own step control).
+  m.push_back({"erk-projection", "projection", "rk4", "h", s.hs});
+  m.push_back({"erk-projection", "projection", "ARKODE_DORMAND_PRINCE_7_4_5", "rtol", s.rtols});
   m.push_back({"cvode-projection", "projection", "bdf-newton", "rtol", s.base_rtols});
   m.push_back({"cvode-projection", "projection", "bdf-fixed-point", "rtol", s.base_rtols});
   m.push_back({"ida-index3", "index3", "bdf", "rtol", s.base_rtols});
