@@ -72,13 +72,20 @@ void AddSimulationFlags(CLI::App* cmd, SimulationFlags* flags) {
   cmd->add_option("--t-end", flags->t_end, "End time T, a whole multiple of --step");
   cmd->add_option("--solver", flags->solver,
                   "dlm (the discrete multiplier, default) or a baseline: ida-index3, ida-index2, "
-                  "ida-ggl, cvode-projection (these take --rtol/--atol)")
+                  "ida-ggl, cvode-projection (these take --rtol/--atol); simbody-cartesian, "
+                  "simbody-pin when built with Simbody (these take --rtol only; pendulum and "
+                  "chain)")
       ->check(CLI::IsMember(SolverNames()))
       ->capture_default_str();
   cmd->add_option("--baseline-linear-solver", flags->baseline_linear_solver,
                   "Linear solver of a baseline's Newton matrix: auto (KLU when the model declares "
                   "its sparsity, else dense), dense or klu")
       ->check(CLI::IsMember(BaselineLinearSolverNames()))
+      ->capture_default_str();
+  cmd->add_option("--simbody-integrator", flags->simbody_integrator,
+                  "Integrator of --solver simbody-*: merson (RungeKuttaMersonIntegrator) or "
+                  "cpodes (CPodesIntegrator, BDF with Newton)")
+      ->check(CLI::IsMember(SimbodyIntegratorNames()))
       ->capture_default_str();
 }
 
@@ -151,7 +158,18 @@ SimulationRequest BuildSimulationRequest(const SimulationFlags& flags, const CLI
                 "--baseline-linear-solver belongs to the baselines (--solver ida-*, "
                 "cvode-projection); dlm's own back end is --linear-solver");
   }
+  if (IsSimbodySolver(flags.solver) && cmd.count("--baseline-linear-solver") > 0) {
+    throw Error(ReturnCode::kIllInput,
+                "--baseline-linear-solver belongs to the IDA and CVODE baselines; Simbody "
+                "chooses its own");
+  }
   request.baseline_linear_solver = flags.baseline_linear_solver;
+  if (!IsSimbodySolver(flags.solver) && cmd.count("--simbody-integrator") > 0) {
+    throw Error(ReturnCode::kIllInput,
+                "--simbody-integrator belongs to --solver simbody-cartesian and simbody-pin; "
+                "the solver is '" + flags.solver + "'");
+  }
+  request.simbody_integrator = flags.simbody_integrator;
   return request;
 }
 

@@ -13,6 +13,7 @@
 #include "baselines/baseline_setup.h"
 #include "baselines/cvode_projection.h"
 #include "baselines/ida_baseline.h"
+#include "baselines/simbody_stepper.h"
 #include "dlm/error.h"
 #include "drivers/simulation.h"
 #include "problems/n_four_bar.h"
@@ -104,7 +105,22 @@ RunResult RunOnce(const ProblemSetup& setup, const MethodSpec& spec, double knob
       }
       const MechanicalSystem& system = *problem.mechanical;
       const BaselineTolerances tol = TolerancesFor(knob, scales, tight_atol);
-      if (spec.solver == "cvode-projection") {
+      if (IsSimbodySolver(spec.solver)) {
+        // Simbody reports no multipliers: the scales see x and y only.
+        SimbodyOptions options;
+        options.solver = spec.solver;
+        options.integrator = spec.method;
+        options.accuracy = knob;
+        const int n = system.nq();
+        Vector state0(2 * n);
+        state0 << problem.x0, problem.y0;
+        r.summary = MakeSimbodyStepper(system, options)
+                        ->Run(0.0, state0, setup.t_end, setup.grid(),
+                              [&](long, double t, const double* state) {
+                                Eigen::Map<const Vector> all(state, 2 * n);
+                                at_output(t, all.head(n), all.tail(n), Vector());
+                              });
+      } else if (spec.solver == "cvode-projection") {
         const CvodeIteration iteration = spec.method == "bdf-fixed-point"
                                              ? CvodeIteration::kFixedPoint
                                              : CvodeIteration::kNewton;

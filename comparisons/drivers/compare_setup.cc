@@ -4,6 +4,7 @@
 
 #include <cmath>
 
+#include "baselines/simbody_stepper.h"
 #include "drivers/simulation.h"
 
 namespace dlm {
@@ -107,6 +108,16 @@ std::vector<MethodSpec> MethodsFor(const ProblemSetup& s) {
   m.push_back({"ida-index3", "index3", "bdf", "rtol", s.base_rtols});
   m.push_back({"ida-index2", "index2", "bdf", "rtol", s.base_rtols});
   m.push_back({"ida-ggl", "ggl", "bdf", "rtol", s.base_rtols});
+  // Simbody, when built with it, on the models it has (docs/notes/simbody.md): the pin-joint
+  // tree, and the Cartesian DAE up to 100 links (it factors G M⁻¹ Gᵀ densely: 0.57 s per
+  // evaluation at 1000 links). RungeKuttaMerson, as dlm's adaptive merson row.
+  if (!SimbodySolverNames().empty() && (s.name == "pendulum" || s.name == "chain")) {
+    m.push_back({"simbody-pin", "pin", "merson", "rtol", s.rtols});
+    const double links = s.params.count("links") ? s.params.at("links") : 1.0;
+    if (links <= kSimbodyCartesianMaxLinks) {
+      m.push_back({"simbody-cartesian", "rod", "merson", "rtol", s.rtols});
+    }
+  }
   return m;
 }
 

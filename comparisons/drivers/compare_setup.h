@@ -15,9 +15,11 @@ namespace dlm {
 
 // One method of the comparison and its knob sweep.
 struct MethodSpec {
-  std::string solver;       // dlm, cvode-projection, ida-index3, ida-index2, ida-ggl
-  std::string formulation;  // discrete, classical, baumgarte; index3, index2, ggl; projection
-  std::string method;       // ERK table or cvode-adams; bdf (IDA), bdf-newton, bdf-fixed-point
+  std::string solver;       // dlm, cvode-projection, ida-index3, ida-index2, ida-ggl, simbody-*
+  std::string formulation;  // discrete, classical, baumgarte; index3, index2, ggl; projection;
+                            // pin, rod (Simbody)
+  std::string method;       // ERK table or cvode-adams; bdf (IDA), bdf-newton, bdf-fixed-point;
+                            // merson, cpodes (Simbody's integrators)
   std::string knob;         // "h" (fixed steps) or "rtol"
   std::vector<double> values;
 };
@@ -52,7 +54,11 @@ struct ProblemSetup {
 // The settings of `name` with the user's parameter overrides; `quick` keeps every third knob.
 ProblemSetup SetupFor(const std::string& name, const ParameterValues& overrides, bool quick);
 
-// Every method of the comparison with its sweep.
+// The largest chain that `dlm compare` gives the simbody-cartesian rows.
+constexpr double kSimbodyCartesianMaxLinks = 100;
+
+// Every method of the comparison with its sweep (the Simbody rows on the pendulum and the chain
+// when built with Simbody).
 std::vector<MethodSpec> MethodsFor(const ProblemSetup& setup);
 
 // True for the dlm rows a user gets by choosing a tolerance only (adaptive ERK, CVODE Adams;
