@@ -100,8 +100,9 @@ TEST(CApiNoAllocation, ErkStepStepsAllocateNothing) {
   }
 }
 
-// The sparse chain through the CSR functions and mass blocks (the fused sweeps of the banded
-// back end) and the dense chain from the same sparse values, on ERKStep and ARKStep.
+// The sparse chain through the CSR functions without a mass call (the fused sweeps of the
+// banded back end) and the dense chain from the same sparse values (a dense mass function), on
+// ERKStep and ARKStep.
 TEST(CApiNoAllocation, SparseModelStepsAllocateNothing) {
   for (bool sparse : {true, false}) {
     for (bool arkstep : {false, true}) {
@@ -109,7 +110,8 @@ TEST(CApiNoAllocation, SparseModelStepsAllocateNothing) {
       internal::ContextHandle ctx = internal::MakeContext();
       internal::NVectorHandle y(N_VNew_Serial(4 * chain.links, ctx.get()));
       ChainStart(chain.links, N_VGetArrayPointer(y.get()));
-      void* dlm_mem = testing::ChainMemory(&chain, sparse);
+      void* dlm_mem = testing::ChainMemory(
+          &chain, sparse ? testing::ChainMass::kNone : testing::ChainMass::kDense);
       ASSERT_NE(dlm_mem, nullptr);
       void* mem = arkstep ? ARKStepCreate(ChainFreeFall, nullptr, 0.0, y.get(), ctx.get())
                           : ERKStepCreate(ChainFreeFall, 0.0, y.get(), ctx.get());
@@ -153,7 +155,7 @@ TEST(CApiNoAllocation, CvodeStepsAllocateNothing) {
   internal::ContextHandle ctx = internal::MakeContext();
   internal::NVectorHandle y(N_VNew_Serial(4 * chain.links, ctx.get()));
   ChainStart(chain.links, N_VGetArrayPointer(y.get()));
-  void* dlm_mem = testing::ChainMemory(&chain, false);
+  void* dlm_mem = testing::ChainMemory(&chain, testing::ChainMass::kDense);
   ASSERT_NE(dlm_mem, nullptr);
   void* mem = CVodeCreate(CV_ADAMS, ctx.get());
   ASSERT_EQ(DLMCVodeInit(dlm_mem, mem, ChainFreeFall, &chain, 0.0, y.get()), DLM_SUCCESS)

@@ -28,11 +28,17 @@ bool Contains(const char* text, const std::string& part) {
   return std::string(text).find(part) != std::string::npos;
 }
 
-// A chain memory: sparse (pattern, values, mass blocks) or dense (values only: C scattered).
-void* ChainMemory(ChainModel* chain, bool sparse) {
-  void* mem = testing::ChainMemory(chain, sparse);
+using testing::ChainMass;
+
+// A chain memory with the mass declared as `mass` says (support/c_chain_memory.h).
+void* NewChain(ChainModel* chain, ChainMass mass) {
+  void* mem = testing::ChainMemory(chain, mass);
   EXPECT_NE(mem, nullptr) << DLMGetLastErrorMessage(nullptr);
   return mem;
+}
+// With diagonal mass blocks (`blocks`) or no mass call: the sparse path either way.
+void* NewChain(ChainModel* chain, bool blocks) {
+  return NewChain(chain, blocks ? ChainMass::kBlocks : ChainMass::kNone);
 }
 
 struct ChainRun {
@@ -104,8 +110,8 @@ TEST(CApiSparse, BadPatternsAreRefusedNamingTheArgument) {
 
 TEST(CApiSparse, ASparseChainGetsTheSparseBackEndAndTheDenseMotion) {
   ChainModel chain = {6, 9.81};
-  void* sparse = ChainMemory(&chain, true);
-  void* dense = ChainMemory(&chain, false);
+  void* sparse = NewChain(&chain, true);
+  void* dense = NewChain(&chain, ChainMass::kDense);
   const ChainRun s = RunErk(sparse, &chain, false, 0.002, 300);
   const ChainRun d = RunErk(dense, &chain, true, 0.002, 300);
   double difference = 0.0;
@@ -122,10 +128,77 @@ TEST(CApiSparse, ASparseChainGetsTheSparseBackEndAndTheDenseMotion) {
   DLMFree(&dense);
 }
 
+// The largest difference between two runs' states.
+double Difference(const ChainRun& a, const ChainRun& b) {
+  double difference = 0.0;
+  for (size_t i = 0; i < a.state.size(); ++i) {
+    difference = std::max(difference, std::abs(a.state[i] - b.state[i]));
+  }
+  return difference;
+}
+
+// No mass call means M = I, a diagonal mass: a CSR pattern alone takes the sparse path (here the
+// fused sweeps of a path graph), with the motion of the dense path to round-off (f = NULL both).
+TEST(CApiSparse, WithoutAMassCallTheSparsePathIsTaken) {
+  ChainModel chain = {6, 9.81};
+  void* none = NewChain(&chain, ChainMass::kNone);
+  void* dense = NewChain(&chain, ChainMass::kDense);
+  const ChainRun s = RunErk(none, &chain, false, 0.002, 300);
+  const ChainRun d = RunErk(dense, &chain, false, 0.002, 300);
+  const double difference = Difference(s, d);
+  std::cout << "no mass call: " << s.solver << "\ndense mass function: " << d.solver
+            << "\nlargest state difference after 300 steps " << difference << "\n";
+  EXPECT_NE(s.solver.find("fused tridiagonal sweeps"), std::string::npos) << s.solver;
+  EXPECT_EQ(d.solver, "dense");
+  EXPECT_LT(difference, 1e-11);
+  DLMFree(&none);
+  DLMFree(&dense);
+}
+
+// 2×2 mass blocks (column-major): coupled constant ones, and the identity declared varying.
+int CoupledPairBlocks(sunrealtype, const sunrealtype*, sunrealtype* blocks, void* user_data) {
+  const int points = static_cast<const ChainModel*>(user_data)->links;
+  for (int k = 0; k < points; ++k) {
+    blocks[4 * k] = blocks[4 * k + 3] = 1.0;
+    blocks[4 * k + 1] = blocks[4 * k + 2] = 0.1;
+  }
+  return 0;
+}
+
+// Constant blocks that are diagonal are a diagonal mass: 2×2 identity blocks reach the fused
+// sweeps and give the motion of no mass call to round-off. Blocks with a coupling, or declared
+// varying, stay blocks (the sparse path without the sweeps).
+TEST(CApiSparse, ConstantDiagonalBlocksAreADiagonalMass) {
+  ChainModel chain = {6, 9.81};
+  void* pairs = NewChain(&chain, ChainMass::kPairBlocks);
+  void* none = NewChain(&chain, ChainMass::kNone);
+  const ChainRun p = RunErk(pairs, &chain, false, 0.002, 300);
+  const ChainRun n = RunErk(none, &chain, false, 0.002, 300);
+  std::cout << "constant 2×2 identity blocks: " << p.solver << ", difference to no mass call "
+            << Difference(p, n) << "\n";
+  EXPECT_NE(p.solver.find("fused tridiagonal sweeps"), std::string::npos) << p.solver;
+  EXPECT_LT(Difference(p, n), 1e-11);
+  DLMFree(&pairs);
+  DLMFree(&none);
+  for (bool coupled : {true, false}) {
+    void* mem = NewChain(&chain, ChainMass::kNone);
+    ASSERT_EQ(coupled ? DLMSetMassBlocks(mem, 2, CoupledPairBlocks, 1)
+                      : DLMSetMassBlocks(mem, 2, testing::ChainPairBlocks, 0),
+              DLM_SUCCESS);
+    const ChainRun run = RunErk(mem, &chain, false, 0.002, 50);
+    std::cout << (coupled ? "coupled constant" : "varying identity") << " 2×2 blocks: "
+              << run.solver << "\n";
+    EXPECT_EQ(run.solver.find("fused"), std::string::npos) << run.solver;
+    EXPECT_NE(run.solver.find("banded"), std::string::npos) << run.solver;
+    EXPECT_LT(run.max_P, 1e-8);
+    DLMFree(&mem);
+  }
+}
+
 TEST(CApiSparse, TheLinearSolverCanBeChosen) {
   ChainModel chain = {6, 9.81};
   for (int solver : {DLM_LINEAR_SOLVER_KLU, DLM_LINEAR_SOLVER_CHOLESKY, DLM_LINEAR_SOLVER_DENSE}) {
-    void* mem = ChainMemory(&chain, true);
+    void* mem = NewChain(&chain, true);
     ASSERT_EQ(DLMSetLinearSolver(mem, solver), DLM_SUCCESS);
     const ChainRun run = RunErk(mem, &chain, false, 0.002, 50);
     std::cout << solver << ": " << run.solver << "\n";
@@ -191,8 +264,8 @@ int IdentityWeight(sunrealtype, const sunrealtype*, sunrealtype* W, void* user_d
 
 TEST(CApiWeights, UserMatricesGiveTheMotionOfTheNamedWeighting) {
   ChainModel chain = {3, 9.81};
-  void* user = ChainMemory(&chain, false);
-  void* named = ChainMemory(&chain, false);
+  void* user = NewChain(&chain, false);
+  void* named = NewChain(&chain, false);
   EXPECT_EQ(DLMSetWeightMatrixFns(user, nullptr, nullptr), DLM_ILL_INPUT);
   ASSERT_EQ(DLMSetWeightMatrixFns(user, IdentityWeight, IdentityWeight), DLM_SUCCESS);
   ASSERT_EQ(DLMSetWeighting(named, DLM_WEIGHT_IDENTITY, DLM_WEIGHT_IDENTITY), DLM_SUCCESS);
@@ -208,7 +281,7 @@ TEST(CApiWeights, UserMatricesGiveTheMotionOfTheNamedWeighting) {
   DLMFree(&named);
   // The sparse back ends take no user weightings: MakeConstrainedRhs gives such a model the
   // dense path (its C scattered from the sparse values).
-  void* sparse = ChainMemory(&chain, true);
+  void* sparse = NewChain(&chain, true);
   ASSERT_EQ(DLMSetWeightMatrixFns(sparse, IdentityWeight, IdentityWeight), DLM_SUCCESS);
   const ChainRun d = RunErk(sparse, &chain, true, 0.002, 200);
   difference = 0.0;
@@ -227,7 +300,7 @@ TEST(CApiIntegrators, ArkStepAndCvodeKeepTheChainOnItsConstraints) {
   internal::ContextHandle ctx = internal::MakeContext();
   const int n = 16;
   for (int adaptive : {0, 1}) {
-    void* mem = ChainMemory(&chain, false);
+    void* mem = NewChain(&chain, false);
     internal::NVectorHandle y(N_VNew_Serial(n, ctx.get()));
     ChainStart(chain.links, N_VGetArrayPointer(y.get()));
     void* ark = ARKStepCreate(ChainFreeFall, nullptr, 0.0, y.get(), ctx.get());
@@ -260,7 +333,7 @@ TEST(CApiIntegrators, ArkStepAndCvodeKeepTheChainOnItsConstraints) {
     DLMFree(&mem);
   }
   {
-    void* mem = ChainMemory(&chain, false);
+    void* mem = NewChain(&chain, false);
     internal::NVectorHandle y(N_VNew_Serial(n, ctx.get()));
     ChainStart(chain.links, N_VGetArrayPointer(y.get()));
     void* cvode = CVodeCreate(CV_ADAMS, ctx.get());
@@ -299,7 +372,7 @@ int ImplicitNothing(sunrealtype, N_Vector, N_Vector ydot, void*) {
 
 TEST(CApiIntegrators, AnImExArkStepIsRefused) {
   ChainModel chain = {2, 9.81};
-  void* mem = ChainMemory(&chain, false);
+  void* mem = NewChain(&chain, false);
   internal::ContextHandle ctx = internal::MakeContext();
   internal::NVectorHandle y(N_VNew_Serial(8, ctx.get()));
   ChainStart(2, N_VGetArrayPointer(y.get()));

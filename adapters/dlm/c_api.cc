@@ -181,6 +181,7 @@ MultiplierOptions PluginOptions(CMemory& memory) {
     };
   }
   memory.system.Prepare();
+  memory.system.ResolveMass();  // M = I and constant diagonal blocks: a diagonal mass
   return options;
 }
 

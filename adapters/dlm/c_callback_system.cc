@@ -78,6 +78,35 @@ void CCallbackSystem::Prepare() {
   if (callbacks_->nv > nq_) scratch_.setZero(callbacks_->nv, nq_);
 }
 
+void CCallbackSystem::ResolveMass() {
+  mass_diagonal_.clear();
+  const CCallbacks& c = *callbacks_;
+  if (c.mass != nullptr || c.mass_blocks == nullptr || !c.constant_mass) return;
+  const int b = c.mass_block_size;
+  std::vector<double> blocks(static_cast<size_t>(nq_) * b);
+  const std::vector<double> x(static_cast<size_t>(nq_), 0.0);
+  CheckCallbackFlag(c.mass_blocks(0.0, x.data(), blocks.data(), c.user_data),
+                    "the mass blocks function (DLMSetMassBlocks)", 0.0);
+  std::vector<double> diagonal(static_cast<size_t>(nq_));
+  for (int k = 0; k < nq_ / b; ++k) {
+    const double* block = blocks.data() + static_cast<size_t>(k) * b * b;  // column-major
+    for (int j = 0; j < b; ++j) {
+      for (int i = 0; i < b; ++i) {
+        if (i != j && block[i + j * b] != 0.0) return;  // a coupled block: keep the blocks
+      }
+      diagonal[k * b + j] = block[j + j * b];
+    }
+  }
+  mass_diagonal_ = std::move(diagonal);
+}
+
+int CCallbackSystem::MassBlockSize() const {
+  const CCallbacks& c = *callbacks_;
+  if (c.mass != nullptr) return 0;
+  if (c.mass_blocks == nullptr || !mass_diagonal_.empty()) return 1;
+  return c.mass_block_size;
+}
+
 void CCallbackSystem::FillDenseOrSparse(MatrixRef out, DLMJacobianFn dense, const char* dense_name,
                                         DLMSparseJacobianFn values, const char* sparse_name,
                                         const CsrPattern& pattern, double t,
@@ -141,7 +170,7 @@ void CCallbackSystem::FillMatrix(MatrixRef out, Fill&& fill) const {
 void CCallbackSystem::Mass(double t, ConstVectorRef x, MatrixRef M) const {
   if (callbacks_->mass == nullptr && callbacks_->mass_blocks != nullptr) {
     // The dense matrix from the blocks (the dense path of a block-diagonal C model).
-    const int b = callbacks_->mass_block_size;
+    const int b = MassBlockSize();
     MassBlocks(t, x, values_.data());
     M.setZero();
     for (int k = 0; k < nq_ / b; ++k) {
@@ -255,6 +284,14 @@ void CCallbackSystem::JacobianValues(double t, ConstVectorRef x, double* values)
 }
 
 void CCallbackSystem::MassBlocks(double t, ConstVectorRef x, double* blocks) const {
+  if (callbacks_->mass_blocks == nullptr) {  // M = I
+    std::fill(blocks, blocks + nq_, 1.0);
+    return;
+  }
+  if (!mass_diagonal_.empty()) {  // constant blocks found diagonal
+    std::copy(mass_diagonal_.begin(), mass_diagonal_.end(), blocks);
+    return;
+  }
   CheckCallbackFlag(callbacks_->mass_blocks(t, x.data(), blocks, callbacks_->user_data),
                     "the mass blocks function (DLMSetMassBlocks)", t);
 }

@@ -69,6 +69,12 @@ class CCallbackSystem : public MechanicalSystem {
   CCallbackSystem(int nq, int nc, const CCallbacks* callbacks);
   /// Sizes the scratch storage for the callbacks as set now; call once before a run.
   void Prepare();
+  /// Fixes the mass the back ends see, once before a plugin is created: without a mass call
+  /// M = I, a diagonal (MassBlockSize() = 1); constant blocks (DLMSetMassBlocks) are evaluated
+  /// once at t = 0, x = 0 and, when every entry off their diagonals is zero, taken as that
+  /// diagonal (block size 1: what the fused sweeps need). A dense DLMSetMassFn keeps
+  /// MassBlockSize() = 0 (the dense path). Throws the blocks callback's failure.
+  void ResolveMass();
 
   /// Empty when the callbacks suffice for an attachment (with `free_motion_given`: the program
   /// supplies ẋ, M⁻¹ (B + F) itself); otherwise which DLMSetXxx is missing.
@@ -92,7 +98,11 @@ class CCallbackSystem : public MechanicalSystem {
   bool HasSparseJacobian() const override;
   void JacobianPattern(std::vector<std::pair<std::int64_t, std::int64_t>>* entries) const override;
   void JacobianValues(double t, ConstVectorRef x, double* values) const override;
-  int MassBlockSize() const override { return callbacks_->mass_block_size; }
+  /// 0 with a dense mass function; 1 for M = I and for constant diagonal blocks (after
+  /// ResolveMass); otherwise the block size given to DLMSetMassBlocks.
+  int MassBlockSize() const override;
+  /// The blocks of MassBlockSize(): ones for M = I, the kept diagonal of constant diagonal
+  /// blocks, otherwise the program's DLMMassBlocksFn.
   void MassBlocks(double t, ConstVectorRef x, double* blocks) const override;
   /// Calls the user weight function `fn` (DLMSetWeightMatrixFns) for X or Y into W.
   void Weight(DLMWeightFn fn, const char* name, double t, ConstVectorRef x, MatrixRef W) const;
@@ -116,6 +126,8 @@ class CCallbackSystem : public MechanicalSystem {
 
   mutable Matrix scratch_;              ///< nq×nq: for a matrix block that is not contiguous
   mutable std::vector<double> values_;  ///< nnz of C or A, or the mass blocks (dense fallbacks)
+  /// The diagonal of constant blocks found diagonal by ResolveMass (nq values); else empty.
+  std::vector<double> mass_diagonal_;
 };
 
 /// Throws Error(kRecoverable) for flag > 0 and Error(kCallbackFailed) for flag < 0, naming the
