@@ -169,6 +169,7 @@ add_library(dlm_adapters_objects OBJECT
   adapters/dlm/start_phase.cc
   adapters/dlm/c_callback_system.cc
   adapters/dlm/c_api.cc
+  adapters/dlm/c_messages.cc
 )
 # The Eigen serial-vector operations (adapters/dlm/internal/serial_vector_ops.h): defined for that one
 # file only, so that switching them recompiles nothing else. On by default, on Debian's

@@ -15,6 +15,7 @@
 
 #include "dlm/arkstep_plugin.h"
 #include "dlm/internal/c_callback_system.h"
+#include "dlm/internal/c_messages.h"
 #include "dlm/internal/plugin_access.h"
 #include "dlm/internal/callback_guard.h"
 #include "dlm/cvode_plugin.h"
@@ -63,7 +64,8 @@ struct CMemory {
   PluginLink* active = nullptr;
   bool fixed = false;       // the model and options are fixed once a plugin holds them
   std::string solver_name;  // DLMGetLinearSolverName's string
-  CallbackError api_error;  // the last failed call of the API on this memory
+  CallbackError api_error;  // the last failed call of the API on this memory (in C terms)
+  std::string shown_error;  // DLMGetLastErrorMessage's string for a failure in the integration
   Matrix C;                 // nc×nq, DLMComputeViolations' scratch
   Vector d, b, P, V;
 };
@@ -87,7 +89,12 @@ int Call(void* dlm_mem, const char* function, Body&& body) noexcept {
   // This call's failure replaces the one recorded before (CallbackError keeps a first failure).
   CallbackError this_call;
   if (GuardCallback(&this_call, [&] { body(*memory); }) == 0) return DLM_SUCCESS;
-  memory->api_error = std::move(this_call);
+  try {
+    memory->api_error.Clear();
+    memory->api_error.Set(this_call.code(), InCTerms(this_call.message()).c_str());
+  } catch (...) {  // out of memory: the message as it came
+    memory->api_error = std::move(this_call);
+  }
   return static_cast<int>(memory->api_error.code());
 }
 
@@ -651,9 +658,17 @@ int DLMGetLastErrorFlag(void* dlm_mem, int* flag) {
 
 const char* DLMGetLastErrorMessage(void* dlm_mem) {
   if (dlm_mem == nullptr) return dlm::internal::null_memory_error.message().c_str();
-  const auto* memory = static_cast<const CMemory*>(dlm_mem);
+  auto* memory = static_cast<CMemory*>(dlm_mem);
   if (memory->active != nullptr && memory->active->last_error().failed()) {
-    return memory->active->last_error().message().c_str();
+    const std::string& message = memory->active->last_error().message();
+    try {
+      // Kept when unchanged, so that an earlier pointer to the same message stays valid.
+      std::string shown = dlm::internal::InCTerms(message);
+      if (shown != memory->shown_error) memory->shown_error = std::move(shown);
+    } catch (...) {  // out of memory: the message as it came
+      return message.c_str();
+    }
+    return memory->shown_error.c_str();
   }
   return memory->api_error.message().c_str();
 }
