@@ -24,3 +24,12 @@ target_compile_options(plugin_step_cost PRIVATE ${DLM_WARNINGS})
 add_executable(rank_loss_cost rank_loss_cost.cc)
 target_link_libraries(rank_loss_cost PRIVATE dlm_comparisons)
 target_compile_options(rank_loss_cost PRIVATE ${DLM_WARNINGS})
+
+# The chain through the C API (the public dlm::dlm, as a user's program links it) against
+# `dlm run` on the same chain, which it runs.
+add_executable(c_api_chain_cost c_api_chain_cost.cc)
+target_link_libraries(c_api_chain_cost PRIVATE dlm::dlm)
+target_include_directories(c_api_chain_cost PRIVATE ${PROJECT_SOURCE_DIR}/adapters/examples)
+target_compile_definitions(c_api_chain_cost PRIVATE DLM_EXECUTABLE="$<TARGET_FILE:dlm_cli>")
+target_compile_options(c_api_chain_cost PRIVATE ${DLM_WARNINGS})
+add_dependencies(c_api_chain_cost dlm_cli)
