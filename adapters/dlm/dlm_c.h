@@ -1,20 +1,20 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // clang-format off
-/* The C API of dlm, in the style of SUNDIALS: a memory from DLMCreate, the model's callbacks and
- * options set with DLMSetXxx, attached to an existing ERKStep, explicit ARKStep or CVODE Adams
- * memory, statistics from DLMGetXxx, freed by DLMFree. Every function returns DLM_SUCCESS (0) or
- * a negative DLM_* flag, and DLMGetLastErrorMessage says why; no C++ exception leaves it. C99 and
- * C++, plain C types only (Fortran: ISO_C_BINDING). The model is docs/method.md §1 (n = nq
- * positions, m = nc constraints); the state N_Vector (serial, 2n) holds x, then y; dense
- * matrices are COLUMN-MAJOR, A[i + j*r]. A memory serves one integration at a time. Every
- * function: docs/install.md. In an ERKStep program whose f gives x' = y, y' = M⁻¹ (B + F):
+/* The C API of dlm, in the style of SUNDIALS: a memory from DLMCreate holds the model (callbacks
+ * and options set with DLMSetXxx) and is attached to the program's own ERKStep
+ * (DLMAttachERKStep), explicit ARKStep (DLMAttachARKStep) or CVODE memory (DLMCVodeInit in place
+ * of CVodeInit), whose loop then runs unchanged; DLMGetXxx reads statistics, DLMFree frees it.
+ * Every function returns DLM_SUCCESS (0) or a negative DLM_* flag, and DLMGetLastErrorMessage
+ * says why, in this header's names; no C++ exception leaves it. C99 and C++, plain C types
+ * (Fortran: ISO_C_BINDING). The state N_Vector (serial, 2 nq) holds x, then y; dense matrices
+ * are COLUMN-MAJOR, A[i + j*r]. docs/c_api.md: every function, each integrator's lifetime and
+ * allowed calls, its return codes when dlm fails. In an ERKStep program whose f gives x' = y,
+ * y' = M⁻¹ (B + F):
  *
- *     DLMCreate(2, 1, &dlm_mem);                     // n = 2 positions, m = 1 constraint
- *     DLMSetConstraintFn(dlm_mem, RodP);             // P(x,t)
- *     DLMSetJacobianFn(dlm_mem, RodC);               // C(x,t), m×n column-major
- *     DLMSetAccelerationTermFn(dlm_mem, RodCdotY);   // Ċ y − ḋ
- *     DLMAttachERKStep(dlm_mem, arkode_mem, f, &f_data, NULL, t0, y, h);
- *     ERKStepEvolve(arkode_mem, tout, y, &t, ARK_NORMAL);  // unchanged (ARKodeEvolve on 7.x) */
+ *     DLMCreate(2, 1, &dlm_mem);                                  // n = 2, m = 1 constraint
+ *     DLMSetConstraintFn(dlm_mem, RodP); DLMSetJacobianFn(dlm_mem, RodC);  // P, C (m×n)
+ *     DLMSetAccelerationTermFn(dlm_mem, RodCdotY);                // Ċ y − ḋ
+ *     DLMAttachERKStep(dlm_mem, arkode_mem, f, &f_data, NULL, t0, y, h);  // then the loop */
 // clang-format on
 #ifndef DLM_DLM_C_H_
 #define DLM_DLM_C_H_
@@ -56,7 +56,8 @@ extern "C" {
 #define DLM_NON_FINITE -3
 /* A callback failed fatally (returned < 0). */
 #define DLM_CALLBACK_FAIL -4
-/* ERKStep refused the attachment or failed. */
+/* The integrator refused a call of an attachment or a detachment (ERKStepReInit,
+ * ARKStepReInit, CVodeInit, …). */
 #define DLM_INTEGRATOR_FAIL -5
 /* The dlm memory argument is NULL (message: DLMGetLastErrorMessage(NULL)). */
 #define DLM_MEM_NULL -21
@@ -83,12 +84,10 @@ extern "C" {
 #define DLM_LINEAR_SOLVER_CHOLESKY 3 /* sparse LDLᵀ */
 #define DLM_LINEAR_SOLVER_BANDED 4
 
-/* --- Callbacks (all receive the pointer given to DLMSetUserData) ---------------------------- */
-
-/* Every callback returns 0 on success, a positive value for a recoverable failure (the
- * integrator may retry with a smaller step) and a negative value for a fatal one, as SUNDIALS'
- * callbacks do. The integrator reports the failure as an RHS failure; its cause is readable with
- * DLMGetLastErrorFlag (DLM_RECOVERABLE or DLM_CALLBACK_FAIL) and DLMGetLastErrorMessage. */
+/* --- Callbacks (all receive the pointer given to DLMSetUserData) ----------------------------
+ * Each returns 0 on success, > 0 for a recoverable failure (the integrator may retry with a
+ * smaller step) and < 0 for a fatal one, as SUNDIALS' callbacks do. What the integrator then
+ * returns, for each integrator: docs/c_api.md "When dlm fails". */
 
 /* M(x,t), n×n symmetric positive definite, column-major into M (n*n values). */
 typedef int (*DLMMassFn)(sunrealtype t, const sunrealtype* x, sunrealtype* M, void* user_data);
@@ -144,19 +143,23 @@ typedef int (*DLMEvaluateFn)(sunrealtype t, const sunrealtype* x, const sunrealt
  * *dlm_mem (NULL on failure). Separate memories are independent; one memory is not
  * thread-safe. */
 DLM_ADAPTERS_EXPORT int DLMCreate(int nq, int nc, void** dlm_mem);
-/* Frees *dlm_mem and sets it to NULL; no-op for NULL. The ERKStep memory it was attached to
- * must not be evolved afterwards (its RHS is dlm's). */
+/* Frees *dlm_mem and sets it to NULL; no-op for NULL. An integrator memory still attached to it
+ * must not be evolved afterwards (its RHS and user data are dlm's): free that memory first
+ * (ERKStepFree, ARKStepFree, CVodeFree), or give it back with DLMDetachERKStep or
+ * DLMDetachARKStep. The order for each integrator: docs/c_api.md "Lifetime". */
 DLM_ADAPTERS_EXPORT void DLMFree(void** dlm_mem);
 
 /* --- The model (set before the first attachment; afterwards they return DLM_ILL_INPUT) ------- */
 
 /* The pointer passed to every callback below; NULL by default. May be changed at any time. */
 DLM_ADAPTERS_EXPORT int DLMSetUserData(void* dlm_mem, void* user_data);
-/* The mass matrix; `constant` != 0 when M depends on neither x nor t: it is then evaluated and
- * factorised once, at the first DLMAttachERKStep (with t = 0, x = 0). Without a mass function
- * M = I (constant). Its inverse is the default weight X = Y = M⁻¹. */
+/* The mass matrix, dense; `constant` != 0 when M depends on neither x nor t: it is then
+ * evaluated and factorised once, at the first attachment (with t = 0, x = 0). Without a mass
+ * call M = I, a diagonal mass (a sparse model then takes the sparse path). A dense mass makes
+ * the model dense; a sparse model declares its mass with DLMSetMassBlocks. Its inverse is the
+ * default weight X = Y = M⁻¹. */
 DLM_ADAPTERS_EXPORT int DLMSetMassFn(void* dlm_mem, DLMMassFn mass, int constant);
-/* B + F; needed only when DLMAttachERKStep gets no free-motion RHS (f == NULL). */
+/* B + F; needed only when the attachment gets no free-motion RHS (f == NULL). */
 DLM_ADAPTERS_EXPORT int DLMSetForcesFn(void* dlm_mem, DLMForcesFn forces);
 /* P(x,t); required when nc > 0. */
 DLM_ADAPTERS_EXPORT int DLMSetConstraintFn(void* dlm_mem, DLMConstraintFn P);
@@ -174,10 +177,10 @@ DLM_ADAPTERS_EXPORT int DLMSetJacobianSparsity(void* dlm_mem, sunindextype nnz, 
 /* C's nnz values in that CSR order (instead of, or beside, DLMSetJacobianFn). */
 DLM_ADAPTERS_EXPORT int DLMSetSparseJacobianFn(void* dlm_mem, DLMSparseJacobianFn Cvals);
 /* A block-diagonal mass: block_size b >= 1 dividing n, the blocks from `blocks`; constant != 0
- * when M depends on neither x nor t; replaces DLMSetMassFn. With DLMSetJacobianSparsity and
- * DLMSetSparseJacobianFn this selects the sparse back ends (klu, cholesky, banded, the fused
- * sweeps) exactly as `dlm run`; a sparse C without mass blocks runs dense, C scattered from the
- * sparse values. */
+ * when M depends on neither x nor t (evaluated once, at the first attachment, with t = 0,
+ * x = 0). Constant blocks that are diagonal are taken as a diagonal mass (b = 1: what the fused
+ * sweeps of a chain-like pattern need). Replaces DLMSetMassFn. With DLMSetJacobianSparsity and
+ * DLMSetSparseJacobianFn the model gets the sparse back ends of `dlm run` (docs/c_api.md). */
 DLM_ADAPTERS_EXPORT int DLMSetMassBlocks(void* dlm_mem, int block_size, DLMMassBlocksFn blocks, int constant);
 /* nv >= 1 velocity-level constraints A(x,t) y = b(x,t): A (nv×n column-major; may be NULL
  * when DLMSetSparseVelocityJacobianFn gives it), b (may be NULL: b = 0), and the acceleration
@@ -195,9 +198,10 @@ DLM_ADAPTERS_EXPORT int DLMSetSparseVelocityJacobianFn(void* dlm_mem, DLMSparseJ
  * Ċy − ḋ). The per-quantity callbacks stay required: they serve step starts and diagnostics. */
 DLM_ADAPTERS_EXPORT int DLMSetEvaluateFn(void* dlm_mem, DLMEvaluateFn evaluate);
 
-/* --- Method options (before DLMAttachERKStep) -------------------------------------------------
- * The integration method itself (Butcher table, fixed step or tolerances) is the ERKStep
- * memory's: set it with ERKStepSetTable/ERKStepSetFixedStep/ERKStepSStolerances as usual. */
+/* --- Method options (before the first attachment) --------------------------------------------
+ * The integration method itself (table, fixed step or tolerances) is the integrator memory's:
+ * set it there as usual (ERKStepSetTable, ARKStepSetTables, ERKStepSetFixedStep,
+ * ARKStepSStolerances, CVodeSStolerances, …). */
 
 /* DLM_DISCRETE (default), DLM_CLASSICAL or DLM_BAUMGARTE. */
 DLM_ADAPTERS_EXPORT int DLMSetFormulation(void* dlm_mem, int formulation);
@@ -206,10 +210,12 @@ DLM_ADAPTERS_EXPORT int DLMSetBaumgarteGains(void* dlm_mem, sunrealtype alpha, s
 /* X and Y: each DLM_WEIGHT_IDENTITY or DLM_WEIGHT_INVERSE_MASS (default). */
 DLM_ADAPTERS_EXPORT int DLMSetWeighting(void* dlm_mem, int x_weight, int y_weight);
 /* User weightings: X from `X`, Y from `Y` (either may be NULL: that one keeps DLMSetWeighting's
- * choice). Dense models only (the sparse back ends take identity or inverse mass). */
+ * choice). n×n matrices: they make the model dense (the sparse back ends take identity or
+ * inverse mass). */
 DLM_ADAPTERS_EXPORT int DLMSetWeightMatrixFns(void* dlm_mem, DLMWeightFn X, DLMWeightFn Y);
-/* The back end of a sparse model: DLM_LINEAR_SOLVER_AUTO (default), _DENSE, _KLU, _CHOLESKY,
- * _BANDED (a dense model accepts AUTO and DENSE only; refused at the attachment otherwise). */
+/* The back end of a sparse model (a CSR pattern, and no dense DLMSetMassFn or user weighting):
+ * DLM_LINEAR_SOLVER_AUTO (default), _DENSE, _KLU, _CHOLESKY, _BANDED. A dense model accepts
+ * AUTO and DENSE only (refused at the attachment otherwise). */
 DLM_ADAPTERS_EXPORT int DLMSetLinearSolver(void* dlm_mem, int solver);
 /* At rank loss of C Z Cᵀ (redundant constraints, a singular configuration): DLM_RANK_ERROR
  * (default: DLM_SINGULAR_MATRIX naming the rank) or DLM_RANK_LEAST_SQUARES (the minimum-norm
@@ -218,7 +224,20 @@ DLM_ADAPTERS_EXPORT int DLMSetLinearSolver(void* dlm_mem, int solver);
 #define DLM_RANK_LEAST_SQUARES 1
 DLM_ADAPTERS_EXPORT int DLMSetRankDeficient(void* dlm_mem, int mode);
 
-/* --- Attachment to ARKODE ERKStep ------------------------------------------------------------ */
+/* --- Attachment to ARKODE ERKStep ------------------------------------------------------------
+ * (Named as on SUNDIALS 6.4; on 7.x the functions ARKODE's steppers share are ARKode*:
+ * ARKodeEvolve, ARKodeFree, ARKodeSetUserData, …; ERKStepCreate and ERKStepReInit stay.)
+ * Lifetime: ERKStepCreate, its options, DLMAttachERKStep, the ERKStepEvolve loop; then either
+ * ERKStepFree before DLMFree, or DLMDetachERKStep (the memory is the program's again), after
+ * which the two are freed in any order. While attached, dlm holds ERKStep's RHS, user data and
+ * post-process function: do not call ERKStepReInit, ERKStepResize, ERKStepSetUserData or
+ * ERKStepSetPostprocessStepFn (attach again for a new start), nor change between fixed and
+ * adaptive steps or the fixed h (attach again). A root function receives dlm's pointer as its
+ * user data. Getters, tolerances and step limits stay the program's (stop times and outputs
+ * between steps: docs/c_api.md). A dlm failure in a step: ERKStepEvolve returns
+ * ARK_RHSFUNC_FAIL (a fatal failure, and any failure with fixed steps), ARK_UNREC_RHSFUNC_ERR
+ * (a recoverable one or a non-finite value, adaptive steps) or ARK_POSTPROCESS_STEP_FAIL (at a
+ * step start); DLMGetLastErrorFlag and DLMGetLastErrorMessage say which, and at which t. */
 
 /* Attaches to `arkode_mem` (from ERKStepCreate, options already set) for the start (t0, y0)
  * with y0 of length 2 nq. `f` is the program's ERKStep RHS for the unconstrained motion, called
@@ -235,7 +254,11 @@ DLM_ADAPTERS_EXPORT int DLMAttachERKStep(void* dlm_mem, void* arkode_mem, ARKRhs
  * its user data and post-process function. Needs f != NULL at the attachment. */
 DLM_ADAPTERS_EXPORT int DLMDetachERKStep(void* dlm_mem, sunrealtype t, N_Vector y);
 
-/* --- Attachment to ARKODE ARKStep (explicit mode) -------------------------------------------- */
+/* --- Attachment to ARKODE ARKStep (explicit mode) --------------------------------------------
+ * As ERKStep, with the ARKStep names: ARKStepFree before DLMFree, or DLMDetachARKStep first; no
+ * ARKStepReInit, ARKStepResize, ARKStepSetUserData or ARKStepSetPostprocessStepFn while
+ * attached, nor an implicit part or a mass matrix solver (ARKStepSetImplicit, ARKStepSetImEx,
+ * ARKStepSetMassLinearSolver). The same return codes as ERKStepEvolve's (ARKStepEvolve). */
 
 /* As DLMAttachERKStep for a memory from ARKStepCreate(fe, NULL, …): ARKStepReInit with dlm's
  * fe and no fi. Refused (DLM_ILL_INPUT): an implicit part fi (ImEx) or a mass matrix solver.
@@ -280,8 +303,8 @@ DLM_ADAPTERS_EXPORT const char* DLMGetLinearSolverName(void* dlm_mem);
 /* --- Errors ---------------------------------------------------------------------------------- */
 
 /* The flag of the last failure on this memory (DLM_SUCCESS when none): a failure inside the
- * integration since the last DLMAttachERKStep (a callback, a singular matrix) if there was
- * one, otherwise the last failed call of this API. */
+ * integration since the last attachment (a callback, a singular matrix) if there was one,
+ * otherwise the last failed call of this API. */
 DLM_ADAPTERS_EXPORT int DLMGetLastErrorFlag(void* dlm_mem, int* flag);
 /* The message of that failure ("" when none): which input, what was expected, at which t.
  * DLMGetLastErrorMessage(NULL) gives the message of the last call on this thread that failed
