@@ -69,3 +69,15 @@ configure_file(${PROJECT_SOURCE_DIR}/cmake/dlm.pc.in ${PROJECT_BINARY_DIR}/dlm.p
 install(FILES ${PROJECT_BINARY_DIR}/dlm.pc DESTINATION ${CMAKE_INSTALL_LIBDIR}/pkgconfig)
 # The licence travels with the package (BSD 3-Clause, LICENSE at the top of the source tree).
 install(FILES ${PROJECT_SOURCE_DIR}/LICENSE DESTINATION ${CMAKE_INSTALL_DOCDIR})
+# So do the documents, laid out as in the source tree so that their links hold (README.md, the
+# guides docs/*.md and the notes docs/notes/*.md, not the notes' CSVs and figures), and the C
+# examples of docs/c_api.md (adapters/examples/*.c with the model headers they include) in
+# examples/: each compiles as it is against the installed package (scripts/check_package.sh).
+file(GLOB DLM_DOC_PAGES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/docs/*.md)
+file(GLOB DLM_DOC_NOTES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/docs/notes/*.md)
+file(GLOB DLM_C_EXAMPLES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/adapters/examples/*.c
+     ${PROJECT_SOURCE_DIR}/adapters/examples/*.h)
+install(FILES ${PROJECT_SOURCE_DIR}/README.md DESTINATION ${CMAKE_INSTALL_DOCDIR})
+install(FILES ${DLM_DOC_PAGES} DESTINATION ${CMAKE_INSTALL_DOCDIR}/docs)
+install(FILES ${DLM_DOC_NOTES} DESTINATION ${CMAKE_INSTALL_DOCDIR}/docs/notes)
+install(FILES ${DLM_C_EXAMPLES} DESTINATION ${CMAKE_INSTALL_DOCDIR}/examples)

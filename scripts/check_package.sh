@@ -9,7 +9,8 @@
 # SUNDIALS major version (when one is installed) is stopped by find_package(dlm) and by
 # dlm/version.h, and runs the installed `dlm`
 # (`dlm run` and the plot-producing `dlm paper`) from a MOVED copy of the prefix, with no source
-# path in the program. Exits non-zero on the first failure.
+# path in the program. Also checks that share/doc/dlm holds the documents and the C examples,
+# and compiles one installed example with pkg-config. Exits non-zero on the first failure.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 src=$(pwd)
@@ -43,6 +44,20 @@ for header in $(find "$prefix/include/dlm" -name '*.h'); do
   done
 done
 [ "$missing" = 0 ] || exit 1
+# The documents and the C examples (cmake/DlmPackage.cmake): every one the source tree has.
+docdir="$prefix/share/doc/dlm"
+for file in LICENSE README.md $(cd "$src" && ls docs/*.md docs/notes/*.md) \
+    $(cd "$src/adapters/examples" && ls *.c *.h | sed 's|^|examples/|'); do
+  if [ ! -f "$docdir/$file" ]; then
+    echo "check_package: $docdir/$file is not installed" >&2
+    missing=1
+  fi
+done
+if ls "$docdir"/docs/notes/*.csv "$docdir"/docs/notes/*/*.csv >/dev/null 2>&1; then
+  echo "check_package: the notes' CSVs are installed into $docdir" >&2
+  missing=1
+fi
+[ "$missing" = 0 ] || exit 1
 for lib in dlm_core dlm_adapters; do
   if ! ls "$prefix"/lib*/lib$lib.so.* >/dev/null 2>&1; then
     echo "check_package: lib$lib has no versioned shared library (SOVERSION) in $prefix" >&2
@@ -74,6 +89,11 @@ pcdir=$(dirname "$(find "$prefix" -name dlm.pc | head -1)")
 g++ -std=c++17 -O1 "$src/examples/downstream/main.cc" -o "$work/pendulum_pkgconfig" \
   $(PKG_CONFIG_PATH="$pcdir" pkg-config --cflags --libs dlm)
 "$work/pendulum_pkgconfig"
+# An installed C example, compiled from share/doc/dlm/examples as a user would copy it.
+# shellcheck disable=SC2046
+gcc -std=c99 -O1 "$docdir/examples/c_pendulum.c" -o "$work/c_pendulum_pkgconfig" \
+  $(PKG_CONFIG_PATH="$pcdir" pkg-config --cflags --libs dlm) -lm
+"$work/c_pendulum_pkgconfig" >/dev/null
 
 # A program on another SUNDIALS major version than dlm's must stop at configure or compile time,
 # not at link or run time: find_package(dlm) names both versions, dlm/version.h has an #error.
