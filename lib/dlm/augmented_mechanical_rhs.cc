@@ -126,7 +126,7 @@ void AugmentedMechanicalRhs::ConstraintRightHandSides(double t, const double* st
   Eigen::Map<const Vector> x(state, nq_), y(state + nq_, nq_);
   const double inv_h = inverse_step();
   h_lambda = acc_;
-  if (options_.formulation == Formulation::kDiscrete) h_lambda += inv_h * step_start().V;
+  if (options_.formulation == Formulation::kDiscrete) h_lambda += inv_h * compensation_V();
   if (options_.formulation == Formulation::kBaumgarte) {
     Violations(t, state, P_, V_);
     h_lambda += (2.0 * options_.alpha) * V_ + (options_.beta * options_.beta) * P_;
@@ -138,7 +138,7 @@ void AugmentedMechanicalRhs::ConstraintRightHandSides(double t, const double* st
     Jy_[pattern_J_[e].first] += J_[e] * y[pattern_J_[e].second];
   }
   system_.ConstraintTimeTerm(t, x, d_);
-  h_mu = -(Jy_ - d_ + inv_h * step_start().P);
+  h_mu = -(Jy_ - d_ + inv_h * compensation_P());
 }
 
 void AugmentedMechanicalRhs::Violations(double t, const double* state, VectorRef P, VectorRef V) {
@@ -156,6 +156,12 @@ void AugmentedMechanicalRhs::Violations(double t, const double* state, VectorRef
 
 void AugmentedMechanicalRhs::EvaluateForOutput(double t, const double* state) {
   Compute(t, state, scratch_dot_.data(), /*count=*/false);
+}
+
+void AugmentedMechanicalRhs::AccelerationTerms(double t, const double* state, VectorRef acc) {
+  Eigen::Map<const Vector> x(state, nq_), y(state + nq_, nq_);
+  if (nc_ > 0) system_.AccelerationTerm(t, x, y, acc.head(nc_));
+  if (nv_ > 0) system_.VelocityAccelerationTerm(t, x, y, acc.tail(nv_));
 }
 
 void AugmentedMechanicalRhs::LoadForces(double t, const double* state) {
@@ -253,7 +259,7 @@ void AugmentedMechanicalRhs::ComputeDense(double t, const double* state, double*
   // The sizes of the terms of b (see LeastSquaresSolver): ‖J‖ ‖M⁻¹f‖ + ‖h‖, ‖J‖ ‖y‖ + ‖h‖.
   const double j_norm = J_dense_.norm();
   const double lambda_scale = j_norm * f_.norm() + rhs_.col(1).head(nc_).norm();
-  const double mu_scale = j_norm * y.norm() + d_.norm() + inverse_step() * step_start().P.norm();
+  const double mu_scale = j_norm * y.norm() + d_.norm() + inverse_step() * compensation_P().norm();
   lambda_.noalias() = J_dense_ * f_;
   lambda_ -= rhs_.col(1).head(nc_);
   SolveMinimumNorm(least_squares_, lambda_, &lambda_scale, options_.inconsistency_tolerance,

@@ -48,6 +48,7 @@ FirstOrderRhs::FirstOrderRhs(const FirstOrderSystem& system, const MultiplierOpt
   P_ = Vector::Zero(nc_);
   lambda_ = Vector::Zero(nc_);
   scratch_dot_ = Vector::Zero(nx_);
+  corrector_w_ = Vector::Zero(nx_);
   if (system_.HasConstantLeadingMatrix()) FactorizeG(0.0, Vector::Zero(nx_), /*count=*/false);
 }
 
@@ -83,7 +84,7 @@ bool FirstOrderRhs::FactorizeSRefused(double t, bool count) {
 void FirstOrderRhs::LambdaAtRankLoss(double t) {
   double beta = C_.norm() * f_.norm() + d_.norm();
   if (options_.formulation == Formulation::kDiscrete) {
-    beta += inverse_step() * step_start().P.norm();
+    beta += inverse_step() * compensation_P().norm();
   } else if (options_.formulation == Formulation::kBaumgarte) {
     beta += options_.alpha * P_.norm();
   }
@@ -102,6 +103,26 @@ void FirstOrderRhs::Violations(double t, const double* state, VectorRef P, Vecto
 
 void FirstOrderRhs::EvaluateForOutput(double t, const double* state) {
   Compute(t, state, scratch_dot_.data(), /*count=*/false);
+}
+
+void FirstOrderRhs::CorrectorTerms(double t, const double* state, const double* a, double gamma,
+                                   VectorRef P_eff, VectorRef) {
+  if (nc_ == 0) return;
+  Eigen::Map<const Vector> x(state, nx_);
+  system_.Constraint(t, x, P_eff);
+  system_.ConstraintJacobian(t, x, C_);
+  system_.ConstraintTimeTerm(t, x, d_);
+  corrector_w_ = x - Eigen::Map<const Vector>(a, nx_);
+  P_eff.noalias() -= C_ * corrector_w_;
+  P_eff += gamma * d_;
+}
+
+void FirstOrderRhs::ProjectOntoTangent(double t, const double* state, const double* w,
+                                       double* out) {
+  SizeCorrectorStorage();
+  // ρ = C w − d + P_eff with P_eff = d.
+  if (nc_ > 0) system_.ConstraintTimeTerm(t, Eigen::Map<const Vector>(state, nx_), projection_P());
+  ComputeProjection(t, state, w, out);
 }
 
 void FirstOrderRhs::Compute(double t, const double* state, double* state_dot, bool count) {
@@ -136,7 +157,7 @@ void FirstOrderRhs::Compute(double t, const double* state, double* state_dot, bo
     const bool rank_loss = FactorizeS(t, count);
     lambda_.noalias() = C_ * f_;
     const bool discrete = options_.formulation == Formulation::kDiscrete;
-    AddPositionCompensation(nc_, d_.data(), step_start().P.data(),
+    AddPositionCompensation(nc_, d_.data(), compensation_P().data(),
                             discrete ? inverse_step() : 0.0, lambda_.data());
     if (options_.formulation == Formulation::kBaumgarte) {
       system_.Constraint(t, x, P_);

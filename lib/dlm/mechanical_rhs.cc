@@ -142,14 +142,14 @@ DLM_COLD void MechanicalRhs::SharedMuAtRankLoss(double t, ConstVectorRef y) {
 }
 
 double MechanicalRhs::MuScale(ConstVectorRef y) const {
-  return J_.topRows(nc_).norm() * y.norm() + d_.norm() + inverse_step() * step_start().P.norm();
+  return J_.topRows(nc_).norm() * y.norm() + d_.norm() + inverse_step() * compensation_P().norm();
 }
 
 double MechanicalRhs::LambdaScale() const {
   const bool discrete = options_.formulation == Formulation::kDiscrete;
   const bool baumgarte = options_.formulation == Formulation::kBaumgarte;
   return J_.norm() * f_.norm() + acc_.norm() +
-         (discrete ? inverse_step() * step_start().V.norm() : 0.0) +
+         (discrete ? inverse_step() * compensation_V().norm() : 0.0) +
          (baumgarte ? 2.0 * options_.alpha * V_.norm() + options_.beta * options_.beta * P_.norm()
                     : 0.0);
 }
@@ -182,6 +182,12 @@ void MechanicalRhs::Violations(double t, const double* state, VectorRef P, Vecto
 
 void MechanicalRhs::EvaluateForOutput(double t, const double* state) {
   Compute(t, state, scratch_dot_.data(), /*count=*/false);
+}
+
+void MechanicalRhs::AccelerationTerms(double t, const double* state, VectorRef acc) {
+  Eigen::Map<const Vector> x(state, nq_), y(state + nq_, nq_);
+  if (nc_ > 0) system_.AccelerationTerm(t, x, y, acc.head(nc_));
+  if (nv_ > 0) system_.VelocityAccelerationTerm(t, x, y, acc.tail(nv_));
 }
 
 void MechanicalRhs::Compute(double t, const double* state, double* state_dot, bool count) {
@@ -226,8 +232,8 @@ void MechanicalRhs::Compute(double t, const double* state, double* state_dot, bo
     }
     // ρ_λ = J M⁻¹ f + acc (+ V_n/h), ρ_μ = C y − d + P_n/h (compensated_rhs.h)
     const double inv_h = discrete ? inverse_step() : 0.0;
-    kernel_->RightHandSides(J_.data(), f_.data(), y.data(), acc_.data(), step_start().V.data(),
-                            d_.data(), step_start().P.data(), inv_h, lambda_.data(),
+    kernel_->RightHandSides(J_.data(), f_.data(), y.data(), acc_.data(), compensation_V().data(),
+                            d_.data(), compensation_P().data(), inv_h, lambda_.data(),
                             with_mu ? mu_.data() : nullptr);
     if (with_mu) {
       if (!x_shares_y_) {

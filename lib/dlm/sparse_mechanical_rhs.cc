@@ -136,9 +136,9 @@ void SparseMechanicalRhs::SolveLeastSquares(int which, MatrixRef B, int first_co
   const bool baumgarte = options_.formulation == Formulation::kBaumgarte;
   const double scales[2] = {
       j_norm * Eigen::Map<const Vector>(y, nq_).norm() + d_.norm() +
-          inverse_step() * step_start().P.norm(),
+          inverse_step() * compensation_P().norm(),
       j_norm * f_.norm() + acc_.norm() +
-          (discrete ? inverse_step() * step_start().V.norm() : 0.0) +
+          (discrete ? inverse_step() * compensation_V().norm() : 0.0) +
           (baumgarte ? 2.0 * options_.alpha * V_.norm() +
                            options_.beta * options_.beta * P_.norm()
                      : 0.0)};
@@ -241,8 +241,8 @@ void SparseMechanicalRhs::BuildRightHandSides(const double* y, double inverse_h,
   const std::int32_t* col = row_col_.data();
   const std::int32_t* value = row_value_.data();
   const double* J = J_.data();
-  const double* Pn = step_start().P.data();
-  const double* Vn = step_start().V.data();
+  const double* Pn = compensation_P().data();
+  const double* Vn = compensation_V().data();
   double* mu = rhs_.col(0).data();
   double* lambda = rhs_.col(1).data();
   const double* f = f_.data();
@@ -385,6 +385,12 @@ void SparseMechanicalRhs::EvaluateForOutput(double t, const double* state) {
   Compute(t, state, scratch_dot_.data(), /*count=*/false);
 }
 
+void SparseMechanicalRhs::AccelerationTerms(double t, const double* state, VectorRef acc) {
+  Eigen::Map<const Vector> x(state, nq_), y(state + nq_, nq_);
+  if (nc_ > 0) system_.AccelerationTerm(t, x, y, acc.head(nc_));
+  if (nv_ > 0) system_.VelocityAccelerationTerm(t, x, y, acc.tail(nv_));
+}
+
 void SparseMechanicalRhs::ReportSweepPivot(double t) {
   // The banded back end refuses the same S by the same rule and says why (rank, size).
   plan_y_->Evaluate(J_.data(), mass_.inverse_blocks());
@@ -422,7 +428,7 @@ bool SparseMechanicalRhs::ComputeBySweeps(double t, const double* state, double*
   if (count) ++mutable_counters().factorizations;
   TridiagonalSweeps::Inputs in{J_.data(),  mass_.inverse_blocks(), f_.data(),
                                y.data(),   acc_.data(),            d_.data(),
-                               step_start().P.data(), step_start().V.data(), inverse_step()};
+                               compensation_P().data(), compensation_V().data(), inverse_step()};
   TridiagonalSweeps::Outputs out{state_dot, state_dot + nq_, lambda_.data(), mu_.data()};
   switch (sweeps_->Run(in, out, with_mu)) {
     case TridiagonalSweeps::Status::kOk:

@@ -30,9 +30,9 @@ namespace dlm {
 struct DLM_CORE_EXPORT RhsCounters {
   long rhs_evals = 0;       ///< calls of Evaluate (EvaluateForOutput excluded)
   long factorizations = 0;  ///< matrix factorisations made by Evaluate (M or G, C Z Cᵀ, …)
-  long step_starts = 0;     ///< calls of BeginStep
-  double max_abs_P = 0.0;   ///< max over step starts of ‖P_n‖∞
-  double max_abs_V = 0.0;   ///< max over step starts of ‖V_n‖∞
+  long step_starts = 0;     ///< calls of BeginStep and RecordState
+  double max_abs_P = 0.0;   ///< max over step starts (and recorded states) of ‖P_n‖∞
+  double max_abs_V = 0.0;   ///< max over step starts (and recorded states) of ‖V_n‖∞
   /// Evaluations whose J Z Jᵀ was rank-deficient (solved by least squares,
   /// MultiplierOptions::rank_deficient).
   long rank_deficient_evals = 0;
@@ -78,13 +78,47 @@ class DLM_CORE_EXPORT SteppedRhs {
   void SuspendCompensation();
   /// The current step start (t_n, h, P_n, V_n).
   const StepStart& step_start() const { return start_; }
-  /// 1/h of the current step start, or 0 while compensation is suspended.
+  /// 1/h of the current step start, 1/γ at a corrector, or 0 while compensation is suspended.
   double inverse_step() const { return inverse_h_; }
 
-  /// state_dot = f(t, state) for the current step start; counts one evaluation. Throws
-  /// Error(kSingularMatrix) or Error(kNonFinite) with a message naming the time.
+  /// The corrector of an implicit method, state = a + γ f(t, state) (CVODE's BDF; docs/method.md
+  /// "At an implicit corrector"): until the next BeginStep, SetStepSize or SuspendCompensation,
+  /// every evaluation at (t, state = (x, y)) imposes the constraints at the corrector's solution,
+  ///     C ẋ = (C (x − a_x) − P(x, t)) / γ,    J ẏ = (J (y − a_y) − V(x, y, t)) / γ,
+  /// linearised about the evaluated point, so that P = V = 0 where the corrector converges. It
+  /// does so through per-evaluation compensation terms (CorrectorTerms) with 1/γ in place of
+  /// 1/h. `a` has state_size() values (copied); γ > 0 and finite, else Error(kIllInput).
+  void SetCorrector(double gamma, const double* a);
+  /// Whether SetCorrector is in force.
+  bool at_corrector() const { return at_corrector_; }
+  /// With `on`, corrector evaluations also carry the term −∂V/∂x·(a_x + γ ẋ − x)/γ in J ẏ
+  /// (zero where the corrector converges; a difference quotient of V, one more evaluation of
+  /// the formulation per call). Off by default.
+  void set_corrector_coupling(bool on) { corrector_coupling_ = on; }
+  /// A state the integrator produced outside BeginStep (the corrected state of each step of
+  /// CVODE's BDF): its violations enter counters().max_abs_P and max_abs_V, and it counts as a
+  /// step start.
+  void RecordState(double t, const double* state);
+  /// out = w projected onto the tangent space of the constraints at (t, state) in the metric
+  /// of the weightings (X, Y; Z for first order): out_x = w_x − X Cᵀ (C X Cᵀ)⁻¹ C w_x,
+  /// out_y = w_y − Y Jᵀ (J Y Jᵀ)⁻¹ J w_y (the coupling ∂V/∂x·w_x is left out). One evaluation of
+  /// the formulation with w as the free motion (the discrete formulation only; counts its
+  /// factorisations, not an RHS evaluation). For CVODE's error estimate.
+  virtual void ProjectOntoTangent(double t, const double* state, const double* w, double* out);
+  /// The terms the formulations add as P_n and V_n: the step start's, or at a corrector those
+  /// of the last evaluation (CorrectorTerms).
+  const Vector& compensation_P() const { return at_corrector_ ? corrector_P_ : start_.P; }
+  /// See compensation_P.
+  const Vector& compensation_V() const { return at_corrector_ ? corrector_V_ : start_.V; }
+
+  /// state_dot = f(t, state) for the current step start (or corrector); counts one evaluation.
+  /// Throws Error(kSingularMatrix) or Error(kNonFinite) with a message naming the time.
   void Evaluate(double t, const double* state, double* state_dot) {
     ++counters_.rhs_evals;
+    if (at_corrector_) {
+      EvaluateAtCorrector(t, state, state_dot);
+      return;
+    }
     Compute(t, state, state_dot, /*count=*/true);
   }
   /// As Evaluate into internal scratch storage, counting nothing: for reporting the multipliers
@@ -103,8 +137,18 @@ class DLM_CORE_EXPORT SteppedRhs {
   /// return makes Evaluate throw Error(kRecoverable) (> 0) or Error(kCallbackFailed) (< 0),
   /// naming the time and the value. Calling it allocates nothing beyond what `free_motion` does.
   virtual void set_free_motion(FreeMotionFn free_motion) { free_motion_ = std::move(free_motion); }
-  /// Whether a free-motion function is set.
-  bool has_free_motion() const { return static_cast<bool>(free_motion_); }
+  /// Whether a free-motion function is set (or ProjectOntoTangent runs).
+  bool has_free_motion() const {
+    return static_cast<bool>(free_motion_) || projection_input_ != nullptr;
+  }
+
+  /// The compensation terms that make Compute impose SetCorrector's conditions at (t, state)
+  /// with 1/γ (compensated_rhs.h: ρ_μ = C y − d + P_eff/γ, ρ_λ = J M⁻¹ f + acc + V_eff/γ):
+  ///     P_eff = P(x) − C (x − a_x) + γ d,    V_eff = J a_y − [d; b] − γ [Ċy − ḋ; Ȧy − ḃ].
+  /// The default is for a mechanical state (x, y) (Violations and AccelerationTerms); a
+  /// first-order one overrides it (P_eff = P − C (x − a) + γ d).
+  virtual void CorrectorTerms(double t, const double* state, const double* a, double gamma,
+                              VectorRef P_eff, VectorRef V_eff);
 
   /// Which linear-algebra back end solves C Z Cᵀ, and why it was chosen (for --stats).
   virtual std::string LinearSolverDescription() const { return "dense"; }
@@ -124,6 +168,18 @@ class DLM_CORE_EXPORT SteppedRhs {
   /// Calls the free-motion function (has_free_motion() must hold); throws as set_free_motion
   /// says for a nonzero return.
   void EvaluateFreeMotion(double t, const double* state, double* state_dot) const;
+  /// acc = [Ċy − ḋ; Ȧy − ḃ] at (t, state), as Compute takes it (num_velocity_residuals()
+  /// values); for CorrectorTerms. The default throws Error(kIllInput) (no velocity rows).
+  virtual void AccelerationTerms(double t, const double* state, VectorRef acc);
+  /// Compute at `compute_state` with w as the free motion, compensation_P()/_V() as set in
+  /// corrector_P_/V_ by the caller (ProjectionTerms) and 1/h = 1; restores the mode after.
+  void ComputeProjection(double t, const double* compute_state, const double* w, double* out);
+  /// For ProjectOntoTangent overrides: the corrector's storage.
+  Vector& projection_P() { return corrector_P_; }
+  /// See projection_P.
+  Vector& projection_V() { return corrector_V_; }
+  /// Sizes the corrector's scratch storage (once).
+  void SizeCorrectorStorage();
   /// Counts a rank-deficient evaluation at t with numerical rank `rank` (min_rank, min_rank_t).
   void RecordRankDeficiency(double t, long rank) {
     ++counters_.rank_deficient_evals;
@@ -134,8 +190,23 @@ class DLM_CORE_EXPORT SteppedRhs {
   }
 
  private:
+  /// Evaluate at a corrector: the terms of CorrectorTerms, then Compute (twice with the
+  /// coupling term).
+  void EvaluateAtCorrector(double t, const double* state, double* state_dot);
+
   StepStart start_;
+  const double* projection_input_ = nullptr;  ///< w while ProjectOntoTangent runs
   double inverse_h_ = 0.0;
+  bool at_corrector_ = false;
+  bool corrector_coupling_ = false;
+  double gamma_ = 0.0;
+  Vector corrector_a_;         ///< a of SetCorrector (state size)
+  Vector corrector_P_;         ///< P_eff of the last corrector evaluation
+  Vector corrector_V_;         ///< V_eff of the last corrector evaluation
+  Vector corrector_state_;     ///< scratch (state size)
+  Vector corrector_scratch_;   ///< scratch (num_velocity_residuals() values)
+  Vector corrector_V2_;        ///< scratch (num_velocity_residuals() values)
+  Vector corrector_Pscratch_;  ///< scratch (num_position_residuals() values)
   RhsCounters counters_;
   FreeMotionFn free_motion_;  ///< empty: the model's Forces and Mass give the free motion
 };

@@ -65,6 +65,8 @@ class AugmentedMechanicalRhs : public SteppedRhs, private internal::MechanicalWo
 
   void Violations(double t, const double* state, VectorRef P, VectorRef V) override;
   void EvaluateForOutput(double t, const double* state) override;
+  /// [Ċy − ḋ; Ȧy − ḃ] at (t, state), from the model (for CorrectorTerms).
+  void AccelerationTerms(double t, const double* state, VectorRef acc) override;
   const Vector& lambda() const override { return lambda_; }
   const Vector& mu() const override { return mu_; }
   std::string LinearSolverDescription() const override {

@@ -48,6 +48,11 @@ class FirstOrderRhs : public SteppedRhs {
   /// P = P(x,t) (m); V is empty.
   void Violations(double t, const double* state, VectorRef P, VectorRef V) override;
   void EvaluateForOutput(double t, const double* state) override;
+  /// P_eff = P(x) − C (x − a) + γ d (no velocity rows; see SteppedRhs::CorrectorTerms).
+  void CorrectorTerms(double t, const double* state, const double* a, double gamma,
+                      VectorRef P_eff, VectorRef V_eff) override;
+  /// out = w − Z Cᵀ (C Z Cᵀ)⁻¹ C w (see SteppedRhs::ProjectOntoTangent).
+  void ProjectOntoTangent(double t, const double* state, const double* w, double* out) override;
   const Vector& lambda() const override { return lambda_; }
   /// Always empty: the first-order class has no position multiplier μ.
   const Vector& mu() const override { return mu_; }
@@ -88,6 +93,7 @@ class FirstOrderRhs : public SteppedRhs {
   Vector lambda_;  ///< m
   Vector mu_;      ///< empty
   Vector scratch_dot_;
+  Vector corrector_w_;  ///< n: x − a at a corrector
 };
 
 }  // namespace dlm

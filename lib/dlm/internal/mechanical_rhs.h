@@ -66,6 +66,8 @@ class MechanicalRhs : public SteppedRhs, private internal::MechanicalWorkspace {
   /// P = P(x,t) (m) and V = [C y − d; A y − b] (m + nv) at (t, state).
   void Violations(double t, const double* state, VectorRef P, VectorRef V) override;
   void EvaluateForOutput(double t, const double* state) override;
+  /// [Ċy − ḋ; Ȧy − ḃ] at (t, state), from the model (for CorrectorTerms).
+  void AccelerationTerms(double t, const double* state, VectorRef acc) override;
   const Vector& lambda() const override { return lambda_; }
   const Vector& mu() const override { return mu_; }
 

@@ -67,6 +67,8 @@ class SparseMechanicalRhs : public SteppedRhs, private internal::MechanicalWorks
 
   void Violations(double t, const double* state, VectorRef P, VectorRef V) override;
   void EvaluateForOutput(double t, const double* state) override;
+  /// [Ċy − ḋ; Ȧy − ḃ] at (t, state), from the model (for CorrectorTerms).
+  void AccelerationTerms(double t, const double* state, VectorRef acc) override;
   const Vector& lambda() const override { return lambda_; }
   const Vector& mu() const override { return mu_; }
 
