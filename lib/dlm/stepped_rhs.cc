@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "dlm/error.h"
+#include "dlm/internal/finite_check.h"
 
 namespace dlm {
 namespace {
@@ -156,20 +157,28 @@ void SteppedRhs::EvaluateAtCorrector(double t, const double* state, double* stat
   CorrectorTerms(t, state, corrector_a_.data(), gamma_, corrector_P_, corrector_V_);
   Compute(t, state, state_dot, /*count=*/true);
   if (!corrector_coupling_ || corrector_V_.size() == 0) return;
-  // T = ∂V/∂x · w with w = a_x + γ ẋ − x, by a forward difference of V at fixed y.
+  // T = ∂V/∂x · w with w = a_x + γ ẋ − x. acc(x, v) = Ċv − ḋ along ẋ = v is quadratic in v,
+  // acc = P_xx(v, v) + 2 P_xt v + P_tt, so T = P_xx(w, y) + P_xt w = (acc(x, y + w) −
+  // acc(x, y − w))/4 exactly (for velocity-level rows A y − b, the symmetric part of A_x).
   const int n = state_size() / 2;
-  Eigen::Map<const Vector> x(state, n), x_dot(state_dot, n), a_x(corrector_a_.data(), n);
-  corrector_state_.head(n) = a_x + gamma_ * x_dot - x;
-  const double w_norm = corrector_state_.head(n).lpNorm<Eigen::Infinity>();
-  if (!(w_norm > 0.0)) return;
-  const double eps = std::sqrt(std::numeric_limits<double>::epsilon()) *
-                     std::max(1.0, x.lpNorm<Eigen::Infinity>()) / w_norm;
-  corrector_state_.head(n) = x + eps * corrector_state_.head(n);
-  corrector_state_.tail(n) = Eigen::Map<const Vector>(state + n, n);
-  Violations(t, corrector_state_.data(), corrector_Pscratch_, corrector_V2_);
-  Violations(t, state, corrector_Pscratch_, corrector_scratch_);
-  corrector_V_ += (corrector_V2_ - corrector_scratch_) / eps;
+  Eigen::Map<const Vector> x(state, n), y(state + n, n), x_dot(state_dot, n),
+      a_x(corrector_a_.data(), n);
+  corrector_state_.head(n) = x;
+  corrector_state_.tail(n) = y + (a_x + gamma_ * x_dot - x);
+  AccelerationTerms(t, corrector_state_.data(), corrector_V2_);
+  corrector_state_.tail(n) = y - (a_x + gamma_ * x_dot - x);
+  AccelerationTerms(t, corrector_state_.data(), corrector_scratch_);
+  corrector_V_ += 0.25 * (corrector_V2_ - corrector_scratch_);
   Compute(t, state, state_dot, /*count=*/true);
+}
+
+DLM_COLD void SteppedRhs::ThrowNonFiniteFreeMotion(double t, const double* state_dot) const {
+  int i = 0;
+  while (i + 1 < state_size() && std::isfinite(state_dot[i])) ++i;
+  std::ostringstream os;
+  os << "at t = " << t << ": the free-motion right-hand side (the program's f) returned "
+     << state_dot[i] << " in component " << i << "; it must be finite";
+  throw Error(ReturnCode::kNonFinite, os.str());
 }
 
 void SteppedRhs::EvaluateFreeMotion(double t, const double* state, double* state_dot) const {
@@ -178,7 +187,11 @@ void SteppedRhs::EvaluateFreeMotion(double t, const double* state, double* state
     return;
   }
   const int flag = free_motion_(t, state, state_dot);
-  if (flag == 0) return;
+  if (flag == 0) {
+    // Named here, before the multipliers spread a non-finite value over every component.
+    if (!internal::AllFinite(state_dot, state_size())) ThrowNonFiniteFreeMotion(t, state_dot);
+    return;
+  }
   std::ostringstream os;
   os << "at t = " << t << ": the free-motion right-hand side returned " << flag;
   throw Error(flag > 0 ? ReturnCode::kRecoverable : ReturnCode::kCallbackFailed, os.str());

@@ -92,8 +92,9 @@ class DLM_CORE_EXPORT SteppedRhs {
   /// Whether SetCorrector is in force.
   bool at_corrector() const { return at_corrector_; }
   /// With `on`, corrector evaluations also carry the term −∂V/∂x·(a_x + γ ẋ − x)/γ in J ẏ
-  /// (zero where the corrector converges; a difference quotient of V, one more evaluation of
-  /// the formulation per call). Off by default.
+  /// (zero where the corrector converges; it removes the O(1/γ) part of the RHS's Jacobian, so
+  /// that Newton converges with a Jacobian of the free motion or one reused across γ). From two
+  /// AccelerationTerms and one more evaluation of the formulation per call. Off by default.
   void set_corrector_coupling(bool on) { corrector_coupling_ = on; }
   /// A state the integrator produced outside BeginStep (the corrected state of each step of
   /// CVODE's BDF): its violations enter counters().max_abs_P and max_abs_V, and it counts as a
@@ -168,6 +169,8 @@ class DLM_CORE_EXPORT SteppedRhs {
   /// Calls the free-motion function (has_free_motion() must hold); throws as set_free_motion
   /// says for a nonzero return.
   void EvaluateFreeMotion(double t, const double* state, double* state_dot) const;
+  /// Throws Error(kNonFinite) naming the first non-finite component of the free motion's output.
+  [[noreturn]] void ThrowNonFiniteFreeMotion(double t, const double* state_dot) const;
   /// acc = [Ċy − ḋ; Ȧy − ḃ] at (t, state), as Compute takes it (num_velocity_residuals()
   /// values); for CorrectorTerms. The default throws Error(kIllInput) (no velocity rows).
   virtual void AccelerationTerms(double t, const double* state, VectorRef acc);
