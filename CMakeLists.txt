@@ -160,8 +160,10 @@ add_library(dlm_adapters_objects OBJECT
   adapters/dlm/serial_vector_ops.cc
   adapters/dlm/erk_adaptive_driver.cc
   adapters/dlm/plugin_link.cc
+  adapters/dlm/user_data_registry.cc
   adapters/dlm/erk_plugin.cc
   adapters/dlm/arkstep_plugin.cc
+  adapters/dlm/cvode_corrector.cc
   adapters/dlm/cvode_plugin.cc
   adapters/dlm/cvode_adams_driver.cc
   adapters/dlm/run_clock.cc

@@ -6,8 +6,14 @@
 #include <arkode/arkode_erkstep.h>
 #include <cvode/cvode.h>
 #include <nvector/nvector_serial.h>
+#include <sunlinsol/sunlinsol_band.h>
+#include <sunlinsol/sunlinsol_dense.h>
+#include <sunlinsol/sunlinsol_spgmr.h>
+#include <sunmatrix/sunmatrix_band.h>
+#include <sunmatrix/sunmatrix_dense.h>
 #include <sunnonlinsol/sunnonlinsol_fixedpoint.h>
 
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 
@@ -109,6 +115,9 @@ class ProgramBase : public PluginProgram {
  public:
   ProgramBase(const MechanicalSystem& model, const ProgramOptions& options)
       : options_(options), free_(model), plugin_(model, options.multiplier) {}
+  ProgramBase(const MechanicalSystem& model, const ProgramOptions& options,
+              const CvodePluginOptions& plugin_options)
+      : options_(options), free_(model), plugin_(model, options.multiplier, plugin_options) {}
   void set_observer(StageObserver* observer) override { internal::PluginAccess::SetObserver(plugin_, observer); }
 
  protected:
@@ -215,40 +224,103 @@ class ArkodeProgram : public ProgramBase<typename Calls::Plugin> {
   }
 };
 
+// The program's own Jacobian of its UNCONSTRAINED f (what a CVODE program that has one passes
+// to CVodeSetJacFn), by forward differences of FreeMotion::Rhs.
+int UnconstrainedJacobian(double t, N_Vector y, N_Vector, SUNMatrix J, void* user_data,
+                          N_Vector tmp1, N_Vector tmp2, N_Vector) {
+  // (CVODE's fy is dlm's constrained f: the program's Jacobian knows only its own.)
+  const sunindextype n = N_VGetLength(y);
+  double* yd = N_VGetArrayPointer(y);
+  FreeMotion::Rhs(t, y, tmp2, user_data);
+  for (sunindextype j = 0; j < n; ++j) {
+    const double saved = yd[j];
+    const double e = 1e-8 * std::max(1.0, std::abs(saved));
+    yd[j] = saved + e;
+    FreeMotion::Rhs(t, y, tmp1, user_data);
+    yd[j] = saved;
+    const double* f1 = N_VGetArrayPointer(tmp1);
+    const double* f0 = N_VGetArrayPointer(tmp2);
+    for (sunindextype i = 0; i < n; ++i) {
+      const double v = (f1[i] - f0[i]) / e;
+      if (SUNMatGetID(J) == SUNMATRIX_DENSE) {
+        SM_ELEMENT_D(J, i, j) = v;
+      } else {
+        SM_ELEMENT_B(J, i, j) = v;
+      }
+    }
+  }
+  return 0;
+}
+
 class CvodeProgram : public ProgramBase<CvodePlugin> {
  public:
-  using ProgramBase<CvodePlugin>::ProgramBase;
+  CvodeProgram(const MechanicalSystem& model, const ProgramOptions& options)
+      : ProgramBase<CvodePlugin>(model, options, options.cvode_plugin) {}
   RunSummary Run(double t0, ConstVectorRef state0, double t_end, double output_every,
                  const ProgramOutputFn& output) override {
+    const ProgramOptions& o = options_;
     internal::ContextHandle ctx = internal::MakeContext();
     internal::NVectorHandle y = State(ctx.get(), state0);
-    void* mem = CVodeCreate(CV_ADAMS, ctx.get());
+    const sunindextype n = N_VGetLength(y.get());
+    void* mem = CVodeCreate(o.cvode_bdf ? CV_BDF : CV_ADAMS, ctx.get());
     RunSummary summary;
-    SUNNonlinearSolver nls = SUNNonlinSol_FixedPoint(y.get(), 0, ctx.get());
+    SUNNonlinearSolver nls = nullptr;
+    SUNMatrix A = nullptr;
+    SUNLinearSolver LS = nullptr;
+    counts_ = CvodeProgramCounts();
     // In place of CVodeInit(mem, FreeMotion::Rhs, t0, y):
     if (plugin_.Init(mem, GivenRhs(), &free_, t0, y.get()) != 0) {
       summary = Refused();
     } else {
-      CVodeSStolerances(mem, options_.rtol, options_.atol);
-      CVodeSetNonlinearSolver(mem, nls);
+      CVodeSStolerances(mem, o.rtol, o.atol);
+      if (o.cvode_newton) {
+        if (o.cvode_linear_solver == "spgmr") {
+          LS = SUNLinSol_SPGMR(y.get(), SUN_PREC_NONE, 0, ctx.get());
+        } else if (o.cvode_linear_solver == "band") {
+          A = SUNBandMatrix(n, n - 1, n - 1, ctx.get());
+          LS = SUNLinSol_Band(y.get(), A, ctx.get());
+        } else {
+          A = SUNDenseMatrix(n, n, ctx.get());
+          LS = SUNLinSol_Dense(y.get(), A, ctx.get());
+        }
+        CVodeSetLinearSolver(mem, LS, A);
+        if (o.cvode_user_jacobian && A != nullptr) CVodeSetJacFn(mem, UnconstrainedJacobian);
+        if (o.cvode_jac_eval_frequency > 0) {
+          CVodeSetJacEvalFrequency(mem, o.cvode_jac_eval_frequency);
+          CVodeSetLSetupFrequency(mem, 1);
+        }
+      } else {
+        nls = SUNNonlinSol_FixedPoint(y.get(), 0, ctx.get());
+        CVodeSetNonlinearSolver(mem, nls);
+      }
       CVodeSetMaxNumSteps(mem, 10000000);
-      const int flag =
-          OutputLoop(t0, t_end, output_every, y.get(), output, &summary,
-                     [&](double tout, double* t, bool one_step) {
-                       return CVode(mem, tout, y.get(), t, one_step ? CV_ONE_STEP : CV_NORMAL);
-                     });
-      long steps = 0, netf = 0, ncf = 0;
-      CVodeGetNumSteps(mem, &steps);
-      CVodeGetNumErrTestFails(mem, &netf);
-      CVodeGetNumNonlinSolvConvFails(mem, &ncf);
-      summary.steps = steps;
-      summary.rejected_steps = netf + ncf;
+      const int flag = OutputLoop(
+          t0, t_end, output_every, y.get(), output, &summary,
+          [&](double tout, double* t, bool one_step) {
+            if (o.cvode_stop_at_outputs) CVodeSetStopTime(mem, tout);  // one step: t_end
+            return CVode(mem, tout, y.get(), t, one_step ? CV_ONE_STEP : CV_NORMAL);
+          });
+      CVodeGetNumSteps(mem, &counts_.steps);
+      CVodeGetNumErrTestFails(mem, &counts_.error_test_failures);
+      CVodeGetNumNonlinSolvConvFails(mem, &counts_.convergence_failures);
+      CVodeGetNumNonlinSolvIters(mem, &counts_.nonlinear_iters);
+      CVodeGetNumRhsEvals(mem, &counts_.rhs_calls);
+      if (LS != nullptr) CVodeGetNumJacEvals(mem, &counts_.jacobian_evals);
+      counts_.plugin = plugin_.stats();
+      summary.steps = counts_.steps;
+      summary.rejected_steps = counts_.error_test_failures + counts_.convergence_failures;
       Finish(plugin_, flag, "CVode", &summary);
     }
     CVodeFree(&mem);
-    SUNNonlinSolFree(nls);
+    if (nls != nullptr) SUNNonlinSolFree(nls);
+    if (LS != nullptr) SUNLinSolFree(LS);
+    if (A != nullptr) SUNMatDestroy(A);
     return summary;
   }
+  const CvodeProgramCounts& counts() const { return counts_; }
+
+ private:
+  CvodeProgramCounts counts_;
 };
 
 }  // namespace
@@ -266,6 +338,10 @@ std::unique_ptr<PluginProgram> MakeArkStepProgram(const MechanicalSystem& model,
 std::unique_ptr<PluginProgram> MakeCvodeProgram(const MechanicalSystem& model,
                                                 const ProgramOptions& options) {
   return std::make_unique<CvodeProgram>(model, options);
+}
+
+const CvodeProgramCounts& CvodeCounts(const PluginProgram& program) {
+  return dynamic_cast<const CvodeProgram&>(program).counts();
 }
 
 }  // namespace testing

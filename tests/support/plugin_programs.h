@@ -11,6 +11,7 @@
 #include <memory>
 #include <string>
 
+#include "dlm/cvode_plugin.h"
 #include "dlm/mechanical_system.h"
 #include "dlm/multiplier_options.h"
 #include "dlm/run_summary.h"
@@ -30,6 +31,16 @@ struct ProgramOptions {
   double atol = 1e-10;
   bool own_rhs = true;  // false: f = NULL, dlm computes the free motion
   MultiplierOptions multiplier;
+  // CVODE: the method and its corrector, as the program sets them up.
+  bool cvode_bdf = false;     // CV_BDF (else CV_ADAMS)
+  bool cvode_newton = false;  // Newton with a linear solver (else SUNNonlinSol_FixedPoint)
+  std::string cvode_linear_solver = "dense";  // Newton: "dense", "band" (full width), "spgmr"
+  // Newton, dense or band: the program's own Jacobian of its UNCONSTRAINED f (CVodeSetJacFn),
+  // else CVODE's difference quotients.
+  bool cvode_user_jacobian = false;
+  long cvode_jac_eval_frequency = 0;  // > 0: CVodeSetJacEvalFrequency (diagnostics)
+  bool cvode_stop_at_outputs = false;  // CVodeSetStopTime at every output time (or t_end)
+  CvodePluginOptions cvode_plugin;  // the plugin's options
 };
 
 // A user's program with a plugin attached.
@@ -51,6 +62,15 @@ std::unique_ptr<PluginProgram> MakeArkStepProgram(const MechanicalSystem& model,
                                                   const ProgramOptions& options);
 std::unique_ptr<PluginProgram> MakeCvodeProgram(const MechanicalSystem& model,
                                                 const ProgramOptions& options);
+
+// The CVODE program's counts of its last run (CVODE's getters and the plugin's).
+struct CvodeProgramCounts {
+  long steps = 0, error_test_failures = 0, convergence_failures = 0, nonlinear_iters = 0;
+  long rhs_calls = 0, jacobian_evals = 0;
+  CvodePluginStats plugin;
+};
+// The counts of a program made by MakeCvodeProgram.
+const CvodeProgramCounts& CvodeCounts(const PluginProgram& program);
 
 }  // namespace testing
 }  // namespace dlm

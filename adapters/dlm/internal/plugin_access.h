@@ -11,6 +11,8 @@
 #include "dlm/erk_plugin.h"
 #include "dlm/internal/plugin_link.h"
 
+#include <string>
+
 namespace dlm::internal {
 
 /// Friend of the three plugins.
@@ -29,6 +31,11 @@ struct PluginAccess {
   static void SetObserver(CvodePlugin& plugin, StageObserver* observer) {
     Link(plugin).hook().set_observer(observer);
   }
+  /// What the first query after a misuse SUNDIALS hides from the plugin must say (empty when
+  /// nothing): CVODE called another user_data's RHS since the plugin's last call
+  /// (CVodeSetUserData after Init), or none of the plugin's callbacks ran since Init (CVodeInit
+  /// after Init replaced dlm's RHS, or CVode has not run).
+  static std::string QueryProblem(const CvodePlugin& plugin);
 };
 
 }  // namespace dlm::internal
