@@ -36,6 +36,7 @@ dlm_add_core_test(serial_vector_ops_test serial_vector_ops_test.cc)
 dlm_add_core_test(sundials_compat_test sundials_compat_test.cc)
 dlm_add_core_test(c_api_test c_api_test.cc)
 dlm_add_core_test(c_api_failures_test c_api_failures_test.cc)
+dlm_add_core_test(cvode_misuse_test cvode_misuse_test.cc)
 if(NOT DLM_SANITIZE)
   dlm_add_core_test(spd_solver_no_allocation_test spd_solver_no_allocation_test.cc
                     support/allocation_counter.cc)

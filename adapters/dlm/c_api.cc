@@ -18,6 +18,7 @@
 #include "dlm/internal/c_messages.h"
 #include "dlm/internal/plugin_access.h"
 #include "dlm/internal/callback_guard.h"
+#include "dlm/internal/user_data_registry.h"
 #include "dlm/cvode_plugin.h"
 #include "dlm/dlm_c.h"
 #include "dlm/erk_plugin.h"
@@ -70,8 +71,10 @@ struct CMemory {
   Vector d, b, P, V;
 };
 
-// The message of the last call without a memory (NULL dlm_mem, or DLMCreate) on this thread.
+// The message of the last call without a memory (NULL dlm_mem, or DLMCreate) on this thread,
+// and when it was recorded (user_data_registry.h orders it with the callbacks' records).
 thread_local CallbackError null_memory_error;
+thread_local unsigned long null_memory_sequence = 0;
 
 // Runs body(*memory) for the API function `function`; returns DLM_SUCCESS or the flag of what
 // body threw, recorded in the memory.
@@ -79,6 +82,7 @@ template <typename Body>
 int Call(void* dlm_mem, const char* function, Body&& body) noexcept {
   if (dlm_mem == nullptr) {
     null_memory_error.Clear();  // the last call's message, not the first one's
+    null_memory_sequence = NextFailureSequence();
     null_memory_error.Set(
         ReturnCode::kIllInput,
         (std::string(function) + ": dlm_mem is NULL; pass the memory created by DLMCreate")
@@ -112,11 +116,23 @@ void RequireNotAttached(const CMemory& memory, const char* function) {
   }
 }
 
+// Whether the active plugin is the CVODE one.
+bool CvodeActive(const CMemory& memory) {
+  return memory.cvode && memory.active == &PluginAccess::Link(*memory.cvode);
+}
+
 const PluginLink& RequireAttached(const CMemory& memory, const char* function) {
   if (memory.active == nullptr) {
     Fail(function,
          "nothing is attached yet; call DLMAttachERKStep first (or DLMAttachARKStep, "
          "DLMCVodeInit)");
+  }
+  // A misuse of the CVODE memory that CVODE hid from dlm's callbacks is said here.
+  if (CvodeActive(memory)) {
+    const std::string problem = PluginAccess::QueryProblem(*memory.cvode);
+    if (!problem.empty()) {
+      throw Error(ReturnCode::kIntegratorFailure, std::string(function) + ": " + problem);
+    }
   }
   return *memory.active;
 }
@@ -237,6 +253,7 @@ extern "C" {
 int DLMCreate(int nq, int nc, void** dlm_mem) {
   auto& error = dlm::internal::null_memory_error;
   error.Clear();  // this call's message replaces the last one
+  dlm::internal::null_memory_sequence = dlm::internal::NextFailureSequence();
   if (dlm_mem == nullptr) {
     error.Set(dlm::ReturnCode::kIllInput, "DLMCreate: dlm_mem is NULL; pass &mem, a void* mem");
     return DLM_ILL_INPUT;
@@ -570,7 +587,24 @@ int DLMCVodeInit(void* dlm_mem, void* cvode_mem, CVRhsFn f, void* user_data, sun
       memory.cvode = std::make_unique<dlm::CvodePlugin>(memory.system, PluginOptions(memory));
       memory.fixed = true;
     }
-    Activate(memory, *memory.cvode, memory.cvode->Init(cvode_mem, f, user_data, t0, y0));
+    if (memory.cvode->Init(cvode_mem, f, user_data, t0, y0) != 0) {
+      throw dlm::Error(memory.cvode->last_error_code(), memory.cvode->last_error());
+    }
+    Activate(memory, *memory.cvode, 0);
+  });
+}
+
+int DLMCVodeReInit(void* dlm_mem, void* cvode_mem, sunrealtype t0, N_Vector y0) {
+  const char* function = "DLMCVodeReInit";
+  return Call(dlm_mem, function, [&](CMemory& memory) {
+    using namespace dlm::internal;
+    if (cvode_mem == nullptr) Fail(function, "cvode_mem is NULL; pass the memory of DLMCVodeInit");
+    if (!memory.cvode) Fail(function, "no CVODE memory was initialised (DLMCVodeInit)");
+    StateOf(memory, y0, function);
+    if (memory.cvode->ReInit(cvode_mem, t0, y0) != 0) {
+      throw dlm::Error(memory.cvode->last_error_code(), memory.cvode->last_error());
+    }
+    Activate(memory, *memory.cvode, 0);
   });
 }
 
@@ -648,7 +682,10 @@ int DLMGetLastErrorFlag(void* dlm_mem, int* flag) {
   const char* function = "DLMGetLastErrorFlag";
   return Call(dlm_mem, function, [&](CMemory& memory) {
     dlm::internal::RequireOutput(flag, function, "flag");
-    if (memory.active != nullptr && memory.active->last_error().failed()) {
+    if (dlm::internal::CvodeActive(memory) &&
+        memory.cvode->last_error_code() != dlm::ReturnCode::kSuccess) {
+      *flag = static_cast<int>(memory.cvode->last_error_code());
+    } else if (memory.active != nullptr && memory.active->last_error().failed()) {
       *flag = static_cast<int>(memory.active->last_error().code());
     } else {
       *flag = static_cast<int>(memory.api_error.code());
@@ -657,10 +694,21 @@ int DLMGetLastErrorFlag(void* dlm_mem, int* flag) {
 }
 
 const char* DLMGetLastErrorMessage(void* dlm_mem) {
-  if (dlm_mem == nullptr) return dlm::internal::null_memory_error.message().c_str();
+  if (dlm_mem == nullptr) {
+    // The newer of: the last call without a memory, a callback that found no memory (DLMFree
+    // while the integrator still ran).
+    unsigned long unknown_sequence = 0;
+    const std::string& unknown = dlm::internal::UnknownUserDataMessage(&unknown_sequence);
+    if (unknown_sequence > dlm::internal::null_memory_sequence) return unknown.c_str();
+    return dlm::internal::null_memory_error.message().c_str();
+  }
   auto* memory = static_cast<CMemory*>(dlm_mem);
-  if (memory->active != nullptr && memory->active->last_error().failed()) {
-    const std::string& message = memory->active->last_error().message();
+  // The CVODE plugin's failure, or what it found wrong since (a misuse CVODE hid from it).
+  const bool cvode_failed = dlm::internal::CvodeActive(*memory) &&
+                            memory->cvode->last_error_code() != dlm::ReturnCode::kSuccess;
+  if (cvode_failed || (memory->active != nullptr && memory->active->last_error().failed())) {
+    const std::string& message =
+        cvode_failed ? memory->cvode->last_error() : memory->active->last_error().message();
     try {
       // Kept when unchanged, so that an earlier pointer to the same message stays valid.
       std::string shown = dlm::internal::InCTerms(message);

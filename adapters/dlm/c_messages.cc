@@ -42,8 +42,12 @@ const std::pair<const char*, const char*> kCNames[] = {
     {"ErkPlugin::Detach", "DLMDetachERKStep"},
     {"ArkStepPlugin::Attach", "DLMAttachARKStep"},
     {"ArkStepPlugin::Detach", "DLMDetachARKStep"},
+    {" (CvodePlugin::ReInit)", ""},  // "DLMCVodeReInit (CvodePlugin::ReInit)" in one message
+    {"CvodePlugin::ReInit", "DLMCVodeReInit"},
     {"CvodePlugin::Init", "DLMCVodeInit"},
     {"CvodePlugin::Detach", "DLMDetachCVode"},
+    {"CvodePluginOptions", "the CVODE options"},
+    {"CvodePlugin sets 5", "DLMCVodeInit sets 5"},
 };
 
 }  // namespace

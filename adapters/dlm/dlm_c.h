@@ -269,15 +269,35 @@ DLM_ADAPTERS_EXPORT int DLMAttachARKStep(void* dlm_mem, void* arkode_mem, ARKRhs
 /* ARKStepReInit(mem, fe, NULL, t, y), the program's user data and post-process function. */
 DLM_ADAPTERS_EXPORT int DLMDetachARKStep(void* dlm_mem, sunrealtype t, N_Vector y);
 
-/* --- CVODE (Adams with the fixed-point corrector) ------------------------------------------- */
+/* --- CVODE (BDF or Adams, Newton or fixed point) -------------------------------------------- */
 
-/* IN PLACE OF CVodeInit(cvode_mem, f, t0, y0): cvode_mem from CVodeCreate(CV_ADAMS, ctx), not
- * yet initialised; f the program's RHS (called with user_data), or NULL. Sets CVODE's user
- * data (do not call CVodeSetUserData afterwards) and CVodeSetMaxOrd(5); an inconsistent start
- * is first pulled onto the constraints (CVODE then starts a little after t0). Set tolerances
- * and SUNNonlinSol_FixedPoint after it as usual. Not one-step exact: see cvode_plugin.h. */
+/* IN PLACE OF CVodeInit(cvode_mem, f, t0, y0): cvode_mem from CVodeCreate(CV_BDF or CV_ADAMS,
+ * ctx), not initialised yet; f the program's RHS of the UNCONSTRAINED motion (called with
+ * user_data), or NULL. Calls CVodeInit with dlm's RHS and CVodeSetUserData(cvode_mem,
+ * user_data): the program's Jacobian, root and other functions get user_data as without dlm,
+ * and dlm finds its memory by that pointer (each attached CVODE memory needs its own; a second
+ * one with the same pointer is refused; with NULL, CVODE gets a pointer of dlm's). An inconsistent start is first pulled onto the
+ * constraints (CVODE then starts a little after t0). Everything else is the program's, set
+ * after this call as usual: tolerances, CVodeSetLinearSolver (dense, band, KLU, SPGMR, …) with
+ * its own Jacobian of the unconstrained f or CVODE's difference quotients, a nonlinear solver,
+ * root functions. BDF: the constraints are imposed at CVODE's corrector, so every step ends on
+ * them to the nonlinear solver's tolerance; dlm sets CVodeSetNlsRhsFn and CVodeSetProjFn (it
+ * projects only the error estimate). Adams: at the step start, CVodeSetMaxOrd(5); bounded,
+ * not one-step exact. Interpolated outputs (CV_NORMAL without CVodeSetStopTime, CVodeGetDky)
+ * are off the constraints by about the tolerance. Not to be called after it: CVodeInit,
+ * CVodeSetUserData, CVodeReInit with inconsistent values (DLMCVodeReInit instead),
+ * CVodeSetNlsRhsFn, CVodeSetProjFn. When CVODE returns a failure, DLMGetLastErrorMessage says
+ * why (CVODE's flag is CV_RHSFUNC_FAIL, CV_FIRST_RHSFUNC_ERR, CV_CONV_FAILURE, CV_PROJFUNC_FAIL
+ * or CV_REPTD_RHSFUNC_ERR). Destroy order: CVodeFree, then DLMFree; after DLMFree, CVode fails
+ * (CV_RHSFUNC_FAIL) and DLMGetLastErrorMessage(NULL) says why. cvode_plugin.h, docs/method.md
+ * "At an implicit corrector". */
 DLM_ADAPTERS_EXPORT int DLMCVodeInit(void* dlm_mem, void* cvode_mem, CVRhsFn f, void* user_data, sunrealtype t0,
                  N_Vector y0);
+/* IN PLACE OF CVodeReInit(cvode_mem, t0, y0), for the memory of DLMCVodeInit: a new start,
+ * consistent or not (an inconsistent one is pulled onto the constraints first); the counts
+ * restart. (A plain CVodeReInit with consistent values works too; with inconsistent ones CVODE
+ * stops at its first call and DLMGetLastErrorMessage says to use this call.) */
+DLM_ADAPTERS_EXPORT int DLMCVodeReInit(void* dlm_mem, void* cvode_mem, sunrealtype t0, N_Vector y0);
 /* CVODE cannot take its RHS back: from now on dlm's RHS calls the program's f unchanged (the
  * dlm memory must outlive the CVODE memory). Needs f != NULL at DLMCVodeInit. */
 DLM_ADAPTERS_EXPORT int DLMDetachCVode(void* dlm_mem);
