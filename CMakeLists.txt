@@ -293,7 +293,8 @@ endif()
 
 # The C API examples, one per integrator and a sparse model: C99 programs (the header must
 # compile as C), each run as a test that fails when its violation exceeds the stated bound.
-foreach(example c_pendulum c_cvode_pendulum c_arkstep_pendulum c_chain_sparse)
+foreach(example c_pendulum c_cvode_pendulum c_cvode_tolerance_loop c_arkstep_pendulum
+                c_chain_sparse)
   add_executable(${example}_example adapters/examples/${example}.c)
   set_target_properties(${example}_example PROPERTIES C_STANDARD 99 C_STANDARD_REQUIRED ON
                                                       C_EXTENSIONS OFF)
@@ -303,6 +304,10 @@ foreach(example c_pendulum c_cvode_pendulum c_arkstep_pendulum c_chain_sparse)
     add_test(NAME example.${example} COMMAND ${example}_example)
   endif()
 endforeach()
+if(DLM_BUILD_TESTS)
+  # The tolerance loop's second set-up: Adams with the fixed-point solver.
+  add_test(NAME example.c_cvode_tolerance_loop_adams COMMAND c_cvode_tolerance_loop_example adams)
+endif()
 # Install rules, package config and dlm/version.h (cmake/DlmPackage.cmake).
 include(DlmPackage)
 # The Doxygen API reference, target doc (cmake/DlmDoc.cmake).

@@ -69,8 +69,8 @@ int main(void) {
   status = (max_abs_P <= level && nst >= 100) ? 0 : 1;
 
 done:
-  DLMFree(&dlm_mem); /* dlm */
   CVodeFree(&cvode_mem);
+  DLMFree(&dlm_mem); /* dlm: after CVodeFree */
   SUNNonlinSolFree(nls);
   N_VDestroy(y);
   SUNContext_Free(&ctx);
