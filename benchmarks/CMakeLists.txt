@@ -33,3 +33,11 @@ target_include_directories(c_api_chain_cost PRIVATE ${PROJECT_SOURCE_DIR}/adapte
 target_compile_definitions(c_api_chain_cost PRIVATE DLM_EXECUTABLE="$<TARGET_FILE:dlm_cli>")
 target_compile_options(c_api_chain_cost PRIVATE ${DLM_WARNINGS})
 add_dependencies(c_api_chain_cost dlm_cli)
+
+# The CVODE plugin's violations and steps against CVODE with projection (not timed tests:
+# docs/notes/cvode_plugin_levels.md). The user programs are the tests' (support/plugin_programs).
+add_executable(cvode_plugin_levels cvode_plugin_levels.cc
+               ${PROJECT_SOURCE_DIR}/tests/support/plugin_programs.cc)
+target_link_libraries(cvode_plugin_levels PRIVATE dlm_comparisons)
+target_include_directories(cvode_plugin_levels PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+target_compile_options(cvode_plugin_levels PRIVATE ${DLM_WARNINGS})
