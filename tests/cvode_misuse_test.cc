@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: BSD-3-Clause
-// A user's mistakes with the CVODE plugin never crash and never pass silently: each gives the integrator a failure and DLMGetLastErrorMessage a
-// message that names the cause, or works. Run under the sanitizers too (no freed memory read).
+// A user's mistakes with the CVODE plugin never crash and never pass silently: each gives CVODE a
+// failure and DLMGetLastErrorMessage a message that names the cause, or works. Run under the sanitizers too (no freed memory read).
 // The program is C API code on the rod pendulum of the C examples (c_rod_model.h).
 #include <cvode/cvode.h>
 #include <gtest/gtest.h>

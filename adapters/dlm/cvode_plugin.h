@@ -80,8 +80,8 @@ struct DLM_ADAPTERS_EXPORT CvodePluginStats {
 ///  * BDF (Newton with any linear solver, or fixed point): every call inside a nonlinear solve
 ///    imposes the constraints at the corrector's solution (docs/method.md §7.12), so after every
 ///    accepted step P and V are at the nonlinear solver's tolerance: at CVODE's default settings
-///    a few rtol (up to ~50 rtol on velocities of size > 1) with Newton, round-off in P with
-///    fixed point (tests/numeric/cvode_plugin_test.cc). dlm sets CVodeSetNlsRhsFn and
+///    a few rtol with Newton (a few hundred with CVODE's difference-quotient Jacobian), round-off
+///    in P with fixed point (docs/notes/cvode_plugin_levels.md). dlm sets CVodeSetNlsRhsFn and
 ///    CVodeSetProjFn (the error estimate is projected, the state left as it is);
 ///  * Adams: every corrector call sees its step start's compensation terms, the start recovered
 ///    with the order CVODE uses (docs/method.md §7.11); not one-step exact, bounded at the level

@@ -276,8 +276,8 @@ DLM_ADAPTERS_EXPORT int DLMDetachARKStep(void* dlm_mem, sunrealtype t, N_Vector 
  * user_data), or NULL. Calls CVodeInit with dlm's RHS and CVodeSetUserData(cvode_mem,
  * user_data): the program's Jacobian, root and other functions get user_data as without dlm,
  * and dlm finds its memory by that pointer (each attached CVODE memory needs its own; a second
- * one with the same pointer is refused; with NULL, CVODE gets a pointer of dlm's). An inconsistent start is first pulled onto the
- * constraints (CVODE then starts a little after t0). Everything else is the program's, set
+ * one with the same pointer is refused; with NULL, CVODE gets a pointer of dlm's). An
+ * inconsistent start is first pulled onto the constraints (CVODE then starts a little after t0). Everything else is the program's, set
  * after this call as usual: tolerances, CVodeSetLinearSolver (dense, band, KLU, SPGMR, …) with
  * its own Jacobian of the unconstrained f or CVODE's difference quotients, a nonlinear solver,
  * root functions. BDF: the constraints are imposed at CVODE's corrector, so every step ends on
