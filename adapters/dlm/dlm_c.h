@@ -277,10 +277,10 @@ DLM_ADAPTERS_EXPORT int DLMDetachARKStep(void* dlm_mem, sunrealtype t, N_Vector 
  * user_data): the program's Jacobian, root and other functions get user_data as without dlm,
  * and dlm finds its memory by that pointer (each attached CVODE memory needs its own; a second
  * one with the same pointer is refused; with NULL, CVODE gets a pointer of dlm's). An
- * inconsistent start is first pulled onto the constraints (CVODE then starts a little after t0). Everything else is the program's, set
- * after this call as usual: tolerances, CVodeSetLinearSolver (dense, band, KLU, SPGMR, …) with
- * its own Jacobian of the unconstrained f or CVODE's difference quotients, a nonlinear solver,
- * root functions. BDF: the constraints are imposed at CVODE's corrector, so every step ends on
+ * inconsistent start is first pulled onto the constraints (CVODE then starts a little after
+ * t0). Everything else is the program's, set after this call as usual: tolerances,
+ * CVodeSetLinearSolver (dense, band, KLU, SPGMR, …) with its own Jacobian of the unconstrained
+ * f or CVODE's difference quotients, a nonlinear solver, root functions. BDF: the constraints are imposed at CVODE's corrector, so every step ends on
  * them to the nonlinear solver's tolerance; dlm sets CVodeSetNlsRhsFn and CVodeSetProjFn (it
  * projects only the error estimate). Adams: at the step start, CVodeSetMaxOrd(5); bounded,
  * not one-step exact. Interpolated outputs (CV_NORMAL without CVodeSetStopTime, CVodeGetDky)
@@ -290,7 +290,7 @@ DLM_ADAPTERS_EXPORT int DLMDetachARKStep(void* dlm_mem, sunrealtype t, N_Vector 
  * why (CVODE's flag is CV_RHSFUNC_FAIL, CV_FIRST_RHSFUNC_ERR, CV_CONV_FAILURE, CV_PROJFUNC_FAIL
  * or CV_REPTD_RHSFUNC_ERR). Destroy order: CVodeFree, then DLMFree; after DLMFree, CVode fails
  * (CV_RHSFUNC_FAIL) and DLMGetLastErrorMessage(NULL) says why. cvode_plugin.h, docs/method.md
- * "At an implicit corrector". */
+ * §7.12, docs/c_api.md. */
 DLM_ADAPTERS_EXPORT int DLMCVodeInit(void* dlm_mem, void* cvode_mem, CVRhsFn f, void* user_data, sunrealtype t0,
                  N_Vector y0);
 /* IN PLACE OF CVodeReInit(cvode_mem, t0, y0), for the memory of DLMCVodeInit: a new start,
