@@ -186,18 +186,20 @@ struct Expected {
 // stage cannot be retried: ARK_UNREC_RHSFUNC_ERR for a recoverable one; with fixed steps dlm
 // makes it fatal), and a failure at a step start comes from the post-process function. CVODE's
 // fixed-point corrector takes a recoverable failure as a convergence failure (the step is cut
-// until CVODE gives up: CV_TOO_MUCH_WORK); a fatal one ends the run with CV_RHSFUNC_FAIL on 7.x,
-// but with CV_CONV_FAILURE on 6.4, whose SUNNonlinSol_FixedPoint leaves its loop on a failed
-// system call and reports SUN_NLS_CONV_RECVR instead of the call's flag.
+// until CVODE's error test fails at the smallest step: CV_ERR_FAILURE); a fatal one ends the run
+// with CV_RHSFUNC_FAIL on 7.x, but with CV_CONV_FAILURE on 6.4, whose SUNNonlinSol_FixedPoint
+// leaves its loop on a failed system call and reports SUN_NLS_CONV_RECVR instead of the call's
+// flag. A non-finite value that persists while CVODE cuts the step is made fatal by dlm after
+// ten cuts (CvodePluginOptions::max_nonfinite_retries).
 TEST(CApiFailures, EachIntegratorReturnsItsCodeAndDlmSaysWhy) {
   const int cvode_fatal = sun::kMajorVersion >= 7 ? CV_RHSFUNC_FAIL : CV_CONV_FAILURE;
   const Expected table[] = {
       {Fault::kForcesFatal, DLM_CALLBACK_FAIL, "the forces function B + F (DLMSetForcesFn)",
        ARK_RHSFUNC_FAIL, ARK_RHSFUNC_FAIL, cvode_fatal},
       {Fault::kForcesRecoverable, DLM_RECOVERABLE, "the forces function B + F (DLMSetForcesFn)",
-       ARK_RHSFUNC_FAIL, ARK_UNREC_RHSFUNC_ERR, CV_TOO_MUCH_WORK},
+       ARK_RHSFUNC_FAIL, ARK_UNREC_RHSFUNC_ERR, CV_ERR_FAILURE},
       {Fault::kForcesNonFinite, DLM_NON_FINITE, "is nan", ARK_RHSFUNC_FAIL, ARK_UNREC_RHSFUNC_ERR,
-       CV_TOO_MUCH_WORK},
+       cvode_fatal},
       {Fault::kStartFatal, DLM_CALLBACK_FAIL, "the constraint function P (DLMSetConstraintFn)",
        ARK_POSTPROCESS_STEP_FAIL, ARK_POSTPROCESS_STEP_FAIL, cvode_fatal},
       {Fault::kSingular, DLM_SINGULAR_MATRIX, "is singular", ARK_RHSFUNC_FAIL, ARK_RHSFUNC_FAIL,
