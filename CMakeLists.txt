@@ -248,6 +248,7 @@ add_library(dlm_comparisons
   comparisons/drivers/bench_ida.cc
   comparisons/drivers/soak_command.cc
   comparisons/drivers/bench_rhs_command.cc
+  comparisons/drivers/bench_experts_command.cc
   comparisons/drivers/chain_floor.cc
   comparisons/drivers/stable_step.cc
   comparisons/drivers/compare_command.cc
@@ -274,6 +275,8 @@ target_compile_options(dlm_comparisons PRIVATE ${DLM_WARNINGS})
 
 # The dlm program (apps/dlm/): main, run, ensemble and the flags they share, above comparisons/.
 add_subdirectory(apps/dlm)
+# The experts' hand-written IDA programs that `dlm bench experts` measures the baseline against.
+add_subdirectory(comparisons/experts)
 endif()  # DLM_BUILD_COMPARISONS
 
 if(DLM_BUILD_TESTS)

@@ -87,6 +87,14 @@ dlm_add_test(adaptive_erk_test numeric/adaptive_erk_test.cc)
 dlm_add_test(cvode_adams_test numeric/cvode_adams_test.cc)
 dlm_add_test(cvode_projection_test cvode_projection_test.cc)
 dlm_add_test(ida_baseline_test ida_baseline_test.cc)
+dlm_add_test(ida_one_pass_test ida_one_pass_test.cc)
+dlm_add_test(compare_ratios_test compare_ratios_test.cc)
+# The experts' hand-written IDA programs (comparisons/experts/): correct at one tolerance.
+dlm_add_test(expert_programs_test expert_programs_test.cc)
+target_compile_definitions(expert_programs_test PRIVATE
+  EXPERT_IDA_ANDREWS="$<TARGET_FILE:expert_ida_andrews>"
+  EXPERT_IDA_PENDULUM="$<TARGET_FILE:expert_ida_pendulum>")
+add_dependencies(expert_programs_test expert_ida_andrews expert_ida_pendulum)
 dlm_add_program_test(cli_test cli_test.cc)
 dlm_add_program_test(bench_command_test bench_command_test.cc)
 dlm_add_program_test(baseline_setup_test baseline_setup_test.cc)

@@ -112,8 +112,11 @@ TEST(CompareCommand, PendulumQuick) {
   for (const char* s : {"dlm", "cvode-projection", "ida-index3", "ida-index2", "ida-ggl"}) {
     EXPECT_TRUE(solvers_ok.count(s)) << s;
   }
-  for (const char* label : {"dlm/discrete/cvode-adams/rtol", "dlm/classical/rk4/h",
-                            "dlm/baumgarte/rk4/h", "dlm/discrete/merson/rtol"}) {
+  for (const char* label :
+       {"dlm/discrete/cvode-adams/rtol", "dlm/classical/rk4/h", "dlm/baumgarte/rk4/h",
+        "dlm/discrete/merson/rtol", "ida-index2/index2/bdf/rtol",
+        "ida-index2/index2/bdf-h-scaled/rtol", "ida-ggl/ggl/bdf-loose-algebraic/rtol",
+        "ida-index3/index3/bdf-h-scaled/rtol"}) {
     EXPECT_TRUE(solvers_seen.count(label)) << label;
   }
   ASSERT_GE(rk4.size(), 2u);
@@ -159,6 +162,17 @@ std::vector<std::map<std::string, std::string>> ReadCsv(const std::string& path)
   return rows;
 }
 
+// `dlm compare --help` names every variant of the IDA rows (baseline_setup.h, IdaWeights).
+TEST(CompareCommand, HelpNamesTheIdaVariants) {
+  char name[] = "/tmp/dlm-compare-help-XXXXXX";
+  const std::string dir = mkdtemp(name);
+  ASSERT_EQ(RunDlm("compare --help", dir), 0);
+  const std::string help = ReadFile(dir + "/stdout");
+  for (const char* variant : {"bdf-h-scaled", "bdf-loose-algebraic", "IDA's defaults"}) {
+    EXPECT_NE(help.find(variant), std::string::npos) << variant << " in\n" << help;
+  }
+}
+
 // A02 with N = 2 (--quick): every row scored on the 401 grid points of [0, 20] against the
 // exact parallelogram motion; dlm's rk4 row at h = 0.0125 carries exactly B0's worst Euclidean
 // error over the outputs of the same `dlm run` (positions; velocities relative to
@@ -174,8 +188,9 @@ TEST(CompareCommand, NFourBarScoresB0OverTheA02OutputsFromBothStarts) {
             0)
       << ReadFile(dir + "/stderr");
   const auto rows = ReadCsv(dir + "/compare_n-four-bar.csv");
-  // 16 methods (7 dlm discrete, 4 classical/Baumgarte, 5 baselines) × 3 knob values.
-  EXPECT_EQ(rows.size(), 48u);
+  // 22 methods (7 dlm discrete, 4 classical/Baumgarte, 2 CVODE-projection, 3 IDA formulations
+  // × 3 error weights) × 3 knob values.
+  EXPECT_EQ(rows.size(), 66u);
   double rk4_error_x = NAN, rk4_error_y = NAN;
   for (const auto& r : rows) {
     EXPECT_EQ(r.at("problem"), "n-four-bar");

@@ -22,6 +22,7 @@ int main(int argc, char** argv) {
   CLI::App* bench_app = app.get_subcommand("bench");
   const dlm::CommandFn soak = dlm::AddSoakCommand(*bench_app);
   const dlm::CommandFn bench_rhs = dlm::AddBenchRhsCommand(*bench_app);
+  const dlm::CommandFn bench_experts = dlm::AddBenchExpertsCommand(*bench_app);
   // An unknown command: name it and list the valid ones (CLI11 would only say one is needed).
   auto is_command = [&](const std::string& name) {
     for (const CLI::App* sub : app.get_subcommands({})) {
@@ -47,6 +48,7 @@ int main(int argc, char** argv) {
     if (app.got_subcommand("compare")) return compare();
     if (bench_app->got_subcommand("soak")) return soak();
     if (bench_app->got_subcommand("rhs")) return bench_rhs();
+    if (bench_app->got_subcommand("experts")) return bench_experts();
     if (app.got_subcommand("bench")) return bench();
     if (app.got_subcommand("ensemble")) return ensemble();
   } catch (const dlm::Error& e) {

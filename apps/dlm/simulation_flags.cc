@@ -80,6 +80,12 @@ void AddSimulationFlags(CLI::App* cmd, SimulationFlags* flags) {
                   "its sparsity, else dense), dense or klu")
       ->check(CLI::IsMember(BaselineLinearSolverNames()))
       ->capture_default_str();
+  cmd->add_option("--ida-weights", flags->ida_weights,
+                  "Error weights of the IDA baselines: default (IDA's own), h-scaled (those of "
+                  "the multipliers times the step size) or loose-algebraic (a large atol on mu "
+                  "for ida-ggl, on lambda otherwise); dlm compare runs all three")
+      ->check(CLI::IsMember(IdaWeightsNames()))
+      ->capture_default_str();
 }
 
 SimulationRequest BuildSimulationRequest(const SimulationFlags& flags, const CLI::App& cmd) {
@@ -152,6 +158,12 @@ SimulationRequest BuildSimulationRequest(const SimulationFlags& flags, const CLI
                 "cvode-projection); dlm's own back end is --linear-solver");
   }
   request.baseline_linear_solver = flags.baseline_linear_solver;
+  if (flags.solver.rfind("ida-", 0) != 0 && cmd.count("--ida-weights") > 0) {
+    throw Error(ReturnCode::kIllInput,
+                "--ida-weights belongs to the IDA baselines (--solver ida-index3, ida-index2, "
+                "ida-ggl)");
+  }
+  request.ida_weights = flags.ida_weights;
   return request;
 }
 

@@ -5,6 +5,8 @@
 #include <algorithm>
 #include <cmath>
 #include <sstream>
+#include <string>
+#include <vector>
 
 #include "dlm/constrained_rhs.h"
 #include "dlm/error.h"
@@ -77,16 +79,67 @@ std::string ChooseLinearSolver(const MechanicalSystem& system, long size,
   return "dense";
 }
 
+const char* ToString(IdaWeights weights) {
+  switch (weights) {
+    case IdaWeights::kDefault:
+      return "default";
+    case IdaWeights::kStepScaled:
+      return "h-scaled";
+    case IdaWeights::kLooseAlgebraic:
+      return "loose-algebraic";
+  }
+  return "unknown";
+}
+
+bool FromString(const std::string& name, IdaWeights* weights) {
+  for (IdaWeights w : AllIdaWeights()) {
+    if (name == ToString(w)) {
+      *weights = w;
+      return true;
+    }
+  }
+  return false;
+}
+
+std::vector<std::string> IdaWeightsNames() {
+  std::vector<std::string> names;
+  for (IdaWeights w : AllIdaWeights()) names.emplace_back(ToString(w));
+  return names;
+}
+
+std::string MethodName(IdaWeights weights) {
+  return weights == IdaWeights::kDefault ? "bdf" : std::string("bdf-") + ToString(weights);
+}
+
+bool FromMethodName(const std::string& method, IdaWeights* weights) {
+  for (IdaWeights w : AllIdaWeights()) {
+    if (method == MethodName(w)) {
+      *weights = w;
+      return true;
+    }
+  }
+  return false;
+}
+
+std::vector<IdaWeights> AllIdaWeights() {
+  return {IdaWeights::kDefault, IdaWeights::kStepScaled, IdaWeights::kLooseAlgebraic};
+}
+
 IdaOptions ExpertIdaOptions(const MechanicalSystem& system, IdaFormulation formulation,
-                            const BaselineTolerances& tolerances, BaselineLinearSolver choice) {
+                            const BaselineTolerances& tolerances, BaselineLinearSolver choice,
+                            IdaWeights weights) {
   IdaOptions o;
   o.formulation = formulation;
   o.rtol = tolerances.rtol;
   o.atol = tolerances.atol;
   o.multiplier_atol = tolerances.atol * tolerances.multiplier_scale;
+  if (weights == IdaWeights::kLooseAlgebraic) {
+    const double loose = kLooseAlgebraicAtol * tolerances.multiplier_scale;
+    (formulation == IdaFormulation::kGgl ? o.mu_atol : o.multiplier_atol) = loose;
+  }
   o.suppress_alg = true;               // the multipliers are index-2/3 variables
   o.exclude_index3_velocities = true;  // index 3: so are the velocities
-  o.scale_by_step = true;              // h-scaled Newton weights of the higher-index variables
+  o.scale_by_step = weights == IdaWeights::kStepScaled;
   o.max_order = 5;
   o.interpolate_outputs = true;  // output times never shorten a step
   o.generated_jacobian = true;

@@ -55,13 +55,42 @@ BaselineTolerances StartScaledTolerances(const MechanicalSystem& system, double 
 std::string ChooseLinearSolver(const MechanicalSystem& system, long size,
                                BaselineLinearSolver choice, const std::string& solver_name);
 
+// The error weights an expert tries with IDA, each a row of `dlm compare` under its method name;
+// the ratio tables take the fastest at each error (comparisons/README.md).
+enum class IdaWeights {
+  kDefault,         // "bdf": IDA's own, 1/(rtol |u_i| + atol_i) (IDASVtolerances)
+  kStepScaled,      // "bdf-h-scaled": those of the higher-index variables times h, h²
+                    // (IdaOptions::scale_by_step, IDAWFtolerances)
+  kLooseAlgebraic,  // "bdf-loose-algebraic": IDA's own, with the atol of one algebraic variable
+                    // kLooseAlgebraicAtol · multiplier_scale: μ for GGL (zero along the
+                    // solution), λ for index 2 and 3
+};
+// The loose atol of kLooseAlgebraic in units of the multipliers' scale, as the experts' GGL
+// programs (comparisons/experts/) set μ's: large enough to leave the variable out of the Newton
+// test (on Andrews IDA-GGL fails at t = 0 with μ's atol below 1e-3 and runs alike from 1 to 1e6).
+constexpr double kLooseAlgebraicAtol = 1e3;
+// "default", "h-scaled", "loose-algebraic" (`dlm run --ida-weights`).
+const char* ToString(IdaWeights weights);
+// Parses those names; false on any other.
+bool FromString(const std::string& name, IdaWeights* weights);
+// The names FromString accepts, IDA's defaults first.
+std::vector<std::string> IdaWeightsNames();
+// `dlm compare`'s method name of a variant: "bdf" (IDA's defaults), "bdf-h-scaled",
+// "bdf-loose-algebraic"; FromMethodName parses them.
+std::string MethodName(IdaWeights weights);
+bool FromMethodName(const std::string& method, IdaWeights* weights);
+// Every variant, IDA's defaults first.
+std::vector<IdaWeights> AllIdaWeights();
+
 // IDA as an expert sets it up for `formulation` (comparisons/README.md): tolerances from
 // `tolerances` (multipliers out of the error test, their atol for the Newton test only), the
-// h-scaled weights of the higher-index variables, BDF up to order 5, interpolated outputs, the
-// generated Jacobian (exact blocks and grouped difference quotients) into the linear solver of
-// ChooseLinearSolver, and the start projected onto the constraints in the metric of M.
+// error weights of `weights`, BDF up to order 5, interpolated outputs, the generated Jacobian
+// (analytic where the model gives its tangents, else exact blocks and grouped difference
+// quotients) into the linear solver of ChooseLinearSolver, and the start projected onto the
+// constraints in the metric of M.
 IdaOptions ExpertIdaOptions(const MechanicalSystem& system, IdaFormulation formulation,
-                            const BaselineTolerances& tolerances, BaselineLinearSolver choice);
+                            const BaselineTolerances& tolerances, BaselineLinearSolver choice,
+                            IdaWeights weights = IdaWeights::kDefault);
 
 // CVODE-projection as an expert sets it up: BDF (CVodeSetProjFn accepts BDF only) with
 // `iteration` (fixed point for non-stiff problems, Newton with the dense difference-quotient

@@ -58,6 +58,9 @@ IdaBaseline::IdaBaseline(const MechanicalSystem& system, const IdaOptions& optio
           (options.formulation == IdaFormulation::kGgl ? system.nc() : 0)),
       sparse_(options.use_declared_sparsity && system.HasSparseJacobian() &&
               system.MassBlockSize() > 0),
+      rheonomic_(system.IsRheonomic()),
+      analytic_(options.analytic_jacobian && !sparse_ && system.nv() == 0 &&
+                system.HasTangents()),
       work_(std::make_unique<Workspace>()),
       pattern_(std::make_unique<SparsePattern>()) {
   std::string why;
@@ -90,6 +93,15 @@ IdaBaseline::IdaBaseline(const MechanicalSystem& system, const IdaOptions& optio
   } else {
     w.M = Matrix::Zero(nq_, nq_);
     w.J = Matrix::Zero(nk_, nq_);
+    w.x_evaluated = Vector::Zero(nq_);
+  }
+  if (analytic_) {
+    w.K = Matrix::Zero(nq_, nq_);
+    w.f_y = Matrix::Zero(nq_, nq_);
+    w.H = Matrix::Zero(nq_, nq_);
+    w.H_mu = Matrix::Zero(nq_, nq_);
+    w.G = Matrix::Zero(nc_, nq_);
+    if (options_.linear_solver == "klu") w.newton = Matrix::Zero(nu_, nu_);
   }
   w.f = Vector::Zero(nq_);
   w.P = Vector::Zero(nc_);
@@ -104,6 +116,9 @@ IdaBaseline::IdaBaseline(const MechanicalSystem& system, const IdaOptions& optio
       options_.multiplier_atol > 0.0 ? options_.multiplier_atol : options_.atol;
   w.atol.assign(nu_, multiplier_atol);
   std::fill(w.atol.begin(), w.atol.begin() + 2 * nq_, options_.atol);
+  if (options_.formulation == IdaFormulation::kGgl && options_.mu_atol > 0.0) {
+    std::fill(w.atol.begin() + 2 * nq_ + nk_, w.atol.end(), options_.mu_atol);
+  }
   w.scale.assign(nu_, 0);
   if (options_.scale_by_step) {
     if (options_.formulation == IdaFormulation::kIndex3) {
@@ -248,7 +263,7 @@ void IdaBaseline::AttachLinearSolver(void* mem, SUNContext ctx, N_Vector uu, N_V
     if (options_.generated_jacobian) {
       // The same Jacobian as KLU's (exact blocks, grouped difference quotients), scattered
       // into the dense matrix: a few residuals per Jacobian instead of IDA's one per column.
-      ProbePattern(t0, u, u_dot);
+      if (!analytic_) ProbePattern(t0, u, u_dot);  // the analytic one needs no pattern
       Check(IDASetJacFn(mem, &IdaBaseline::JacobianFn), "IDASetJacFn");
       stats_.generated_jacobian = true;
     }
@@ -295,6 +310,7 @@ RunSummary IdaBaseline::Run(double t0, ConstVectorRef x0, ConstVectorRef y0, dou
   error_.Clear();
   residual_evals_ = 0;
   work_->mass_ready = false;
+  work_->evaluated = false;
   std::string ida_message;
 
   long next_k = 1;

@@ -1,7 +1,9 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // IdaBaseline, the IDA baselines of docs/method.md §6: the constrained mechanical system as a DAE
 // for SUNDIALS IDA (variable-order, variable-step BDF), its residual and Jacobian generated from
-// the MechanicalSystem that dlm integrates. With J = [C; A], f = B + F, V = [C y − d; A y − b]:
+// the MechanicalSystem that dlm integrates, as dlm evaluates it (the dense residual is one
+// MechanicalSystem::Evaluate pass; d only for IsRheonomic models; the Jacobian analytic from the
+// model's tangents where it has them). With J = [C; A], f = B + F, V = [C y − d; A y − b]:
 //
 //   ida-index3:  ẋ − y = 0,          M ẏ − f − Jᵀλ = 0,   [P; A y − b] = 0      u = (x, y, λ)
 //   ida-index2:  ẋ − y = 0,          M ẏ − f − Jᵀλ = 0,   V = 0                 u = (x, y, λ)
@@ -51,6 +53,9 @@ struct IdaOptions {
   // Absolute tolerance of the multipliers λ, μ (IDASVtolerances), > 0; 0 means atol. It also
   // sets their weight in the Newton convergence test, which IDA never suppresses.
   double multiplier_atol = 0.0;
+  // Absolute tolerance of μ (GGL), > 0; 0 means multiplier_atol. μ vanishes along the solution:
+  // a large value leaves it out of the Newton convergence test, as experts set it.
+  double mu_atol = 0.0;
   // Leave the multipliers (IDASetId 0) out of the local error test (IDASetSuppressAlg).
   bool suppress_alg = true;
   // Index 3 only: leave the velocities out of the local error test too (needs suppress_alg).
@@ -81,6 +86,10 @@ struct IdaOptions {
   // quotients; docs/notes/ida_baseline.md §4) scattered into the dense matrix; false: IDA's own
   // difference-quotient Jacobian, one residual per column (for comparison).
   bool generated_jacobian = true;
+  // The generated Jacobian entirely analytic where the model gives its second-order terms
+  // (MechanicalSystem::HasTangents; dense path, no velocity-level constraints): no difference
+  // quotients. false: the x, y columns by grouped difference quotients (for tests).
+  bool analytic_jacobian = true;
   // Project an inconsistent start onto the constraints before the start values are computed
   // (CvodeProjection::ProjectState, metric M⁻¹): x₀, y₀ move by the smallest correction in the
   // mass metric, after which λ₀ and ẏ₀ are exact. false: the start is used as given.
@@ -153,6 +162,8 @@ class IdaBaseline {
   int state_size() const { return nu_; }
   // True when the residual and Jacobian use the model's declared sparsity (O(nnz)).
   bool uses_declared_sparsity() const { return sparse_; }
+  // True when the Jacobian is analytic (IdaOptions::analytic_jacobian and the model's tangents).
+  bool uses_analytic_jacobian() const { return analytic_; }
 
   // The residual F(t, u, u̇) of the formulation (see the top of this file), written into F;
   // all three arrays have state_size() entries. Throws Error(kNonFinite) for a non-finite
@@ -220,15 +231,26 @@ class IdaBaseline {
                           LinearSolverParts* parts);
   // IDA's counters after a run into stats_ and *summary.
   void ReadCounters(void* mem, RunSummary* summary);
-  // V ← V − [d; b] (the time terms of C y − d and A y − b), in the workspace.
+  // Dense path: ONE MechanicalSystem::Evaluate at (t, x, y) into the workspace — M (unless
+  // constant and held), C (the top rows of J), f when `forces`, P when the formulation has P
+  // rows, d only for rheonomic constraints — then A for velocity-level constraints.
+  void EvaluateModel(double t, ConstVectorRef x, ConstVectorRef y, bool forces);
+  // Dense path: M and J at (t, x), from the last pass when it was there (the residual IDA has
+  // just evaluated), else from a new one.
+  void EnsureEvaluatedAt(double t, ConstVectorRef x);
+  // V ← V − [d; b] (the time terms of C y − d and A y − b): d from the workspace (zero for
+  // scleronomic constraints), b from VelocityConstraintRhs.
   void SubtractTimeTerms(double t, ConstVectorRef x);
-  // The constraint rows of the residual from the workspace's V: index 3 [P; A y − b], index 2
-  // V, GGL [V; P] (the formulations at the top of this file). Shared by both residuals.
-  void ConstraintRows(double t, ConstVectorRef x, VectorRef rows);
+  // The constraint rows of the residual from the workspace's P and V: index 3 [P; A y − b],
+  // index 2 V, GGL [V; P] (the formulations at the top of this file). Shared by both residuals.
+  void ConstraintRows(VectorRef rows);
   // Residual of a model with declared structure (same formula as Residual), O(nnz).
   void SparseResidual(double t, const double* u, const double* u_dot, double* F);
   // The values of the "klu" Jacobian at (t, u, u̇), F = F(t, u, u̇), into the pattern.
   void Jacobian(double t, double cj, const double* u, const double* u_dot, const double* F);
+  // The analytic Newton matrix at (t, u, u̇) into the zeroed column-major nu × nu array J:
+  // the exact blocks from the pass at (t, x) and the model's tangents (uses_analytic_jacobian).
+  void AnalyticJacobian(double t, double cj, const double* u, const double* u_dot, double* J);
   // IDA's error weights 1/(rtol |u_i| + atol_i), scaled by h-powers for kScaleByStep.
   void Weights(const double* u, double* weights);
   // ‖P‖∞ and ‖V‖∞ at (t, x, y).
@@ -239,6 +261,8 @@ class IdaBaseline {
   const int nq_, nc_, nv_, nk_;  // nk = nc + nv
   const int nu_;                 // 2 nq + nk (+ nc for GGL)
   const bool sparse_;            // declared structure in use (options and model)
+  const bool rheonomic_;         // the model's IsRheonomic(): d = −P_t is evaluated
+  const bool analytic_;          // the analytic Jacobian in use (options and model)
   std::unique_ptr<Workspace> work_;
   std::unique_ptr<SparsePattern> pattern_;
   IdaStats stats_;

@@ -39,6 +39,16 @@ struct IdaBaseline::Workspace {
   std::vector<double> atol;         // nu, absolute tolerances
   std::vector<int> scale;           // nu, h-power of each weight (0: none, 1: h, 2: h²)
   bool mass_ready = false;          // M holds the constant mass matrix
+  // The point of the last one-pass evaluation (dense path): M, J hold their values at
+  // (t_evaluated, x_evaluated) when `evaluated`, so that the Jacobian at the point of the residual
+  // IDA has just computed reuses them.
+  Vector x_evaluated;  // n
+  double t_evaluated = 0.0;
+  bool evaluated = false;
+  // The model's second-order terms (analytic Jacobian only, TangentOutputs): K = ∂(M ẏ − f)/∂x,
+  // f_y = ∂f/∂y, H = ∂(Cᵀλ)/∂x, H_mu = ∂(Cᵀμ)/∂x (GGL), G = ∂(C y − d)/∂x; and the whole
+  // Newton matrix (nu × nu) when it is gathered into a sparse pattern.
+  Matrix K, f_y, H, H_mu, G, newton;
 };
 
 // The fixed CSC pattern of the KLU Jacobian and where each block's values go.

@@ -25,6 +25,16 @@ void IdaBaseline::Jacobian(double t, double cj, const double* u, const double* u
   Workspace& w = *work_;
   SparsePattern& p = *pattern_;
   const int n = nq_;
+  if (analytic_) {  // "klu": the analytic matrix gathered into the fixed pattern
+    w.newton.setZero();
+    AnalyticJacobian(t, cj, u, u_dot, w.newton.data());
+    for (int j = 0; j < nu_; ++j) {
+      for (sunindextype k = p.col_ptr[j]; k < p.col_ptr[j + 1]; ++k) {
+        p.values[k] = w.newton(p.row_ind[k], j);
+      }
+    }
+    return;
+  }
   double h = 0.0;
   if (ida_mem_ != nullptr) Check(IDAGetCurrentStep(ida_mem_, &h), "IDAGetCurrentStep");
 
@@ -38,24 +48,27 @@ void IdaBaseline::Jacobian(double t, double cj, const double* u, const double* u
     if (h * u_dot[j] < 0.0) inc = -inc;
     w.inc[j] = (u[j] + inc) - u[j];
   }
-
-  std::fill(p.values.begin(), p.values.end(), 0.0);
-  std::copy(u, u + nu_, w.u_pert.begin());
-  for (const std::vector<int>& group : p.groups) {
-    for (int j : group) w.u_pert[j] = u[j] + w.inc[j];
-    Residual(t, w.u_pert.data(), u_dot, w.F_pert.data());
-    ++residual_evals_;
-    ++stats_.residual_evals_jacobian;
-    for (int j : group) {
-      const double inv = 1.0 / w.inc[j];
-      for (const auto& entry : p.fd_entries[j]) {
-        p.values[entry.second] += (w.F_pert[entry.first] - F[entry.first]) * inv;
+  // The x, y columns by grouped forward differences of the residual, added to p.values.
+  auto difference_quotients = [&] {
+    std::copy(u, u + nu_, w.u_pert.begin());
+    for (const std::vector<int>& group : p.groups) {
+      for (int j : group) w.u_pert[j] = u[j] + w.inc[j];
+      Residual(t, w.u_pert.data(), u_dot, w.F_pert.data());
+      ++residual_evals_;
+      ++stats_.residual_evals_jacobian;
+      for (int j : group) {
+        const double inv = 1.0 / w.inc[j];
+        for (const auto& entry : p.fd_entries[j]) {
+          p.values[entry.second] += (w.F_pert[entry.first] - F[entry.first]) * inv;
+        }
+        w.u_pert[j] = u[j];
       }
-      w.u_pert[j] = u[j];
     }
-  }
+  };
 
-  // The exactly known blocks, at the unperturbed x.
+  // The exactly known blocks at the unperturbed x, then the difference quotients (which move
+  // the workspace's evaluation point).
+  std::fill(p.values.begin(), p.values.end(), 0.0);
   Eigen::Map<const Vector> x(u, n);
   if (sparse_) {
     if (!system_.HasConstantMass() || !w.mass_ready) {
@@ -72,14 +85,10 @@ void IdaBaseline::Jacobian(double t, double cj, const double* u, const double* u
       if (p.mu_entries[e] >= 0) p.values[p.mu_entries[e]] -= w.jac_values[e];
       if (p.P_entries[e] >= 0) p.values[p.P_entries[e]] += w.jac_values[e];
     }
+    difference_quotients();
     return;
   }
-  if (!system_.HasConstantMass() || !w.mass_ready) {
-    system_.Mass(t, x, w.M);
-    w.mass_ready = system_.HasConstantMass();
-  }
-  if (nc_ > 0) system_.ConstraintJacobian(t, x, w.J.topRows(nc_));
-  if (nv_ > 0) system_.VelocityConstraintMatrix(t, x, w.J.bottomRows(nv_));
+  EnsureEvaluatedAt(t, x);  // M and C of the residual IDA has just evaluated at u
   for (int i = 0; i < n; ++i) p.values[p.x_diag[i]] += cj;
   for (int j = 0; j < n; ++j) {
     for (int i = 0; i < n; ++i) {
@@ -115,6 +124,50 @@ void IdaBaseline::Jacobian(double t, double cj, const double* u, const double* u
       }
     }
   }
+  difference_quotients();
+}
+
+void IdaBaseline::AnalyticJacobian(double t, double cj, const double* u, const double* u_dot,
+                                   double* J) {
+  Workspace& w = *work_;
+  const int n = nq_, m = nc_;
+  Eigen::Map<const Vector> x(u, n), y(u + n, n);
+  Eigen::Map<Matrix> newton(J, nu_, nu_);
+  EnsureEvaluatedAt(t, x);  // M and C of the residual IDA has just evaluated at u
+  const bool ggl = options_.formulation == IdaFormulation::kGgl;
+  const bool has_V = options_.formulation != IdaFormulation::kIndex3;
+  TangentOutputs tangents;
+  tangents.a = u_dot + n;    // ẏ
+  tangents.w = u + 2 * n;    // λ (the holonomic ones: nv = 0 here)
+  tangents.K = w.K.data();
+  tangents.f_y = w.f_y.data();
+  tangents.H = w.H.data();
+  if (has_V && m > 0) tangents.G = w.G.data();
+  system_.EvaluateTangents(t, x, y, tangents);
+  if (ggl && m > 0) {
+    TangentOutputs mu_term;
+    mu_term.w = u + 2 * n + nk_;  // μ
+    mu_term.H = w.H_mu.data();
+    system_.EvaluateTangents(t, x, y, mu_term);
+  }
+  const auto C = w.J.topRows(m);
+  // Kinematic rows ẋ − y (− Cᵀμ): c_j I (− ∂(Cᵀμ)/∂x), −I, (−Cᵀ in the μ columns).
+  newton.block(0, 0, n, n).diagonal().setConstant(cj);
+  newton.block(0, n, n, n).diagonal().setConstant(-1.0);
+  if (ggl && m > 0) {
+    newton.block(0, 0, n, n) -= w.H_mu;
+    newton.block(0, 2 * n + nk_, n, m) = -C.transpose();
+  }
+  // Dynamic rows M ẏ − f − Cᵀλ: K − ∂(Cᵀλ)/∂x, c_j M − ∂f/∂y, −Cᵀ.
+  newton.block(n, 0, n, n) = w.K - w.H;
+  newton.block(n, n, n, n) = cj * w.M - w.f_y;
+  newton.block(n, 2 * n, n, m) = -C.transpose();
+  // Constraint rows: V = C y − d (index 2, GGL) and P (index 3, GGL).
+  if (has_V && m > 0) {
+    newton.block(2 * n, 0, m, n) = w.G;
+    newton.block(2 * n, n, m, n) = C;
+  }
+  if (DensePRow0() >= 0 && m > 0) newton.block(DensePRow0(), 0, m, n) = C;
 }
 
 Matrix IdaBaseline::GeneratedJacobian(double t, double cj, ConstVectorRef u, ConstVectorRef u_dot) {
@@ -128,13 +181,18 @@ Matrix IdaBaseline::GeneratedJacobian(double t_pattern, ConstVectorRef u_pattern
     CheckState(nu_, v, "u, u_dot", "GeneratedJacobian");
   }
   const Vector u_probe = u_pattern, u_dot_probe = u_dot_pattern;
-  ProbePattern(t_pattern, u_probe.data(), u_dot_probe.data());
   const Vector u_copy = u, u_dot_copy = u_dot;
   Vector F(nu_);
+  Matrix dense = Matrix::Zero(nu_, nu_);
+  if (analytic_ && options_.linear_solver == "dense") {  // no pattern: what IDA is given
+    Residual(t, u_copy.data(), u_dot_copy.data(), F.data());
+    AnalyticJacobian(t, cj, u_copy.data(), u_dot_copy.data(), dense.data());
+    return dense;
+  }
+  ProbePattern(t_pattern, u_probe.data(), u_dot_probe.data());
   Residual(t, u_copy.data(), u_dot_copy.data(), F.data());
   Jacobian(t, cj, u_copy.data(), u_dot_copy.data(), F.data());
   const SparsePattern& p = *pattern_;
-  Matrix dense = Matrix::Zero(nu_, nu_);
   for (int j = 0; j < nu_; ++j) {
     for (sunindextype k = p.col_ptr[j]; k < p.col_ptr[j + 1]; ++k) {
       dense(p.row_ind[k], j) = p.values[k];
@@ -148,6 +206,12 @@ int IdaBaseline::JacobianFn(double t, double cj, N_Vector u, N_Vector u_dot, N_V
                             N_Vector /*tmp3*/) {
   auto* self = static_cast<IdaBaseline*>(user_data);
   return GuardCallback(&self->error_, [&] {
+    if (self->analytic_ && SUNMatGetID(J) == SUNMATRIX_DENSE) {
+      // IDA zeroes the matrix before every call: write the entries in place (column-major).
+      self->AnalyticJacobian(t, cj, N_VGetArrayPointer(u), N_VGetArrayPointer(u_dot),
+                             SUNDenseMatrix_Data(J));
+      return;
+    }
     self->Jacobian(t, cj, N_VGetArrayPointer(u), N_VGetArrayPointer(u_dot), N_VGetArrayPointer(F));
     const SparsePattern& p = *self->pattern_;
     if (SUNMatGetID(J) == SUNMATRIX_DENSE) {

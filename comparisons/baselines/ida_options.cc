@@ -46,6 +46,9 @@ bool IdaOptions::IsValid(std::string* why) const {
   } else if (!non_negative(multiplier_atol)) {
     os << "multiplier_atol = " << multiplier_atol
        << ": expected 0 (same as atol) or a positive finite number";
+  } else if (!non_negative(mu_atol)) {
+    os << "mu_atol = " << mu_atol << ": expected 0 (same as multiplier_atol) or a positive "
+       << "finite number";
   } else if (formulation == IdaFormulation::kIndex3 && exclude_index3_velocities && !suppress_alg) {
     os << "exclude_index3_velocities needs suppress_alg = true (IDA leaves out of the error "
           "test exactly the components its id vector marks 0, the multipliers included)";

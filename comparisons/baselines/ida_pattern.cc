@@ -80,7 +80,8 @@ void IdaBaseline::ProbePattern(double t0, const double* u0, const double* u_dot0
       }
     }
   }
-  w.mass_ready = false;  // M was overwritten at the probe points
+  w.mass_ready = false;  // M and J were overwritten at the probe points
+  w.evaluated = false;
   // The P rows (index 3, GGL) get C exactly (ConstraintJacobian; automatic differentiation for
   // the models derived from AutoDiffMechanicalSystem), not by a difference quotient.
   const int P_row0 = DensePRow0();

@@ -4,6 +4,7 @@
 // the classical multiplier.
 #include <algorithm>
 #include <cmath>
+#include <cstddef>
 #include <memory>
 #include <sstream>
 
@@ -22,6 +23,11 @@ using ida_internal::NextUniform;
 namespace ida_internal {
 
 void CheckFinite(double t, const double* F, int size) {
+  // A sum is finite unless a term is not (or it overflows, which a residual does not near
+  // 1e308): one comparison per residual, the component searched only then.
+  double sum = 0.0;
+  for (int i = 0; i < size; ++i) sum += F[i];
+  if (std::isfinite(sum)) return;
   for (int i = 0; i < size; ++i) {
     if (!std::isfinite(F[i])) {
       std::ostringstream os;
@@ -34,33 +40,82 @@ void CheckFinite(double t, const double* F, int size) {
 
 }  // namespace ida_internal
 
+namespace {
+
+// y ← y + s A x for the column-major rows × cols matrix A with leading dimension ld: plain loops,
+// since for the small models of the dense path the dispatch of Eigen's run-time-sized products
+// costs more than their arithmetic (Andrews' residual: 3 300 instructions with them, 3 200 without).
+void MultiplyAdd(const double* A, int rows, int cols, int ld, const double* x, double s,
+                 double* y) {
+  for (int j = 0; j < cols; ++j) {
+    const double xj = s * x[j];
+    const double* column = A + static_cast<std::ptrdiff_t>(j) * ld;
+    for (int i = 0; i < rows; ++i) y[i] += column[i] * xj;
+  }
+}
+
+// y ← y + s Aᵀ x, A as in MultiplyAdd (x has rows entries, y cols).
+void MultiplyAddTransposed(const double* A, int rows, int cols, int ld, const double* x, double s,
+                           double* y) {
+  for (int j = 0; j < cols; ++j) {
+    const double* column = A + static_cast<std::ptrdiff_t>(j) * ld;
+    double sum = 0.0;
+    for (int i = 0; i < rows; ++i) sum += column[i] * x[i];
+    y[j] += s * sum;
+  }
+}
+
+}  // namespace
+
 void IdaBaseline::SubtractTimeTerms(double t, ConstVectorRef x) {
   Workspace& w = *work_;
-  if (nc_ > 0) {
-    system_.ConstraintTimeTerm(t, x, w.d);
-    w.V.head(nc_) -= w.d;
-  }
+  if (nc_ > 0 && rheonomic_) w.V.head(nc_) -= w.d;
   if (nv_ > 0) {
     system_.VelocityConstraintRhs(t, x, w.b);
     w.V.tail(nv_) -= w.b;
   }
 }
 
-void IdaBaseline::ConstraintRows(double t, ConstVectorRef x, VectorRef rows) {
-  const Vector& V = work_->V;
+void IdaBaseline::ConstraintRows(VectorRef rows) {
+  const Workspace& w = *work_;
   switch (options_.formulation) {
     case IdaFormulation::kIndex3:
-      if (nc_ > 0) system_.Constraint(t, x, rows.head(nc_));
-      if (nv_ > 0) rows.segment(nc_, nv_) = V.tail(nv_);
+      if (nc_ > 0) rows.head(nc_) = w.P;
+      if (nv_ > 0) rows.segment(nc_, nv_) = w.V.tail(nv_);
       break;
     case IdaFormulation::kIndex2:
-      rows = V;
+      rows = w.V;
       break;
     case IdaFormulation::kGgl:
-      rows.head(nk_) = V;
-      if (nc_ > 0) system_.Constraint(t, x, rows.tail(nc_));
+      rows.head(nk_) = w.V;
+      if (nc_ > 0) rows.tail(nc_) = w.P;
       break;
   }
+}
+
+void IdaBaseline::EvaluateModel(double t, ConstVectorRef x, ConstVectorRef y, bool forces) {
+  Workspace& w = *work_;
+  EvaluationOutputs out;
+  if (!system_.HasConstantMass() || !w.mass_ready) out.M = w.M.data();
+  if (forces) out.f = w.f.data();
+  if (nc_ > 0) {
+    out.C = w.J.data();
+    out.ld_C = nk_;
+    if (options_.formulation != IdaFormulation::kIndex2) out.P = w.P.data();
+    if (rheonomic_ && options_.formulation != IdaFormulation::kIndex3) out.d = w.d.data();
+  }
+  system_.Evaluate(t, x, y, out);
+  w.mass_ready = system_.HasConstantMass();
+  if (nv_ > 0) system_.VelocityConstraintMatrix(t, x, w.J.bottomRows(nv_));
+  w.x_evaluated = x;
+  w.t_evaluated = t;
+  w.evaluated = true;
+}
+
+void IdaBaseline::EnsureEvaluatedAt(double t, ConstVectorRef x) {
+  const Workspace& w = *work_;
+  if (w.evaluated && w.t_evaluated == t && w.x_evaluated == x) return;
+  EvaluateModel(t, x, x, /*forces=*/false);  // y is not used without f
 }
 
 void IdaBaseline::Residual(double t, const double* u, const double* u_dot, double* F) {
@@ -69,34 +124,28 @@ void IdaBaseline::Residual(double t, const double* u, const double* u_dot, doubl
     return;
   }
   Workspace& w = *work_;
-  Eigen::Map<const Vector> x(u, nq_), y(u + nq_, nq_), lambda(u + 2 * nq_, nk_);
-  Eigen::Map<const Vector> x_dot(u_dot, nq_), y_dot(u_dot + nq_, nq_);
-  Eigen::Map<Vector> F_x(F, nq_), F_y(F + nq_, nq_), F_c(F + 2 * nq_, nu_ - 2 * nq_);
+  Eigen::Map<const Vector> x(u, nq_), y(u + nq_, nq_);
+  Eigen::Map<Vector> F_c(F + 2 * nq_, nu_ - 2 * nq_);
 
-  if (!system_.HasConstantMass() || !w.mass_ready) {
-    system_.Mass(t, x, w.M);
-    w.mass_ready = system_.HasConstantMass();
-  }
-  system_.Forces(t, x, y, w.f);
-  if (nc_ > 0) system_.ConstraintJacobian(t, x, w.J.topRows(nc_));
-  if (nv_ > 0) system_.VelocityConstraintMatrix(t, x, w.J.bottomRows(nv_));
+  EvaluateModel(t, x, y, /*forces=*/true);
 
   // ẋ − y (− Cᵀμ) = 0 and M ẏ − (B + F) − Jᵀλ = 0.
-  F_x = x_dot - y;
+  const int n = nq_;
+  for (int i = 0; i < n; ++i) F[i] = u_dot[i] - u[n + i];
   if (options_.formulation == IdaFormulation::kGgl && nc_ > 0) {
-    Eigen::Map<const Vector> mu(u + 2 * nq_ + nk_, nc_);
-    F_x.noalias() -= w.J.topRows(nc_).transpose() * mu;
+    MultiplyAddTransposed(w.J.data(), nc_, n, nk_, u + 2 * n + nk_, -1.0, F);
   }
-  F_y.noalias() = w.M * y_dot;
-  F_y -= w.f;
-  F_y.noalias() -= w.J.transpose() * lambda;
+  for (int i = 0; i < n; ++i) F[n + i] = -w.f[i];
+  MultiplyAdd(w.M.data(), n, n, n, u_dot + n, 1.0, F + n);
+  MultiplyAddTransposed(w.J.data(), nk_, n, nk_, u + 2 * n, -1.0, F + n);
 
   // The constraint rows: V = [C y − d; A y − b] where the formulation uses it.
   if (options_.formulation != IdaFormulation::kIndex3 || nv_ > 0) {
-    w.V.noalias() = w.J * y;
+    w.V.setZero();
+    MultiplyAdd(w.J.data(), nk_, n, nk_, u + n, 1.0, w.V.data());
     SubtractTimeTerms(t, x);
   }
-  ConstraintRows(t, x, F_c);
+  ConstraintRows(F_c);
 
   CheckFinite(t, F, nu_);
 }
@@ -142,10 +191,12 @@ void IdaBaseline::SparseResidual(double t, const double* u, const double* u_dot,
     if (uses_V) w.V[r] += v * u[n + c];
   }
   if (uses_V) {
+    if (nc_ > 0 && rheonomic_) system_.ConstraintTimeTerm(t, x, w.d);
     SubtractTimeTerms(t, x);
   }
+  if (nc_ > 0 && options_.formulation != IdaFormulation::kIndex2) system_.Constraint(t, x, w.P);
   Eigen::Map<Vector> constraint_rows(F_c, nu_ - 2 * n);
-  ConstraintRows(t, x, constraint_rows);
+  ConstraintRows(constraint_rows);
   CheckFinite(t, F, nu_);
 }
 
@@ -155,11 +206,11 @@ void IdaBaseline::Violations(double t, const double* u, double* max_P, double* m
   *max_P = 0.0;
   *max_V = 0.0;
   if (nk_ == 0) return;
+  w.d.setZero();
   if (sparse_) {
     if (nc_ > 0) {
       system_.Constraint(t, x, w.P);
-      *max_P = w.P.cwiseAbs().maxCoeff();
-      system_.ConstraintTimeTerm(t, x, w.d);
+      if (rheonomic_) system_.ConstraintTimeTerm(t, x, w.d);
     }
     if (nv_ > 0) system_.VelocityConstraintRhs(t, x, w.b);
     system_.JacobianValues(t, x, w.jac_values.data());
@@ -167,23 +218,27 @@ void IdaBaseline::Violations(double t, const double* u, double* max_P, double* m
     for (size_t e = 0; e < w.jac_entries.size(); ++e) {
       w.V[w.jac_entries[e].first] += w.jac_values[e] * y[w.jac_entries[e].second];
     }
-    if (nc_ > 0) w.V.head(nc_) -= w.d;
-    if (nv_ > 0) w.V.tail(nv_) -= w.b;
-    *max_V = w.V.cwiseAbs().maxCoeff();
-    return;
+  } else {
+    // One pass for P, C and (rheonomic constraints) d; A and b per quantity.
+    EvaluationOutputs out;
+    if (nc_ > 0) {
+      out.P = w.P.data();
+      out.C = w.J.data();
+      out.ld_C = nk_;
+      if (rheonomic_) out.d = w.d.data();
+      system_.Evaluate(t, x, y, out);
+    }
+    if (nv_ > 0) {
+      system_.VelocityConstraintMatrix(t, x, w.J.bottomRows(nv_));
+      system_.VelocityConstraintRhs(t, x, w.b);
+    }
+    w.evaluated = false;  // J was overwritten away from the residual's point
+    w.V.noalias() = w.J * y;
   }
   if (nc_ > 0) {
-    system_.Constraint(t, x, w.P);
     *max_P = w.P.cwiseAbs().maxCoeff();
-    system_.ConstraintJacobian(t, x, w.J.topRows(nc_));
-    system_.ConstraintTimeTerm(t, x, w.d);
+    w.V.head(nc_) -= w.d;
   }
-  if (nv_ > 0) {
-    system_.VelocityConstraintMatrix(t, x, w.J.bottomRows(nv_));
-    system_.VelocityConstraintRhs(t, x, w.b);
-  }
-  w.V.noalias() = w.J * y;
-  if (nc_ > 0) w.V.head(nc_) -= w.d;
   if (nv_ > 0) w.V.tail(nv_) -= w.b;
   *max_V = w.V.cwiseAbs().maxCoeff();
 }

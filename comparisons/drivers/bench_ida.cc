@@ -91,8 +91,9 @@ void MeasureIda(const BenchFlags& flags, long N,
     const double rtol = 1e-4 * std::pow(10.0, -0.5 * step);
     BaselineTolerances tol;
     tol.rtol = tol.atol = rtol;
-    const IdaOptions options =
-        ExpertIdaOptions(chain, IdaFormulation::kGgl, tol, BaselineLinearSolver::kKlu);
+    // The h-scaled weights, as when the figures in comparisons/README.md were measured.
+    const IdaOptions options = ExpertIdaOptions(chain, IdaFormulation::kGgl, tol,
+                                                BaselineLinearSolver::kKlu, IdaWeights::kStepScaled);
     Vector end = start;
     std::unique_ptr<IdaBaseline> ida;
     RunSummary s;

@@ -28,6 +28,10 @@ CommandFn AddSoakCommand(CLI::App& bench);
 // `bench` is the app's bench subcommand.
 CommandFn AddBenchRhsCommand(CLI::App& bench);
 
+// dlm bench experts: the IDA baselines against the experts' hand-written IDA programs
+// (bench_experts_command.cc); `bench` is the app's bench subcommand.
+CommandFn AddBenchExpertsCommand(CLI::App& bench);
+
 // Exit statuses.
 constexpr int kExitOk = 0;
 constexpr int kExitRunFailed = 1;

@@ -2,7 +2,8 @@
 // dlm compare: work-precision comparison of dlm (discrete multiplier with several ERK tables,
 // fixed and adaptive steps, CVODE Adams), the classical and Baumgarte multipliers, and the
 // baselines CVODE with projection (Newton and fixed-point iteration) and IDA (index 3, index 2,
-// GGL), each set up by baseline_setup.h, on one benchmark problem.
+// GGL, each with three variants of its error weights), set up by baseline_setup.h, on one
+// benchmark problem.
 //
 // For every method its knob (the step h, or rtol) is swept from loose to tight (compare_setup.h);
 // each run is timed (RunSummary::wall_seconds, the integration itself, where the solver reports
@@ -289,7 +290,11 @@ CommandFn AddCompareCommand(CLI::App& app) {
   CLI::App* cmd = app.add_subcommand(
       "compare",
       "Work-precision comparison of dlm with the classical and Baumgarte multipliers, CVODE "
-      "with projection and IDA (index 3, index 2, GGL) on one problem: CSV, JSON and PNG");
+      "with projection (methods bdf-newton, bdf-fixed-point) and IDA (index 3, index 2, GGL, "
+      "each with the error weights bdf = IDA's defaults, bdf-h-scaled = the multipliers' "
+      "weights times h, bdf-loose-algebraic = a large atol on mu for GGL, on lambda otherwise) "
+      "on one problem, tolerances 3 per decade; the ratio tables read each row's lower "
+      "envelope: CSV, JSON and PNG");
   cmd->add_option("--problem", flags->problem,
                   "Problem name (pendulum, andrews, caraxis, chain, n-four-bar)")
       ->required();
@@ -297,7 +302,8 @@ CommandFn AddCompareCommand(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--repeats", flags->repeats, "Timed repeats per run (the median is reported)")
       ->capture_default_str();
-  cmd->add_flag("--quick", flags->quick, "A reduced sweep (every third knob value; for tests)");
+  cmd->add_flag("--quick", flags->quick,
+                "A reduced sweep (every third step, every ninth tolerance; for tests)");
   cmd->add_option("--param", flags->params,
                   "Problem parameter NAME=VALUE (repeatable; chain defaults to links=100)");
   cmd->add_option("--budget", flags->budget,

@@ -2,6 +2,7 @@
 // The ratio tables of `dlm compare` (compare_ratios.h).
 #include "drivers/compare_ratios.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <iostream>
@@ -24,7 +25,7 @@ double TimeAt(const std::vector<const Row*>& sweep, double target, MatchOn match
     if (!r->summary.ok()) continue;
     points.push_back({match == MatchOn::kPositions ? r->err_x : r->err_xy(), r->wall_min});
   }
-  return InterpolatedTime(points, target);
+  return LowerEnvelopeAt(points, target).seconds;
 }
 
 void Keep(double t, const std::string& label, double* best, std::string* best_label) {
@@ -60,6 +61,53 @@ double InterpolatedTime(const std::vector<ErrorTime>& sweep, double target) {
     before = &p;
   }
   return NAN;
+}
+
+double EnvelopeAt::Interpolate(double v_below, double v_above) const {
+  if (above < 0 || fraction == 1.0) return v_below;
+  return std::exp((1.0 - fraction) * std::log(v_above) + fraction * std::log(v_below));
+}
+
+EnvelopeAt LowerEnvelopeAt(const std::vector<ErrorTime>& sweep, double target) {
+  std::vector<int> usable;
+  for (size_t i = 0; i < sweep.size(); ++i) {
+    const ErrorTime& p = sweep[i];
+    if (p.error >= 0.0 && std::isfinite(p.error) && p.seconds > 0.0 && std::isfinite(p.seconds)) {
+      usable.push_back(static_cast<int>(i));
+    }
+  }
+  std::sort(usable.begin(), usable.end(), [&](int a, int b) {
+    return sweep[a].error < sweep[b].error ||
+           (sweep[a].error == sweep[b].error && sweep[a].seconds < sweep[b].seconds);
+  });
+  // The envelope: each point faster than every point of smaller error.
+  std::vector<int> envelope;
+  for (int i : usable) {
+    if (envelope.empty() || sweep[i].seconds < sweep[envelope.back()].seconds) {
+      envelope.push_back(i);
+    }
+  }
+  EnvelopeAt at;
+  for (size_t k = 0; k < envelope.size(); ++k) {
+    if (sweep[envelope[k]].error > target) {
+      if (k == 0) return at;  // nothing at or below the target
+      at.above = envelope[k];
+      break;
+    }
+    at.below = envelope[k];
+  }
+  if (at.below < 0) return at;
+  const ErrorTime& lo = sweep[at.below];
+  at.seconds = lo.seconds;
+  if (at.above < 0 || lo.error == 0.0) {
+    at.above = -1;
+    return at;
+  }
+  const ErrorTime& hi = sweep[at.above];
+  // Weight of `below` in log-log: 0 at the error of `above`, 1 at that of `below`.
+  at.fraction = (std::log(target) - std::log(hi.error)) / (std::log(lo.error) - std::log(hi.error));
+  at.seconds = at.Interpolate(lo.seconds, hi.seconds);
+  return at;
 }
 
 std::vector<RatioLine> RatioTables(const std::vector<Row>& rows) {

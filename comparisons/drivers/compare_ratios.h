@@ -1,8 +1,7 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // The speed ratios of `dlm compare`, computed by dlm itself: for each target error (10⁻⁴ … 10⁻⁸,
-// "4–8 digits") the time each method needs to reach it, interpolated in log-log between the two
-// sweep points that bracket it (the first run of the sweep at or below the target and the one
-// before it), and the ratios of
+// "4–8 digits") the time each method needs to reach it, read off the lower envelope of its sweep
+// (LowerEnvelopeAt: the fastest runs at each error, joined in log-log), and the ratios of
 //
 //   the fastest IDA formulation, the fastest CVODE-projection variant
 //     over  the best dlm configuration (any ERK table, fixed or adaptive, or CVODE Adams;
@@ -12,9 +11,10 @@
 //
 // once matched on the position error and once on max(position, velocity) error. The time of a
 // run is its fastest repeat (Row::wall_min: the least disturbed by other processes on a shared
-// machine; the median and the slowest are in the CSV). A method whose loosest run is already
-// below the target is charged that run's time (no extrapolation); one that never reaches it is
-// left out.
+// machine; the median and the slowest are in the CSV). A method whose envelope is below the
+// target everywhere is charged its cheapest run (no extrapolation); one that never reaches the
+// target is left out. Each variant of a baseline (IDA's error weights) is a method of its own,
+// so the fastest is taken at each error.
 #ifndef DLM_COMPARISONS_DRIVERS_COMPARE_RATIOS_H_
 #define DLM_COMPARISONS_DRIVERS_COMPARE_RATIOS_H_
 
@@ -57,6 +57,22 @@ struct ErrorTime {
 // NaN when no point reaches it. Points with a negative or non-finite error, or a non-positive
 // time, are skipped. (Shared by `dlm compare` and `dlm bench scaling`.)
 double InterpolatedTime(const std::vector<ErrorTime>& sweep, double target);
+
+// The lower envelope of a sweep in the work-precision plane at `target`: of the usable points
+// (as for InterpolatedTime) those that no other point beats in both error and time (error
+// ascending, time descending), joined in log-log; `seconds` is its time at the target error,
+// interpolated between the envelope's last point at or below the target (`below`, an index into
+// `sweep`) and its first point above (`above`; −1 when none: that point's own time) with weight
+// `fraction` on `below` (log-log, 1 at `below`). NaN and −1 when no point reaches the target.
+struct EnvelopeAt {
+  double seconds = NAN;
+  int below = -1, above = -1;
+  double fraction = 1.0;
+  // exp((1 − fraction) log v_above + fraction log v_below): another quantity of the same two
+  // points (the steps, say) at the target; v_below when there is no point above.
+  double Interpolate(double v_below, double v_above) const;
+};
+EnvelopeAt LowerEnvelopeAt(const std::vector<ErrorTime>& sweep, double target);
 
 // Which error the ratios are matched on.
 enum class MatchOn { kPositions, kPositionsAndVelocities };

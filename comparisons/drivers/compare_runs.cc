@@ -113,9 +113,13 @@ RunResult RunOnce(const ProblemSetup& setup, const MethodSpec& spec, double knob
         r.jac_evals = solver.stats().jacobian_evals;
       } else {
         IdaFormulation formulation = IdaFormulation::kGgl;
-        FromString(spec.solver, &formulation);
-        IdaBaseline solver(system,
-                           ExpertIdaOptions(system, formulation, tol, BaselineLinearSolver::kAuto));
+        IdaWeights weights = IdaWeights::kDefault;
+        if (!FromString(spec.solver, &formulation) || !FromMethodName(spec.method, &weights)) {
+          throw Error(ReturnCode::kIllInput,
+                      "unknown IDA row " + spec.solver + "/" + spec.method + " (baseline_setup.h)");
+        }
+        IdaBaseline solver(system, ExpertIdaOptions(system, formulation, tol,
+                                                    BaselineLinearSolver::kAuto, weights));
         r.summary =
             solver.Run(0.0, problem.x0, problem.y0, setup.t_end, setup.grid(),
                        [&](double t, ConstVectorRef x, ConstVectorRef y, ConstVectorRef lambda,
@@ -187,7 +191,7 @@ Reference ExactReference(const ProblemSetup& setup, const std::string& what,
      << ", for every row";
   if (!setup.point.empty()) os << "; errors of the scored point's coordinates, Euclidean";
   ref.description = os.str();
-  RunResult probe = RunOnce(setup, {"ida-ggl", "ggl", "bdf", "rtol", {}}, 1e-6, Scales());
+  RunResult probe = RunOnce(setup, {"ida-ggl", "ggl", "bdf-h-scaled", "rtol", {}}, 1e-6, Scales());
   if (!probe.summary.ok()) {
     probe = RunOnce(setup, {"dlm", "discrete", "rk4", "h", {}}, setup.grid() / 10.0, Scales());
   }
@@ -246,12 +250,13 @@ Reference MakeReference(const ProblemSetup& setup, bool progress) {
                 "reference A (cvode-projection, rtol 1e-12) failed: " + a.summary.message);
   }
   if (progress) std::cerr << "dlm compare: reference B (ida-ggl, rtol 1e-11)\n";
-  const MethodSpec ggl = {"ida-ggl", "ggl", "bdf", "rtol", {}};
+  // IDA-GGL with the h-scaled weights: it runs on every problem here at these tolerances.
+  const MethodSpec ggl = {"ida-ggl", "ggl", "bdf-h-scaled", "rtol", {}};
   RunResult b = RunOnce(setup, ggl, 1e-11, a.seen, 1e-13);
-  std::string b_desc = "ida-ggl at rtol 1e-11, atol 1e-13";
+  std::string b_desc = "ida-ggl (h-scaled weights) at rtol 1e-11, atol 1e-13";
   if (!b.summary.ok()) {
     b = RunOnce(setup, ggl, 1e-10, a.seen, 1e-12);
-    b_desc = "ida-ggl at rtol 1e-10, atol 1e-12 (rtol 1e-11 failed)";
+    b_desc = "ida-ggl (h-scaled weights) at rtol 1e-10, atol 1e-12 (rtol 1e-11 failed)";
     if (!b.summary.ok()) {
       throw Error(b.summary.status, "reference B (ida-ggl) failed: " + b.summary.message);
     }

@@ -4,6 +4,7 @@
 
 #include <cmath>
 
+#include "baselines/baseline_setup.h"
 #include "drivers/simulation.h"
 
 namespace dlm {
@@ -19,9 +20,12 @@ std::vector<double> Geometric(double loose, double tight, int per_decade) {
   return v;
 }
 
-std::vector<double> EveryThird(const std::vector<double>& v) {
+// Tolerances per decade of every tolerance sweep (the fixed steps are 1-2-5 grids: 3 too).
+constexpr int kPerDecade = 3;
+
+std::vector<double> EveryNth(const std::vector<double>& v, size_t n) {
   std::vector<double> r;
-  for (size_t i = 0; i < v.size(); i += 3) r.push_back(v[i]);
+  for (size_t i = 0; i < v.size(); i += n) r.push_back(v[i]);
   return r;
 }
 
@@ -34,32 +38,32 @@ ProblemSetup SetupFor(const std::string& name, const ParameterValues& overrides,
   if (name == "pendulum") {
     s.t_end = 10.0;
     s.hs = {0.1, 0.05, 0.02, 0.01, 0.005, 0.002, 0.001};
-    s.rtols = Geometric(1e-3, 1e-11, 1);
+    s.rtols = Geometric(1e-3, 1e-11, kPerDecade);
     s.alpha = s.beta = 5.0;  // ω0 = 3.1 rad/s; β h ≤ 0.5 over the sweep
   } else if (name == "andrews") {
     s.t_end = 0.03;
     s.hs = {1e-3, 5e-4, 2e-4, 1e-4, 5e-5, 2e-5, 1e-5};
-    s.rtols = Geometric(1e-3, 1e-11, 1);
+    s.rtols = Geometric(1e-3, 1e-11, kPerDecade);
     s.alpha = s.beta = 1000.0;  // the motion's time scale ~1e-3 s; β h ≤ 1 over the sweep
   } else if (name == "caraxis") {
     s.t_end = 3.0;
     s.hs = {0.05, 0.02, 0.01, 5e-3, 2e-3, 1e-3, 5e-4, 2e-4, 1e-4};
-    s.rtols = Geometric(1e-3, 1e-11, 1);
+    s.rtols = Geometric(1e-3, 1e-11, kPerDecade);
     s.alpha = s.beta = 20.0;  // springs near 45 rad/s; β h ≤ 1 over the sweep
   } else if (name == "chain") {
     if (!s.params.count("links")) s.params["links"] = 100;
     s.t_end = 2.0;
     s.hs = {1e-2, 5e-3, 2e-3, 1e-3, 5e-4, 2e-4};
-    s.rtols = Geometric(1e-3, 1e-10, 1);
-    s.base_rtols = Geometric(1e-3, 1e-11, 1);
+    s.rtols = Geometric(1e-3, 1e-10, kPerDecade);
+    s.base_rtols = Geometric(1e-3, 1e-11, kPerDecade);
     s.alpha = s.beta = 20.0;
   } else if (name == "n-four-bar") {
     // IFToMM A02: 400 outputs on [0, 20], B0 within 1e-3 at each; the flat start is singular.
     s.t_end = 20.0;
     s.grid_intervals = 400;
     s.hs = {0.05, 0.025, 0.05 / 3.0, 0.0125, 0.01, 5e-3, 2.5e-3, 1e-3};
-    s.rtols = Geometric(1e-3, 1e-10, 1);
-    s.base_rtols = Geometric(1e-3, 1e-10, 1);
+    s.rtols = Geometric(1e-3, 1e-10, kPerDecade);
+    s.base_rtols = Geometric(1e-3, 1e-10, kPerDecade);
     s.alpha = s.beta = 10.0;  // ω₀ = 3.3 rad/s, peak crank rate 6.7 rad/s; β h ≤ 0.5
     s.point = {0, 1};
     s.requirement = 1e-3;
@@ -70,14 +74,14 @@ ProblemSetup SetupFor(const std::string& name, const ParameterValues& overrides,
     // Any other mechanical problem: a generic sweep on [0, 1].
     s.t_end = 1.0;
     s.hs = {0.01, 5e-3, 2e-3, 1e-3, 5e-4};
-    s.rtols = Geometric(1e-3, 1e-10, 1);
+    s.rtols = Geometric(1e-3, 1e-10, kPerDecade);
     s.alpha = s.beta = 10.0;
   }
-  if (s.base_rtols.empty()) s.base_rtols = Geometric(1e-3, 1e-12, 1);
+  if (s.base_rtols.empty()) s.base_rtols = Geometric(1e-3, 1e-12, kPerDecade);
   if (quick) {
-    s.hs = EveryThird(s.hs);
-    s.rtols = EveryThird(s.rtols);
-    s.base_rtols = EveryThird(s.base_rtols);
+    s.hs = EveryNth(s.hs, 3);
+    s.rtols = EveryNth(s.rtols, 3 * kPerDecade);  // one per three decades
+    s.base_rtols = EveryNth(s.base_rtols, 3 * kPerDecade);
   }
   return s;
 }
@@ -104,9 +108,13 @@ std::vector<MethodSpec> MethodsFor(const ProblemSetup& s) {
   }
   m.push_back({"cvode-projection", "projection", "bdf-newton", "rtol", s.base_rtols});
   m.push_back({"cvode-projection", "projection", "bdf-fixed-point", "rtol", s.base_rtols});
-  m.push_back({"ida-index3", "index3", "bdf", "rtol", s.base_rtols});
-  m.push_back({"ida-index2", "index2", "bdf", "rtol", s.base_rtols});
-  m.push_back({"ida-ggl", "ggl", "bdf", "rtol", s.base_rtols});
+  // IDA: each formulation with each variant of the error weights (baseline_setup.h), IDA's
+  // defaults first under the plain method name "bdf".
+  for (const char* f : {"index3", "index2", "ggl"}) {
+    for (IdaWeights w : AllIdaWeights()) {
+      m.push_back({std::string("ida-") + f, f, MethodName(w), "rtol", s.base_rtols});
+    }
+  }
   return m;
 }
 

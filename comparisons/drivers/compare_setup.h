@@ -17,7 +17,9 @@ namespace dlm {
 struct MethodSpec {
   std::string solver;       // dlm, cvode-projection, ida-index3, ida-index2, ida-ggl
   std::string formulation;  // discrete, classical, baumgarte; index3, index2, ggl; projection
-  std::string method;       // ERK table or cvode-adams; bdf (IDA), bdf-newton, bdf-fixed-point
+  std::string method;       // ERK table or cvode-adams; bdf-newton, bdf-fixed-point (CVODE);
+                            // IDA's error weights: bdf (IDA's defaults), bdf-h-scaled,
+                            // bdf-loose-algebraic (baseline_setup.h, IdaWeights)
   std::string knob;         // "h" (fixed steps) or "rtol"
   std::vector<double> values;
 };
@@ -49,7 +51,8 @@ struct ProblemSetup {
   Vector Scored(ConstVectorRef v) const;
 };
 
-// The settings of `name` with the user's parameter overrides; `quick` keeps every third knob.
+// The settings of `name` with the user's parameter overrides: tolerances swept with 3 values per
+// decade, fixed steps on 1-2-5 grids; `quick` keeps every third step and every ninth tolerance.
 ProblemSetup SetupFor(const std::string& name, const ParameterValues& overrides, bool quick);
 
 // Every method of the comparison with its sweep.

@@ -137,8 +137,14 @@ void ApplyExpertSettings(const SimulationRequest& request, const MechanicalSyste
     return;
   }
   IdaFormulation formulation = IdaFormulation::kGgl;
+  IdaWeights weights = IdaWeights::kDefault;
+  if (!FromString(request.ida_weights, &weights)) {
+    throw Error(ReturnCode::kIllInput,
+                "--ida-weights '" + request.ida_weights + "': expected default, h-scaled or "
+                "loose-algebraic");
+  }
   if (FromString(options->solver, &formulation)) {
-    options->ida = ExpertIdaOptions(system, formulation, tolerances, linear_solver);
+    options->ida = ExpertIdaOptions(system, formulation, tolerances, linear_solver, weights);
   }
 }
 

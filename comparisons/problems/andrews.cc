@@ -173,6 +173,91 @@ void Andrews::Evaluate(double, ConstVectorRef q, ConstVectorRef v,
   }
 }
 
+// The derivatives of the formulas of Evaluate (see the header), one set of sines and cosines.
+// Longer than ~80 lines: each block is one matrix of TangentOutputs, entry by entry.
+void Andrews::EvaluateTangents(double, ConstVectorRef q, ConstVectorRef v,
+                               const TangentOutputs& out) const {
+  const SinCos b = Of(q[0]), T = Of(q[1]), g = Of(q[2]), P = Of(q[3]), dl = Of(q[4]),
+               O = Of(q[5]), ep = Of(q[6]);
+  const SinCos bT = Sum(b, T), Pd = Sum(P, dl), Oe = Sum(O, ep);
+  const double eea = p_.e - p_.ea, zffa = p_.zf - p_.fa;
+  const double k2 = p_.m2 * p_.da * p_.rr, k4 = p_.m4 * p_.zt * eea, k6 = p_.m6 * p_.u * zffa;
+  using Map7 = Eigen::Map<Eigen::Matrix<double, 7, 7>>;
+  if (out.K) {
+    // ∂(M a)/∂q − ∂f/∂q: columns Θ (M00, M01, f0, f1), γ (the spring), Φ (M34, M44, f3, f4)
+    // and Ω (M56, M66, f5, f6).
+    const double* a = out.a;
+    Map7 K(out.K);
+    K.setZero();
+    K(0, 1) = k2 * T.s * (2.0 * a[0] + a[1]) + k2 * v[1] * (v[1] + 2.0 * v[0]) * T.c;
+    K(1, 1) = k2 * T.s * a[0] - k2 * v[0] * v[0] * T.c;
+    const double xd = p_.sd * g.c + p_.sc * g.s + p_.xb, yd = p_.sd * g.s - p_.sc * g.c + p_.yb;
+    const double xd1 = p_.sc * g.c - p_.sd * g.s, yd1 = p_.sd * g.c + p_.sc * g.s;
+    const double dx = xd - p_.xc, dy = yd - p_.yc, Lsp = std::hypot(dx, dy);
+    const double F = -p_.c0 * (Lsp - p_.l0) / Lsp, S = dx * xd1 + dy * yd1;
+    const double S1 = xd1 * xd1 + yd1 * yd1 - dx * (xd - p_.xb) - dy * (yd - p_.yb);
+    const double F1 = -p_.c0 * p_.l0 * S / (Lsp * Lsp * Lsp);
+    K(2, 2) = -(F1 * S + F * S1);
+    K(3, 3) = k4 * P.c * a[4] + k4 * v[4] * v[4] * P.s;
+    K(4, 3) = k4 * P.c * (a[3] + 2.0 * a[4]) - k4 * v[3] * (v[3] + 2.0 * v[4]) * P.s;
+    K(5, 5) = -k6 * O.c * a[6] - k6 * v[6] * v[6] * O.s;
+    K(6, 5) = -k6 * O.c * (a[5] + 2.0 * a[6]) + k6 * v[5] * (v[5] + 2.0 * v[6]) * O.s;
+  }
+  if (out.f_y) {
+    Map7 D(out.f_y);
+    D.setZero();
+    D(0, 0) = -2.0 * k2 * v[1] * T.s;
+    D(0, 1) = -k2 * (2.0 * v[1] + 2.0 * v[0]) * T.s;
+    D(1, 0) = 2.0 * k2 * v[0] * T.s;
+    D(3, 4) = 2.0 * k4 * v[4] * P.c;
+    D(4, 3) = -k4 * (2.0 * v[3] + 2.0 * v[4]) * P.c;
+    D(4, 4) = -2.0 * k4 * v[3] * P.c;
+    D(5, 6) = -2.0 * k6 * v[6] * O.c;
+    D(6, 5) = k6 * (2.0 * v[5] + 2.0 * v[6]) * O.c;
+    D(6, 6) = 2.0 * k6 * v[5] * O.c;
+  }
+  if (out.H) {
+    // Σ w_r ∂²g_r/∂q²: the rows with cx (1, 3, 5) and cy (2, 4, 6) share the β, Θ block.
+    const double* w = out.w;
+    const double wx = w[0] + w[2] + w[4], wy = w[1] + w[3] + w[5];
+    const double bb = wx * (-p_.rr * b.c + p_.d * bT.c) + wy * (-p_.rr * b.s + p_.d * bT.s);
+    const double bTh = wx * p_.d * bT.c + wy * p_.d * bT.s;
+    const double PP = w[2] * p_.e * Pd.s - w[3] * p_.e * Pd.c;
+    const double OO = w[4] * p_.zf * Oe.c + w[5] * p_.zf * Oe.s;
+    Map7 H(out.H);
+    H.setZero();
+    H(0, 0) = bb;
+    H(0, 1) = H(1, 0) = H(1, 1) = bTh;
+    H(2, 2) = w[0] * p_.ss * g.s - w[1] * p_.ss * g.c;
+    H(3, 3) = H(3, 4) = H(4, 3) = PP;
+    H(4, 4) = PP + w[2] * p_.zt * dl.c + w[3] * p_.zt * dl.s;
+    H(5, 5) = H(5, 6) = H(6, 5) = OO;
+    H(6, 6) = OO + w[4] * p_.u * ep.s - w[5] * p_.u * ep.c;
+  }
+  if (out.G) {
+    // Row r: (∂²g_r/∂q² q̇)ᵀ.
+    Eigen::Map<Eigen::Matrix<double, 6, 7>> G(out.G);
+    G.setZero();
+    const double wbT = v[0] + v[1], wPd = v[3] + v[4], wOe = v[5] + v[6];
+    for (int r = 0; r < 6; r += 2) {
+      G(r, 0) = -p_.rr * b.c * v[0] + p_.d * bT.c * wbT;
+      G(r, 1) = p_.d * bT.c * wbT;
+      G(r + 1, 0) = -p_.rr * b.s * v[0] + p_.d * bT.s * wbT;
+      G(r + 1, 1) = p_.d * bT.s * wbT;
+    }
+    G(0, 2) = p_.ss * g.s * v[2];
+    G(1, 2) = -p_.ss * g.c * v[2];
+    G(2, 3) = p_.e * Pd.s * wPd;
+    G(2, 4) = p_.e * Pd.s * wPd + p_.zt * dl.c * v[4];
+    G(3, 3) = -p_.e * Pd.c * wPd;
+    G(3, 4) = -p_.e * Pd.c * wPd + p_.zt * dl.s * v[4];
+    G(4, 5) = p_.zf * Oe.c * wOe;
+    G(4, 6) = p_.zf * Oe.c * wOe + p_.u * ep.s * v[6];
+    G(5, 5) = p_.zf * Oe.s * wOe;
+    G(5, 6) = p_.zf * Oe.s * wOe - p_.u * ep.c * v[6];
+  }
+}
+
 double Andrews::SpringLength(double gamma) const {
   const double xd = p_.sd * std::cos(gamma) + p_.sc * std::sin(gamma) + p_.xb;
   const double yd = p_.sd * std::sin(gamma) - p_.sc * std::cos(gamma) + p_.yb;

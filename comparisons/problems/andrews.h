@@ -80,6 +80,15 @@ class Andrews final : public AutoDiffMechanicalSystem<Andrews> {
   //        zf cΩε (Ω̇+ε̇)² + u sε ε̇², zf sΩε (Ω̇+ε̇)² − u cε ε̇².
   void Evaluate(double t, ConstVectorRef x, ConstVectorRef y,
                 const EvaluationOutputs& out) const override;
+  // Scleronomic: d = 0.
+  bool IsRheonomic() const override { return false; }
+  // K = ∂(M a − f)/∂q, ∂f/∂q̇, H = Σ w_r ∂²g_r/∂q² and ∂(C q̇)/∂q from one set of sines and
+  // cosines: the derivatives of the formulas of Mass, Forces and Evaluate's C, written out
+  // (∂M/∂q has entries in the columns Θ, Φ, Ω only; the spring f3 = F S, S = (xd−xc) xd' +
+  // (yd−yc) yd', has ∂f3/∂γ = F' S + F S' with F' = −c0 l0 S / Lsp³).
+  bool HasTangents() const override { return true; }
+  void EvaluateTangents(double t, ConstVectorRef x, ConstVectorRef y,
+                        const TangentOutputs& out) const override;
   // P = g:
   //   g1 = rr cosβ − d cβΘ − ss sinγ − xb         g2 = rr sinβ − d sβΘ + ss cosγ − yb
   //   g3 = rr cosβ − d cβΘ − e sΦδ − zt cosδ − xa  g4 = rr sinβ − d sβΘ + e cΦδ − zt sinδ − ya

@@ -22,6 +22,7 @@ class DoublePendulum : public AutoDiffMechanicalSystem<DoublePendulum> {
 
   void Mass(double t, ConstVectorRef x, MatrixRef M) const override;
   bool HasConstantMass() const override { return true; }
+  bool IsRheonomic() const override { return false; }  // P does not contain t
   void Forces(double t, ConstVectorRef x, ConstVectorRef y, VectorRef f) const override;
   // P₁ = |p₁|² − l₁², P₂ = |p₂ − p₁|² − l₂².
   template <typename T>

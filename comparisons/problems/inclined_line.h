@@ -28,6 +28,7 @@ class InclinedLine : public MechanicalSystem {
   void Forces(double t, ConstVectorRef x, ConstVectorRef y, VectorRef f) const override;
   void Constraint(double t, ConstVectorRef x, VectorRef P) const override;
   void ConstraintJacobian(double t, ConstVectorRef x, MatrixRef C) const override;
+  bool IsRheonomic() const override { return false; }  // d = 0
   void AccelerationTerm(double t, ConstVectorRef x, ConstVectorRef y,
                         VectorRef a) const override;
 

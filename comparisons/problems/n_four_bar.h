@@ -55,6 +55,7 @@ class NFourBar : public MechanicalSystem {
   void Forces(double t, ConstVectorRef x, ConstVectorRef y, VectorRef f) const override;
   void Constraint(double t, ConstVectorRef x, VectorRef P) const override;
   void ConstraintJacobian(double t, ConstVectorRef x, MatrixRef C) const override;
+  bool IsRheonomic() const override { return false; }  // d = 0
   void AccelerationTerm(double t, ConstVectorRef x, ConstVectorRef y, VectorRef a) const override;
 
   // The structure: C's pattern from ForEachJacobianEntry (6 nonzeros per row at most).

@@ -50,6 +50,23 @@ void Pendulum::Evaluate(double t, ConstVectorRef x, ConstVectorRef y,
   if (out.acc) out.acc[0] = 2.0 * (y[0] * y[0] + y[1] * y[1]);
 }
 
+bool Pendulum::IsRheonomic() const { return typeid(*this) != typeid(Pendulum); }
+
+bool Pendulum::HasTangents() const { return typeid(*this) == typeid(Pendulum); }
+
+void Pendulum::EvaluateTangents(double t, ConstVectorRef x, ConstVectorRef y,
+                                const TangentOutputs& out) const {
+  if (!HasTangents()) {
+    MechanicalSystem::EvaluateTangents(t, x, y, out);
+    return;
+  }
+  using Map2 = Eigen::Map<Eigen::Matrix2d>;
+  if (out.K) Map2(out.K).setZero();  // M = m I and f = (0, −m g) are constant
+  if (out.f_y) Map2(out.f_y).setZero();
+  if (out.H) Map2(out.H) = 2.0 * out.w[0] * Eigen::Matrix2d::Identity();
+  if (out.G) out.G[0] = 2.0 * y[0], out.G[1] = 2.0 * y[1];
+}
+
 ProblemSpec PendulumProblem() {
   ProblemSpec spec;
   spec.name = "pendulum";

@@ -27,6 +27,12 @@ class Pendulum : public AutoDiffMechanicalSystem<Pendulum> {
   // M and f from Mass and Forces; P, C = 2 (x₁, x₂), d = 0, Ċy = 2 (y₁² + y₂²) in one pass.
   void Evaluate(double t, ConstVectorRef x, ConstVectorRef y,
                 const EvaluationOutputs& out) const override;
+  // Scleronomic (d = 0), and K = 0, ∂f/∂y = 0, H = 2 w I, ∂(C y)/∂x = 2 yᵀ: for Pendulum
+  // itself; a derived class (which may override any member) gets the defaults.
+  bool IsRheonomic() const override;
+  bool HasTangents() const override;
+  void EvaluateTangents(double t, ConstVectorRef x, ConstVectorRef y,
+                        const TangentOutputs& out) const override;
   // P = x₁² + x₂² − l².
   template <typename T>
   void EvalP(const T* x, const T&, T* P) const {

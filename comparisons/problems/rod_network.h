@@ -54,6 +54,7 @@ class RodNetwork : public MechanicalSystem {
     C.setZero();
     ForEachJacobianEntry(x, [&C](int row, int col, double value) { C(row, col) = value; });
   }
+  bool IsRheonomic() const override { return false; }  // d = 0
   // (Ċ y)_r = 2 |y_b − y_a|² (d = 0).
   void AccelerationTerm(double, ConstVectorRef, ConstVectorRef y, VectorRef a_out) const override {
     derived().ForEachRod([&](int r, int a, int b) { a_out[r] = 2.0 * SquaredDifference(y, a, b); });

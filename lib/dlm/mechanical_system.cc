@@ -51,6 +51,12 @@ void MechanicalSystem::JacobianPattern(
 void MechanicalSystem::JacobianValues(double, ConstVectorRef, double*) const {
   NotDeclared("a sparse constraint Jacobian (JacobianValues)");
 }
+void MechanicalSystem::EvaluateTangents(double, ConstVectorRef, ConstVectorRef,
+                                        const TangentOutputs&) const {
+  throw Error(ReturnCode::kIllInput,
+              "the model does not declare its second-order terms (EvaluateTangents, "
+              "HasTangents() is false); use difference quotients of Evaluate");
+}
 void MechanicalSystem::MassBlocks(double, ConstVectorRef, double*) const {
   NotDeclared("a block-diagonal mass matrix (MassBlocks)");
 }

@@ -54,6 +54,18 @@ struct DLM_CORE_EXPORT EvaluationOutputs {
   double* acc = nullptr;  ///< Ċy − ḋ, m
 };
 
+/// What MechanicalSystem::EvaluateTangents writes at (t, x, y): the second-order terms of the
+/// Newton matrix of an implicit integrator (IDA's Jacobian), for the caller's a (n) and w (m).
+/// Every non-null output is requested; storage is the caller's, column-major, n = nq(), m = nc().
+struct DLM_CORE_EXPORT TangentOutputs {
+  const double* a = nullptr;  ///< n: the acceleration in K (required with K)
+  const double* w = nullptr;  ///< m: the multipliers in H (required with H)
+  double* K = nullptr;        ///< ∂(M(x,t) a − f(x,y,t))/∂x, n×n
+  double* f_y = nullptr;      ///< ∂f/∂y, n×n (f = B + F)
+  double* H = nullptr;        ///< ∂(C(x,t)ᵀ w)/∂x = Σ_r w_r ∂²P_r/∂x², n×n
+  double* G = nullptr;        ///< ∂(C(x,t) y − d(x,t))/∂x, m×n
+};
+
 /// A holonomically constrained mechanical system with a dense constraint Jacobian. Every
 /// evaluation writes into caller-owned, correctly sized storage and must not allocate.
 ///
@@ -90,6 +102,9 @@ class DLM_CORE_EXPORT MechanicalSystem {
   virtual void ConstraintJacobian(double t, ConstVectorRef x, MatrixRef C) const = 0;
   /// d = −∂P/∂t, m; zero for scleronomic constraints (the default).
   virtual void ConstraintTimeTerm(double t, ConstVectorRef x, VectorRef d) const;
+  /// True when P may depend on t explicitly (rheonomic); false promises d = −P_t ≡ 0
+  /// (scleronomic), so that callers may skip ConstraintTimeTerm and Evaluate's d. Default true.
+  virtual bool IsRheonomic() const { return true; }
   /// Ċ y − ḋ along ẋ = y: the part of P̈ that does not contain ẏ, P̈ = C ẏ + (Ċ y − ḋ), m.
   virtual void AccelerationTerm(double t, ConstVectorRef x, ConstVectorRef y,
                                 VectorRef a) const = 0;
@@ -102,6 +117,15 @@ class DLM_CORE_EXPORT MechanicalSystem {
   /// Computing a quantity here hides a derived class's override of its member: make it final.
   virtual void Evaluate(double t, ConstVectorRef x, ConstVectorRef y,
                         const EvaluationOutputs& out) const;
+
+  /// True when EvaluateTangents is implemented (false by default: callers then take difference
+  /// quotients of Evaluate). Models with velocity-level constraints are not covered by it.
+  virtual bool HasTangents() const { return false; }
+  /// The requested second-order terms at (t, x, y) (TangentOutputs); must agree with difference
+  /// quotients of Mass, Forces, ConstraintJacobian and ConstraintTimeTerm, write every requested
+  /// output, allocate nothing. The default throws Error(kIllInput).
+  virtual void EvaluateTangents(double t, ConstVectorRef x, ConstVectorRef y,
+                                const TangentOutputs& out) const;
 
   /// nv: number of velocity-level (nonholonomic) constraints A(x,t) y = b(x,t); 0 by default.
   virtual int nv() const { return 0; }
