@@ -252,11 +252,16 @@ add_library(dlm_comparisons
   comparisons/drivers/chain_floor.cc
   comparisons/drivers/stable_step.cc
   comparisons/drivers/compare_command.cc
+  comparisons/drivers/bench_cvpendulum_command.cc
   comparisons/drivers/compare_setup.cc
   comparisons/drivers/compare_runs.cc
   comparisons/drivers/compare_ratios.cc
   comparisons/drivers/machine_info.cc
   comparisons/baselines/cvode_projection.cc
+  comparisons/baselines/manifold_projection.cc
+  comparisons/baselines/dense_projection.cc
+  comparisons/baselines/sparse_projection.cc
+  comparisons/baselines/erk_projection.cc
   comparisons/baselines/ida_baseline.cc
   comparisons/baselines/baseline_stepper.cc
   comparisons/baselines/ida_options.cc
@@ -277,6 +282,15 @@ target_compile_options(dlm_comparisons PRIVATE ${DLM_WARNINGS})
 add_subdirectory(apps/dlm)
 # The experts' hand-written IDA programs that `dlm bench experts` measures the baseline against.
 add_subdirectory(comparisons/experts)
+
+# SUNDIALS' own cvPendulum_dns with a timer, against the selected SUNDIALS, beside dlm for
+# `dlm bench cvpendulum` (scripts/build_cvpendulum.sh: takes the example from Debian's source
+# package, so it needs apt-get source; not part of ALL).
+add_custom_target(cvpendulum
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/scripts/build_cvpendulum.sh ${DLM_SUNDIALS_PREFIX}
+          ${CMAKE_BINARY_DIR}/cvpendulum
+  COMMENT "Building SUNDIALS' cvPendulum_dns with a timer (scripts/build_cvpendulum.sh)"
+  VERBATIM)
 endif()  # DLM_BUILD_COMPARISONS
 
 if(DLM_BUILD_TESTS)

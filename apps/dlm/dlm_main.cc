@@ -23,6 +23,7 @@ int main(int argc, char** argv) {
   const dlm::CommandFn soak = dlm::AddSoakCommand(*bench_app);
   const dlm::CommandFn bench_rhs = dlm::AddBenchRhsCommand(*bench_app);
   const dlm::CommandFn bench_experts = dlm::AddBenchExpertsCommand(*bench_app);
+  const dlm::CommandFn bench_cvpendulum = dlm::AddBenchCvPendulumCommand(*bench_app);
   // An unknown command: name it and list the valid ones (CLI11 would only say one is needed).
   auto is_command = [&](const std::string& name) {
     for (const CLI::App* sub : app.get_subcommands({})) {
@@ -49,6 +50,7 @@ int main(int argc, char** argv) {
     if (bench_app->got_subcommand("soak")) return soak();
     if (bench_app->got_subcommand("rhs")) return bench_rhs();
     if (bench_app->got_subcommand("experts")) return bench_experts();
+    if (bench_app->got_subcommand("cvpendulum")) return bench_cvpendulum();
     if (app.got_subcommand("bench")) return bench();
     if (app.got_subcommand("ensemble")) return ensemble();
   } catch (const dlm::Error& e) {

@@ -72,7 +72,9 @@ void AddSimulationFlags(CLI::App* cmd, SimulationFlags* flags) {
   cmd->add_option("--t-end", flags->t_end, "End time T, a whole multiple of --step");
   cmd->add_option("--solver", flags->solver,
                   "dlm (the discrete multiplier, default) or a baseline: ida-index3, ida-index2, "
-                  "ida-ggl, cvode-projection (these take --rtol/--atol)")
+                  "ida-ggl, cvode-projection (these take --rtol/--atol), erk-projection "
+                  "(ERKStep, classical multiplier, projection after every step: --method with "
+                  "--step or --rtol/--atol)")
       ->check(CLI::IsMember(SolverNames()))
       ->capture_default_str();
   cmd->add_option("--baseline-linear-solver", flags->baseline_linear_solver,
@@ -93,10 +95,14 @@ SimulationRequest BuildSimulationRequest(const SimulationFlags& flags, const CLI
   request.solver = flags.solver;
   if (flags.solver != "dlm") {
     std::string given;
+    // erk-projection takes dlm's stepping flags (an ERK table, fixed steps) and back end.
+    const bool erk = flags.solver == "erk-projection";
     for (const char* name : {"--formulation", "--method", "--step", "--x-weight", "--y-weight",
                              "--z-weight", "--alpha", "--beta", "--linear-solver",
                              "--rank-deficient"}) {
-      if (cmd.count(name) > 0) given += (given.empty() ? "" : ", ") + std::string(name);
+      const std::string n = name;
+      if (erk && (n == "--method" || n == "--step" || n == "--linear-solver")) continue;
+      if (cmd.count(name) > 0) given += (given.empty() ? "" : ", ") + n;
     }
     if (!given.empty()) {
       throw Error(ReturnCode::kIllInput,

@@ -11,6 +11,7 @@ namespace dlm {
 std::vector<std::string> BaselineNames() {
   std::vector<std::string> names = IdaFormulationNames();
   names.emplace_back("cvode-projection");
+  names.emplace_back("erk-projection");
   return names;
 }
 
@@ -18,6 +19,8 @@ BaselineStepper::BaselineStepper(const MechanicalSystem& system, const BaselineO
     : system_(system) {
   if (options.solver == "cvode-projection") {
     cvode_ = std::make_unique<CvodeProjection>(system, options.cvode);
+  } else if (options.solver == "erk-projection") {
+    erk_ = std::make_unique<ErkProjection>(system, options.erk);
   } else {
     IdaOptions ida = options.ida;
     if (!FromString(options.solver, &ida.formulation)) {
@@ -58,12 +61,15 @@ RunSummary BaselineStepper::Integrate(double t0, ConstVectorRef state0, double t
     });
   };
   clock.Start();
+  auto report_lambda = [&](double t, ConstVectorRef x, ConstVectorRef y, ConstVectorRef l) {
+    report(t, x, y, l, Vector::Zero(0));
+  };
   RunSummary summary =
-      ida_ ? ida_->Run(t0, state0.head(n), state0.tail(n), t_end, output_every, report)
-           : cvode_->Run(t0, state0.head(n), state0.tail(n), t_end, output_every,
-                         [&](double t, ConstVectorRef x, ConstVectorRef y, ConstVectorRef l) {
-                           report(t, x, y, l, Vector::Zero(0));
-                         });
+      ida_     ? ida_->Run(t0, state0.head(n), state0.tail(n), t_end, output_every, report)
+      : cvode_ ? cvode_->Run(t0, state0.head(n), state0.tail(n), t_end, output_every,
+                             report_lambda)
+               : erk_->Run(t0, state0.head(n), state0.tail(n), t_end, output_every,
+                           report_lambda);
   // The baselines time their integration themselves (set-up and pattern probe excluded).
   if (!(summary.wall_seconds > 0.0)) summary.wall_seconds = clock.Seconds();
   return summary;
@@ -71,7 +77,7 @@ RunSummary BaselineStepper::Integrate(double t0, ConstVectorRef state0, double t
 
 StepperPromises BaselineStepper::promises() const {
   StepperPromises p;
-  p.pulls_back_inconsistent_start = cvode_ != nullptr;
+  p.pulls_back_inconsistent_start = cvode_ != nullptr || (erk_ && erk_->options().project);
   return p;
 }
 

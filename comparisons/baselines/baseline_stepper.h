@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: BSD-3-Clause
-// The IDA and CVODE-projection baselines behind dlm's stepper seam (adapters/dlm/stepper.h): a
+// The IDA, CVODE-projection and ERK-projection baselines behind dlm's stepper seam (adapters/dlm/stepper.h): a
 // thin adapter that constructs IdaBaseline or CvodeProjection with their own options and
 // forwards Run, so that `dlm run`, the conformance suite and the comparisons set a baseline up
 // and run it like any stepper. The state is (x, y) as for dlm's mechanical steppers; the
@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "baselines/cvode_projection.h"
+#include "baselines/erk_projection.h"
 #include "baselines/ida_baseline.h"
 #include "dlm/stepper.h"
 
@@ -25,9 +26,10 @@ struct BaselineOptions {
   std::string solver = "ida-ggl";  // one of BaselineNames()
   IdaOptions ida;                  // for ida-index3, ida-index2, ida-ggl (formulation from solver)
   CvodeProjectionOptions cvode;    // for cvode-projection
+  ErkProjectionOptions erk;        // for erk-projection
 };
 
-// "ida-index3", "ida-index2", "ida-ggl", "cvode-projection".
+// "ida-index3", "ida-index2", "ida-ggl", "cvode-projection", "erk-projection".
 std::vector<std::string> BaselineNames();
 
 class BaselineStepper : public Stepper {
@@ -42,8 +44,9 @@ class BaselineStepper : public Stepper {
   RunSummary Integrate(double t0, ConstVectorRef state0, double t_end, double output_every,
                        const OutputFn& output) override;
   // No stepping-layer promise: the baselines integrate the classical equations (index 3, 2,
-  // GGL, or BDF with projection). cvode-projection pulls an inconsistent start back (its first
-  // projection); both report callback failures in the summary.
+  // GGL, or BDF or ERK with projection). cvode-projection and erk-projection pull an
+  // inconsistent start back (their first projection); all report callback failures in the
+  // summary.
   StepperPromises promises() const override;
   // The baselines evaluate no SteppedRhs: ignored.
   void set_observer(StageObserver*) override {}
@@ -54,11 +57,13 @@ class BaselineStepper : public Stepper {
   // The baseline itself, for its statistics (null for the kind not in use).
   const IdaBaseline* ida() const { return ida_.get(); }
   const CvodeProjection* cvode_projection() const { return cvode_.get(); }
+  const ErkProjection* erk_projection() const { return erk_.get(); }
 
  private:
   const MechanicalSystem& system_;
   std::unique_ptr<IdaBaseline> ida_;
   std::unique_ptr<CvodeProjection> cvode_;
+  std::unique_ptr<ErkProjection> erk_;
   Vector state_, lambda_, mu_;
 };
 

@@ -11,7 +11,6 @@
 #include <sunnonlinsol/sunnonlinsol_fixedpoint.h>
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <cstdlib>
 #include <limits>
@@ -20,7 +19,9 @@
 
 #include "dlm/constrained_rhs.h"
 #include "dlm/error.h"
+#include "dlm/internal/finite_check.h"
 #include "dlm/internal/option_checks.h"
+#include "dlm/internal/run_clock.h"
 #include "dlm/internal/serial_vector_ops.h"
 #include "dlm/internal/sundials_compat.h"
 #include "dlm/internal/sundials_flags.h"
@@ -38,26 +39,7 @@ using internal::NonlinearSolverHandle;
 std::string FlagName(int flag) { return internal::FlagName(&CVodeGetReturnFlagName, flag); }
 void Check(int flag, const char* call) { internal::CheckFlag(flag, call, &CVodeGetReturnFlagName); }
 
-bool AllFinite(const double* v, int n) {
-  for (int i = 0; i < n; ++i) {
-    if (!std::isfinite(v[i])) return false;
-  }
-  return true;
-}
-
 }  // namespace
-
-const char* ToString(ProjectionMetric metric) {
-  switch (metric) {
-    case ProjectionMetric::kInverseMass:
-      return "inverse-mass";
-    case ProjectionMetric::kIdentity:
-      return "identity";
-    case ProjectionMetric::kErrorWeights:
-      return "error-weights";
-  }
-  return "unknown";
-}
 
 const char* ToString(CvodeIteration iteration) {
   return iteration == CvodeIteration::kFixedPoint ? "fixed-point" : "newton";
@@ -98,6 +80,12 @@ MultiplierOptions ClassicalOptions() {
   return o;
 }
 
+[[noreturn]] DLM_COLD void ThrowNotFinite(double t) {
+  std::ostringstream os;
+  os << "projection at t = " << t << ": the state to be projected is not finite";
+  throw Error(ReturnCode::kNonFinite, os.str());
+}
+
 const CvodeProjectionOptions& Validated(const CvodeProjectionOptions& options) {
   std::string why;
   if (!options.IsValid(&why)) throw Error(ReturnCode::kIllInput, "CvodeProjection: " + why);
@@ -114,189 +102,53 @@ CvodeProjection::CvodeProjection(const MechanicalSystem& system,
       nq_(system.nq()),
       nc_(system.nc()),
       nv_(system.nv()),
-      nk_(system.nc() + system.nv()) {
-  M_ = Matrix::Zero(nq_, nq_);
-  chol_M_.Resize(nq_);
-  C_ = Matrix::Zero(nc_, nq_);
-  WCt_ = Matrix::Zero(nq_, nc_);
-  Sc_ = Matrix::Zero(nc_, nc_);
-  chol_c_.Resize(nc_);
-  J_ = Matrix::Zero(nk_, nq_);
-  WJt_ = Matrix::Zero(nq_, nk_);
-  Sj_ = Matrix::Zero(nk_, nk_);
-  chol_j_.Resize(nk_);
-  J_pert_ = Matrix::Zero(nk_, nq_);
-  P_ = Vector::Zero(nc_);
-  nu_c_ = Vector::Zero(nc_);
-  nu_j_ = Vector::Zero(nk_);
-  V_ = Vector::Zero(nk_);
-  V_pert_ = Vector::Zero(nk_);
-  d_ = Vector::Zero(nc_);
-  b_ = Vector::Zero(nv_);
+      nk_(system.nc() + system.nv()),
+      projection_(MakeDenseProjection(system, options_.metric)) {
   x_ = Vector::Zero(nq_);
   y_ = Vector::Zero(nq_);
-  dx_ = Vector::Zero(nq_);
-  dy_ = Vector::Zero(nq_);
-  x_pert_ = Vector::Zero(nq_);
-  weights_ = Vector::Ones(2 * nq_);
   viol_P_ = Vector::Zero(nc_);
   viol_V_ = Vector::Zero(nk_);
-  if (options_.metric == ProjectionMetric::kInverseMass && system_.HasConstantMass()) {
-    system_.Mass(0.0, Vector::Zero(nq_), M_);
-    Factorize(chol_M_, M_, "the mass matrix M", 0.0);
-  }
-}
-
-void CvodeProjection::Factorize(DenseCholesky& chol, const Matrix& S, const char* name, double t) {
-  if (chol.Factorize(S)) return;
-  std::ostringstream os;
-  os << "projection at t = " << t << ": " << DenseCholesky::Diagnose(S, name);
-  throw Error(ReturnCode::kSingularMatrix, os.str());
-}
-
-void CvodeProjection::UpdateMetric(double t, ConstVectorRef x) {
-  if (options_.metric != ProjectionMetric::kInverseMass || system_.HasConstantMass()) return;
-  system_.Mass(t, x, M_);
-  Factorize(chol_M_, M_, "the mass matrix M", t);
-}
-
-void CvodeProjection::ApplyMetric(const Eigen::Ref<const Matrix>& R, int offset, MatrixRef out) {
-  out = R.transpose();
-  switch (options_.metric) {
-    case ProjectionMetric::kIdentity:
-      break;
-    case ProjectionMetric::kInverseMass:
-      chol_M_.SolveInPlace(out);
-      break;
-    case ProjectionMetric::kErrorWeights:
-      for (int i = 0; i < nq_; ++i) out.row(i) *= weights_[offset + i];
-      break;
-  }
-}
-
-void CvodeProjection::VelocityResidual(double t, ConstVectorRef x, ConstVectorRef y, MatrixRef J,
-                                       VectorRef V) {
-  VelocityResiduals(system_, t, x, y, J, d_, b_, V);
 }
 
 void CvodeProjection::Project(double t, const double* ycur, double* corr, double eps_proj,
                               double* err) {
   const int n = nq_;
-  if (!AllFinite(ycur, 2 * n)) {
-    std::ostringstream os;
-    os << "projection at t = " << t << ": the state to be projected is not finite";
-    throw Error(ReturnCode::kNonFinite, os.str());
-  }
-  x_ = Eigen::Map<const Vector>(ycur, n);
-  y_ = Eigen::Map<const Vector>(ycur + n, n);
+  if (!internal::AllFinite(ycur, 2 * n)) ThrowNotFinite(t);
+  // The projected state is formed in corr, which then becomes the correction.
+  std::copy(ycur, ycur + 2 * n, corr);
   Check(CVodeGetErrWeights(cvode_mem_, ewt_), "CVodeGetErrWeights");
-  const Eigen::Map<const Vector> ewt(N_VGetArrayPointer(ewt_), 2 * n);
-  if (options_.metric == ProjectionMetric::kErrorWeights) {
-    weights_ = ewt.array().square().inverse().matrix();
-  }
+  const double* ewt = N_VGetArrayPointer(ewt_);
+  projection_->SetErrorWeights(ewt);
+  // Gauss–Newton until the WRMS norm (CVODE's weights, all 2n components, the velocity slots
+  // zero) of an update is ≤ eps_proj; a chord iteration while the updates are ≤ 1 there.
+  GaussNewtonStop stop;
+  stop.update_weights = ewt;
+  stop.update_count = 2 * n;
+  stop.update_tolerance = eps_proj;
+  stop.max_iterations = options_.max_projection_iters;
+  const int iter = projection_->ProjectPositions(t, corr, corr + n, stop);
+  stats_.max_gauss_newton_iters = std::max(stats_.max_gauss_newton_iters, iter);
+  projection_->ProjectVelocities(t, corr, corr + n);
+  // The error estimate: the derivative of the projection at (x⁺, y⁺).
+  if (err != nullptr) projection_->ProjectError(t, corr, corr + n, err, err + n);
+  projected_P_ = nc_ > 0 ? Eigen::Map<const Vector>(projection_->position_residual(), nc_)
+                               .cwiseAbs().maxCoeff() : 0.0;
+  projected_V_ = nk_ > 0 ? Eigen::Map<const Vector>(projection_->velocity_residual(), nk_)
+                               .cwiseAbs().maxCoeff() : 0.0;
 
-  if (nc_ > 0) {
-    const int iter = ProjectPositions(t, ewt.data(), eps_proj);
-    stats_.max_gauss_newton_iters = std::max(stats_.max_gauss_newton_iters, iter);
+  double dx_norm = 0.0, dy_norm = 0.0;
+  for (int i = 0; i < n; ++i) {
+    corr[i] -= ycur[i];
+    corr[n + i] -= ycur[n + i];
+    dx_norm = std::max(dx_norm, std::abs(corr[i]));
+    dy_norm = std::max(dy_norm, std::abs(corr[n + i]));
   }
-  if (nk_ > 0) ProjectVelocities(t);
-
-  Eigen::Map<Vector> correction(corr, 2 * n);
-  correction.head(n) = x_ - Eigen::Map<const Vector>(ycur, n);
-  correction.tail(n) = y_ - Eigen::Map<const Vector>(ycur + n, n);
-  const double dx_norm = correction.head(n).cwiseAbs().maxCoeff();
-  const double dy_norm = correction.tail(n).cwiseAbs().maxCoeff();
   stats_.max_position_correction = std::max(stats_.max_position_correction, dx_norm);
   stats_.max_velocity_correction = std::max(stats_.max_velocity_correction, dy_norm);
   if (first_projection_) {
     stats_.first_position_correction = dx_norm;
     first_projection_ = false;
   }
-
-  // The error estimate: the derivative of the projection at (x⁺, y⁺).
-  if (err != nullptr && nk_ > 0) {
-    Eigen::Map<Vector> e_x(err, n), e_y(err + n, n);
-    if (nc_ > 0) {
-      if (options_.metric == ProjectionMetric::kErrorWeights) {
-        // Position and velocity weights differ: C W_x Cᵀ is not a block of J W_y Jᵀ.
-        ApplyMetric(J_.topRows(nc_), 0, WCt_);
-        Sc_.noalias() = J_.topRows(nc_) * WCt_;
-        Factorize(chol_c_, Sc_, "C W Cᵀ", t);
-        nu_c_.noalias() = J_.topRows(nc_) * e_x;
-        chol_c_.SolveInPlace(nu_c_);
-        e_x.noalias() -= WCt_ * nu_c_;
-      } else {
-        // Same W for both: C W Cᵀ is the leading block of J W Jᵀ, already factorised.
-        nu_c_.noalias() = J_.topRows(nc_) * e_x;
-        chol_j_.SolveLeadingInPlace(nc_, nu_c_);
-        e_x.noalias() -= WJt_.leftCols(nc_) * nu_c_;
-      }
-    }
-    nu_j_.noalias() = J_ * e_y;
-    const double ex_norm = e_x.cwiseAbs().maxCoeff();
-    if (ex_norm > 0.0) {
-      // V_x e_x by a forward difference with a relative perturbation of √u in x.
-      const double sigma = std::sqrt(std::numeric_limits<double>::epsilon()) *
-                           std::max(1.0, x_.cwiseAbs().maxCoeff()) / ex_norm;
-      x_pert_ = x_ + sigma * e_x;
-      VelocityResidual(t, x_pert_, y_, J_pert_, V_pert_);
-      nu_j_ += (V_pert_ - V_) / sigma;
-    }
-    chol_j_.SolveInPlace(nu_j_);
-    e_y.noalias() -= WJt_ * nu_j_;
-  }
-}
-
-int CvodeProjection::ProjectPositions(double t, const double* ewt_data, double eps_proj) {
-  const int n = nq_;
-  const Eigen::Map<const Vector> ewt(ewt_data, n);
-  UpdateMetric(t, x_);
-  bool converged = false;
-  int iter = 0;
-  double update_norm = 0.0;
-  while (iter < options_.max_projection_iters) {
-    ++iter;
-    system_.Constraint(t, x_, P_);
-    if (iter == 1 || update_norm > 1.0) {
-      system_.ConstraintJacobian(t, x_, C_);
-      ApplyMetric(C_, 0, WCt_);
-      Sc_.noalias() = C_ * WCt_;
-      Factorize(chol_c_, Sc_, "C W Cᵀ", t);
-    }
-    nu_c_ = P_;
-    chol_c_.SolveInPlace(nu_c_);
-    dx_.noalias() = -WCt_ * nu_c_;
-    x_ += dx_;
-    // WRMS over all 2n components, the velocity slots of the update being zero.
-    update_norm = std::sqrt((dx_.array() * ewt.array()).square().sum() / (2.0 * n));
-    if (!(update_norm > eps_proj)) {  // also stops on NaN (caught below)
-      converged = true;
-      break;
-    }
-  }
-  if (!converged || !AllFinite(x_.data(), n)) {
-    std::ostringstream os;
-    os << "projection at t = " << t << ": Gauss–Newton on the position constraints did not "
-       << "converge in " << iter << " iterations (last update " << update_norm
-       << " in the WRMS norm, tolerance " << eps_proj << ")";
-    throw Error(ReturnCode::kRecoverable, os.str());
-  }
-  return iter;
-}
-
-void CvodeProjection::ProjectVelocities(double t) {
-  // The metric at the unprojected positions (M factorised once per projection): any SPD W
-  // gives V = 0 exactly; W only selects which of the consistent velocities is the nearest.
-  if (nc_ == 0) UpdateMetric(t, x_);
-  VelocityResidual(t, x_, y_, J_, V_);
-  ApplyMetric(J_, nq_, WJt_);
-  Sj_.noalias() = J_ * WJt_;
-  Factorize(chol_j_, Sj_, nv_ == 0 ? "C W Cᵀ" : "[C; A] W [C; A]ᵀ", t);
-  nu_j_ = V_;
-  chol_j_.SolveInPlace(nu_j_);
-  dy_.noalias() = -WJt_ * nu_j_;
-  y_ += dy_;
-  V_.noalias() += J_ * dy_;  // V at (x⁺, y⁺): V is linear in y
 }
 
 void CvodeProjection::ProjectState(double t, VectorRef x, VectorRef y) {
@@ -308,11 +160,14 @@ void CvodeProjection::ProjectState(double t, VectorRef x, VectorRef y) {
   ewt.head(n) = (options_.rtol * x_.cwiseAbs().array() + options_.atol).inverse().matrix();
   ewt.tail(n) =
       (options_.rtol * y_.cwiseAbs().array() + options_.atol_velocity).inverse().matrix();
-  if (options_.metric == ProjectionMetric::kErrorWeights) {
-    weights_ = ewt.array().square().inverse().matrix();
-  }
-  if (nc_ > 0) ProjectPositions(t, ewt.data(), 1e-3);
-  if (nk_ > 0) ProjectVelocities(t);
+  projection_->SetErrorWeights(ewt.data());
+  GaussNewtonStop stop;
+  stop.update_weights = ewt.data();
+  stop.update_count = 2 * n;
+  stop.update_tolerance = 1e-3;
+  stop.max_iterations = options_.max_projection_iters;
+  projection_->ProjectPositions(t, x_.data(), y_.data(), stop);
+  projection_->ProjectVelocities(t, x_.data(), y_.data());
   x = x_;
   y = y_;
 }
@@ -362,6 +217,8 @@ RunSummary CvodeProjection::Run(double t0, ConstVectorRef x0, ConstVectorRef y0,
     return (t >= t_end - 1e-12 * std::max(1.0, std::abs(t_end))) ? t_end : t;
   };
 
+  RunClock clock;
+  bool clock_started = false;
   // Declared in the order of creation, so that CVODE's memory is freed first, the context last.
   internal::ContextHandle ctx;
   internal::NVectorHandle yv, atol, ewt;
@@ -432,6 +289,10 @@ RunSummary CvodeProjection::Run(double t0, ConstVectorRef x0, ConstVectorRef y0,
     double t_stop = output_time(next_k);
     Check(CVodeSetStopTime(mem.get(), t_stop), "CVodeSetStopTime");
 
+    // The stepping loop on one clock (RunClock: outputs excluded; two clock readings per step
+    // would cost about as much as the projection of a small model on a virtual machine).
+    clock.Start();
+    clock_started = true;
     long steps = 0;
     for (;;) {
       if (steps >= options_.max_steps) {
@@ -442,10 +303,7 @@ RunSummary CvodeProjection::Run(double t0, ConstVectorRef x0, ConstVectorRef y0,
         break;
       }
       double t_ret = summary.t_final;
-      const auto step_start = std::chrono::steady_clock::now();
       const int flag = CVode(mem.get(), t_stop, yv.get(), &t_ret, CV_ONE_STEP);
-      summary.wall_seconds +=
-          std::chrono::duration<double>(std::chrono::steady_clock::now() - step_start).count();
       if (flag < 0) {
         std::ostringstream os;
         os << "CVODE failed after t = " << summary.t_final << " with " << FlagName(flag);
@@ -459,20 +317,28 @@ RunSummary CvodeProjection::Run(double t0, ConstVectorRef x0, ConstVectorRef y0,
       }
       ++steps;
       summary.t_final = t_ret;
-      measure(t_ret);
+      if (options_.project) {
+        // The violations of the accepted step's projected state, from the projection's own
+        // evaluation (the last projection of a CVode call is the accepted attempt's).
+        summary.max_abs_P = std::max(summary.max_abs_P, projected_P_);
+        summary.max_abs_V = std::max(summary.max_abs_V, projected_V_);
+      } else {
+        measure(t_ret);
+      }
       if (flag == CV_TSTOP_RETURN) {
-        emit(t_ret);
+        clock.Excluding([&] { emit(t_ret); });
         if (t_stop == t_end) break;
         t_stop = output_time(++next_k);
         Check(CVodeSetStopTime(mem.get(), t_stop), "CVodeSetStopTime");
       } else if (output_every == 0.0) {
-        emit(t_ret);
+        clock.Excluding([&] { emit(t_ret); });
       }
     }
   } catch (const Error& e) {
     summary.status = e.code();
     summary.message = e.what();
   }
+  if (clock_started) summary.wall_seconds = clock.Seconds();
 
   if (mem) {
     long nst = 0, nfe = 0, nfe_ls = 0, nsetups = 0, netf = 0, ncfn = 0, nje = 0;

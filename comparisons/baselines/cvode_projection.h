@@ -21,25 +21,13 @@
 #include <memory>
 #include <string>
 
+#include "baselines/manifold_projection.h"
 #include "dlm/internal/callback_guard.h"
-#include "dlm/internal/dense_cholesky.h"
 #include "dlm/stepped_rhs.h"
 #include "dlm/mechanical_system.h"
 #include "dlm/run_summary.h"
 
 namespace dlm {
-
-// The metric W of the projection. CVODE's theory leaves the norm of its "orthogonal projection"
-// to the user; M⁻¹, the default, is that of most mechanical codes and of docs/method.md (Y = M⁻¹):
-// the velocity correction is an impulse M Δy = Jᵀν (docs/notes/cvode_projection.md).
-enum class ProjectionMetric {
-  kInverseMass,   // W = M⁻¹(x, t): mass-orthogonal projection (the default).
-  kIdentity,      // W = I: Euclidean projection.
-  kErrorWeights,  // W = diag(1/ewt²): orthogonal in CVODE's WRMS norm of the current step.
-};
-
-// "inverse-mass", "identity", "error-weights".
-const char* ToString(ProjectionMetric metric);
 
 // CVODE's nonlinear solver for the BDF corrector.
 enum class CvodeIteration {
@@ -120,7 +108,8 @@ class CvodeProjection {
   // (difference-quotient Jacobian columns included); factorizations = CVodeGetNumLinSolvSetups
   // (LU factorisations of the Newton matrix); rejected_steps = error-test failures + nonlinear
   // convergence failures + projection failures; max_abs_P, max_abs_V = max ‖P‖∞ and ‖V‖∞ of the
-  // model at t0 and after every accepted step (the projected states).
+  // model at t0 and after every accepted step (the projected states, from the projection's own
+  // evaluation at them; without the projection a separate evaluation per step).
   RunSummary Run(double t0, ConstVectorRef x0, ConstVectorRef y0, double t_end, double output_every,
                  const OutputFn& output);
 
@@ -162,24 +151,6 @@ class CvodeProjection {
  private:
   // corr = Π(ycur) − ycur and, when err is non-null, err ← Π'(err) (see ProjFn).
   void Project(double t, const double* ycur, double* corr, double eps_proj, double* err);
-  // Gauss–Newton on P(x_, t) = 0 in the metric W, updating x_, until the WRMS norm (weights
-  // ewt, 2n components, the velocity slots zero) of an update is ≤ eps_proj. C and the factor
-  // of C W Cᵀ are kept from the first iteration while the updates are below the error test's
-  // scale (WRMS ≤ 1: the chord iteration converges there as fast as the full one); a larger
-  // update (an inconsistent start) refreshes them each iteration. Returns the iterations.
-  int ProjectPositions(double t, const double* ewt, double eps_proj);
-  // y_ ← y_ − W Jᵀ (J W Jᵀ)⁻¹ (J y_ − [d; b]) at x_, leaving J_, WJt_, chol_j_ and V_ for the
-  // error projection.
-  void ProjectVelocities(double t);
-  // Factorises M(x,t) for the metric kInverseMass (once per run when M is constant).
-  void UpdateMetric(double t, ConstVectorRef x);
-  // out = W Rᵀ for rows R (k×n) of a constraint Jacobian; `offset` is 0 for position-level rows
-  // and nq for velocity-level ones (it selects the error weights of kErrorWeights).
-  void ApplyMetric(const Eigen::Ref<const Matrix>& R, int offset, MatrixRef out);
-  // J = [C; A](x,t) and V = J y − [d; b] at (t, x, y).
-  void VelocityResidual(double t, ConstVectorRef x, ConstVectorRef y, MatrixRef J, VectorRef V);
-  // Throws Error(kSingularMatrix) naming `name` and t when S is refused.
-  void Factorize(DenseCholesky& chol, const Matrix& S, const char* name, double t);
 
   const MechanicalSystem& system_;
   const CvodeProjectionOptions options_;
@@ -190,30 +161,11 @@ class CvodeProjection {
   void* cvode_mem_ = nullptr;  // valid during Run only
   N_Vector ewt_ = nullptr;     // CVODE's error weights, valid during Run only
   bool first_projection_ = true;
+  double projected_P_ = 0.0, projected_V_ = 0.0;  // ‖P‖∞, ‖V‖∞ after the last projection
 
-  // Workspace of the projection, sized once in the constructor.
-  Matrix M_;  // n×n
-  DenseCholesky chol_M_;
-  Matrix C_;    // m×n, C at a Gauss–Newton iterate
-  Matrix WCt_;  // n×m, W Cᵀ
-  Matrix Sc_;   // m×m, C W Cᵀ
-  DenseCholesky chol_c_;
-  Matrix J_;    // nk×n, [C; A] at the projected positions
-  Matrix WJt_;  // n×nk, W Jᵀ
-  Matrix Sj_;   // nk×nk, J W Jᵀ
-  DenseCholesky chol_j_;
-  Matrix J_pert_;           // nk×n, J at the perturbed positions (error projection)
-  Vector P_;                // m
-  Vector nu_c_;             // m
-  Vector nu_j_;             // nk
-  Vector V_;                // nk, V at the projected state
-  Vector V_pert_;           // nk
-  Vector d_;                // m
-  Vector b_;                // nv
+  // The projection (dense, in the metric of the options) and its workspace, sized once.
+  std::unique_ptr<ManifoldProjection> projection_;
   Vector x_, y_;            // n, the iterate
-  Vector dx_, dy_;          // n
-  Vector x_pert_;           // n
-  Vector weights_;          // 2n, 1/ewt² (kErrorWeights)
   Vector viol_P_, viol_V_;  // m, nk: violations of the reported states
 };
 

@@ -31,6 +31,9 @@ CommandFn AddBenchRhsCommand(CLI::App& bench);
 // dlm bench experts: the IDA baselines against the experts' hand-written IDA programs
 // (bench_experts_command.cc); `bench` is the app's bench subcommand.
 CommandFn AddBenchExpertsCommand(CLI::App& bench);
+// dlm bench cvpendulum: cvode-projection against SUNDIALS' cvPendulum_dns program at matched
+// error (bench_cvpendulum_command.cc); `bench` is the app's bench subcommand.
+CommandFn AddBenchCvPendulumCommand(CLI::App& bench);
 
 // Exit statuses.
 constexpr int kExitOk = 0;

@@ -12,6 +12,7 @@
 
 #include "baselines/baseline_setup.h"
 #include "baselines/cvode_projection.h"
+#include "baselines/erk_projection.h"
 #include "baselines/ida_baseline.h"
 #include "dlm/error.h"
 #include "drivers/simulation.h"
@@ -104,7 +105,20 @@ RunResult RunOnce(const ProblemSetup& setup, const MethodSpec& spec, double knob
       }
       const MechanicalSystem& system = *problem.mechanical;
       const BaselineTolerances tol = TolerancesFor(knob, scales, tight_atol);
-      if (spec.solver == "cvode-projection") {
+      if (spec.solver == "erk-projection") {
+        ErkProjectionOptions o;
+        o.method = spec.method;
+        o.h = spec.knob == "h" ? knob : 0.0;
+        o.rtol = o.atol = knob;  // as dlm's adaptive rows
+        ErkProjection solver(system, o);
+        r.summary = solver.Run(0.0, problem.x0, problem.y0, setup.t_end, setup.grid(), at_output);
+        r.jac_evals = r.summary.factorizations;
+        const ErkProjectionStats& s = solver.stats();
+        if (r.summary.ok() && s.extra_rhs_evals > 0) {
+          r.summary.message = "extra_rhs_evals " + std::to_string(s.extra_rhs_evals) +
+                              " (fresh stage 0 of the FSAL table after each projection)";
+        }
+      } else if (spec.solver == "cvode-projection") {
         const CvodeIteration iteration = spec.method == "bdf-fixed-point"
                                              ? CvodeIteration::kFixedPoint
                                              : CvodeIteration::kNewton;

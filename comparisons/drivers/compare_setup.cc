@@ -106,6 +106,10 @@ std::vector<MethodSpec> MethodsFor(const ProblemSetup& s) {
     m.push_back({"dlm", f, "rk4", "h", s.hs});
     m.push_back({"dlm", f, "ARKODE_DORMAND_PRINCE_7_4_5", "rtol", s.rtols});
   }
+  // The explicit alternative: the classical multiplier projected after every step, with the
+  // tables of the classical rows (fixed rk4; DP5 under ERKStep's own step control).
+  m.push_back({"erk-projection", "projection", "rk4", "h", s.hs});
+  m.push_back({"erk-projection", "projection", "ARKODE_DORMAND_PRINCE_7_4_5", "rtol", s.rtols});
   m.push_back({"cvode-projection", "projection", "bdf-newton", "rtol", s.base_rtols});
   m.push_back({"cvode-projection", "projection", "bdf-fixed-point", "rtol", s.base_rtols});
   // IDA: each formulation with each variant of the error weights (baseline_setup.h), IDA's

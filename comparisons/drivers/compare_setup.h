@@ -15,7 +15,7 @@ namespace dlm {
 
 // One method of the comparison and its knob sweep.
 struct MethodSpec {
-  std::string solver;       // dlm, cvode-projection, ida-index3, ida-index2, ida-ggl
+  std::string solver;       // dlm, erk-projection, cvode-projection, ida-index3, ida-index2, ida-ggl
   std::string formulation;  // discrete, classical, baumgarte; index3, index2, ggl; projection
   std::string method;       // ERK table or cvode-adams; bdf-newton, bdf-fixed-point (CVODE);
                             // IDA's error weights: bdf (IDA's defaults), bdf-h-scaled,

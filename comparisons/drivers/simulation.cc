@@ -72,9 +72,28 @@ SteppingPlan ParseStepping(const SimulationRequest& r) {
       for (const std::string& n : SolverNames()) os << ' ' << n;
       throw Error(ReturnCode::kIllInput, os.str());
     }
-    RequireTolerances(r, "--solver " + r.solver);
     plan.is_baseline = true;
     plan.baseline.solver = r.solver;
+    if (r.solver == "erk-projection") {  // an ERK table with fixed steps or ERKStep's control
+      ErkProjectionOptions& e = plan.baseline.erk;
+      e.method = r.stepping.method;
+      e.h = r.stepping.h;
+      e.linear_solver = r.multipliers.linear_solver;
+      if ((r.stepping.h > 0.0) == (r.rtol > 0.0)) {
+        throw Error(ReturnCode::kIllInput,
+                    "--solver erk-projection takes either --step H (fixed steps) or --rtol R "
+                    "--atol A (ERKStep's own step control)");
+      }
+      if (r.rtol > 0.0) {
+        RequireTolerances(r, "--solver erk-projection --rtol");
+        e.rtol = r.rtol;
+        e.atol = r.atol;
+      }
+      std::string why;
+      if (!e.IsValid(&why)) throw Error(ReturnCode::kIllInput, "--solver erk-projection: " + why);
+      return plan;
+    }
+    RequireTolerances(r, "--solver " + r.solver);
     plan.baseline.ida.rtol = r.rtol;
     plan.baseline.ida.atol = r.atol;
     plan.baseline.cvode.rtol = r.rtol;
@@ -124,6 +143,7 @@ namespace {
 // generated Jacobian, the Newton solver chosen from the model or by --baseline-linear-solver).
 void ApplyExpertSettings(const SimulationRequest& request, const MechanicalSystem& system,
                          const Vector& x0, const Vector& y0, BaselineOptions* options) {
+  if (options->solver == "erk-projection") return;  // set from the flags (ParseStepping)
   BaselineLinearSolver linear_solver = BaselineLinearSolver::kAuto;
   if (!FromString(request.baseline_linear_solver, &linear_solver)) {
     throw Error(ReturnCode::kIllInput, "--baseline-linear-solver '" +

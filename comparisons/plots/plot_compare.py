@@ -55,6 +55,8 @@ def label_of(row):
         return f"dlm {row['formulation']} {method} ({mode})"
     if row["solver"] == "cvode-projection":
         return f"cvode-projection {row['method']} ({row['knob']})"
+    if row["solver"] == "erk-projection":
+        return f"erk-projection {method} ({row['knob']})"
     return f"{row['solver']} ({row['knob']})"
 
 

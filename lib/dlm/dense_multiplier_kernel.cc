@@ -114,6 +114,13 @@ class Kernel final : public DenseMultiplierKernel {
       yd.noalias() += W_y_ * lambda;
     }
     if (!rho_mu) return;
+    if (shared_ && m_ == k_) {  // S_x = S_y: its own solve, unrolled at compile-time sizes
+      Eigen::Map<VecK> mu(rho_mu, k_);
+      llt_S_y_.solveInPlace(mu);
+      mu = -mu;
+      xd.noalias() += W_y_ * mu;
+      return;
+    }
     Eigen::Map<Vector> mu(rho_mu, m_);
     if (shared_) {  // the leading block of L_y factorises S_x
       const auto L = llt_S_y_.matrixLLT().topLeftCorner(m_, m_);
