@@ -4,12 +4,12 @@
 // log-log between its two runs that bracket the target, a sweep entirely below the target is
 // charged its cheapest run, and one that never reaches it gives NaN; the fastest variant of a
 // baseline wins its row of the table.
+#include "drivers/compare_ratios.h"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <vector>
-
-#include "drivers/compare_ratios.h"
 
 namespace dlm {
 namespace {
@@ -44,10 +44,12 @@ TEST(RatioTables, TheFastestVariantOfABaselineIsTaken) {
     r.wall = r.wall_min = r.wall_max = t;
     return r;
   };
-  const std::vector<Row> rows = {
-      row("ida-ggl", "bdf", 1e-4, 1e-3, 1e-3),          row("ida-ggl", "bdf", 1e-7, 1e-7, 4e-3),
-      row("ida-ggl", "bdf-h-scaled", 1e-4, 1e-3, 2e-3), row("ida-ggl", "bdf-h-scaled", 1e-7, 1e-7, 8e-3),
-      row("dlm", "rk4", 1e-2, 1e-3, 1e-4),              row("dlm", "rk4", 1e-3, 1e-9, 2e-4)};
+  const std::vector<Row> rows = {row("ida-ggl", "bdf", 1e-4, 1e-3, 1e-3),
+                                 row("ida-ggl", "bdf", 1e-7, 1e-7, 4e-3),
+                                 row("ida-ggl", "bdf-h-scaled", 1e-4, 1e-3, 2e-3),
+                                 row("ida-ggl", "bdf-h-scaled", 1e-7, 1e-7, 8e-3),
+                                 row("dlm", "rk4", 1e-2, 1e-3, 1e-4),
+                                 row("dlm", "rk4", 1e-3, 1e-9, 2e-4)};
   const std::vector<RatioLine> lines = RatioTables(rows);
   ASSERT_FALSE(lines.empty());
   for (const RatioLine& l : lines) {

@@ -12,13 +12,14 @@
 #include "baselines/erk_projection.h"
 
 #include <gtest/gtest.h>
-#include <sundials/sundials_config.h>
 
 #include <cmath>
 #include <cstdio>
 #include <vector>
 
 #include "dlm/error.h"
+#include "dlm/internal/butcher_tables.h"
+#include "dlm/internal/sundials_compat.h"
 #include "problems/chain.h"
 #include "problems/pendulum.h"
 #include "problems/pendulum_exact.h"
@@ -89,9 +90,9 @@ TEST(ErkProjectionOptionsTest, BadValuesAreNamed) {
   fixed.method = "rk4";
   fixed.h = 0.03;
   ErkProjection solver(pendulum, fixed);
-  EXPECT_THROW(solver.Run(0.0, Eigen::Vector2d(1.0, 0.0), Eigen::Vector2d(0.0, 0.0), 1.0, 0.0,
-                          nullptr),
-               Error);  // t_end not a whole multiple of h
+  EXPECT_THROW(
+      solver.Run(0.0, Eigen::Vector2d(1.0, 0.0), Eigen::Vector2d(0.0, 0.0), 1.0, 0.0, nullptr),
+      Error);  // t_end not a whole multiple of h
 }
 
 // After every step P and V are at the projection tolerance (V, linear in y, at round-off), with
@@ -166,22 +167,26 @@ TEST(ErkProjectionTest, ExtraEvaluationsAreCounted) {
   Print("DP5 fixed", dp5);
   EXPECT_TRUE(dp5.stats.fsal);
   EXPECT_EQ(dp5.summary.rhs_evals, dp5.stats.arkode_rhs_evals);
-#if SUNDIALS_VERSION_MAJOR < 7
-  EXPECT_EQ(dp5.stats.fresh_stage0_evals, dp5.summary.steps);
-  EXPECT_EQ(dp5.stats.extra_rhs_evals, dp5.summary.steps);
-  EXPECT_EQ(dp5.stats.unprojected_stage0_reuses, 0);
-  // Stage 0 at t0, then 6 stages and the fresh stage 0 per step.
-  EXPECT_EQ(dp5.summary.rhs_evals, 1 + 7 * dp5.summary.steps);
-#else
-  EXPECT_EQ(dp5.stats.fresh_stage0_evals, 0);
-  EXPECT_EQ(dp5.stats.unprojected_stage0_reuses, dp5.summary.steps);
-#endif
+  if (!sun::ReusesLastStage(MakeButcherTable(o.method).get())) {  // 6.4.1
+    EXPECT_EQ(dp5.stats.fresh_stage0_evals, dp5.summary.steps);
+    EXPECT_EQ(dp5.stats.extra_rhs_evals, dp5.summary.steps);
+    EXPECT_EQ(dp5.stats.unprojected_stage0_reuses, 0);
+    // Stage 0 at t0, then 6 stages and the fresh stage 0 per step.
+    EXPECT_EQ(dp5.summary.rhs_evals, 1 + 7 * dp5.summary.steps);
+  } else {  // 7.x
+    EXPECT_EQ(dp5.stats.fresh_stage0_evals, 0);
+    EXPECT_EQ(dp5.stats.unprojected_stage0_reuses, dp5.summary.steps);
+    // Stage 0 at t0, then the 6 other stages per step; OrderIsTheTables shows the reuse harmless.
+    EXPECT_EQ(dp5.summary.rhs_evals, 1 + 6 * dp5.summary.steps);
+  }
   o.method = "rk4";
   const PendulumRun rk4 = RunPendulum(o, 1.0, 0.0);
   Print("rk4 fixed", rk4);
   EXPECT_FALSE(rk4.stats.fsal);
   EXPECT_EQ(rk4.stats.extra_rhs_evals, 0);
-  EXPECT_EQ(rk4.summary.rhs_evals, 1 + 4 * rk4.summary.steps);
+  // 6.4 evaluates stage 0 of the next step at the end of each step (one call more in all),
+  // 7.x lazily inside the step that uses it.
+  EXPECT_EQ(rk4.summary.rhs_evals, (sun::kLazyStageZero ? 0 : 1) + 4 * rk4.summary.steps);
 }
 
 // The pendulum from radius 2 at rest: the first projection puts it on the circle (Gauss–Newton,
@@ -205,8 +210,7 @@ TEST(ErkProjectionTest, WithoutTheProjectionTheSameOdeDrifts) {
   const PendulumRun bare = RunPendulum(o, 20.0, 0.0);
   o.project = true;
   const PendulumRun projected = RunPendulum(o, 20.0, 0.0);
-  std::printf("t = 20: max |P| bare %.3e, projected %.3e\n", bare.max_step_P,
-              projected.max_step_P);
+  std::printf("t = 20: max |P| bare %.3e, projected %.3e\n", bare.max_step_P, projected.max_step_P);
   EXPECT_GT(bare.max_step_P, 1e-7);
   EXPECT_LE(projected.max_step_P, 1e-12);
   EXPECT_EQ(bare.stats.projections, 0);
@@ -221,23 +225,22 @@ TEST(ErkProjectionTest, RheonomicAndNonholonomicRows) {
   ErkProjection solver(knife, o);
   Vector x0(4), y0(4);
   x0 << 0.0, 0.0, 0.3, 0.0;
-  y0 << std::cos(0.3), std::sin(0.3), 0.5, testing::TiedKnifeEdge::kEps * testing::TiedKnifeEdge::kOmega;
+  y0 << std::cos(0.3), std::sin(0.3), 0.5,
+      testing::TiedKnifeEdge::kEps * testing::TiedKnifeEdge::kOmega;
   double worst_P = 0.0, worst_V = 0.0;
-  const RunSummary r = solver.Run(0.0, x0, y0, 3.0, 0.0,
-                                  [&](double t, ConstVectorRef x, ConstVectorRef y, ConstVectorRef) {
-                                    Vector P(1), V(1);
-                                    knife.Constraint(t, x, P);
-                                    V[0] = std::sin(x[2]) * y[0] - std::cos(x[2]) * y[1];
-                                    const double d = testing::TiedKnifeEdge::kEps *
-                                                     testing::TiedKnifeEdge::kOmega *
-                                                     std::cos(testing::TiedKnifeEdge::kOmega * t);
-                                    worst_P = std::max(worst_P, std::abs(P[0]));
-                                    worst_V = std::max({worst_V, std::abs(V[0]),
-                                                        std::abs(y[3] - d)});
-                                  });
+  const RunSummary r = solver.Run(
+      0.0, x0, y0, 3.0, 0.0, [&](double t, ConstVectorRef x, ConstVectorRef y, ConstVectorRef) {
+        Vector P(1), V(1);
+        knife.Constraint(t, x, P);
+        V[0] = std::sin(x[2]) * y[0] - std::cos(x[2]) * y[1];
+        const double d = testing::TiedKnifeEdge::kEps * testing::TiedKnifeEdge::kOmega *
+                         std::cos(testing::TiedKnifeEdge::kOmega * t);
+        worst_P = std::max(worst_P, std::abs(P[0]));
+        worst_V = std::max({worst_V, std::abs(V[0]), std::abs(y[3] - d)});
+      });
   ASSERT_TRUE(r.ok()) << r.message;
-  std::printf("knife edge: steps %ld, max |P| %.3e, max |V| %.3e (%s)\n", r.steps, worst_P,
-              worst_V, solver.ProjectionDescription().c_str());
+  std::printf("knife edge: steps %ld, max |P| %.3e, max |V| %.3e (%s)\n", r.steps, worst_P, worst_V,
+              solver.ProjectionDescription().c_str());
   EXPECT_LE(worst_P, 1e-12);
   EXPECT_LE(worst_V, 1e-12);
 }
@@ -255,18 +258,18 @@ TEST(ErkProjectionTest, SparseProjectionAgreesWithDense) {
     o.linear_solver.kind = k == 0 ? LinearSolverKind::kDense : LinearSolverKind::kAuto;
     ErkProjection solver(chain, o);
     double worst = 0.0;
-    const RunSummary r = solver.Run(0.0, start, Vector::Zero(chain.nq()), 0.5, 0.0,
-                                    [&](double t, ConstVectorRef x, ConstVectorRef y,
-                                        ConstVectorRef) {
-                                      Vector P(chain.nc());
-                                      chain.Constraint(t, x, P);
-                                      worst = std::max(worst, P.cwiseAbs().maxCoeff());
-                                      ends[k].resize(2 * chain.nq());
-                                      ends[k] << x, y;
-                                    });
+    const RunSummary r =
+        solver.Run(0.0, start, Vector::Zero(chain.nq()), 0.5, 0.0,
+                   [&](double t, ConstVectorRef x, ConstVectorRef y, ConstVectorRef) {
+                     Vector P(chain.nc());
+                     chain.Constraint(t, x, P);
+                     worst = std::max(worst, P.cwiseAbs().maxCoeff());
+                     ends[k].resize(2 * chain.nq());
+                     ends[k] << x, y;
+                   });
     ASSERT_TRUE(r.ok()) << r.message;
-    std::printf("chain 8, %s: steps %ld, max |P| %.3e, projection %s\n",
-                k == 0 ? "dense" : "auto", r.steps, worst, solver.ProjectionDescription().c_str());
+    std::printf("chain 8, %s: steps %ld, max |P| %.3e, projection %s\n", k == 0 ? "dense" : "auto",
+                r.steps, worst, solver.ProjectionDescription().c_str());
     EXPECT_LE(worst, 1e-12);
   }
   const double difference = (ends[0] - ends[1]).cwiseAbs().maxCoeff();

@@ -45,8 +45,7 @@ class PerQuantity final : public MechanicalSystem {
   void ConstraintTimeTerm(double t, ConstVectorRef x, VectorRef d) const override {
     m_.ConstraintTimeTerm(t, x, d);
   }
-  void AccelerationTerm(double t, ConstVectorRef x, ConstVectorRef y,
-                        VectorRef a) const override {
+  void AccelerationTerm(double t, ConstVectorRef x, ConstVectorRef y, VectorRef a) const override {
     m_.AccelerationTerm(t, x, y, a);
   }
   void VelocityConstraintMatrix(double t, ConstVectorRef x, MatrixRef A) const override {
@@ -97,6 +96,8 @@ TEST(IdaOnePassTest, ResidualEqualsPerQuantityResidualOnEveryProblem) {
     const ProblemInstance problem = MakeProblem(spec, params);
     if (!problem.is_mechanical()) continue;
     const MechanicalSystem& model = *problem.mechanical;
+    // More constraints than positions (redundant ones): no IDA formulation takes them.
+    if (model.nc() + model.nv() > model.nq()) continue;
     const PerQuantity per_quantity(model);
     for (IdaFormulation f : kFormulations) {
       for (bool declared : {false, true}) {
@@ -179,9 +180,8 @@ TEST(IdaOnePassTest, ModelTangentsMatchCentralDifferences) {
       m.Forces(t, xs, y, f);
       g = M * a - f;
     });
-    const Matrix f_y_cd = CentralDifferences(y, n, [&](const Vector& ys, Vector& g) {
-      m.Forces(t, x, ys, g);
-    });
+    const Matrix f_y_cd =
+        CentralDifferences(y, n, [&](const Vector& ys, Vector& g) { m.Forces(t, x, ys, g); });
     const Matrix H_cd = CentralDifferences(x, n, [&](const Vector& xs, Vector& g) {
       m.ConstraintJacobian(t, xs, C);
       g = C.transpose() * w;
@@ -196,8 +196,8 @@ TEST(IdaOnePassTest, ModelTangentsMatchCentralDifferences) {
     for (const auto& [name, pair] : blocks) {
       const double scale = std::max(1.0, pair.second->cwiseAbs().maxCoeff());
       const double difference = (*pair.first - *pair.second).cwiseAbs().maxCoeff();
-      std::printf("%-10s %-3s max |analytic - central| = %.1e (|block| %.1e)\n",
-                  spec.name.c_str(), name, difference, scale);
+      std::printf("%-10s %-3s max |analytic - central| = %.1e (|block| %.1e)\n", spec.name.c_str(),
+                  name, difference, scale);
       EXPECT_LE(difference, 1e-7 * scale) << spec.name << " " << name;
     }
     ++checked;

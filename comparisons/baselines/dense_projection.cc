@@ -83,8 +83,7 @@ class DenseProjection final : public ManifoldProjection {
 
   int ProjectPositions(double t, double* x, const double* y, const GaussNewtonStop& stop) override;
   void ProjectVelocities(double t, const double* x, double* y) override;
-  void ProjectError(double t, const double* x, const double* y, double* e_x,
-                    double* e_y) override;
+  void ProjectError(double t, const double* x, const double* y, double* e_x, double* e_y) override;
   void SetErrorWeights(const double* ewt) override;
   const double* position_residual() const override { return P_.data(); }
   const double* velocity_residual() const override { return V_.data(); }
@@ -137,10 +136,10 @@ class DenseProjection final : public ManifoldProjection {
   const bool mass_varies_;  // W = M⁻¹(x, t) is factorised per projection
   std::unique_ptr<DenseMultiplierKernel> kernel_;
 
-  Matrix M_;          // n×n
-  MatKN J_;           // k×n, [C; A] at x_J_ (C rows, with d_) or at the last iterate
-  MatKN J_pert_;      // k×n, at the perturbed positions of the error projection
-  Matrix W_x_, W_y_;  // n×n diag(1/ewt²) of the positions and velocities (kErrorWeights)
+  Matrix M_;             // n×n
+  MatKN J_;              // k×n, [C; A] at x_J_ (C rows, with d_) or at the last iterate
+  MatKN J_pert_;         // k×n, at the perturbed positions of the error projection
+  Matrix W_x_, W_y_;     // n×n diag(1/ewt²) of the positions and velocities (kErrorWeights)
   VecK P_, d_, d_pert_;  // m
   Vector b_, b_pert_;    // nv
   VecK V_, V_pert_, rho_;
@@ -153,7 +152,7 @@ class DenseProjection final : public ManifoldProjection {
 
 template <int N, int K>
 void DenseProjection<N, K>::EvaluateModel(double t, const double* x, const double* y, bool with_P,
-                                    bool with_C, bool with_M, bool into_pert) {
+                                          bool with_C, bool with_M, bool into_pert) {
   const Eigen::Map<const Vector> xv(x, n_), yv(y, n_);
   MatKN& J = into_pert ? J_pert_ : J_;
   EvaluationOutputs out;
@@ -171,7 +170,7 @@ void DenseProjection<N, K>::EvaluateModel(double t, const double* x, const doubl
 
 template <int N, int K>
 void DenseProjection<N, K>::Refused(const Eigen::Ref<const Matrix>& S, const char* name,
-                              double t) const {
+                                    double t) const {
   std::ostringstream os;
   os << "projection at t = " << t << ": " << DenseCholesky::Diagnose(S, name);
   throw Error(ReturnCode::kSingularMatrix, os.str());
@@ -185,8 +184,7 @@ void DenseProjection<N, K>::NotConverged(double t, const GaussNewtonStop& stop, 
   os << "projection at t = " << t << ": Gauss–Newton on the position constraints did not "
      << "converge in " << updates << " iterations (";
   if (stop.update_weights != nullptr) {
-    os << "last update " << update_norm << " in the WRMS norm, tolerance "
-       << stop.update_tolerance;
+    os << "last update " << update_norm << " in the WRMS norm, tolerance " << stop.update_tolerance;
   } else {
     os << "|P| = " << P_.cwiseAbs().maxCoeff() << ", tolerance " << stop.residual_tolerance;
   }
@@ -231,7 +229,7 @@ void DenseProjection<N, K>::SetErrorWeights(const double* ewt) {
 
 template <int N, int K>
 int DenseProjection<N, K>::ProjectPositions(double t, double* x, const double* y,
-                                      const GaussNewtonStop& stop) {
+                                            const GaussNewtonStop& stop) {
   ++counters_.position_projections;
   J_valid_ = false;
   metric_from_positions_ = false;
@@ -306,8 +304,8 @@ void DenseProjection<N, K>::ProjectVelocities(double t, const double* x, double*
 }
 
 template <int N, int K>
-void DenseProjection<N, K>::ProjectError(double t, const double* x, const double* y, double* e_x_data,
-                                   double* e_y_data) {
+void DenseProjection<N, K>::ProjectError(double t, const double* x, const double* y,
+                                         double* e_x_data, double* e_y_data) {
   if (k_ == 0) return;
   Eigen::Map<VecN> e_x(e_x_data, n_), e_y(e_y_data, n_);
   if (m_ > 0) {

@@ -18,6 +18,7 @@
 #include "dlm/internal/erk_setup.h"
 #include "dlm/internal/option_checks.h"
 #include "dlm/internal/run_clock.h"
+#include "dlm/internal/sundials_compat.h"
 #include "dlm/stepper.h"
 
 namespace dlm {
@@ -65,8 +66,7 @@ bool ErkProjectionOptions::IsValid(std::string* why) const {
     os << "h = " << h << ": expected a step size > 0, or 0 for ERKStep's own step control";
   } else if (h == 0.0 && !Contains(EmbeddedMethodNames(), method)) {
     os << "method = '" << method << "' has no embedding: adaptive steps (h = 0) need one";
-  } else if (const std::string t = internal::ToleranceProblem(rtol, atol);
-             h == 0.0 && !t.empty()) {
+  } else if (const std::string t = internal::ToleranceProblem(rtol, atol); h == 0.0 && !t.empty()) {
     os << t;
   } else if (!internal::PositiveFinite(projection_tolerance)) {
     os << "projection_tolerance = " << projection_tolerance << ": expected a positive number";
@@ -124,10 +124,14 @@ void ErkProjection::Project(double t, double* state) {
     stats_.first_position_correction = dx;
     first_projection_ = false;
   }
-  step_P_ = nc_ > 0 ? Eigen::Map<const Vector>(projection_->position_residual(), nc_)
-                          .cwiseAbs().maxCoeff() : 0.0;
-  step_V_ = nk_ > 0 ? Eigen::Map<const Vector>(projection_->velocity_residual(), nk_)
-                          .cwiseAbs().maxCoeff() : 0.0;
+  step_P_ =
+      nc_ > 0
+          ? Eigen::Map<const Vector>(projection_->position_residual(), nc_).cwiseAbs().maxCoeff()
+          : 0.0;
+  step_V_ =
+      nk_ > 0
+          ? Eigen::Map<const Vector>(projection_->velocity_residual(), nk_).cwiseAbs().maxCoeff()
+          : 0.0;
 }
 
 int ErkProjection::RhsFn(double t, N_Vector y, N_Vector ydot, void* user_data) {
@@ -198,20 +202,19 @@ RunSummary ErkProjection::Run(double t0, ConstVectorRef x0, ConstVectorRef y0, d
     auto emit = [&](double t) {
       if (!output) return;
       rhs_->EvaluateForOutput(t, y);
-      output(t, Eigen::Map<const Vector>(y, n), Eigen::Map<const Vector>(y + n, n),
-             rhs_->lambda());
+      output(t, Eigen::Map<const Vector>(y, n), Eigen::Map<const Vector>(y + n, n), rhs_->lambda());
     };
     erk = internal::CreateFixedStepErk(options_.method, &ErkProjection::RhsFn,
                                        &ErkProjection::PostprocessFn, this, t0, state0,
                                        options_.h);  // h = 0: ERKStep's own step control
     if (options_.h == 0.0) {
-      CheckArk(ERKStepSStolerances(erk.mem.get(), options_.rtol, options_.atol),
+      CheckArk(sun::erk::SStolerances(erk.mem.get(), options_.rtol, options_.atol),
                "ERKStepSStolerances");
     }
     y = N_VGetArrayPointer(erk.y.get());
     emit(t0);
     double t_stop = output_time(next_k);
-    CheckArk(ERKStepSetStopTime(erk.mem.get(), t_stop), "ERKStepSetStopTime");
+    CheckArk(sun::erk::SetStopTime(erk.mem.get(), t_stop), "ERKStepSetStopTime");
 
     clock.Start();
     clock_started = true;
@@ -224,7 +227,7 @@ RunSummary ErkProjection::Run(double t0, ConstVectorRef x0, ConstVectorRef y0, d
         break;
       }
       double t_ret = summary.t_final;
-      const int flag = ERKStepEvolve(erk.mem.get(), t_stop, erk.y.get(), &t_ret, ARK_ONE_STEP);
+      const int flag = sun::erk::Evolve(erk.mem.get(), t_stop, erk.y.get(), &t_ret, ARK_ONE_STEP);
       if (flag < 0) {
         std::ostringstream what;
         what << "step from t = " << summary.t_final;
@@ -240,7 +243,7 @@ RunSummary ErkProjection::Run(double t0, ConstVectorRef x0, ConstVectorRef y0, d
         clock.Excluding([&] { emit(t_ret); });
         if (t_stop == t_end) break;
         t_stop = output_time(++next_k);
-        CheckArk(ERKStepSetStopTime(erk.mem.get(), t_stop), "ERKStepSetStopTime");
+        CheckArk(sun::erk::SetStopTime(erk.mem.get(), t_stop), "ERKStepSetStopTime");
       } else if (output_every == 0.0) {
         clock.Excluding([&] { emit(t_ret); });
       }
@@ -253,10 +256,10 @@ RunSummary ErkProjection::Run(double t0, ConstVectorRef x0, ConstVectorRef y0, d
 
   if (erk.mem) {
     long nst = 0, attempts = 0, netf = 0, nfe = 0;
-    ERKStepGetNumSteps(erk.mem.get(), &nst);
-    ERKStepGetNumStepAttempts(erk.mem.get(), &attempts);
-    ERKStepGetNumErrTestFails(erk.mem.get(), &netf);
-    ERKStepGetNumRhsEvals(erk.mem.get(), &nfe);
+    sun::erk::GetNumSteps(erk.mem.get(), &nst);
+    sun::erk::GetNumStepAttempts(erk.mem.get(), &attempts);
+    sun::erk::GetNumErrTestFails(erk.mem.get(), &netf);
+    sun::erk::GetNumRhsEvals(erk.mem.get(), &nfe);
     stats_.attempts = attempts;
     stats_.error_test_failures = netf;
     stats_.arkode_rhs_evals = nfe;
@@ -272,8 +275,8 @@ RunSummary ErkProjection::Run(double t0, ConstVectorRef x0, ConstVectorRef y0, d
   }
   summary.rhs_evals = rhs_->counters().rhs_evals;
   summary.factorizations = rhs_->counters().factorizations + p.factorizations;
-  summary.linear_solver = rhs_->LinearSolverDescription() + "; projection " +
-                          projection_->Description();
+  summary.linear_solver =
+      rhs_->LinearSolverDescription() + "; projection " + projection_->Description();
   return summary;
 }
 

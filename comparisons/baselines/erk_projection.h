@@ -15,11 +15,11 @@
 #ifndef DLM_COMPARISONS_BASELINES_ERK_PROJECTION_H_
 #define DLM_COMPARISONS_BASELINES_ERK_PROJECTION_H_
 
+#include <nvector/nvector_serial.h>
+
 #include <functional>
 #include <memory>
 #include <string>
-
-#include <nvector/nvector_serial.h>
 
 #include "baselines/manifold_projection.h"
 #include "dlm/internal/callback_guard.h"

@@ -20,9 +20,9 @@ const char* ToString(ProjectionMetric metric) {
 }
 
 void ManifoldProjection::ProjectError(double, const double*, const double*, double*, double*) {
-  throw Error(ReturnCode::kIllInput,
-              "the error projection is available on the dense projection only (" + Description() +
-                  ")");
+  throw Error(
+      ReturnCode::kIllInput,
+      "the error projection is available on the dense projection only (" + Description() + ")");
 }
 
 void ManifoldProjection::SetErrorWeights(const double*) {}

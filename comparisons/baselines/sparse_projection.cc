@@ -52,13 +52,13 @@ class SparseProjection final : public ManifoldProjection {
   std::vector<double> values_;  // J's values in pattern order
   BlockDiagonalMass mass_;
   std::vector<double> mass_blocks_;
-  std::optional<ProductPlan> plan_c_, plan_j_;  // plan_j_ only for nv > 0
+  std::optional<ProductPlan> plan_c_, plan_j_;      // plan_j_ only for nv > 0
   std::unique_ptr<SpdSolver> solver_c_, solver_j_;  // solver_j_ is solver_c_'s twin for nv > 0
   SpdSolver* velocity_solver_ = nullptr;            // solver_j_ or solver_c_
   ProductPlan* velocity_plan_ = nullptr;
   std::string reason_;
   Vector P_, d_, b_, V_, correction_, x_J_;
-  Matrix z_c_, z_j_;  // m×1 and k×1 right-hand sides
+  Matrix z_c_, z_j_;      // m×1 and k×1 right-hand sides
   bool J_valid_ = false;  // values_ and d_ are at (t_J_, x_J_)
   double t_J_ = 0.0;
   bool metric_from_positions_ = false;
@@ -135,8 +135,7 @@ void SparseProjection::FactorizeMass(double t, ConstVectorRef x) {
   throw Error(ReturnCode::kSingularMatrix, os.str());
 }
 
-void SparseProjection::Factorize(ProductPlan& plan, SpdSolver& solver, const char* name,
-                                 double t) {
+void SparseProjection::Factorize(ProductPlan& plan, SpdSolver& solver, const char* name, double t) {
   plan.Evaluate(values_.data(), inverse_mass_ ? mass_.inverse_blocks() : nullptr);
   ++counters_.factorizations;
   if (solver.Factorize(plan.S())) return;

@@ -71,7 +71,9 @@ struct Run {
 };
 
 // The tolerances: five decades from each of the program's three starting values.
-std::vector<double> Starts() { return {1e-4, std::pow(10.0, -13.0 / 3.0), std::pow(10.0, -14.0 / 3.0)}; }
+std::vector<double> Starts() {
+  return {1e-4, std::pow(10.0, -13.0 / 3.0), std::pow(10.0, -14.0 / 3.0)};
+}
 
 std::vector<double> Tolerances() {
   std::vector<double> t;
@@ -107,13 +109,14 @@ std::vector<Run> RunBaseline(const CvPendulumFlags& flags) {
     for (int r = 0; r <= flags.repeats; ++r) {  // r = 0: warm-up, not timed
       CvodeProjection solver(pendulum, o);
       Eigen::Vector2d x, y;
-      const RunSummary s = solver.Run(
-          0.0, Eigen::Vector2d(1.0, 0.0), Eigen::Vector2d(0.0, 0.0), kEndTime, kEndTime,
-          [&](double t, ConstVectorRef xt, ConstVectorRef yt, ConstVectorRef) {
-            if (t == kEndTime) x = xt, y = yt;
-          });
-      if (!s.ok()) throw Error(s.status, "cvode-projection at tolerance " + std::to_string(tol) +
-                                             ": " + s.message);
+      const RunSummary s =
+          solver.Run(0.0, Eigen::Vector2d(1.0, 0.0), Eigen::Vector2d(0.0, 0.0), kEndTime, kEndTime,
+                     [&](double t, ConstVectorRef xt, ConstVectorRef yt, ConstVectorRef) {
+                       if (t == kEndTime) x = xt, y = yt;
+                     });
+      if (!s.ok())
+        throw Error(s.status,
+                    "cvode-projection at tolerance " + std::to_string(tol) + ": " + s.message);
       if (r == 0) continue;
       run.steps = s.steps;
       run.rhs_evals = s.rhs_evals;
@@ -236,21 +239,25 @@ std::vector<Run> RunProgram(const CvPendulumFlags& flags) {
   return runs;
 }
 
-// The lower envelope of a sweep (the runs that no faster run beats in error), fastest first:
-// the order InterpolatedTime reads.
-std::vector<ErrorTime> Envelope(const std::vector<Run>& runs, bool positions, bool steps) {
+// A sweep at `target` on its lower envelope (compare_ratios.h, LowerEnvelopeAt): the time and
+// the steps interpolated between the same two runs; NaN unless the sweep has runs on both sides
+// of the target (no run far below it is charged).
+struct SweepAt {
+  double seconds = NAN, steps = NAN;
+};
+
+SweepAt AtTarget(const std::vector<Run>& runs, bool positions, double target) {
   std::vector<ErrorTime> points;
   for (const Run& r : runs) {
-    const double error = positions ? r.error_x : std::max(r.error_x, r.error_y);
-    points.push_back({error, steps ? static_cast<double>(r.steps) : r.Fastest()});
+    points.push_back({positions ? r.error_x : std::max(r.error_x, r.error_y), r.Fastest()});
   }
-  std::sort(points.begin(), points.end(),
-            [](const ErrorTime& a, const ErrorTime& b) { return a.seconds < b.seconds; });
-  std::vector<ErrorTime> envelope;
-  for (const ErrorTime& p : points) {
-    if (envelope.empty() || p.error < envelope.back().error) envelope.push_back(p);
-  }
-  return envelope;
+  const EnvelopeAt at = LowerEnvelopeAt(points, target);
+  SweepAt s;
+  if (at.below < 0 || at.above < 0) return s;
+  s.seconds = at.seconds;
+  s.steps = at.Interpolate(static_cast<double>(runs[at.below].steps),
+                           static_cast<double>(runs[at.above].steps));
+  return s;
 }
 
 std::string Num(double v) {
@@ -274,8 +281,8 @@ int BenchCvPendulum(const CvPendulumFlags& flags) {
   csv.WriteLine("program,tolerance,steps,rhs_evals,error_x,error_y,seconds,seconds_median");
   for (const Run& r : runs) {
     csv.WriteLine(r.program + "," + Num(r.tolerance) + "," + std::to_string(r.steps) + "," +
-                  std::to_string(r.rhs_evals) + "," + Num(r.error_x) + "," + Num(r.error_y) +
-                  "," + Num(r.Fastest()) + "," + Num(r.Median()));
+                  std::to_string(r.rhs_evals) + "," + Num(r.error_x) + "," + Num(r.error_y) + "," +
+                  Num(r.Fastest()) + "," + Num(r.Median()));
   }
   csv.Commit();
 
@@ -287,19 +294,12 @@ int BenchCvPendulum(const CvPendulumFlags& flags) {
               "ratio", "steps", "steps");
   for (bool positions : {true, false}) {
     const char* match = positions ? "error_x" : "error_xy";
-    const auto ours = Envelope(baseline, positions, false);
-    const auto theirs = Envelope(program, positions, false);
-    const auto our_steps = Envelope(baseline, positions, true);
-    const auto their_steps = Envelope(program, positions, true);
     for (int k = 3; k <= 27; ++k) {  // targets 1e-1 … 1e-9, 3 per decade
       const double target = std::pow(10.0, -k / 3.0);
-      const double a = InterpolatedTime(ours, target), b = InterpolatedTime(theirs, target);
-      // Only targets inside both sweeps (not charged a run far below the target).
-      auto inside = [&](const std::vector<ErrorTime>& e) {
-        return !e.empty() && e.front().error >= target && e.back().error <= target;
-      };
-      if (!inside(ours) || !inside(theirs)) continue;
-      const double sa = InterpolatedTime(our_steps, target), sb = InterpolatedTime(their_steps, target);
+      const SweepAt ours = AtTarget(baseline, positions, target);
+      const SweepAt theirs = AtTarget(program, positions, target);
+      if (!std::isfinite(ours.seconds) || !std::isfinite(theirs.seconds)) continue;
+      const double a = ours.seconds, b = theirs.seconds, sa = ours.steps, sb = theirs.steps;
       ratios << match << "," << Num(target) << "," << Num(a) << "," << Num(b) << "," << Num(a / b)
              << "," << Num(sa) << "," << Num(sb) << "\n";
       std::printf("  %-10s %-9.3g %12.4g %12.4g %7.3f %8.0f %8.0f\n", match, target, a, b, a / b,

@@ -119,8 +119,8 @@ std::map<std::string, std::string> RunExpert(const std::string& command, std::st
 
 Point MeasureExpert(const ExpertsFlags& flags, const std::string& dir, const std::string& problem,
                     const std::string& formulation, double rtol, const Vector& ref_end) {
-  Point p = NewPoint(problem, "expert", formulation, formulation == "ggl" ? "mu-atol-1e3" : "default",
-                     rtol);
+  Point p = NewPoint(problem, "expert", formulation,
+                     formulation == "ggl" ? "mu-atol-1e3" : "default", rtol);
   char tol[64];
   std::snprintf(tol, sizeof tol, "%.17g", rtol);
   const std::string command = "'" + dir + "/expert_ida_" + problem + "' --rtol " + tol +
@@ -141,8 +141,8 @@ Point MeasureExpert(const ExpertsFlags& flags, const std::string& dir, const std
     std::istringstream values(f["x_end"]);
     std::vector<double> x;
     for (double v; values >> v;) x.push_back(v);
-    p.error = EndError(Eigen::Map<const Vector>(x.data(), static_cast<Eigen::Index>(x.size())),
-                       ref_end);
+    p.error =
+        EndError(Eigen::Map<const Vector>(x.data(), static_cast<Eigen::Index>(x.size())), ref_end);
     p.repeats = r + 1;
   }
   p.ok = std::isfinite(p.error);
@@ -200,8 +200,8 @@ AtTarget Fastest(const std::vector<Point>& points, const std::string& program, d
 }
 
 int BenchExperts(const ExpertsFlags& flags) {
-  if (flags.repeats < 1 || flags.per_decade < 1 || !(flags.loose > 0.0) ||
-      !(flags.tight > 0.0) || !(flags.tight <= flags.loose)) {
+  if (flags.repeats < 1 || flags.per_decade < 1 || !(flags.loose > 0.0) || !(flags.tight > 0.0) ||
+      !(flags.tight <= flags.loose)) {
     std::cerr << "dlm bench experts: error: expected --repeats >= 1, --per-decade >= 1 and "
                  "0 < --tight <= --loose\n";
     return kExitBadInput;
@@ -225,8 +225,10 @@ int BenchExperts(const ExpertsFlags& flags) {
   }
   const std::string dir = flags.experts_dir.empty() ? SelfDirectory() : flags.experts_dir;
   std::vector<double> rtols;
-  const int n = static_cast<int>(std::lround(std::log10(flags.loose / flags.tight) * flags.per_decade));
-  for (int i = 0; i <= n; ++i) rtols.push_back(flags.loose * std::pow(10.0, -double(i) / flags.per_decade));
+  const int n =
+      static_cast<int>(std::lround(std::log10(flags.loose / flags.tight) * flags.per_decade));
+  for (int i = 0; i <= n; ++i)
+    rtols.push_back(flags.loose * std::pow(10.0, -double(i) / flags.per_decade));
   MakeOutputDirectory(flags.out);
   const MachineInfo machine = GetMachineInfo();
   std::cout << "dlm bench experts: " << rtols.size() << " tolerances from " << Num(flags.loose)
@@ -280,9 +282,8 @@ int BenchExperts(const ExpertsFlags& flags) {
         const double ratio = baseline.seconds / expert.seconds;
         std::ostringstream l;
         l << problem << ',' << formulation << ',' << Num(target) << ',' << Num(expert.seconds)
-          << ',' << Num(expert.steps) << ',' << Num(baseline.seconds) << ','
-          << Num(baseline.steps) << ',' << baseline.variant << ',' << Num(ratio) << ",\""
-          << machine.load << '"';
+          << ',' << Num(expert.steps) << ',' << Num(baseline.seconds) << ',' << Num(baseline.steps)
+          << ',' << baseline.variant << ',' << Num(ratio) << ",\"" << machine.load << '"';
         table.WriteLine(l.str());
         std::printf("%-9s %-7s %-7.0e %12s %8s %12s %8s %-22s %8s\n", problem.c_str(),
                     formulation.c_str(), target, Num(expert.seconds).c_str(),
@@ -306,8 +307,7 @@ CommandFn AddBenchExpertsCommand(CLI::App& bench) {
       "The IDA baselines against the experts' hand-written IDA programs (comparisons/experts/) "
       "on the pendulum and Andrews' mechanism: time and steps at matched end-point error");
   cmd->add_option("--problem", flags->problem, "andrews, pendulum or all")->capture_default_str();
-  cmd->add_option("--formulation", flags->formulation, "index2, ggl or all")
-      ->capture_default_str();
+  cmd->add_option("--formulation", flags->formulation, "index2, ggl or all")->capture_default_str();
   cmd->add_option("--loose", flags->loose, "Loosest rtol of the sweep (atol = rtol)")
       ->capture_default_str();
   cmd->add_option("--tight", flags->tight, "Tightest rtol of the sweep")->capture_default_str();

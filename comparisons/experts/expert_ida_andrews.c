@@ -210,29 +210,31 @@ static int Jacobian(sunrealtype tres, sunrealtype cj, N_Vector uu, N_Vector up, 
   ConstraintJacobian(&t, G);
   Spring(&t, &F, &S, &dF, &dS);
   for (k = 0; k < 7; ++k) {
-    SM_ELEMENT_D(J, k, k) = cj;        /* q' */
+    SM_ELEMENT_D(J, k, k) = cj;       /* q' */
     SM_ELEMENT_D(J, k, 7 + k) = -1.0; /* -v */
     for (r = 0; r < 6; ++r) {
-      SM_ELEMENT_D(J, 7 + k, 14 + r) = G[r][k];                /* G^T lam */
-      if (p->ggl) SM_ELEMENT_D(J, k, 20 + r) = G[r][k];        /* G^T mu */
-      SM_ELEMENT_D(J, 14 + r, 7 + k) = G[r][k];                /* G v, d/dv */
-      if (p->ggl) SM_ELEMENT_D(J, 20 + r, k) = G[r][k];        /* g, d/dq */
+      SM_ELEMENT_D(J, 7 + k, 14 + r) = G[r][k];         /* G^T lam */
+      if (p->ggl) SM_ELEMENT_D(J, k, 20 + r) = G[r][k]; /* G^T mu */
+      SM_ELEMENT_D(J, 14 + r, 7 + k) = G[r][k];         /* G v, d/dv */
+      if (p->ggl) SM_ELEMENT_D(J, 20 + r, k) = G[r][k]; /* g, d/dq */
     }
   }
   /* cj M (the mass rows), d(M a)/dq - df/dq and -df/dv. */
-  SM_ELEMENT_D(J, 7, 7) = cj * (m1 * ra * ra + m2 * (rr * rr - 2.0 * da * rr * t.cT + da * da) +
-                                I1 + I2);
+  SM_ELEMENT_D(J, 7, 7) =
+      cj * (m1 * ra * ra + m2 * (rr * rr - 2.0 * da * rr * t.cT + da * da) + I1 + I2);
   SM_ELEMENT_D(J, 7, 8) = SM_ELEMENT_D(J, 8, 7) = cj * (m2 * (da * da - da * rr * t.cT) + I2);
   SM_ELEMENT_D(J, 8, 8) = cj * (m2 * da * da + I2);
   SM_ELEMENT_D(J, 9, 9) = cj * (m3 * (sa * sa + sb * sb) + I3);
   SM_ELEMENT_D(J, 10, 10) = cj * (m4 * eea * eea + I4);
-  SM_ELEMENT_D(J, 10, 11) = SM_ELEMENT_D(J, 11, 10) = cj * (m4 * (eea * eea + zt * eea * t.sP) + I4);
-  SM_ELEMENT_D(J, 11, 11) =
-      cj * (m4 * (zt * zt + 2.0 * zt * eea * t.sP + eea * eea) + m5 * (ta * ta + tb * tb) + I4 + I5);
+  SM_ELEMENT_D(J, 10, 11) = SM_ELEMENT_D(J, 11, 10) =
+      cj * (m4 * (eea * eea + zt * eea * t.sP) + I4);
+  SM_ELEMENT_D(J, 11, 11) = cj * (m4 * (zt * zt + 2.0 * zt * eea * t.sP + eea * eea) +
+                                  m5 * (ta * ta + tb * tb) + I4 + I5);
   SM_ELEMENT_D(J, 12, 12) = cj * (m6 * zffa * zffa + I6);
-  SM_ELEMENT_D(J, 12, 13) = SM_ELEMENT_D(J, 13, 12) = cj * (m6 * (zffa * zffa - u * zffa * t.sO) + I6);
-  SM_ELEMENT_D(J, 13, 13) =
-      cj * (m6 * (zffa * zffa - 2.0 * u * zffa * t.sO + u * u) + m7 * (ua * ua + ub * ub) + I6 + I7);
+  SM_ELEMENT_D(J, 12, 13) = SM_ELEMENT_D(J, 13, 12) =
+      cj * (m6 * (zffa * zffa - u * zffa * t.sO) + I6);
+  SM_ELEMENT_D(J, 13, 13) = cj * (m6 * (zffa * zffa - 2.0 * u * zffa * t.sO + u * u) +
+                                  m7 * (ua * ua + ub * ub) + I6 + I7);
   /* Theta: M00, M01 and f0, f1. */
   SM_ELEMENT_D(J, 7, 1) = k2 * t.sT * (2.0 * a[0] + a[1]) + k2 * v[1] * (v[1] + 2.0 * v[0]) * t.cT;
   SM_ELEMENT_D(J, 8, 1) = k2 * t.sT * a[0] - k2 * v[0] * v[0] * t.cT;
@@ -249,7 +251,8 @@ static int Jacobian(sunrealtype tres, sunrealtype cj, N_Vector uu, N_Vector up, 
   SM_ELEMENT_D(J, 11, 11) += 2.0 * k4 * v[3] * t.cP;
   /* Omega: M56, M66 and f5, f6. */
   SM_ELEMENT_D(J, 12, 5) = -k6 * t.cO * a[6] - k6 * v[6] * v[6] * t.sO;
-  SM_ELEMENT_D(J, 13, 5) = -k6 * t.cO * (a[5] + 2.0 * a[6]) + k6 * v[5] * (v[5] + 2.0 * v[6]) * t.sO;
+  SM_ELEMENT_D(J, 13, 5) =
+      -k6 * t.cO * (a[5] + 2.0 * a[6]) + k6 * v[5] * (v[5] + 2.0 * v[6]) * t.sO;
   SM_ELEMENT_D(J, 12, 13) += 2.0 * k6 * v[6] * t.cO;
   SM_ELEMENT_D(J, 13, 12) -= k6 * (2.0 * v[5] + 2.0 * v[6]) * t.cO;
   SM_ELEMENT_D(J, 13, 13) -= 2.0 * k6 * v[5] * t.cO;
@@ -292,14 +295,15 @@ static int Check(int flag, const char* call) {
 
 int main(int argc, char** argv) {
   /* The collection's consistent start: q0, q'' (0) and lam (0) (its signs). */
-  static const double q0[7] = {-0.0617138900142764496358948458001, 0.0,
-                               0.455279819163070380255912382449,   0.222668390165885884674473185609,
-                               0.487364979543842550225598953530,   -0.222668390165885884674473185609,
-                               1.23054744454982119249735015568};
-  static const double a0[7] = {14222.4439199541138705911625887, -10666.8329399655854029433719415,
-                               0.0, 0.0, 0.0, 0.0, 0.0};
-  static const double lam0[6] = {98.5668703962410896057654982170, -6.12268834425566265503114393122,
-                                 0.0, 0.0, 0.0, 0.0};
+  static const double q0[7] = {
+      -0.0617138900142764496358948458001, 0.0,
+      0.455279819163070380255912382449,   0.222668390165885884674473185609,
+      0.487364979543842550225598953530,   -0.222668390165885884674473185609,
+      1.23054744454982119249735015568};
+  static const double a0[7] = {
+      14222.4439199541138705911625887, -10666.8329399655854029433719415, 0.0, 0.0, 0.0, 0.0, 0.0};
+  static const double lam0[6] = {
+      98.5668703962410896057654982170, -6.12268834425566265503114393122, 0.0, 0.0, 0.0, 0.0};
   Problem problem = {0};
   sunrealtype rtol = 1e-6, atol = -1.0, mu_atol = 1e3, t = 0.0, start, seconds;
   SUNContext ctx = NULL;

@@ -136,6 +136,12 @@ inline int SetMaxFirstGrowth(void* mem, sunrealtype g) {
 inline int SStolerances(void* mem, sunrealtype rtol, sunrealtype atol) {
   return DLM_SUN_SHARED(ERKStep, SStolerances)(mem, rtol, atol);
 }
+inline int SetStopTime(void* mem, sunrealtype tstop) {
+  return DLM_SUN_SHARED(ERKStep, SetStopTime)(mem, tstop);
+}
+inline int GetNumErrTestFails(void* mem, long* n) {
+  return DLM_SUN_SHARED(ERKStep, GetNumErrTestFails)(mem, n);
+}
 inline int SetInterpolantType(void* mem, int type) {
   return DLM_SUN_SHARED(ERKStep, SetInterpolantType)(mem, type);
 }
