@@ -116,7 +116,9 @@ TEST(CompareCommand, PendulumQuick) {
        {"dlm/discrete/cvode-adams/rtol", "dlm/classical/rk4/h", "dlm/baumgarte/rk4/h",
         "dlm/discrete/merson/rtol", "ida-index2/index2/bdf/rtol",
         "ida-index2/index2/bdf-h-scaled/rtol", "ida-ggl/ggl/bdf-loose-algebraic/rtol",
-        "ida-index3/index3/bdf-h-scaled/rtol"}) {
+        "ida-index3/index3/bdf-h-scaled/rtol", "ida-index2/index2/bdf-scaled-algebraic/rtol",
+        "erk-projection/projection/rk4/h",
+        "erk-projection/projection/ARKODE_DORMAND_PRINCE_7_4_5/rtol"}) {
     EXPECT_TRUE(solvers_seen.count(label)) << label;
   }
   ASSERT_GE(rk4.size(), 2u);
@@ -168,7 +170,7 @@ TEST(CompareCommand, HelpNamesTheIdaVariants) {
   const std::string dir = mkdtemp(name);
   ASSERT_EQ(RunDlm("compare --help", dir), 0);
   const std::string help = ReadFile(dir + "/stdout");
-  for (const char* variant : {"bdf-h-scaled", "bdf-loose-algebraic", "IDA's defaults"}) {
+  for (const char* variant : {"bdf-h-scaled", "bdf-loose-algebraic", "bdf-scaled-algebraic", "IDA's defaults"}) {
     EXPECT_NE(help.find(variant), std::string::npos) << variant << " in\n" << help;
   }
 }
@@ -188,9 +190,9 @@ TEST(CompareCommand, NFourBarScoresB0OverTheA02OutputsFromBothStarts) {
             0)
       << ReadFile(dir + "/stderr");
   const auto rows = ReadCsv(dir + "/compare_n-four-bar.csv");
-  // 22 methods (7 dlm discrete, 4 classical/Baumgarte, 2 CVODE-projection, 3 IDA formulations
-  // × 3 error weights) × 3 knob values.
-  EXPECT_EQ(rows.size(), 66u);
+  // 27 methods (7 dlm discrete, 4 classical/Baumgarte, 2 erk-projection, 2 CVODE-projection,
+  // 3 IDA formulations × 4 error weights) × 3 knob values.
+  EXPECT_EQ(rows.size(), 81u);
   double rk4_error_x = NAN, rk4_error_y = NAN;
   for (const auto& r : rows) {
     EXPECT_EQ(r.at("problem"), "n-four-bar");

@@ -83,10 +83,17 @@ void AddSimulationFlags(CLI::App* cmd, SimulationFlags* flags) {
       ->check(CLI::IsMember(BaselineLinearSolverNames()))
       ->capture_default_str();
   cmd->add_option("--ida-weights", flags->ida_weights,
-                  "Error weights of the IDA baselines: default (IDA's own), h-scaled (those of "
-                  "the multipliers times the step size) or loose-algebraic (a large atol on mu "
-                  "for ida-ggl, on lambda otherwise); dlm compare runs all three")
-      ->check(CLI::IsMember(IdaWeightsNames()))
+                  "Error weights of the IDA baselines: auto (default, for ida-ggl "
+                  "loose-algebraic), default (IDA's own: one atol for every "
+                  "component), scaled-algebraic (the multipliers' atol times their size), "
+                  "loose-algebraic (a large atol on mu for ida-ggl, on lambda otherwise) or "
+                  "h-scaled (scaled-algebraic, the multipliers' weights times the step size); "
+                  "dlm compare runs all four")
+      ->check(CLI::IsMember([] {
+        std::vector<std::string> names = IdaWeightsNames();
+        names.insert(names.begin(), "auto");  // DefaultIdaWeights of the formulation
+        return names;
+      }()))
       ->capture_default_str();
 }
 

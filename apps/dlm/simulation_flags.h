@@ -36,7 +36,7 @@ struct SimulationFlags {
   double atol = 0.0;                      // --atol A
   double t_end = 0.0;                     // --t-end T (required, > 0)
   std::string baseline_linear_solver = "auto";  // --baseline-linear-solver
-  std::string ida_weights = "default";          // --ida-weights
+  std::string ida_weights = "auto";          // --ida-weights
 };
 
 // Registers the simulation flags on `cmd`, writing into `*flags` (which must outlive `cmd`).

@@ -83,10 +83,12 @@ const char* ToString(IdaWeights weights) {
   switch (weights) {
     case IdaWeights::kDefault:
       return "default";
-    case IdaWeights::kStepScaled:
-      return "h-scaled";
+    case IdaWeights::kScaledAlgebraic:
+      return "scaled-algebraic";
     case IdaWeights::kLooseAlgebraic:
       return "loose-algebraic";
+    case IdaWeights::kStepScaled:
+      return "h-scaled";
   }
   return "unknown";
 }
@@ -122,7 +124,17 @@ bool FromMethodName(const std::string& method, IdaWeights* weights) {
 }
 
 std::vector<IdaWeights> AllIdaWeights() {
-  return {IdaWeights::kDefault, IdaWeights::kStepScaled, IdaWeights::kLooseAlgebraic};
+  return {IdaWeights::kDefault, IdaWeights::kScaledAlgebraic, IdaWeights::kLooseAlgebraic,
+          IdaWeights::kStepScaled};
+}
+
+IdaWeights DefaultIdaWeights(IdaFormulation formulation) {
+  return formulation == IdaFormulation::kGgl ? IdaWeights::kLooseAlgebraic : IdaWeights::kDefault;
+}
+
+IdaOptions ExpertIdaOptions(const MechanicalSystem& system, IdaFormulation formulation,
+                            const BaselineTolerances& tolerances, BaselineLinearSolver choice) {
+  return ExpertIdaOptions(system, formulation, tolerances, choice, DefaultIdaWeights(formulation));
 }
 
 IdaOptions ExpertIdaOptions(const MechanicalSystem& system, IdaFormulation formulation,
@@ -132,7 +144,8 @@ IdaOptions ExpertIdaOptions(const MechanicalSystem& system, IdaFormulation formu
   o.formulation = formulation;
   o.rtol = tolerances.rtol;
   o.atol = tolerances.atol;
-  o.multiplier_atol = tolerances.atol * tolerances.multiplier_scale;
+  o.multiplier_atol = weights == IdaWeights::kDefault ? tolerances.atol
+                                                      : tolerances.atol * tolerances.multiplier_scale;
   if (weights == IdaWeights::kLooseAlgebraic) {
     const double loose = kLooseAlgebraicAtol * tolerances.multiplier_scale;
     (formulation == IdaFormulation::kGgl ? o.mu_atol : o.multiplier_atol) = loose;

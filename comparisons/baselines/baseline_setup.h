@@ -58,29 +58,36 @@ std::string ChooseLinearSolver(const MechanicalSystem& system, long size,
 // The error weights an expert tries with IDA, each a row of `dlm compare` under its method name;
 // the ratio tables take the fastest at each error (comparisons/README.md).
 enum class IdaWeights {
-  kDefault,         // "bdf": IDA's own, 1/(rtol |u_i| + atol_i) (IDASVtolerances)
-  kStepScaled,      // "bdf-h-scaled": those of the higher-index variables times h, h²
-                    // (IdaOptions::scale_by_step, IDAWFtolerances)
-  kLooseAlgebraic,  // "bdf-loose-algebraic": IDA's own, with the atol of one algebraic variable
-                    // kLooseAlgebraicAtol · multiplier_scale: μ for GGL (zero along the
-                    // solution), λ for index 2 and 3
+  kDefault,          // "bdf": IDA's own, one atol for every component (IDASStolerances), the
+                     // multipliers' too: 1/(rtol |u_i| + atol)
+  kScaledAlgebraic,  // "bdf-scaled-algebraic": the multipliers' atol atol · multiplier_scale
+                     // (their typical size), the rest as kDefault
+  kLooseAlgebraic,   // "bdf-loose-algebraic": the atol of one algebraic variable
+                     // kLooseAlgebraicAtol · multiplier_scale: μ for GGL (zero along the
+                     // solution), λ for index 2 and 3
+  kStepScaled,       // "bdf-h-scaled": kScaledAlgebraic with the weights of the higher-index
+                     // variables times h, h² (IdaOptions::scale_by_step, IDAWFtolerances)
 };
 // The loose atol of kLooseAlgebraic in units of the multipliers' scale, as the experts' GGL
 // programs (comparisons/experts/) set μ's: large enough to leave the variable out of the Newton
 // test (on Andrews IDA-GGL fails at t = 0 with μ's atol below 1e-3 and runs alike from 1 to 1e6).
 constexpr double kLooseAlgebraicAtol = 1e3;
-// "default", "h-scaled", "loose-algebraic" (`dlm run --ida-weights`).
+// "default", "scaled-algebraic", "loose-algebraic", "h-scaled" (`dlm run --ida-weights`).
 const char* ToString(IdaWeights weights);
 // Parses those names; false on any other.
 bool FromString(const std::string& name, IdaWeights* weights);
 // The names FromString accepts, IDA's defaults first.
 std::vector<std::string> IdaWeightsNames();
-// `dlm compare`'s method name of a variant: "bdf" (IDA's defaults), "bdf-h-scaled",
-// "bdf-loose-algebraic"; FromMethodName parses them.
+// `dlm compare`'s method name of a variant: "bdf" (IDA's defaults), "bdf-" + ToString for the
+// others; FromMethodName parses them.
 std::string MethodName(IdaWeights weights);
 bool FromMethodName(const std::string& method, IdaWeights* weights);
 // Every variant, IDA's defaults first.
 std::vector<IdaWeights> AllIdaWeights();
+// The variant used unless one is asked for (`dlm run --ida-weights auto`): IDA's defaults, for
+// GGL kLooseAlgebraic (μ's atol large, as the experts' GGL programs set it), without which
+// IDA-GGL fails at t = 0 on Andrews and from perturbed starts.
+IdaWeights DefaultIdaWeights(IdaFormulation formulation);
 
 // IDA as an expert sets it up for `formulation` (comparisons/README.md): tolerances from
 // `tolerances` (multipliers out of the error test, their atol for the Newton test only), the
@@ -90,7 +97,10 @@ std::vector<IdaWeights> AllIdaWeights();
 // constraints in the metric of M.
 IdaOptions ExpertIdaOptions(const MechanicalSystem& system, IdaFormulation formulation,
                             const BaselineTolerances& tolerances, BaselineLinearSolver choice,
-                            IdaWeights weights = IdaWeights::kDefault);
+                            IdaWeights weights);
+// The same with DefaultIdaWeights(formulation).
+IdaOptions ExpertIdaOptions(const MechanicalSystem& system, IdaFormulation formulation,
+                            const BaselineTolerances& tolerances, BaselineLinearSolver choice);
 
 // CVODE-projection as an expert sets it up: BDF (CVodeSetProjFn accepts BDF only) with
 // `iteration` (fixed point for non-stiff problems, Newton with the dense difference-quotient

@@ -2,7 +2,7 @@
 // dlm compare: work-precision comparison of dlm (discrete multiplier with several ERK tables,
 // fixed and adaptive steps, CVODE Adams), the classical and Baumgarte multipliers, and the
 // baselines CVODE with projection (Newton and fixed-point iteration) and IDA (index 3, index 2,
-// GGL, each with three variants of its error weights), set up by baseline_setup.h, on one
+// GGL, each with four variants of its error weights), set up by baseline_setup.h, on one
 // benchmark problem.
 //
 // For every method its knob (the step h, or rtol) is swept from loose to tight (compare_setup.h);
@@ -291,8 +291,9 @@ CommandFn AddCompareCommand(CLI::App& app) {
       "compare",
       "Work-precision comparison of dlm with the classical and Baumgarte multipliers, CVODE "
       "with projection (methods bdf-newton, bdf-fixed-point) and IDA (index 3, index 2, GGL, "
-      "each with the error weights bdf = IDA's defaults, bdf-h-scaled = the multipliers' "
-      "weights times h, bdf-loose-algebraic = a large atol on mu for GGL, on lambda otherwise) "
+      "each with the error weights bdf = IDA's defaults, bdf-scaled-algebraic = the "
+      "multipliers' atol times their size, bdf-loose-algebraic = a large atol on mu for GGL, on "
+      "lambda otherwise, bdf-h-scaled = the multipliers' weights times h) "
       "on one problem, tolerances 3 per decade; the ratio tables read each row's lower "
       "envelope: CSV, JSON and PNG");
   cmd->add_option("--problem", flags->problem,

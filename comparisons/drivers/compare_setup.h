@@ -18,8 +18,8 @@ struct MethodSpec {
   std::string solver;       // dlm, erk-projection, cvode-projection, ida-index3, ida-index2, ida-ggl
   std::string formulation;  // discrete, classical, baumgarte; index3, index2, ggl; projection
   std::string method;       // ERK table or cvode-adams; bdf-newton, bdf-fixed-point (CVODE);
-                            // IDA's error weights: bdf (IDA's defaults), bdf-h-scaled,
-                            // bdf-loose-algebraic (baseline_setup.h, IdaWeights)
+                            // IDA's error weights: bdf (IDA's defaults) or bdf- and
+                            // a variant (baseline_setup.h, IdaWeights)
   std::string knob;         // "h" (fixed steps) or "rtol"
   std::vector<double> values;
 };

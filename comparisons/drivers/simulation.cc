@@ -158,12 +158,13 @@ void ApplyExpertSettings(const SimulationRequest& request, const MechanicalSyste
   }
   IdaFormulation formulation = IdaFormulation::kGgl;
   IdaWeights weights = IdaWeights::kDefault;
-  if (!FromString(request.ida_weights, &weights)) {
+  if (request.ida_weights != "auto" && !FromString(request.ida_weights, &weights)) {
     throw Error(ReturnCode::kIllInput,
-                "--ida-weights '" + request.ida_weights + "': expected default, h-scaled or "
-                "loose-algebraic");
+                "--ida-weights '" + request.ida_weights + "': expected auto, default, "
+                "scaled-algebraic, loose-algebraic or h-scaled");
   }
   if (FromString(options->solver, &formulation)) {
+    if (request.ida_weights == "auto") weights = DefaultIdaWeights(formulation);
     options->ida = ExpertIdaOptions(system, formulation, tolerances, linear_solver, weights);
   }
 }

@@ -42,7 +42,7 @@ struct SimulationRequest {
   double output_every = 0.0;         // output interval (fixed steps: a whole multiple of h);
                                      // 0: every step
   std::string baseline_linear_solver = "auto";  // the baselines' Newton solver: auto|dense|klu
-  std::string ida_weights = "default";  // the IDA baselines' error weights (IdaWeightsNames)
+  std::string ida_weights = "auto";  // the IDA baselines' error weights (IdaWeightsNames)
 };
 
 // The method name of dlm's CVODE Adams stepping (not an ERK table).
