@@ -6,7 +6,7 @@
 # example's default nout = 1), printed after each run's statistics line as
 #     cvode_seconds <wall seconds of the CVode calls>
 # It is the expert's program that `dlm bench cvpendulum` holds the cvode-projection baseline
-# against (docs/notes/cvode_projection.md). SUNDIALS' file is never committed: it is taken from
+# against (docs/notes/baseline_credentials.md). SUNDIALS' file is never committed: it is taken from
 # Debian's source package of the prefix's version at build time and patched by the sed below.
 #
 # Usage: scripts/build_cvpendulum.sh [SUNDIALS_PREFIX] [OUT_DIR]

@@ -11,7 +11,7 @@
 // unprojected step. What the post-process function costs in f evaluations depends on the
 // version (SUNDIALS 6.4.1 evaluates stage 0 afresh after it, which costs an FSAL table one f per
 // step; 7.x copies the FSAL table's UNPROJECTED last stage): counted in ErkProjectionStats.
-// Figures: docs/notes/erk_projection.md; tests: tests/erk_projection_test.cc.
+// Figures: docs/notes/baseline_credentials.md; tests: tests/erk_projection_test.cc.
 #ifndef DLM_COMPARISONS_BASELINES_ERK_PROJECTION_H_
 #define DLM_COMPARISONS_BASELINES_ERK_PROJECTION_H_
 

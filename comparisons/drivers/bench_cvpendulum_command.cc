@@ -17,7 +17,7 @@
 // that no faster run beats in error), ratio = cvode-projection / cvPendulum_dns; steps likewise.
 // CSV columns: runs program,tolerance,steps,rhs_evals,error_x,error_y,seconds,seconds_median;
 // ratios match,target,cvode_projection_seconds,cvpendulum_seconds,ratio,
-// cvode_projection_steps,cvpendulum_steps. Figures: docs/notes/cvode_projection.md.
+// cvode_projection_steps,cvpendulum_steps. Figures: docs/notes/baseline_credentials.md.
 #include <unistd.h>
 
 #include <algorithm>

@@ -15,7 +15,7 @@
 // envelope of its sweeps (compare_ratios.h, LowerEnvelopeAt; the baseline's fastest variant),
 // steps interpolated between the same two runs. DIR/experts_runs.csv holds every run,
 // DIR/experts.csv the targets: baseline_over_expert is the time ratio. The figures and the
-// command that produced them: docs/notes/ida_baseline.md.
+// command that produced them: docs/notes/baseline_credentials.md.
 #include <unistd.h>
 
 #include <algorithm>
