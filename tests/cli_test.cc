@@ -112,7 +112,10 @@ TEST(DlmRun, WallSecondsIsTheLastStatsColumnForEverySolver) {
   const char* runs[] = {"--step 0.01", "--rtol 1e-6 --atol 1e-8",
                         "--method cvode-adams --rtol 1e-6 --atol 1e-8",
                         "--solver ida-ggl --rtol 1e-6 --atol 1e-8",
-                        "--solver cvode-projection --rtol 1e-6 --atol 1e-8"};
+                        "--solver cvode-projection --rtol 1e-6 --atol 1e-8",
+                        "--solver ida-index2 --ida-weights h-scaled --rtol 1e-6 --atol 1e-8",
+                        "--solver erk-projection --method rk4 --step 0.01",
+                        "--solver erk-projection --rtol 1e-6 --atol 1e-8"};
   for (const char* run : runs) {
     const std::string csv = TempDir() + "/stats.csv";
     const Result r = Dlm(std::string("run --t-end 1 --stats --stats-csv ") + csv + " " + run);
@@ -213,6 +216,12 @@ TEST(DlmRun, BadInputsAreExplained) {
       {"--step 0.01 --t-end 1 --x-weight user", {"--x-weight", "C++ API"}},
       {"--step 0.01 --t-end 1 --linear-solver klu", {"--linear-solver", "sparsity"}},
       {"--step 0.01 --t-end 1 --linear-solver magic", {"--linear-solver", "cholesky"}},
+      {"--solver erk-projection --step 0.01 --rtol 1e-6 --atol 1e-8 --t-end 1",
+       {"erk-projection", "--step", "--rtol"}},
+      {"--solver erk-projection --t-end 1", {"erk-projection", "--step", "--rtol"}},
+      {"--step 0.01 --t-end 1 --ida-weights h-scaled", {"--ida-weights", "ida-index2"}},
+      {"--solver ida-ggl --rtol 1e-6 --atol 1e-8 --t-end 1 --ida-weights light",
+       {"--ida-weights", "loose-algebraic"}},
   };
   for (const auto& c : cases) {
     const Result r = Dlm(std::string("run ") + c.args);
