@@ -144,8 +144,8 @@ IdaOptions ExpertIdaOptions(const MechanicalSystem& system, IdaFormulation formu
   o.formulation = formulation;
   o.rtol = tolerances.rtol;
   o.atol = tolerances.atol;
-  o.multiplier_atol = weights == IdaWeights::kDefault ? tolerances.atol
-                                                      : tolerances.atol * tolerances.multiplier_scale;
+  o.multiplier_atol = tolerances.atol;  // IDA's defaults: the same atol for every component
+  if (weights != IdaWeights::kDefault) o.multiplier_atol *= tolerances.multiplier_scale;
   if (weights == IdaWeights::kLooseAlgebraic) {
     const double loose = kLooseAlgebraicAtol * tolerances.multiplier_scale;
     (formulation == IdaFormulation::kGgl ? o.mu_atol : o.multiplier_atol) = loose;

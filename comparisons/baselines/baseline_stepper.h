@@ -1,8 +1,8 @@
 // SPDX-License-Identifier: BSD-3-Clause
-// The IDA, CVODE-projection and ERK-projection baselines behind dlm's stepper seam (adapters/dlm/stepper.h): a
-// thin adapter that constructs IdaBaseline or CvodeProjection with their own options and
-// forwards Run, so that `dlm run`, the conformance suite and the comparisons set a baseline up
-// and run it like any stepper. The state is (x, y) as for dlm's mechanical steppers; the
+// The IDA, CVODE-projection and ERK-projection baselines behind dlm's stepper seam
+// (adapters/dlm/stepper.h): a thin adapter that constructs IdaBaseline, CvodeProjection or
+// ErkProjection with their own options and forwards Run, so that `dlm run`, the conformance
+// suite and the comparisons set a baseline up and run it like any stepper. The state is (x, y) as for dlm's mechanical steppers; the
 // multipliers the baseline reports at each output (method.md's signs; μ = 0 except for
 // ida-ggl) are available from last_lambda() and last_mu() inside the output callback.
 // wall_seconds: RunClock around the baseline's Run with the output callbacks left out (the
