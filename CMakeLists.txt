@@ -271,6 +271,8 @@ target_link_libraries(dlm_comparisons PUBLIC SUNDIALS::cvode)
 target_link_libraries(dlm_comparisons PUBLIC SUNDIALS::ida SUNDIALS::sunlinsolklu KLU::KLU)
 target_compile_definitions(dlm_comparisons PRIVATE DLM_VERSION="${PROJECT_VERSION}")
 target_compile_options(dlm_comparisons PRIVATE ${DLM_WARNINGS})
+# Simbody as a peer when present (DLM_WITH_SIMBODY; cmake/DlmSimbody.cmake).
+include(DlmSimbody)
 
 # The dlm program (apps/dlm/): main, run, ensemble and the flags they share, above comparisons/.
 add_subdirectory(apps/dlm)

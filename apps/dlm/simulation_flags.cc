@@ -70,6 +70,13 @@ void AddSimulationFlags(CLI::App* cmd, SimulationFlags* flags) {
                   "Relative tolerance R: adaptive steps with error control (instead of --step)");
   cmd->add_option("--atol", flags->atol, "Absolute tolerance A of the adaptive steps");
   cmd->add_option("--t-end", flags->t_end, "End time T, a whole multiple of --step");
+  cmd->add_option("--simbody-integrator", flags->simbody_integrator,
+                  "Integrator of --solver simbody-cartesian, simbody-pin (Simbody's particles "
+                  "with rods, its pin-joint tree; built with Simbody, pendulum and chain only, "
+                  "--rtol only): merson (RungeKuttaMersonIntegrator) or cpodes (CPodesIntegrator, "
+                  "BDF with Newton)")
+      ->check(CLI::IsMember(SimbodyIntegratorNames()))
+      ->capture_default_str();
   cmd->add_option("--solver", flags->solver,
                   "dlm (the discrete multiplier, default) or a baseline: ida-index3, ida-index2, "
                   "ida-ggl, cvode-projection (these take --rtol/--atol)")
@@ -98,6 +105,18 @@ SimulationRequest BuildSimulationRequest(const SimulationFlags& flags, const CLI
                       "' takes --rtol and --atol (and the problem, start and output flags)");
     }
   }
+  if (IsSimbodySolver(flags.solver) && cmd.count("--baseline-linear-solver") > 0) {
+    throw Error(ReturnCode::kIllInput,
+                "--baseline-linear-solver belongs to the IDA and CVODE baselines; Simbody "
+                "chooses its own");
+  }
+  if (!IsSimbodySolver(flags.solver) && cmd.count("--simbody-integrator") > 0) {
+    throw Error(ReturnCode::kIllInput,
+                "--simbody-integrator belongs to --solver simbody-cartesian and simbody-pin; "
+                "the solver is '" +
+                    flags.solver + "'");
+  }
+  request.simbody_integrator = flags.simbody_integrator;
   request.problem = flags.problem;
   FindProblem(request.problem);  // an unknown name fails here, listing the valid ones
   for (const std::string& p : flags.params) request.parameters.insert(ParseParam(p));

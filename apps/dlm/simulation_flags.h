@@ -19,6 +19,7 @@ namespace dlm {
 // The values of the simulation flags as parsed, before they are checked.
 struct SimulationFlags {
   std::string solver = "dlm";             // --solver
+  std::string simbody_integrator = "merson";  // --simbody-integrator
   std::string problem = "pendulum";       // --problem
   std::vector<std::string> params;        // --param NAME=VALUE, repeatable
   std::vector<double> x0, y0;             // --x0, --y0 (empty: the problem's defaults)

@@ -49,6 +49,7 @@ std::vector<std::string> TrajectoryColumns(const ProblemInstance& problem) {
 std::vector<std::string> SolverNames() {
   std::vector<std::string> names = {"dlm"};
   for (const std::string& n : BaselineNames()) names.push_back(n);
+  for (const std::string& n : SimbodySolverNames()) names.push_back(n);
   return names;
 }
 
@@ -64,6 +65,24 @@ void RequireTolerances(const SimulationRequest& r, const std::string& what) {
 
 SteppingPlan ParseStepping(const SimulationRequest& r) {
   SteppingPlan plan;
+  if (IsSimbodySolver(r.solver)) {
+    // Simbody has one accuracy, relative to its unit scales (docs/notes/simbody.md): no atol.
+    if (!(r.rtol > 0.0)) {
+      throw Error(ReturnCode::kIllInput, "--solver " + r.solver + " needs --rtol R > 0");
+    }
+    if (r.atol != 0.0) {
+      throw Error(ReturnCode::kIllInput,
+                  "--solver " + r.solver +
+                      " takes --rtol only: Simbody's accuracy has no absolute tolerance");
+    }
+    plan.is_baseline = plan.is_simbody = true;
+    plan.simbody.solver = r.solver;
+    plan.simbody.integrator = r.simbody_integrator;
+    plan.simbody.accuracy = r.rtol;
+    std::string why;
+    if (!plan.simbody.IsValid(&why)) throw Error(ReturnCode::kIllInput, why);
+    return plan;
+  }
   if (r.solver != "dlm") {
     const std::vector<std::string> baselines = BaselineNames();
     if (std::find(baselines.begin(), baselines.end(), r.solver) == baselines.end()) {
@@ -157,10 +176,12 @@ std::string IdaLinearSolverDescription(const BaselineOptions& options, const Ida
 std::unique_ptr<Stepper> SetUpStepper(const SteppingPlan& plan, const ProblemInstance& problem,
                                       SteppedRhs* rhs) {
   if (!plan.is_baseline) return MakeStepper(rhs, plan.dlm);
+  const std::string& solver = plan.is_simbody ? plan.simbody.solver : plan.baseline.solver;
   if (!problem.is_mechanical()) {
-    throw Error(ReturnCode::kIllInput, "--solver " + plan.baseline.solver +
-                                           ": the baselines take mechanical problems only");
+    throw Error(ReturnCode::kIllInput,
+                "--solver " + solver + ": the baselines take mechanical problems only");
   }
+  if (plan.is_simbody) return MakeSimbodyStepper(*problem.mechanical, plan.simbody);
   return std::make_unique<BaselineStepper>(*problem.mechanical, plan.baseline);
 }
 
@@ -170,11 +191,12 @@ RunSummary Simulate(const SimulationRequest& request, const RecordFn& record) {
   const Vector state = problem.StartState(request.x0 ? *request.x0 : problem.x0,
                                           request.y0 ? *request.y0 : problem.y0);
   SteppingPlan plan = ParseStepping(request);
-  if (plan.is_baseline && problem.is_mechanical()) {
+  if (plan.is_baseline && !plan.is_simbody && problem.is_mechanical()) {
     ApplyExpertSettings(request, *problem.mechanical, state.head(problem.x0.size()),
                         state.tail(problem.y0.size()), &plan.baseline);
   }
-  // dlm's RHS; for a baseline the classical one, which gives the violations at the outputs.
+  // dlm's RHS; for a baseline the classical one, which gives the violations at the outputs
+  // (and, for the Simbody solvers, which report no multipliers, λ at the output state).
   MultiplierOptions classical;
   classical.formulation = Formulation::kClassical;
   std::unique_ptr<SteppedRhs> rhs =
@@ -207,9 +229,9 @@ RunSummary Simulate(const SimulationRequest& request, const RecordFn& record) {
   };
   try {
     RunSummary summary = stepper->Run(0.0, state, request.t_end, request.output_every, output);
-    if (!baseline) {
+    if (!plan.is_baseline) {
       summary.linear_solver = rhs->LinearSolverDescription();
-    } else if (baseline->ida() != nullptr) {
+    } else if (baseline != nullptr && baseline->ida() != nullptr) {
       summary.linear_solver = IdaLinearSolverDescription(plan.baseline, *baseline->ida());
     }
     return summary;

@@ -20,6 +20,7 @@
 #include <memory>
 
 #include "baselines/baseline_stepper.h"
+#include "baselines/simbody_stepper.h"
 #include "dlm/internal/erk_fixed_step_driver.h"
 #include "dlm/multiplier_options.h"
 #include "dlm/stepper.h"
@@ -30,6 +31,7 @@ namespace dlm {
 
 struct SimulationRequest {
   std::string solver = "dlm";        // dlm, or a baseline of SolverNames()
+  std::string simbody_integrator = "merson";  // the Simbody solvers' integrator: merson|cpodes
   std::string problem = "pendulum";  // a name of Problems()
   ParameterValues parameters;        // overrides of the problem's defaults
   std::optional<Vector> x0;          // start positions; the problem's default when empty
@@ -47,7 +49,8 @@ struct SimulationRequest {
 // The method name of dlm's CVODE Adams stepping (not an ERK table).
 constexpr const char* kCvodeAdamsMethod = "cvode-adams";
 
-// "dlm" and the baselines: ida-index3, ida-index2, ida-ggl, cvode-projection.
+// "dlm" and the baselines: ida-index3, ida-index2, ida-ggl, cvode-projection, and
+// simbody-cartesian, simbody-pin when built with Simbody (simbody_stepper.h).
 std::vector<std::string> SolverNames();
 
 // What is known at one output time. y, V and mu are empty for first-order systems.
@@ -66,9 +69,11 @@ using RecordFn = std::function<void(const OutputRecord&)>;
 
 // The request's stepping parsed once: dlm's StepperOptions, or a baseline's options.
 struct SteppingPlan {
-  bool is_baseline = false;
+  bool is_baseline = false;  // any solver but dlm
+  bool is_simbody = false;   // a Simbody solver (then is_baseline too)
   StepperOptions dlm;        // when !is_baseline
-  BaselineOptions baseline;  // when is_baseline
+  BaselineOptions baseline;  // when is_baseline and !is_simbody
+  SimbodyOptions simbody;    // when is_simbody
 };
 
 // The request's --solver, --method, --step, --rtol/--atol, --t-end and --output-every as a
@@ -77,7 +82,8 @@ struct SteppingPlan {
 SteppingPlan ParseStepping(const SimulationRequest& request);
 
 // The one place a stepper is set up for a plan: MakeStepper on `rhs` for dlm, BaselineStepper
-// on the problem's model for a baseline (mechanical problems only; rhs is then unused).
+// or MakeSimbodyStepper on the problem's model for a baseline (mechanical problems only; rhs is
+// then unused).
 std::unique_ptr<Stepper> SetUpStepper(const SteppingPlan& plan, const ProblemInstance& problem,
                                       SteppedRhs* rhs);
 
