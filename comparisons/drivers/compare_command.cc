@@ -95,6 +95,8 @@ Row MeasureRow(const ProblemSetup& setup, const MethodSpec& spec, double knob, c
     const GridStates& g = cvode_row ? ref.b : ref.a;
     row.err_x = GridError(r.grid.x, g.x, r.grid.seen, !setup.point.empty());
     row.err_y = GridError(r.grid.y, g.y, r.grid.seen, !setup.point.empty());
+    row.err_final_x =
+        GridError({r.grid.x.back()}, {g.x.back()}, {r.grid.seen.back()}, !setup.point.empty());
   }
   return row;
 }
@@ -106,7 +108,7 @@ void WriteRowsCsv(const ProblemSetup& setup, const std::vector<Row>& rows,
       "problem,solver,formulation,method,knob,knob_value,error_positions,error_velocities,"
       "max_abs_P,max_abs_V,wall_seconds,steps,rhs_evals,jac_evals,factorizations,status,message,"
       "rejected_steps,repeats,wall_min_seconds,t_end,reference,alpha,beta,wall_max_seconds,"
-      "timing,error_max_positions_velocities,grid_points,ns_per_rhs");
+      "timing,error_max_positions_velocities,grid_points,ns_per_rhs,error_final_positions");
   for (const Row& r : rows) {
     const bool baum = r.spec.formulation == "baumgarte";
     const bool ran = r.repeats > 0;
@@ -127,6 +129,7 @@ void WriteRowsCsv(const ProblemSetup& setup, const std::vector<Row>& rows,
     // ns_per_rhs (dlm rows): wall_seconds (the integration only) over rhs_evals.
     const bool per_rhs = r.spec.solver == "dlm" && ran && r.summary.rhs_evals > 0;
     l << ',' << (per_rhs ? Num(1e9 * r.wall / static_cast<double>(r.summary.rhs_evals)) : "");
+    l << ',' << Num(r.err_final_x);
     csv.WriteLine(l.str());
   }
   csv.Commit();
@@ -157,7 +160,8 @@ void WriteJson(const ProblemSetup& setup, const Reference& ref, const MachineInf
     << ", \"load_average_at_start\": " << JsonString(machine.load)
     << ", \"compiler\": " << JsonString(machine.compiler)
     << ", \"build_flags\": " << JsonString(machine.build_flags)
-    << ", \"sundials\": " << JsonString(machine.sundials) << "}"
+    << ", \"sundials\": " << JsonString(machine.sundials)
+    << ", \"simbody\": " << JsonString(machine.simbody) << "}"
     << ",\n  \"notes\": "
     << JsonString(
            "errors: max over the grid points of max_i |v_i - ref_i| / max(1, max_i |ref_i|); "
@@ -178,6 +182,7 @@ void WriteJson(const ProblemSetup& setup, const Reference& ref, const MachineInf
       << ", \"knob_value\": " << JsonNum(r.knob_value)
       << ", \"error_positions\": " << JsonNum(r.err_x)
       << ", \"error_velocities\": " << JsonNum(r.err_y)
+      << ", \"error_final_positions\": " << JsonNum(r.err_final_x)
       << ", \"max_abs_P\": " << JsonNum(r.repeats ? r.summary.max_abs_P : NAN)
       << ", \"max_abs_V\": " << JsonNum(r.repeats ? r.summary.max_abs_V : NAN)
       << ", \"wall_seconds\": " << JsonNum(r.wall)
@@ -263,8 +268,11 @@ int Compare(const CompareFlags& flags) {
             << "\nmachine: " << machine.cpu << " (" << machine.cpus << " CPUs, load "
             << machine.load << " at the start); " << machine.compiler << "; " << machine.build_flags
             << "\n"
-            << machine.sundials << "\n";
+            << machine.sundials << "\n"
+            << machine.simbody << "\n";
   WriteRatios(setup.name, RatioTables(rows), base + "_ratios.csv");
+  const std::vector<PeerLine> peers = SimbodyRatioTables(rows);
+  if (!peers.empty()) WriteSimbodyRatios(setup.name, peers, base + "_simbody.csv");
   if (setup.requirement > 0.0) {
     WriteRequirement(setup.name, rows, setup.requirement, base + "_requirement.csv");
   }

@@ -2,6 +2,7 @@
 // The ratio tables of `dlm compare` (compare_ratios.h).
 #include "drivers/compare_ratios.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <iostream>
@@ -17,12 +18,27 @@ std::string Label(const MethodSpec& s) {
   return s.solver + "/" + s.formulation + "/" + s.method + "/" + s.knob;
 }
 
+// The rows grouped by method (Label), each in sweep order; *order: the labels as first met.
+std::map<std::string, std::vector<const Row*>> Sweeps(const std::vector<Row>& rows,
+                                                      std::vector<std::string>* order) {
+  std::map<std::string, std::vector<const Row*>> sweeps;
+  for (const Row& r : rows) {
+    const std::string label = Label(r.spec);
+    if (!sweeps.count(label)) order->push_back(label);
+    sweeps[label].push_back(&r);
+  }
+  return sweeps;
+}
+
 // The time at which one method's sweep reaches `target` (see the top of the header), or NaN.
 double TimeAt(const std::vector<const Row*>& sweep, double target, MatchOn match) {
   std::vector<ErrorTime> points;
   for (const Row* r : sweep) {
     if (!r->summary.ok()) continue;
-    points.push_back({match == MatchOn::kPositions ? r->err_x : r->err_xy(), r->wall_min});
+    const double error = match == MatchOn::kPositions        ? r->err_x
+                         : match == MatchOn::kFinalPositions ? r->err_final_x
+                                                             : r->err_xy();
+    points.push_back({error, r->wall_min});
   }
   return InterpolatedTime(points, target);
 }
@@ -63,13 +79,8 @@ double InterpolatedTime(const std::vector<ErrorTime>& sweep, double target) {
 }
 
 std::vector<RatioLine> RatioTables(const std::vector<Row>& rows) {
-  std::map<std::string, std::vector<const Row*>> sweeps;
   std::vector<std::string> order;
-  for (const Row& r : rows) {
-    const std::string label = Label(r.spec);
-    if (!sweeps.count(label)) order.push_back(label);
-    sweeps[label].push_back(&r);
-  }
+  std::map<std::string, std::vector<const Row*>> sweeps = Sweeps(rows, &order);
   std::vector<RatioLine> lines;
   for (MatchOn match : {MatchOn::kPositions, MatchOn::kPositionsAndVelocities}) {
     for (double target : {1e-4, 1e-5, 1e-6, 1e-7, 1e-8}) {
@@ -124,6 +135,65 @@ void WriteRatios(const std::string& problem, const std::vector<RatioLine>& lines
        << l.best_dlm_config << ',' << Num(l.adaptive_dlm) << ',' << l.adaptive_dlm_config << ','
        << Num(l.fastest_ida) << ',' << l.fastest_ida_config << ',' << Num(l.fastest_cvode) << ','
        << l.fastest_cvode_config;
+    for (double v : r) os << ',' << Num(v);
+    csv.WriteLine(os.str());
+  }
+  csv.Commit();
+}
+
+std::vector<PeerLine> SimbodyRatioTables(const std::vector<Row>& rows) {
+  std::vector<std::string> order;
+  std::map<std::string, std::vector<const Row*>> sweeps = Sweeps(rows, &order);
+  const bool any = std::any_of(rows.begin(), rows.end(), [](const Row& r) {
+    return r.spec.solver.rfind("simbody-", 0) == 0;
+  });
+  std::vector<PeerLine> lines;
+  if (!any) return lines;
+  for (MatchOn match : {MatchOn::kFinalPositions, MatchOn::kPositions}) {
+    for (double target : {1e-4, 1e-5, 1e-6, 1e-7, 1e-8}) {
+      PeerLine line;
+      line.match = match;
+      line.target = target;
+      std::string unused;
+      for (const std::string& label : order) {
+        const std::vector<const Row*>& sweep = sweeps[label];
+        const MethodSpec& spec = sweep.front()->spec;
+        const double t = TimeAt(sweep, target, match);
+        if (label == "dlm/discrete/merson/rtol") line.dlm_merson = t;
+        if (IsToleranceOnlyDlm(spec)) Keep(t, label, &line.adaptive_dlm, &line.adaptive_dlm_config);
+        if (spec.solver == "simbody-pin") Keep(t, label, &line.simbody_pin, &unused);
+        if (spec.solver == "simbody-cartesian") Keep(t, label, &line.simbody_cartesian, &unused);
+      }
+      lines.push_back(line);
+    }
+  }
+  return lines;
+}
+
+void WriteSimbodyRatios(const std::string& problem, const std::vector<PeerLine>& lines,
+                        const std::string& path) {
+  CsvFile csv(path);
+  csv.WriteLine(
+      "problem,matched_on,target_error,dlm_merson_seconds,adaptive_dlm_seconds,"
+      "adaptive_dlm_config,simbody_pin_seconds,simbody_cartesian_seconds,pin_over_dlm_merson,"
+      "cartesian_over_dlm_merson,pin_over_adaptive_dlm,cartesian_over_adaptive_dlm");
+  std::cout << "Simbody against dlm at matched error (time of Simbody / time of dlm; "
+               "interpolated, compare_ratios.h):\n";
+  for (const PeerLine& l : lines) {
+    const char* on = l.match == MatchOn::kFinalPositions ? "final-positions" : "positions";
+    if (&l == &lines.front() || l.match != (&l - 1)->match) {
+      std::printf("  matched on the %s error:\n  %-8s %12s %12s %12s %12s\n",
+                  l.match == MatchOn::kFinalPositions ? "final position" : "grid position",
+                  "target", "pin/merson", "cart/merson", "pin/adapt", "cart/adapt");
+    }
+    const double r[4] = {l.simbody_pin / l.dlm_merson, l.simbody_cartesian / l.dlm_merson,
+                         l.simbody_pin / l.adaptive_dlm, l.simbody_cartesian / l.adaptive_dlm};
+    std::printf("  %-8.0e %12s %12s %12s %12s\n", l.target, Num(r[0]).c_str(), Num(r[1]).c_str(),
+                Num(r[2]).c_str(), Num(r[3]).c_str());
+    std::ostringstream os;
+    os << problem << ',' << on << ',' << Num(l.target) << ',' << Num(l.dlm_merson) << ','
+       << Num(l.adaptive_dlm) << ',' << l.adaptive_dlm_config << ',' << Num(l.simbody_pin) << ','
+       << Num(l.simbody_cartesian);
     for (double v : r) os << ',' << Num(v);
     csv.WriteLine(os.str());
   }

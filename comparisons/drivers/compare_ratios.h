@@ -33,6 +33,7 @@ struct Row {
   MethodSpec spec;
   double knob_value = 0.0;
   double err_x = NAN, err_y = NAN;  // grid errors of positions and velocities
+  double err_final_x = NAN;         // the position error at t_end alone (the last grid point)
   RunSummary summary;
   double wall = NAN;              // median of the repeats
   double wall_min = NAN;          // fastest repeat
@@ -59,7 +60,7 @@ struct ErrorTime {
 double InterpolatedTime(const std::vector<ErrorTime>& sweep, double target);
 
 // Which error the ratios are matched on.
-enum class MatchOn { kPositions, kPositionsAndVelocities };
+enum class MatchOn { kPositions, kPositionsAndVelocities, kFinalPositions /* at t_end alone */ };
 
 // The ratios at one target error; NaN where a group has no method reaching it.
 struct RatioLine {
@@ -75,6 +76,22 @@ std::vector<RatioLine> RatioTables(const std::vector<Row>& rows);
 // Writes the tables as CSV to `path` (columns named in the header line) and prints them.
 void WriteRatios(const std::string& problem, const std::vector<RatioLine>& lines,
                  const std::string& path);
+
+// Simbody against dlm (simbody_stepper.h), at each target error 1e-4 … 1e-8 matched on the
+// final position error and on the grid position error: the time of dlm's adaptive merson
+// (dlm/discrete/merson/rtol: Simbody's own method) and of dlm chosen by its tolerance only, and
+// the times of simbody-pin and simbody-cartesian (their fastest integrator); NaN where a method
+// does not reach the target. Empty when the rows hold no Simbody run.
+struct PeerLine {
+  MatchOn match = MatchOn::kFinalPositions;
+  double target = 0.0;
+  double dlm_merson = NAN, adaptive_dlm = NAN, simbody_pin = NAN, simbody_cartesian = NAN;
+  std::string adaptive_dlm_config;
+};
+std::vector<PeerLine> SimbodyRatioTables(const std::vector<Row>& rows);
+// Writes the Simbody tables as CSV to `path` (columns named in the header line) and prints them.
+void WriteSimbodyRatios(const std::string& problem, const std::vector<PeerLine>& lines,
+                        const std::string& path);
 
 // For a benchmark with an accuracy requirement (ProblemSetup::requirement, A02's 1e-3 on B0):
 // per method, the loosest knob value of its sweep (the largest step h, or the largest rtol)

@@ -13,6 +13,7 @@
 #include "baselines/baseline_setup.h"
 #include "baselines/cvode_projection.h"
 #include "baselines/ida_baseline.h"
+#include "baselines/simbody_stepper.h"
 #include "dlm/error.h"
 #include "drivers/simulation.h"
 #include "problems/n_four_bar.h"
@@ -70,6 +71,21 @@ RunSummary RunDlm(const ProblemSetup& setup, const MethodSpec& spec, double knob
   return Simulate(q, record);
 }
 
+// A Simbody row through Simulate, as `dlm run --solver simbody-*` performs it: accuracy and
+// constraint tolerance from the knob (simbody_stepper.h).
+RunSummary RunSimbody(const ProblemSetup& setup, const MethodSpec& spec, double knob,
+                      const RecordFn& record) {
+  SimulationRequest q;
+  q.solver = spec.solver;
+  q.simbody_integrator = spec.method;
+  q.problem = setup.name;
+  q.parameters = setup.params;
+  q.rtol = knob;
+  q.t_end = setup.t_end;
+  q.output_every = setup.grid();
+  return Simulate(q, record);
+}
+
 }  // namespace
 
 RunResult RunOnce(const ProblemSetup& setup, const MethodSpec& spec, double knob,
@@ -97,6 +113,10 @@ RunResult RunOnce(const ProblemSetup& setup, const MethodSpec& spec, double knob
       // Explicit stepping forms and factorises C M⁻¹ Cᵀ (with C) in every RHS evaluation: the
       // factorisations stand in for Jacobian evaluations.
       r.jac_evals = r.summary.factorizations;
+    } else if (IsSimbodySolver(spec.solver)) {
+      r.summary = RunSimbody(setup, spec, knob, [&](const OutputRecord& rec) {
+        at_output(rec.t, rec.x, rec.y, rec.lambda);
+      });
     } else {
       const ProblemInstance problem = MakeProblem(FindProblem(setup.name), setup.params);
       if (!problem.is_mechanical()) {

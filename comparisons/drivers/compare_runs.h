@@ -9,8 +9,8 @@
 // A02's B0) |p(t_k) − p_ref(t_k)|₂ / max(1, |p_ref(t_k)|₂) over that point's coordinates. The
 // references are never the method under test: the pendulum's exact libration (PendulumExact)
 // and A02's exact parallelogram motion (ParallelogramMotion) for every row; otherwise
-// A = cvode-projection at rtol 1e-12 for the dlm and IDA rows and B = ida-ggl at rtol 1e-11 for
-// the cvode-projection rows.
+// A = cvode-projection at rtol 1e-12 for the dlm, IDA and Simbody rows and B = ida-ggl at rtol
+// 1e-11 for the cvode-projection rows.
 #ifndef DLM_COMPARISONS_DRIVERS_COMPARE_RUNS_H_
 #define DLM_COMPARISONS_DRIVERS_COMPARE_RUNS_H_
 

@@ -98,6 +98,16 @@ std::vector<MethodSpec> MethodsFor(const ProblemSetup& s) {
   for (const std::string& t : fixed) m.push_back({"dlm", "discrete", t, "h", s.hs});
   for (const std::string& t : adaptive) m.push_back({"dlm", "discrete", t, "rtol", s.rtols});
   m.push_back({"dlm", "discrete", kCvodeAdamsMethod, "rtol", s.rtols});
+  // Simbody (simbody_stepper.h; SimbodySolverNames() from drivers/simulation.h), when built with
+  // it, beside dlm's adaptive merson: RungeKuttaMerson on the pin-joint tree, and on the
+  // Cartesian DAE up to 100 links (it factors G M⁻¹ Gᵀ densely: 0.57 s per evaluation at 1000).
+  if (!SimbodySolverNames().empty() && (s.name == "pendulum" || s.name == "chain")) {
+    m.push_back({"simbody-pin", "pin", "merson", "rtol", s.rtols});
+    const double links = s.params.count("links") ? s.params.at("links") : 1.0;
+    if (links <= kSimbodyCartesianMaxLinks) {
+      m.push_back({"simbody-cartesian", "rod", "merson", "rtol", s.rtols});
+    }
+  }
   for (const char* f : {"classical", "baumgarte"}) {
     m.push_back({"dlm", f, "rk4", "h", s.hs});
     m.push_back({"dlm", f, "ARKODE_DORMAND_PRINCE_7_4_5", "rtol", s.rtols});

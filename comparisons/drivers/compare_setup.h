@@ -20,6 +20,8 @@ struct MethodSpec {
   std::string method;       // ERK table or cvode-adams; bdf (IDA), bdf-newton, bdf-fixed-point
   std::string knob;         // "h" (fixed steps) or "rtol"
   std::vector<double> values;
+  // Simbody's rows (simbody_stepper.h): solver simbody-pin or simbody-cartesian, formulation pin
+  // or rod, method merson or cpodes (its integrators).
 };
 
 // Per-problem settings: the interval, the output grid, the sweeps and the Baumgarte gains.
@@ -52,7 +54,11 @@ struct ProblemSetup {
 // The settings of `name` with the user's parameter overrides; `quick` keeps every third knob.
 ProblemSetup SetupFor(const std::string& name, const ParameterValues& overrides, bool quick);
 
-// Every method of the comparison with its sweep.
+// The largest chain that `dlm compare` gives the simbody-cartesian rows.
+constexpr double kSimbodyCartesianMaxLinks = 100;
+
+// Every method of the comparison with its sweep (the Simbody rows on the pendulum and the chain
+// when built with Simbody).
 std::vector<MethodSpec> MethodsFor(const ProblemSetup& setup);
 
 // True for the dlm rows a user gets by choosing a tolerance only (adaptive ERK, CVODE Adams;

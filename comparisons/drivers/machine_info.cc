@@ -7,6 +7,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "baselines/simbody_stepper.h"
 #include "dlm/internal/sundials_build_info.h"
 
 // Set for this file only in CMakeLists.txt.
@@ -36,6 +37,7 @@ MachineInfo GetMachineInfo() {
 #endif
   m.build_flags = DLM_BUILD_FLAGS;
   m.sundials = DescribeSundialsBuild(GetSundialsBuildInfo());
+  m.simbody = SimbodyBuildInfo();
   return m;
 }
 
