@@ -151,3 +151,10 @@ dlm_add_test(n_four_bar_test numeric/n_four_bar_test.cc)
 dlm_add_program_test(bad_input_test bad_input_test.cc)
 target_compile_definitions(bad_input_test PRIVATE
                            DLM_PLOT_DIR="${PROJECT_SOURCE_DIR}/comparisons/plots")
+# Simbody as a peer (cmake/DlmSimbody.cmake): built only with Simbody (DLM_WITH_SIMBODY ON, or
+# AUTO and found), so that a machine without it (CI) neither builds nor runs them
+# (docs/notes/simbody.md).
+if(DLM_SIMBODY_BUILT)
+  dlm_add_test(simbody_agreement_test numeric/simbody_agreement_test.cc)
+  dlm_add_program_test(simbody_cli_test simbody_cli_test.cc)
+endif()
