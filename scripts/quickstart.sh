@@ -62,8 +62,9 @@ else
   echo "== API reference (Doxygen; any warning fails)"
   cmake --build build --target doc
   echo "== building with AddressSanitizer and UndefinedBehaviorSanitizer in build-sanitize/"
+  # Without Simbody even where it is installed: an uninstrumented library (docs/notes/simbody.md).
   cmake -S . -B build-sanitize -DCMAKE_BUILD_TYPE=Debug -DCMAKE_CXX_FLAGS_DEBUG="-O1 -g" \
-    -DDLM_SANITIZE=address,undefined -DDLM_BUILD_BENCHMARKS=OFF
+    -DDLM_SANITIZE=address,undefined -DDLM_BUILD_BENCHMARKS=OFF -DDLM_WITH_SIMBODY=OFF
   cmake --build build-sanitize -j"$jobs"
   echo "== ctest (sanitizers)"
   ctest --test-dir build-sanitize --output-on-failure -j"$jobs" --timeout 900
