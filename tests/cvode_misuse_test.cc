@@ -101,11 +101,12 @@ TEST(CvodeMisuse, DLMFreeWhileAttachedThenCVodeFailsCleanly) {
 
 TEST(CvodeMisuse, CVodeInitAfterInitIsReported) {
   for (int lmm : {CV_BDF, CV_ADAMS}) {
+    // The mistake: the program's own CVodeInit after dlm's. CVODE allocates its vectors again and
+    // loses the ones of the first CVodeInit (inside DLMCVodeInit): SUNDIALS' leak, not dlm's, so
+    // leak checking is off from before the first allocation to after the second.
+    DLM_LSAN_DISABLE();
     Program p(lmm);
     ASSERT_EQ(p.Init(), DLM_SUCCESS) << DLMGetLastErrorMessage(p.dlm);
-    // The mistake: the program's own CVodeInit after dlm's (CVODE re-allocates its vectors and
-    // loses the first ones: SUNDIALS' leak, not dlm's).
-    DLM_LSAN_DISABLE();
     CVodeInit(p.cvode, FreeFallRhs, 0.0, p.y.get());
     DLM_LSAN_ENABLE();
     CVodeSetUserData(p.cvode, &p.data);
